@@ -1,0 +1,1 @@
+"""Scene corpus, metrics, registries, runner and command line of shadebench."""

@@ -1,0 +1,39 @@
+"""Where caches live (``$SHADEBENCH_CACHE``, default ``~/.cache/shadebench``) and atomic
+JSON files: a cache entry is either absent or complete, so an interrupted run resumes."""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+
+def cache_dir(sub: str = "") -> Path:
+    root = Path(os.environ.get("SHADEBENCH_CACHE", Path.home() / ".cache" / "shadebench"))
+    path = root / sub if sub else root
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def write_json(path: Path, data) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(data, indent=1, sort_keys=True, default=str))
+    os.replace(tmp, path)
+
+
+def read_json(path: Path):
+    """The JSON content, or None when absent or unreadable (then it is recomputed)."""
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
+def source_hash(*dirs: Path) -> str:
+    h = hashlib.sha256()
+    for d in dirs:
+        for p in sorted(Path(d).rglob("*.py")):
+            h.update(p.name.encode())
+            h.update(p.read_bytes())
+    return h.hexdigest()[:16]

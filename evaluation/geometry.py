@@ -1,0 +1,172 @@
+"""Triangle meshes for scene objects, built with trimesh from declarative recipes.
+
+Every mesh leaves here in world space as float32-representable positions and unit vertex
+normals, so that the rasteriser and Mitsuba see bit-identical geometry. Hard edges (the
+cylinder's caps) are made by splitting vertices whose adjacent face normals differ by more
+than a crease angle.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from .scenes import SceneError, SceneObject
+
+
+@dataclass(frozen=True)
+class Mesh:
+    vertices: np.ndarray  # (V, 3) float64 holding float32 values
+    faces: np.ndarray     # (F, 3) int64, counter-clockwise seen from outside
+    normals: np.ndarray   # (V, 3) unit vertex normals
+
+    @property
+    def triangle_count(self) -> int:
+        return len(self.faces)
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _split_normals(tm: trimesh.Trimesh, crease_deg: float):
+    """Per-corner normals: the area-weighted mean of the normals of the faces around the
+    corner's vertex whose normal is within ``crease_deg`` of the corner's face normal;
+    corners with different normals become different vertices."""
+    fn = tm.face_normals
+    area = tm.area_faces
+    cos_c = np.cos(np.radians(crease_deg))
+    corner_normals = np.zeros((len(tm.faces), 3, 3))
+    vf = tm.vertex_faces  # (V, k) padded with -1
+    for f, face in enumerate(tm.faces):
+        for c, v in enumerate(face):
+            nbrs = vf[v][vf[v] >= 0]
+            keep = nbrs[fn[nbrs] @ fn[f] >= cos_c]
+            corner_normals[f, c] = (fn[keep] * area[keep, None]).sum(0)
+    corner_normals = _unit(corner_normals)
+    pos = tm.vertices[tm.faces].reshape(-1, 3)
+    nrm = corner_normals.reshape(-1, 3)
+    key = np.concatenate([pos, np.round(nrm, 6)], axis=1)
+    uniq, inverse = np.unique(key, axis=0, return_inverse=True)
+    first = np.zeros(len(uniq), dtype=np.int64)
+    first[inverse[::-1]] = np.arange(len(inverse))[::-1]
+    return pos[first], inverse.reshape(-1, 3), nrm[first]
+
+
+def _icosphere(g):
+    tm = trimesh.creation.icosphere(subdivisions=int(g.get("subdivisions", 2)),
+                                    radius=float(g.get("radius", 1.0)))
+    return tm.vertices, tm.faces, _unit(tm.vertices)
+
+
+def _torus(g):
+    R, r = float(g.get("major_radius", 1.0)), float(g.get("minor_radius", 0.4))
+    tm = trimesh.creation.torus(R, r, int(g.get("major_sections", 48)),
+                                int(g.get("minor_sections", 24)))
+    v = tm.vertices
+    ring = v.copy()
+    ring[:, 2] = 0
+    centre = _unit(ring) * R
+    return v, tm.faces, _unit(v - centre)
+
+
+def _cylinder(g):
+    tm = trimesh.creation.cylinder(radius=float(g.get("radius", 1.0)),
+                                   height=float(g.get("height", 2.0)),
+                                   sections=int(g.get("sections", 32)))
+    return _split_normals(tm, float(g.get("crease_deg", 45.0)))
+
+
+def _bumpy(g):
+    """A sphere displaced radially by a smooth band-limited function
+    ``d(u) = a * sum_k sin(f_k u.w_k + phi_k) / K`` with fixed random directions ``w_k``."""
+    tm = trimesh.creation.icosphere(subdivisions=int(g.get("subdivisions", 4)),
+                                    radius=1.0)
+    rng = np.random.default_rng(int(g.get("seed", 7)))
+    k = int(g.get("waves", 6))
+    w = _unit(rng.normal(size=(k, 3)))
+    freq = rng.uniform(2.0, float(g.get("max_frequency", 4.0)), size=k)
+    phase = rng.uniform(0, 2 * np.pi, size=k)
+    u = _unit(tm.vertices)
+    d = float(g.get("amplitude", 0.12)) * np.sin(u @ w.T * freq + phase).mean(axis=1)
+    radius = float(g.get("radius", 1.0)) * (1 + d[:, None])
+    bumped = trimesh.Trimesh(u * radius, tm.faces, process=False)
+    return bumped.vertices, bumped.faces, bumped.vertex_normals
+
+
+def _mesh_file(g):
+    path = Path(g.get("path", ""))
+    if not path.is_file():
+        raise SceneError(f"mesh file {path}: not found")
+    try:
+        tm = trimesh.load(path, force="mesh", process=False)
+    except Exception as e:  # trimesh raises many types for bad files
+        raise SceneError(f"mesh file {path}: cannot be read as a mesh ({type(e).__name__}: {e})") from None
+    if not isinstance(tm, trimesh.Trimesh) or len(tm.faces) == 0 or len(tm.vertices) < 3:
+        raise SceneError(f"mesh file {path}: contains no triangles")
+    if not np.all(np.isfinite(tm.vertices)):
+        raise SceneError(f"mesh file {path}: vertex positions contain NaN or infinity")
+    if tm.faces.min() < 0 or tm.faces.max() >= len(tm.vertices):
+        raise SceneError(f"mesh file {path}: face indices out of range")
+    normals = tm.vertex_normals
+    if not np.all(np.isfinite(normals)):
+        raise SceneError(f"mesh file {path}: vertex normals contain NaN or infinity")
+    return tm.vertices, tm.faces, normals
+
+
+RECIPES = {"icosphere": _icosphere, "torus": _torus, "cylinder": _cylinder,
+           "bumpy": _bumpy, "mesh": _mesh_file}
+
+
+def _rotation(deg) -> np.ndarray:
+    ax, ay, az = np.radians(deg)
+    cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def build_mesh(obj: SceneObject) -> Mesh:
+    """The object's mesh in world space: ``p' = R (s * p) + t``, ``n' = normalise(R n / s)``."""
+    kind = obj.geometry.get("kind")
+    if kind not in RECIPES:
+        raise SceneError(f"geometry kind {kind!r} unknown; known: {sorted(RECIPES)}")
+    v, f, n = RECIPES[kind](obj.geometry)
+    tf = obj.transform
+    s = np.broadcast_to(np.asarray(tf.get("scale", 1.0), dtype=float), (3,))
+    if np.any(s == 0):
+        raise SceneError(f"transform.scale must be non-zero, got {tf.get('scale')}")
+    rot = _rotation(tf.get("rotate_deg", (0, 0, 0)))
+    t = np.asarray(tf.get("translate", (0, 0, 0)), dtype=float)
+    v = (np.asarray(v, float) * s) @ rot.T + t
+    n = _unit((np.asarray(n, float) / s) @ rot.T)
+    if np.prod(np.sign(s)) < 0:  # a mirroring scale flips the winding
+        f = f[:, ::-1]
+    return Mesh(vertices=v.astype(np.float32).astype(np.float64),
+                faces=np.ascontiguousarray(f, dtype=np.int64),
+                normals=n.astype(np.float32).astype(np.float64))
+
+
+def export_ply(mesh: Mesh, path: str | Path) -> None:
+    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, vertex_normals=mesh.normals, process=False)
+    Path(path).write_bytes(trimesh.exchange.ply.export_ply(tm, vertex_normal=True))
+
+
+_MESH_CACHE: dict = {}
+
+
+def scene_meshes(spec) -> list[Mesh]:
+    """The world-space meshes of every object of ``spec`` (memoised by the spec's hash)."""
+    key = spec.hash
+    if key not in _MESH_CACHE:
+        meshes = []
+        for i, obj in enumerate(spec.objects):
+            try:
+                meshes.append(build_mesh(obj))
+            except SceneError as e:
+                raise SceneError(f"scene {spec.name!r}.objects[{i}]: {e}") from None
+        _MESH_CACHE[key] = meshes
+    return _MESH_CACHE[key]

@@ -1,0 +1,61 @@
+"""Reference images: render a scene spec with Mitsuba 3, cached as linear float32 EXR
+(RGB + alpha) under a key of the scene's hash, the reference code, the Mitsuba and Dr.Jit
+versions, the variant and ``spp``. Written atomically; a present entry is complete."""
+from __future__ import annotations
+
+import hashlib
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from evaluation.cache import cache_dir, source_hash
+from evaluation.geometry import scene_meshes
+from evaluation.image_io import read_exr, write_exr
+
+from .mitsuba_setup import load_mitsuba, variant_info
+from .translate import scene_dict
+
+
+@dataclass
+class Reference:
+    rgb: np.ndarray    # (H, W, 3) linear radiance
+    alpha: np.ndarray  # (H, W), 1 where a ray hit geometry
+    meta: dict
+    path: Path
+    cached: bool
+
+
+def reference_key(spec, spp: int = 1, log=print) -> tuple[str, dict]:
+    load_mitsuba(log)
+    info = variant_info()
+    code = source_hash(Path(__file__).parent)
+    raw = f"{spec.hash}|{code}|{info['mitsuba']}|{info['drjit']}|{info['variant']}|{spp}"
+    meta = {"scene": spec.name, "scene_hash": spec.hash, "reference_code": code, "spp": spp,
+            **{k: info[k] for k in ("mitsuba", "drjit", "variant")}}
+    return hashlib.sha256(raw.encode()).hexdigest()[:20], meta
+
+
+def render_reference(spec, spp: int = 1, log=print, use_cache: bool = True) -> Reference:
+    key, meta = reference_key(spec, spp, log)
+    path = cache_dir("references") / f"{spec.name}-{key}.exr"
+    if use_cache and path.exists():
+        try:
+            rgb, alpha, stored = read_exr(path)
+            return Reference(rgb, alpha, {**meta, **stored}, path, True)
+        except OSError as e:
+            log(f"[reference] {path.name}: unreadable cache entry ({e}); rendering again")
+    mi = load_mitsuba(log)
+    t0 = time.perf_counter()
+    scene = mi.load_dict(scene_dict(mi, spec, scene_meshes(spec), spp))
+    img = np.array(mi.render(scene, spp=spp), dtype=np.float64)
+    seconds = time.perf_counter() - t0
+    meta["render_seconds"] = round(seconds, 3)
+    rgb, alpha = img[..., :3], img[..., 3]
+    if not np.all(np.isfinite(rgb)):
+        raise FloatingPointError(f"reference for {spec.name}: Mitsuba produced NaN/inf pixels")
+    write_exr(path, rgb, alpha, meta)
+    log(f"[reference] {spec.name} {spec.resolution[0]}x{spec.resolution[1]} spp={spp}"
+        f" ({meta['variant']}): {seconds:.2f} s")
+    return Reference(rgb, alpha, meta, path, False)

@@ -1,0 +1,58 @@
+"""Translate a scene spec into a Mitsuba 3 scene: the same triangle meshes and vertex
+normals (float32, world space), the same camera (``perspective``, ``fov_axis='x'``, the
+rasteriser's near clip), the same lights, the shadebench BSDFs and local integrator; the
+``stratified`` sampler without jitter and a ``box`` filter put the ``spp = k^2`` samples on a
+regular sub-pixel grid (``spp = 1``: the pixel centre)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from renderer.camera import NEAR_CLIP
+
+
+def _mesh(mi, name, mesh, material):
+    props = mi.Properties()
+    props["bsdf"] = mi.load_dict({
+        "type": f"shadebench_{material.model}", "ka": material.ka, "ks": material.ks,
+        "n": material.n, "kd_r": material.kd[0], "kd_g": material.kd[1], "kd_b": material.kd[2]})
+    m = mi.Mesh(name, len(mesh.vertices), len(mesh.faces), props=props, has_vertex_normals=True)
+    params = mi.traverse(m)
+    params["vertex_positions"] = np.ravel(mesh.vertices).astype(np.float32)
+    params["faces"] = np.ravel(mesh.faces).astype(np.uint32)
+    params["vertex_normals"] = np.ravel(mesh.normals).astype(np.float32)
+    params.update()
+    return m
+
+
+def scene_dict(mi, spec, meshes, spp: int = 1) -> dict:
+    k = math.isqrt(spp)
+    if spp < 1 or k * k != spp:
+        raise ValueError(f"spp must be a square (1, 4, 9, ...), got {spp}")
+    cam = spec.camera
+    width, height = spec.resolution
+    d = {
+        "type": "scene",
+        "integrator": {"type": "shadebench_local", "ambient_r": spec.ambient[0],
+                       "ambient_g": spec.ambient[1], "ambient_b": spec.ambient[2]},
+        "sensor": {
+            "type": "perspective", "fov": cam.fov_x, "fov_axis": "x", "near_clip": NEAR_CLIP,
+            "to_world": mi.ScalarTransform4f().look_at(origin=list(cam.origin),
+                                                       target=list(cam.target), up=list(cam.up)),
+            "sampler": {"type": "stratified", "sample_count": spp, "jitter": False},
+            "film": {"type": "hdrfilm", "width": width, "height": height,
+                     "rfilter": {"type": "box"}, "pixel_format": "rgba",
+                     "component_format": "float32"},
+        },
+    }
+    for i, (obj, mesh) in enumerate(zip(spec.objects, meshes)):
+        d[f"object_{i}"] = _mesh(mi, f"object_{i}", mesh, obj.material)
+    for i, lt in enumerate(spec.lights):
+        rgb = {"type": "rgb", "value": list(lt.intensity)}
+        if lt.kind == "point":
+            d[f"light_{i}"] = {"type": "point", "position": list(lt.vector), "intensity": rgb}
+        else:
+            d[f"light_{i}"] = {"type": "directional", "direction": list(lt.vector),
+                               "irradiance": rgb}
+    return d

@@ -1,0 +1,81 @@
+"""A scene flattened into the arrays the Numba kernels read, and the shared raster pass.
+
+``SceneArrays`` holds per-triangle world positions and vertex normals, a material table
+(model 0 = Phong ``V.R``, 1 = Blinn ``N.H``; ``ka, kd, ks, n``), a light table (kind
+0 = point with position, 1 = directional with the unit vector *towards* the light; RGB
+intensity), the ambient light and the view. ``prepare_raster`` projects, clips, culls and
+rasterises once per scene; every method then shades the same spans.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .camera import View
+from .clipping import clip_near, front_facing
+from .raster import Raster, rasterise
+
+MODEL_CODES = {"phong": 0, "blinn": 1}
+LIGHT_CODES = {"point": 0, "directional": 1}
+
+
+@dataclass
+class SceneArrays:
+    positions: np.ndarray  # (T, 3, 3)
+    normals: np.ndarray    # (T, 3, 3)
+    material: np.ndarray   # (T,) int64
+    mat_model: np.ndarray  # (M,) int64
+    mat_ka: np.ndarray     # (M,)
+    mat_kd: np.ndarray     # (M, 3)
+    mat_ks: np.ndarray     # (M,)
+    mat_n: np.ndarray      # (M,)
+    light_kind: np.ndarray  # (L,) int64
+    light_vec: np.ndarray   # (L, 3)
+    light_rgb: np.ndarray   # (L, 3)
+    ambient: np.ndarray     # (3,)
+    view: View
+
+    @property
+    def eye(self) -> np.ndarray:
+        return self.view.origin
+
+    @classmethod
+    def from_spec(cls, spec, meshes) -> "SceneArrays":
+        pos, nrm, mat = [], [], []
+        for m, mesh in enumerate(meshes):
+            pos.append(mesh.vertices[mesh.faces])
+            nrm.append(mesh.normals[mesh.faces])
+            mat.append(np.full(len(mesh.faces), m, dtype=np.int64))
+        mats = [o.material for o in spec.objects]
+        vec = []
+        for lt in spec.lights:
+            v = np.asarray(lt.vector, float)
+            vec.append(v if lt.kind == "point" else -v / np.linalg.norm(v))
+        return cls(
+            positions=np.concatenate(pos), normals=np.concatenate(nrm), material=np.concatenate(mat),
+            mat_model=np.array([MODEL_CODES[m.model] for m in mats], dtype=np.int64),
+            mat_ka=np.array([m.ka for m in mats]), mat_kd=np.array([m.kd for m in mats]),
+            mat_ks=np.array([m.ks for m in mats]), mat_n=np.array([m.n for m in mats]),
+            light_kind=np.array([LIGHT_CODES[lt.kind] for lt in spec.lights], dtype=np.int64),
+            light_vec=np.array(vec), light_rgb=np.array([lt.intensity for lt in spec.lights]),
+            ambient=np.asarray(spec.ambient, float),
+            view=View.from_camera(spec.camera, *spec.resolution))
+
+    def shading_args(self):
+        """The argument tuple every shading kernel takes after its own."""
+        return (self.mat_model, self.mat_ka, self.mat_kd, self.mat_ks, self.mat_n,
+                self.light_kind, self.light_vec, self.light_rgb, self.ambient, self.eye)
+
+
+def prepare_raster(scene: SceneArrays) -> Raster:
+    """Project, clip at the near plane, cull back faces, walk spans, resolve visibility."""
+    view = scene.view
+    cam = view.to_camera(scene.positions)
+    mat = np.repeat(scene.material[:, None, None].astype(float), 3, axis=1)
+    cam, (pos, nrm, mat), src = clip_near(cam, [scene.positions, scene.normals, mat], view.near)
+    sx, sy, inv_w = view.to_screen(cam)
+    keep = front_facing(sx, sy)
+    return rasterise(np.ascontiguousarray(pos[keep]), np.ascontiguousarray(nrm[keep]),
+                     mat[keep, 0, 0].astype(np.int64), src[keep],
+                     sx[keep], sy[keep], inv_w[keep], view.width, view.height)
