@@ -82,16 +82,21 @@ def _build() -> dict[str, SceneSpec]:
         objects=tuple(colour_objects),
         lights=(Light("directional", (-0.6, -0.5, -1.0), (1.2, 1.2, 1.2)),),
         camera=Camera((0.0, 0.0, 6.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 45.0)))
+    exponent_objects = []
+    for i, n in enumerate(EXPONENTS):
+        row, col = divmod(i, 3)
+        x = (col - 1.0) * 1.3 if row == 0 else (col - 0.5) * 1.3
+        exponent_objects.append(SceneObject(
+            {"kind": "icosphere", "subdivisions": 3, "radius": 0.6},
+            Material("phong", ka=0.1, kd=(0.55, 0.55, 0.7), ks=0.6, n=n),
+            {"translate": (x, 0.68 - 1.36 * row, 0.0)}))
     scenes.append(SceneSpec(
         name="exponents", description="five 1 280-triangle spheres, Phong n = "
                                       + ", ".join(map(str, EXPONENTS)) + "; point + directional",
-        objects=tuple(SceneObject({"kind": "icosphere", "subdivisions": 3, "radius": 0.45},
-                                  Material("phong", ka=0.1, kd=(0.55, 0.55, 0.7), ks=0.6, n=n),
-                                  {"translate": ((i - 2) * 1.0, 0.0, 0.0)})
-                      for i, n in enumerate(EXPONENTS)),
+        objects=tuple(exponent_objects),
         lights=(Light("point", (0.0, 2.0, 5.0), (30.0, 30.0, 30.0)),
                 Light("directional", (1.0, -1.0, -0.5), (0.3, 0.3, 0.3))),
-        camera=Camera((0.0, 0.0, 6.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 45.0)))
+        camera=Camera((0.0, 0.0, 5.5), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 45.0)))
     scenes.append(SceneSpec(
         name="near", description="long cylinder receding from a close camera (depth ratio"
                                  " ~7 within side triangles), Blinn n=40, point light",

@@ -27,7 +27,7 @@ class MethodInfo:
     thesis_ids: tuple
     family: str
     description: str
-    nmse_bound: float
+    nmse_bound: float | None  # declared max NMSE vs the reference on every corpus scene
     params: dict = field(default_factory=dict)
 
     def with_params(self, **params) -> "MethodInfo":
@@ -72,13 +72,16 @@ _loaded = False
 
 
 def register_method(name: str, *, thesis_ids=(), family: str, description: str,
-                    nmse_bound: float):
-    """Decorator: register ``shade(scene, raster, out, **params)`` under ``name``."""
+                    nmse_bound: float | None):
+    """Decorator: register ``shade(scene, raster, out, **params)`` under ``name``.
+    ``nmse_bound``: the NMSE the method promises on every corpus scene (None: no promise,
+    as for flat and Gouraud shading, which are not approximations of Phong shading)."""
     def deco(fn):
         if name in _METHODS and _METHODS[name].shade.__qualname__ != fn.__qualname__:
             raise RegistryError(f"method {name!r} registered twice")
         _METHODS[name] = MethodInfo(name, fn, tuple(thesis_ids), family, description,
-                                    float(nmse_bound), _defaults(fn))
+                                    None if nmse_bound is None else float(nmse_bound),
+                                    _defaults(fn))
         return fn
     return deco
 
@@ -153,7 +156,7 @@ def get_method(spec: str) -> MethodInfo:
             return obj
         if callable(obj):
             return MethodInfo(spec, obj, (), "external", (obj.__doc__ or "").strip().split("\n")[0],
-                              float("inf"), _defaults(obj))
+                              None, _defaults(obj))
         raise RegistryError(f"method {spec!r}: {obj_name!r} is not callable")
     raise RegistryError(f"unknown method {spec!r}; registered: {', '.join(sorted(_METHODS))}"
                         " (or give module:function)")

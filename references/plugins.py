@@ -27,6 +27,7 @@ def register(mi):
     import drjit as dr
 
     variant = mi.variant()
+    scalar = not dr.is_jit_v(mi.Float)
     if variant in _registered:
         return
     _registered.add(variant)
@@ -94,6 +95,8 @@ def register(mi):
         def sample(self, scene, sampler, ray, medium=None, active=True):
             si = scene.ray_intersect(ray, active)
             valid = active & si.is_valid()
+            if scalar and not valid:  # scalar variants: a miss has no BSDF to call
+                return mi.Color3f(0.0), False, []
             bsdf = si.bsdf(ray)
             ctx = mi.BSDFContext()
             result = self.ambient * bsdf.eval_diffuse_reflectance(si, valid)

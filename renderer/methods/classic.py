@@ -139,13 +139,13 @@ def phong(scene, raster, out, perspective: bool = True):
     phong_kernel(*_raster_args(raster), bool(perspective), *scene.shading_args(), out)
 
 
-@register_method("gouraud", thesis_ids=("C-G1",), family="classic", nmse_bound=0.05,
+@register_method("gouraud", thesis_ids=("C-G1",), family="classic", nmse_bound=None,
                  description="Gouraud shading: model at vertices, constant per-triangle increments")
 def gouraud(scene, raster, out, perspective: bool = True):
     gouraud_kernel(*_raster_args(raster), bool(perspective), *scene.shading_args(), out)
 
 
-@register_method("flat", thesis_ids=(), family="classic", nmse_bound=0.5,
+@register_method("flat", thesis_ids=(), family="classic", nmse_bound=None,
                  description="flat shading: one colour per triangle (face normal at the centroid)")
 def flat(scene, raster, out):
     flat_kernel(raster.ids, raster.positions, raster.material, raster.span_start, raster.span_y,

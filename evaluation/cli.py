@@ -1,0 +1,272 @@
+"""The ``shadebench`` command line.
+
+    shadebench report [--quick]                 regenerate reports/REPORT.md and index.html
+    shadebench score METHOD [--scene S ...]     score one method on the corpus (--json)
+    shadebench render METHOD SCENE -o F.exr     render one frame with the rasteriser
+    shadebench reference SCENE -o F.exr         render (or fetch cached) Mitsuba reference
+    shadebench list methods|scenes|claims       what is registered (--json)
+    shadebench scene NAME --json                a scene's full spec (--export-mesh F.ply)
+    shadebench claim ID                         measure one thesis claim (--json)
+
+Progress goes to stderr; results to stdout. Errors name the problem and exit with 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from .scenes import SceneError
+
+
+class UsageError(Exception):
+    pass
+
+
+def _log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _parse_params(items) -> dict:
+    params = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise UsageError(f"--param {item!r}: expected KEY=VALUE")
+        low = value.lower()
+        if low in ("true", "false"):
+            params[key] = low == "true"
+        else:
+            try:
+                params[key] = json.loads(value)
+            except json.JSONDecodeError:
+                params[key] = value
+    return params
+
+
+def _method(args):
+    from .registry import get_method
+    m = get_method(args.method)
+    return m.with_params(**_parse_params(getattr(args, "param", None)))
+
+
+def _specs(names, quick):
+    from .corpus import get_scene, scene_names
+    return [get_scene(n, quick) for n in (names or scene_names())]
+
+
+def _jsonable(obj):
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None if math.isnan(obj) else ("inf" if obj > 0 else "-inf")
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    return obj
+
+
+def cmd_score(args):
+    from .runner import score
+    method = _method(args)
+    records = score([method], _specs(args.scene, args.quick), repeats=args.repeats,
+                    use_cache=not args.no_cache, with_flip=args.flip, log=_log)
+    if args.json:
+        print(json.dumps(_jsonable(records), indent=1))
+        return 0
+    cols = ["scene", "nmse", "nmse_interior", "coverage_mismatch", "psnr", "ssim", "max_abs",
+            "time_ms", "time_ms_spread"]
+    import pandas as pd
+    print(pd.DataFrame(records)[cols].to_string(index=False))
+    return 0
+
+
+def cmd_render(args):
+    from .image_io import write_exr
+    from .runner import prepare, render
+    method = _method(args)
+    spec = _specs([args.scene], args.quick)[0]
+    prep = prepare(spec)
+    img = render(method, prep)
+    write_exr(args.output, img, (prep.raster.ids >= 0).astype(float),
+              {"method": method.label, "scene": spec.name, "scene_hash": spec.hash})
+    _log(f"wrote {args.output} ({spec.resolution[0]}x{spec.resolution[1]}, {method.label})")
+    return 0
+
+
+def cmd_reference(args):
+    from references.render import render_reference
+    from .image_io import write_exr
+    spec = _specs([args.scene], args.quick)[0]
+    ref = render_reference(spec, spp=args.spp, log=_log, use_cache=not args.no_cache)
+    write_exr(args.output, ref.rgb, ref.alpha, ref.meta)
+    _log(f"wrote {args.output} ({'cached' if ref.cached else 'rendered'}, {ref.meta['variant']})")
+    return 0
+
+
+def cmd_list(args):
+    from .corpus import CORPUS
+    from .registry import claims, methods
+    if args.what == "methods":
+        rows = [{k: v for k, v in m.as_record().items()} for m in methods().values()]
+    elif args.what == "scenes":
+        rows = [{"name": s.name, "hash": s.hash, "description": s.description,
+                 "resolution": list(s.resolution)} for s in CORPUS.values()]
+    else:
+        rows = [c.as_record() for c in claims().values()]
+    if args.json:
+        print(json.dumps(rows, indent=1))
+    else:
+        for r in rows:
+            name = r.get("name", r.get("id"))
+            extra = r.get("description", "")
+            ids = r.get("thesis_ids")
+            print(f"{name:<14} {('[' + ', '.join(ids) + '] ') if ids else ''}{extra}")
+    return 0
+
+
+def cmd_scene(args):
+    from .geometry import export_ply, scene_meshes
+    spec = _specs([args.name], args.quick)[0]
+    meshes = scene_meshes(spec)
+    if args.export_mesh:
+        if len(meshes) == 1:
+            export_ply(meshes[0], args.export_mesh)
+        else:  # several objects: one file, all meshes concatenated
+            import numpy as np
+            from .geometry import Mesh
+            offs = np.cumsum([0] + [len(m.vertices) for m in meshes[:-1]])
+            export_ply(Mesh(np.concatenate([m.vertices for m in meshes]),
+                            np.concatenate([m.faces + o for m, o in zip(meshes, offs)]),
+                            np.concatenate([m.normals for m in meshes])), args.export_mesh)
+        _log(f"wrote {args.export_mesh}")
+    data = {**spec.to_dict(), "hash": spec.hash,
+            "triangles": [m.triangle_count for m in meshes],
+            "units": {"camera": "world units, fov_x in degrees",
+                      "lights": "point: position, intensity (inverse-square); "
+                                "directional: direction of travel, irradiance"}}
+    if args.json:
+        print(json.dumps(data, indent=1))
+    else:
+        print(f"{spec.name}: {spec.description}\n  hash {spec.hash}, {sum(data['triangles'])}"
+              f" triangles, {spec.resolution[0]}x{spec.resolution[1]}")
+        print(f"  camera {spec.camera}")
+        for lt in spec.lights:
+            print(f"  light {lt}")
+        for ob in spec.objects:
+            print(f"  object {ob.geometry} {ob.material}")
+    return 0
+
+
+def cmd_claim(args):
+    from .registry import get_claim
+    claim = get_claim(args.id)
+    res = claim.measure(quick=args.quick, log=_log)
+    rec = {"id": claim.id, "thesis": claim.thesis, "measured": res.measured,
+           "spread": res.spread, "unit": res.unit, "definition": res.definition,
+           "verdict": res.verdict, "detail": res.detail}
+    if args.json:
+        print(json.dumps(_jsonable(rec), indent=1))
+    else:
+        print(f"{claim.id}: {claim.description}\n  thesis:     {claim.thesis}\n"
+              f"  measured:   {res.measured} {res.unit} (spread {res.spread})\n"
+              f"  definition: {res.definition}\n  verdict:    {res.verdict}")
+        if res.detail:
+            print(f"  detail:     {res.detail}")
+    return 0
+
+
+def cmd_report(args):
+    from reports.build import build_report
+    build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
+                 use_cache=not args.no_cache, log=_log)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="shadebench", description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter,
+                                epilog="Run 'shadebench COMMAND --help' for each command.")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def common(sp, quick=True):
+        if quick:
+            sp.add_argument("--quick", action="store_true",
+                            help="use the quick 128x128 resolution instead of 512x512")
+
+    sp = sub.add_parser("report", help="regenerate the comparison report",
+                        description="Render references (cached) and every registered method on"
+                        " every scene; write REPORT.md and index.html with images.")
+    common(sp)
+    sp.add_argument("--out", default=None, help="output directory (default: reports/ of the"
+                    " checkout)")
+    sp.add_argument("--repeats", type=int, default=None, help="timed repeats per method and scene")
+    sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
+    sp.set_defaults(func=cmd_report)
+
+    sp = sub.add_parser("score", help="score one method on the corpus",
+                        description="Score METHOD (a registered name or module:function) on"
+                        " the corpus scenes against the Mitsuba references.")
+    sp.add_argument("method")
+    sp.add_argument("--scene", action="append", help="scene name or .json spec (repeatable;"
+                    " default: the whole corpus)")
+    sp.add_argument("--param", action="append", metavar="KEY=VALUE", help="method parameter")
+    sp.add_argument("--json", action="store_true", help="print the records as JSON")
+    sp.add_argument("--repeats", type=int, default=7, help="timed repeats (default 7)")
+    sp.add_argument("--flip", action="store_true", help="also compute mean FLIP")
+    sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
+    common(sp)
+    sp.set_defaults(func=cmd_score)
+
+    sp = sub.add_parser("render", help="render one frame with the rasteriser")
+    sp.add_argument("method")
+    sp.add_argument("scene")
+    sp.add_argument("-o", "--output", required=True, help="output .exr (RGB + coverage alpha)")
+    sp.add_argument("--param", action="append", metavar="KEY=VALUE", help="method parameter")
+    common(sp)
+    sp.set_defaults(func=cmd_render)
+
+    sp = sub.add_parser("reference", help="render a Mitsuba 3 reference image")
+    sp.add_argument("scene")
+    sp.add_argument("-o", "--output", required=True, help="output .exr (RGB + alpha)")
+    sp.add_argument("--spp", type=int, default=1, help="samples per pixel, a square (default 1)")
+    sp.add_argument("--no-cache", action="store_true", help="render even if cached")
+    common(sp)
+    sp.set_defaults(func=cmd_reference)
+
+    sp = sub.add_parser("list", help="list registered methods, scenes or claims")
+    sp.add_argument("what", choices=["methods", "scenes", "claims"])
+    sp.add_argument("--json", action="store_true")
+    sp.set_defaults(func=cmd_list)
+
+    sp = sub.add_parser("scene", help="show a scene's full spec")
+    sp.add_argument("name", help="corpus scene name or .json spec file")
+    sp.add_argument("--json", action="store_true")
+    sp.add_argument("--export-mesh", metavar="FILE.ply", help="write the world-space mesh")
+    common(sp)
+    sp.set_defaults(func=cmd_scene)
+
+    sp = sub.add_parser("claim", help="measure one thesis claim")
+    sp.add_argument("id")
+    sp.add_argument("--json", action="store_true")
+    common(sp)
+    sp.set_defaults(func=cmd_claim)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    from .registry import RegistryError
+    try:
+        return args.func(args)
+    except (SceneError, RegistryError, UsageError, ValueError, OSError) as e:
+        print(f"shadebench: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("shadebench: interrupted (completed results are cached; run again to resume)",
+              file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

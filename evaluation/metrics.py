@@ -1,0 +1,99 @@
+"""Image error metrics on explicit masks.
+
+Masks (boolean ``(H, W)``):
+
+- ``both``: covered in the method's image (``ids >= 0``) and the reference (``alpha > 0.5``);
+- ``interior``: ``both`` eroded by one pixel (3x3), i.e. away from silhouettes;
+- ``silhouette``: ``both`` minus ``interior``;
+- ``coverage_mismatch``: the count of pixels covered in exactly one of the two.
+
+Metrics over the masked pixels ``M`` and all three channels:
+
+- NMSE, the thesis's image metric: ``sum (I - I_ref)^2 / sum I_ref^2`` (equals the square of
+  scikit-image's ``normalized_root_mse(..., normalization='euclidean')``);
+- ``max_abs = max |I - I_ref|``;
+- PSNR ``= 10 log10(peak^2 / MSE)`` with ``peak = max I_ref`` over ``M``;
+- SSIM (Wang et al. 2004, scikit-image's ``structural_similarity``, 7x7 window, data range
+  ``peak``), the SSIM map averaged over ``M`` less the 3-pixel image border (as scikit-image's
+  mean does);
+- optionally FLIP (Andersson et al. 2020, ``flip-evaluator``, LDR mode on the images clipped
+  to [0, 1]), the mean of the FLIP map over ``M``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from skimage.metrics import structural_similarity
+from skimage.morphology import erosion
+
+
+_SSIM_PAD = 3  # (7 - 1) / 2 for the 7x7 window
+
+
+def masks(ids: np.ndarray, ref_alpha: np.ndarray) -> dict:
+    ours = ids >= 0
+    theirs = ref_alpha > 0.5
+    both = ours & theirs
+    interior = erosion(both, np.ones((3, 3), bool))
+    return {"both": both, "interior": interior, "silhouette": both & ~interior,
+            "mismatch": ours ^ theirs}
+
+
+def nmse(img, ref, mask) -> float:
+    num = float(((img[mask] - ref[mask]) ** 2).sum())
+    den = float((ref[mask] ** 2).sum())
+    return num / den if den > 0 else (0.0 if num == 0 else math.inf)
+
+
+def max_abs(img, ref, mask) -> float:
+    return float(np.abs(img[mask] - ref[mask]).max()) if mask.any() else 0.0
+
+
+def psnr(img, ref, mask) -> float:
+    if not mask.any():
+        return math.nan
+    mse = float(((img[mask] - ref[mask]) ** 2).mean())
+    peak = float(ref[mask].max())
+    return math.inf if mse == 0 else 10.0 * math.log10(peak * peak / mse)
+
+
+def ssim(img, ref, mask) -> float:
+    if not mask.any():
+        return math.nan
+    peak = float(ref[mask].max()) or 1.0
+    _, smap = structural_similarity(ref, img, channel_axis=-1, data_range=peak, full=True)
+    inner = np.zeros_like(mask)
+    inner[_SSIM_PAD:-_SSIM_PAD, _SSIM_PAD:-_SSIM_PAD] = True  # skimage's mean crops this border
+    sel = mask & inner
+    return float(smap.mean(axis=-1)[sel].mean()) if sel.any() else math.nan
+
+
+def flip(img, ref, mask) -> float:
+    """Mean FLIP over the mask; NaN when ``flip-evaluator`` is not installed."""
+    try:
+        import flip_evaluator
+    except ImportError:
+        return math.nan
+    fmap, _, _ = flip_evaluator.evaluate(np.clip(ref, 0, 1).astype(np.float32),
+                                         np.clip(img, 0, 1).astype(np.float32), "LDR",
+                                         applyMagma=False)
+    return float(np.asarray(fmap)[mask].mean())
+
+
+def score_image(img, ref_rgb, ref_alpha, ids, with_flip: bool = False) -> dict:
+    """The metric record of one image against its reference."""
+    m = masks(ids, ref_alpha)
+    both, interior = m["both"], m["interior"]
+    rec = {"nmse": nmse(img, ref_rgb, both),
+           "nmse_interior": nmse(img, ref_rgb, interior),
+           "nmse_silhouette": nmse(img, ref_rgb, m["silhouette"]),
+           "coverage_mismatch": int(m["mismatch"].sum()),
+           "pixels": int(both.sum()),
+           "max_abs": max_abs(img, ref_rgb, both),
+           "psnr": psnr(img, ref_rgb, both),
+           "ssim": ssim(img, ref_rgb, both),
+           "finite": bool(np.isfinite(img).all())}
+    if with_flip:
+        rec["flip"] = flip(img, ref_rgb, both)
+    return rec

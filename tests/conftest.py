@@ -1,0 +1,28 @@
+import os
+import tempfile
+
+import numpy as np
+import pytest
+
+# Each test session gets its own cache, so tests never read results of another code version.
+os.environ.setdefault("SHADEBENCH_CACHE", tempfile.mkdtemp(prefix="shadebench-test-cache-"))
+
+
+@pytest.fixture(scope="session")
+def quick_specs():
+    from evaluation.corpus import get_scene, scene_names
+    return {n: get_scene(n, quick=True) for n in scene_names()}
+
+
+@pytest.fixture(scope="session")
+def prepared(quick_specs):
+    from evaluation.runner import prepare
+    return {n: prepare(s) for n, s in quick_specs.items()}
+
+
+def render_method(name, prep, **params):
+    from evaluation.registry import get_method
+    m = get_method(name).with_params(**params)
+    out = np.zeros((prep.raster.height, prep.raster.width, 3))
+    m.shade(prep.scene, prep.raster, out, **m.params)
+    return out

@@ -1,0 +1,123 @@
+"""The command line: every subcommand, JSON shapes, and clear errors with exit code 2."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from evaluation.cli import main
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_help_for_every_command():
+    for cmd in ("report", "score", "render", "reference", "list", "scene", "claim"):
+        proc = subprocess.run([sys.executable, "-m", "evaluation.cli", cmd, "--help"],
+                              capture_output=True, text=True)
+        assert proc.returncode == 0 and "usage: shadebench" in proc.stdout
+
+
+def test_console_script_is_installed():
+    proc = subprocess.run(["shadebench", "list", "scenes"], capture_output=True, text=True)
+    assert proc.returncode == 0 and "sphere-low" in proc.stdout
+
+
+def test_list(capsys):
+    code, out, _ = run(capsys, "list", "methods", "--json")
+    rows = json.loads(out)
+    assert code == 0 and {"phong", "gouraud", "flat"} <= {r["name"] for r in rows}
+    assert all({"name", "thesis_ids", "family", "description"} <= set(r) for r in rows)
+    code, out, _ = run(capsys, "list", "claims", "--json")
+    assert code == 0 and all({"id", "thesis", "description"} <= set(r) for r in json.loads(out))
+    code, out, _ = run(capsys, "list", "scenes")
+    assert code == 0 and "exponents" in out
+
+
+def test_score_json(capsys):
+    code, out, err = run(capsys, "score", "phong", "--scene", "sphere-low", "--scene", "torus",
+                         "--quick", "--json", "--repeats", "3")
+    assert code == 0, err
+    recs = json.loads(out)
+    assert [r["scene"] for r in recs] == ["sphere-low", "torus"]
+    for r in recs:
+        assert {"scene", "method", "nmse", "coverage_mismatch", "psnr", "ssim", "max_abs",
+                "time_ms", "time_ms_spread"} <= set(r)
+        assert r["nmse"] <= 1e-6 and r["time_ms"] > 0
+    assert "[1/2]" in err and "[2/2]" in err  # progress on stderr
+
+
+def test_score_external_method_and_params(capsys):
+    code, out, err = run(capsys, "score", "renderer.methods.classic:gouraud", "--scene",
+                         "sphere-low", "--quick", "--json", "--param", "perspective=false",
+                         "--repeats", "2")
+    assert code == 0, err
+    assert json.loads(out)[0]["params"] == {"perspective": False}
+
+
+def test_render_and_reference(tmp_path, capsys):
+    from evaluation.image_io import read_exr
+    code, _, err = run(capsys, "render", "flat", "cylinder", "--quick", "-o", str(tmp_path / "f.exr"))
+    assert code == 0, err
+    rgb, alpha, meta = read_exr(tmp_path / "f.exr")
+    assert rgb.shape == (128, 128, 3) and meta["method"] == "flat" and alpha.max() == 1
+    code, _, err = run(capsys, "reference", "cylinder", "--quick", "-o", str(tmp_path / "r.exr"))
+    assert code == 0, err
+    ref, ralpha, _ = read_exr(tmp_path / "r.exr")
+    assert np.array_equal(ralpha, alpha)
+
+
+def test_scene_json_and_export(tmp_path, capsys):
+    code, out, _ = run(capsys, "scene", "near", "--json", "--export-mesh", str(tmp_path / "m.ply"))
+    data = json.loads(out)
+    assert code == 0 and data["camera"]["fov_x"] == 60.0 and data["lights"][0]["kind"] == "point"
+    assert (tmp_path / "m.ply").stat().st_size > 0
+    # the written spec is itself a valid scene file
+    spec_path = tmp_path / "near.json"
+    spec_path.write_text(out)
+    code, out2, _ = run(capsys, "scene", str(spec_path), "--json")
+    assert code == 0 and json.loads(out2)["hash"] == data["hash"]
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["score", "phong", "--scene", "nope"], "unknown scene 'nope'"),
+    (["score", "nomethod"], "unknown method 'nomethod'"),
+    (["score", "nosuchmodule:fn"], "cannot import module"),
+    (["score", "phong", "--param", "bogus=1", "--scene", "sphere-low"], "unknown parameter"),
+    (["claim", "C-NOPE"], "unknown claim"),
+    (["reference", "sphere-low", "--spp", "2", "-o", "/tmp/x.exr"], "square"),
+])
+def test_bad_input_exits_2_with_message(capsys, argv, message):
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and message in err
+
+
+def test_bad_scene_files_exit_2(tmp_path, capsys):
+    bad_mesh = tmp_path / "broken.obj"
+    bad_mesh.write_text("this is not a mesh\nf 1 2 3\n")
+    spec = json.loads(subprocess.run([sys.executable, "-m", "evaluation.cli", "scene", "sphere-low",
+                                      "--json"], capture_output=True, text=True).stdout)
+    spec["objects"][0]["geometry"] = {"kind": "mesh", "path": "broken.obj"}
+    (tmp_path / "s.json").write_text(json.dumps(spec))
+    code, _, err = run(capsys, "score", "phong", "--scene", str(tmp_path / "s.json"), "--quick")
+    assert code == 2 and "broken.obj" in err
+    spec["objects"][0]["geometry"] = {"kind": "icosphere"}
+    spec["objects"][0]["material"]["n"] = 0
+    (tmp_path / "s.json").write_text(json.dumps(spec))
+    code, _, err = run(capsys, "score", "phong", "--scene", str(tmp_path / "s.json"))
+    assert code == 2 and "exponent must be positive" in err and "s.json" in err
+
+
+def test_report_quick(tmp_path, capsys):
+    code, _, err = run(capsys, "report", "--quick", "--out", str(tmp_path), "--repeats", "2")
+    assert code == 0, err
+    md = (tmp_path / "REPORT.md").read_text()
+    assert "NMSE against the Mitsuba reference" in md
+    assert "llvm_ad_rgb" in md or "scalar_rgb" in md
+    html = (tmp_path / "index.html").read_text()
+    for img in ("img/sphere-low-reference.png", "img/sphere-low-gouraud-error.png"):
+        assert img in md and img in html and (tmp_path / img).exists()
