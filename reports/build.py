@@ -167,6 +167,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     mismatch = df.pivot(index="scene", columns="method", values="coverage_mismatch").loc[nmse.index]
     df["time"] = df.apply(_fmt_time, axis=1)
     timing = df.pivot(index="scene", columns="method", values="time").loc[nmse.index]
+    first_call = df.pivot(index="scene", columns="method", values="first_call_ms").loc[nmse.index]
     psnr_tab = df.pivot(index="scene", columns="method", values="psnr").loc[nmse.index]
     ssim_tab = df.pivot(index="scene", columns="method", values="ssim").loc[nmse.index]
     scenes_tab = pd.DataFrame([{"scene": s.name, "triangles": int(df[df.scene == s.name].triangles.iloc[0]),
@@ -216,7 +217,9 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
            "![NMSE vs density](img/nmse-vs-density.png)", "",
            "## PSNR (dB)", "", _md_table(psnr_tab, ".1f"), "",
            "## SSIM (averaged over the covered pixels)", "", _md_table(ssim_tab, ".5f"), "",
-           "## Shading time, ms (median ± IQR)", "", _md_table(timing), ""]
+           "## Shading time, ms (median ± IQR)", "", _md_table(timing), "",
+           "### First call, ms (Numba compile, or load from its on-disk cache; not in the times above)",
+           "", _md_table(first_call, ".1f"), ""]
     if claims_tab is not None:
         md += ["## Thesis claims", "", _md_table(claims_tab), ""]
     md += ["## Images", "", "Per scene: reference, then each method and its error heat map"
@@ -242,7 +245,8 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
              "<h3>NMSE against mesh density</h3><img src='img/nmse-vs-density.png'>",
              "<h2>PSNR (dB)</h2>", table_html(psnr_tab, "{:.1f}"),
              "<h2>SSIM</h2>", table_html(ssim_tab, "{:.5f}"),
-             "<h2>Shading time, ms (median ± IQR)</h2>", timing.to_html(border=0, classes="t")]
+             "<h2>Shading time, ms (median ± IQR)</h2>", timing.to_html(border=0, classes="t"),
+             "<h3>First call, ms (Numba compile or cache load)</h3>", table_html(first_call, "{:.1f}")]
     if claims_tab is not None:
         body += ["<h2>Thesis claims</h2>", claims_tab.to_html(border=0, classes="t")]
     body += ["<h2>Images</h2><img src='img/error-scale.png'>"]

@@ -4,7 +4,7 @@
 # scalar_rgb), then the Python package with its test and FLIP extras.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if ! ls /usr/lib/x86_64-linux-gnu/libLLVM-19.so* /usr/lib/llvm-19/lib/libLLVM*.so* >/dev/null 2>&1; then
+if ! compgen -G "/usr/lib/*/libLLVM-19.so*" >/dev/null && ! compgen -G "/usr/lib/llvm-19/lib/libLLVM*.so*" >/dev/null; then
   if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
     echo "[install] apt-get install libllvm19 (for Mitsuba's llvm_ad_rgb variant)"
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libllvm19 >/dev/null \
