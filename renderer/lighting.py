@@ -1,4 +1,4 @@
-"""The illumination model both renderers evaluate, as a Numba scalar function.
+"""The illumination model in vectorised NumPy: the test oracle for :mod:`renderer.shading`.
 
 Per RGB channel, with unit normal ``N``, unit view vector ``V = normalise(eye - P)``::
 
@@ -7,57 +7,11 @@ Per RGB channel, with unit normal ``N``, unit view vector ``V = normalise(eye - 
 ``s = V.R = 2 (N.L)(N.V) - L.V`` (Phong, ``R`` the reflection of ``L``) or
 ``s = N.H``, ``H = normalise(L + V)`` (Blinn); ``s <= 0`` gives no highlight.
 ``E_l = I_l / d^2`` and ``L = (P_l - P)/d`` for a point light, ``E_l`` and the fixed ``L``
-for a directional one. ``spec(s, n) = s^n`` is thesis method ``B0`` (exact ``pow``).
+for a directional one; ``s^n`` exact (thesis ``B0``).
 """
 from __future__ import annotations
 
-import math
-
-import numba
 import numpy as np
-
-
-@numba.njit(cache=True, inline="always")
-def spec_pow(s, n):
-    """B0: the exact specular term ``s^n``."""
-    return s ** n
-
-
-@numba.njit(cache=True)
-def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, mat_n,
-                light_kind, light_vec, light_rgb, ambient, eye):
-    """RGB radiance at world point P with unit normal N for material ``m``."""
-    vx, vy, vz = eye[0] - px, eye[1] - py, eye[2] - pz
-    inv = 1.0 / math.sqrt(vx * vx + vy * vy + vz * vz)
-    vx, vy, vz = vx * inv, vy * inv, vz * inv
-    ka = mat_ka[m]
-    kr, kg, kb = mat_kd[m, 0], mat_kd[m, 1], mat_kd[m, 2]
-    ks, n, blinn = mat_ks[m], mat_n[m], mat_model[m] == 1
-    r, g, b = ka * kr * ambient[0], ka * kg * ambient[1], ka * kb * ambient[2]
-    for li in range(light_kind.shape[0]):
-        if light_kind[li] == 0:
-            lx, ly, lz = light_vec[li, 0] - px, light_vec[li, 1] - py, light_vec[li, 2] - pz
-            d2 = lx * lx + ly * ly + lz * lz
-            inv = 1.0 / math.sqrt(d2)
-            lx, ly, lz = lx * inv, ly * inv, lz * inv
-            att = 1.0 / d2
-        else:
-            lx, ly, lz = light_vec[li, 0], light_vec[li, 1], light_vec[li, 2]
-            att = 1.0
-        ndl = nx * lx + ny * ly + nz * lz
-        if ndl <= 0.0:
-            continue
-        if blinn:
-            hx, hy, hz = lx + vx, ly + vy, lz + vz
-            hn = math.sqrt(hx * hx + hy * hy + hz * hz)
-            s = (nx * hx + ny * hy + nz * hz) / hn if hn > 0.0 else 0.0
-        else:
-            s = 2.0 * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
-        spec = ks * spec_pow(s, n) if s > 0.0 else 0.0
-        r += att * light_rgb[li, 0] * (kr * ndl + spec)
-        g += att * light_rgb[li, 1] * (kg * ndl + spec)
-        b += att * light_rgb[li, 2] * (kb * ndl + spec)
-    return r, g, b
 
 
 def shade_numpy(P, N, m, scene):

@@ -62,11 +62,6 @@ class SceneArrays:
             ambient=np.asarray(spec.ambient, float),
             view=View.from_camera(spec.camera, *spec.resolution))
 
-    def shading_args(self):
-        """The argument tuple every shading kernel takes after its own."""
-        return (self.mat_model, self.mat_ka, self.mat_kd, self.mat_ks, self.mat_n,
-                self.light_kind, self.light_vec, self.light_rgb, self.ambient, self.eye)
-
 
 def prepare_raster(scene: SceneArrays) -> Raster:
     """Project, clip at the near plane, cull back faces, walk spans, resolve visibility."""

@@ -1,0 +1,61 @@
+"""Kernel configurations: :mod:`renderer.shading` compiled with a chosen specular function
+(``B*`` of :mod:`renderer.specular`) and dtype, and the arrays it reads, cast once.
+
+``kernels(spec="b0", dtype="float64")`` returns a module with ``phong_kernel``,
+``gouraud_kernel``, ``flat_kernel``; ``args(scene, raster, spec, dtype)`` the argument tuples.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import shading, specular
+from .codegen import instantiate
+
+DTYPES = {"float64": np.float64, "float32": np.float32}
+
+
+def _check(spec: str, dtype: str):
+    if spec not in specular.FUNCTIONS:
+        raise ValueError(f"unknown specular function {spec!r}; known: {', '.join(specular.FUNCTIONS)}")
+    if dtype not in DTYPES:
+        raise ValueError(f"dtype must be float32 or float64, got {dtype!r}")
+
+
+def specular_module(dtype: str = "float64"):
+    if dtype == "float64":
+        return specular
+    return instantiate(specular, {"# codegen: dtype line": f"F = np.{dtype}"})
+
+
+def kernels(spec: str = "b0", dtype: str = "float64"):
+    _check(spec, dtype)
+    if spec == "b0" and dtype == "float64":
+        return shading
+    fn = specular.FUNCTIONS[spec].scalar.py_func.__name__
+    src = specular_module(dtype).__name__ if dtype != "float64" else "renderer.specular"
+    return instantiate(shading, {"# codegen: specular": f"from {src} import F, {fn} as spec_fn"})
+
+
+def _memo(obj, key, make):
+    store = obj.__dict__.setdefault("_cast_memo", {})
+    if key not in store:
+        store[key] = make()
+    return store[key]
+
+
+def raster_args(raster, dtype: str = "float64"):
+    f = DTYPES[dtype]
+    return _memo(raster, ("raster", dtype), lambda: (
+        raster.ids, raster.planes.astype(f), raster.inv_w.astype(f), raster.positions.astype(f),
+        raster.normals.astype(f), raster.material, raster.span_start, raster.span_y,
+        raster.span_x0, raster.span_x1))
+
+
+def shading_args(scene, spec: str = "b0", dtype: str = "float64"):
+    f = DTYPES[dtype]
+    setup = specular.FUNCTIONS[spec].setup
+    return _memo(scene, ("shading", spec, dtype), lambda: (
+        scene.mat_model, scene.mat_ka.astype(f), scene.mat_kd.astype(f), scene.mat_ks.astype(f),
+        np.stack([setup(n) for n in scene.mat_n]).astype(f), scene.light_kind,
+        scene.light_vec.astype(f), scene.light_rgb.astype(f), scene.ambient.astype(f),
+        scene.eye.astype(f)))

@@ -1,0 +1,31 @@
+"""Phong shading (per-pixel normalised normals, ``V0``) with each approximation of the
+specular term in place of ``pow`` (thesis chapter 2, ``B1``-``B8``; :mod:`renderer.specular`).
+The references keep the exact ``cos^n``, so the NMSE is the approximation's own error."""
+from __future__ import annotations
+
+from evaluation.registry import register_method
+from renderer.kernels import kernels, raster_args, shading_args
+from renderer.specular import FUNCTIONS
+
+# A gross-error guard, not the thesis's claim: C-B9 (visual identity, NMSE <= 0.00025, for
+# all but B2) is measured and judged by the claim, which may fail; the conformance tests
+# only check that no approximation is broken outright.
+NMSE_GUARD = 1e-2
+
+
+def _make(key):
+    def shade(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
+        kernels(key, dtype).phong_kernel(*raster_args(raster, dtype), bool(perspective),
+                                         *shading_args(scene, key, dtype), out)
+    shade.__name__ = shade.__qualname__ = f"phong_{key}"
+    shade.__doc__ = f"Phong shading with {FUNCTIONS[key].thesis_id} ({FUNCTIONS[key].title})."
+    return shade
+
+
+for _key, _fn in FUNCTIONS.items():
+    if _key == "b0":
+        continue
+    globals()[f"phong_{_key}"] = register_method(
+        f"phong-{_key}", thesis_ids=(_fn.thesis_id, "V0"), family="specular",
+        nmse_bound=NMSE_GUARD,
+        description=f"Phong shading with {_fn.thesis_id}: {_fn.title}")(_make(_key))

@@ -1,0 +1,175 @@
+"""The illumination model and the classic span kernels, as one kernel template.
+
+Per RGB channel, with unit normal ``N``, unit view vector ``V = normalise(eye - P)``::
+
+    I = ka kd A + sum_l E_l (kd max(N.L, 0) + ks spec(s, c) [N.L > 0])
+
+``s = V.R = 2 (N.L)(N.V) - L.V`` (Phong, ``R`` the reflection of ``L``) or
+``s = N.H``, ``H = normalise(L + V)`` (Blinn). ``E_l = I_l / d^2`` and ``L = (P_l - P)/d`` for a
+point light, ``E_l`` and the fixed ``L`` for a directional one. ``spec`` is a ``B*`` function
+of :mod:`renderer.specular` with the material's coefficients ``c`` (default ``B0``, exact
+``x^n``); :mod:`renderer.kernels` instantiates this module for other functions and dtypes.
+
+Kernels (every one shades only the pixels whose visible triangle it is walking):
+
+- ``phong_kernel``: per pixel the interpolated normal, normalised (sqrt + division): thesis
+  "classic" / ``V0``.
+- ``gouraud_kernel``: the model at the vertices; along a span the constant per-triangle
+  increments of ``I`` (screen-linear) or of ``I/w`` and ``1/w`` (perspective-correct):
+  ``C-G1``.
+- ``flat_kernel``: the model once per triangle, face normal at the centroid.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from renderer.specular import F, b0_pow as spec_fn  # codegen: specular
+
+
+@numba.njit(cache=True)
+def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                light_kind, light_vec, light_rgb, ambient, eye):
+    """RGB radiance at world point P with unit normal N for material ``m``."""
+    vx, vy, vz = eye[0] - px, eye[1] - py, eye[2] - pz
+    inv = F(1.0) / math.sqrt(vx * vx + vy * vy + vz * vz)
+    vx, vy, vz = vx * inv, vy * inv, vz * inv
+    ka = mat_ka[m]
+    kr, kg, kb = mat_kd[m, 0], mat_kd[m, 1], mat_kd[m, 2]
+    ks, blinn = mat_ks[m], mat_model[m] == 1
+    coef = mat_coef[m]
+    r, g, b = ka * kr * ambient[0], ka * kg * ambient[1], ka * kb * ambient[2]
+    for li in range(light_kind.shape[0]):
+        if light_kind[li] == 0:
+            lx, ly, lz = light_vec[li, 0] - px, light_vec[li, 1] - py, light_vec[li, 2] - pz
+            d2 = lx * lx + ly * ly + lz * lz
+            inv = F(1.0) / math.sqrt(d2)
+            lx, ly, lz = lx * inv, ly * inv, lz * inv
+            att = F(1.0) / d2
+        else:
+            lx, ly, lz = light_vec[li, 0], light_vec[li, 1], light_vec[li, 2]
+            att = F(1.0)
+        ndl = nx * lx + ny * ly + nz * lz
+        if ndl <= F(0.0):
+            continue
+        if blinn:
+            hx, hy, hz = lx + vx, ly + vy, lz + vz
+            hn = math.sqrt(hx * hx + hy * hy + hz * hz)
+            s = (nx * hx + ny * hy + nz * hz) / hn if hn > F(0.0) else F(0.0)
+        else:
+            s = F(2.0) * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
+        spec = ks * spec_fn(s, coef) if s > F(0.0) else F(0.0)
+        r += att * light_rgb[li, 0] * (kr * ndl + spec)
+        g += att * light_rgb[li, 1] * (kg * ndl + spec)
+        b += att * light_rgb[li, 2] * (kb * ndl + spec)
+    return r, g, b
+
+
+@numba.njit(cache=True)
+def phong_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
+                 perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
+                 light_rgb, ambient, eye, out):
+    for t in range(planes.shape[0]):
+        m = tri_mat[t]
+        a0, a1, a2 = planes[t, 0, 0], planes[t, 1, 0], planes[t, 2, 0]
+        if perspective:
+            w0, w1, w2 = inv_w[t, 0], inv_w[t, 1], inv_w[t, 2]
+        else:
+            w0, w1, w2 = F(1.0), F(1.0), F(1.0)
+        for k in range(span_start[t], span_start[t + 1]):
+            y = span_y[k]
+            yc = F(y) + F(0.5)
+            xc = F(span_x0[k]) + F(0.5)
+            l0 = a0 * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
+            l1 = a1 * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
+            l2 = a2 * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
+            for x in range(span_x0[k], span_x1[k] + 1):
+                if ids[y, x] == t:
+                    b0, b1, b2 = l0 * w0, l1 * w1, l2 * w2
+                    s = F(1.0) / (b0 + b1 + b2)
+                    b0, b1, b2 = b0 * s, b1 * s, b2 * s
+                    px = b0 * pos[t, 0, 0] + b1 * pos[t, 1, 0] + b2 * pos[t, 2, 0]
+                    py = b0 * pos[t, 0, 1] + b1 * pos[t, 1, 1] + b2 * pos[t, 2, 1]
+                    pz = b0 * pos[t, 0, 2] + b1 * pos[t, 1, 2] + b2 * pos[t, 2, 2]
+                    nx = b0 * nrm[t, 0, 0] + b1 * nrm[t, 1, 0] + b2 * nrm[t, 2, 0]
+                    ny = b0 * nrm[t, 0, 1] + b1 * nrm[t, 1, 1] + b2 * nrm[t, 2, 1]
+                    nz = b0 * nrm[t, 0, 2] + b1 * nrm[t, 1, 2] + b2 * nrm[t, 2, 2]
+                    inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)
+                    r, g, b = shade_point(px, py, pz, nx * inv, ny * inv, nz * inv, m, mat_model,
+                                          mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
+                                          light_rgb, ambient, eye)
+                    out[y, x, 0] = r
+                    out[y, x, 1] = g
+                    out[y, x, 2] = b
+                l0 += a0
+                l1 += a1
+                l2 += a2
+
+
+@numba.njit(cache=True)
+def gouraud_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
+                   perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
+                   light_rgb, ambient, eye, out):
+    weighted = np.empty((3, 4), dtype=F)  # per vertex: w_i * (I_r, I_g, I_b, 1)
+    for t in range(planes.shape[0]):
+        m = tri_mat[t]
+        for i in range(3):
+            nx, ny, nz = nrm[t, i, 0], nrm[t, i, 1], nrm[t, i, 2]
+            inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)
+            r, g, b = shade_point(pos[t, i, 0], pos[t, i, 1], pos[t, i, 2], nx * inv, ny * inv,
+                                  nz * inv, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                                  light_kind, light_vec, light_rgb, ambient, eye)
+            w = inv_w[t, i] if perspective else F(1.0)
+            weighted[i, 0], weighted[i, 1], weighted[i, 2], weighted[i, 3] = w * r, w * g, w * b, w
+        # C-G1: the increments along x are per-triangle constants
+        ir = planes[t, 0, 0] * weighted[0, 0] + planes[t, 1, 0] * weighted[1, 0] + planes[t, 2, 0] * weighted[2, 0]
+        ig = planes[t, 0, 0] * weighted[0, 1] + planes[t, 1, 0] * weighted[1, 1] + planes[t, 2, 0] * weighted[2, 1]
+        ib = planes[t, 0, 0] * weighted[0, 2] + planes[t, 1, 0] * weighted[1, 2] + planes[t, 2, 0] * weighted[2, 2]
+        iw = planes[t, 0, 0] * weighted[0, 3] + planes[t, 1, 0] * weighted[1, 3] + planes[t, 2, 0] * weighted[2, 3]
+        for k in range(span_start[t], span_start[t + 1]):
+            y = span_y[k]
+            yc = F(y) + F(0.5)
+            xc = F(span_x0[k]) + F(0.5)
+            cr, cg, cb, cw = F(0.0), F(0.0), F(0.0), F(0.0)
+            for i in range(3):
+                lam = planes[t, i, 0] * xc + planes[t, i, 1] * yc + planes[t, i, 2]
+                cr += lam * weighted[i, 0]
+                cg += lam * weighted[i, 1]
+                cb += lam * weighted[i, 2]
+                cw += lam * weighted[i, 3]
+            for x in range(span_x0[k], span_x1[k] + 1):
+                if ids[y, x] == t:
+                    s = F(1.0) / cw
+                    out[y, x, 0] = cr * s
+                    out[y, x, 1] = cg * s
+                    out[y, x, 2] = cb * s
+                cr += ir
+                cg += ig
+                cb += ib
+                cw += iw
+
+
+@numba.njit(cache=True)
+def flat_kernel(ids, pos, tri_mat, span_start, span_y, span_x0, span_x1, mat_model, mat_ka,
+                mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out):
+    third = F(1.0) / F(3.0)
+    for t in range(pos.shape[0]):
+        ux, uy, uz = pos[t, 1, 0] - pos[t, 0, 0], pos[t, 1, 1] - pos[t, 0, 1], pos[t, 1, 2] - pos[t, 0, 2]
+        vx, vy, vz = pos[t, 2, 0] - pos[t, 0, 0], pos[t, 2, 1] - pos[t, 0, 1], pos[t, 2, 2] - pos[t, 0, 2]
+        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+        inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)
+        cx = (pos[t, 0, 0] + pos[t, 1, 0] + pos[t, 2, 0]) * third
+        cy = (pos[t, 0, 1] + pos[t, 1, 1] + pos[t, 2, 1]) * third
+        cz = (pos[t, 0, 2] + pos[t, 1, 2] + pos[t, 2, 2]) * third
+        r, g, b = shade_point(cx, cy, cz, nx * inv, ny * inv, nz * inv, tri_mat[t], mat_model,
+                              mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb,
+                              ambient, eye)
+        for k in range(span_start[t], span_start[t + 1]):
+            y = span_y[k]
+            for x in range(span_x0[k], span_x1[k] + 1):
+                if ids[y, x] == t:
+                    out[y, x, 0] = r
+                    out[y, x, 1] = g
+                    out[y, x, 2] = b
