@@ -69,7 +69,9 @@ def _jsonable(obj):
 def cmd_score(args):
     from .runner import score
     method = _method(args)
-    records = score([method], _specs(args.scene, args.quick), repeats=args.repeats,
+    from .runner import default_repeats
+    records = score([method], _specs(args.scene, args.quick),
+                    repeats=args.repeats or default_repeats(args.quick),
                     use_cache=not args.no_cache, with_flip=args.flip, log=_log)
     if args.json:
         print(json.dumps(_jsonable(records), indent=1))
@@ -212,7 +214,8 @@ def build_parser() -> argparse.ArgumentParser:
                     " default: the whole corpus)")
     sp.add_argument("--param", action="append", metavar="KEY=VALUE", help="method parameter")
     sp.add_argument("--json", action="store_true", help="print the records as JSON")
-    sp.add_argument("--repeats", type=int, default=7, help="timed repeats (default 7)")
+    sp.add_argument("--repeats", type=int, default=None,
+                    help="timed repeats (default 9, --quick 5)")
     sp.add_argument("--flip", action="store_true", help="also compute mean FLIP")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
     common(sp)

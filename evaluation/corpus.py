@@ -9,11 +9,14 @@ Scenes and what they exercise:
   curvature).
 - ``colours``: seven low-poly spheres, white, yellow, violet, red, green, blue, cyan, as
   linear RGB of equal maximum 0.8 (the Mach-band table, thesis chapter 6).
-- ``exponents``: spheres with n = 5, 30, 100, 300, 1000 (chapter 2).
+- ``exponents``, ``exponents-blinn``: spheres with n = 5, 30, 100, 300, 1000, Phong and
+  Blinn materials (chapter 2).
 - ``near``: a long cylinder receding from the camera, depth ratio >= 4 within its side
   triangles (perspective-correct interpolation, chapter 4).
 """
 from __future__ import annotations
+
+import dataclasses
 
 from .scenes import Camera, Light, Material, SceneError, SceneObject, SceneSpec, load_spec_file
 
@@ -97,6 +100,11 @@ def _build() -> dict[str, SceneSpec]:
         lights=(Light("point", (0.0, 2.0, 5.0), (30.0, 30.0, 30.0)),
                 Light("directional", (1.0, -1.0, -0.5), (0.3, 0.3, 0.3))),
         camera=Camera((0.0, 0.0, 5.5), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 45.0)))
+    blinn_objects = tuple(dataclasses.replace(o, material=dataclasses.replace(o.material, model="blinn"))
+                          for o in exponent_objects)
+    scenes.append(dataclasses.replace(
+        scenes[-1], name="exponents-blinn", objects=blinn_objects,
+        description=scenes[-1].description.replace("Phong n", "Blinn n")))
     scenes.append(SceneSpec(
         name="near", description="long cylinder receding from a close camera (depth ratio"
                                  " ~7 within side triangles), Blinn n=40, point light",

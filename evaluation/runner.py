@@ -83,6 +83,11 @@ def time_interleaved(methods, prep: Prepared, repeats: int) -> dict:
     return stats
 
 
+def default_repeats(quick: bool) -> int:
+    """Timed repeats per (method, scene): one number everywhere, so cached records are shared."""
+    return 5 if quick else 9
+
+
 def _record_key(method, spec, ref: Reference, repeats: int) -> str:
     raw = f"{method.fingerprint()}|{spec.hash}|{ref.path.name}|{repeats}"
     return hashlib.sha256(raw.encode()).hexdigest()[:20]

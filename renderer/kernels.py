@@ -59,3 +59,21 @@ def shading_args(scene, spec: str = "b0", dtype: str = "float64"):
         np.stack([setup(n) for n in scene.mat_n]).astype(f), scene.light_kind,
         scene.light_vec.astype(f), scene.light_rgb.astype(f), scene.ambient.astype(f),
         scene.eye.astype(f)))
+
+
+def specular_loops(spec: str = "b0", dtype: str = "float64"):
+    """:mod:`renderer.specular_loops` compiled for one ``B*`` function and dtype."""
+    from . import specular_loops as template
+    _check(spec, dtype)
+    fn = specular.FUNCTIONS[spec].scalar.py_func.__name__
+    src = specular_module(dtype).__name__ if dtype != "float64" else "renderer.specular"
+    return instantiate(template, {"# codegen: function": f"from {src} import F, {fn} as fn"})
+
+
+def evaluate_specular(spec: str, x, n: float, dtype: str = "float64"):
+    """``f(x)`` of function ``spec`` with exponent ``n`` over an array ``x``."""
+    f = DTYPES[dtype]
+    xs = np.ascontiguousarray(x, dtype=f)
+    out = np.empty_like(xs)
+    specular_loops(spec, dtype).apply(xs, specular.FUNCTIONS[spec].setup(n).astype(f), out)
+    return out

@@ -29,7 +29,7 @@ import numpy as np
 from renderer.specular import F, b0_pow as spec_fn  # codegen: specular
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                 light_kind, light_vec, light_rgb, ambient, eye):
     """RGB radiance at world point P with unit normal N for material ``m``."""
@@ -67,7 +67,7 @@ def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, ma
     return r, g, b
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def phong_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
                  perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
                  light_rgb, ambient, eye, out):
@@ -108,7 +108,7 @@ def phong_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
                 l2 += a2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def gouraud_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
                    perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
                    light_rgb, ambient, eye, out):
@@ -151,7 +151,7 @@ def gouraud_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, sp
                 cw += iw
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def flat_kernel(ids, pos, tri_mat, span_start, span_y, span_x0, span_x1, mat_model, mat_ka,
                 mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out):
     third = F(1.0) / F(3.0)

@@ -47,21 +47,32 @@ HALF_PI = math.pi / 2
 
 
 def _jit(fn):
-    return numba.njit(cache=True, inline="always")(fn)
+    return numba.njit(cache=True, inline="always", error_model="numpy")(fn)
+
+
+@_jit
+def _min(a, b):
+    """``min`` as a select (Numba's builtin ``min``/``max`` branch on NaN checks)."""
+    return a if a < b else b
+
+
+@_jit
+def _max(a, b):
+    return a if a > b else b
 
 
 @_jit
 def b0_pow(x, c):
     if x <= F(0.0):
         return F(0.0)
-    return min(x, F(1.0)) ** c[0]
+    return _min(x, F(1.0)) ** c[0]
 
 
 @_jit
 def b1_schlick(x, c):
     if x <= F(0.0):
         return F(0.0)
-    x = min(x, F(1.0))
+    x = _min(x, F(1.0))
     return x / (c[0] - c[1] * x)
 
 
@@ -69,8 +80,8 @@ def b1_schlick(x, c):
 def b2_quadratic(x, c):
     if x <= F(0.0):
         return F(0.0)
-    x = min(x, F(1.0))
-    return max(x * (c[0] * x + c[1]), F(0.0))
+    x = _min(x, F(1.0))
+    return _max(x * (c[0] * x + c[1]), F(0.0))
 
 
 @_jit
@@ -85,19 +96,19 @@ def b3_cubic(x, c):
     """B3 / B4: the cubic on [x_c, 1], 0 below its cut-off x_c = c[3]."""
     if x <= F(0.0):
         return F(0.0)
-    x = min(x, F(1.0))
+    x = _min(x, F(1.0))
     if x < c[3]:
         return F(0.0)
-    return min(max(_cubic(x, c), F(0.0)), F(1.0))
+    return _min(_max(_cubic(x, c), F(0.0)), F(1.0))
 
 
 @_jit
 def b5_piecewise(x, c):
     if x <= F(0.0):
         return F(0.0)
-    x = min(x, F(1.0))
+    x = _min(x, F(1.0))
     if x >= c[3]:
-        return min(max(_cubic(x, c), F(0.0)), F(1.0))
+        return _min(_max(_cubic(x, c), F(0.0)), F(1.0))
     return x / (c[4] - c[5] * x)
 
 
@@ -105,15 +116,15 @@ def b5_piecewise(x, c):
 def b6_log(x, c):
     if x <= F(0.0):
         return F(0.0)
-    u = -c[0] * math.log2(min(x, F(1.0)))
-    return max(F(1.0) - F(0.5) * math.log2(F(1.0) + u), F(0.0))
+    u = -c[0] * math.log2(_min(x, F(1.0)))
+    return _max(F(1.0) - F(0.5) * math.log2(F(1.0) + u), F(0.0))
 
 
 @_jit
 def b7_cosquad(x, c):
     if x <= F(0.0):
         return F(0.0)
-    t = c[0] * min(x, F(1.0)) + c[1]
+    t = c[0] * _min(x, F(1.0)) + c[1]
     return t * t if t > F(0.0) else F(0.0)
 
 
@@ -121,7 +132,7 @@ def b7_cosquad(x, c):
 def b8_k2(x, c):
     if x <= F(0.0):
         return F(0.0)
-    a = c[0] * math.acos(min(x, F(1.0)))
+    a = c[0] * math.acos(_min(x, F(1.0)))
     if a >= F(HALF_PI):
         return F(0.0)
     v = math.cos(a)
@@ -132,7 +143,7 @@ def b8_k2(x, c):
 def b8_k3(x, c):
     if x <= F(0.0):
         return F(0.0)
-    a = c[0] * math.acos(min(x, F(1.0)))
+    a = c[0] * math.acos(_min(x, F(1.0)))
     if a >= F(HALF_PI):
         return F(0.0)
     v = math.cos(a)

@@ -125,7 +125,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     from evaluation.corpus import get_scene, scene_names
     from evaluation.metrics import masks
     from evaluation.registry import claims, methods
-    from evaluation.runner import prepare, score
+    from evaluation.runner import default_repeats, prepare, score
     from references.mitsuba_setup import load_mitsuba, variant_info
     from references.render import render_reference
 
@@ -137,7 +137,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     vinfo = variant_info()
     specs = [get_scene(n, quick) for n in scene_names()]
     method_list = list(methods().values())
-    repeats = repeats or (5 if quick else 9)
+    repeats = repeats or default_repeats(quick)
     log(f"[report] {len(method_list)} methods x {len(specs)} scenes"
         f" ({'quick' if quick else 'full'}), references with {vinfo['variant']}")
     refs = {s.name: render_reference(s, log=log) for s in specs}
@@ -177,12 +177,16 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     method_tab = pd.DataFrame([{"method": m.name, "thesis IDs": ", ".join(m.thesis_ids),
                                 "family": m.family, "declared NMSE bound": _fmt_bound(m.nmse_bound),
                                 "description": m.description} for m in method_list]).set_index("method")
-    claim_rows = []
+    claim_rows, claim_results = [], {}
     for c in claims().values():
+        log(f"[report] claim {c.id}")
         res = c.measure(quick=quick, log=log)
+        claim_results[c.id] = res
         claim_rows.append({"claim": c.id, "thesis": c.thesis, "measured": res.measured,
-                           "unit": res.unit, "definition": res.definition, "verdict": res.verdict})
+                           "unit": res.unit, "verdict": res.verdict})
     claims_tab = pd.DataFrame(claim_rows).set_index("claim") if claim_rows else None
+    from . import chapter2
+    ch2_md, ch2_html = chapter2.build(img_dir, quick, claim_results, log)
 
     phong_ok = df[df.method == "phong"]
     wall = time.perf_counter() - t_start
@@ -221,7 +225,10 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
            "### First call, ms (Numba compile, or load from its on-disk cache; not in the times above)",
            "", _md_table(first_call, ".1f"), ""]
     if claims_tab is not None:
-        md += ["## Thesis claims", "", _md_table(claims_tab), ""]
+        md += ["## Thesis claims", "", "Each claim's definition and details are in its"
+               " chapter's section; `shadebench claim ID` measures one.", "",
+               _md_table(claims_tab), ""]
+    md += ch2_md
     md += ["## Images", "", "Per scene: reference, then each method and its error heat map"
            " (log scale below; grey = not covered in both).", "",
            "![error scale](img/error-scale.png)", ""]
@@ -249,6 +256,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
              "<h3>First call, ms (Numba compile or cache load)</h3>", table_html(first_call, "{:.1f}")]
     if claims_tab is not None:
         body += ["<h2>Thesis claims</h2>", claims_tab.to_html(border=0, classes="t")]
+    body += ch2_html
     body += ["<h2>Images</h2><img src='img/error-scale.png'>"]
     for spec in specs:
         body.append(f"<h3>{spec.name}</h3><div class='row'><figure><img src='img/{spec.name}-reference.png'>"

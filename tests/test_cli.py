@@ -56,7 +56,7 @@ def test_score_external_method_and_params(capsys):
                          "sphere-low", "--quick", "--json", "--param", "perspective=false",
                          "--repeats", "2")
     assert code == 0, err
-    assert json.loads(out)[0]["params"] == {"perspective": False}
+    assert json.loads(out)[0]["params"]["perspective"] is False
 
 
 def test_render_and_reference(tmp_path, capsys):

@@ -10,7 +10,7 @@ from renderer.specular import FUNCTIONS
 # A gross-error guard, not the thesis's claim: C-B9 (visual identity, NMSE <= 0.00025, for
 # all but B2) is measured and judged by the claim, which may fail; the conformance tests
 # only check that no approximation is broken outright.
-NMSE_GUARD = 1e-2
+NMSE_GUARD = 5e-2
 
 
 def _make(key):

@@ -1,0 +1,330 @@
+"""Claims of chapter 2 about the specular approximations B2-B8 (thesis figures quoted as
+such; everything else measured by :mod:`evaluation.specular_analysis` and
+:mod:`evaluation.speed`).
+
+A printed figure "holds" when the measured value does not exceed it by more than half a unit
+of its last printed digit (3.14 % holds up to 3.145 %). Errors are checked under both
+epicentre definitions (``half``: ``cos^n >= 1/2``; ``inflection``: up to the inflection
+point); a claim that holds under one and not the other is ``depends``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from evaluation.registry import ClaimResult, register_claim
+
+DEFS = {"half": "epicentre cos^n >= 1/2", "inflection": "epicentre up to the inflection point"}
+
+
+def _tol(figure: float, decimals: int) -> float:
+    return figure + 0.5 * 10 ** (-decimals)
+
+
+def _verdict(flags: dict) -> str:
+    vals = list(flags.values())
+    return "holds" if all(vals) else ("fails" if not any(vals) else "depends")
+
+
+def _pct(v):
+    return round(100 * v, 4)
+
+
+def _table():
+    from evaluation.specular_analysis import error_table
+    return error_table()
+
+
+def _error_claim(key, figure_pct, decimals, n_min=1.0, n_max=1000.0, extra="") -> ClaimResult:
+    from evaluation.specular_analysis import worst
+    df = _table()
+    measured, flags, where = {}, {}, {}
+    for zone in DEFS:
+        v, n_at = worst(df, key, f"rel_{zone}", n_min, n_max)
+        measured[zone] = _pct(v)
+        where[zone] = n_at
+        flags[zone] = 100 * v <= _tol(figure_pct, decimals)
+    held = [DEFS[z] for z, ok in flags.items() if ok]
+    return ClaimResult(
+        measured=measured, spread=None, unit="% max relative error (worst n)",
+        definition=f"max over n in [{n_min:g}, {n_max:g}] of |f - cos^n| / cos^n; zones: "
+                   + "; ".join(f"{z} = {d} (worst at n = {where[z]:g})" for z, d in DEFS.items()),
+        verdict=_verdict(flags),
+        detail=(f"holds under: {', '.join(held)}" if held else "holds under neither definition")
+               + (f". {extra}" if extra else ""))
+
+
+@register_claim("C-B2", thesis="B2 quadratic: max relative error in the epicentre <= 3.14 %;"
+                " a visible highlight border for high n",
+                description="quadratic approximation a x^2 + (1-a) x matched at the inflection level")
+def claim_b2(quick=False, log=print):
+    from renderer.specular import inflection, printed_b2_a, setup_b2
+    misses = []
+    for n in (5, 30, 100, 1000):
+        _, q = inflection(n)
+        x_q = q ** (1 / n)
+        a = printed_b2_a(n)
+        misses.append(abs(a * x_q ** 2 + (1 - a) * x_q - q))
+    borders = []
+    for n in (100, 1000):
+        a = setup_b2(n)[0]
+        root = (a - 1) / a  # where a x^2 + (1 - a) x = 0
+        borders.append(f"n={n}: B2 cuts to 0 where the exact term is still {root ** n:.3f}")
+    return _error_claim("b2", 3.14, 2, extra=(
+        "The printed coefficient a = cos^(n-1)(e^(ln q/n) - 1)/cos(arctg(e^(ln q/n) - 1)) misses"
+        f" its own condition f(x_q) = q by up to {max(misses):.3f} (n = 5..1000); the derived"
+        " a = (x_q - q)/(x_q (1 - x_q)) is used. Border: " + "; ".join(borders)))
+
+
+@register_claim("C-B3", thesis="B3 cubic (approach 1, Q = 1/2): max relative error in the"
+                " epicentre <= 0.67 %, 17 times less than Schlick's",
+                description="cubic matched in value at 1 and in value and slope at cos^n = 1/2")
+def claim_b3(quick=False, log=print):
+    from evaluation.specular_analysis import worst
+    base = _error_claim("b3", 0.67, 2)
+    df = _table()
+    ratios = {z: round(worst(df, "b1", f"rel_{z}")[0] / worst(df, "b3", f"rel_{z}")[0], 2) for z in DEFS}
+    flags = {z: (base.measured[z] <= _tol(0.67, 2)) and ratios[z] >= 16.5 for z in DEFS}
+    return ClaimResult(
+        measured={"max_rel_error_pct": base.measured, "schlick_over_b3": ratios}, spread=None,
+        unit="% max relative error; ratio of Schlick's to B3's",
+        definition=base.definition + "; ratio of the worst-case errors over n",
+        verdict=_verdict(flags),
+        detail="Below its cut-off (the largest root or stationary point under x_Q) the raw"
+               " cubic rises again (for n = 30 to ~34 at x ~ 0.3): the suite sets it to 0 there."
+               " The monomial coefficients grow like n^2 (~3e5 at n = 1000); the suite evaluates"
+               " the same cubic in powers of (x - 1), stable in float32.")
+
+
+@register_claim("C-B4", thesis="B4 cubic (approach 2, Q = 1/2, G = 1/18): <= 3 % in the"
+                " epicentre; positive and monotonically decreasing to G in the blooming zone",
+                description="cubic through 1, Q and G")
+def claim_b4(quick=False, log=print):
+    from evaluation.specular_analysis import N_GRID
+    from renderer.specular import setup_b4
+    base = _error_claim("b4", 3.0, 0)
+    non_mono = []
+    for n in N_GRID[N_GRID > 1]:
+        c = setup_b4(n)
+        xg, xq = (1 / 18) ** (1 / n), 0.5 ** (1 / n)
+        x = np.linspace(xg, xq, 2001)
+        u = x - 1
+        raw = 1 + u * (c[0] + u * (c[1] + u * c[2]))
+        if (np.diff(raw) < -1e-12).any() or raw.min() <= 0:
+            non_mono.append(n)
+    mono_ok = not non_mono
+    flags = {z: base.measured[z] <= _tol(3.0, 0) for z in DEFS}
+    flags["monotone"] = mono_ok
+    return ClaimResult(
+        measured={"max_rel_error_pct": base.measured,
+                  "not_monotone_for_n_from": float(min(non_mono)) if non_mono else None},
+        spread=None, unit="% max relative error; smallest n where the blooming part is not monotone",
+        definition=base.definition + "; monotone: the cubic strictly decreases from x_Q to"
+                   " x_G = G^(1/n) (checked on 2001 points)",
+        verdict=_verdict(flags),
+        detail=("the cubic is monotone on [x_G, x_Q] for every n" if mono_ok else
+                f"for n >= {min(non_mono):.3g} the cubic has a minimum between x_G and x_Q and rises"
+                " back to G: not monotone in the blooming zone (the suite cuts it to 0 below"
+                " that minimum)"))
+
+
+@register_claim("C-B5", thesis="B5 piecewise cubic + x/(alpha - beta x): max relative error <= 4 %",
+                description="piecewise approximation, C1 at cos^n = 1/2")
+def claim_b5(quick=False, log=print):
+    return _error_claim("b5", 4.0, 0, extra="alpha = 2 n 0.5^(1/n), beta = 2 (n - 1) as printed"
+                        " match value and slope at x_Q (tested); relative error over the whole"
+                        " range is unbounded as x -> 0 (x/alpha vs x^n), so only the epicentre"
+                        " zones are meaningful")
+
+
+@register_claim("C-B6", thesis="B6 logarithmic: max relative error in the epicentre <= 0.29 %,"
+                " at gamma = arccos(e^kappa), kappa = (1 + ln2 W(-1/(4 ln2))) / (n W(-1/(4 ln2)))",
+                description="1 - log2(1 - n log2 cos gamma)/2")
+def claim_b6(quick=False, log=print):
+    from renderer.specular import printed_b6_kappa
+    df = _table()
+    base = _error_claim("b6", 0.29, 2)
+    sel = df[df.function == "b6"]
+    dev = max(abs(r.rel_half_at_gamma - math.acos(math.exp(printed_b6_kappa(r.n))))
+              / math.acos(math.exp(printed_b6_kappa(r.n))) for r in sel.itertuples())
+    flags = {"half": base.measured["half"] <= _tol(0.29, 2), "location": dev < 1e-2}
+    return ClaimResult(
+        measured={"max_rel_error_pct": base.measured, "location_rel_deviation": round(dev, 5)},
+        spread=None, unit="% max relative error; relative deviation of the max's gamma",
+        definition=base.definition + " (the formula is the highlight zone's, u <= 1, i.e. the"
+                   " half definition); location compared on the 2001-point grid",
+        verdict=_verdict(flags), detail=base.detail)
+
+
+@register_claim("C-B7a", thesis="B7 cosine-quadratic: max relative error in the epicentre"
+                " <= 2 % for 25 <= n <= 1000, <= 3 % otherwise; about 5 times less than Schlick's",
+                description="(zeta (cos gamma - 1) + 1)^2, zeta = 7n/16")
+def claim_b7a(quick=False, log=print):
+    from evaluation.specular_analysis import worst
+    df = _table()
+    measured, flags = {}, {}
+    for z in DEFS:
+        hi = worst(df, "b7", f"rel_{z}", 25, 1000)[0]
+        lo = worst(df, "b7", f"rel_{z}", 1, 25)[0]
+        ratio = worst(df, "b1", f"rel_{z}", 25, 1000)[0] / hi
+        measured[z] = {"n_25_1000_pct": _pct(hi), "n_below_25_pct": _pct(lo),
+                       "schlick_over_b7": round(ratio, 2)}
+        flags[z] = 100 * hi <= _tol(2, 0) and 100 * lo <= _tol(3, 0) and ratio >= 4.5
+    return ClaimResult(
+        measured=measured, spread=None, unit="% max relative error; ratio Schlick/B7",
+        definition="; ".join(f"{z} = {d}" for z, d in DEFS.items()) + "; 'about 5 times' holds"
+                   " for a ratio >= 4.5",
+        verdict=_verdict(flags),
+        detail="for n < 16/7 the root 1 - 16/(7n) is negative: B7 does not reach 0 at grazing"
+               " (at n = 1 its value at x = 0 is (9/16)^2 = 0.32)")
+
+
+@register_claim("C-B7b", thesis="B7 reaches zero at gamma = arccos(1 - 16/(7n)); radius of"
+                " curvature there 4/(7n - 8)",
+                description="root and curvature of the cosine-quadratic, measured on the function")
+def claim_b7b(quick=False, log=print):
+    from renderer.kernels import evaluate_specular
+    worst_root = worst_radius = 0.0
+    for n in (3, 5, 10, 30, 100, 300, 1000):
+        lo, hi = 0.0, math.pi / 2  # bisection on the compiled function's first zero
+        for _ in range(80):
+            mid = (lo + hi) / 2
+            if evaluate_specular("b7", [math.cos(mid)], n)[0] > 0:
+                lo = mid
+            else:
+                hi = mid
+        g0 = hi
+        worst_root = max(worst_root, abs(g0 - math.acos(1 - 16 / (7 * n))) / g0)
+        def second(h):  # one-sided second difference, left of the root
+            y = evaluate_specular("b7", np.cos([g0 - 2 * h, g0 - h, g0]), n)
+            return (y[0] - 2 * y[1] + y[2]) / h ** 2
+        h = g0 * 1e-3
+        y2 = 2 * second(h / 2) - second(h)  # Richardson: O(h^2); y' = 0, so r = 1 / y''
+        worst_radius = max(worst_radius, abs(1 / y2 - 4 / (7 * n - 8)) / (4 / (7 * n - 8)))
+    flags = {"root": worst_root < 1e-9, "radius": worst_radius < 1e-2}
+    return ClaimResult(
+        measured={"root_rel_deviation": worst_root, "radius_rel_deviation": round(float(worst_radius), 6)},
+        spread=None, unit="relative deviation from the printed formulas (worst n)",
+        definition="n in {3, 5, 10, 30, 100, 300, 1000}; root by bisection on the compiled"
+                   " function; radius 1/y'' of y(gamma) by a one-sided second difference"
+                   " (h = 1e-3 gamma_0, Richardson-extrapolated) at the root, where y' = 0; the printed '16/7 n' read as 16/(7n)",
+        verdict=_verdict(flags),
+        detail="derivation: y = (zeta(cos g - 1) + 1)^2 vanishes with y' = 0 and"
+               " y'' = 2 zeta^2 sin^2 g0 = 2(2 zeta - 1), so r = 1/(4 zeta - 2) = 4/(7n - 8)")
+
+
+@register_claim("C-B7c", thesis="B7: no unnatural lighting in the blooming zone, unlike Schlick",
+                description="excess light of the blooming zone: B7 vs Schlick")
+def claim_b7c(quick=False, log=print):
+    from evaluation.specular_analysis import worst
+    df = _table()
+    b7, n7 = worst(df, "b7", "excess_bloom", 5, 1000)
+    b7_all, _ = worst(df, "b7", "excess_bloom", 1, 1000)
+    b1, n1 = worst(df, "b1", "excess_bloom", 5, 1000)
+    flags = {"b7_small": b7 <= 0.01, "schlick_large": b1 > 0.05}
+    return ClaimResult(
+        measured={"b7_excess_pct_n5_1000": _pct(b7), "b7_excess_pct_all_n": _pct(b7_all),
+                  "schlick_excess_pct_n5_1000": _pct(b1), "schlick_worst_n": n1},
+        spread=None, unit="% of the total specular energy added in the blooming zone",
+        definition="excess = int over gamma_Q..pi/2 of max(f - cos^n, 0) / int over 0..pi/2 of"
+                   " cos^n (uniform in gamma); 'no unnatural lighting': <= 1 % for n >= 5;"
+                   " Schlick's 'unnatural' tail: > 5 %",
+        verdict=_verdict(flags),
+        detail="for n < 5 B7 exceeds cos^n in the blooming zone too (it does not reach 0 for"
+               " n < 16/7)")
+
+
+@register_claim("C-B7d", thesis="B7 is computed 1.7 times faster than Schlick's function (software)",
+                description="speed ratio Schlick / B7 in each venue")
+def claim_b7d(quick=False, log=print):
+    from evaluation.speed import kernel_benchmark, ratio, render_benchmark
+    kb = kernel_benchmark(("b1", "b7"), repeats=7 if not quick else 5)
+    measured, spread, flags = {}, {}, {}
+    for dtype in ("float64", "float32"):
+        for venue in ("throughput", "latency"):
+            r, s = ratio(kb, "b1", "b7", dtype, venue)
+            key = f"kernel_{venue}_{dtype}"
+            measured[key], spread[key] = round(r, 3), round(s, 3)
+            flags[key] = r >= 1.65
+    rb = render_benchmark(quick)
+    for dtype in ("float64", "float32"):
+        sel = rb[rb.dtype == dtype]
+        per_scene = (sel[sel.function == "b1"].set_index("scene").time_ms
+                     / sel[sel.function == "b7"].set_index("scene").time_ms)
+        key = f"render_{dtype}"
+        measured[key] = round(float(per_scene.median()), 3)
+        spread[key] = round(float(per_scene.max() - per_scene.min()), 3)
+        flags[key] = per_scene.median() >= 1.65
+    verdicts = {k: ("holds" if v else "fails") for k, v in flags.items()}
+    return ClaimResult(
+        measured=measured, spread=spread, unit="time(Schlick) / time(B7)",
+        definition="kernel_throughput: out[i] = f(x[i]), 4096 in-cache values, SIMD where it"
+                   " vectorises; kernel_latency: dependent chain a = f(x + eps a); inputs over the"
+                   " epicentre at n = 30; spread = IQR of per-round ratios. render: shading pass of"
+                   " phong-b1 / phong-b7 (median over the chapter-2 scenes; spread = range over"
+                   " scenes). 'holds' if >= 1.65 (1.7 rounded)",
+        verdict=_verdict(flags),
+        detail="per venue: " + ", ".join(f"{k} {v}" for k, v in verdicts.items()))
+
+
+@register_claim("C-B8a", thesis="B8 cos^k(eta gamma): max relative error in the epicentre"
+                " <= 1.1 % for k = 2, <= 0.7 % for k = 3",
+                description="cos^k(eta gamma) matched at the inflection point")
+def claim_b8a(quick=False, log=print):
+    k2 = _error_claim("b8k2", 1.1, 1, n_min=2)
+    k3 = _error_claim("b8k3", 0.7, 1, n_min=2)
+    flags = {f"k2_{z}": k2.measured[z] <= _tol(1.1, 1) for z in DEFS}
+    flags.update({f"k3_{z}": k3.measured[z] <= _tol(0.7, 1) for z in DEFS})
+    by_def = {z: flags[f"k2_{z}"] and flags[f"k3_{z}"] for z in DEFS}
+    held = [DEFS[z] for z, ok in by_def.items() if ok]
+    return ClaimResult(
+        measured={"k2": k2.measured, "k3": k3.measured}, spread=None,
+        unit="% max relative error (worst n)",
+        definition=k2.definition.replace("[2, 1000]", "[2, 1000] (eta is undefined at n = 1)"),
+        verdict=_verdict(by_def),
+        detail=(f"holds under: {', '.join(held)}" if held else "holds under neither definition")
+               + ". The printed eta = arccos((n/(n-1))^(n/2k))/arctg(1/sqrt(n-1)) takes arccos of a"
+               " number > 1 (undefined for every n > 1); derived: arccos(((n-1)/n)^(n/2k)).")
+
+
+@register_claim("C-B8b", thesis="B8 needs a table for one power instead of all n: three orders"
+                " of magnitude less table data",
+                description="table sizes: cos^n for every n vs cos^k once plus eta per n")
+def claim_b8b(quick=False, log=print):
+    n_values = 1000  # integer exponents 1..1000, the thesis's range
+    ratios = {f"T={t}": round(n_values * t / (t + n_values), 1) for t in (256, 1024, 4096, 65536)}
+    orders = {k: round(math.log10(v), 2) for k, v in ratios.items()}
+    flags = {k: v >= 2.95 for k, v in orders.items()}
+    return ClaimResult(
+        measured={"ratio": ratios, "orders_of_magnitude": orders}, spread=None,
+        unit="classic table entries / B8 table entries",
+        definition="classic: a T-entry table of cos^n for each integer n in 1..1000 (1000 T);"
+                   " B8: one T-entry table of cos^k plus 1000 values of eta (T + 1000);"
+                   " 'three orders' holds for log10(ratio) >= 2.95",
+        verdict=_verdict(flags),
+        detail="the ratio 1000 T/(T + 1000) approaches 10^3 only for tables much longer than"
+               " 1000 entries")
+
+
+@register_claim("C-B9", thesis="all approximations give images visually identical to the classic"
+                " one, except B2, whose NMSE lies in [0.00025, 0.001]",
+                description="in-render NMSE of phong-bX against the Mitsuba reference")
+def claim_b9(quick=False, log=print):
+    from evaluation.speed import render_benchmark
+    rb = render_benchmark(quick)
+    sel = rb[(rb.dtype == "float64") & (rb.function != "b0")]
+    worst_nmse = sel.groupby("function").nmse.max()
+    flags = {}
+    for key, v in worst_nmse.items():
+        flags[key] = (2.5e-4 <= v <= 1e-3) if key == "b2" else v <= 2.5e-4
+    failing = [k for k, ok in flags.items() if not ok]
+    return ClaimResult(
+        measured={k: float(f"{v:.3g}") for k, v in worst_nmse.items()}, spread=None,
+        unit="max NMSE over the chapter-2 scenes",
+        definition="visual identity = the thesis's NMSE <= 0.00025 on every scene of "
+                   + ", ".join(sorted(sel.scene.unique())) + " (float64 kernels, Mitsuba"
+                   " reference with exact cos^n)",
+        verdict="holds" if not failing else "fails",
+        detail=("every function as claimed" if not failing
+                else "not as claimed: " + ", ".join(failing)))

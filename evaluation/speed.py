@@ -1,0 +1,137 @@
+"""Speed of the specular functions in several venues (a ratio depends on how it is measured).
+
+Kernel venues (:mod:`renderer.specular_loops`, compiled per function and dtype):
+
+- ``throughput``: ``out[i] = f(x[i])`` over an in-cache array (4 096 values, 32/64 KiB for
+  in + out), no loop-carried dependency, SIMD where LLVM can vectorise ``f`` (checked in
+  the assembly: packed arithmetic on xmm/ymm/zmm registers); ``copy`` is its memory floor;
+- ``latency``: the dependent chain ``a = f(x[i] + eps a)``, as a scalar shader runs.
+
+Inputs ``x = cos gamma`` with ``gamma`` uniform over the epicentre ``cos^n gamma >= 1/2``
+(``n = 30``: ``gamma <= 12.4 deg``), shuffled: there every function computes its main
+branch. Where a function returns a constant 0 through a branch (B2, B3, B7 past their roots)
+the CPU's branch prediction breaks the dependency chain, and the "latency" would then time
+the branch, not the function; those inputs are cheap for every function alike. Each measurement is a call of ``reps`` passes sized to
+about 10 ms, repeated ``repeats`` times with all (function, dtype, venue) triples
+interleaved; reported per value: median and IQR of ns, and ratios of medians.
+
+The render venue is the runner's shading-pass timing of ``phong-bX`` methods (see
+:mod:`evaluation.runner`).
+"""
+from __future__ import annotations
+
+import functools
+import re
+import time
+
+import numpy as np
+import pandas as pd
+
+from renderer.kernels import DTYPES, specular_loops
+from renderer.specular import FUNCTIONS
+
+SIZE = 4096
+N_EXPONENT = 30.0
+_PACKED = re.compile(r"\bv?(add|sub|mul|div|max|min|sqrt|fmadd\w*|fmsub\w*|fnmadd\w*|cmp\w*|blendv)p[sd]\b"
+                     r"[^\n]*%[xyz]mm")
+
+
+def inputs(dtype: str, size: int = SIZE, seed: int = 1, n: float = N_EXPONENT) -> np.ndarray:
+    top = np.arccos(0.5 ** (1 / n))
+    g = np.random.default_rng(seed).permutation(np.linspace(0, top, size))
+    return np.cos(g).astype(DTYPES[dtype])
+
+
+def packed_ops(spec: str, dtype: str) -> int:
+    """Packed (SIMD) arithmetic instructions in the throughput loop's assembly."""
+    import numba
+    mod = specular_loops(spec, dtype)
+    fresh = numba.njit(error_model="numpy")(mod.throughput.py_func)  # cached code cannot be inspected
+    f = DTYPES[dtype]
+    fresh(np.zeros(8, f), FUNCTIONS[spec].setup(N_EXPONENT).astype(f), np.zeros(8, f), 1)
+    asm = "\n".join(fresh.inspect_asm().values())
+    return len(_PACKED.findall(asm))
+
+
+def _runner(spec, dtype, venue):
+    mod = specular_loops(spec, dtype)
+    f = DTYPES[dtype]
+    xs = inputs(dtype)
+    c = FUNCTIONS[spec].setup(N_EXPONENT).astype(f)
+    out = np.empty_like(xs)
+    eps = f(1e-30)
+    if venue == "throughput":
+        return lambda reps: mod.throughput(xs, c, out, reps)
+    if venue == "copy":
+        return lambda reps: mod.copy(xs, c, out, reps)
+    return lambda reps: mod.latency(xs, c, eps, reps)
+
+
+def _calibrate(run, target_s: float = 0.01) -> int:
+    run(1)
+    reps = 4
+    while True:
+        t0 = time.perf_counter()
+        run(reps)
+        dt = time.perf_counter() - t0
+        if dt > target_s / 4 or reps > 1 << 22:
+            return max(1, int(reps * target_s / dt))
+        reps *= 4
+
+
+@functools.lru_cache(maxsize=8)
+def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64", "float32"),
+                     repeats: int = 7) -> pd.DataFrame:
+    """Rows: function, dtype, venue, ns (median per value), ns_iqr, simd_ops, and
+    ``runs`` (the per-repeat ns list, for ratio spreads)."""
+    jobs = []
+    for dtype in dtypes:
+        for spec in specs:
+            for venue in ("throughput", "latency"):
+                jobs.append((spec, dtype, venue))
+        jobs.append(("b0", dtype, "copy"))
+    runners = {j: _runner(*j) for j in jobs}
+    reps = {j: _calibrate(r) for j, r in runners.items()}
+    times = {j: [] for j in jobs}
+    for _ in range(repeats):
+        for j in jobs:  # interleaved: every job once per round
+            t0 = time.perf_counter()
+            runners[j](reps[j])
+            times[j].append((time.perf_counter() - t0) / (reps[j] * SIZE) * 1e9)
+    rows = []
+    for (spec, dtype, venue), t in times.items():
+        t = np.array(t)
+        rows.append({"function": "copy" if venue == "copy" else spec, "dtype": dtype,
+                     "venue": venue, "ns": float(np.median(t)),
+                     "ns_iqr": float(np.percentile(t, 75) - np.percentile(t, 25)),
+                     "simd_ops": packed_ops(spec, dtype) if venue != "latency" else None,
+                     "runs": t.tolist()})
+    return pd.DataFrame(rows)
+
+
+def ratio(df: pd.DataFrame, slow: str, fast: str, dtype: str, venue: str) -> tuple[float, float]:
+    """(median of per-round time ratios slow/fast, IQR of those ratios)."""
+    a = np.array(df[(df.function == slow) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0])
+    b = np.array(df[(df.function == fast) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0])
+    r = a / b
+    return float(np.median(r)), float(np.percentile(r, 75) - np.percentile(r, 25))
+
+
+RENDER_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")
+
+
+@functools.lru_cache(maxsize=4)
+def render_benchmark(quick: bool = False, dtypes: tuple = ("float64", "float32")):
+    """Shading-pass time and NMSE of phong (B0) and phong-bX on the chapter-2 scenes, for
+    each dtype, interleaved per scene (results cached by the runner)."""
+    from evaluation.corpus import get_scene
+    from evaluation.registry import get_method
+    from evaluation.runner import default_repeats, score
+    names = ["phong"] + [f"phong-{k}" for k in FUNCTIONS if k != "b0"]
+    methods = [get_method(n).with_params(dtype=d) for d in dtypes for n in names]
+    recs = score(methods, [get_scene(s, quick) for s in RENDER_SCENES],
+                 repeats=default_repeats(quick), log=lambda *_: None)
+    df = pd.DataFrame(recs)
+    df["function"] = df.method_name.str.replace("phong-", "").replace({"phong": "b0"})
+    df["dtype"] = df.params.map(lambda p: p.get("dtype", "float64"))
+    return df

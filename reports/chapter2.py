@@ -1,0 +1,115 @@
+"""Report section for thesis chapter 2: the specular approximations B1-B8.
+
+Error table (function x measure, thesis figure beside it), curves and max-error plots,
+operation counts, kernel timings (throughput / latency, float64 / float32, SIMD), render
+timings and NMSE, the exponents-scene image grid, and the chapter's claim verdicts.
+"""
+from __future__ import annotations
+
+import pandas as pd
+
+# The thesis's own figures for each function's max relative error in the epicentre (quoted).
+THESIS_ERROR = {"b1": "(baseline)", "b2": "<= 3.14 % (C-B2)", "b3": "<= 0.67 % (C-B3)",
+                "b4": "<= 3 % (C-B4)", "b5": "<= 4 % (C-B5)", "b6": "<= 0.29 % (C-B6)",
+                "b7": "<= 2 % for n >= 25, 3 % else (C-B7a)", "b8k2": "<= 1.1 % (C-B8a)",
+                "b8k3": "<= 0.7 % (C-B8a)"}
+CLAIMS = ("C-B2", "C-B3", "C-B4", "C-B5", "C-B6", "C-B7a", "C-B7b", "C-B7c", "C-B7d", "C-B8a",
+          "C-B8b", "C-B9")
+
+
+def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, list]:
+    """(markdown lines, html fragments) of the section; images written into ``img_dir``."""
+    from evaluation.specular_analysis import (error_table, plot_curves, plot_max_error,
+                                              summary, worst)
+    from evaluation.speed import kernel_benchmark, render_benchmark
+    from renderer.specular import FUNCTIONS
+
+    log("[report] chapter 2: error analysis")
+    df = error_table()
+    errs = summary(df)
+    for key in ("b8k2", "b8k3"):  # eta is undefined at n = 1: worst case over n >= 2
+        for col in ("rel_half", "rel_inflection", "abs_half", "abs_bloom", "abs_whole",
+                    "rms_whole", "excess_bloom"):
+            errs.loc[key, col] = worst(df, key, col, 2, 1000)[0]
+    err_tab = pd.DataFrame({
+        "ID": errs["thesis ID"], "thesis figure": [THESIS_ERROR.get(k, "") for k in errs.index],
+        "max rel % (cos^n>=1/2)": 100 * errs.rel_half,
+        "max rel % (to inflection)": 100 * errs.rel_inflection,
+        "max abs (epicentre)": errs.abs_half, "max abs (blooming)": errs.abs_bloom,
+        "RMS (0..pi/2)": errs.rms_whole, "excess light % (blooming)": 100 * errs.excess_bloom})
+    plot_curves(img_dir / "ch2-curves.png")
+    plot_max_error(df, img_dir / "ch2-max-error-half.png", "rel_half")
+    plot_max_error(df, img_dir / "ch2-max-error-inflection.png", "rel_inflection")
+
+    ops = pd.DataFrame({k: f.ops for k, f in FUNCTIONS.items()}).T
+    ops.insert(0, "ID", [f.thesis_id for f in FUNCTIONS.values()])
+
+    log("[report] chapter 2: kernel benchmark")
+    kb = kernel_benchmark()
+    kt = kb[kb.venue != "copy"].pivot_table(index="function", columns=["dtype", "venue"], values="ns")
+    kt.columns = [f"{v} ns ({d})" for d, v in kt.columns]
+    simd = kb[kb.venue == "throughput"].pivot(index="function", columns="dtype", values="simd_ops")
+    simd.columns = [f"SIMD ops ({d})" for d in simd.columns]
+    kern = kt.join(simd)
+    for d in ("float64", "float32"):
+        for v in ("throughput", "latency"):
+            col = f"{v} ns ({d})"
+            kern[f"Schlick/f {v} ({d})"] = kern.loc["b1", col] / kern[col]
+    kern = kern.drop(index="copy", errors="ignore")
+    copy_ns = {d: float(kb[(kb.function == "copy") & (kb.dtype == d)].ns.iloc[0]) for d in ("float64", "float32")}
+
+    log("[report] chapter 2: render benchmark")
+    rb = render_benchmark(quick)
+    rt = rb[rb.dtype == "float64"].pivot(index="function", columns="scene", values="time_ms")
+    rn = rb[rb.dtype == "float64"].pivot(index="function", columns="scene", values="nmse")
+    r32 = rb[rb.dtype == "float32"].pivot(index="function", columns="scene", values="time_ms")
+    render_ratio = (rt.loc["b0"] / rt).median(axis=1).rename("pow/f (median over scenes)").to_frame()
+    render_ratio["Schlick/f (median)"] = (rt.loc["b1"] / rt).median(axis=1)
+    render_ratio["float32 pow/f (median)"] = (r32.loc["b0"] / r32).median(axis=1)
+
+    claims_rows = []
+    for cid in CLAIMS:
+        res = claim_results.get(cid)
+        if res is not None:
+            claims_rows.append({"claim": cid, "verdict": res.verdict, "measured": res.measured,
+                                "definition": res.definition, "detail": res.detail})
+    claims_tab = pd.DataFrame(claims_rows).set_index("claim") if claims_rows else None
+
+    md = ["## Chapter 2: approximations of the specular term cos^n (B1-B8)", "",
+          "Coefficients derived from the conditions the thesis states (`renderer/specular.py`);"
+          " each function is compiled into the same Phong kernel in place of `pow`"
+          " (methods `phong-bX`). Errors: worst case over n in [1, 1000] (B8: [2, 1000]),"
+          " γ sampled densely per zone (`evaluation/specular_analysis.py`).", "",
+          "### Error against cos^n", "", err_tab.to_markdown(floatfmt=".4g"), "",
+          "![curves](img/ch2-curves.png)", "",
+          "![max error, half](img/ch2-max-error-half.png) ![max error, inflection](img/ch2-max-error-inflection.png)", "",
+          "### Operation count per pixel (after per-material set-up)", "",
+          "Counted from the code of `renderer/specular.py` on the `x > 0` path; `transcendental`"
+          " = calls to pow/log2/acos/cos (a table look-up in the thesis's hardware form).", "",
+          ops.to_markdown(), "",
+          "### Kernel speed (ns per value; median of interleaved rounds)", "",
+          f"Inputs over the epicentre at n = 30 (`evaluation/speed.py`). Copy-only floor:"
+          f" {copy_ns['float64']:.3f} ns (float64), {copy_ns['float32']:.3f} ns (float32)."
+          " SIMD ops: packed arithmetic instructions in the throughput loop's assembly (0 ="
+          " not vectorised: the transcendental functions have no vector form here).", "",
+          kern.to_markdown(floatfmt=".3g"), "",
+          "### In the renderer: shading-pass time (ms, float64) and NMSE against Mitsuba", "",
+          rt.to_markdown(floatfmt=".3g"), "", rn.to_markdown(floatfmt=".3e"), "",
+          "Speed-up ratios (same runs):", "", render_ratio.to_markdown(floatfmt=".3g"), "",
+          "Image grid of the `exponents` scene for every function: see the `exponents` entry of"
+          " the image gallery below (each `phong-bX` beside its error heat map).", ""]
+    if claims_tab is not None:
+        md += ["### Chapter 2 claims", "", claims_tab.to_markdown(), ""]
+    html = ["<h2>Chapter 2: approximations of the specular term</h2>",
+            "<h3>Error against cos^n</h3>", err_tab.to_html(float_format=lambda v: f"{v:.4g}", border=0, classes="t"),
+            "<img src='img/ch2-curves.png' style='max-width:100%'><br>",
+            "<img src='img/ch2-max-error-half.png'><img src='img/ch2-max-error-inflection.png'>",
+            "<h3>Operation count</h3>", ops.to_html(border=0, classes="t"),
+            f"<h3>Kernel speed (ns per value)</h3><p>copy floor {copy_ns['float64']:.3f} / {copy_ns['float32']:.3f} ns</p>",
+            kern.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t"),
+            "<h3>Render time (ms) and NMSE</h3>", rt.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t"),
+            rn.to_html(float_format=lambda v: f"{v:.3e}", border=0, classes="t"),
+            render_ratio.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t")]
+    if claims_tab is not None:
+        html += ["<h3>Chapter 2 claims</h3>", claims_tab.to_html(border=0, classes="t")]
+    return md, html

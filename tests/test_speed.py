@@ -1,0 +1,31 @@
+"""The benchmark machinery computes what it times (no timing is asserted here)."""
+import numpy as np
+import pytest
+
+from evaluation.speed import inputs, packed_ops
+from renderer.kernels import evaluate_specular, specular_loops
+from renderer.specular import FUNCTIONS
+
+
+@pytest.mark.parametrize("key", list(FUNCTIONS))
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_loops_compute_the_function(key, dtype):
+    mod = specular_loops(key, dtype)
+    xs = inputs(dtype, size=257)
+    c = FUNCTIONS[key].setup(30.0).astype(xs.dtype)
+    out = np.empty_like(xs)
+    mod.throughput(xs, c, out, 3)
+    assert np.array_equal(out, evaluate_specular(key, xs, 30.0, dtype))
+    assert np.isfinite(mod.latency(xs, c, xs.dtype.type(1e-30), 2))
+    mod.copy(xs, c, out, 1)
+    assert np.array_equal(out, xs)
+
+
+def test_inputs_lie_in_the_epicentre():
+    x = inputs("float64")
+    assert (x ** 30 >= 0.5 - 1e-12).all() and len(np.unique(x)) == len(x)
+
+
+def test_simd_detection_sees_vectorised_and_scalar_loops():
+    assert packed_ops("b7", "float64") > 0   # arithmetic only: LLVM vectorises it
+    assert packed_ops("b0", "float64") == 0  # a pow call per value: no vector form
