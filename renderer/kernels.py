@@ -27,6 +27,26 @@ def specular_module(dtype: str = "float64"):
     return instantiate(specular, {"# codegen: dtype line": f"F = np.{dtype}"})
 
 
+def normals_module(dtype: str = "float64"):
+    from . import normals
+    if dtype == "float64":
+        return normals
+    return instantiate(normals, {"# codegen: specular": f"from {specular_module(dtype).__name__} import F"})
+
+
+def span_kernels(normals: str = "v0", spec: str = "b0", dtype: str = "float64"):
+    """:mod:`renderer.span_shading` with normal strategy ``normals`` (``v0``..``v5``, ``s3``),
+    specular function ``spec`` and ``dtype``."""
+    from . import normals as nmod, span_shading
+    _check(spec, dtype)
+    if normals not in nmod.STRATEGIES:
+        raise ValueError(f"unknown normal strategy {normals!r}; known: {', '.join(nmod.STRATEGIES)}")
+    return instantiate(span_shading, {
+        "# codegen: normals": f"from {normals_module(dtype).__name__} import {normals}_init as n_init,"
+                              f" {normals}_step as n_step",
+        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, shade_point"})
+
+
 def kernels(spec: str = "b0", dtype: str = "float64"):
     _check(spec, dtype)
     if spec == "b0" and dtype == "float64":

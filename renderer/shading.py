@@ -31,8 +31,9 @@ from renderer.specular import F, b0_pow as spec_fn  # codegen: specular
 
 @numba.njit(cache=True, error_model="numpy")
 def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
-                light_kind, light_vec, light_rgb, ambient, eye):
-    """RGB radiance at world point P with unit normal N for material ``m``."""
+                light_kind, light_vec, light_rgb, ambient, eye, spec_on=True):
+    """RGB radiance at world point P with unit normal N for material ``m`` (without the
+    specular term when ``spec_on`` is False: structure-adaptive shading's diffuse model)."""
     vx, vy, vz = eye[0] - px, eye[1] - py, eye[2] - pz
     inv = F(1.0) / math.sqrt(vx * vx + vy * vy + vz * vz)
     vx, vy, vz = vx * inv, vy * inv, vz * inv
@@ -53,6 +54,11 @@ def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, ma
             att = F(1.0)
         ndl = nx * lx + ny * ly + nz * lz
         if ndl <= F(0.0):
+            continue
+        if not spec_on:
+            r += att * light_rgb[li, 0] * kr * ndl
+            g += att * light_rgb[li, 1] * kg * ndl
+            b += att * light_rgb[li, 2] * kb * ndl
             continue
         if blinn:
             hx, hy, hz = lx + vx, ly + vy, lz + vz
