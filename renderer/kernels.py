@@ -47,6 +47,14 @@ def span_kernels(normals: str = "v0", spec: str = "b0", dtype: str = "float64"):
         "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, shade_point"})
 
 
+def intensity_kernels(spec: str = "b0", dtype: str = "float64"):
+    """:mod:`renderer.intensity_shading` (S1, S2, S5) with ``spec`` and ``dtype``."""
+    from . import intensity_shading
+    _check(spec, dtype)
+    return instantiate(intensity_shading, {
+        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, shade_point"})
+
+
 def kernels(spec: str = "b0", dtype: str = "float64"):
     _check(spec, dtype)
     if spec == "b0" and dtype == "float64":

@@ -33,7 +33,7 @@ def _normal_at(t, planes, inv_w, nrm, xc, yc, perspective):
     return (nx * inv, ny * inv, nz * inv)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _shade_span(t, y, x0, x1, ids, planes, inv_w, pos, nrm, m_idx, perspective, param, spec_on,
                 mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb,
                 ambient, eye, out, buf):

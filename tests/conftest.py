@@ -20,9 +20,9 @@ def prepared(quick_specs):
     return {n: prepare(s) for n, s in quick_specs.items()}
 
 
-def render_method(name, prep, **params):
+def render_method(name, prep, fill=0.0, **params):
     from evaluation.registry import get_method
     m = get_method(name).with_params(**params)
-    out = np.zeros((prep.raster.height, prep.raster.width, 3))
+    out = np.full((prep.raster.height, prep.raster.width, 3), fill)
     m.shade(prep.scene, prep.raster, out, **m.params)
     return out

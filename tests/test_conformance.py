@@ -17,14 +17,15 @@ def test_method_conforms(method, scene, prepared):
     from evaluation.metrics import score_image
     from references.render import render_reference
     prep = prepared[scene]
-    a = render_method(method, prep)
-    b = render_method(method, prep)
+    a = render_method(method, prep, fill=-1.0)  # -1: a sentinel no method writes
+    b = render_method(method, prep, fill=-1.0)
+    covered = prep.raster.ids >= 0
+    assert (a[~covered] == -1).all(), "wrote outside the covered pixels"
+    assert (a[covered] != -1).all(axis=-1).all(), "left a covered pixel unshaded"
+    a[~covered] = 0
     assert np.isfinite(a).all(), "NaN or infinity reached a pixel"
     assert (a >= 0).all(), "negative radiance"
-    assert np.array_equal(a, b), "not deterministic"
-    covered = prep.raster.ids >= 0
-    assert (a[~covered] == 0).all(), "wrote outside the covered pixels"
-    assert (a[covered].sum(-1) > 0).all(), "left a covered pixel unshaded"
+    assert np.array_equal(a[covered], b[covered]), "not deterministic"
     bound = methods()[method].nmse_bound
     if bound is not None:
         ref = render_reference(get_scene(scene, quick=True))

@@ -1,0 +1,88 @@
+"""Accelerated shading methods of chapter 3 (kernels in :mod:`renderer.intensity_shading`,
+:mod:`renderer.span_shading`, set-up in :mod:`renderer.adaptive`): ``S1``, ``S2`` (midpoint
+and edge-maximum variants), ``S5`` (segment size as a parameter), ``SA`` and the combination
+``C-COMB`` (``B7`` + ``V4`` + ``SA``). Each takes ``spec`` (a ``B*`` key), ``perspective`` and
+``dtype``; set-up work done per frame (``SA``'s classification, ``S2``'s edge maxima) is part
+of the timed call."""
+from __future__ import annotations
+
+import numpy as np
+
+from evaluation.registry import register_method
+from renderer import adaptive
+from renderer.kernels import intensity_kernels, raster_args, shading_args, span_kernels
+
+NMSE_GUARD = 5e-2  # gross-error guard; the thesis's figures are checked by the claims
+
+
+@register_method("s1-quadratic", thesis_ids=("S1",), family="accelerated", nmse_bound=NMSE_GUARD,
+                 description="model at span ends and middle, quadratic intensity by forward differences")
+def s1_quadratic(scene, raster, out, spec: str = "b0", perspective: bool = True, dtype: str = "float64"):
+    intensity_kernels(spec, dtype).s1_kernel(*raster_args(raster, dtype), bool(perspective),
+                                             *shading_args(scene, spec, dtype), out)
+
+
+def _s2(scene, raster, out, spec, perspective, dtype, edge_t):
+    intensity_kernels(spec, dtype).s2_kernel(*raster_args(raster, dtype), bool(perspective),
+                                             edge_t, *shading_args(scene, spec, dtype), out)
+
+
+@register_method("s2-surface", thesis_ids=("S2", "C-S2"), family="accelerated",
+                 nmse_bound=NMSE_GUARD,
+                 description="second-order intensity surface through vertices and edge midpoints")
+def s2_surface(scene, raster, out, spec: str = "b0", perspective: bool = True, dtype: str = "float64"):
+    _s2(scene, raster, out, spec, perspective, dtype, np.full((len(raster.positions), 3), 0.5))
+
+
+@register_method("s2-surface-edgemax", thesis_ids=("S2", "SA"), family="accelerated",
+                 nmse_bound=NMSE_GUARD,
+                 description="second-order intensity surface through vertices and the edge maxima t*")
+def s2_surface_edgemax(scene, raster, out, spec: str = "b0", perspective: bool = True,
+                       dtype: str = "float64"):
+    edge_t = adaptive.edge_maxima(raster.positions, raster.normals, scene.eye, scene.light_kind,
+                                  scene.light_vec)
+    _s2(scene, raster, out, spec, perspective, dtype, edge_t)
+
+
+@register_method("s5-segments", thesis_ids=("S5",), family="accelerated", nmse_bound=NMSE_GUARD,
+                 description="model at the borders of power-of-two segments, linear inside")
+def s5_segments(scene, raster, out, seg: int = 8, spec: str = "b0", perspective: bool = True,
+                dtype: str = "float64"):
+    if seg < 1 or seg & (seg - 1):
+        raise ValueError(f"s5-segments: seg must be a power of two, got {seg}")
+    intensity_kernels(spec, dtype).s5_kernel(*raster_args(raster, dtype), bool(perspective),
+                                             int(seg), *shading_args(scene, spec, dtype), out)
+
+
+def sa_modes(scene, raster, threshold, gouraud_delta, flat_delta):
+    """SA's per-triangle mode (0 full, 1 diffuse per pixel, 2 Gouraud, 3 flat)."""
+    return adaptive.classify(raster.positions, raster.normals, raster.material, scene.mat_model,
+                             scene.mat_kd, scene.mat_ks, scene.mat_n, scene.light_kind,
+                             scene.light_vec, scene.light_rgb, scene.eye, float(threshold),
+                             float(gouraud_delta), float(flat_delta))
+
+
+def _sa(scene, raster, out, normals, param, spec, perspective, dtype, threshold, gouraud_delta,
+        flat_delta):
+    mode = sa_modes(scene, raster, threshold, gouraud_delta, flat_delta)
+    span_kernels(normals, spec, dtype).sa_kernel(*raster_args(raster, dtype), bool(perspective),
+                                                 float(param), mode,
+                                                 *shading_args(scene, spec, dtype), out)
+
+
+@register_method("sa-adaptive", thesis_ids=("SA",), family="adaptive", nmse_bound=NMSE_GUARD,
+                 description="structure-adaptive: full / diffuse / Gouraud / flat per triangle")
+def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
+                flat_delta: float = 0.004, spec: str = "b0", perspective: bool = True,
+                dtype: str = "float64"):
+    _sa(scene, raster, out, "v0", 0.0, spec, perspective, dtype, threshold, gouraud_delta,
+        flat_delta)
+
+
+@register_method("comb-b7-v4-sa", thesis_ids=("C-COMB", "B7", "V4", "SA"), family="adaptive",
+                 nmse_bound=NMSE_GUARD,
+                 description="the thesis's combination: cosine-quadratic B7 + spherical-angular V4 + SA")
+def comb_b7_v4_sa(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
+                  flat_delta: float = 0.004, perspective: bool = True, dtype: str = "float64"):
+    _sa(scene, raster, out, "v4", 2.0, "b7", perspective, dtype, threshold, gouraud_delta,
+        flat_delta)
