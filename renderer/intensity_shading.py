@@ -168,7 +168,9 @@ def s2_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
             vals[i, 0], vals[i, 1], vals[i, 2] = r, g, b
         for e in range(3):  # edges 12, 13, 23
             ia, ib = (0, 1) if e == 0 else ((0, 2) if e == 1 else (1, 2))
-            u = edge_t[t, e]
+            u = edge_t[t, e]  # screen-space parameter of the sample on the edge
+            if perspective:  # the world point that projects there
+                u = u * inv_w[t, ib] / ((F(1.0) - u) * inv_w[t, ia] + u * inv_w[t, ib])
             q = (pos[t, ia, 0] + u * (pos[t, ib, 0] - pos[t, ia, 0]),
                  pos[t, ia, 1] + u * (pos[t, ib, 1] - pos[t, ia, 1]),
                  pos[t, ia, 2] + u * (pos[t, ib, 2] - pos[t, ia, 2]))

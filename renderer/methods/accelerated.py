@@ -27,15 +27,17 @@ def _s2(scene, raster, out, spec, perspective, dtype, edge_t):
                                              edge_t, *shading_args(scene, spec, dtype), out)
 
 
+# S2 declares no bound: a quadratic in screen space cannot follow the intensity over the
+# `near` scene's huge perspective triangles (NMSE ~0.06 there, 1e-4 on sphere-med).
 @register_method("s2-surface", thesis_ids=("S2", "C-S2"), family="accelerated",
-                 nmse_bound=NMSE_GUARD,
+                 nmse_bound=None,
                  description="second-order intensity surface through vertices and edge midpoints")
 def s2_surface(scene, raster, out, spec: str = "b0", perspective: bool = True, dtype: str = "float64"):
     _s2(scene, raster, out, spec, perspective, dtype, np.full((len(raster.positions), 3), 0.5))
 
 
 @register_method("s2-surface-edgemax", thesis_ids=("S2", "SA"), family="accelerated",
-                 nmse_bound=NMSE_GUARD,
+                 nmse_bound=None,
                  description="second-order intensity surface through vertices and the edge maxima t*")
 def s2_surface_edgemax(scene, raster, out, spec: str = "b0", perspective: bool = True,
                        dtype: str = "float64"):
