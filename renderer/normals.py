@@ -41,7 +41,10 @@ _jit = numba.njit(cache=True, inline="always", error_model="numpy")
 
 @_jit
 def _unit(x, y, z):
-    inv = F(1.0) / math.sqrt(x * x + y * y + z * z)
+    """Normalise; a zero vector (opposite end normals meet at a span's middle) stays zero
+    instead of becoming NaN."""
+    q = x * x + y * y + z * z
+    inv = F(1.0) / math.sqrt(q if q > F(1e-30) else F(1e-30))
     return x * inv, y * inv, z * inv
 
 
@@ -297,12 +300,25 @@ def _trace(kind, nl, nr, m, p, buf, out):
             out[i, 0], out[i, 1], out[i, 2], s6 = s3_step(s6, i, buf)
 
 
-def trace_span(strategy: str, nl, nr, m: int, p: float = 0.0, dtype=np.float64) -> np.ndarray:
-    """The ``(m + 1, 3)`` normals a strategy produces along one span (for tests and the
-    stability analysis; the kernels inline the same functions)."""
-    nl = np.asarray(nl, dtype)
-    nr = np.asarray(nr, dtype)
-    buf = np.zeros((2 * m + 4, 3), dtype)
-    out = np.zeros((m + 1, 3), dtype)
-    _trace(STRATEGIES.index(strategy), nl, nr, int(m), dtype(p), buf, out)
+def trace_span(strategy: str, nl, nr, m: int, p: float = 0.0, dtype: str = "float64") -> np.ndarray:
+    """The ``(m + 1, 3)`` normals a strategy produces along one span, in the float64 or the
+    float32 build (for tests and the stability analysis; the kernels inline the same code)."""
+    from renderer.kernels import DTYPES, normals_module
+    f = DTYPES[dtype]
+    nl = np.asarray(nl, f)
+    nr = np.asarray(nr, f)
+    buf = np.zeros((2 * m + 4, 3), f)
+    out = np.zeros((m + 1, 3), f)
+    normals_module(dtype)._trace(STRATEGIES.index(strategy), nl, nr, int(m), f(p), buf, out)
     return out
+
+
+@numba.njit(cache=True, error_model="numpy")
+def bench_spans(kind, nls, nrs, ms, p, buf, out):
+    """Normals along every span ``(nls[k], nrs[k], ms[k])`` with strategy ``kind``; returns
+    a checksum so the work cannot be dropped (the normals-only speed venue)."""
+    acc = F(0.0)
+    for k in range(ms.shape[0]):
+        _trace(kind, nls[k], nrs[k], ms[k], p, buf, out)
+        acc += out[ms[k], 0] + out[ms[k] // 2, 1]
+    return acc

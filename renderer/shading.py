@@ -102,7 +102,8 @@ def phong_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
                     nx = b0 * nrm[t, 0, 0] + b1 * nrm[t, 1, 0] + b2 * nrm[t, 2, 0]
                     ny = b0 * nrm[t, 0, 1] + b1 * nrm[t, 1, 1] + b2 * nrm[t, 2, 1]
                     nz = b0 * nrm[t, 0, 2] + b1 * nrm[t, 1, 2] + b2 * nrm[t, 2, 2]
-                    inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)
+                    q = nx * nx + ny * ny + nz * nz
+                    inv = F(1.0) / math.sqrt(q if q > F(1e-30) else F(1e-30))
                     r, g, b = shade_point(px, py, pz, nx * inv, ny * inv, nz * inv, m, mat_model,
                                           mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
                                           light_rgb, ambient, eye)

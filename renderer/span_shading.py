@@ -29,7 +29,8 @@ def _normal_at(t, planes, inv_w, nrm, xc, yc, perspective):
     nx = b0 * nrm[t, 0, 0] + b1 * nrm[t, 1, 0] + b2 * nrm[t, 2, 0]
     ny = b0 * nrm[t, 0, 1] + b1 * nrm[t, 1, 1] + b2 * nrm[t, 2, 1]
     nz = b0 * nrm[t, 0, 2] + b1 * nrm[t, 1, 2] + b2 * nrm[t, 2, 2]
-    inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)
+    q = nx * nx + ny * ny + nz * nz
+    inv = F(1.0) / math.sqrt(q if q > F(1e-30) else F(1e-30))
     return (nx * inv, ny * inv, nz * inv)
 
 

@@ -1,0 +1,123 @@
+"""V0-V5 and S3 along a span, the V4 relations, S2's fit, SA's edge maxima, stability."""
+import math
+
+import numpy as np
+import pytest
+
+from renderer.adaptive import edge_t_star, extremes_over_triangle
+from renderer.normals import STRATEGIES, trace_span
+
+
+def unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+NL, NR = unit([0.1, 0.2, 1.0]), unit([0.5, -0.1, 0.9])
+
+
+def nlerp(nl, nr, m):
+    t = np.arange(m + 1)[:, None] / m
+    return unit((1 - t) * nl + t * nr)
+
+
+def slerp(nl, nr, m):
+    psi = math.acos(np.clip(nl @ nr, -1, 1))
+    nk = unit(nr - nl * (nl @ nr))
+    t = np.arange(m + 1)[:, None] / m
+    return nl * np.cos(t * psi) + nk * np.sin(t * psi)
+
+
+@pytest.mark.parametrize("m", [1, 2, 7, 16, 33])
+def test_v0_v5_s3_equal_normalised_lerp(m):
+    ref = nlerp(NL, NR, m)
+    for s in ("v0", "v5", "s3"):
+        assert np.abs(trace_span(s, NL, NR, m) - ref).max() < 1e-12, s
+    assert np.abs(trace_span("v2", NL, NR, m, 0.0) - ref).max() < 1e-12  # tolerance 0: all classic
+
+
+@pytest.mark.parametrize("m", [4, 16, 64])
+def test_v3_quadratic_through_three_unit_points_and_fd_equals_direct(m):
+    direct = trace_span("v3", NL, NR, m, 0.0)
+    fd = trace_span("v3", NL, NR, m, 1.0)
+    assert np.abs(direct - fd).max() < 1e-12
+    ref = nlerp(NL, NR, m)
+    assert np.allclose(direct[[0, m]], ref[[0, m]]) and np.allclose(direct[m // 2], ref[m // 2], atol=1e-12)
+
+
+@pytest.mark.parametrize("m", [4, 16, 64, 1000])
+def test_v4_exact_and_recurrence_follow_the_great_circle(m):
+    ref = slerp(NL, NR, m)
+    assert np.abs(trace_span("v4", NL, NR, m, 0.0) - ref).max() < 1e-12
+    assert np.abs(trace_span("v4", NL, NR, m, 1.0) - ref).max() < 1e-9
+    approx = trace_span("v4", NL, NR, m, 2.0)
+    assert np.allclose(np.linalg.norm(approx, axis=1), 1, atol=1e-3)
+
+
+def test_v4_parallel_relations_t2_holds_t3_as_printed_does_not():
+    phi = 0.1
+    c, c2 = math.cos(phi), math.cos(2 * phi)
+    ang = np.arange(10) * phi
+    n = np.stack([np.cos(ang), np.sin(ang), np.zeros(10)], 1)
+    t = 4
+    assert np.allclose(n[t + 2], n[t] * (2 * c2 + 1) - 2 * n[t - 1] * c)
+    printed_t3 = c2 * (4 * n[t] * c - n[t - 1]) - 3 * n[t - 1]
+    derived_t3 = 4 * c * c2 * n[t] - (2 * c2 + 1) * n[t - 1]
+    assert np.allclose(n[t + 3], derived_t3) and not np.allclose(n[t + 3], printed_t3)
+
+
+@pytest.mark.parametrize("m", [4, 8, 32])
+def test_v1_exact_dichotomy_gives_equal_angles_on_the_extended_span(m):
+    n = trace_span("v1", NL, NR, m, 0.0)
+    big = 1 << (m - 1).bit_length()
+    end = unit(NL + big / m * (NR - NL))
+    assert np.abs(n - slerp(NL, end, big)[: m + 1]).max() < 1e-12
+
+
+def test_strategies_stay_finite_in_degenerate_cases():
+    cases = {"equal": (NL, NL), "opposite": (NL, -NL), "nearly opposite": (NL, unit(-NL + 1e-7)),
+             "back-facing": (unit([0, 0, -1.0]), unit([0.1, 0, -1.0])), "nearly equal": (NL, unit(NL + 1e-9))}
+    for name, (a, b) in cases.items():
+        for s in STRATEGIES:
+            for p in (0.0, 1.0, 2.0):
+                for m in (0, 1, 5, 4096):
+                    for dt in ("float64", "float32"):
+                        n = trace_span(s, a, b, m, p, dtype=dt)
+                        assert np.isfinite(n).all(), (name, s, p, m, dt)
+
+
+def test_edge_t_star_is_the_maximum_on_the_edge():
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        na, nb = unit(rng.normal(size=3) * [0.3, 0.3, 1] + [0, 0, 1]), unit(rng.normal(size=3) * [0.3, 0.3, 1] + [0, 0, 1])
+        h = unit(rng.normal(size=3) * [0.3, 0.3, 1] + [0, 0, 1])
+        t = np.linspace(0, 1, 20001)
+        vals = (unit((1 - t)[:, None] * na + t[:, None] * nb) @ h)
+        ts = edge_t_star(na, nb, h)
+        inner = 0.001 < t[np.argmax(vals)] < 0.999
+        if inner:
+            assert abs(ts - t[np.argmax(vals)]) < 1e-3
+
+
+def test_interior_highlight_is_detected():
+    n = unit(np.array([[0.3, 0.0, 1], [-0.2, 0.25, 1], [-0.2, -0.25, 1.0]]))
+    hi, lo = extremes_over_triangle(n, (0.0, 0.0, 1.0))
+    assert hi == 1.0
+    hi2, _ = extremes_over_triangle(n, tuple(unit([1.0, 0, 0.2])))
+    assert hi2 < 1.0
+
+
+def test_s2_closed_form_matches_the_linear_system_and_the_midpoint_formulas():
+    from renderer.intensity_shading import s2_fit
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        vals = rng.uniform(0, 1, 6)
+        ts = rng.uniform(0.2, 0.8, 3)
+        a, b, c, d, e, f = s2_fit(*vals, *ts)
+        pts = [(0, 0), (1, 0), (0, 1), (ts[0], 0), (0, ts[1]), (1 - ts[2], ts[2])]
+        for (u, v), want in zip(pts, vals):
+            assert a * u * u + b * v * v + c * u * v + d * u + e * v + f == pytest.approx(want, abs=1e-12)
+    i1, i2, i3, i12, i13, i23 = rng.uniform(0, 1, 6)
+    a, b, c, *_ = s2_fit(i1, i2, i3, i12, i13, i23, 0.5, 0.5, 0.5)
+    assert a == pytest.approx(2 * (i1 + i2 - 2 * i12)) and b == pytest.approx(2 * (i1 + i3 - 2 * i13))
+    assert c == pytest.approx(4 * (i1 + i23 - i12 - i13))
