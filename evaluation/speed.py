@@ -135,3 +135,64 @@ def render_benchmark(quick: bool = False, dtypes: tuple = ("float64", "float32")
     df["function"] = df.method_name.str.replace("phong-", "").replace({"phong": "b0"})
     df["dtype"] = df.params.map(lambda p: p.get("dtype", "float64"))
     return df
+
+
+NORMAL_VARIANTS = (("V0", "v0", 0.0), ("V1 quadratic fit", "v1", 2.0), ("V1 linear fit", "v1", 1.0),
+                   ("V2 tol 1e-3", "v2", 1e-3), ("V3 direct", "v3", 0.0), ("V3 forward diff.", "v3", 1.0),
+                   ("V4 exact", "v4", 0.0), ("V4 recurrence", "v4", 1.0), ("V4 cos approx", "v4", 2.0),
+                   ("V5 finite diff.", "v5", 0.0), ("S3 symmetric", "s3", 0.0), ("S3 Chebyshev", "s3", 1.0))
+
+
+def span_end_normals(prep):
+    """(nl, nr, m) of every non-empty span of a prepared scene, perspective-correct ends."""
+    r = prep.raster
+    tri = np.repeat(np.arange(len(r.positions)), np.diff(r.span_start))
+    ok = r.span_x1 >= r.span_x0
+    tri, y, x0, x1 = tri[ok], r.span_y[ok] + 0.5, r.span_x0[ok] + 0.5, r.span_x1[ok] + 0.5
+
+    def normal(x):
+        lam = r.planes[tri, :, 0] * x[:, None] + r.planes[tri, :, 1] * y[:, None] + r.planes[tri, :, 2]
+        lam = lam * r.inv_w[tri]
+        n = np.einsum("ki,kij->kj", lam, r.normals[tri])
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    return normal(x0), normal(x1), (r.span_x1[ok] - r.span_x0[ok]).astype(np.int64)
+
+
+@functools.lru_cache(maxsize=4)
+def normals_benchmark(scene: str = "sphere-med", quick: bool = False, repeats: int = 7) -> pd.DataFrame:
+    """ns per normal of each strategy over the real spans of ``scene`` (normals only, no
+    shading: the thesis's "vector computation" venue), float64 and float32, interleaved."""
+    from evaluation.corpus import get_scene
+    from evaluation.runner import prepare
+    from renderer.kernels import normals_module
+    from renderer.normals import STRATEGIES
+    nl, nr, ms = span_end_normals(prepare(get_scene(scene, quick)))
+    total = int((ms + 1).sum())
+    jobs = {}
+    for dtype in ("float64", "float32"):
+        f = DTYPES[dtype]
+        mod = normals_module(dtype)
+        a, b = nl.astype(f), nr.astype(f)
+        buf = np.zeros((2 * int(ms.max()) + 8, 3), f)
+        out = np.zeros((int(ms.max()) + 2, 3), f)
+        for label, s, p in NORMAL_VARIANTS:
+            kind = STRATEGIES.index(s)
+            jobs[(label, dtype)] = (lambda mod=mod, kind=kind, a=a, b=b, p=f(p), buf=buf, out=out:
+                                    mod.bench_spans(kind, a, b, ms, p, buf, out))
+    for job in jobs.values():
+        job()
+    times = {k: [] for k in jobs}
+    for _ in range(repeats):
+        for k, job in jobs.items():
+            t0 = time.perf_counter()
+            job()
+            times[k].append((time.perf_counter() - t0) / total * 1e9)
+    rows = []
+    for (label, dtype), t in times.items():
+        t = np.array(t)
+        rows.append({"method": label, "dtype": dtype, "ns": float(np.median(t)),
+                     "ns_iqr": float(np.percentile(t, 75) - np.percentile(t, 25)), "runs": t.tolist()})
+    df = pd.DataFrame(rows)
+    df.attrs["spans"], df.attrs["normals"] = len(ms), total
+    return df

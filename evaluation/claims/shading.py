@@ -1,0 +1,319 @@
+"""Claims of chapters 2-3 about normal computation (V1-V4), accelerated shading (S1-S3),
+structure-adaptive shading (SA) and the combination (C-COMB).
+
+Venues: "vector computation" claims are measured on the normals alone over the real spans
+of ``sphere-med`` (:func:`evaluation.speed.normals_benchmark`); shading claims on the
+renderer's shading pass (:mod:`evaluation.runner`, median over scenes of per-scene time
+ratios against ``phong``; the span-kernel baseline ``v0-span`` is reported beside it, since
+the V methods share its kernel structure). Thesis figures are quoted; a speed figure
+"holds" when the measured ratio reaches it less 3 % (rounding and noise).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from evaluation.registry import ClaimResult, register_claim
+
+MEDIUM = ("sphere-med", "bumpy", "torus")  # the corpus's medium-detail objects
+VISUAL = 2.5e-4  # the thesis's NMSE for realistic graphics
+
+
+def _holds(measured, figure):
+    return measured >= 0.97 * figure
+
+
+def _render(methods, scenes, quick):
+    from evaluation.corpus import get_scene
+    from evaluation.registry import get_method
+    from evaluation.runner import default_repeats, score
+    specs = [s if not isinstance(s, str) else get_scene(s, quick) for s in scenes]
+    recs = score([get_method(m) for m in methods], specs, repeats=default_repeats(quick),
+                 log=lambda *_: None)
+    return {(r["method"], r["scene"]): r for r in recs}
+
+
+def _speedup(method, scenes, quick, baseline="phong"):
+    recs = _render([baseline, method], scenes, quick)
+    names = sorted({s if isinstance(s, str) else s.name for s in scenes}, key=str)
+    ratio = {s: recs[(baseline, s)]["time_ms"] / recs[(method, s)]["time_ms"] for s in names}
+    nmse = {s: recs[(method, s)]["nmse"] for s in names}
+    return ratio, nmse
+
+
+def _normals_ratio(label, base="V0"):
+    from evaluation.speed import normals_benchmark
+    df = normals_benchmark()
+    out, spread = {}, {}
+    for dtype in ("float64", "float32"):
+        a = np.array(df[(df.method == base) & (df.dtype == dtype)].runs.iloc[0])
+        b = np.array(df[(df.method == label) & (df.dtype == dtype)].runs.iloc[0])
+        r = a / b
+        out[dtype], spread[dtype] = round(float(np.median(r)), 3), round(float(np.percentile(r, 75) - np.percentile(r, 25)), 3)
+    return out, spread
+
+
+NORMALS_DEF = ("normals only (no shading) over the {n} spans of sphere-med, time(V0 classic) /"
+               " time(method), median of interleaved rounds (spread: IQR)")
+
+
+def _normals_claim(label, figure, base="V0", invert=False):
+    from evaluation.speed import normals_benchmark
+    ratio, spread = _normals_ratio(label, base)
+    flags = {d: _holds(r, figure) for d, r in ratio.items()}
+    verdict = "holds" if all(flags.values()) else ("fails" if not any(flags.values()) else "depends")
+    return ClaimResult(measured=ratio, spread=spread, unit=f"time({base}) / time({label})",
+                       definition=NORMALS_DEF.format(n=normals_benchmark().attrs["spans"])
+                       + f"; holds if >= {0.97 * figure:.3g}",
+                       verdict=verdict, detail=f"float64 {flags['float64']}, float32 {flags['float32']}")
+
+
+def _fit_error(fit, z_lo, z_hi):
+    z = np.linspace(z_lo, z_hi, 100001)
+    exact = 1 / np.sqrt(2 + z)
+    approx = -0.07 * z + 0.64 if fit == 1 else (0.014 * z - 0.119) * z + 0.681
+    return float(np.abs(approx / exact - 1).max())
+
+
+@register_claim("C-V1a", thesis="V1: 1/sqrt(2+z) ~ -0.07 z + 0.64, max relative error 0.12 %",
+                description="linear Chebyshev fit of the dichotomy's normalising factor")
+def claim_v1a(quick=False, log=print):
+    return _fit_claim(1, 0.12)
+
+
+@register_claim("C-V1b", thesis="V1: 1/sqrt(2+z) ~ 0.014 z^2 - 0.119 z + 0.681, max relative error 0.004 %",
+                description="quadratic Chebyshev fit of the dichotomy's normalising factor")
+def claim_v1b(quick=False, log=print):
+    return _fit_claim(2, 0.004)
+
+
+def _fit_claim(fit, figure_pct):
+    ranges = {"z in [sqrt2, 2] (psi <= pi/2)": (math.sqrt(2), 2.0), "z in [0, 2] (psi <= pi)": (0.0, 2.0)}
+    measured = {k: round(100 * _fit_error(fit, *v), 5) for k, v in ranges.items()}
+    flags = {k: v <= figure_pct * 1.05 for k, v in measured.items()}
+    verdict = "holds" if all(flags.values()) else ("fails" if not any(flags.values()) else "depends")
+    return ClaimResult(measured=measured, spread=None, unit="% max relative error",
+                       definition="z = 2 cos(theta/2) of the pair being averaged; 100 001 points;"
+                                  " holds within 5 % of the printed figure",
+                       verdict=verdict,
+                       detail="at z = 2 (equal normals) the fit gives "
+                              f"{(-0.07 * 2 + 0.64) if fit == 1 else ((0.014 * 2 - 0.119) * 2 + 0.681):.4f}"
+                              " for 1/2; errors compound over the dichotomy's levels")
+
+
+@register_claim("C-V1c", thesis="V1 with the quadratic fit: vector computation 1.83 times faster than classic",
+                description="dichotomy normals vs classic normals, normals-only venue")
+def claim_v1c(quick=False, log=print):
+    return _normals_claim("V1 quadratic fit", 1.83)
+
+
+@register_claim("C-V2a", thesis="V2: the deviation from unit length shrinks ~4 times per halving;"
+                " d_(j+1) = 1 - sqrt(1 - d_j)/2 (as printed)",
+                description="unit-length deviation of the midpoint at successive halvings")
+def claim_v2a(quick=False, log=print):
+    ratios, printed_miss = {}, 0.0
+    for psi_deg in (10, 45, 90):
+        z = math.sqrt(2 * (1 + math.cos(math.radians(psi_deg))))
+        d = [1 - z / 2]
+        for _ in range(6):
+            d_prev = d[-1]
+            z = math.sqrt(2 + z)
+            d.append(1 - z / 2)
+            printed_miss = max(printed_miss, abs((1 - math.sqrt(1 - d_prev) / 2) - d[-1]))
+        ratios[f"psi={psi_deg}"] = [round(d[j] / d[j + 1], 3) for j in range(6)]
+    last = [r[-1] for r in ratios.values()]
+    return ClaimResult(
+        measured={"ratios_d_j_over_d_j+1": ratios, "printed_recurrence_max_miss": round(printed_miss, 4)},
+        spread=None, unit="d_j / d_(j+1) for j = 1..6",
+        definition="d_j = 1 - z_j/2 with z_(j+1) = sqrt(2 + z_j); the ratio holds if it tends to"
+                   " 4 (within 1 % at j = 6)",
+        verdict="holds" if all(abs(r - 4) < 0.04 for r in last) else "fails",
+        detail="derived: d_(j+1) = 1 - sqrt(1 - d_j/2); the printed 1 - sqrt(1 - d_j)/2 misses"
+               f" by up to {printed_miss:.3f} (a typo: it would give d ~ 1/2)")
+
+
+@register_claim("C-V2b", thesis="V2: 20-30 % faster vector computation for objects of medium detail",
+                description="adaptive normalisation vs classic normals, normals-only venue")
+def claim_v2b(quick=False, log=print):
+    return _normals_claim("V2 tol 1e-3", 1.2)
+
+
+@register_claim("C-V3a", thesis="V3 by forward differences: vector computation 2.56 times faster than classic (chapter 2)",
+                description="quadratic normal interpolation with forward differences, normals-only venue")
+def claim_v3a(quick=False, log=print):
+    return _normals_claim("V3 forward diff.", 2.56)
+
+
+@register_claim("C-V3b", thesis="V3 quadratic interpolation: 1.7 times faster normal computation (chapter 6)",
+                description="quadratic normal interpolation evaluated directly, normals-only venue")
+def claim_v3b(quick=False, log=print):
+    return _normals_claim("V3 direct", 1.7)
+
+
+@register_claim("C-V3c", thesis="finite differences: 2.6 times faster normal computation (chapter 6)",
+                description="V3 by forward differences (and V5 finite differences), normals-only venue")
+def claim_v3c(quick=False, log=print):
+    res = _normals_claim("V3 forward diff.", 2.6)
+    v5, _ = _normals_ratio("V5 finite diff.")
+    return dataclasses.replace(res, detail=res.detail + f"; V5 finite differences: {v5}")
+
+
+@register_claim("C-V4a", thesis="V4: cos(psi/m) ~ (cos psi - 1)/m^2 + 1, max relative error < 1 % for m >= 4, 0 <= psi <= pi/2",
+                description="the angle-free approximation of cos(psi/m)")
+def claim_v4a(quick=False, log=print):
+    psi = np.linspace(0, math.pi / 2, 20001)
+    worst = {}
+    for m in (2, 3, 4, 8, 64, 4096):
+        worst[f"m={m}"] = float(np.abs(((np.cos(psi) - 1) / m ** 2 + 1) / np.cos(psi / m) - 1).max())
+    ok = all(v < 0.01 for k, v in worst.items() if int(k[2:]) >= 4)
+    phi_err = float(np.abs(np.arccos((np.cos(psi[1:]) - 1) / 16 + 1) - psi[1:] / 4).max())
+    return ClaimResult(
+        measured={k: float(f"{100 * v:.4g}") for k, v in worst.items()}, spread=None,
+        unit="% max relative error of the cosine",
+        definition="20 001 values of psi in [0, pi/2]", verdict="holds" if ok else "fails",
+        detail=f"the tiny error in cos hides a larger one in the angle: at m = 4 the implied"
+               f" phi is off by up to {math.degrees(phi_err):.2f} deg, which the recurrence"
+               " accumulates along the span (see the V4 cos-approx rows of the stability table)")
+
+
+@register_claim("C-V4b", thesis="V4: about 15 % less computation on average",
+                description="spherical-angular recurrence (cos approx) vs classic normals, normals-only venue")
+def claim_v4b(quick=False, log=print):
+    return _normals_claim("V4 cos approx", 1.15)
+
+
+def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="phong"):
+    ratio, nmse = _speedup(method, scenes, quick, baseline)
+    _, nmse_b = _speedup("v0-span", scenes, quick) if baseline == "phong" and method.startswith(("v", "s3")) else (None, None)
+    med = float(np.median(list(ratio.values())))
+    best = max(ratio.values())
+    ok_speed = _holds(best, figure) if figure else True
+    ok_err = all(v <= nmse_limit for v in nmse.values()) if nmse_limit else True
+    extra = {}
+    if method.startswith(("v", "s3")) and baseline == "phong":
+        r2, _ = _speedup(method, scenes, quick, "v0-span")
+        extra = {"vs_v0_span": {k: round(v, 3) for k, v in r2.items()}}
+    return ClaimResult(
+        measured={"speedup": {k: round(v, 3) for k, v in ratio.items()}, "median": round(med, 3),
+                  "nmse": {k: float(f"{v:.3g}") for k, v in nmse.items()}, **extra},
+        spread=round(float(max(ratio.values()) - min(ratio.values())), 3),
+        unit=f"time({baseline}) / time({method}) per scene; NMSE vs Mitsuba",
+        definition=f"shading pass, scenes {', '.join(ratio)}; speed holds if the best scene"
+                   f" reaches {figure}x less 3 %" + (f"; error holds if NMSE <= {nmse_limit:g} on"
+                                                    " every scene" if nmse_limit else "")
+                   + "; spread = range over scenes",
+        verdict="holds" if ok_speed and ok_err else ("fails" if not ok_speed and not ok_err else "depends"),
+        detail=f"speed {'holds' if ok_speed else 'fails'}, error {'holds' if ok_err else 'fails'}")
+
+
+@register_claim("C-V4c", thesis="V4: shading 1.5 times faster (chapter 6)",
+                description="Phong with spherical-angular normals (recurrence + cos approx) vs classic Phong")
+def claim_v4c(quick=False, log=print):
+    return _shading_claim("v4-approx", 1.5, MEDIUM, quick)
+
+
+@register_claim("C-S1", thesis="S1 quadratic intensity along the span: shading of an average triangle 6 times faster than Phong",
+                description="quadratic intensity interpolation vs Phong")
+def claim_s1(quick=False, log=print):
+    return _shading_claim("s1-quadratic", 6.0, MEDIUM, quick)
+
+
+@register_claim("C-S2", thesis="S2 second-order surface: up to 12 times faster than classic Phong at NMSE <= 0.00025"
+                " for medium-detail objects; visual identity for dense meshes",
+                description="second-order intensity surface vs Phong")
+def claim_s2(quick=False, log=print):
+    res = _shading_claim("s2-surface", 12.0, MEDIUM, quick, nmse_limit=VISUAL)
+    dense = _speedup("s2-surface", ("sphere-high",), quick)[1]["sphere-high"]
+    return dataclasses.replace(res, detail=res.detail + f"; sphere-high (dense) NMSE {dense:.2e}")
+
+
+@register_claim("C-S3a", thesis="S3: 1/sqrt(M+1) ~ 1 - (1/4+1/8+1/32) M + (1/2+1/4+1/16) M^2, max relative error 0.51 %",
+                description="Chebyshev fit of the inverse root, by range of M")
+def claim_s3a(quick=False, log=print):
+    out = {}
+    for lo in (-0.05, -0.1, -0.134, -0.25, -0.5):
+        M = np.linspace(lo, 0, 100001)
+        approx = 1 - 0.40625 * M + 0.8125 * M * M
+        out[f"M in [{lo}, 0]"] = float(f"{100 * np.abs(approx * np.sqrt(1 + M) - 1).max():.4g}")
+    holds_for = [k for k, v in out.items() if v <= 0.51 * 1.02]
+    return ClaimResult(
+        measured=out, spread=None, unit="% max relative error",
+        definition="M = |N_x|^2 - 1 along a span of unit end normals lies in [(cos psi - 1)/2, 0];"
+                   " M = -0.134 is psi = 43 deg",
+        verdict="depends" if holds_for and len(holds_for) < len(out) else ("holds" if holds_for else "fails"),
+        detail=("0.51 % holds for " + ", ".join(holds_for)) if holds_for else "no range reaches 0.51 %")
+
+
+@register_claim("C-S3b", thesis="S3: diffuse and specular terms computed 1.83 and 1.71 times faster",
+                description="two points at once with the symmetric root (full model) vs Phong")
+def claim_s3b(quick=False, log=print):
+    res = _shading_claim("s3-chebyshev", 1.71, MEDIUM, quick)
+    return dataclasses.replace(res, detail=res.detail + "; measured on the full model (diffuse +"
+                               " specular together), the thesis's two figures are for each term")
+
+
+def _highlight_fraction(prep):
+    from renderer.kernels import kernels, raster_args, shading_args
+    r = prep.raster
+    full = np.zeros((r.height, r.width, 3))
+    kernels().phong_kernel(*raster_args(r), True, *shading_args(prep.scene), full)
+    no_spec = dataclasses.replace(prep.scene, mat_ks=np.zeros_like(prep.scene.mat_ks))
+    diffuse = np.zeros_like(full)
+    kernels().phong_kernel(*raster_args(r), True, *shading_args(no_spec), diffuse)
+    covered = r.ids >= 0
+    return float(((full - diffuse).max(-1)[covered] >= 1 / 255).mean())
+
+
+@register_claim("C-SA1", thesis="highlights cover about 10 % of an object's area on average",
+                description="fraction of covered pixels with a visible specular term")
+def claim_sa1(quick=False, log=print):
+    from evaluation.corpus import get_scene, scene_names
+    from evaluation.runner import prepare
+    frac = {n: round(_highlight_fraction(prepare(get_scene(n, quick))), 4) for n in scene_names()}
+    mean = float(np.mean(list(frac.values())))
+    return ClaimResult(
+        measured={"per_scene": frac, "mean": round(mean, 4)}, spread=round(float(np.std(list(frac.values()))), 4),
+        unit="fraction of covered pixels", verdict="holds" if 0.05 <= mean <= 0.15 else "fails",
+        definition="visible highlight: the specular part of the Phong image (exact model) >= 1/255"
+                   " in some channel; mean over the corpus; '~10 %' holds for 5-15 %; spread = std",
+        detail="")
+
+
+@register_claim("C-SA2", thesis="structure-adaptive shading: 1.5-2 times faster than classic at visual identity (up to 2x)",
+                description="SA vs Phong, time and NMSE")
+def claim_sa2(quick=False, log=print):
+    return _shading_claim("sa-adaptive", 1.5, MEDIUM + ("sphere-low", "sphere-high"), quick, nmse_limit=VISUAL)
+
+
+def _with_exponent(spec, n):
+    objs = tuple(dataclasses.replace(o, material=dataclasses.replace(o.material, n=float(n)))
+                 for o in spec.objects)
+    return dataclasses.replace(spec, name=f"{spec.name}-n{n}", objects=objs)
+
+
+@register_claim("C-SA3", thesis="the structure-adaptive gain vanishes for n < 30 (large highlights)",
+                description="SA speed-up on sphere-med as a function of n")
+def claim_sa3(quick=False, log=print):
+    from evaluation.corpus import get_scene
+    base = get_scene("sphere-med", quick)
+    specs = [_with_exponent(base, n) for n in (5, 10, 30, 100, 300)]
+    ratio, nmse = _speedup("sa-adaptive", specs, quick)
+    small = [v for k, v in ratio.items() if int(k.rsplit("-n", 1)[1]) < 30]
+    large = [v for k, v in ratio.items() if int(k.rsplit("-n", 1)[1]) >= 30]
+    ok = max(small) <= 1.1 and min(large) > max(small)
+    return ClaimResult(
+        measured={"speedup": {k: round(v, 3) for k, v in ratio.items()},
+                  "nmse": {k: float(f"{v:.3g}") for k, v in nmse.items()}}, spread=None,
+        unit="time(phong) / time(sa-adaptive)",
+        definition="sphere-med with the material's n replaced; holds if the speed-up is <= 1.1"
+                   " for n < 30 and larger for every n >= 30",
+        verdict="holds" if ok else "fails", detail="")
+
+
+@register_claim("C-COMB", thesis="B7 + V4 + SA together shade 3-5 times faster than Phong at visual identity",
+                description="the combination vs Phong")
+def claim_comb(quick=False, log=print):
+    return _shading_claim("comb-b7-v4-sa", 3.0, MEDIUM + ("sphere-low", "sphere-high"), quick,
+                          nmse_limit=VISUAL)
