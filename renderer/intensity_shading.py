@@ -30,59 +30,62 @@ def _pos(v):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _model_at(t, xc, yc, planes, inv_w, pos, nrm, perspective, m_idx, mat_model, mat_ka, mat_kd,
-              mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient, eye):
-    b0 = planes[t, 0, 0] * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
-    b1 = planes[t, 1, 0] * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
-    b2 = planes[t, 2, 0] * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
-    if perspective:
-        b0, b1, b2 = b0 * inv_w[t, 0], b1 * inv_w[t, 1], b2 * inv_w[t, 2]
-    s = F(1.0) / (b0 + b1 + b2)
-    b0, b1, b2 = b0 * s, b1 * s, b2 * s
-    p = (b0 * pos[t, 0, 0] + b1 * pos[t, 1, 0] + b2 * pos[t, 2, 0],
-         b0 * pos[t, 0, 1] + b1 * pos[t, 1, 1] + b2 * pos[t, 2, 1],
-         b0 * pos[t, 0, 2] + b1 * pos[t, 1, 2] + b2 * pos[t, 2, 2])
-    nx = b0 * nrm[t, 0, 0] + b1 * nrm[t, 1, 0] + b2 * nrm[t, 2, 0]
-    ny = b0 * nrm[t, 0, 1] + b1 * nrm[t, 1, 1] + b2 * nrm[t, 2, 1]
-    nz = b0 * nrm[t, 0, 2] + b1 * nrm[t, 1, 2] + b2 * nrm[t, 2, 2]
-    inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)
-    return shade_point(p[0], p[1], p[2], nx * inv, ny * inv, nz * inv, m_idx, mat_model, mat_ka,
-                       mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient, eye)
+def _samples(t, y, xs, count, planes, inv_w, pos, nrm, perspective, m_idx, mat_model, mat_ka,
+             mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient, eye, res):
+    """The model at pixel centres ``xs[:count]`` of row ``y`` into ``res[:count]`` (one loop,
+    one copy of the code: a flat loop compiles much faster than repeated helper calls)."""
+    yc = F(y) + F(0.5)
+    for j in range(count):
+        xc = xs[j]
+        b0 = planes[t, 0, 0] * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
+        b1 = planes[t, 1, 0] * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
+        b2 = planes[t, 2, 0] * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
+        if perspective:
+            b0, b1, b2 = b0 * inv_w[t, 0], b1 * inv_w[t, 1], b2 * inv_w[t, 2]
+        sc = F(1.0) / (b0 + b1 + b2)
+        b0, b1, b2 = b0 * sc, b1 * sc, b2 * sc
+        px = b0 * pos[t, 0, 0] + b1 * pos[t, 1, 0] + b2 * pos[t, 2, 0]
+        py = b0 * pos[t, 0, 1] + b1 * pos[t, 1, 1] + b2 * pos[t, 2, 1]
+        pz = b0 * pos[t, 0, 2] + b1 * pos[t, 1, 2] + b2 * pos[t, 2, 2]
+        nx = b0 * nrm[t, 0, 0] + b1 * nrm[t, 1, 0] + b2 * nrm[t, 2, 0]
+        ny = b0 * nrm[t, 0, 1] + b1 * nrm[t, 1, 1] + b2 * nrm[t, 2, 1]
+        nz = b0 * nrm[t, 0, 2] + b1 * nrm[t, 1, 2] + b2 * nrm[t, 2, 2]
+        inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)
+        r, g, b = shade_point(px, py, pz, nx * inv, ny * inv, nz * inv, m_idx, mat_model, mat_ka,
+                              mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient,
+                              eye)
+        res[j, 0], res[j, 1], res[j, 2] = r, g, b
 
 
 @numba.njit(cache=True, error_model="numpy")
 def s1_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
               perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
               light_rgb, ambient, eye, out):
+    xs = np.empty(3, dtype=F)
+    res = np.empty((3, 3), dtype=F)
     for t in range(planes.shape[0]):
         m_idx = tri_mat[t]
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
             if x1 < x0:
                 continue
-            yc = F(y) + F(0.5)
             m = x1 - x0
-            il = _model_at(t, F(x0) + F(0.5), yc, planes, inv_w, pos, nrm, perspective, m_idx,
-                           mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
-                           light_rgb, ambient, eye)
+            xs[0], xs[1], xs[2] = F(x0) + F(0.5), F(0.5) * F(x0 + x1) + F(0.5), F(x1) + F(0.5)
+            _samples(t, y, xs, 1 if m == 0 else 3, planes, inv_w, pos, nrm, perspective, m_idx,
+                     mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
+                     light_rgb, ambient, eye, res)
             if m == 0:
                 if ids[y, x0] == t:
-                    out[y, x0, 0], out[y, x0, 1], out[y, x0, 2] = il
+                    out[y, x0, 0], out[y, x0, 1], out[y, x0, 2] = res[0, 0], res[0, 1], res[0, 2]
                 continue
-            ic = _model_at(t, F(0.5) * F(x0 + x1) + F(0.5), yc, planes, inv_w, pos, nrm,
-                           perspective, m_idx, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
-                           light_kind, light_vec, light_rgb, ambient, eye)
-            ip = _model_at(t, F(x1) + F(0.5), yc, planes, inv_w, pos, nrm, perspective, m_idx,
-                           mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
-                           light_rgb, ambient, eye)
             dt = F(1.0) / F(m)
-            ar = F(2.0) * (ip[0] - F(2.0) * ic[0] + il[0])
-            ag = F(2.0) * (ip[1] - F(2.0) * ic[1] + il[1])
-            ab = F(2.0) * (ip[2] - F(2.0) * ic[2] + il[2])
-            br = F(4.0) * ic[0] - ip[0] - F(3.0) * il[0]
-            bg = F(4.0) * ic[1] - ip[1] - F(3.0) * il[1]
-            bb = F(4.0) * ic[2] - ip[2] - F(3.0) * il[2]
-            cr, cg, cb = il[0], il[1], il[2]
+            ar = F(2.0) * (res[2, 0] - F(2.0) * res[1, 0] + res[0, 0])
+            ag = F(2.0) * (res[2, 1] - F(2.0) * res[1, 1] + res[0, 1])
+            ab = F(2.0) * (res[2, 2] - F(2.0) * res[1, 2] + res[0, 2])
+            br = F(4.0) * res[1, 0] - res[2, 0] - F(3.0) * res[0, 0]
+            bg = F(4.0) * res[1, 1] - res[2, 1] - F(3.0) * res[0, 1]
+            bb = F(4.0) * res[1, 2] - res[2, 2] - F(3.0) * res[0, 2]
+            cr, cg, cb = res[0, 0], res[0, 1], res[0, 2]
             dr, dg, db = (ar * dt + br) * dt, (ag * dt + bg) * dt, (ab * dt + bb) * dt  # I(dt) - I(0)
             dt2 = F(2.0) * dt * dt
             er, eg, eb = ar * dt2, ag * dt2, ab * dt2
@@ -101,37 +104,45 @@ def s1_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
 def s5_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
               perspective, seg, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
               light_vec, light_rgb, ambient, eye, out):
+    width = out.shape[1]
+    xs = np.empty(width // seg + 3, dtype=F)
+    res = np.empty((width // seg + 3, 3), dtype=F)
     for t in range(planes.shape[0]):
         m_idx = tri_mat[t]
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
             if x1 < x0:
                 continue
-            yc = F(y) + F(0.5)
-            a = _model_at(t, F(x0) + F(0.5), yc, planes, inv_w, pos, nrm, perspective, m_idx,
-                          mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
-                          light_rgb, ambient, eye)
-            xa = x0
-            while xa <= x1:
-                xb = min(xa + seg, x1)
-                if xb > xa:
-                    b = _model_at(t, F(xb) + F(0.5), yc, planes, inv_w, pos, nrm, perspective,
-                                  m_idx, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
-                                  light_vec, light_rgb, ambient, eye)
-                else:
-                    b = a
-                inv = F(1.0) / F(max(xb - xa, 1))
-                dr, dg, db = (b[0] - a[0]) * inv, (b[1] - a[1]) * inv, (b[2] - a[2]) * inv
-                cr, cg, cb = a[0], a[1], a[2]
-                last = xb if xb == x1 else xb - 1
+            count = 0
+            xb = x0
+            while True:  # segment borders x0, x0 + seg, ..., x1
+                xs[count] = F(xb) + F(0.5)
+                count += 1
+                if xb == x1:
+                    break
+                xb = min(xb + seg, x1)
+            _samples(t, y, xs, count, planes, inv_w, pos, nrm, perspective, m_idx, mat_model,
+                     mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient,
+                     eye, res)
+            if count == 1:
+                if ids[y, x0] == t:
+                    out[y, x0, 0], out[y, x0, 1], out[y, x0, 2] = res[0, 0], res[0, 1], res[0, 2]
+                continue
+            for j in range(count - 1):
+                xa = x0 + j * seg
+                xe = min(xa + seg, x1)
+                inv = F(1.0) / F(xe - xa)
+                dr = (res[j + 1, 0] - res[j, 0]) * inv
+                dg = (res[j + 1, 1] - res[j, 1]) * inv
+                db = (res[j + 1, 2] - res[j, 2]) * inv
+                cr, cg, cb = res[j, 0], res[j, 1], res[j, 2]
+                last = xe if j == count - 2 else xe - 1
                 for x in range(xa, last + 1):
                     if ids[y, x] == t:
                         out[y, x, 0], out[y, x, 1], out[y, x, 2] = cr, cg, cb
                     cr += dr
                     cg += dg
                     cb += db
-                a = b
-                xa = last + 1
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")

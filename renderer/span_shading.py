@@ -2,11 +2,9 @@
 function (``B*``) inlined, and structure-adaptive shading (``SA``); a kernel template that
 :mod:`renderer.kernels` instantiates per (normals, specular, dtype).
 
-``span_kernel``: for every span the perspective-correct unit normals at its two end pixels,
+``sa_kernel``: for every span the perspective-correct unit normals at its two end pixels,
 then the strategy's normals along it, the position perspective-correct per pixel, and the
-model at each visible pixel.
-
-``sa_kernel``: per triangle a mode chosen in set-up (:mod:`renderer.adaptive`):
+model at each visible pixel, in the mode of its triangle, chosen in set-up (:mod:`renderer.adaptive`):
 0 = full model per pixel, 1 = diffuse + ambient per pixel, 2 = Gouraud (diffuse + ambient
 at the vertices), 3 = flat (one diffuse + ambient colour).
 """
@@ -34,68 +32,87 @@ def _normal_at(t, planes, inv_w, nrm, xc, yc, perspective):
     return (nx * inv, ny * inv, nz * inv)
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
-def _shade_span(t, y, x0, x1, ids, planes, inv_w, pos, nrm, m_idx, perspective, param, spec_on,
-                mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb,
-                ambient, eye, out, buf):
-    yc = F(y) + F(0.5)
-    m = x1 - x0
-    nl = _normal_at(t, planes, inv_w, nrm, F(x0) + F(0.5), yc, perspective)
-    nr = _normal_at(t, planes, inv_w, nrm, F(x1) + F(0.5), yc, perspective)
-    state = n_init(nl, nr, m, param, buf)
-    a0, a1, a2 = planes[t, 0, 0], planes[t, 1, 0], planes[t, 2, 0]
-    if perspective:
-        w0, w1, w2 = inv_w[t, 0], inv_w[t, 1], inv_w[t, 2]
-    else:
-        w0, w1, w2 = F(1.0), F(1.0), F(1.0)
-    xc = F(x0) + F(0.5)
-    l0 = a0 * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
-    l1 = a1 * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
-    l2 = a2 * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
-    for i in range(m + 1):
-        nx, ny, nz, state = n_step(state, i, buf)
-        x = x0 + i
-        if ids[y, x] == t:
-            b0, b1, b2 = l0 * w0, l1 * w1, l2 * w2
-            s = F(1.0) / (b0 + b1 + b2)
-            b0, b1, b2 = b0 * s, b1 * s, b2 * s
-            px = b0 * pos[t, 0, 0] + b1 * pos[t, 1, 0] + b2 * pos[t, 2, 0]
-            py = b0 * pos[t, 0, 1] + b1 * pos[t, 1, 1] + b2 * pos[t, 2, 1]
-            pz = b0 * pos[t, 0, 2] + b1 * pos[t, 1, 2] + b2 * pos[t, 2, 2]
-            r, g, b = shade_point(px, py, pz, nx, ny, nz, m_idx, mat_model, mat_ka, mat_kd,
-                                  mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient,
-                                  eye, spec_on)
-            out[y, x, 0] = r
-            out[y, x, 1] = g
-            out[y, x, 2] = b
-        l0 += a0
-        l1 += a1
-        l2 += a2
+@numba.njit(cache=True, error_model="numpy")
+def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
+                 perspective, param, mode, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                 light_kind, light_vec, light_rgb, ambient, eye, out):
+    """Per pixel with the strategy's normals, for the triangles in mode 0 (full model) or 1
+    (diffuse + ambient); others are skipped. (One flat loop nest: it compiles to markedly
+    faster code than a shared inline helper.)"""
+    buf = np.zeros((2 * out.shape[1] + 4, 3), dtype=F)
+    for t in range(planes.shape[0]):
+        if mode[t] > 1:
+            continue
+        spec_on = mode[t] == 0
+        m_idx = tri_mat[t]
+        a0, a1, a2 = planes[t, 0, 0], planes[t, 1, 0], planes[t, 2, 0]
+        if perspective:
+            w0, w1, w2 = inv_w[t, 0], inv_w[t, 1], inv_w[t, 2]
+        else:
+            w0, w1, w2 = F(1.0), F(1.0), F(1.0)
+        for k in range(span_start[t], span_start[t + 1]):
+            y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            if x1 < x0:
+                continue
+            yc = F(y) + F(0.5)
+            nl = _normal_at(t, planes, inv_w, nrm, F(x0) + F(0.5), yc, perspective)
+            nr = _normal_at(t, planes, inv_w, nrm, F(x1) + F(0.5), yc, perspective)
+            state = n_init(nl, nr, x1 - x0, param, buf)
+            xc = F(x0) + F(0.5)
+            l0 = a0 * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
+            l1 = a1 * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
+            l2 = a2 * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
+            i = 0
+            for x in range(x0, x1 + 1):
+                nx, ny, nz, state = n_step(state, i, buf)
+                i += 1
+                if ids[y, x] == t:
+                    b0, b1, b2 = l0 * w0, l1 * w1, l2 * w2
+                    sc = F(1.0) / (b0 + b1 + b2)
+                    b0, b1, b2 = b0 * sc, b1 * sc, b2 * sc
+                    px = b0 * pos[t, 0, 0] + b1 * pos[t, 1, 0] + b2 * pos[t, 2, 0]
+                    py = b0 * pos[t, 0, 1] + b1 * pos[t, 1, 1] + b2 * pos[t, 2, 1]
+                    pz = b0 * pos[t, 0, 2] + b1 * pos[t, 1, 2] + b2 * pos[t, 2, 2]
+                    if spec_on:  # omitting the flag compiles a specialisation without the branch
+                        r, g, b = shade_point(px, py, pz, nx, ny, nz, m_idx, mat_model, mat_ka,
+                                              mat_kd, mat_ks, mat_coef, light_kind, light_vec,
+                                              light_rgb, ambient, eye)
+                    else:
+                        r, g, b = shade_point(px, py, pz, nx, ny, nz, m_idx, mat_model, mat_ka,
+                                              mat_kd, mat_ks, mat_coef, light_kind, light_vec,
+                                              light_rgb, ambient, eye, False)
+                    out[y, x, 0] = r
+                    out[y, x, 1] = g
+                    out[y, x, 2] = b
+                l0 += a0
+                l1 += a1
+                l2 += a2
 
 
 @numba.njit(cache=True, error_model="numpy")
 def span_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
                 perspective, param, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
                 light_vec, light_rgb, ambient, eye, out):
-    buf = np.zeros((2 * out.shape[1] + 4, 3), dtype=F)
-    for t in range(planes.shape[0]):
-        for k in range(span_start[t], span_start[t + 1]):
-            if span_x1[k] >= span_x0[k]:
-                _shade_span(t, span_y[k], span_x0[k], span_x1[k], ids, planes, inv_w, pos, nrm,
-                            tri_mat[t], perspective, param, True, mat_model, mat_ka, mat_kd,
-                            mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient, eye,
-                            out, buf)
+    """Full model per pixel on every triangle."""
+    pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
+                 perspective, param, np.zeros(planes.shape[0], dtype=np.int64), mat_model,
+                 mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient,
+                 eye, out)
 
 
 @numba.njit(cache=True, error_model="numpy")
 def sa_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
               perspective, param, mode, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
               light_vec, light_rgb, ambient, eye, out):
-    buf = np.zeros((2 * out.shape[1] + 4, 3), dtype=F)
+    pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
+                 perspective, param, mode, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                 light_kind, light_vec, light_rgb, ambient, eye, out)
     wgt = np.empty((3, 4), dtype=F)
     for t in range(planes.shape[0]):
         m_idx = tri_mat[t]
         md = mode[t]
+        if md <= 1:
+            continue
         if md >= 2:  # Gouraud or flat: diffuse + ambient only
             for i in range(3):
                 nx, ny, nz = nrm[t, i, 0], nrm[t, i, 1], nrm[t, i, 2]
@@ -116,9 +133,7 @@ def sa_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
             if x1 < x0:
                 continue
             if md <= 1:
-                _shade_span(t, y, x0, x1, ids, planes, inv_w, pos, nrm, m_idx, perspective,
-                            param, md == 0, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
-                            light_kind, light_vec, light_rgb, ambient, eye, out, buf)
+                continue  # shaded by pixel_kernel
             elif md == 3:
                 for x in range(x0, x1 + 1):
                     if ids[y, x] == t:
@@ -139,8 +154,8 @@ def sa_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
                 dw_ = planes[t, 0, 0] * wgt[0, 3] + planes[t, 1, 0] * wgt[1, 3] + planes[t, 2, 0] * wgt[2, 3]
                 for x in range(x0, x1 + 1):
                     if ids[y, x] == t:
-                        s = F(1.0) / cw
-                        out[y, x, 0], out[y, x, 1], out[y, x, 2] = cr * s, cg * s, cb * s
+                        sc = F(1.0) / cw
+                        out[y, x, 0], out[y, x, 1], out[y, x, 2] = cr * sc, cg * sc, cb * sc
                     cr += dr_
                     cg += dg_
                     cb += db_
