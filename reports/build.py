@@ -31,8 +31,11 @@ def _srgb(rgb: np.ndarray) -> np.ndarray:
     return np.where(x <= 0.0031308, 12.92 * x, 1.055 * x ** (1 / 2.4) - 0.055)
 
 
-def _save_image(path: Path, rgb: np.ndarray) -> None:
-    plt.imsave(path, _srgb(rgb))
+GALLERY_STEP = 2  # gallery images at half resolution: ~35 methods x 10 scenes x 2 images
+
+
+def _save_image(path: Path, rgb: np.ndarray, step: int = 1) -> None:
+    plt.imsave(path, _srgb(rgb[::step, ::step]))
 
 
 def _save_error(path: Path, img: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> None:
@@ -41,7 +44,7 @@ def _save_error(path: Path, img: np.ndarray, ref: np.ndarray, mask: np.ndarray) 
     v = (np.log10(np.maximum(err, ERROR_RANGE[0])) - lo) / (hi - lo)
     rgba = plt.get_cmap("inferno")(np.clip(v, 0, 1))
     rgba[~mask] = (0.25, 0.25, 0.25, 1.0)
-    plt.imsave(path, rgba)
+    plt.imsave(path, rgba[::GALLERY_STEP, ::GALLERY_STEP])
 
 
 def _versions() -> dict:
@@ -152,11 +155,11 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     for spec in specs:
         ref = refs[spec.name]
         mask = masks(prepare(spec).raster.ids, ref.alpha)["both"]
-        _save_image(img_dir / f"{spec.name}-reference.png", ref.rgb)
+        _save_image(img_dir / f"{spec.name}-reference.png", ref.rgb, GALLERY_STEP)
         gallery[spec.name] = []
         for rec in (r for r in records if r["scene"] == spec.name):
             stem = f"{spec.name}-{rec['method']}"
-            _save_image(img_dir / f"{stem}.png", rec["image"])
+            _save_image(img_dir / f"{stem}.png", rec["image"], GALLERY_STEP)
             _save_error(img_dir / f"{stem}-error.png", rec["image"], ref.rgb, mask)
             gallery[spec.name].append((rec["method"], f"img/{stem}.png", f"img/{stem}-error.png",
                                        rec["nmse"]))
@@ -185,8 +188,9 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         claim_rows.append({"claim": c.id, "thesis": c.thesis, "measured": res.measured,
                            "unit": res.unit, "verdict": res.verdict})
     claims_tab = pd.DataFrame(claim_rows).set_index("claim") if claim_rows else None
-    from . import chapter2
+    from . import chapter2, chapter3
     ch2_md, ch2_html = chapter2.build(img_dir, quick, claim_results, log)
+    ch3_md, ch3_html = chapter3.build(img_dir, quick, df, claim_results, log)
 
     phong_ok = df[df.method == "phong"]
     wall = time.perf_counter() - t_start
@@ -228,7 +232,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         md += ["## Thesis claims", "", "Each claim's definition and details are in its"
                " chapter's section; `shadebench claim ID` measures one.", "",
                _md_table(claims_tab), ""]
-    md += ch2_md
+    md += ch2_md + ch3_md
     md += ["## Images", "", "Per scene: reference, then each method and its error heat map"
            " (log scale below; grey = not covered in both).", "",
            "![error scale](img/error-scale.png)", ""]
@@ -256,7 +260,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
              "<h3>First call, ms (Numba compile or cache load)</h3>", table_html(first_call, "{:.1f}")]
     if claims_tab is not None:
         body += ["<h2>Thesis claims</h2>", claims_tab.to_html(border=0, classes="t")]
-    body += ch2_html
+    body += ch2_html + ch3_html
     body += ["<h2>Images</h2><img src='img/error-scale.png'>"]
     for spec in specs:
         body.append(f"<h3>{spec.name}</h3><div class='row'><figure><img src='img/{spec.name}-reference.png'>"

@@ -1,0 +1,144 @@
+"""Report section for thesis chapters 2-3 beyond the specular term: normal computation
+(V0-V5, S3), accelerated shading (S1, S2, S5), structure-adaptive shading (SA) and the
+combination (C-COMB): time against error with the Pareto front, the normals-only venue,
+the stability tables, SA's decision maps, and the claims.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+FAMILIES = ("classic", "normals", "accelerated", "adaptive")
+CLAIMS = ("C-G1", "C-V1a", "C-V1b", "C-V1c", "C-V2a", "C-V2b", "C-V3a", "C-V3b", "C-V3c",
+          "C-V4a", "C-V4b", "C-V4c", "C-S1", "C-S2", "C-S3a", "C-S3b", "C-SA1", "C-SA2",
+          "C-SA3", "C-COMB")
+MODE_COLOURS = np.array([[0.85, 0.2, 0.15], [0.95, 0.75, 0.2], [0.3, 0.6, 0.9], [0.5, 0.5, 0.5]])
+
+
+def pareto(points: pd.DataFrame, x: str, y: str) -> pd.Series:
+    """True for rows no other row beats in both ``x`` and ``y`` (smaller is better)."""
+    vals = points[[x, y]].to_numpy()
+    return pd.Series([not ((vals[:, 0] <= a) & (vals[:, 1] <= b) & ((vals[:, 0] < a) | (vals[:, 1] < b))).any()
+                      for a, b in vals], index=points.index)
+
+
+def _scatter(df, scene, path):
+    import matplotlib.pyplot as plt
+    sel = df[df.scene == scene].set_index("method")
+    front = pareto(sel, "time_ms", "nmse_plot")
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    for fam, grp in sel.groupby("family"):
+        ax.scatter(grp.time_ms, grp.nmse_plot, s=18, label=fam)
+    f = sel[front].sort_values("time_ms")
+    ax.plot(f.time_ms, f.nmse_plot, "k--", lw=0.8, label="Pareto front")
+    for name, row in sel.iterrows():
+        ax.annotate(name, (row.time_ms, row.nmse_plot), fontsize=5.5, alpha=0.8)
+    ax.axhline(2.5e-4, color="grey", lw=0.6, ls=":")
+    ax.set_yscale("log")
+    ax.set_xlabel("shading time, ms (median)")
+    ax.set_ylabel("NMSE vs Mitsuba (floor 1e-12)")
+    ax.set_title(f"time against error, {scene}")
+    ax.legend(fontsize=7)
+    ax.grid(lw=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return front
+
+
+def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, log=print):
+    import matplotlib.pyplot as plt
+
+    from evaluation.corpus import get_scene
+    from evaluation.runner import prepare
+    from evaluation.speed import normals_benchmark
+    from evaluation.stability import error_growth, extreme_cases
+    from renderer.methods.accelerated import sa_modes
+
+    df = records_df[records_df.family.isin(FAMILIES)].copy()
+    df["nmse_plot"] = df.nmse.clip(lower=1e-12)
+    phong_t = df[df.method == "phong"].set_index("scene").time_ms
+    df["speedup_vs_phong"] = df.apply(lambda r: phong_t[r.scene] / r.time_ms, axis=1)
+
+    log("[report] chapters 2-3: time against error")
+    fronts = {}
+    for scene in ("sphere-med", "sphere-low", "exponents"):
+        fronts[scene] = _scatter(df, scene, img_dir / f"ch3-pareto-{scene}.png")
+    med = df[df.scene == "sphere-med"].set_index("method")
+    med_tab = pd.DataFrame({"family": med.family, "time ms": med.time_ms, "IQR": med.time_ms_spread,
+                            "speed-up vs phong": med.speedup_vs_phong, "NMSE": med.nmse,
+                            "on Pareto front": fronts["sphere-med"]}).sort_values("time ms")
+    speed = df.pivot(index="method", columns="scene", values="speedup_vs_phong")
+    nm = df.pivot(index="method", columns="scene", values="nmse")
+
+    log("[report] chapters 2-3: normals venue, stability")
+    nb = normals_benchmark()
+    nt = nb.pivot(index="method", columns="dtype", values="ns")
+    for d in ("float64", "float32"):
+        nt[f"V0/method ({d})"] = nt.loc["V0", d] / nt[d]
+    growth = error_growth()
+    extremes = extreme_cases()
+
+    log("[report] chapters 2-3: SA decision maps")
+    maps = []
+    for scene in ("sphere-low", "sphere-med", "exponents", "torus"):
+        prep = prepare(get_scene(scene, quick))
+        mode = sa_modes(prep.scene, prep.raster, 2e-3, 0.05, 0.004)
+        ids = prep.raster.ids
+        img = np.ones(ids.shape + (3,))
+        img[ids >= 0] = MODE_COLOURS[mode[ids[ids >= 0]]]
+        plt.imsave(img_dir / f"ch3-sa-{scene}.png", img)
+        counts = np.bincount(mode, minlength=4)
+        area = np.bincount(mode[ids[ids >= 0]], minlength=4) / max((ids >= 0).sum(), 1)
+        maps.append({"scene": scene, "full": f"{counts[0]} ({area[0]:.0%})",
+                     "diffuse": f"{counts[1]} ({area[1]:.0%})", "Gouraud": f"{counts[2]} ({area[2]:.0%})",
+                     "flat": f"{counts[3]} ({area[3]:.0%})"})
+    maps_tab = pd.DataFrame(maps).set_index("scene")
+
+    rows = [{"claim": c, "verdict": claim_results[c].verdict, "measured": claim_results[c].measured,
+             "definition": claim_results[c].definition, "detail": claim_results[c].detail}
+            for c in CLAIMS if c in claim_results]
+    claims_tab = pd.DataFrame(rows).set_index("claim") if rows else None
+
+    md = ["## Chapters 2-3: normals, accelerated and structure-adaptive shading", "",
+          "Methods of the `normals`, `accelerated` and `adaptive` families (`shadebench list"
+          " methods`), each a compiled span kernel (`renderer/span_shading.py`,"
+          " `renderer/intensity_shading.py`, `renderer/adaptive.py`). Speed-ups are ratios of"
+          " shading-pass medians measured in the same interleaved run as `phong`; `v0-span` is"
+          " the classic normal computation through the V-methods' span kernel.", "",
+          "### Time against error on sphere-med (1 280 triangles, the medium-detail object)", "",
+          med_tab.to_markdown(floatfmt=".3g"), "",
+          "![pareto sphere-med](img/ch3-pareto-sphere-med.png)", "",
+          "![pareto sphere-low](img/ch3-pareto-sphere-low.png) ![pareto exponents](img/ch3-pareto-exponents.png)", "",
+          "### Speed-up against phong, every scene", "", speed.to_markdown(floatfmt=".3g"), "",
+          "### NMSE, every scene", "", nm.to_markdown(floatfmt=".2e"), "",
+          "### Normal computation alone (ns per normal over sphere-med's "
+          f"{nb.attrs['spans']} spans, {nb.attrs['normals']} normals)", "",
+          nt.to_markdown(floatfmt=".3g"), "",
+          "### Stability: max angle error (degrees) against span length, end normals 30 deg apart", "",
+          "Reference: the exact curve each method approximates (normalised lerp; the great circle"
+          " for V4; V1's exact dichotomy; V3's direct evaluation for its forward differences).", "",
+          growth.to_markdown(floatfmt=".2e"), "",
+          "Extreme inputs (equal, nearly equal, nearly opposite, opposite, back-facing end normals;"
+          " spans of 0-4096 pixels; every parameter): all outputs finite.", "",
+          extremes.to_markdown(floatfmt=".3g"), "",
+          "### SA decisions (triangles, and share of covered pixels): red full, yellow diffuse"
+          " per pixel, blue Gouraud, grey flat", "", maps_tab.to_markdown(), "",
+          " ".join(f"![SA {s}](img/ch3-sa-{s}.png)" for s in maps_tab.index), ""]
+    if claims_tab is not None:
+        md += ["### Chapters 2-3 claims", "", claims_tab.to_markdown(), ""]
+    fmt = lambda v: f"{v:.3g}"  # noqa: E731
+    html = ["<h2>Chapters 2-3: normals, accelerated and structure-adaptive shading</h2>",
+            "<h3>Time against error, sphere-med</h3>", med_tab.to_html(float_format=fmt, border=0, classes="t"),
+            "<img src='img/ch3-pareto-sphere-med.png'><img src='img/ch3-pareto-sphere-low.png'>"
+            "<img src='img/ch3-pareto-exponents.png'>",
+            "<h3>Speed-up against phong</h3>", speed.to_html(float_format=fmt, border=0, classes="t"),
+            "<h3>NMSE</h3>", nm.to_html(float_format=lambda v: f"{v:.2e}", border=0, classes="t"),
+            "<h3>Normal computation alone (ns per normal)</h3>", nt.to_html(float_format=fmt, border=0, classes="t"),
+            "<h3>Stability (max angle error, degrees)</h3>", growth.to_html(float_format=lambda v: f"{v:.2e}", border=0, classes="t"),
+            extremes.to_html(float_format=fmt, border=0, classes="t"),
+            "<h3>SA decisions</h3>", maps_tab.to_html(border=0, classes="t"),
+            "".join(f"<img src='img/ch3-sa-{s}.png' width=256>" for s in maps_tab.index)]
+    if claims_tab is not None:
+        html += ["<h3>Chapters 2-3 claims</h3>", claims_tab.to_html(border=0, classes="t")]
+    return md, html
