@@ -143,7 +143,14 @@ def claim_v2b(quick=False, log=print):
 @register_claim("C-V3a", thesis="V3 by forward differences: vector computation 2.56 times faster than classic (chapter 2)",
                 description="quadratic normal interpolation with forward differences, normals-only venue")
 def claim_v3a(quick=False, log=print):
-    return _normals_claim("V3 forward diff.", 2.56)
+    res = _normals_claim("V3 forward diff.", 2.56)
+    g, p, dg = np.array([0.3, -0.2, 0.1]), np.array([0.5, 0.1, -0.3]), 0.125
+    quad = lambda x: g * x * x + p * x  # noqa: E731
+    w = dg * (g * (2 * 0.25 + dg) + p)
+    printed = float(np.abs(quad(0.25) + dg * w - quad(0.25 + dg)).max())
+    derived = float(np.abs(quad(0.25) + w - quad(0.25 + dg)).max())
+    return dataclasses.replace(res, detail=res.detail + f"; printed step N + dg W misses the"
+                               f" quadratic by {printed:.3f}, N + W by {derived:.1e}: the suite uses N + W")
 
 
 @register_claim("C-V3b", thesis="V3 quadratic interpolation: 1.7 times faster normal computation (chapter 6)",
@@ -169,13 +176,23 @@ def claim_v4a(quick=False, log=print):
         worst[f"m={m}"] = float(np.abs(((np.cos(psi) - 1) / m ** 2 + 1) / np.cos(psi / m) - 1).max())
     ok = all(v < 0.01 for k, v in worst.items() if int(k[2:]) >= 4)
     phi_err = float(np.abs(np.arccos((np.cos(psi[1:]) - 1) / 16 + 1) - psi[1:] / 4).max())
+    # the printed parallel relations, checked against the recurrence on a unit circle
+    ph = 0.1
+    ang = np.arange(12) * ph
+    n = np.stack([np.cos(ang), np.sin(ang)], 1)
+    c, c2 = math.cos(ph), math.cos(2 * ph)
+    t2_miss = float(np.abs(n[6] - (n[4] * (2 * c2 + 1) - 2 * n[3] * c)).max())
+    t3_miss = float(np.abs(n[7] - (c2 * (4 * n[4] * c - n[3]) - 3 * n[3])).max())
     return ClaimResult(
         measured={k: float(f"{100 * v:.4g}") for k, v in worst.items()}, spread=None,
         unit="% max relative error of the cosine",
         definition="20 001 values of psi in [0, pi/2]", verdict="holds" if ok else "fails",
         detail=f"the tiny error in cos hides a larger one in the angle: at m = 4 the implied"
                f" phi is off by up to {math.degrees(phi_err):.2f} deg, which the recurrence"
-               " accumulates along the span (see the V4 cos-approx rows of the stability table)")
+               " accumulates along the span (see the V4 cos-approx rows of the stability table)."
+               f" Printed parallel relations: N(t+2) misses the recurrence by {t2_miss:.1e} (holds);"
+               f" N(t+3) = cos2phi (4 N(t) cos phi - N(t-1)) - 3 N(t-1) misses by {t3_miss:.2f}"
+               " (fails; derived: 4 cos phi cos 2phi N(t) - (2 cos 2phi + 1) N(t-1))")
 
 
 @register_claim("C-V4b", thesis="V4: about 15 % less computation on average",
