@@ -20,7 +20,7 @@ import math
 import numba
 import numpy as np
 
-from renderer.shading import F, shade_point  # codegen: shading
+from renderer.shading import F, interpolate3, shade_point  # codegen: shading
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -44,12 +44,8 @@ def _samples(t, y, xs, count, planes, inv_w, pos, nrm, perspective, m_idx, mat_m
             b0, b1, b2 = b0 * inv_w[t, 0], b1 * inv_w[t, 1], b2 * inv_w[t, 2]
         sc = F(1.0) / (b0 + b1 + b2)
         b0, b1, b2 = b0 * sc, b1 * sc, b2 * sc
-        px = b0 * pos[t, 0, 0] + b1 * pos[t, 1, 0] + b2 * pos[t, 2, 0]
-        py = b0 * pos[t, 0, 1] + b1 * pos[t, 1, 1] + b2 * pos[t, 2, 1]
-        pz = b0 * pos[t, 0, 2] + b1 * pos[t, 1, 2] + b2 * pos[t, 2, 2]
-        nx = b0 * nrm[t, 0, 0] + b1 * nrm[t, 1, 0] + b2 * nrm[t, 2, 0]
-        ny = b0 * nrm[t, 0, 1] + b1 * nrm[t, 1, 1] + b2 * nrm[t, 2, 1]
-        nz = b0 * nrm[t, 0, 2] + b1 * nrm[t, 1, 2] + b2 * nrm[t, 2, 2]
+        px, py, pz = interpolate3(pos, t, b0, b1, b2)
+        nx, ny, nz = interpolate3(nrm, t, b0, b1, b2)
         inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)
         r, g, b = shade_point(px, py, pz, nx * inv, ny * inv, nz * inv, m_idx, mat_model, mat_ka,
                               mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient,

@@ -29,6 +29,15 @@ import numpy as np
 from renderer.specular import F, b0_pow as spec_fn  # codegen: specular
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def interpolate3(a, t, b0, b1, b2):
+    """``b0 a[t, 0] + b1 a[t, 1] + b2 a[t, 2]``: a vertex attribute of triangle ``t`` (an
+    ``(T, 3, 3)`` array) at the point with barycentric weights ``b``."""
+    return (b0 * a[t, 0, 0] + b1 * a[t, 1, 0] + b2 * a[t, 2, 0],
+            b0 * a[t, 0, 1] + b1 * a[t, 1, 1] + b2 * a[t, 2, 1],
+            b0 * a[t, 0, 2] + b1 * a[t, 1, 2] + b2 * a[t, 2, 2])
+
+
 @numba.njit(cache=True, error_model="numpy")
 def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                 light_kind, light_vec, light_rgb, ambient, eye, spec_on=True):
@@ -96,12 +105,8 @@ def phong_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
                     b0, b1, b2 = l0 * w0, l1 * w1, l2 * w2
                     s = F(1.0) / (b0 + b1 + b2)
                     b0, b1, b2 = b0 * s, b1 * s, b2 * s
-                    px = b0 * pos[t, 0, 0] + b1 * pos[t, 1, 0] + b2 * pos[t, 2, 0]
-                    py = b0 * pos[t, 0, 1] + b1 * pos[t, 1, 1] + b2 * pos[t, 2, 1]
-                    pz = b0 * pos[t, 0, 2] + b1 * pos[t, 1, 2] + b2 * pos[t, 2, 2]
-                    nx = b0 * nrm[t, 0, 0] + b1 * nrm[t, 1, 0] + b2 * nrm[t, 2, 0]
-                    ny = b0 * nrm[t, 0, 1] + b1 * nrm[t, 1, 1] + b2 * nrm[t, 2, 1]
-                    nz = b0 * nrm[t, 0, 2] + b1 * nrm[t, 1, 2] + b2 * nrm[t, 2, 2]
+                    px, py, pz = interpolate3(pos, t, b0, b1, b2)
+                    nx, ny, nz = interpolate3(nrm, t, b0, b1, b2)
                     q = nx * nx + ny * ny + nz * nz
                     inv = F(1.0) / math.sqrt(q if q > F(1e-30) else F(1e-30))
                     r, g, b = shade_point(px, py, pz, nx * inv, ny * inv, nz * inv, m, mat_model,

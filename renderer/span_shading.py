@@ -14,7 +14,7 @@ import numba
 import numpy as np
 
 from renderer.normals import v0_init as n_init, v0_step as n_step  # codegen: normals
-from renderer.shading import F, shade_point  # codegen: shading
+from renderer.shading import F, interpolate3, shade_point  # codegen: shading
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -24,9 +24,7 @@ def _normal_at(t, planes, inv_w, nrm, xc, yc, perspective):
     b2 = planes[t, 2, 0] * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
     if perspective:
         b0, b1, b2 = b0 * inv_w[t, 0], b1 * inv_w[t, 1], b2 * inv_w[t, 2]
-    nx = b0 * nrm[t, 0, 0] + b1 * nrm[t, 1, 0] + b2 * nrm[t, 2, 0]
-    ny = b0 * nrm[t, 0, 1] + b1 * nrm[t, 1, 1] + b2 * nrm[t, 2, 1]
-    nz = b0 * nrm[t, 0, 2] + b1 * nrm[t, 1, 2] + b2 * nrm[t, 2, 2]
+    nx, ny, nz = interpolate3(nrm, t, b0, b1, b2)
     q = nx * nx + ny * ny + nz * nz
     inv = F(1.0) / math.sqrt(q if q > F(1e-30) else F(1e-30))
     return (nx * inv, ny * inv, nz * inv)
@@ -70,9 +68,7 @@ def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
                     b0, b1, b2 = l0 * w0, l1 * w1, l2 * w2
                     sc = F(1.0) / (b0 + b1 + b2)
                     b0, b1, b2 = b0 * sc, b1 * sc, b2 * sc
-                    px = b0 * pos[t, 0, 0] + b1 * pos[t, 1, 0] + b2 * pos[t, 2, 0]
-                    py = b0 * pos[t, 0, 1] + b1 * pos[t, 1, 1] + b2 * pos[t, 2, 1]
-                    pz = b0 * pos[t, 0, 2] + b1 * pos[t, 1, 2] + b2 * pos[t, 2, 2]
+                    px, py, pz = interpolate3(pos, t, b0, b1, b2)
                     if spec_on:  # omitting the flag compiles a specialisation without the branch
                         r, g, b = shade_point(px, py, pz, nx, ny, nz, m_idx, mat_model, mat_ka,
                                               mat_kd, mat_ks, mat_coef, light_kind, light_vec,

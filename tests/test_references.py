@@ -122,3 +122,25 @@ def test_variant_probe_reports_a_reason():
     from references.mitsuba_setup import probe_variant
     ok, reason = probe_variant("scalar_rgb")
     assert ok and "scalar_rgb" in reason
+
+
+def test_scalar_fallback_renders_the_same_reference(tmp_path):
+    """The fallback variant (used when the LLVM probe fails) gives the same image."""
+    import os
+    import subprocess
+    import sys
+    code = ("from evaluation.corpus import get_scene; from references.render import render_reference;"
+            "import numpy as np; s = get_scene('sphere-low', quick=True).with_resolution(48);"
+            "r = render_reference(s); np.save(r'%s', np.dstack([r.rgb, r.alpha])); print(r.meta['variant'])")
+    out = {}
+    for variant in ("scalar_rgb", "llvm_ad_rgb"):
+        env = dict(os.environ, SHADEBENCH_MITSUBA_VARIANT=variant,
+                   SHADEBENCH_CACHE=str(tmp_path / variant))
+        path = tmp_path / f"{variant}.npy"
+        proc = subprocess.run([sys.executable, "-c", code % path], capture_output=True, text=True,
+                              env=env, timeout=300)
+        assert proc.returncode == 0, proc.stderr[-500:]
+        assert proc.stdout.strip().endswith(variant)
+        out[variant] = np.load(path)
+    assert np.array_equal(out["scalar_rgb"][..., 3], out["llvm_ad_rgb"][..., 3])
+    assert np.abs(out["scalar_rgb"] - out["llvm_ad_rgb"]).max() < 1e-4
