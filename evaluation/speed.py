@@ -196,3 +196,22 @@ def normals_benchmark(scene: str = "sphere-med", quick: bool = False, repeats: i
     df = pd.DataFrame(rows)
     df.attrs["spans"], df.attrs["normals"] = len(ms), total
     return df
+
+
+_TRANSCENDENTAL = re.compile(r"call [^\n]*@(llvm\.(?:pow|log2?|exp2?|cos|sin)\.f\d+|acos\w*|asin\w*|atan\w*|pow\w*|log2\w*)\(")
+
+
+def operation_counts(spec: str, dtype: str = "float64") -> dict:
+    """Floating-point operations of one specular function as compiled (its LLVM IR, every
+    branch counted once): the machine-independent half of the speed story."""
+    import numba
+    fn = FUNCTIONS[spec].scalar.py_func
+    fresh = numba.njit(error_model="numpy")(fn)  # cached code cannot be inspected
+    f = DTYPES[dtype]
+    fresh(f(0.9), FUNCTIONS[spec].setup(N_EXPONENT).astype(f))
+    ir = next(iter(fresh.inspect_llvm().values()))
+    body = ir.split("define ", 2)[1]  # the function itself, not the Python wrapper
+    count = lambda op: len(re.findall(rf"= {op} ", body))  # noqa: E731
+    return {"mul": count("fmul"), "add/sub": count("fadd") + count("fsub"), "div": count("fdiv"),
+            "compare": count("fcmp"), "select": count("select"),
+            "transcendental calls": len(_TRANSCENDENTAL.findall(body))}

@@ -282,34 +282,21 @@ class SpecularFunction:
     title: str
     scalar: Callable
     setup: Callable
-    ops: dict  # per-pixel operation count after set-up (x > 0 path)
 
 
 FUNCTIONS: dict[str, SpecularFunction] = {f.key: f for f in (
-    SpecularFunction("b0", "B0", "exact pow", b0_pow, setup_b0,
-                     {"mul": 0, "add": 0, "div": 0, "transcendental": 1, "compare": 2, "table": 0}),
-    SpecularFunction("b1", "B1", "Schlick rational", b1_schlick, setup_b1,
-                     {"mul": 1, "add": 1, "div": 1, "transcendental": 0, "compare": 2, "table": 0}),
-    SpecularFunction("b2", "B2", "quadratic", b2_quadratic, setup_b2,
-                     {"mul": 2, "add": 1, "div": 0, "transcendental": 0, "compare": 3, "table": 0}),
-    SpecularFunction("b3", "B3", "cubic, approach 1 (Q=1/2)", b3_cubic, setup_b3,
-                     {"mul": 3, "add": 2, "div": 0, "transcendental": 0, "compare": 4, "table": 0}),
-    SpecularFunction("b4", "B4", "cubic, approach 2 (Q=1/2, G=1/18)", b3_cubic, setup_b4,
-                     {"mul": 3, "add": 2, "div": 0, "transcendental": 0, "compare": 4, "table": 0}),
-    SpecularFunction("b5", "B5", "piecewise cubic + rational", b5_piecewise, setup_b5,
-                     {"mul": 3, "add": 2, "div": 1, "transcendental": 0, "compare": 3, "table": 0}),
-    SpecularFunction("b6", "B6", "logarithmic", b6_log, setup_b6,
-                     {"mul": 2, "add": 2, "div": 0, "transcendental": 2, "compare": 3, "table": 0}),
-    SpecularFunction("b7", "B7", "cosine-quadratic (zeta=7n/16)", b7_cosquad, setup_b7,
-                     {"mul": 2, "add": 1, "div": 0, "transcendental": 0, "compare": 3, "table": 0}),
-    SpecularFunction("b8k2", "B8", "cos^2(eta gamma)", b8_k2, setup_b8k2,
-                     {"mul": 2, "add": 0, "div": 0, "transcendental": 2, "compare": 3, "table": 0}),
-    SpecularFunction("b8k3", "B8", "cos^3(eta gamma)", b8_k3, setup_b8k3,
-                     {"mul": 3, "add": 0, "div": 0, "transcendental": 2, "compare": 3, "table": 0}),
+    SpecularFunction("b0", "B0", "exact pow", b0_pow, setup_b0),
+    SpecularFunction("b1", "B1", "Schlick rational", b1_schlick, setup_b1),
+    SpecularFunction("b2", "B2", "quadratic", b2_quadratic, setup_b2),
+    SpecularFunction("b3", "B3", "cubic, approach 1 (Q=1/2)", b3_cubic, setup_b3),
+    SpecularFunction("b4", "B4", "cubic, approach 2 (Q=1/2, G=1/18)", b3_cubic, setup_b4),
+    SpecularFunction("b5", "B5", "piecewise cubic + rational", b5_piecewise, setup_b5),
+    SpecularFunction("b6", "B6", "logarithmic", b6_log, setup_b6),
+    SpecularFunction("b7", "B7", "cosine-quadratic (zeta=7n/16)", b7_cosquad, setup_b7),
+    SpecularFunction("b8k2", "B8", "cos^2(eta gamma)", b8_k2, setup_b8k2),
+    SpecularFunction("b8k3", "B8", "cos^3(eta gamma)", b8_k3, setup_b8k3),
 )}
-"""Operation counts are of the code above on the ``0 < x`` path, with ``min(x, 1)`` and the
-clamps counted as compares; in a table-based (hardware) form ``B6``'s ``log2 cos`` and
-``B8``'s ``cos^k`` become table look-ups, as the thesis proposes."""
+
 
 
 # --- the abstract's printed formulas, literally (for the findings) -------------------------

@@ -41,7 +41,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
     plot_max_error(df, img_dir / "ch2-max-error-half.png", "rel_half")
     plot_max_error(df, img_dir / "ch2-max-error-inflection.png", "rel_inflection")
 
-    ops = pd.DataFrame({k: f.ops for k, f in FUNCTIONS.items()}).T
+    from evaluation.speed import operation_counts
+    ops = pd.DataFrame({k: operation_counts(k) for k in FUNCTIONS}).T
     ops.insert(0, "ID", [f.thesis_id for f in FUNCTIONS.values()])
 
     log("[report] chapter 2: kernel benchmark")
@@ -83,9 +84,11 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
           "### Error against cos^n", "", err_tab.to_markdown(floatfmt=".4g"), "",
           "![curves](img/ch2-curves.png)", "",
           "![max error, half](img/ch2-max-error-half.png) ![max error, inflection](img/ch2-max-error-inflection.png)", "",
-          "### Operation count per pixel (after per-material set-up)", "",
-          "Counted from the code of `renderer/specular.py` on the `x > 0` path; `transcendental`"
-          " = calls to pow/log2/acos/cos (a table look-up in the thesis's hardware form).", "",
+          "### Operation count per evaluation (after per-material set-up)", "",
+          "Counted in the LLVM IR Numba compiles for each function (float64; every branch"
+          " counted once, e.g. B5's cubic and rational; `select` = branch-free choices);"
+          " transcendental calls (pow, log2, acos, cos) would be table look-ups in the thesis's"
+          " hardware form.", "",
           ops.to_markdown(), "",
           "### Kernel speed (ns per value; median of interleaved rounds)", "",
           f"Inputs over the epicentre at n = 30 (`evaluation/speed.py`). Copy-only floor:"

@@ -29,3 +29,12 @@ def test_inputs_lie_in_the_epicentre():
 def test_simd_detection_sees_vectorised_and_scalar_loops():
     assert packed_ops("b7", "float64") > 0   # arithmetic only: LLVM vectorises it
     assert packed_ops("b0", "float64") == 0  # a pow call per value: no vector form
+
+
+def test_operation_counts_from_the_compiled_code():
+    from evaluation.speed import operation_counts
+    b0, b1, b7, b8 = (operation_counts(k) for k in ("b0", "b1", "b7", "b8k2"))
+    assert b0["transcendental calls"] == 1 and b0["mul"] == 0      # one pow
+    assert b1["div"] == 1 and b1["transcendental calls"] == 0     # Schlick's division
+    assert b7["div"] == 0 and b7["mul"] == 2 and b7["transcendental calls"] == 0
+    assert b8["transcendental calls"] == 2                        # acos and cos
