@@ -91,8 +91,6 @@ def flip_agreement(quick: bool = False, methods=("flat", "gouraud", "phong")) ->
     """Spearman correlation between the Mach score and the mean FLIP error (LDR) of each
     (colour, density, method) sphere region."""
     from scipy.stats import spearmanr
-
-    from .metrics import flip as _unused  # noqa: F401  (same dependency check)
     try:
         import flip_evaluator
     except ImportError:
