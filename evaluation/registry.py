@@ -130,9 +130,21 @@ def methods() -> dict[str, MethodInfo]:
     return dict(_METHODS)
 
 
+# (prefix, rank), longest prefixes first so that C-SA is not taken for C-S
+_CLAIM_ORDER = (("C-G1", 0), ("C-B", 1), ("C-V", 2), ("C-SA", 4), ("C-S", 3), ("C-COMB", 5),
+                ("C-P", 6), ("C-L", 7), ("C-MACH", 8))
+
+
+def _claim_key(claim_id: str):
+    """Thesis order: Gouraud, specular terms, normals, accelerated, adaptive, combination,
+    chapters 4-5, Mach bands; unknown prefixes last."""
+    rank = next((r for p, r in _CLAIM_ORDER if claim_id.startswith(p)), len(_CLAIM_ORDER))
+    return rank, claim_id
+
+
 def claims() -> dict[str, ClaimInfo]:
     _load_all()
-    return dict(_CLAIMS)
+    return {k: _CLAIMS[k] for k in sorted(_CLAIMS, key=_claim_key)}
 
 
 def get_method(spec: str) -> MethodInfo:
