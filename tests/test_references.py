@@ -127,6 +127,10 @@ def test_variant_probe_reports_a_reason():
 def test_scalar_fallback_renders_the_same_reference(tmp_path):
     """The fallback variant (used when the LLVM probe fails) gives the same image."""
     import os
+
+    from references.mitsuba_setup import probe_variant
+    if not probe_variant("llvm_ad_rgb")[0]:
+        pytest.skip("llvm_ad_rgb does not work on this machine: nothing to compare with")
     import subprocess
     import sys
     code = ("from evaluation.corpus import get_scene; from references.render import render_reference;"
