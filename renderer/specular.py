@@ -129,13 +129,17 @@ def b7_cosquad(x, c):
 
 
 @_jit
+def _cos_eta_gamma(x, c):
+    """``cos(eta acos x)``, or 0 once ``eta gamma >= pi/2``."""
+    a = c[0] * math.acos(_min(x, F(1.0)))
+    return math.cos(a) if a < F(HALF_PI) else F(0.0)
+
+
+@_jit
 def b8_k2(x, c):
     if x <= F(0.0):
         return F(0.0)
-    a = c[0] * math.acos(_min(x, F(1.0)))
-    if a >= F(HALF_PI):
-        return F(0.0)
-    v = math.cos(a)
+    v = _cos_eta_gamma(x, c)
     return v * v
 
 
@@ -143,10 +147,7 @@ def b8_k2(x, c):
 def b8_k3(x, c):
     if x <= F(0.0):
         return F(0.0)
-    a = c[0] * math.acos(_min(x, F(1.0)))
-    if a >= F(HALF_PI):
-        return F(0.0)
-    v = math.cos(a)
+    v = _cos_eta_gamma(x, c)
     return v * v * v
 
 

@@ -105,7 +105,10 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
           " methods`), each a compiled span kernel (`renderer/span_shading.py`,"
           " `renderer/intensity_shading.py`, `renderer/adaptive.py`). Speed-ups are ratios of"
           " shading-pass medians measured in the same interleaved run as `phong`; `v0-span` is"
-          " the classic normal computation through the V-methods' span kernel.", "",
+          " the classic normal computation through the V-methods' span kernel: the span"
+          " formulation normalises the two end normals of every span (spans average ~10"
+          " pixels on sphere-med), which is why it trails the per-pixel `phong` kernel by"
+          " ~10-15 %; compare V methods with it for the strategy's own effect.", "",
           "### Time against error on sphere-med (1 280 triangles, the medium-detail object)", "",
           med_tab.to_markdown(floatfmt=".3g"), "",
           "![pareto sphere-med](img/ch3-pareto-sphere-med.png)", "",
