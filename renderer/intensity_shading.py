@@ -20,7 +20,7 @@ import math
 import numba
 import numpy as np
 
-from renderer.shading import F, interpolate3, shade_point  # codegen: shading
+from renderer.shading import F, interpolate3, perspective_weights, plane_at, shade_point  # codegen: shading
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -37,13 +37,11 @@ def _samples(t, y, xs, count, planes, inv_w, pos, nrm, perspective, m_idx, mat_m
     yc = F(y) + F(0.5)
     for j in range(count):
         xc = xs[j]
-        b0 = planes[t, 0, 0] * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
-        b1 = planes[t, 1, 0] * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
-        b2 = planes[t, 2, 0] * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
+        l0, l1, l2 = plane_at(planes, t, xc, yc)
         if perspective:
-            b0, b1, b2 = b0 * inv_w[t, 0], b1 * inv_w[t, 1], b2 * inv_w[t, 2]
-        sc = F(1.0) / (b0 + b1 + b2)
-        b0, b1, b2 = b0 * sc, b1 * sc, b2 * sc
+            b0, b1, b2 = perspective_weights(l0, l1, l2, inv_w[t, 0], inv_w[t, 1], inv_w[t, 2])
+        else:
+            b0, b1, b2 = perspective_weights(l0, l1, l2, F(1.0), F(1.0), F(1.0))
         px, py, pz = interpolate3(pos, t, b0, b1, b2)
         nx, ny, nz = interpolate3(nrm, t, b0, b1, b2)
         inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)

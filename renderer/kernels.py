@@ -44,7 +44,7 @@ def span_kernels(normals: str = "v0", spec: str = "b0", dtype: str = "float64"):
     return instantiate(span_shading, {
         "# codegen: normals": f"from {normals_module(dtype).__name__} import {normals}_init as n_init,"
                               f" {normals}_step as n_step",
-        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, interpolate3, shade_point"})
+        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, interpolate3, perspective_weights, plane_at, shade_point"})
 
 
 def intensity_kernels(spec: str = "b0", dtype: str = "float64"):
@@ -52,7 +52,7 @@ def intensity_kernels(spec: str = "b0", dtype: str = "float64"):
     from . import intensity_shading
     _check(spec, dtype)
     return instantiate(intensity_shading, {
-        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, interpolate3, shade_point"})
+        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, interpolate3, perspective_weights, plane_at, shade_point"})
 
 
 def kernels(spec: str = "b0", dtype: str = "float64"):

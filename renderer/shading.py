@@ -38,6 +38,23 @@ def interpolate3(a, t, b0, b1, b2):
             b0 * a[t, 0, 2] + b1 * a[t, 1, 2] + b2 * a[t, 2, 2])
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def plane_at(planes, t, xc, yc):
+    """Screen-linear barycentrics ``lambda_i = A_i x + B_i y + C_i`` of triangle ``t``."""
+    return (planes[t, 0, 0] * xc + planes[t, 0, 1] * yc + planes[t, 0, 2],
+            planes[t, 1, 0] * xc + planes[t, 1, 1] * yc + planes[t, 1, 2],
+            planes[t, 2, 0] * xc + planes[t, 2, 1] * yc + planes[t, 2, 2])
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def perspective_weights(l0, l1, l2, w0, w1, w2):
+    """Perspective-correct weights ``b_i = lambda_i w_i / sum_j lambda_j w_j`` (``w = 1/depth``;
+    all ``w = 1``: the screen-linear weights)."""
+    b0, b1, b2 = l0 * w0, l1 * w1, l2 * w2
+    s = F(1.0) / (b0 + b1 + b2)
+    return b0 * s, b1 * s, b2 * s
+
+
 @numba.njit(cache=True, error_model="numpy")
 def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                 light_kind, light_vec, light_rgb, ambient, eye, spec_on=True):
@@ -97,14 +114,10 @@ def phong_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
             y = span_y[k]
             yc = F(y) + F(0.5)
             xc = F(span_x0[k]) + F(0.5)
-            l0 = a0 * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
-            l1 = a1 * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
-            l2 = a2 * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
+            l0, l1, l2 = plane_at(planes, t, xc, yc)
             for x in range(span_x0[k], span_x1[k] + 1):
                 if ids[y, x] == t:
-                    b0, b1, b2 = l0 * w0, l1 * w1, l2 * w2
-                    s = F(1.0) / (b0 + b1 + b2)
-                    b0, b1, b2 = b0 * s, b1 * s, b2 * s
+                    b0, b1, b2 = perspective_weights(l0, l1, l2, w0, w1, w2)
                     px, py, pz = interpolate3(pos, t, b0, b1, b2)
                     nx, ny, nz = interpolate3(nrm, t, b0, b1, b2)
                     q = nx * nx + ny * ny + nz * nz

@@ -14,15 +14,13 @@ import numba
 import numpy as np
 
 from renderer.normals import v0_init as n_init, v0_step as n_step  # codegen: normals
-from renderer.shading import F, interpolate3, shade_point  # codegen: shading
+from renderer.shading import F, interpolate3, perspective_weights, plane_at, shade_point  # codegen: shading
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def _normal_at(t, planes, inv_w, nrm, xc, yc, perspective):
-    b0 = planes[t, 0, 0] * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
-    b1 = planes[t, 1, 0] * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
-    b2 = planes[t, 2, 0] * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
-    if perspective:
+    b0, b1, b2 = plane_at(planes, t, xc, yc)
+    if perspective:  # the normal is normalised below: the common 1/sum factor can be skipped
         b0, b1, b2 = b0 * inv_w[t, 0], b1 * inv_w[t, 1], b2 * inv_w[t, 2]
     nx, ny, nz = interpolate3(nrm, t, b0, b1, b2)
     q = nx * nx + ny * ny + nz * nz
@@ -57,17 +55,13 @@ def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
             nr = _normal_at(t, planes, inv_w, nrm, F(x1) + F(0.5), yc, perspective)
             state = n_init(nl, nr, x1 - x0, param, buf)
             xc = F(x0) + F(0.5)
-            l0 = a0 * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
-            l1 = a1 * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
-            l2 = a2 * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
+            l0, l1, l2 = plane_at(planes, t, xc, yc)
             i = 0
             for x in range(x0, x1 + 1):
                 nx, ny, nz, state = n_step(state, i, buf)
                 i += 1
                 if ids[y, x] == t:
-                    b0, b1, b2 = l0 * w0, l1 * w1, l2 * w2
-                    sc = F(1.0) / (b0 + b1 + b2)
-                    b0, b1, b2 = b0 * sc, b1 * sc, b2 * sc
+                    b0, b1, b2 = perspective_weights(l0, l1, l2, w0, w1, w2)
                     px, py, pz = interpolate3(pos, t, b0, b1, b2)
                     if spec_on:  # omitting the flag compiles a specialisation without the branch
                         r, g, b = shade_point(px, py, pz, nx, ny, nz, m_idx, mat_model, mat_ka,

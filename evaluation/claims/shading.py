@@ -203,7 +203,6 @@ def claim_v4b(quick=False, log=print):
 
 def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="phong"):
     ratio, nmse = _speedup(method, scenes, quick, baseline)
-    _, nmse_b = _speedup("v0-span", scenes, quick) if baseline == "phong" and method.startswith(("v", "s3")) else (None, None)
     med = float(np.median(list(ratio.values())))
     best = max(ratio.values())
     ok_speed = _holds(best, figure) if figure else True

@@ -239,7 +239,7 @@ def claim_b7c(quick=False, log=print):
                 description="speed ratio Schlick / B7 in each venue")
 def claim_b7d(quick=False, log=print):
     from evaluation.speed import kernel_benchmark, ratio, render_benchmark
-    kb = kernel_benchmark(("b1", "b7"), repeats=7 if not quick else 5)
+    kb = kernel_benchmark()  # the same (cached) run as the report's chapter-2 kernel table
     measured, spread, flags = {}, {}, {}
     for dtype in ("float64", "float32"):
         for venue in ("throughput", "latency"):
