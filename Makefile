@@ -12,10 +12,10 @@ $(STAMP): pyproject.toml scripts/install.sh
 install: $(STAMP)
 
 report: $(STAMP)
-	$(PYTHON) -m evaluation.cli report
+	$(PYTHON) -m shadebench report
 
 quick-report: $(STAMP)
-	$(PYTHON) -m evaluation.cli report --quick
+	$(PYTHON) -m shadebench report --quick
 
 test: $(STAMP)
 	$(PYTHON) -m pytest -q

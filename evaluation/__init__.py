@@ -1,1 +1,2 @@
-"""Scene corpus, metrics, registries, runner and command line of shadebench."""
+"""Metrics, runner, claims and their registry: reads the renderer's method registry and the
+references, never imported by them."""

@@ -12,8 +12,8 @@ import functools
 import numpy as np
 import pandas as pd
 
-from .corpus import COLOURS, CORPUS, DEFAULT_RESOLUTION, QUICK_RESOLUTION
-from .mach import band_map, region_score
+from shadebench.core.corpus import COLOURS, CORPUS, DEFAULT_RESOLUTION, QUICK_RESOLUTION
+from shadebench.evaluation.mach import band_map, region_score
 
 SUBDIVISIONS = (0, 1, 2, 3)  # icospheres of 20, 80, 320, 1280 triangles
 THRESHOLD_JND = 1.0
@@ -36,11 +36,11 @@ def _ppd(ppd: float, spec) -> float:
 @functools.lru_cache(maxsize=4)
 def mach_images(quick: bool, methods: tuple | None = None):
     """Per density: (spec, reference, prepared raster, {method: image})."""
-    from references.render import render_reference
+    from shadebench.references.render import render_reference
 
-    from .registry import get_method
-    from .registry import methods as all_methods
-    from .runner import default_repeats, prepare, score
+    from shadebench.renderer.registry import get_method
+    from shadebench.renderer.registry import methods as all_methods
+    from shadebench.evaluation.runner import default_repeats, prepare, score
     names = methods or tuple(all_methods())
     out = []
     for s in SUBDIVISIONS:

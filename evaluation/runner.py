@@ -17,13 +17,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from references.render import Reference, render_reference
+from shadebench.references.render import Reference, render_reference
 
-from .cache import cache_dir, read_json, write_json
-from .geometry import scene_meshes
-from .image_io import read_exr, write_exr
-from .metrics import score_image
-from renderer.scene_arrays import SceneArrays, prepare_raster
+from shadebench.core.cache import cache_dir, read_json, write_json
+from shadebench.core.geometry import scene_meshes
+from shadebench.core.image_io import read_exr, write_exr
+from shadebench.evaluation.metrics import score_image
+from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
 
 
 @dataclass

@@ -24,8 +24,8 @@ import math
 import numpy as np
 import pandas as pd
 
-from renderer.kernels import evaluate_specular
-from renderer.specular import FUNCTIONS
+from shadebench.renderer.kernels import evaluate_specular
+from shadebench.renderer.specular import FUNCTIONS
 
 N_GRID = np.unique(np.round(np.concatenate([np.geomspace(1, 1000, 120),
                                             [1, 2, 5, 10, 25, 30, 100, 300, 1000]]), 6))

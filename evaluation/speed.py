@@ -27,8 +27,8 @@ import time
 import numpy as np
 import pandas as pd
 
-from renderer.kernels import DTYPES, specular_loops
-from renderer.specular import FUNCTIONS
+from shadebench.renderer.kernels import DTYPES, specular_loops
+from shadebench.renderer.specular import FUNCTIONS
 
 SIZE = 4096
 N_EXPONENT = 30.0
@@ -124,9 +124,9 @@ RENDER_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sp
 def render_benchmark(quick: bool = False, dtypes: tuple = ("float64", "float32")):
     """Shading-pass time and NMSE of phong (B0) and phong-bX on the chapter-2 scenes, for
     each dtype, interleaved per scene (results cached by the runner)."""
-    from evaluation.corpus import get_scene
-    from evaluation.registry import get_method
-    from evaluation.runner import default_repeats, score
+    from shadebench.core.corpus import get_scene
+    from shadebench.renderer.registry import get_method
+    from shadebench.evaluation.runner import default_repeats, score
     names = ["phong"] + [f"phong-{k}" for k in FUNCTIONS if k != "b0"]
     methods = [get_method(n).with_params(dtype=d) for d in dtypes for n in names]
     recs = score(methods, [get_scene(s, quick) for s in RENDER_SCENES],
@@ -163,10 +163,10 @@ def span_end_normals(prep):
 def normals_benchmark(scene: str = "sphere-med", quick: bool = False, repeats: int = 7) -> pd.DataFrame:
     """ns per normal of each strategy over the real spans of ``scene`` (normals only, no
     shading: the thesis's "vector computation" venue), float64 and float32, interleaved."""
-    from evaluation.corpus import get_scene
-    from evaluation.runner import prepare
-    from renderer.kernels import normals_module
-    from renderer.normals import STRATEGIES
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner import prepare
+    from shadebench.renderer.kernels import normals_module
+    from shadebench.renderer.normals import STRATEGIES
     nl, nr, ms = span_end_normals(prepare(get_scene(scene, quick)))
     total = int((ms + 1).sum())
     jobs = {}

@@ -18,7 +18,8 @@ import math
 import numpy as np
 import pandas as pd
 
-from renderer.normals import STRATEGIES, trace_span
+from shadebench.renderer.kernels import trace_span
+from shadebench.renderer.normals import STRATEGIES
 
 LENGTHS = (16, 64, 256, 1024, 4096)
 # (label, strategy, parameter, reference)

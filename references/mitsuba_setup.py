@@ -72,7 +72,7 @@ def _cached_probe() -> tuple[bool, str]:
     """The probe's verdict, remembered per (Mitsuba, Dr.Jit, Python, LLVM path)."""
     from importlib.metadata import version
 
-    from evaluation.cache import cache_dir, read_json, write_json
+    from shadebench.core.cache import cache_dir, read_json, write_json
     key = [version("mitsuba"), version("drjit"), sys.executable,
            _llvm_env().get("DRJIT_LIBLLVM_PATH", "")]
     path = cache_dir() / "mitsuba-variant-probe.json"
@@ -100,7 +100,7 @@ def load_mitsuba(log=print):
             log(f"[mitsuba] {reason}; falling back to {FALLBACK} (slower)")
     import mitsuba as mi
     mi.set_variant(variant)
-    from . import plugins
+    from shadebench.references import plugins
     plugins.register(mi)
     _state.update(mi=mi, variant=variant, reason=reason)
     return mi

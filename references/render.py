@@ -10,12 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from evaluation.cache import cache_dir, source_hash
-from evaluation.geometry import scene_meshes
-from evaluation.image_io import read_exr, write_exr
+from shadebench.core.cache import cache_dir, source_hash
+from shadebench.core.geometry import scene_meshes
+from shadebench.core.image_io import read_exr, write_exr
 
-from .mitsuba_setup import load_mitsuba, variant_info
-from .translate import scene_dict
+from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
+from shadebench.references.translate import scene_dict
 
 
 @dataclass

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from renderer.camera import NEAR_CLIP
+from shadebench.core.scenes import NEAR_CLIP
 
 
 def _mesh(mi, name, mesh, material):

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-NEAR_CLIP = 1e-2  # Mitsuba's default near_clip; both renderers use it
+from shadebench.core.scenes import NEAR_CLIP
+
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import os
 import sys
 from types import ModuleType
 
-from evaluation.cache import cache_dir
+from shadebench.core.cache import cache_dir
 
 _MODULES: dict[str, ModuleType] = {}
 

@@ -20,7 +20,7 @@ import math
 import numba
 import numpy as np
 
-from renderer.shading import F, interpolate3, perspective_weights, plane_at, shade_point  # codegen: shading
+from shadebench.renderer.shading import F, interpolate3, perspective_weights, plane_at, shade_point  # codegen: shading
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import shading, specular
-from .codegen import instantiate
+from shadebench.renderer import shading, specular
+from shadebench.renderer.codegen import instantiate
 
 DTYPES = {"float64": np.float64, "float32": np.float32}
 
@@ -28,7 +28,7 @@ def specular_module(dtype: str = "float64"):
 
 
 def normals_module(dtype: str = "float64"):
-    from . import normals
+    from shadebench.renderer import normals
     if dtype == "float64":
         return normals
     return instantiate(normals, {"# codegen: specular": f"from {specular_module(dtype).__name__} import F"})
@@ -37,7 +37,7 @@ def normals_module(dtype: str = "float64"):
 def span_kernels(normals: str = "v0", spec: str = "b0", dtype: str = "float64"):
     """:mod:`renderer.span_shading` with normal strategy ``normals`` (``v0``..``v5``, ``s3``),
     specular function ``spec`` and ``dtype``."""
-    from . import normals as nmod, span_shading
+    from shadebench.renderer import normals as nmod, span_shading
     _check(spec, dtype)
     if normals not in nmod.STRATEGIES:
         raise ValueError(f"unknown normal strategy {normals!r}; known: {', '.join(nmod.STRATEGIES)}")
@@ -49,7 +49,7 @@ def span_kernels(normals: str = "v0", spec: str = "b0", dtype: str = "float64"):
 
 def intensity_kernels(spec: str = "b0", dtype: str = "float64"):
     """:mod:`renderer.intensity_shading` (S1, S2, S5) with ``spec`` and ``dtype``."""
-    from . import intensity_shading
+    from shadebench.renderer import intensity_shading
     _check(spec, dtype)
     return instantiate(intensity_shading, {
         "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, interpolate3, perspective_weights, plane_at, shade_point"})
@@ -60,7 +60,7 @@ def kernels(spec: str = "b0", dtype: str = "float64"):
     if spec == "b0" and dtype == "float64":
         return shading
     fn = specular.FUNCTIONS[spec].scalar.py_func.__name__
-    src = specular_module(dtype).__name__ if dtype != "float64" else "renderer.specular"
+    src = specular_module(dtype).__name__ if dtype != "float64" else specular.__name__
     return instantiate(shading, {"# codegen: specular": f"from {src} import F, {fn} as spec_fn"})
 
 
@@ -91,10 +91,10 @@ def shading_args(scene, spec: str = "b0", dtype: str = "float64"):
 
 def specular_loops(spec: str = "b0", dtype: str = "float64"):
     """:mod:`renderer.specular_loops` compiled for one ``B*`` function and dtype."""
-    from . import specular_loops as template
+    from shadebench.renderer import specular_loops as template
     _check(spec, dtype)
     fn = specular.FUNCTIONS[spec].scalar.py_func.__name__
-    src = specular_module(dtype).__name__ if dtype != "float64" else "renderer.specular"
+    src = specular_module(dtype).__name__ if dtype != "float64" else specular.__name__
     return instantiate(template, {"# codegen: function": f"from {src} import F, {fn} as fn"})
 
 
@@ -104,4 +104,17 @@ def evaluate_specular(spec: str, x, n: float, dtype: str = "float64"):
     xs = np.ascontiguousarray(x, dtype=f)
     out = np.empty_like(xs)
     specular_loops(spec, dtype).apply(xs, specular.FUNCTIONS[spec].setup(n).astype(f), out)
+    return out
+
+
+def trace_span(strategy: str, nl, nr, m: int, p: float = 0.0, dtype: str = "float64") -> np.ndarray:
+    """The ``(m + 1, 3)`` normals a strategy produces along one span, in the float64 or the
+    float32 build (for tests and the stability analysis; the kernels inline the same code)."""
+    from shadebench.renderer import normals
+    f = DTYPES[dtype]
+    nl = np.asarray(nl, f)
+    nr = np.asarray(nr, f)
+    buf = np.zeros((2 * m + 4, 3), f)
+    out = np.zeros((m + 1, 3), f)
+    normals_module(dtype)._trace(normals.STRATEGIES.index(strategy), nl, nr, int(m), f(p), buf, out)
     return out

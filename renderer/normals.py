@@ -34,7 +34,7 @@ import math
 import numba
 import numpy as np
 
-from renderer.specular import F  # codegen: specular
+from shadebench.renderer.specular import F  # codegen: specular
 
 _jit = numba.njit(cache=True, inline="always", error_model="numpy")
 
@@ -298,19 +298,6 @@ def _trace(kind, nl, nr, m, p, buf, out):
         s6 = s3_init(nl, nr, m, p, buf)
         for i in range(m + 1):
             out[i, 0], out[i, 1], out[i, 2], s6 = s3_step(s6, i, buf)
-
-
-def trace_span(strategy: str, nl, nr, m: int, p: float = 0.0, dtype: str = "float64") -> np.ndarray:
-    """The ``(m + 1, 3)`` normals a strategy produces along one span, in the float64 or the
-    float32 build (for tests and the stability analysis; the kernels inline the same code)."""
-    from renderer.kernels import DTYPES, normals_module
-    f = DTYPES[dtype]
-    nl = np.asarray(nl, f)
-    nr = np.asarray(nr, f)
-    buf = np.zeros((2 * m + 4, 3), f)
-    out = np.zeros((m + 1, 3), f)
-    normals_module(dtype)._trace(STRATEGIES.index(strategy), nl, nr, int(m), f(p), buf, out)
-    return out
 
 
 @numba.njit(cache=True, error_model="numpy")

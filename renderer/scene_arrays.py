@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .camera import View
-from .clipping import clip_near, front_facing
-from .raster import Raster, rasterise
+from shadebench.renderer.camera import View
+from shadebench.renderer.clipping import clip_near, front_facing
+from shadebench.renderer.raster import Raster, rasterise
 
 MODEL_CODES = {"phong": 0, "blinn": 1}
 LIGHT_CODES = {"point": 0, "directional": 1}

@@ -26,7 +26,7 @@ import math
 import numba
 import numpy as np
 
-from renderer.specular import F, b0_pow as spec_fn  # codegen: specular
+from shadebench.renderer.specular import F, b0_pow as spec_fn  # codegen: specular
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")

@@ -13,8 +13,8 @@ import math
 import numba
 import numpy as np
 
-from renderer.normals import v0_init as n_init, v0_step as n_step  # codegen: normals
-from renderer.shading import F, interpolate3, perspective_weights, plane_at, shade_point  # codegen: shading
+from shadebench.renderer.normals import v0_init as n_init, v0_step as n_step  # codegen: normals
+from shadebench.renderer.shading import F, interpolate3, perspective_weights, plane_at, shade_point  # codegen: shading
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")

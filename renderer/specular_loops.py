@@ -11,7 +11,7 @@ the error analysis (:mod:`renderer.codegen` instantiates it per function and dty
 """
 import numba
 
-from renderer.specular import F, b0_pow as fn  # codegen: function
+from shadebench.renderer.specular import F, b0_pow as fn  # codegen: function
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")

@@ -125,17 +125,20 @@ def _colourbar(path: Path) -> None:
 
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
                  log=print) -> Path:
-    from evaluation.corpus import get_scene, scene_names
-    from evaluation.metrics import masks
-    from evaluation.registry import claims, methods
-    from evaluation.runner import default_repeats, prepare, score
-    from references.mitsuba_setup import load_mitsuba, variant_info
-    from references.render import render_reference
+    from shadebench.core.corpus import get_scene, scene_names
+    from shadebench.evaluation.metrics import masks
+    from shadebench.renderer.registry import methods
+    from shadebench.evaluation.registry import claims
+    from shadebench.evaluation.runner import default_repeats, prepare, score
+    from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
+    from shadebench.references.render import render_reference
 
     t_start = time.perf_counter()
     out = Path(out_dir) if out_dir else (REPORT_DIR / "quick" if quick else REPORT_DIR)
     img_dir = out / "img"
     img_dir.mkdir(parents=True, exist_ok=True)
+    gallery_dir = out / "gallery"  # generated locally, ignored by git (.gitignore)
+    gallery_dir.mkdir(parents=True, exist_ok=True)
     load_mitsuba(log)
     vinfo = variant_info()
     specs = [get_scene(n, quick) for n in scene_names()]
@@ -155,13 +158,13 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     for spec in specs:
         ref = refs[spec.name]
         mask = masks(prepare(spec).raster.ids, ref.alpha)["both"]
-        _save_image(img_dir / f"{spec.name}-reference.png", ref.rgb, GALLERY_STEP)
+        _save_image(gallery_dir / f"{spec.name}-reference.png", ref.rgb, GALLERY_STEP)
         gallery[spec.name] = []
         for rec in (r for r in records if r["scene"] == spec.name):
             stem = f"{spec.name}-{rec['method']}"
-            _save_image(img_dir / f"{stem}.png", rec["image"], GALLERY_STEP)
-            _save_error(img_dir / f"{stem}-error.png", rec["image"], ref.rgb, mask)
-            gallery[spec.name].append((rec["method"], f"img/{stem}.png", f"img/{stem}-error.png",
+            _save_image(gallery_dir / f"{stem}.png", rec["image"], GALLERY_STEP)
+            _save_error(gallery_dir / f"{stem}-error.png", rec["image"], ref.rgb, mask)
+            gallery[spec.name].append((rec["method"], f"gallery/{stem}.png", f"gallery/{stem}-error.png",
                                        rec["nmse"]))
     _gouraud_density_plot(df, img_dir / "nmse-vs-density.png")
 
@@ -188,7 +191,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         claim_rows.append({"claim": c.id, "thesis": c.thesis, "measured": res.measured,
                            "unit": res.unit, "verdict": res.verdict})
     claims_tab = pd.DataFrame(claim_rows).set_index("claim") if claim_rows else None
-    from . import chapter2, chapter3, chapter6
+    from shadebench.reports import chapter2, chapter3, chapter6
     ch2_md, ch2_html = chapter2.build(img_dir, quick, claim_results, log)
     ch3_md, ch3_html = chapter3.build(img_dir, quick, df, claim_results, log)
     ch6_md, ch6_html = chapter6.build(img_dir, quick, claim_results, log)
@@ -234,15 +237,10 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
                " chapter's section; `shadebench claim ID` measures one.", "",
                _md_table(claims_tab), ""]
     md += ch2_md + ch3_md + ch6_md
-    md += ["## Images", "", "Per scene: reference, then each method and its error heat map"
-           " (log scale below; grey = not covered in both).", "",
-           "![error scale](img/error-scale.png)", ""]
-    for spec in specs:
-        md += [f"### {spec.name}", "", f"Reference: ![{spec.name} reference](img/{spec.name}-reference.png)", ""]
-        md += ["| method | image | error | NMSE |", "|---|---|---|---|"]
-        for method, img, err, v in gallery[spec.name]:
-            md.append(f"| {method} | ![]({img}) | ![]({err}) | {v:.3e} |")
-        md.append("")
+    md += ["## Images", "", "The image gallery (per scene: the reference, each method and its"
+           " error heat map) is written to `gallery/` beside this file and shown in `index.html`;"
+           " it is generated locally by `make report` and not committed (its NMSE values are the"
+           " tables above).", "", "![error scale](img/error-scale.png)", ""]
     (out / "REPORT.md").write_text("\n".join(md))
 
     def table_html(df_, fmt="{:.3e}"):
@@ -264,7 +262,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     body += ch2_html + ch3_html + ch6_html
     body += ["<h2>Images</h2><img src='img/error-scale.png'>"]
     for spec in specs:
-        body.append(f"<h3>{spec.name}</h3><div class='row'><figure><img src='img/{spec.name}-reference.png'>"
+        body.append(f"<h3>{spec.name}</h3><div class='row'><figure><img src='gallery/{spec.name}-reference.png'>"
                     "<figcaption>reference</figcaption></figure>")
         for method, img, err, v in gallery[spec.name]:
             body.append(f"<figure><img src='{img}'><img src='{err}'><figcaption>{method}: NMSE {v:.2e}"

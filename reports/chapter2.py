@@ -19,10 +19,10 @@ CLAIMS = ("C-B2", "C-B3", "C-B4", "C-B5", "C-B6", "C-B7a", "C-B7b", "C-B7c", "C-
 
 def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, list]:
     """(markdown lines, html fragments) of the section; images written into ``img_dir``."""
-    from evaluation.specular_analysis import (error_table, plot_curves, plot_max_error,
+    from shadebench.evaluation.specular_analysis import (error_table, plot_curves, plot_max_error,
                                               summary, worst)
-    from evaluation.speed import kernel_benchmark, render_benchmark
-    from renderer.specular import FUNCTIONS
+    from shadebench.evaluation.speed import kernel_benchmark, render_benchmark
+    from shadebench.renderer.specular import FUNCTIONS
 
     log("[report] chapter 2: error analysis")
     df = error_table()
@@ -41,7 +41,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
     plot_max_error(df, img_dir / "ch2-max-error-half.png", "rel_half")
     plot_max_error(df, img_dir / "ch2-max-error-inflection.png", "rel_inflection")
 
-    from evaluation.speed import operation_counts
+    from shadebench.evaluation.speed import operation_counts
     ops = pd.DataFrame({k: operation_counts(k) for k in FUNCTIONS}).T
     ops.insert(0, "ID", [f.thesis_id for f in FUNCTIONS.values()])
 

@@ -49,11 +49,11 @@ def _scatter(df, scene, path):
 def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, log=print):
     import matplotlib.pyplot as plt
 
-    from evaluation.corpus import get_scene
-    from evaluation.runner import prepare
-    from evaluation.speed import normals_benchmark
-    from evaluation.stability import error_growth, extreme_cases
-    from renderer.methods.accelerated import sa_modes
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner import prepare
+    from shadebench.evaluation.speed import normals_benchmark
+    from shadebench.evaluation.stability import error_growth, extreme_cases
+    from shadebench.renderer.methods.accelerated import sa_modes
 
     df = records_df[records_df.family.isin(FAMILIES)].copy()
     df["nmse_plot"] = df.nmse.clip(lower=1e-12)

@@ -9,9 +9,9 @@ import numpy as np
 def build(img_dir, quick: bool, claim_results: dict, log=print):
     import matplotlib.pyplot as plt
 
-    from evaluation import mach
-    from evaluation.corpus import COLOURS
-    from evaluation.mach_table import (THRESHOLD_JND, density_threshold, flip_agreement,
+    from shadebench.evaluation import mach
+    from shadebench.core.corpus import COLOURS
+    from shadebench.evaluation.mach_table import (THRESHOLD_JND, density_threshold, flip_agreement,
                                        mach_images, mach_table, ranking, _ppd)
 
     log("[report] chapter 6: Mach bands")

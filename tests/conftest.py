@@ -10,18 +10,18 @@ os.environ.setdefault("SHADEBENCH_CACHE", tempfile.mkdtemp(prefix="shadebench-te
 
 @pytest.fixture(scope="session")
 def quick_specs():
-    from evaluation.corpus import get_scene, scene_names
+    from shadebench.core.corpus import get_scene, scene_names
     return {n: get_scene(n, quick=True) for n in scene_names()}
 
 
 @pytest.fixture(scope="session")
 def prepared(quick_specs):
-    from evaluation.runner import prepare
+    from shadebench.evaluation.runner import prepare
     return {n: prepare(s) for n, s in quick_specs.items()}
 
 
 def render_method(name, prep, fill=0.0, **params):
-    from evaluation.registry import get_method
+    from shadebench.renderer.registry import get_method
     m = get_method(name).with_params(**params)
     out = np.full((prep.raster.height, prep.raster.width, 3), fill)
     m.shade(prep.scene, prep.raster, out, **m.params)

@@ -3,7 +3,7 @@ import copy
 
 import pytest
 
-from evaluation.registry import claims
+from shadebench.evaluation.registry import claims
 
 
 @pytest.mark.parametrize("claim_id", sorted(claims()))
@@ -15,7 +15,7 @@ def test_claim_record_shape(claim_id):
 
 
 def test_g1_detects_a_non_constant_increment(prepared):
-    from evaluation.claims.gouraud import span_increment_deviation
+    from shadebench.evaluation.claims.gouraud import span_increment_deviation
     prep = prepared["sphere-low"]
     dev, spans = span_increment_deviation(prep)
     assert spans > 100 and dev < 1e-9

@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from evaluation.cli import main
+from shadebench.cli import main
 
 
 def run(capsys, *argv):
@@ -17,7 +17,7 @@ def run(capsys, *argv):
 
 def test_help_for_every_command():
     for cmd in ("report", "score", "render", "reference", "list", "scene", "claim"):
-        proc = subprocess.run([sys.executable, "-m", "evaluation.cli", cmd, "--help"],
+        proc = subprocess.run([sys.executable, "-m", "shadebench", cmd, "--help"],
                               capture_output=True, text=True)
         assert proc.returncode == 0 and "usage: shadebench" in proc.stdout
 
@@ -60,7 +60,7 @@ def test_score_external_method_and_params(capsys):
 
 
 def test_render_and_reference(tmp_path, capsys):
-    from evaluation.image_io import read_exr
+    from shadebench.core.image_io import read_exr
     code, _, err = run(capsys, "render", "flat", "cylinder", "--quick", "-o", str(tmp_path / "f.exr"))
     assert code == 0, err
     rgb, alpha, meta = read_exr(tmp_path / "f.exr")
@@ -99,7 +99,7 @@ def test_bad_input_exits_2_with_message(capsys, argv, message):
 def test_bad_scene_files_exit_2(tmp_path, capsys):
     bad_mesh = tmp_path / "broken.obj"
     bad_mesh.write_text("this is not a mesh\nf 1 2 3\n")
-    spec = json.loads(subprocess.run([sys.executable, "-m", "evaluation.cli", "scene", "sphere-low",
+    spec = json.loads(subprocess.run([sys.executable, "-m", "shadebench", "scene", "sphere-low",
                                       "--json"], capture_output=True, text=True).stdout)
     spec["objects"][0]["geometry"] = {"kind": "mesh", "path": "broken.obj"}
     (tmp_path / "s.json").write_text(json.dumps(spec))
@@ -119,5 +119,7 @@ def test_report_quick(tmp_path, capsys):
     assert "NMSE against the Mitsuba reference" in md
     assert "llvm_ad_rgb" in md or "scalar_rgb" in md
     html = (tmp_path / "index.html").read_text()
-    for img in ("img/sphere-low-reference.png", "img/sphere-low-gouraud-error.png"):
+    for img in ("gallery/sphere-low-reference.png", "gallery/sphere-low-gouraud-error.png"):
+        assert img in html and img not in md and (tmp_path / img).exists()  # gallery: HTML only
+    for img in ("img/error-scale.png", "img/nmse-vs-density.png"):
         assert img in md and img in html and (tmp_path / img).exists()

@@ -4,8 +4,8 @@ untouched, and within the method's declared NMSE bound against the references.""
 import numpy as np
 import pytest
 
-from evaluation.corpus import get_scene, scene_names
-from evaluation.registry import methods
+from shadebench.core.corpus import get_scene, scene_names
+from shadebench.renderer.registry import methods
 from tests.conftest import render_method
 
 METHODS = sorted(methods())
@@ -14,8 +14,8 @@ METHODS = sorted(methods())
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("scene", scene_names())
 def test_method_conforms(method, scene, prepared):
-    from evaluation.metrics import score_image
-    from references.render import render_reference
+    from shadebench.evaluation.metrics import score_image
+    from shadebench.references.render import render_reference
     prep = prepared[scene]
     a = render_method(method, prep, fill=-1.0)  # -1: a sentinel no method writes
     b = render_method(method, prep, fill=-1.0)
@@ -33,8 +33,8 @@ def test_method_conforms(method, scene, prepared):
 
 
 def test_gouraud_is_worse_than_phong_and_improves_with_density(prepared):
-    from evaluation.metrics import score_image
-    from references.render import render_reference
+    from shadebench.evaluation.metrics import score_image
+    from shadebench.references.render import render_reference
     errs = {}
     for scene in ("sphere-low", "sphere-med", "sphere-high"):
         ref = render_reference(get_scene(scene, quick=True))

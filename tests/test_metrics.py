@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from skimage.metrics import normalized_root_mse, peak_signal_noise_ratio, structural_similarity
 
-from evaluation import metrics
+from shadebench.evaluation import metrics
 
 
 @pytest.fixture

@@ -4,8 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from renderer.adaptive import edge_t_star, extremes_over_triangle
-from renderer.normals import STRATEGIES, trace_span
+from shadebench.renderer.adaptive import edge_t_star, extremes_over_triangle
+from shadebench.renderer.kernels import trace_span
+from shadebench.renderer.normals import STRATEGIES
 
 
 def unit(v):
@@ -108,7 +109,7 @@ def test_interior_highlight_is_detected():
 
 
 def test_s2_closed_form_matches_the_linear_system_and_the_midpoint_formulas():
-    from renderer.intensity_shading import s2_fit
+    from shadebench.renderer.intensity_shading import s2_fit
     rng = np.random.default_rng(2)
     for _ in range(20):
         vals = rng.uniform(0, 1, 6)

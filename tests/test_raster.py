@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from renderer.camera import View
-from renderer.clipping import clip_near, front_facing
-from renderer.raster import barycentric_planes, rasterise
+from shadebench.renderer.camera import View
+from shadebench.renderer.clipping import clip_near, front_facing
+from shadebench.renderer.raster import barycentric_planes, rasterise
 
 
 def _raster_2d(sx, sy, inv_w=None, w=64, h=64):
@@ -113,7 +113,7 @@ def test_back_faces_are_culled():
 
 
 def test_view_projects_target_to_centre_and_right_to_right():
-    from evaluation.scenes import Camera
+    from shadebench.core.scenes import Camera
     v = View.from_camera(Camera((0, 0, 5), (0, 0, 0), (0, 1, 0), 60.0), 100, 50)
     sx, sy, inv_w = v.to_screen(v.to_camera(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.0]])))
     assert np.allclose([sx[0], sy[0]], [50, 25])

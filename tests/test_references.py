@@ -3,13 +3,13 @@ rasteriser, image orientation, the cache."""
 import numpy as np
 import pytest
 
-from evaluation.scenes import Camera, Light, Material, SceneObject, SceneSpec
+from shadebench.core.scenes import Camera, Light, Material, SceneObject, SceneSpec
 from tests.conftest import render_method
 
 
 @pytest.fixture(scope="module")
 def mi():
-    from references.mitsuba_setup import load_mitsuba
+    from shadebench.references.mitsuba_setup import load_mitsuba
     return load_mitsuba()
 
 
@@ -59,8 +59,8 @@ def test_bsdf_eval_equals_analytic_model(mi, model, n):
 
 
 def test_phong_agrees_with_mitsuba_on_every_quick_scene(prepared, quick_specs):
-    from evaluation.metrics import score_image
-    from references.render import render_reference
+    from shadebench.evaluation.metrics import score_image
+    from shadebench.references.render import render_reference
     for name, spec in quick_specs.items():
         ref = render_reference(spec)
         img = render_method("phong", prepared[name])
@@ -72,8 +72,8 @@ def test_phong_agrees_with_mitsuba_on_every_quick_scene(prepared, quick_specs):
 def test_orientation_matches_on_an_asymmetric_scene():
     """A sphere up and to the right, a smaller one down and left, light from the left:
     the two renderers must agree pixel for pixel, so neither image is flipped."""
-    from evaluation.runner import prepare
-    from references.render import render_reference
+    from shadebench.evaluation.runner import prepare
+    from shadebench.references.render import render_reference
     spec = SceneSpec(
         name="asymmetric", description="orientation test",
         objects=(SceneObject({"kind": "icosphere", "subdivisions": 2, "radius": 0.6},
@@ -94,8 +94,8 @@ def test_orientation_matches_on_an_asymmetric_scene():
 
 
 def test_reference_cache_hit_is_identical_and_atomic(quick_specs):
-    from evaluation.cache import cache_dir
-    from references.render import render_reference
+    from shadebench.core.cache import cache_dir
+    from shadebench.references.render import render_reference
     spec = quick_specs["sphere-low"]
     a = render_reference(spec)
     b = render_reference(spec)
@@ -107,7 +107,7 @@ def test_reference_cache_hit_is_identical_and_atomic(quick_specs):
 
 
 def test_supersampled_reference_averages_subpixel_grid(quick_specs):
-    from references.render import render_reference
+    from shadebench.references.render import render_reference
     spec = quick_specs["sphere-low"].with_resolution(32)
     one = render_reference(spec, spp=1)
     four = render_reference(spec, spp=4)
@@ -119,7 +119,7 @@ def test_supersampled_reference_averages_subpixel_grid(quick_specs):
 
 
 def test_variant_probe_reports_a_reason():
-    from references.mitsuba_setup import probe_variant
+    from shadebench.references.mitsuba_setup import probe_variant
     ok, reason = probe_variant("scalar_rgb")
     assert ok and "scalar_rgb" in reason
 
@@ -128,7 +128,7 @@ def test_scalar_fallback_renders_the_same_reference(tmp_path):
     """The fallback variant (used when the LLVM probe fails) gives the same image."""
     import os
 
-    from references.mitsuba_setup import probe_variant
+    from shadebench.references.mitsuba_setup import probe_variant
     if not probe_variant("llvm_ad_rgb")[0]:
         pytest.skip("llvm_ad_rgb does not work on this machine: nothing to compare with")
     import subprocess

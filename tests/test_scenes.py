@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from evaluation.corpus import CORPUS, get_scene
-from evaluation.geometry import build_mesh, scene_meshes
-from evaluation.scenes import Light, Material, SceneError, SceneObject, load_spec_file, spec_from_dict
-from renderer.camera import View
+from shadebench.core.corpus import CORPUS, get_scene
+from shadebench.core.geometry import build_mesh, scene_meshes
+from shadebench.core.scenes import Light, Material, SceneError, SceneObject, load_spec_file, spec_from_dict
+from shadebench.renderer.camera import View
 
 
 def test_hash_is_stable_and_content_based():
@@ -84,7 +84,7 @@ def test_bad_scene_fields_are_named(tmp_path):
 
 
 def test_mesh_file_round_trip_and_malformed(tmp_path):
-    from evaluation.geometry import export_ply
+    from shadebench.core.geometry import export_ply
     mesh = build_mesh(CORPUS["sphere-low"].objects[0])
     export_ply(mesh, tmp_path / "m.ply")
     again = build_mesh(SceneObject({"kind": "mesh", "path": str(tmp_path / "m.ply")}))

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from evaluation.registry import methods
-from evaluation.scenes import Camera, Light, Material, SceneObject, SceneSpec
+from shadebench.renderer.registry import methods
+from shadebench.core.scenes import Camera, Light, Material, SceneObject, SceneSpec
 
 
 def _unit(v):
@@ -16,7 +16,7 @@ def _unit(v):
 
 @pytest.fixture(scope="module")
 def hostile(tmp_path_factory):
-    from evaluation.runner import prepare
+    from shadebench.evaluation.runner import prepare
     d = tmp_path_factory.mktemp("hostile")
     v = [[-2, -0.5, 0], [2, -0.5, 0], [2, 0.5, 0], [-2, 0.5, 0]]          # the wide quad
     n = [[-0.85, 0, 0.5], [0.85, 0, 0.5], [0.6, 0.6, 0.5], [-0.2, -0.1, -1.0]]  # last back-facing

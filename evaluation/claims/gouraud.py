@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from evaluation.registry import ClaimResult, register_claim
+from shadebench.evaluation.registry import ClaimResult, register_claim
 
 
 def span_increment_deviation(prep) -> tuple[float, int]:
     """(max relative deviation of edge-walked span increments from the triangle constant,
     number of spans checked) for one prepared scene."""
-    from renderer.lighting import shade_numpy
+    from shadebench.renderer.lighting import shade_numpy
     r = prep.raster
     T = len(r.positions)
     if T == 0:
@@ -56,8 +56,8 @@ def span_increment_deviation(prep) -> tuple[float, int]:
                 " the same constant (computed once per triangle)",
                 description="Gouraud shading: constant per-triangle span increments")
 def measure_g1(quick: bool = True, log=print) -> ClaimResult:
-    from evaluation.corpus import get_scene, scene_names
-    from evaluation.runner import prepare
+    from shadebench.core.corpus import get_scene, scene_names
+    from shadebench.evaluation.runner import prepare
     worst, spans = 0.0, 0
     for name in scene_names():
         dev, n = span_increment_deviation(prepare(get_scene(name, quick)))

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import itertools
 
-from evaluation.registry import ClaimResult, register_claim
+from shadebench.evaluation.registry import ClaimResult, register_claim
 
 THESIS_TOP = ("white", "yellow", "violet")
 
@@ -12,8 +12,8 @@ THESIS_TOP = ("white", "yellow", "violet")
                 " which therefore deserve denser triangulation",
                 description="Mach-band visibility by surface colour (Gouraud, colours scene)")
 def claim_mach(quick=False, log=print):
-    from evaluation.mach import SPACES
-    from evaluation.mach_table import density_threshold, mach_table, ranking
+    from shadebench.evaluation.mach import SPACES
+    from shadebench.evaluation.mach_table import density_threshold, mach_table, ranking
     base = mach_table(quick, methods=("flat", "gouraud", "phong"))
     rank = ranking(base)
     tops = {}

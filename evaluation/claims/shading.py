@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from evaluation.registry import ClaimResult, register_claim
+from shadebench.evaluation.registry import ClaimResult, register_claim
 
 MEDIUM = ("sphere-med", "bumpy", "torus")  # the corpus's medium-detail objects
 VISUAL = 2.5e-4  # the thesis's NMSE for realistic graphics
@@ -26,9 +26,9 @@ def _holds(measured, figure):
 
 
 def _render(methods, scenes, quick):
-    from evaluation.corpus import get_scene
-    from evaluation.registry import get_method
-    from evaluation.runner import default_repeats, score
+    from shadebench.core.corpus import get_scene
+    from shadebench.renderer.registry import get_method
+    from shadebench.evaluation.runner import default_repeats, score
     specs = [s if not isinstance(s, str) else get_scene(s, quick) for s in scenes]
     recs = score([get_method(m) for m in methods], specs, repeats=default_repeats(quick),
                  log=lambda *_: None)
@@ -44,7 +44,7 @@ def _speedup(method, scenes, quick, baseline="phong"):
 
 
 def _normals_ratio(label, base="V0"):
-    from evaluation.speed import normals_benchmark
+    from shadebench.evaluation.speed import normals_benchmark
     df = normals_benchmark()
     out, spread = {}, {}
     for dtype in ("float64", "float32"):
@@ -60,7 +60,7 @@ NORMALS_DEF = ("normals only (no shading) over the {n} spans of sphere-med, time
 
 
 def _normals_claim(label, figure, base="V0", invert=False):
-    from evaluation.speed import normals_benchmark
+    from shadebench.evaluation.speed import normals_benchmark
     ratio, spread = _normals_ratio(label, base)
     flags = {d: _holds(r, figure) for d, r in ratio.items()}
     verdict = "holds" if all(flags.values()) else ("fails" if not any(flags.values()) else "depends")
@@ -271,7 +271,7 @@ def claim_s3b(quick=False, log=print):
 
 
 def _highlight_fraction(prep):
-    from renderer.kernels import kernels, raster_args, shading_args
+    from shadebench.renderer.kernels import kernels, raster_args, shading_args
     r = prep.raster
     full = np.zeros((r.height, r.width, 3))
     kernels().phong_kernel(*raster_args(r), True, *shading_args(prep.scene), full)
@@ -285,8 +285,8 @@ def _highlight_fraction(prep):
 @register_claim("C-SA1", thesis="highlights cover about 10 % of an object's area on average",
                 description="fraction of covered pixels with a visible specular term")
 def claim_sa1(quick=False, log=print):
-    from evaluation.corpus import get_scene, scene_names
-    from evaluation.runner import prepare
+    from shadebench.core.corpus import get_scene, scene_names
+    from shadebench.evaluation.runner import prepare
     frac = {n: round(_highlight_fraction(prepare(get_scene(n, quick))), 4) for n in scene_names()}
     mean = float(np.mean(list(frac.values())))
     return ClaimResult(
@@ -312,7 +312,7 @@ def _with_exponent(spec, n):
 @register_claim("C-SA3", thesis="the structure-adaptive gain vanishes for n < 30 (large highlights)",
                 description="SA speed-up on sphere-med as a function of n")
 def claim_sa3(quick=False, log=print):
-    from evaluation.corpus import get_scene
+    from shadebench.core.corpus import get_scene
     base = get_scene("sphere-med", quick)
     specs = [_with_exponent(base, n) for n in (5, 10, 30, 100, 300)]
     ratio, nmse = _speedup("sa-adaptive", specs, quick)

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from evaluation.registry import ClaimResult, register_claim
+from shadebench.evaluation.registry import ClaimResult, register_claim
 
 DEFS = {"half": "epicentre cos^n >= 1/2", "inflection": "epicentre up to the inflection point"}
 
@@ -32,12 +32,12 @@ def _pct(v):
 
 
 def _table():
-    from evaluation.specular_analysis import error_table
+    from shadebench.evaluation.specular_analysis import error_table
     return error_table()
 
 
 def _error_claim(key, figure_pct, decimals, n_min=1.0, n_max=1000.0, extra="") -> ClaimResult:
-    from evaluation.specular_analysis import worst
+    from shadebench.evaluation.specular_analysis import worst
     df = _table()
     measured, flags, where = {}, {}, {}
     for zone in DEFS:
@@ -59,7 +59,7 @@ def _error_claim(key, figure_pct, decimals, n_min=1.0, n_max=1000.0, extra="") -
                 " a visible highlight border for high n",
                 description="quadratic approximation a x^2 + (1-a) x matched at the inflection level")
 def claim_b2(quick=False, log=print):
-    from renderer.specular import inflection, printed_b2_a, setup_b2
+    from shadebench.renderer.specular import inflection, printed_b2_a, setup_b2
     misses = []
     for n in (5, 30, 100, 1000):
         _, q = inflection(n)
@@ -81,7 +81,7 @@ def claim_b2(quick=False, log=print):
                 " epicentre <= 0.67 %, 17 times less than Schlick's",
                 description="cubic matched in value at 1 and in value and slope at cos^n = 1/2")
 def claim_b3(quick=False, log=print):
-    from evaluation.specular_analysis import worst
+    from shadebench.evaluation.specular_analysis import worst
     base = _error_claim("b3", 0.67, 2)
     df = _table()
     ratios = {z: round(worst(df, "b1", f"rel_{z}")[0] / worst(df, "b3", f"rel_{z}")[0], 2) for z in DEFS}
@@ -101,8 +101,8 @@ def claim_b3(quick=False, log=print):
                 " epicentre; positive and monotonically decreasing to G in the blooming zone",
                 description="cubic through 1, Q and G")
 def claim_b4(quick=False, log=print):
-    from evaluation.specular_analysis import N_GRID
-    from renderer.specular import setup_b4
+    from shadebench.evaluation.specular_analysis import N_GRID
+    from shadebench.renderer.specular import setup_b4
     base = _error_claim("b4", 3.0, 0)
     non_mono = []
     for n in N_GRID[N_GRID > 1]:
@@ -142,7 +142,7 @@ def claim_b5(quick=False, log=print):
                 " at gamma = arccos(e^kappa), kappa = (1 + ln2 W(-1/(4 ln2))) / (n W(-1/(4 ln2)))",
                 description="1 - log2(1 - n log2 cos gamma)/2")
 def claim_b6(quick=False, log=print):
-    from renderer.specular import printed_b6_kappa
+    from shadebench.renderer.specular import printed_b6_kappa
     df = _table()
     base = _error_claim("b6", 0.29, 2)
     sel = df[df.function == "b6"]
@@ -161,7 +161,7 @@ def claim_b6(quick=False, log=print):
                 " <= 2 % for 25 <= n <= 1000, <= 3 % otherwise; about 5 times less than Schlick's",
                 description="(zeta (cos gamma - 1) + 1)^2, zeta = 7n/16")
 def claim_b7a(quick=False, log=print):
-    from evaluation.specular_analysis import worst
+    from shadebench.evaluation.specular_analysis import worst
     df = _table()
     measured, flags = {}, {}
     for z in DEFS:
@@ -184,7 +184,7 @@ def claim_b7a(quick=False, log=print):
                 " curvature there 4/(7n - 8)",
                 description="root and curvature of the cosine-quadratic, measured on the function")
 def claim_b7b(quick=False, log=print):
-    from renderer.kernels import evaluate_specular
+    from shadebench.renderer.kernels import evaluate_specular
     worst_root = worst_radius = 0.0
     for n in (3, 5, 10, 30, 100, 300, 1000):
         lo, hi = 0.0, math.pi / 2  # bisection on the compiled function's first zero
@@ -217,7 +217,7 @@ def claim_b7b(quick=False, log=print):
 @register_claim("C-B7c", thesis="B7: no unnatural lighting in the blooming zone, unlike Schlick",
                 description="excess light of the blooming zone: B7 vs Schlick")
 def claim_b7c(quick=False, log=print):
-    from evaluation.specular_analysis import worst
+    from shadebench.evaluation.specular_analysis import worst
     df = _table()
     b7, n7 = worst(df, "b7", "excess_bloom", 5, 1000)
     b7_all, _ = worst(df, "b7", "excess_bloom", 1, 1000)
@@ -238,7 +238,7 @@ def claim_b7c(quick=False, log=print):
 @register_claim("C-B7d", thesis="B7 is computed 1.7 times faster than Schlick's function (software)",
                 description="speed ratio Schlick / B7 in each venue")
 def claim_b7d(quick=False, log=print):
-    from evaluation.speed import kernel_benchmark, ratio, render_benchmark
+    from shadebench.evaluation.speed import kernel_benchmark, ratio, render_benchmark
     kb = kernel_benchmark()  # the same (cached) run as the report's chapter-2 kernel table
     measured, spread, flags = {}, {}, {}
     for dtype in ("float64", "float32"):
@@ -311,7 +311,7 @@ def claim_b8b(quick=False, log=print):
                 " one, except B2, whose NMSE lies in [0.00025, 0.001]",
                 description="in-render NMSE of phong-bX against the Mitsuba reference")
 def claim_b9(quick=False, log=print):
-    from evaluation.speed import render_benchmark
+    from shadebench.evaluation.speed import render_benchmark
     rb = render_benchmark(quick)
     sel = rb[(rb.dtype == "float64") & (rb.function != "b0")]
     worst_nmse = sel.groupby("function").nmse.max()

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from evaluation.registry import register_method
-from renderer import adaptive
-from renderer.kernels import intensity_kernels, raster_args, shading_args, span_kernels
+from shadebench.renderer.registry import register_method
+from shadebench.renderer import adaptive
+from shadebench.renderer.kernels import intensity_kernels, raster_args, shading_args, span_kernels
 
 NMSE_GUARD = 5e-2  # gross-error guard; the thesis's figures are checked by the claims
 

@@ -12,8 +12,8 @@ screen-linear) and ``dtype`` (``float64`` or ``float32`` build of the kernel).
 """
 from __future__ import annotations
 
-from evaluation.registry import register_method
-from renderer.kernels import kernels, raster_args, shading_args
+from shadebench.renderer.registry import register_method
+from shadebench.renderer.kernels import kernels, raster_args, shading_args
 
 
 @register_method("phong", thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-6,

@@ -4,8 +4,8 @@ Every method takes ``spec`` (a ``B*`` key of :mod:`renderer.specular`, default e
 ``perspective`` and ``dtype``."""
 from __future__ import annotations
 
-from evaluation.registry import register_method
-from renderer.kernels import raster_args, shading_args, span_kernels
+from shadebench.renderer.registry import register_method
+from shadebench.renderer.kernels import raster_args, shading_args, span_kernels
 
 # (name, strategy, parameter, thesis IDs, description)
 VARIANTS = (

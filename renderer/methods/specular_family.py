@@ -3,9 +3,9 @@ specular term in place of ``pow`` (thesis chapter 2, ``B1``-``B8``; :mod:`render
 The references keep the exact ``cos^n``, so the NMSE is the approximation's own error."""
 from __future__ import annotations
 
-from evaluation.registry import register_method
-from renderer.kernels import kernels, raster_args, shading_args
-from renderer.specular import FUNCTIONS
+from shadebench.renderer.registry import register_method
+from shadebench.renderer.kernels import kernels, raster_args, shading_args
+from shadebench.renderer.specular import FUNCTIONS
 
 # A gross-error guard, not the thesis's claim: C-B9 (visual identity, NMSE <= 0.00025, for
 # all but B2) is measured and judged by the claim, which may fail; the conformance tests

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from .scenes import Camera, Light, Material, SceneError, SceneObject, SceneSpec, load_spec_file
+from shadebench.core.scenes import Camera, Light, Material, SceneError, SceneObject, SceneSpec, load_spec_file
 
 DEFAULT_RESOLUTION = 512
 QUICK_RESOLUTION = 128

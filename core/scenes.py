@@ -24,6 +24,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 
+NEAR_CLIP = 1e-2  # the camera near clip plane: Mitsuba's default near_clip; both renderers use it
+
+
 class SceneError(ValueError):
     """A scene spec, or a file it names, is invalid. The message names the field."""
 

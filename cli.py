@@ -17,7 +17,7 @@ import json
 import math
 import sys
 
-from .scenes import SceneError
+from shadebench.core.scenes import SceneError
 
 
 class UsageError(Exception):
@@ -46,13 +46,13 @@ def _parse_params(items) -> dict:
 
 
 def _method(args):
-    from .registry import get_method
+    from shadebench.renderer.registry import get_method
     m = get_method(args.method)
     return m.with_params(**_parse_params(getattr(args, "param", None)))
 
 
 def _specs(names, quick):
-    from .corpus import get_scene, scene_names
+    from shadebench.core.corpus import get_scene, scene_names
     return [get_scene(n, quick) for n in (names or scene_names())]
 
 
@@ -67,9 +67,9 @@ def _jsonable(obj):
 
 
 def cmd_score(args):
-    from .runner import score
+    from shadebench.evaluation.runner import score
     method = _method(args)
-    from .runner import default_repeats
+    from shadebench.evaluation.runner import default_repeats
     records = score([method], _specs(args.scene, args.quick),
                     repeats=args.repeats or default_repeats(args.quick),
                     use_cache=not args.no_cache, with_flip=args.flip, log=_log)
@@ -84,8 +84,8 @@ def cmd_score(args):
 
 
 def cmd_render(args):
-    from .image_io import write_exr
-    from .runner import prepare, render
+    from shadebench.core.image_io import write_exr
+    from shadebench.evaluation.runner import prepare, render
     method = _method(args)
     spec = _specs([args.scene], args.quick)[0]
     prep = prepare(spec)
@@ -97,8 +97,8 @@ def cmd_render(args):
 
 
 def cmd_reference(args):
-    from references.render import render_reference
-    from .image_io import write_exr
+    from shadebench.references.render import render_reference
+    from shadebench.core.image_io import write_exr
     spec = _specs([args.scene], args.quick)[0]
     ref = render_reference(spec, spp=args.spp, log=_log, use_cache=not args.no_cache)
     write_exr(args.output, ref.rgb, ref.alpha, ref.meta)
@@ -107,8 +107,9 @@ def cmd_reference(args):
 
 
 def cmd_list(args):
-    from .corpus import CORPUS
-    from .registry import claims, methods
+    from shadebench.core.corpus import CORPUS
+    from shadebench.renderer.registry import methods
+    from shadebench.evaluation.registry import claims
     if args.what == "methods":
         rows = [{k: v for k, v in m.as_record().items()} for m in methods().values()]
     elif args.what == "scenes":
@@ -128,7 +129,7 @@ def cmd_list(args):
 
 
 def cmd_scene(args):
-    from .geometry import export_ply, scene_meshes
+    from shadebench.core.geometry import export_ply, scene_meshes
     spec = _specs([args.name], args.quick)[0]
     meshes = scene_meshes(spec)
     if args.export_mesh:
@@ -136,7 +137,7 @@ def cmd_scene(args):
             export_ply(meshes[0], args.export_mesh)
         else:  # several objects: one file, all meshes concatenated
             import numpy as np
-            from .geometry import Mesh
+            from shadebench.core.geometry import Mesh
             offs = np.cumsum([0] + [len(m.vertices) for m in meshes[:-1]])
             export_ply(Mesh(np.concatenate([m.vertices for m in meshes]),
                             np.concatenate([m.faces + o for m, o in zip(meshes, offs)]),
@@ -161,7 +162,7 @@ def cmd_scene(args):
 
 
 def cmd_claim(args):
-    from .registry import get_claim
+    from shadebench.evaluation.registry import get_claim
     claim = get_claim(args.id)
     res = claim.measure(quick=args.quick, log=_log)
     rec = {"id": claim.id, "thesis": claim.thesis, "measured": res.measured,
@@ -179,7 +180,7 @@ def cmd_claim(args):
 
 
 def cmd_report(args):
-    from reports.build import build_report
+    from shadebench.reports.build import build_report
     build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
                  use_cache=not args.no_cache, log=_log)
     return 0
@@ -259,7 +260,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    from .registry import RegistryError
+    from shadebench.renderer.registry import RegistryError
     try:
         return args.func(args)
     except (SceneError, RegistryError, UsageError, ValueError, OSError) as e:

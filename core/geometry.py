@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from .scenes import SceneError, SceneObject
+from shadebench.core.scenes import SceneError, SceneObject
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,146 @@
+"""The package layout and its layers (README "Layout", DESIGN.md "The layers").
+
+Every import of a shadebench module, at module level or inside a function, is read from the
+source with :mod:`ast` and checked against the picture: a package may import only packages
+of lower layers (and itself); ``renderer`` and ``references`` do not know each other; no
+bare ``renderer``/``evaluation``/... import; no import circle between modules.
+"""
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+# package -> the shadebench packages it may import (besides itself)
+ALLOWED = {
+    "core": set(),
+    "renderer": {"core"},
+    "references": {"core"},
+    "evaluation": {"core", "renderer", "references"},
+    "reports": {"core", "renderer", "references", "evaluation"},
+    "cli": {"core", "renderer", "references", "evaluation", "reports"},
+    "__main__": {"cli"},
+}
+BARE = {"core", "renderer", "references", "evaluation", "reports"}
+
+
+def _modules():
+    for path in sorted(ROOT.rglob("*.py")):
+        rel = path.relative_to(ROOT)
+        if rel.parts[0] in {"tests", "build", ".git"} or any(p.startswith(".") for p in rel.parts):
+            continue
+        if rel.parts[0] not in ALLOWED and rel.stem not in ALLOWED and rel.name != "__init__.py":
+            continue
+        name = ".".join(("shadebench",) + rel.with_suffix("").parts)
+        name = name.removesuffix(".__init__")
+        yield name, path
+
+
+def _imports(name: str, path: Path):
+    """(imported module, line) for every shadebench import in the file."""
+    tree = ast.parse(path.read_text(), str(path))
+    is_pkg = path.name == "__init__.py"
+    package = name if is_pkg else name.rpartition(".")[0]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                yield a.name, node.lineno
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            yield mod, node.lineno
+            for a in node.names:  # "from shadebench.renderer import kernels" imports a module
+                yield f"{mod}.{a.name}", node.lineno
+
+
+def _layer(mod: str) -> str | None:
+    parts = mod.split(".")
+    if parts[0] != "shadebench" or len(parts) < 2:
+        return None
+    return parts[1]
+
+
+def test_every_package_folder_is_installed():
+    cfg = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    listed = set(cfg["packages"])
+    found = {"shadebench"} | {
+        ".".join(("shadebench",) + p.parent.relative_to(ROOT).parts)
+        for p in ROOT.rglob("__init__.py")
+        if p.parent != ROOT and p.parent.relative_to(ROOT).parts[0] in BARE}
+    assert found == listed, f"pyproject packages differ from the folders: {found ^ listed}"
+
+
+def test_imports_point_down_only():
+    bad = []
+    for name, path in _modules():
+        own = _layer(name)
+        own = own if own else name
+        for mod, line in _imports(name, path):
+            head = mod.split(".")[0]
+            if head in BARE:
+                bad.append(f"{path.relative_to(ROOT)}:{line}: bare import {mod!r}")
+                continue
+            layer = _layer(mod)
+            if layer is None or layer == own:
+                continue
+            if layer not in ALLOWED.get(own, set()):
+                bad.append(f"{path.relative_to(ROOT)}:{line}: {own} imports {mod}")
+    assert not bad, "layer violations:\n" + "\n".join(bad)
+
+
+def test_no_import_circles():
+    names = dict(_modules())
+    graph = {n: set() for n in names}
+    for name, path in names.items():
+        for mod, _ in _imports(name, path):
+            if mod in names and mod != name and not name.startswith(mod + "."):
+                graph[name].add(mod)
+    # Tarjan-free: depth-first search for a back edge
+    state, stack, cycles = {}, [], []
+
+    def visit(n):
+        state[n] = 1
+        stack.append(n)
+        for m in sorted(graph[n]):
+            if state.get(m) == 1:
+                cycles.append(stack[stack.index(m):] + [m])
+            elif m not in state:
+                visit(m)
+        stack.pop()
+        state[n] = 2
+
+    for n in sorted(graph):
+        if n not in state:
+            visit(n)
+    # a package __init__ importing its own sub-module is not a circle of ideas
+    cycles = [c for c in cycles if not all(c[0].startswith(x) or x.startswith(c[0]) for x in c)]
+    assert not cycles, "import circles:\n" + "\n".join(" -> ".join(c) for c in cycles)
+
+
+def test_layer_checker_catches_a_violation(tmp_path):
+    """The checker itself can fail: a renderer module importing evaluation is reported."""
+    f = tmp_path / "bad.py"
+    f.write_text("from shadebench.evaluation.metrics import nmse\nimport renderer.raster\n")
+    found = [(m, _layer(m)) for m, _ in _imports("shadebench.renderer.bad", f)]
+    assert ("shadebench.evaluation.metrics", "evaluation") in found
+    assert "evaluation" not in ALLOWED["renderer"]
+    assert any(m.split(".")[0] in BARE for m, _ in found)
+
+
+def test_no_generic_top_level_names_outside_the_checkout(tmp_path):
+    """Run from another directory: shadebench.* imports, the bare folder names do not."""
+    code = ("import importlib.util, shadebench.renderer, shadebench.core.scenes;"
+            "print([n for n in ('evaluation', 'renderer', 'references', 'reports', 'core')"
+            " if importlib.util.find_spec(n) is not None])")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                         text=True, check=True, env={"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)})
+    assert out.stdout.strip() == "[]", out.stdout + out.stderr

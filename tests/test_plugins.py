@@ -1,0 +1,71 @@
+"""Methods from other packages: the ``shadebench.methods`` entry-point group, and
+``module:function`` / ``file.py:function`` on the command line."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+FIXTURE = Path(__file__).parent / "fixtures" / "extmethod"
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    """The fixture package built and installed (``pip install --no-deps --target``) into a
+    directory of its own, put on ``PYTHONPATH`` only for the subprocesses below."""
+    root = tmp_path_factory.mktemp("ext")
+    src = root / "src"
+    shutil.copytree(FIXTURE, src)
+    target = root / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
+                    "--disable-pip-version-check", "--target", str(target), str(src)],
+                   check=True, capture_output=True, text=True)
+    assert any(target.glob("sbext_demo-*.dist-info/entry_points.txt"))
+    env = dict(os.environ, PYTHONPATH=str(target))
+    return env
+
+
+def _shadebench(env, *argv, cwd=None):
+    return subprocess.run([sys.executable, "-m", "shadebench", *argv], env=env, cwd=cwd,
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_entry_point_methods_are_listed(installed):
+    proc = _shadebench(installed, "list", "methods", "--json")
+    assert proc.returncode == 0, proc.stderr
+    rows = {r["name"]: r for r in json.loads(proc.stdout)}
+    assert rows["ext-phong-half"]["family"] == "external"
+    assert rows["sbext-plain"]["family"] == "plug-in"
+    # without the package on the path, neither is there
+    plain_env = {k: v for k, v in installed.items() if k != "PYTHONPATH"}
+    rows = {r["name"] for r in json.loads(_shadebench(plain_env, "list", "methods", "--json").stdout)}
+    assert "ext-phong-half" not in rows and "sbext-plain" not in rows
+
+
+def test_entry_point_method_is_scored(installed):
+    recs = {}
+    for name in ("ext-phong-half", "sbext-plain"):
+        proc = _shadebench(installed, "score", name, "--scene", "sphere-low", "--quick", "--json",
+                           "--repeats", "1")
+        assert proc.returncode == 0, proc.stderr
+        recs[name] = json.loads(proc.stdout)[0]
+    # sbext-plain is Phong: float rounding against Mitsuba; half intensity: NMSE = 0.25
+    assert recs["sbext-plain"]["nmse"] < 1e-9
+    assert abs(recs["ext-phong-half"]["nmse"] - 0.25) < 1e-6
+
+
+def test_module_in_current_directory_and_file_path(tmp_path):
+    (tmp_path / "mymod.py").write_text(
+        "from shadebench.renderer.registry import get_method\n"
+        "def shade(scene, raster, out):\n"
+        "    get_method('phong').shade(scene, raster, out)\n")
+    for spec in ("mymod:shade", str(tmp_path / "mymod.py") + ":shade"):
+        proc = _shadebench(dict(os.environ), "score", spec, "--scene", "sphere-low", "--quick",
+                           "--json", "--repeats", "1", cwd=tmp_path if spec.startswith("mymod") else None)
+        assert proc.returncode == 0, (spec, proc.stderr)
+        assert json.loads(proc.stdout)[0]["nmse"] < 1e-9
+    proc = _shadebench(dict(os.environ), "score", str(tmp_path / "nofile.py") + ":shade", "--quick")
+    assert proc.returncode == 2 and "no such file" in proc.stderr
