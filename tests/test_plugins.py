@@ -24,7 +24,7 @@ def installed(tmp_path_factory):
                     "--disable-pip-version-check", "--target", str(target), str(src)],
                    check=True, capture_output=True, text=True)
     assert any(target.glob("sbext_demo-*.dist-info/entry_points.txt"))
-    env = dict(os.environ, PYTHONPATH=str(target))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(target), os.environ.get("PYTHONPATH")])))
     return env
 
 
@@ -40,7 +40,7 @@ def test_entry_point_methods_are_listed(installed):
     assert rows["ext-phong-half"]["family"] == "external"
     assert rows["sbext-plain"]["family"] == "plug-in"
     # without the package on the path, neither is there
-    plain_env = {k: v for k, v in installed.items() if k != "PYTHONPATH"}
+    plain_env = dict(os.environ)
     rows = {r["name"] for r in json.loads(_shadebench(plain_env, "list", "methods", "--json").stdout)}
     assert "ext-phong-half" not in rows and "sbext-plain" not in rows
 
