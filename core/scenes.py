@@ -148,6 +148,15 @@ class SceneSpec:
             raise SceneError(f"{where}.resolution: expected (width, height) in 1..16384, got {res!r}")
         object.__setattr__(self, "resolution", res)
 
+    @property
+    def provides(self) -> frozenset:
+        """What the scene has, for methods' ``needs``: ``mesh``, ``specular`` (some
+        ``ks > 0``), the material models (``phong``, ``blinn``)."""
+        has = {"mesh"} | {ob.material.model for ob in self.objects}
+        if any(ob.material.ks > 0 for ob in self.objects):
+            has.add("specular")
+        return frozenset(has)
+
     # -- data ------------------------------------------------------------------------------
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

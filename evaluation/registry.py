@@ -25,6 +25,13 @@ class ClaimResult:
     definition: str
     verdict: str  # holds | fails | depends
     detail: str = ""
+    # the claim's one-line form (report, `claim ID --json`): the one number that decides it,
+    # its unit and spread, the thesis's figure, and the verdict in words
+    headline: float | None = None
+    headline_unit: str = ""
+    headline_spread: float | None = None
+    thesis_figure: str = ""
+    summary: str = ""  # e.g. "max relative error 3.16 % (thesis <= 3.14 %): fails; holds for n <= 275"
 
 
 @dataclass(frozen=True)

@@ -99,7 +99,15 @@ def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = T
     records = []
     total = len(methods) * len(specs)
     done = 0
+    all_methods = methods
     for spec in specs:
+        methods = [m for m in all_methods if m.applicable(spec) is None]
+        for m in all_methods:
+            if m not in methods:
+                log(f"[score] skip {m.label} on {spec.name}: {m.applicable(spec)}")
+        total -= len(all_methods) - len(methods)
+        if not methods:
+            continue
         ref = render_reference(spec, spp=spp, log=log)
         cached, todo = {}, []
         for m in methods:

@@ -39,6 +39,9 @@ class MethodInfo:
     description: str
     nmse_bound: float | None  # declared max NMSE vs the reference on every corpus scene
     params: dict = field(default_factory=dict)
+    # what a scene must provide for the method to mean anything (see
+    # shadebench.core.scenes.SceneSpec.provides), e.g. ("texture",) or ("specular",)
+    needs: tuple = ()
 
     def with_params(self, **params) -> "MethodInfo":
         unknown = set(params) - set(self.params)
@@ -46,7 +49,12 @@ class MethodInfo:
             raise RegistryError(f"method {self.name!r}: unknown parameter(s) {sorted(unknown)};"
                                 f" it takes {sorted(self.params) or 'none'}")
         return MethodInfo(self.name, self.shade, self.thesis_ids, self.family, self.description,
-                          self.nmse_bound, {**self.params, **params})
+                          self.nmse_bound, {**self.params, **params}, self.needs)
+
+    def applicable(self, spec) -> str | None:
+        """None if ``spec`` provides what the method needs, else the reason to skip the pair."""
+        missing = sorted(set(self.needs) - set(spec.provides))
+        return f"needs {', '.join(missing)}; scene {spec.name!r} has none" if missing else None
 
     @property
     def label(self) -> str:
@@ -67,7 +75,7 @@ class MethodInfo:
     def as_record(self) -> dict:
         return {"name": self.name, "thesis_ids": list(self.thesis_ids), "family": self.family,
                 "description": self.description, "nmse_bound": self.nmse_bound,
-                "params": dict(self.params)}
+                "params": dict(self.params), "needs": list(self.needs)}
 
 
 def _defaults(fn) -> dict:
@@ -81,16 +89,18 @@ _loaded = False
 
 
 def register_method(name: str, *, thesis_ids=(), family: str, description: str,
-                    nmse_bound: float | None):
+                    nmse_bound: float | None, needs=()):
     """Decorator: register ``shade(scene, raster, out, **params)`` under ``name``.
     ``nmse_bound``: the NMSE the method promises on every corpus scene (None: no promise,
-    as for flat and Gouraud shading, which are not approximations of Phong shading)."""
+    as for flat and Gouraud shading, which are not approximations of Phong shading).
+    ``needs``: capabilities a scene must provide (``SceneSpec.provides``); pairs without
+    them are skipped, and listed as skipped, by the runner and the report."""
     def deco(fn):
         if name in _METHODS and _METHODS[name].shade.__qualname__ != fn.__qualname__:
             raise RegistryError(f"method {name!r} registered twice")
         _METHODS[name] = MethodInfo(name, fn, tuple(thesis_ids), family, description,
                                     None if nmse_bound is None else float(nmse_bound),
-                                    _defaults(fn))
+                                    _defaults(fn), tuple(needs))
         return fn
     return deco
 

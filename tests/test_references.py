@@ -133,7 +133,7 @@ def test_scalar_fallback_renders_the_same_reference(tmp_path):
         pytest.skip("llvm_ad_rgb does not work on this machine: nothing to compare with")
     import subprocess
     import sys
-    code = ("from evaluation.corpus import get_scene; from references.render import render_reference;"
+    code = ("from shadebench.core.corpus import get_scene; from shadebench.references.render import render_reference;"
             "import numpy as np; s = get_scene('sphere-low', quick=True).with_resolution(48);"
             "r = render_reference(s); np.save(r'%s', np.dstack([r.rgb, r.alpha])); print(r.meta['variant'])")
     out = {}
