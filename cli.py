@@ -25,7 +25,8 @@ class UsageError(Exception):
 
 
 def _log(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
+    from shadebench.core.progress import write
+    write(msg)  # to stderr, above a progress bar if one is drawn
 
 
 def _parse_params(items) -> dict:
@@ -165,13 +166,16 @@ def cmd_claim(args):
     from shadebench.evaluation.registry import get_claim
     claim = get_claim(args.id)
     res = claim.measure(quick=args.quick, log=_log)
-    rec = {"id": claim.id, "thesis": claim.thesis, "measured": res.measured,
-           "spread": res.spread, "unit": res.unit, "definition": res.definition,
-           "verdict": res.verdict, "detail": res.detail}
+    rec = {"id": claim.id, "thesis": claim.thesis, "summary": res.summary,
+           "headline": res.headline, "headline_unit": res.headline_unit,
+           "headline_spread": res.headline_spread, "thesis_figure": res.thesis_figure,
+           "measured": res.measured, "spread": res.spread, "unit": res.unit,
+           "definition": res.definition, "verdict": res.verdict, "detail": res.detail}
     if args.json:
         print(json.dumps(_jsonable(rec), indent=1))
     else:
-        print(f"{claim.id}: {claim.description}\n  thesis:     {claim.thesis}\n"
+        print(f"{claim.id}: {res.summary or res.verdict}\n  description: {claim.description}\n"
+              f"  thesis:     {claim.thesis}\n"
               f"  measured:   {res.measured} {res.unit} (spread {res.spread})\n"
               f"  definition: {res.definition}\n  verdict:    {res.verdict}")
         if res.detail:

@@ -22,6 +22,7 @@ from shadebench.references.render import Reference, render_reference
 from shadebench.core.cache import cache_dir, read_json, write_json
 from shadebench.core.geometry import scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
+from shadebench.core.progress import progress
 from shadebench.evaluation.metrics import score_image
 from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
 
@@ -65,13 +66,18 @@ def time_interleaved(methods, prep: Prepared, repeats: int) -> dict:
     """Per method label: first-call ms, median ms and IQR of ``repeats`` interleaved runs."""
     outs = {m.label: np.zeros((prep.raster.height, prep.raster.width, 3)) for m in methods}
     stats = {m.label: {"times": []} for m in methods}
-    for m in methods:  # first call: compile or cache load
-        t0 = time.perf_counter()
-        m.shade(prep.scene, prep.raster, outs[m.label], **m.params)
-        stats[m.label]["first_call_ms"] = 1e3 * (time.perf_counter() - t0)
+    with progress(total=len(methods), desc=f"kernels for {prep.spec.name} (compile or load)",
+                  unit="methods") as bar:
+        for m in methods:  # first call: compile or cache load
+            bar.update(0, note=m.label)
+            t0 = time.perf_counter()
+            m.shade(prep.scene, prep.raster, outs[m.label], **m.params)
+            stats[m.label]["first_call_ms"] = 1e3 * (time.perf_counter() - t0)
+            bar.update()
     for m in methods:  # warm-up
         m.shade(prep.scene, prep.raster, outs[m.label], **m.params)
-    for _ in range(repeats):
+    for _ in progress(range(repeats), desc=f"timing {len(methods)} methods on {prep.spec.name}",
+                      unit="rounds"):
         for m in methods:
             t0 = time.perf_counter()
             m.shade(prep.scene, prep.raster, outs[m.label], **m.params)
@@ -100,7 +106,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = T
     total = len(methods) * len(specs)
     done = 0
     all_methods = methods
-    for spec in specs:
+    for spec in progress(specs, desc=f"scoring {len(all_methods)} methods", unit="scenes"):
         methods = [m for m in all_methods if m.applicable(spec) is None]
         for m in all_methods:
             if m not in methods:

@@ -1,5 +1,7 @@
-"""Claims: every registered claim returns the same record shape; C-G1 can fail."""
+"""Claims: every registered claim returns the same record shape with its one-line form;
+C-G1 can fail."""
 import copy
+import math
 
 import pytest
 
@@ -12,6 +14,21 @@ def test_claim_record_shape(claim_id):
     assert res.verdict in ("holds", "fails", "depends")
     assert res.definition and res.unit
     assert res.measured is not None
+    # the one-line form is built from a measured headline figure
+    from shadebench.evaluation.claim_line import VERDICT_WORDS, sig3
+    assert res.headline is not None and math.isfinite(res.headline), res.headline
+    assert res.thesis_figure and res.summary
+    assert sig3(res.headline) in res.summary and VERDICT_WORDS[res.verdict] in res.summary
+    assert res.thesis_figure in res.summary
+
+
+def test_sig3_prints_three_significant_digits_and_never_hides_a_missing_value():
+    from shadebench.evaluation.claim_line import figure, sig3
+    assert [sig3(v) for v in (3.14159, 0.0070123, 123456.0, 1.5e-13, 0.0)] == \
+        ["3.14", "0.00701", "1.23e+05", "1.50e-13", "0"]
+    assert sig3(None) == sig3(float("nan")) == "n/a"
+    assert figure(1.716, "x", 0.0412) == "1.72× ± 0.0412"
+    assert figure(3.157, "%") == "3.16 %"
 
 
 def test_g1_detects_a_non_constant_increment(prepared):

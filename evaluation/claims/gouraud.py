@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from shadebench.evaluation.claim_line import headline
 from shadebench.evaluation.registry import ClaimResult, register_claim
 
 
@@ -63,7 +64,7 @@ def measure_g1(quick: bool = True, log=print) -> ClaimResult:
         dev, n = span_increment_deviation(prepare(get_scene(name, quick)))
         worst, spans = max(worst, dev), spans + n
     verdict = "holds" if worst <= 1e-9 else "fails"
-    return ClaimResult(
+    res = ClaimResult(
         measured=worst, spread=None, unit="max |dI_span - dI_triangle| / max I_vertex per pixel",
         definition=f"screen-linear interpolation; {spans} spans of the corpus"
                    f" ({'128x128' if quick else '512x512'}); float64; holds if <= 1e-9"
@@ -71,3 +72,6 @@ def measure_g1(quick: bool = True, log=print) -> ClaimResult:
         verdict=verdict,
         detail="With perspective-correct interpolation the constants are the increments of"
                " I/w and 1/w, not of I (the gouraud kernel uses those).")
+    return headline(res, what="max deviation of a span's increment from the triangle's constant",
+                    value=worst, unit="of max I", thesis="one constant per triangle (deviation 0)",
+                    note=f"{spans} spans checked (screen-linear interpolation)")

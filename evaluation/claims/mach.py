@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import itertools
 
+from shadebench.evaluation.claim_line import headline
 from shadebench.evaluation.registry import ClaimResult, register_claim
 
 THESIS_TOP = ("white", "yellow", "violet")
@@ -24,7 +25,7 @@ def claim_mach(quick=False, log=print):
     default = match["ppd=60,lab"]
     verdict = ("holds" if all(match.values()) else "fails" if not any(match.values()) else "depends")
     stable = len({tuple(sorted(v)) for v in tops.values()}) == 1
-    return ClaimResult(
+    res = ClaimResult(
         measured={"ranking": rank, "top3_by_parameters": tops,
                   "gouraud_density_below_1_jnd": density_threshold(base)},
         spread=None, unit="colours by decreasing Mach-band visibility (JND)",
@@ -36,3 +37,7 @@ def claim_mach(quick=False, log=print):
         detail=(f"default parameters: top 3 {'match' if default else 'do not match'} the thesis;"
                 f" the top 3 {'are the same' if stable else 'change'} across the parameter variations"
                 f" ({sum(match.values())}/{len(match)} variations match)"))
+    overlap = len(set(rank[:3]) & set(THESIS_TOP))
+    return headline(res, what=f"top 3 by visibility {', '.join(rank[:3])}: thesis colours in it",
+                    value=overlap, unit="of 3", thesis=", ".join(THESIS_TOP),
+                    note=f"{sum(match.values())}/{len(match)} parameter variations give the thesis's top 3")

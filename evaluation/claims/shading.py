@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from shadebench.evaluation.claim_line import headline, sig3
 from shadebench.evaluation.registry import ClaimResult, register_claim
 
 MEDIUM = ("sphere-med", "bumpy", "torus")  # the corpus's medium-detail objects
@@ -64,10 +65,13 @@ def _normals_claim(label, figure, base="V0", invert=False):
     ratio, spread = _normals_ratio(label, base)
     flags = {d: _holds(r, figure) for d, r in ratio.items()}
     verdict = "holds" if all(flags.values()) else ("fails" if not any(flags.values()) else "depends")
-    return ClaimResult(measured=ratio, spread=spread, unit=f"time({base}) / time({label})",
-                       definition=NORMALS_DEF.format(n=normals_benchmark().attrs["spans"])
-                       + f"; holds if >= {0.97 * figure:.3g}",
-                       verdict=verdict, detail=f"float64 {flags['float64']}, float32 {flags['float32']}")
+    res = ClaimResult(measured=ratio, spread=spread, unit=f"time({base}) / time({label})",
+                      definition=NORMALS_DEF.format(n=normals_benchmark().attrs["spans"])
+                      + f"; holds if >= {0.97 * figure:.3g}",
+                      verdict=verdict, detail=f"float64 {flags['float64']}, float32 {flags['float32']}")
+    return headline(res, what=f"speed-up of {label} over {base} (normals only, float64)",
+                    value=ratio["float64"], unit="x", spread=spread["float64"], thesis=f"{figure:g}×",
+                    note=f"float32 {sig3(ratio['float32'])}× ± {sig3(spread['float32'])}")
 
 
 def _fit_error(fit, z_lo, z_hi):
@@ -94,13 +98,17 @@ def _fit_claim(fit, figure_pct):
     measured = {k: round(100 * _fit_error(fit, *v), 5) for k, v in ranges.items()}
     flags = {k: v <= figure_pct * 1.05 for k, v in measured.items()}
     verdict = "holds" if all(flags.values()) else ("fails" if not any(flags.values()) else "depends")
-    return ClaimResult(measured=measured, spread=None, unit="% max relative error",
+    narrow, wide = measured
+    res = ClaimResult(measured=measured, spread=None, unit="% max relative error",
                        definition="z = 2 cos(theta/2) of the pair being averaged; 100 001 points;"
                                   " holds within 5 % of the printed figure",
                        verdict=verdict,
                        detail="at z = 2 (equal normals) the fit gives "
                               f"{(-0.07 * 2 + 0.64) if fit == 1 else ((0.014 * 2 - 0.119) * 2 + 0.681):.4f}"
                               " for 1/2; errors compound over the dichotomy's levels")
+    return headline(res, what="max relative error for z in [sqrt 2, 2] (psi <= pi/2)",
+                    value=measured[narrow], unit="%", thesis=f"{figure_pct:g} %",
+                    note=f"{sig3(measured[wide])} % for z in [0, 2] (psi <= pi)")
 
 
 @register_claim("C-V1c", thesis="V1 with the quadratic fit: vector computation 1.83 times faster than classic",
@@ -124,7 +132,7 @@ def claim_v2a(quick=False, log=print):
             printed_miss = max(printed_miss, abs((1 - math.sqrt(1 - d_prev) / 2) - d[-1]))
         ratios[f"psi={psi_deg}"] = [round(d[j] / d[j + 1], 3) for j in range(6)]
     last = [r[-1] for r in ratios.values()]
-    return ClaimResult(
+    res = ClaimResult(
         measured={"ratios_d_j_over_d_j+1": ratios, "printed_recurrence_max_miss": round(printed_miss, 4)},
         spread=None, unit="d_j / d_(j+1) for j = 1..6",
         definition="d_j = 1 - z_j/2 with z_(j+1) = sqrt(2 + z_j); the ratio holds if it tends to"
@@ -132,6 +140,10 @@ def claim_v2a(quick=False, log=print):
         verdict="holds" if all(abs(r - 4) < 0.04 for r in last) else "fails",
         detail="derived: d_(j+1) = 1 - sqrt(1 - d_j/2); the printed 1 - sqrt(1 - d_j)/2 misses"
                f" by up to {printed_miss:.3f} (a typo: it would give d ~ 1/2)")
+    far = max(last, key=lambda r: abs(r - 4))
+    return headline(res, what="shrink factor d_6/d_7 farthest from 4 (psi = 10, 45, 90 deg)",
+                    value=far, unit="x", thesis="~4× per halving",
+                    note=f"the printed recurrence misses by up to {sig3(printed_miss)}")
 
 
 @register_claim("C-V2b", thesis="V2: 20-30 % faster vector computation for objects of medium detail",
@@ -164,7 +176,8 @@ def claim_v3b(quick=False, log=print):
 def claim_v3c(quick=False, log=print):
     res = _normals_claim("V3 forward diff.", 2.6)
     v5, _ = _normals_ratio("V5 finite diff.")
-    return dataclasses.replace(res, detail=res.detail + f"; V5 finite differences: {v5}")
+    return dataclasses.replace(res, detail=res.detail + f"; V5 finite differences: {v5}",
+                               summary=res.summary + f"; V5 finite differences {sig3(v5['float64'])}×")
 
 
 @register_claim("C-V4a", thesis="V4: cos(psi/m) ~ (cos psi - 1)/m^2 + 1, max relative error < 1 % for m >= 4, 0 <= psi <= pi/2",
@@ -183,7 +196,7 @@ def claim_v4a(quick=False, log=print):
     c, c2 = math.cos(ph), math.cos(2 * ph)
     t2_miss = float(np.abs(n[6] - (n[4] * (2 * c2 + 1) - 2 * n[3] * c)).max())
     t3_miss = float(np.abs(n[7] - (c2 * (4 * n[4] * c - n[3]) - 3 * n[3])).max())
-    return ClaimResult(
+    res = ClaimResult(
         measured={k: float(f"{100 * v:.4g}") for k, v in worst.items()}, spread=None,
         unit="% max relative error of the cosine",
         definition="20 001 values of psi in [0, pi/2]", verdict="holds" if ok else "fails",
@@ -193,6 +206,9 @@ def claim_v4a(quick=False, log=print):
                f" Printed parallel relations: N(t+2) misses the recurrence by {t2_miss:.1e} (holds);"
                f" N(t+3) = cos2phi (4 N(t) cos phi - N(t-1)) - 3 N(t-1) misses by {t3_miss:.2f}"
                " (fails; derived: 4 cos phi cos 2phi N(t) - (2 cos 2phi + 1) N(t-1))")
+    return headline(res, what="max relative error of cos(psi/m) at m = 4", value=100 * worst["m=4"],
+                    unit="%", thesis="< 1 % for m >= 4",
+                    note=f"the implied angle is off by up to {sig3(math.degrees(phi_err))} deg at m = 4")
 
 
 @register_claim("C-V4b", thesis="V4: about 15 % less computation on average",
@@ -211,7 +227,7 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
     if method.startswith(("v", "s3")) and baseline == "phong":
         r2, _ = _speedup(method, scenes, quick, "v0-span")
         extra = {"vs_v0_span": {k: round(v, 3) for k, v in r2.items()}}
-    return ClaimResult(
+    res = ClaimResult(
         measured={"speedup": {k: round(v, 3) for k, v in ratio.items()}, "median": round(med, 3),
                   "nmse": {k: float(f"{v:.3g}") for k, v in nmse.items()}, **extra},
         spread=round(float(max(ratio.values()) - min(ratio.values())), 3),
@@ -222,6 +238,14 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                    + "; spread = range over scenes",
         verdict="holds" if ok_speed and ok_err else ("fails" if not ok_speed and not ok_err else "depends"),
         detail=f"speed {'holds' if ok_speed else 'fails'}, error {'holds' if ok_err else 'fails'}")
+    best_scene = max(ratio, key=ratio.get)
+    worst_scene = max(nmse, key=nmse.get)
+    return headline(res, what=f"best-scene speed-up over {baseline} ({best_scene})", value=best,
+                    unit="x", spread=res.spread,
+                    thesis=f"{figure:g}×" + (f" at NMSE <= {nmse_limit:g}" if nmse_limit else ""),
+                    note=f"median {sig3(med)}× over {len(ratio)} scenes; worst NMSE {sig3(nmse[worst_scene])}"
+                         f" ({worst_scene})" + (f"; speed {'holds' if ok_speed else 'fails'},"
+                                                f" error {'holds' if ok_err else 'fails'}" if nmse_limit else ""))
 
 
 @register_claim("C-V4c", thesis="V4: shading 1.5 times faster (chapter 6)",
@@ -242,7 +266,8 @@ def claim_s1(quick=False, log=print):
 def claim_s2(quick=False, log=print):
     res = _shading_claim("s2-surface", 12.0, MEDIUM, quick, nmse_limit=VISUAL)
     dense = _speedup("s2-surface", ("sphere-high",), quick)[1]["sphere-high"]
-    return dataclasses.replace(res, detail=res.detail + f"; sphere-high (dense) NMSE {dense:.2e}")
+    return dataclasses.replace(res, detail=res.detail + f"; sphere-high (dense) NMSE {dense:.2e}",
+                               summary=res.summary + f"; dense sphere-high NMSE {sig3(dense)}")
 
 
 @register_claim("C-S3a", thesis="S3: 1/sqrt(M+1) ~ 1 - (1/4+1/8+1/32) M + (1/2+1/4+1/16) M^2, max relative error 0.51 %",
@@ -254,12 +279,15 @@ def claim_s3a(quick=False, log=print):
         approx = 1 - 0.40625 * M + 0.8125 * M * M
         out[f"M in [{lo}, 0]"] = float(f"{100 * np.abs(approx * np.sqrt(1 + M) - 1).max():.4g}")
     holds_for = [k for k, v in out.items() if v <= 0.51 * 1.02]
-    return ClaimResult(
+    res = ClaimResult(
         measured=out, spread=None, unit="% max relative error",
         definition="M = |N_x|^2 - 1 along a span of unit end normals lies in [(cos psi - 1)/2, 0];"
                    " M = -0.134 is psi = 43 deg",
         verdict="depends" if holds_for and len(holds_for) < len(out) else ("holds" if holds_for else "fails"),
         detail=("0.51 % holds for " + ", ".join(holds_for)) if holds_for else "no range reaches 0.51 %")
+    return headline(res, what="max relative error for M in [-0.5, 0] (psi <= 90 deg)",
+                    value=out["M in [-0.5, 0]"], unit="%", thesis="0.51 %",
+                    note=("0.51 % holds for " + ", ".join(holds_for)) if holds_for else "")
 
 
 @register_claim("C-S3b", thesis="S3: diffuse and specular terms computed 1.83 and 1.71 times faster",
@@ -289,12 +317,16 @@ def claim_sa1(quick=False, log=print):
     from shadebench.evaluation.runner import prepare
     frac = {n: round(_highlight_fraction(prepare(get_scene(n, quick))), 4) for n in scene_names()}
     mean = float(np.mean(list(frac.values())))
-    return ClaimResult(
+    res = ClaimResult(
         measured={"per_scene": frac, "mean": round(mean, 4)}, spread=round(float(np.std(list(frac.values()))), 4),
         unit="fraction of covered pixels", verdict="holds" if 0.05 <= mean <= 0.15 else "fails",
         definition="visible highlight: the specular part of the Phong image (exact model) >= 1/255"
                    " in some channel; mean over the corpus; '~10 %' holds for 5-15 %; spread = std",
         detail="")
+    return headline(res, what="mean highlight area", value=100 * mean, unit="% of the object",
+                    spread=100 * res.spread, thesis="~10 %",
+                    note=f"{sig3(100 * min(frac.values()))}-{sig3(100 * max(frac.values()))} % over"
+                         f" {len(frac)} scenes (spread: std)")
 
 
 @register_claim("C-SA2", thesis="structure-adaptive shading: 1.5-2 times faster than classic at visual identity (up to 2x)",
@@ -319,13 +351,16 @@ def claim_sa3(quick=False, log=print):
     small = [v for k, v in ratio.items() if int(k.rsplit("-n", 1)[1]) < 30]
     large = [v for k, v in ratio.items() if int(k.rsplit("-n", 1)[1]) >= 30]
     ok = max(small) <= 1.1 and min(large) > max(small)
-    return ClaimResult(
+    res = ClaimResult(
         measured={"speedup": {k: round(v, 3) for k, v in ratio.items()},
                   "nmse": {k: float(f"{v:.3g}") for k, v in nmse.items()}}, spread=None,
         unit="time(phong) / time(sa-adaptive)",
         definition="sphere-med with the material's n replaced; holds if the speed-up is <= 1.1"
                    " for n < 30 and larger for every n >= 30",
         verdict="holds" if ok else "fails", detail="")
+    return headline(res, what="largest SA speed-up for n < 30", value=max(small), unit="x",
+                    thesis="no gain (<= 1.1×) for n < 30",
+                    note=f"{sig3(min(large))}-{sig3(max(large))}× for n >= 30")
 
 
 @register_claim("C-COMB", thesis="B7 + V4 + SA together shade 3-5 times faster than Phong at visual identity",

@@ -13,9 +13,11 @@ import math
 
 import numpy as np
 
+from shadebench.evaluation.claim_line import headline, sig3
 from shadebench.evaluation.registry import ClaimResult, register_claim
 
 DEFS = {"half": "epicentre cos^n >= 1/2", "inflection": "epicentre up to the inflection point"}
+ZONE = {"half": "for cos^n >= 1/2", "inflection": "up to the inflection point"}  # short, in lines
 
 
 def _tol(figure: float, decimals: int) -> float:
@@ -36,6 +38,31 @@ def _table():
     return error_table()
 
 
+def _holds_range(df, key, column, limit, n_min=1.0, n_max=1000.0) -> str:
+    """Where on the n grid the error stays within ``limit``: "" if everywhere, else in words."""
+    sel = df[(df.function == key) & (df.n >= n_min) & (df.n <= n_max)].sort_values("n")
+    ok = (sel[column] <= limit).to_numpy()
+    if ok.all():
+        return ""
+    if not ok[0]:
+        good = sel.n[ok]
+        return ("holds for no n" if good.empty else
+                f"holds only for {int(ok.sum())} of {len(ok)} n values ({sig3(good.min())} <= n <= {sig3(good.max())})")
+    return f"holds for n <= {sig3(sel.n.to_numpy()[np.argmin(ok) - 1])}"
+
+
+def _note(res) -> str:
+    """The note of a one-line summary (what follows the verdict)."""
+    return res.summary.split("; ", 1)[1] if "; " in res.summary else ""
+
+
+def _best_zone(measured: dict) -> tuple[str, str]:
+    """(the zone with the smaller error, the other one): the headline reads the favourable one,
+    the note the other."""
+    best = min(DEFS, key=lambda z: measured[z])
+    return best, next(z for z in DEFS if z != best)
+
+
 def _error_claim(key, figure_pct, decimals, n_min=1.0, n_max=1000.0, extra="") -> ClaimResult:
     from shadebench.evaluation.specular_analysis import worst
     df = _table()
@@ -46,13 +73,18 @@ def _error_claim(key, figure_pct, decimals, n_min=1.0, n_max=1000.0, extra="") -
         where[zone] = n_at
         flags[zone] = 100 * v <= _tol(figure_pct, decimals)
     held = [DEFS[z] for z, ok in flags.items() if ok]
-    return ClaimResult(
+    best, other = _best_zone(measured)
+    where_ok = _holds_range(df, key, f"rel_{best}", _tol(figure_pct, decimals) / 100, n_min, n_max)
+    res = ClaimResult(
         measured=measured, spread=None, unit="% max relative error (worst n)",
         definition=f"max over n in [{n_min:g}, {n_max:g}] of |f - cos^n| / cos^n; zones: "
                    + "; ".join(f"{z} = {d} (worst at n = {where[z]:g})" for z, d in DEFS.items()),
         verdict=_verdict(flags),
         detail=(f"holds under: {', '.join(held)}" if held else "holds under neither definition")
                + (f". {extra}" if extra else ""))
+    return headline(res, what=f"max relative error {ZONE[best]}", value=measured[best], unit="%",
+                    thesis=f"<= {figure_pct:g} %",
+                    note=", ".join(x for x in (where_ok, f"{sig3(measured[other])} % {ZONE[other]}") if x))
 
 
 @register_claim("C-B2", thesis="B2 quadratic: max relative error in the epicentre <= 3.14 %;"
@@ -86,7 +118,8 @@ def claim_b3(quick=False, log=print):
     df = _table()
     ratios = {z: round(worst(df, "b1", f"rel_{z}")[0] / worst(df, "b3", f"rel_{z}")[0], 2) for z in DEFS}
     flags = {z: (base.measured[z] <= _tol(0.67, 2)) and ratios[z] >= 16.5 for z in DEFS}
-    return ClaimResult(
+    best, _ = _best_zone(base.measured)
+    res = ClaimResult(
         measured={"max_rel_error_pct": base.measured, "schlick_over_b3": ratios}, spread=None,
         unit="% max relative error; ratio of Schlick's to B3's",
         definition=base.definition + "; ratio of the worst-case errors over n",
@@ -95,6 +128,9 @@ def claim_b3(quick=False, log=print):
                " cubic rises again (for n = 30 to ~34 at x ~ 0.3): the suite sets it to 0 there."
                " The monomial coefficients grow like n^2 (~3e5 at n = 1000); the suite evaluates"
                " the same cubic in powers of (x - 1), stable in float32.")
+    return headline(res, what=f"max relative error {ZONE[best]}", value=base.measured[best], unit="%",
+                    thesis="<= 0.67 %, 17× less than Schlick's",
+                    note=f"Schlick's error is {sig3(ratios[best])}× B3's; {_note(base)}")
 
 
 @register_claim("C-B4", thesis="B4 cubic (approach 2, Q = 1/2, G = 1/18): <= 3 % in the"
@@ -116,7 +152,7 @@ def claim_b4(quick=False, log=print):
     mono_ok = not non_mono
     flags = {z: base.measured[z] <= _tol(3.0, 0) for z in DEFS}
     flags["monotone"] = mono_ok
-    return ClaimResult(
+    res = ClaimResult(
         measured={"max_rel_error_pct": base.measured,
                   "not_monotone_for_n_from": float(min(non_mono)) if non_mono else None},
         spread=None, unit="% max relative error; smallest n where the blooming part is not monotone",
@@ -127,6 +163,11 @@ def claim_b4(quick=False, log=print):
                 f"for n >= {min(non_mono):.3g} the cubic has a minimum between x_G and x_Q and rises"
                 " back to G: not monotone in the blooming zone (the suite cuts it to 0 below"
                 " that minimum)"))
+    return headline(res, what=f"max relative error {ZONE[_best_zone(base.measured)[0]]}",
+                    value=min(base.measured.values()), unit="%",
+                    thesis="<= 3 %, monotone in the blooming zone",
+                    note=_note(base) + ("; monotone for every n" if mono_ok else
+                                        f"; not monotone for n >= {sig3(min(non_mono))}"))
 
 
 @register_claim("C-B5", thesis="B5 piecewise cubic + x/(alpha - beta x): max relative error <= 4 %",
@@ -149,12 +190,15 @@ def claim_b6(quick=False, log=print):
     dev = max(abs(r.rel_half_at_gamma - math.acos(math.exp(printed_b6_kappa(r.n))))
               / math.acos(math.exp(printed_b6_kappa(r.n))) for r in sel.itertuples())
     flags = {"half": base.measured["half"] <= _tol(0.29, 2), "location": dev < 1e-2}
-    return ClaimResult(
+    res = ClaimResult(
         measured={"max_rel_error_pct": base.measured, "location_rel_deviation": round(dev, 5)},
         spread=None, unit="% max relative error; relative deviation of the max's gamma",
         definition=base.definition + " (the formula is the highlight zone's, u <= 1, i.e. the"
                    " half definition); location compared on the 2001-point grid",
         verdict=_verdict(flags), detail=base.detail)
+    return headline(res, what=f"max relative error {ZONE['half']}", value=base.measured["half"],
+                    unit="%", thesis="<= 0.29 % at the printed gamma",
+                    note=f"location of the maximum off the printed gamma by {sig3(100 * dev)} %")
 
 
 @register_claim("C-B7a", thesis="B7 cosine-quadratic: max relative error in the epicentre"
@@ -171,13 +215,20 @@ def claim_b7a(quick=False, log=print):
         measured[z] = {"n_25_1000_pct": _pct(hi), "n_below_25_pct": _pct(lo),
                        "schlick_over_b7": round(ratio, 2)}
         flags[z] = 100 * hi <= _tol(2, 0) and 100 * lo <= _tol(3, 0) and ratio >= 4.5
-    return ClaimResult(
+    best = min(DEFS, key=lambda z: measured[z]["n_25_1000_pct"])
+    m = measured[best]
+    res = ClaimResult(
         measured=measured, spread=None, unit="% max relative error; ratio Schlick/B7",
         definition="; ".join(f"{z} = {d}" for z, d in DEFS.items()) + "; 'about 5 times' holds"
                    " for a ratio >= 4.5",
         verdict=_verdict(flags),
         detail="for n < 16/7 the root 1 - 16/(7n) is negative: B7 does not reach 0 at grazing"
                " (at n = 1 its value at x = 0 is (9/16)^2 = 0.32)")
+    return headline(res, what=f"max relative error for 25 <= n <= 1000, {ZONE[best]}",
+                    value=m["n_25_1000_pct"], unit="%",
+                    thesis="<= 2 % (n >= 25), <= 3 % (n < 25), ~5× less than Schlick's",
+                    note=f"{sig3(m['n_below_25_pct'])} % for n < 25; Schlick's error is"
+                         f" {sig3(m['schlick_over_b7'])}× B7's")
 
 
 @register_claim("C-B7b", thesis="B7 reaches zero at gamma = arccos(1 - 16/(7n)); radius of"
@@ -203,7 +254,7 @@ def claim_b7b(quick=False, log=print):
         y2 = 2 * second(h / 2) - second(h)  # Richardson: O(h^2); y' = 0, so r = 1 / y''
         worst_radius = max(worst_radius, abs(1 / y2 - 4 / (7 * n - 8)) / (4 / (7 * n - 8)))
     flags = {"root": worst_root < 1e-9, "radius": worst_radius < 1e-2}
-    return ClaimResult(
+    res = ClaimResult(
         measured={"root_rel_deviation": worst_root, "radius_rel_deviation": round(float(worst_radius), 6)},
         spread=None, unit="relative deviation from the printed formulas (worst n)",
         definition="n in {3, 5, 10, 30, 100, 300, 1000}; root by bisection on the compiled"
@@ -212,6 +263,10 @@ def claim_b7b(quick=False, log=print):
         verdict=_verdict(flags),
         detail="derivation: y = (zeta(cos g - 1) + 1)^2 vanishes with y' = 0 and"
                " y'' = 2 zeta^2 sin^2 g0 = 2(2 zeta - 1), so r = 1/(4 zeta - 2) = 4/(7n - 8)")
+    return headline(res, what="radius of curvature at the root off 4/(7n - 8) by",
+                    value=100 * worst_radius, unit="%",
+                    thesis="root arccos(1 - 16/(7n)), radius 4/(7n - 8)",
+                    note=f"root off the printed angle by {sig3(worst_root)} (relative)")
 
 
 @register_claim("C-B7c", thesis="B7: no unnatural lighting in the blooming zone, unlike Schlick",
@@ -223,7 +278,7 @@ def claim_b7c(quick=False, log=print):
     b7_all, _ = worst(df, "b7", "excess_bloom", 1, 1000)
     b1, n1 = worst(df, "b1", "excess_bloom", 5, 1000)
     flags = {"b7_small": b7 <= 0.01, "schlick_large": b1 > 0.05}
-    return ClaimResult(
+    res = ClaimResult(
         measured={"b7_excess_pct_n5_1000": _pct(b7), "b7_excess_pct_all_n": _pct(b7_all),
                   "schlick_excess_pct_n5_1000": _pct(b1), "schlick_worst_n": n1},
         spread=None, unit="% of the total specular energy added in the blooming zone",
@@ -233,6 +288,9 @@ def claim_b7c(quick=False, log=print):
         verdict=_verdict(flags),
         detail="for n < 5 B7 exceeds cos^n in the blooming zone too (it does not reach 0 for"
                " n < 16/7)")
+    return headline(res, what="B7's excess light in the blooming zone (n >= 5)", value=_pct(b7),
+                    unit="% of the specular energy", thesis="none for B7 (<= 1 %), unnatural for Schlick",
+                    note=f"Schlick's {sig3(_pct(b1))} % (worst at n = {sig3(n1)})")
 
 
 @register_claim("C-B7d", thesis="B7 is computed 1.7 times faster than Schlick's function (software)",
@@ -257,7 +315,7 @@ def claim_b7d(quick=False, log=print):
         spread[key] = round(float(per_scene.max() - per_scene.min()), 3)
         flags[key] = per_scene.median() >= 1.65
     verdicts = {k: ("holds" if v else "fails") for k, v in flags.items()}
-    return ClaimResult(
+    res = ClaimResult(
         measured=measured, spread=spread, unit="time(Schlick) / time(B7)",
         definition="kernel_throughput: out[i] = f(x[i]), 4096 in-cache values, SIMD where it"
                    " vectorises; kernel_latency: dependent chain a = f(x + eps a); inputs over the"
@@ -266,6 +324,11 @@ def claim_b7d(quick=False, log=print):
                    " scenes). 'holds' if >= 1.65 (1.7 rounded)",
         verdict=_verdict(flags),
         detail="per venue: " + ", ".join(f"{k} {v}" for k, v in verdicts.items()))
+    key = "kernel_throughput_float64"
+    return headline(res, what="speed-up Schlick/B7, kernel throughput (float64)", value=measured[key],
+                    unit="x", spread=spread[key], thesis="1.7×",
+                    note="other venues " + ", ".join(f"{k.replace('_', ' ')} {sig3(v)}x"
+                                                     for k, v in measured.items() if k != key))
 
 
 @register_claim("C-B8a", thesis="B8 cos^k(eta gamma): max relative error in the epicentre"
@@ -278,7 +341,8 @@ def claim_b8a(quick=False, log=print):
     flags.update({f"k3_{z}": k3.measured[z] <= _tol(0.7, 1) for z in DEFS})
     by_def = {z: flags[f"k2_{z}"] and flags[f"k3_{z}"] for z in DEFS}
     held = [DEFS[z] for z, ok in by_def.items() if ok]
-    return ClaimResult(
+    best, other = _best_zone(k2.measured)
+    res = ClaimResult(
         measured={"k2": k2.measured, "k3": k3.measured}, spread=None,
         unit="% max relative error (worst n)",
         definition=k2.definition.replace("[2, 1000]", "[2, 1000] (eta is undefined at n = 1)"),
@@ -286,6 +350,10 @@ def claim_b8a(quick=False, log=print):
         detail=(f"holds under: {', '.join(held)}" if held else "holds under neither definition")
                + ". The printed eta = arccos((n/(n-1))^(n/2k))/arctg(1/sqrt(n-1)) takes arccos of a"
                " number > 1 (undefined for every n > 1); derived: arccos(((n-1)/n)^(n/2k)).")
+    return headline(res, what=f"max relative error k = 2 {ZONE[best]}", value=k2.measured[best],
+                    unit="%", thesis="<= 1.1 % (k = 2), <= 0.7 % (k = 3)",
+                    note=f"k = 3: {sig3(k3.measured[best])} %; {ZONE[other]}: k = 2"
+                         f" {sig3(k2.measured[other])} %, k = 3 {sig3(k3.measured[other])} %")
 
 
 @register_claim("C-B8b", thesis="B8 needs a table for one power instead of all n: three orders"
@@ -296,7 +364,7 @@ def claim_b8b(quick=False, log=print):
     ratios = {f"T={t}": round(n_values * t / (t + n_values), 1) for t in (256, 1024, 4096, 65536)}
     orders = {k: round(math.log10(v), 2) for k, v in ratios.items()}
     flags = {k: v >= 2.95 for k, v in orders.items()}
-    return ClaimResult(
+    res = ClaimResult(
         measured={"ratio": ratios, "orders_of_magnitude": orders}, spread=None,
         unit="classic table entries / B8 table entries",
         definition="classic: a T-entry table of cos^n for each integer n in 1..1000 (1000 T);"
@@ -305,6 +373,9 @@ def claim_b8b(quick=False, log=print):
         verdict=_verdict(flags),
         detail="the ratio 1000 T/(T + 1000) approaches 10^3 only for tables much longer than"
                " 1000 entries")
+    return headline(res, what="table-size saving with 4096-entry tables", value=orders["T=4096"],
+                    unit="orders of magnitude", thesis="3 orders of magnitude",
+                    note="; ".join(f"{k}: {sig3(v)}" for k, v in orders.items() if k != "T=4096"))
 
 
 @register_claim("C-B9", thesis="all approximations give images visually identical to the classic"
@@ -319,7 +390,8 @@ def claim_b9(quick=False, log=print):
     for key, v in worst_nmse.items():
         flags[key] = (2.5e-4 <= v <= 1e-3) if key == "b2" else v <= 2.5e-4
     failing = [k for k, ok in flags.items() if not ok]
-    return ClaimResult(
+    others = worst_nmse.drop(index="b2", errors="ignore")
+    res = ClaimResult(
         measured={k: float(f"{v:.3g}") for k, v in worst_nmse.items()}, spread=None,
         unit="max NMSE over the chapter-2 scenes",
         definition="visual identity = the thesis's NMSE <= 0.00025 on every scene of "
@@ -328,3 +400,7 @@ def claim_b9(quick=False, log=print):
         verdict="holds" if not failing else "fails",
         detail=("every function as claimed" if not failing
                 else "not as claimed: " + ", ".join(failing)))
+    return headline(res, what=f"worst NMSE of the functions other than B2 ({others.idxmax()})",
+                    value=others.max(), thesis="<= 0.00025, B2 in [0.00025, 0.001]",
+                    note=f"B2 {sig3(worst_nmse.get('b2'))}" + (f"; not as claimed: {', '.join(failing)}"
+                                                              if failing else ""))
