@@ -236,7 +236,8 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                    f" reaches {figure}x less 3 %" + (f"; error holds if NMSE <= {nmse_limit:g} on"
                                                     " every scene" if nmse_limit else "")
                    + "; spread = range over scenes",
-        verdict="holds" if ok_speed and ok_err else ("fails" if not ok_speed and not ok_err else "depends"),
+        verdict=("holds" if ok_speed and ok_err else "fails" if not (ok_speed or ok_err) or not nmse_limit
+                 else "depends"),  # without an error criterion the speed alone decides
         detail=f"speed {'holds' if ok_speed else 'fails'}, error {'holds' if ok_err else 'fails'}")
     best_scene = max(ratio, key=ratio.get)
     worst_scene = max(nmse, key=nmse.get)

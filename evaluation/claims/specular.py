@@ -327,7 +327,7 @@ def claim_b7d(quick=False, log=print):
     key = "kernel_throughput_float64"
     return headline(res, what="speed-up Schlick/B7, kernel throughput (float64)", value=measured[key],
                     unit="x", spread=spread[key], thesis="1.7×",
-                    note="other venues " + ", ".join(f"{k.replace('_', ' ')} {sig3(v)}x"
+                    note="other venues " + ", ".join(f"{k.replace('_', ' ')} {sig3(v)}×"
                                                      for k, v in measured.items() if k != key))
 
 
