@@ -29,6 +29,8 @@ def sig3(v) -> str:
         return "n/a" if math.isnan(x) else ("inf" if x > 0 else "-inf")
     if x == 0:
         return "0"
+    if isinstance(v, int) or (hasattr(v, "dtype") and getattr(v.dtype, "kind", "") in "iu"):
+        return str(int(v))  # counts print as counts
     if 1e-3 <= abs(x) < 1e5:
         digits = max(0, 2 - int(math.floor(math.log10(abs(x)))))
         return f"{x:.{digits}f}"
@@ -52,7 +54,7 @@ def headline(res, *, what: str, value, unit: str = "", spread=None, thesis: str,
     ``what`` names the figure ("max relative error"), ``value``/``unit``/``spread`` are the
     measured figure, ``thesis`` the thesis's figure in words ("<= 3.14 %"), ``note`` what a
     reader needs beside the verdict (the other definition, the other venues)."""
-    v = None if value is None else float(value)
+    v = None if value is None else (int(value) if isinstance(value, int) else float(value))
     sp = None if spread is None else float(spread)
     line = (f"{what} {figure(v, unit, sp)} (thesis {thesis}):"
             f" {VERDICT_WORDS.get(res.verdict, res.verdict)}")

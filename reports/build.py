@@ -3,11 +3,24 @@
 Every number comes from the run that writes the report (or from the cache of an earlier
 run of the same code on the same inputs, which the report says); only the thesis's own
 figures are typed in, and they are quoted as such.
+
+The page (``index.html``, :mod:`shadebench.reports.page`): a navigation column; the entry
+figure (time against error per scene, Pareto front marked); the claims in one line each
+(:mod:`shadebench.reports.claims_section`); the results tables with methods as rows and
+scenes as columns, coloured on a log scale and sortable (:mod:`shadebench.reports.tables`);
+the image comparison viewer (:mod:`shadebench.reports.viewer`); then one section per chapter.
+
+Adding a chapter's section: write ``reports/<name>.py`` with ``build(img_dir, quick,
+claim_results, log) -> (md_lines, html_lines)`` (it may also take ``records_df``, the
+results table) and add its name to :data:`SECTIONS`; its first ``<h2>`` becomes its
+navigation entry, its tables scroll inside the section and sort like the others.
 """
 from __future__ import annotations
 
 import datetime as _dt
 import html
+import importlib
+import inspect
 import os
 import platform
 import subprocess
@@ -22,29 +35,22 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from shadebench.core.progress import progress, stage  # noqa: E402
+from shadebench.reports import claims_section, page, tables, viewer  # noqa: E402
+
 REPORT_DIR = Path(__file__).resolve().parent
-ERROR_RANGE = (1e-7, 1.0)  # log10 colour scale of the error heat maps
 
+# The chapter sections, in page order: module names under reports/, one line each.
+SECTIONS = (
+    "chapter2",
+    "chapter3",
+    "chapter4",  # chapter 4 (another issue); skipped, with a log line, until its module lands
+    "chapter5",  # chapter 5 (another issue); likewise
+    "chapter6",
+)
 
-def _srgb(rgb: np.ndarray) -> np.ndarray:
-    x = np.clip(rgb, 0.0, 1.0)
-    return np.where(x <= 0.0031308, 12.92 * x, 1.055 * x ** (1 / 2.4) - 0.055)
-
-
-GALLERY_STEP = 2  # gallery images at half resolution: ~35 methods x 10 scenes x 2 images
-
-
-def _save_image(path: Path, rgb: np.ndarray, step: int = 1) -> None:
-    plt.imsave(path, _srgb(rgb[::step, ::step]))
-
-
-def _save_error(path: Path, img: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> None:
-    err = np.abs(img - ref).max(axis=-1)
-    lo, hi = np.log10(ERROR_RANGE[0]), np.log10(ERROR_RANGE[1])
-    v = (np.log10(np.maximum(err, ERROR_RANGE[0])) - lo) / (hi - lo)
-    rgba = plt.get_cmap("inferno")(np.clip(v, 0, 1))
-    rgba[~mask] = (0.25, 0.25, 0.25, 1.0)
-    plt.imsave(path, rgba[::GALLERY_STEP, ::GALLERY_STEP])
+FAMILY_ORDER = ("classic", "specular", "normals", "accelerated", "adaptive")
+NMSE_FLOOR = 1e-12  # plots: Phong's ~1e-13 (float rounding) is drawn at this floor
 
 
 def _versions() -> dict:
@@ -84,54 +90,112 @@ def _git_commit() -> str:
         return "?"
 
 
-def _md_table(df: pd.DataFrame, floatfmt: str = ".3g") -> str:
-    return df.to_markdown(floatfmt=floatfmt)
-
-
 def _fmt_bound(v) -> str:
     return "none declared" if v is None or v != v else f"{v:g}"
 
 
-def _fmt_time(row) -> str:
-    return f"{row['time_ms']:.2f} ± {row['time_ms_spread']:.2f}"
+def _family_rank(family: str) -> int:
+    return FAMILY_ORDER.index(family) if family in FAMILY_ORDER else len(FAMILY_ORDER)
 
 
-def _gouraud_density_plot(df: pd.DataFrame, path: Path) -> None:
-    spheres = df[df.scene.str.startswith("sphere-")]
-    fig, ax = plt.subplots(figsize=(5, 3.4))
-    for method, grp in spheres.groupby("method"):
+def _family_colours(families) -> dict:
+    """The same colour per family in every plot and table (tables.group_colour)."""
+    return {f: tables.group_colour(f) for f in sorted(set(families), key=_family_rank)}
+
+
+def pareto_front(times: np.ndarray, errors: np.ndarray) -> np.ndarray:
+    """True where no other point is at least as fast and as accurate and better in one."""
+    t, e = np.asarray(times, float), np.asarray(errors, float)
+    return np.array([not (((t <= a) & (e <= b) & ((t < a) | (e < b))).any()) for a, b in zip(t, e)])
+
+
+def time_error_plot(df: pd.DataFrame, scenes: list[str], path: Path) -> None:
+    """Small multiples: shading time against NMSE for every method on every scene, colour by
+    family, the Pareto front (no method both faster and more accurate) joined and labelled."""
+    ncol = 5
+    nrow = -(-len(scenes) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(14, 3.0 * nrow + 0.7), squeeze=False)
+    colours = _family_colours(df.family)
+    for ax, scene in zip(axes.flat, scenes):
+        sel = df[(df.scene == scene) & np.isfinite(df.nmse) & np.isfinite(df.time_ms)]
+        y = sel.nmse.clip(lower=NMSE_FLOOR).to_numpy()
+        x = sel.time_ms.to_numpy()
+        for fam in sorted(set(sel.family), key=_family_rank):
+            m = (sel.family == fam).to_numpy()
+            ax.scatter(x[m], y[m], s=14, color=colours[fam], alpha=0.85, lw=0)
+        front = pareto_front(x, y)
+        order = np.argsort(x[front])
+        ax.step(x[front][order], y[front][order], where="post", color="k", lw=0.9, ls="--")
+        ax.scatter(x[front], y[front], s=40, facecolors="none", edgecolors="k", lw=0.9)
+        for xi, yi, name in zip(x[front], y[front], sel.method.to_numpy()[front]):
+            ax.annotate(name, (xi, yi), xytext=(3, 3), textcoords="offset points", fontsize=7)
+        ax.axhline(2.5e-4, color="#c0392b", lw=0.7, ls=":")
+        ax.set_yscale("log")
+        ax.set_xscale("log")
+        ax.set_title(scene, fontsize=10)
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.tick_params(labelsize=7.5)
+        ax.grid(lw=0.3, which="both", alpha=0.6)
+    for ax in axes.flat[len(scenes):]:
+        ax.set_visible(False)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("NMSE vs Mitsuba", fontsize=9)
+    for ax in axes[-1, :]:
+        ax.set_xlabel("shading time, ms", fontsize=9)
+    handles = [plt.Line2D([], [], marker="o", ls="", color=c, label=f) for f, c in colours.items()]
+    handles += [plt.Line2D([], [], color="k", ls="--", marker="o", mfc="none", label="Pareto front"),
+                plt.Line2D([], [], color="#c0392b", ls=":", label="NMSE 0.00025 (thesis: acceptable)")]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.06 if nrow > 1 else 0.1, 1, 1))
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def density_plot(df: pd.DataFrame, path: Path) -> None:
+    """NMSE against the icosphere's triangle count, one line per method, colour by family;
+    the legend beside the axes, not over the data."""
+    spheres = df[df.scene.str.startswith("sphere-") & np.isfinite(df.nmse)]
+    fig, ax = plt.subplots(figsize=(11, 5.2))
+    colours = _family_colours(spheres.family)
+    styles = ("-", "--", "-.", ":")
+    seen = {}
+    for method, grp in sorted(spheres.groupby("method"), key=lambda g: (_family_rank(g[1].family.iloc[0]), g[0])):
+        fam = grp.family.iloc[0]
+        k = seen[fam] = seen.get(fam, -1) + 1
         grp = grp.sort_values("triangles")
-        ax.loglog(grp.triangles, grp.nmse, "o-", label=method)
-    ax.axhline(0.00025, ls="--", c="grey", lw=0.8)
-    ax.text(90, 0.00025 * 1.3, "thesis: NMSE 0.00025 acceptable", fontsize=7, color="grey")
+        ax.loglog(grp.triangles, grp.nmse.clip(lower=NMSE_FLOOR), marker="o", ms=3,
+                  ls=styles[k % 4], lw=1, color=colours[fam], label=f"{method} ({fam})")
+    ax.axhline(2.5e-4, ls=":", c="#c0392b", lw=0.9, label="thesis: NMSE 0.00025 acceptable")
     ax.set_xlabel("triangles (icosphere)")
-    ax.set_ylabel("NMSE vs Mitsuba reference")
-    ax.legend(fontsize=8)
+    ax.set_ylabel(f"NMSE vs Mitsuba reference (floor {NMSE_FLOOR:g})")
     ax.grid(True, which="both", lw=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), ncol=2, frameon=False)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
 
 
-def _colourbar(path: Path) -> None:
-    fig, ax = plt.subplots(figsize=(4.5, 0.6))
-    norm = matplotlib.colors.LogNorm(*ERROR_RANGE)
-    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="inferno"), cax=ax,
-                 orientation="horizontal", label="max-channel |I - I_ref| (linear radiance)")
-    fig.subplots_adjust(left=0.05, right=0.95, bottom=0.55, top=0.95)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+def _pivot(df: pd.DataFrame, value: str, methods: list[str], scenes: list[str]) -> pd.DataFrame:
+    return df.pivot(index="method", columns="scene", values=value).reindex(index=methods, columns=scenes)
+
+
+def _call_section(mod, img_dir, quick, claim_results, log, df):
+    params = inspect.signature(mod.build).parameters
+    kwargs = {"img_dir": img_dir, "quick": quick, "claim_results": claim_results, "log": log}
+    if "records_df" in params:
+        kwargs["records_df"] = df
+    return mod.build(**{k: v for k, v in kwargs.items() if k in params})
 
 
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
                  log=print) -> Path:
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.evaluation.metrics import masks
-    from shadebench.renderer.registry import methods
     from shadebench.evaluation.registry import claims
     from shadebench.evaluation.runner import default_repeats, prepare, score
     from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
     from shadebench.references.render import render_reference
+    from shadebench.renderer.registry import methods
 
     t_start = time.perf_counter()
     out = Path(out_dir) if out_dir else (REPORT_DIR / "quick" if quick else REPORT_DIR)
@@ -146,55 +210,85 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     repeats = repeats or default_repeats(quick)
     log(f"[report] {len(method_list)} methods x {len(specs)} scenes"
         f" ({'quick' if quick else 'full'}), references with {vinfo['variant']}")
-    refs = {s.name: render_reference(s, log=log) for s in specs}
+    refs = {s.name: render_reference(s, log=log)
+            for s in progress(specs, desc="references", unit="scenes")}
     records = score(method_list, specs, repeats=repeats, use_cache=use_cache,
                     keep_images=True, log=log)
     df = pd.DataFrame([{k: v for k, v in r.items() if k != "image"} for r in records])
     df.to_csv(out / "results.csv", index=False)
+    scenes = [s.name for s in specs]
+    method_names = [m.label for m in sorted(method_list, key=lambda m: _family_rank(m.family))
+                    if m.label in set(df.method)]
+    families = df.drop_duplicates("method").set_index("method").family
+    tables.set_groups(sorted(set(families), key=_family_rank))
 
-    # images
-    _colourbar(img_dir / "error-scale.png")
-    gallery = {}
-    for spec in specs:
+    # images: the viewer's gallery (full resolution) and the summary figures
+    viewer.colourbar(img_dir / "error-scale.png")
+    entries = []
+    for spec in progress(specs, desc="gallery images", unit="scenes"):
         ref = refs[spec.name]
         mask = masks(prepare(spec).raster.ids, ref.alpha)["both"]
-        _save_image(gallery_dir / f"{spec.name}-reference.png", ref.rgb, GALLERY_STEP)
-        gallery[spec.name] = []
-        for rec in (r for r in records if r["scene"] == spec.name):
-            stem = f"{spec.name}-{rec['method']}"
-            _save_image(gallery_dir / f"{stem}.png", rec["image"], GALLERY_STEP)
-            _save_error(gallery_dir / f"{stem}-error.png", rec["image"], ref.rgb, mask)
-            gallery[spec.name].append((rec["method"], f"gallery/{stem}.png", f"gallery/{stem}-error.png",
-                                       rec["nmse"]))
-    _gouraud_density_plot(df, img_dir / "nmse-vs-density.png")
+        viewer.save_image(gallery_dir / f"{spec.name}-reference.png", ref.rgb)
+        recs = {r["method"]: r for r in records if r["scene"] == spec.name}
+        ms = []
+        for name in method_names:
+            rec = recs.get(name)
+            if rec is None:
+                continue
+            stem = f"{spec.name}-{name}"
+            viewer.save_image(gallery_dir / f"{stem}.png", rec["image"])
+            viewer.save_error(gallery_dir / f"{stem}-error.png", rec["image"], ref.rgb, mask)
+            ms.append({"name": name, "image": f"gallery/{stem}.png",
+                       "error": f"gallery/{stem}-error.png", "nmse": f"{rec['nmse']:.2e}"})
+        entries.append({"name": spec.name, "width": int(ref.rgb.shape[1]), "height": int(ref.rgb.shape[0]),
+                        "reference": f"gallery/{spec.name}-reference.png", "methods": ms})
+    with stage("summary plots"):
+        time_error_plot(df, scenes, img_dir / "time-vs-error.png")
+        density_plot(df, img_dir / "nmse-vs-density.png")
 
-    # tables
-    nmse = df.pivot(index="scene", columns="method", values="nmse").loc[[s.name for s in specs]]
-    mismatch = df.pivot(index="scene", columns="method", values="coverage_mismatch").loc[nmse.index]
-    df["time"] = df.apply(_fmt_time, axis=1)
-    timing = df.pivot(index="scene", columns="method", values="time").loc[nmse.index]
-    first_call = df.pivot(index="scene", columns="method", values="first_call_ms").loc[nmse.index]
-    psnr_tab = df.pivot(index="scene", columns="method", values="psnr").loc[nmse.index]
-    ssim_tab = df.pivot(index="scene", columns="method", values="ssim").loc[nmse.index]
+    # tables: methods as rows, scenes as columns
+    nmse = _pivot(df, "nmse", method_names, scenes)
+    phong_t = df[df.method == "phong"].set_index("scene").time_ms
+    df["speedup"] = [phong_t.get(s, np.nan) / t for s, t in zip(df.scene, df.time_ms)]
+    speed = _pivot(df, "speedup", method_names, scenes)
+    times = _pivot(df, "time_ms", method_names, scenes)
+    times_iqr = _pivot(df, "time_ms_spread", method_names, scenes)
+    mismatch = _pivot(df, "coverage_mismatch", method_names, scenes)
+    first_call = _pivot(df, "first_call_ms", method_names, scenes)
+    psnr_tab = _pivot(df, "psnr", method_names, scenes)
+    ssim_tab = _pivot(df, "ssim", method_names, scenes)
+    fam_s = families.reindex(method_names)
     scenes_tab = pd.DataFrame([{"scene": s.name, "triangles": int(df[df.scene == s.name].triangles.iloc[0]),
                                 "resolution": f"{s.resolution[0]}x{s.resolution[1]}",
-                                "hash": s.hash, "raster ms": df[df.scene == s.name].raster_ms.iloc[0],
-                                "description": s.description} for s in specs]).set_index("scene")
+                                "raster ms": df[df.scene == s.name].raster_ms.iloc[0],
+                                "hash": s.hash, "description": s.description}
+                               for s in specs if (df.scene == s.name).any()]).set_index("scene")
     method_tab = pd.DataFrame([{"method": m.name, "thesis IDs": ", ".join(m.thesis_ids),
                                 "family": m.family, "declared NMSE bound": _fmt_bound(m.nmse_bound),
                                 "description": m.description} for m in method_list]).set_index("method")
-    claim_rows, claim_results = [], {}
-    for c in claims().values():
-        log(f"[report] claim {c.id}")
-        res = c.measure(quick=quick, log=log)
-        claim_results[c.id] = res
-        claim_rows.append({"claim": c.id, "thesis": c.thesis, "measured": res.measured,
-                           "unit": res.unit, "verdict": res.verdict})
-    claims_tab = pd.DataFrame(claim_rows).set_index("claim") if claim_rows else None
-    from shadebench.reports import chapter2, chapter3, chapter6
-    ch2_md, ch2_html = chapter2.build(img_dir, quick, claim_results, log)
-    ch3_md, ch3_html = chapter3.build(img_dir, quick, df, claim_results, log)
-    ch6_md, ch6_html = chapter6.build(img_dir, quick, claim_results, log)
+
+    # claims, then the chapter sections
+    claim_infos = claims()
+    claim_results = {}
+    bar = progress(total=len(claim_infos), desc="claims", unit="claims")
+    with bar:
+        for c in claim_infos.values():
+            bar.update(0, note=c.id)
+            log(f"[report] claim {c.id}")
+            claim_results[c.id] = c.measure(quick=quick, log=log)
+            bar.update()
+    chapter_parts = []
+    for name in SECTIONS:
+        try:
+            mod = importlib.import_module(f"shadebench.reports.{name}")
+        except ModuleNotFoundError as e:
+            if e.name != f"shadebench.reports.{name}":
+                raise
+            log(f"[report] section {name}: no module reports/{name}.py yet, skipped")
+            continue
+        with stage(f"section {name}"):
+            md_lines, html_lines = _call_section(mod, img_dir, quick, claim_results, log, df)
+        chapter_parts.append((name, md_lines, html_lines))
 
     phong_ok = df[df.method == "phong"]
     wall = time.perf_counter() - t_start
@@ -208,72 +302,106 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
                   " shading pass only (raster pass separate)",
         "report wall time": f"{wall:.1f} s (results cache: {cache_note(records)})",
     }
+    method_text = ("Reference images: Mitsuba 3 with the shadebench Phong/Blinn BSDF plugins and the"
+                   " local direct-lighting integrator (no shadow rays), `stratified` sampler without"
+                   " jitter, `box` filter, 1 sample at each pixel centre. Rasteriser: scanline, top-left"
+                   " fill rule, z-buffer, perspective-correct attributes. Metrics over the pixels"
+                   " covered in both images; NMSE = Σ(I−I_ref)²/ΣI_ref² (the thesis's metric).")
+    phong_line = (f"Phong against Mitsuba: max NMSE {phong_ok.nmse.max():.2e} over the corpus"
+                  " (float rounding only: same geometry, camera and sampling points).")
+    nmse_fmt = lambda v: f"{v:.2e}"  # noqa: E731
+    int_fmt = lambda v: f"{v:.0f}"  # noqa: E731
 
-    md = ["# shadebench comparison report", ""]
-    md += [f"- **{k}**: {v}" for k, v in stamp.items()]
-    md += ["", "Reference images: Mitsuba 3 with the shadebench Phong/Blinn BSDF plugins and the"
-           " local direct-lighting integrator (no shadow rays), `stratified` sampler without"
-           " jitter, `box` filter, 1 sample at each pixel centre. Rasteriser: scanline, top-left"
-           " fill rule, z-buffer, perspective-correct attributes. Metrics over the pixels covered"
-           " in both images; NMSE = Σ(I−I_ref)²/ΣI_ref² (the thesis's metric).", "",
-           "## Scenes", "", _md_table(scenes_tab), "",
-           "## Methods", "", _md_table(method_tab), "",
-           "## NMSE against the Mitsuba reference", "",
+    # ---------------- REPORT.md ----------------
+    md = ["# shadebench comparison report", "",
+          f"{len(method_names)} methods × {len(scenes)} scenes, {stamp['mode']}; "
+          f"{claims_section.counts(claim_results)}. The HTML version (`index.html`) has sortable,"
+          " coloured tables and an image comparison viewer.", "",
+          "## Time against error", "",
+          "Every method on every scene; the dashed line joins the Pareto front (no other method is"
+          " both faster and more accurate).", "", "![time against error](img/time-vs-error.png)", "",
+          "## Thesis claims", "", "One line each: the measured figure (unit, spread), the thesis's"
+          " figure, the verdict. `shadebench claim ID` measures one.", ""]
+    md += claims_section.claims_md(claim_infos, claim_results)
+    md += ["## Results", "", method_text, "", phong_line, "",
+           "### NMSE against the Mitsuba reference", "",
            "The thesis calls NMSE ≤ 0.00025 acceptable for realistic graphics.", "",
-           _md_table(nmse, ".3e"), "",
-           f"Phong against Mitsuba: max NMSE {phong_ok.nmse.max():.2e} over the corpus"
-           f" (float rounding only: same geometry, camera and sampling points).", "",
+           tables.md_table(nmse, fmt=nmse_fmt), "",
+           "### Speed-up against phong (time(phong) / time(method), same run)", "",
+           tables.md_table(speed), "",
+           "### Shading time, ms (median ± IQR)", "", tables.md_table(times, spread=times_iqr, max_columns=5), "",
+           "### NMSE against mesh density (icospheres)", "", "![NMSE vs density](img/nmse-vs-density.png)", "",
+           "### PSNR (dB)", "", tables.md_table(psnr_tab), "",
+           "### SSIM (averaged over the covered pixels)", "", tables.md_table(ssim_tab, fmt=lambda v: f"{v:.5f}"), "",
            "### Coverage mismatch (pixels covered in only one of method / reference)", "",
-           _md_table(mismatch, "d"), "",
-           "### NMSE against mesh density (icospheres)", "",
-           "![NMSE vs density](img/nmse-vs-density.png)", "",
-           "## PSNR (dB)", "", _md_table(psnr_tab, ".1f"), "",
-           "## SSIM (averaged over the covered pixels)", "", _md_table(ssim_tab, ".5f"), "",
-           "## Shading time, ms (median ± IQR)", "", _md_table(timing), "",
-           "### First call, ms (Numba compile, or load from its on-disk cache; not in the times above)",
-           "", _md_table(first_call, ".1f"), ""]
-    if claims_tab is not None:
-        md += ["## Thesis claims", "", "Each claim's definition and details are in its"
-               " chapter's section; `shadebench claim ID` measures one.", "",
-               _md_table(claims_tab), ""]
-    md += ch2_md + ch3_md + ch6_md
+           tables.md_table(mismatch, fmt=int_fmt), "",
+           "### First call, ms (Numba compile, or load from its on-disk cache; not in the times above)", "",
+           tables.md_table(first_call), "",
+           "### Scenes", "", scenes_tab.to_markdown(floatfmt=".3g"), "",
+           "### Methods", "", method_tab.to_markdown(), ""]
+    for _, md_lines, _ in chapter_parts:
+        md += list(md_lines)
     md += ["## Images", "", "The image gallery (per scene: the reference, each method and its"
-           " error heat map) is written to `gallery/` beside this file and shown in `index.html`;"
-           " it is generated locally by `make report` and not committed (its NMSE values are the"
-           " tables above).", "", "![error scale](img/error-scale.png)", ""]
-    (out / "REPORT.md").write_text("\n".join(md))
+           " error map) is written to `gallery/` beside this file and shown by the viewer in"
+           " `index.html`; it is generated locally by `make report` and not committed (its NMSE"
+           " values are the tables above).", "", "![error scale](img/error-scale.png)", "",
+           "## This run", ""]
+    md += [f"- **{k}**: {v}" for k, v in stamp.items()]
+    (out / "REPORT.md").write_text("\n".join(md) + "\n")
 
-    def table_html(df_, fmt="{:.3e}"):
-        return df_.to_html(float_format=lambda v: fmt.format(v), border=0, classes="t")
+    # ---------------- index.html ----------------
+    def h(s):
+        return html.escape(str(s))
 
-    body = ["<h1>shadebench comparison report</h1><ul>"]
-    body += [f"<li><b>{html.escape(k)}</b>: {html.escape(str(v))}</li>" for k, v in stamp.items()]
-    body += ["</ul>", "<h2>Scenes</h2>", table_html(scenes_tab, "{:.2f}"),
-             "<h2>Methods</h2>", table_html(method_tab, "{:g}"),
-             "<h2>NMSE against the Mitsuba reference</h2>", table_html(nmse),
-             "<h3>Coverage mismatch</h3>", mismatch.to_html(border=0, classes="t"),
-             "<h3>NMSE against mesh density</h3><img src='img/nmse-vs-density.png'>",
-             "<h2>PSNR (dB)</h2>", table_html(psnr_tab, "{:.1f}"),
-             "<h2>SSIM</h2>", table_html(ssim_tab, "{:.5f}"),
-             "<h2>Shading time, ms (median ± IQR)</h2>", timing.to_html(border=0, classes="t"),
-             "<h3>First call, ms (Numba compile or cache load)</h3>", table_html(first_call, "{:.1f}")]
-    if claims_tab is not None:
-        body += ["<h2>Thesis claims</h2>", claims_tab.to_html(border=0, classes="t")]
-    body += ch2_html + ch3_html + ch6_html
-    body += ["<h2>Images</h2><img src='img/error-scale.png'>"]
-    for spec in specs:
-        body.append(f"<h3>{spec.name}</h3><div class='row'><figure><img src='gallery/{spec.name}-reference.png'>"
-                    "<figcaption>reference</figcaption></figure>")
-        for method, img, err, v in gallery[spec.name]:
-            body.append(f"<figure><img src='{img}'><img src='{err}'><figcaption>{method}: NMSE {v:.2e}"
-                        "</figcaption></figure>")
-        body.append("</div>")
-    style = ("body{font-family:sans-serif;max-width:1400px;margin:auto}table.t{border-collapse:collapse;"
-             "font-size:13px}table.t td,table.t th{padding:2px 8px;border-bottom:1px solid #ddd}"
-             ".row{display:flex;flex-wrap:wrap;gap:8px}figure{margin:0}figure img{width:192px;"
-             "display:block}figcaption{font-size:12px}")
-    (out / "index.html").write_text(f"<!doctype html><meta charset='utf-8'><title>shadebench report"
-                                    f"</title><style>{style}</style>" + "\n".join(body))
+    legend = ("<p class='legend'>Cells coloured on a log scale: NMSE <span class='swatch' style="
+              f"'background:linear-gradient(90deg,{tables.nmse_colour(1e-8)},{tables.nmse_colour(1e-5)},"
+              f"{tables.nmse_colour(1e-2)})'></span> 1e-8 … 1e-2 (green = small error); speed-up"
+              f" <span class='swatch' style='background:linear-gradient(90deg,{tables.speedup_colour(0.25)},"
+              f"{tables.speedup_colour(1)},{tables.speedup_colour(4)})'></span> ¼× … 4× (blue = faster"
+              " than phong). Click a column header to sort; <b>-</b> = not run (the scene lacks what"
+              " the method needs), <b>n/a</b> on grey = a non-finite result.</p>")
+    sections = []
+    sections.append(("overview", "Overview", "".join([
+        "<h1>shadebench comparison report</h1>",
+        f"<p>{len(method_names)} methods × {len(scenes)} scenes, {h(stamp['mode'])}, generated"
+        f" {h(stamp['generated'])} at commit {h(stamp['git commit'])}; {h(claims_section.counts(claim_results))}."
+        " Thesis: O. N. Romanyuk (2009); references: Mitsuba 3.</p>",
+        "<h2>Time against error</h2><p>Shading time against NMSE for every method on every scene"
+        " (log-log); circled points joined by the dashed line are the Pareto front (no other method"
+        " is both faster and more accurate), red dotted: the thesis's acceptable NMSE.</p>",
+        "<a href='img/time-vs-error.png'><img src='img/time-vs-error.png' alt='time against error per scene'></a>"])))
+    sections.append(("claims", "Thesis claims", "".join([
+        "<h2>Thesis claims</h2><p>One line each: the measured figure with its unit and spread, the"
+        " thesis's figure in brackets, the verdict. Click a line for the thesis's statement, the"
+        " definition used and every measured figure; <code>shadebench claim ID</code> measures one.</p>",
+        claims_section.claims_html(claim_infos, claim_results)])))
+    sections.append(("results", "Results tables", "".join([
+        "<h2>Results: methods × scenes</h2>", f"<p>{h(method_text)} {h(phong_line)}</p>", legend,
+        f"<p class='legend'>Families (row edge): {tables.group_legend()}</p>",
+        "<h3>NMSE against the Mitsuba reference</h3><p>The thesis calls NMSE ≤ 0.00025 acceptable.</p>",
+        tables.html_table(nmse, fmt=nmse_fmt, colour=tables.nmse_colour, groups=fam_s),
+        "<h3>Speed-up against phong</h3><p>time(phong) / time(method), shading pass, same interleaved run.</p>",
+        tables.html_table(speed, colour=tables.speedup_colour, groups=fam_s),
+        "<h3>Shading time, ms (median ± IQR)</h3>",
+        tables.html_table(times, spread=times_iqr, groups=fam_s),
+        "<h3>NMSE against mesh density</h3><img src='img/nmse-vs-density.png' alt='NMSE against density'>",
+        "<h3>PSNR (dB)</h3>", tables.html_table(psnr_tab, groups=fam_s),
+        "<h3>SSIM</h3>", tables.html_table(ssim_tab, fmt=lambda v: f"{v:.5f}", groups=fam_s),
+        "<h3>Coverage mismatch (pixels)</h3>", tables.html_table(mismatch, fmt=int_fmt, groups=fam_s),
+        "<h3>First call, ms (Numba compile or cache load)</h3>", tables.html_table(first_call, groups=fam_s),
+        "<h3>Scenes</h3>", tables.html_table(scenes_tab[["triangles", "raster ms"]],
+                                             index_label="scene", extra=scenes_tab[["resolution", "description", "hash"]]),
+        "<h3>Methods</h3>", page.wrap_tables(method_tab.to_html(border=0, classes="t"))])))
+    view_html, view_js = viewer.viewer_html(
+        entries, f"{'128×128' if quick else '512×512'} PNG files in <code>gallery/</code> (generated"
+        " locally, not committed), sRGB; error maps on the log scale shown below the image")
+    sections.append(("images", "Image viewer", view_html))
+    for name, _, html_lines in chapter_parts:
+        frag = page.wrap_tables("\n".join(html_lines))
+        sections.append((name, page.first_heading(list(html_lines), name), frag))
+    sections.append(("run", "This run", "<h2>This run</h2><ul>" + "".join(
+        f"<li><b>{h(k)}</b>: {h(v)}</li>" for k, v in stamp.items()) + "</ul>"))
+    (out / "index.html").write_text(page.page("shadebench report", sections, [view_js]))
     log(f"[report] wrote {out / 'REPORT.md'} and {out / 'index.html'} in {wall:.1f} s")
     return out
 

@@ -101,8 +101,10 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
           "Speed-up ratios (same runs):", "", render_ratio.to_markdown(floatfmt=".3g"), "",
           "Image grid of the `exponents` scene for every function: see the `exponents` entry of"
           " the image gallery below (each `phong-bX` beside its error heat map).", ""]
+    from shadebench.evaluation.registry import claims
+    from shadebench.reports.claims_section import claims_html, claims_md
     if claims_tab is not None:
-        md += ["### Chapter 2 claims", "", claims_tab.to_markdown(), ""]
+        md += ["### Chapter 2 claims", ""] + claims_md(claims(), claim_results, CLAIMS, details=False) + [""]
     html = ["<h2>Chapter 2: approximations of the specular term</h2>",
             "<h3>Error against cos^n</h3>", err_tab.to_html(float_format=lambda v: f"{v:.4g}", border=0, classes="t"),
             "<img src='img/ch2-curves.png' style='max-width:100%'><br>",
@@ -114,5 +116,5 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
             rn.to_html(float_format=lambda v: f"{v:.3e}", border=0, classes="t"),
             render_ratio.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t")]
     if claims_tab is not None:
-        html += ["<h3>Chapter 2 claims</h3>", claims_tab.to_html(border=0, classes="t")]
+        html += ["<h3>Chapter 2 claims</h3>", claims_html(claims(), claim_results, CLAIMS)]
     return md, html

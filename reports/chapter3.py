@@ -128,8 +128,10 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
           "### SA decisions (triangles, and share of covered pixels): red full, yellow diffuse"
           " per pixel, blue Gouraud, grey flat", "", maps_tab.to_markdown(), "",
           " ".join(f"![SA {s}](img/ch3-sa-{s}.png)" for s in maps_tab.index), ""]
+    from shadebench.evaluation.registry import claims
+    from shadebench.reports.claims_section import claims_html, claims_md
     if claims_tab is not None:
-        md += ["### Chapters 2-3 claims", "", claims_tab.to_markdown(), ""]
+        md += ["### Chapters 2-3 claims", ""] + claims_md(claims(), claim_results, CLAIMS, details=False) + [""]
     fmt = lambda v: f"{v:.3g}"  # noqa: E731
     html = ["<h2>Chapters 2-3: normals, accelerated and structure-adaptive shading</h2>",
             "<h3>Time against error, sphere-med</h3>", med_tab.to_html(float_format=fmt, border=0, classes="t"),
@@ -143,5 +145,5 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
             "<h3>SA decisions</h3>", maps_tab.to_html(border=0, classes="t"),
             "".join(f"<img src='img/ch3-sa-{s}.png' width=256>" for s in maps_tab.index)]
     if claims_tab is not None:
-        html += ["<h3>Chapters 2-3 claims</h3>", claims_tab.to_html(border=0, classes="t")]
+        html += ["<h3>Chapters 2-3 claims</h3>", claims_html(claims(), claim_results, CLAIMS)]
     return md, html

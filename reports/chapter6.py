@@ -79,8 +79,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
            "| ![](img/ch6-flat.png) | ![](img/ch6-gouraud.png) | ![](img/ch6-phong.png) |",
            "| ![](img/ch6-flat-map.png) | ![](img/ch6-gouraud-map.png) | ![](img/ch6-phong-map.png) |", ""]
     if res is not None:
-        md += ["### Claim C-MACH", "", f"- verdict: **{res.verdict}**", f"- measured: {res.measured}",
-               f"- definition: {res.definition}", f"- detail: {res.detail}", ""]
+        md += ["### Claim C-MACH", "", f"- {res.summary}", f"- definition: {res.definition}",
+               f"- detail: {res.detail}", ""]
     fmt = lambda v: f"{v:.3g}"  # noqa: E731
     html = ["<h2>Chapter 6: Mach bands by surface colour</h2>",
             f"<p>FLIP agreement: Spearman {flip['spearman']} ({flip['points']} spheres)</p>",
@@ -92,5 +92,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
              "</figcaption></figure>" for m in ("flat", "gouraud", "phong")]
     html.append("</div>")
     if res is not None:
-        html.append(f"<p>C-MACH: <b>{res.verdict}</b> - {res.detail}</p>")
+        from shadebench.evaluation.registry import claims
+        from shadebench.reports.claims_section import claims_html
+        html.append(claims_html(claims(), claim_results, ("C-MACH",)))
     return md, html

@@ -1,0 +1,95 @@
+"""The claims in one line each, built from the claim records' headline fields
+(:class:`shadebench.evaluation.registry.ClaimResult`: ``summary`` = measured figure with unit
+and spread, the thesis's figure, the verdict in words); the thesis's statement, the
+definition and the detailed figures are one click away (``<details>``).
+
+:func:`claims_html` / :func:`claims_md` take any subset of claim IDs, so a chapter's section
+can list its own claims the same way.
+"""
+from __future__ import annotations
+
+import html
+
+from shadebench.evaluation.claim_line import sig3
+
+MARK = {"holds": "✅", "fails": "❌", "depends": "◐"}
+WORD = {"holds": "holds", "fails": "fails", "depends": "in part"}
+
+
+def _figures_html(v, depth=0) -> str:
+    """Nested measured figures as a nested list (never a Python repr)."""
+    if isinstance(v, dict):
+        items = "".join(f"<li><b>{html.escape(str(k))}</b>: {_figures_html(x, depth + 1)}</li>"
+                        for k, x in v.items())
+        return f"<ul>{items}</ul>"
+    if isinstance(v, (list, tuple)):
+        return html.escape(", ".join(sig3(x) if isinstance(x, (int, float)) and not isinstance(x, bool)
+                                     else str(x) for x in v))
+    if isinstance(v, bool) or v is None:
+        return html.escape(str(v))
+    if isinstance(v, (int, float)):
+        return html.escape(sig3(v))
+    return html.escape(str(v))
+
+
+def _figures_md(v) -> str:
+    if isinstance(v, dict):
+        return "; ".join(f"{k}: {_figures_md(x)}" for k, x in v.items())
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_figures_md(x) for x in v) + "]"
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return sig3(v)
+    return str(v)
+
+
+def _line(claim_id: str, res) -> str:
+    return res.summary or f"{res.verdict} (no headline figure recorded)"
+
+
+def claims_html(claim_infos: dict, claim_results: dict, ids=None) -> str:
+    ids = [i for i in (ids or claim_infos) if i in claim_results]
+    items = []
+    for cid in ids:
+        info, res = claim_infos.get(cid), claim_results[cid]
+        verdict = res.verdict if res.verdict in WORD else "depends"
+        body = [f"<dt>thesis</dt><dd>{html.escape(info.thesis if info else '')}</dd>",
+                f"<dt>definition</dt><dd>{html.escape(res.definition)}</dd>",
+                f"<dt>measured ({html.escape(res.unit)})</dt><dd>{_figures_html(res.measured)}</dd>"]
+        if res.spread is not None:
+            body.append(f"<dt>spread</dt><dd>{_figures_html(res.spread)}</dd>")
+        if res.detail:
+            body.append(f"<dt>detail</dt><dd>{html.escape(res.detail)}</dd>")
+        body.append(f"<dt>measure it</dt><dd><code>shadebench claim {cid} --json</code></dd>")
+        items.append(f"<li id='claim-{cid}'><details><summary><span class='v {verdict}'>"
+                     f"{html.escape(res.verdict)}</span><span class='cid'>{cid}</span>"
+                     f"{html.escape(_line(cid, res))}</summary><dl class='body'>{''.join(body)}"
+                     f"</dl></details></li>")
+    return f"<ul class='claims'>{''.join(items)}</ul>"
+
+
+def claims_md(claim_infos: dict, claim_results: dict, ids=None, details: bool = True) -> list[str]:
+    ids = [i for i in (ids or claim_infos) if i in claim_results]
+    out = []
+    for cid in ids:
+        res = claim_results[cid]
+        out.append(f"- {MARK.get(res.verdict, '◐')} **{cid}** {_line(cid, res)}")
+    if details:
+        out += ["", "<details><summary>Definitions and detailed figures</summary>", ""]
+        for cid in ids:
+            res, info = claim_results[cid], claim_infos.get(cid)
+            out += [f"**{cid}** — thesis: {info.thesis if info else ''}", "",
+                    f"- definition: {res.definition}",
+                    f"- measured ({res.unit}): {_figures_md(res.measured)}"]
+            if res.spread is not None:
+                out.append(f"- spread: {_figures_md(res.spread)}")
+            if res.detail:
+                out.append(f"- detail: {res.detail}")
+            out.append("")
+        out += ["</details>", ""]
+    return out
+
+
+def counts(claim_results: dict) -> str:
+    n = {k: sum(1 for r in claim_results.values() if r.verdict == k) for k in WORD}
+    return (f"{len(claim_results)} claims: {n['holds']} hold, {n['fails']} fail,"
+            f" {n['depends']} hold in part (depend on the definition or venue)")
