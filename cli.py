@@ -164,8 +164,10 @@ def cmd_scene(args):
 
 def cmd_claim(args):
     from shadebench.evaluation.registry import get_claim
+    from shadebench.core.progress import stage
     claim = get_claim(args.id)
-    res = claim.measure(quick=args.quick, log=_log)
+    with stage(f"claim {claim.id}"):
+        res = claim.measure(quick=args.quick, log=_log)
     rec = {"id": claim.id, "thesis": claim.thesis, "summary": res.summary,
            "headline": res.headline, "headline_unit": res.headline_unit,
            "headline_spread": res.headline_spread, "thesis_figure": res.thesis_figure,

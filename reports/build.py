@@ -353,9 +353,11 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     def h(s):
         return html.escape(str(s))
 
+    lo, hi = tables.NMSE_SCALE
     legend = ("<p class='legend'>Cells coloured on a log scale: NMSE <span class='swatch' style="
-              f"'background:linear-gradient(90deg,{tables.nmse_colour(1e-8)},{tables.nmse_colour(1e-5)},"
-              f"{tables.nmse_colour(1e-2)})'></span> 1e-8 … 1e-2 (green = small error); speed-up"
+              f"'background:linear-gradient(90deg,{tables.nmse_colour(lo)},{tables.nmse_colour((lo * hi) ** 0.5)},"
+              f"{tables.nmse_colour(hi)})'></span> {lo:g} … {hi:g} (yellow = the thesis's 0.00025, green ="
+              " smaller); speed-up"
               f" <span class='swatch' style='background:linear-gradient(90deg,{tables.speedup_colour(0.25)},"
               f"{tables.speedup_colour(1)},{tables.speedup_colour(4)})'></span> ¼× … 4× (blue = faster"
               " than phong). Click a column header to sort; <b>-</b> = not run (the scene lacks what"

@@ -105,7 +105,7 @@ def html_table(df: pd.DataFrame, *, fmt=sig3, colour=None, spread: pd.DataFrame 
             if spread is not None and idx in spread.index and c in spread.columns:
                 s = spread.loc[idx, c]
                 if s is not None and np.isfinite(s):
-                    cell = cell.replace("</td>", f"<br><small>±{html.escape(sig3(s))}</small></td>")
+                    cell = cell.replace("</td>", f"<br><small>±{s:.2g}</small></td>")
             cells.append(cell)
         rows.append("<tr>" + "".join(cells) + "</tr>")
     cap = f"<caption>{caption}</caption>" if caption else ""
