@@ -60,5 +60,6 @@ def headline(res, *, what: str, value, unit: str = "", spread=None, thesis: str,
             f" {VERDICT_WORDS.get(res.verdict, res.verdict)}")
     if note:
         line += f"; {note}"
+    line = line.replace("<=", "≤").replace(">=", "≥")
     return dataclasses.replace(res, headline=v, headline_unit=unit, headline_spread=sp,
                                thesis_figure=thesis, summary=line)

@@ -120,15 +120,16 @@ def plot_curves(path, ns=(5, 30, 300)) -> None:
         ax.set_ylim(-0.02, 1.02)
         ax.grid(lw=0.3)
     axes[0].set_ylabel("specular term")
-    axes[-1].legend(fontsize=6, ncol=2)
-    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.08, 1, 1))  # the legend below the plots, not over the curves
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
 def plot_max_error(df: pd.DataFrame, path, column: str = "rel_half") -> None:
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.4, 4))
+    fig, ax = plt.subplots(figsize=(7.4, 4))
     for key in df.function.unique():
         sel = df[df.function == key].sort_values("n")
         ax.loglog(sel.n, sel[column] * 100, lw=1.2, label=f"{FUNCTIONS[key].thesis_id} {key}")
@@ -136,7 +137,7 @@ def plot_max_error(df: pd.DataFrame, path, column: str = "rel_half") -> None:
     ax.set_ylabel("max relative error in the epicentre, %")
     ax.set_title("epicentre: cos^n >= 1/2" if column == "rel_half" else "epicentre: to the inflection point")
     ax.grid(which="both", lw=0.3)
-    ax.legend(fontsize=7, ncol=2)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

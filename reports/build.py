@@ -387,13 +387,16 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         "<h3>Shading time, ms (median ± IQR)</h3>",
         tables.html_table(times, spread=times_iqr, groups=fam_s),
         "<h3>NMSE against mesh density</h3><img src='img/nmse-vs-density.png' alt='NMSE against density'>",
-        "<h3>PSNR (dB)</h3>", tables.html_table(psnr_tab, groups=fam_s),
-        "<h3>SSIM</h3>", tables.html_table(ssim_tab, fmt=lambda v: f"{v:.5f}", groups=fam_s),
-        "<h3>Coverage mismatch (pixels)</h3>", tables.html_table(mismatch, fmt=int_fmt, groups=fam_s),
-        "<h3>First call, ms (Numba compile or cache load)</h3>", tables.html_table(first_call, groups=fam_s),
-        "<h3>Scenes</h3>", tables.html_table(scenes_tab[["triangles", "raster ms"]],
-                                             index_label="scene", extra=scenes_tab[["resolution", "description", "hash"]]),
-        "<h3>Methods</h3>", page.wrap_tables(method_tab.to_html(border=0, classes="t"))])))
+        "<p>More tables (click to open):</p>",
+        page.fold("PSNR (dB)", tables.html_table(psnr_tab, groups=fam_s)),
+        page.fold("SSIM", tables.html_table(ssim_tab, fmt=lambda v: f"{v:.5f}", groups=fam_s)),
+        page.fold("Coverage mismatch (pixels covered in only one of method / reference)",
+                  tables.html_table(mismatch, fmt=int_fmt, groups=fam_s)),
+        page.fold("First call, ms (Numba compile or cache load; not in the times above)",
+                  tables.html_table(first_call, groups=fam_s)),
+        page.fold("Scenes", tables.html_table(scenes_tab[["triangles", "raster ms"]], index_label="scene",
+                                              extra=scenes_tab[["resolution", "description", "hash"]])),
+        page.fold("Methods", page.wrap_tables(method_tab.to_html(border=0, classes="t")))])))
     view_html, view_js = viewer.viewer_html(
         entries, f"{'128×128' if quick else '512×512'} PNG files in <code>gallery/</code> (generated"
         " locally, not committed), sRGB; error maps on the log scale shown below the image")

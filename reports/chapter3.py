@@ -26,7 +26,7 @@ def _scatter(df, scene, path):
     import matplotlib.pyplot as plt
     sel = df[df.scene == scene].set_index("method")
     front = pareto(sel, "time_ms", "nmse_plot")
-    fig, ax = plt.subplots(figsize=(7.5, 5))
+    fig, ax = plt.subplots(figsize=(8.5, 5))
     for fam, grp in sel.groupby("family"):
         ax.scatter(grp.time_ms, grp.nmse_plot, s=18, label=fam)
     f = sel[front].sort_values("time_ms")
@@ -38,7 +38,7 @@ def _scatter(df, scene, path):
     ax.set_xlabel("shading time, ms (median)")
     ax.set_ylabel("NMSE vs Mitsuba (floor 1e-12)")
     ax.set_title(f"time against error, {scene}")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.grid(lw=0.3, which="both")
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -25,7 +25,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     thresholds = density_threshold(table)
     flip = flip_agreement(quick)
 
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(7, 4))
     g = table[table.method == "gouraud"]
     for colour, rgb in COLOURS.items():
         sel = g[g.colour == colour].sort_values("triangles")
@@ -34,7 +34,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     ax.axhline(THRESHOLD_JND, color="k", ls="--", lw=0.8)
     ax.set_xlabel("triangles per sphere")
     ax.set_ylabel("Gouraud Mach-band visibility, JND")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.grid(which="both", lw=0.3)
     fig.tight_layout()
     fig.savefig(img_dir / "ch6-density.png", dpi=120)

@@ -44,6 +44,7 @@ caption{caption-side:bottom;text-align:left;font-size:12px;color:#555;padding-to
 .cid{font-family:ui-monospace,monospace;font-weight:600;margin-right:6px}
 .legend{font-size:12px;color:#444}.swatch{display:inline-block;width:34px;height:11px;vertical-align:middle}
 details.about{font-size:12.5px;color:#444}
+details.fold{margin:6px 0}details.fold>summary{cursor:pointer;font-weight:600;font-size:15px;padding:3px 0}
 """
 
 SORT_JS = """
@@ -83,6 +84,11 @@ def wrap_tables(fragment: str) -> str:
     inside its section, and the page keeps the window's width)."""
     out = re.sub(r"<table\b", "<div class='tw'><table", fragment)
     return re.sub(r"</table>", "</table></div>", out)
+
+
+def fold(title: str, content: str) -> str:
+    """A table one click away: a closed <details> with the title as its summary."""
+    return (f"<details class='fold'><summary>{html.escape(title)}</summary>{content}</details>")
 
 
 def first_heading(fragments: list[str], fallback: str) -> str:

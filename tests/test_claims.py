@@ -19,7 +19,7 @@ def test_claim_record_shape(claim_id):
     assert res.headline is not None and math.isfinite(res.headline), res.headline
     assert res.thesis_figure and res.summary
     assert sig3(res.headline) in res.summary and VERDICT_WORDS[res.verdict] in res.summary
-    assert res.thesis_figure in res.summary
+    assert res.thesis_figure.replace("<=", "≤").replace(">=", "≥") in res.summary
 
 
 def test_sig3_prints_three_significant_digits_and_never_hides_a_missing_value():
