@@ -3,10 +3,10 @@
 ``progress(items, total=..., desc=...)`` wraps an iterable (or is used as a context manager
 with ``update()``); on a terminal (stderr is a TTY) it draws a tqdm bar that a heartbeat
 thread refreshes every second, so a long single step still shows the elapsed time; when
-stderr is not a terminal (CI, a log file) it prints one plain line ``[desc] 3/10 (30 %),
-12 s, ETA 28 s`` at most every ``PLAIN_EVERY`` seconds and, if it printed anything, a last
-line when done, so that no stage stays silent for more than ``PLAIN_EVERY`` seconds and a
-quick stage prints nothing. ``stage(desc)`` is the same for work without a count.
+stderr is not a terminal (CI, a log file) it prints a plain line ``[desc] 3/10 (30 %),
+12 s, ETA 28 s`` whenever nothing at all (no log line, no other stage) was written for
+``PLAIN_EVERY`` seconds, and, if it printed anything, a last line when done: no stage stays
+silent for longer than ``PLAIN_EVERY`` seconds, and a quick stage prints nothing. ``stage(desc)`` is the same for work without a count.
 
 Log lines written while a bar is shown go through :func:`write` (``tqdm.write``) so that
 they do not break the bar. ``SHADEBENCH_PROGRESS=plain`` forces plain lines,
@@ -20,6 +20,7 @@ import threading
 import time
 
 PLAIN_EVERY = 8.0  # seconds between plain progress lines
+_last_output = [time.perf_counter()]  # when anything was last written (log line or progress)
 
 
 def _mode() -> str:
@@ -39,6 +40,7 @@ def write(msg: str) -> None:
         tqdm.write(msg, file=sys.stderr)
     else:
         print(msg, file=sys.stderr, flush=True)
+    _last_output[0] = time.perf_counter()
 
 
 def _clock(seconds: float) -> str:
@@ -68,6 +70,7 @@ class _Plain:
     def beat(self):
         print(self.line(), file=sys.stderr, flush=True)
         self.printed = True
+        _last_output[0] = time.perf_counter()
 
     def update(self, n=1):
         self.n += n
@@ -83,6 +86,7 @@ class _Plain:
             el = time.perf_counter() - self.t0
             what = f"{self.n} {self.unit} " if self.n else ""
             print(f"[{self.desc}] done: {what}in {_clock(el)}", file=sys.stderr, flush=True)
+            _last_output[0] = time.perf_counter()
 
 
 class Progress:
@@ -105,15 +109,20 @@ class Progress:
             self._thread.start()
 
     def _heartbeat(self):
-        every = 1.0 if self.mode == "bar" else PLAIN_EVERY
+        """Bar: redraw every second (the elapsed time moves during a long step). Plain: a line
+        when nothing at all was written for PLAIN_EVERY seconds (counting log lines and
+        other stages), so consecutive quiet stages do not add up to a long silence."""
         last = time.perf_counter()
         while not self._stop.wait(0.25):
-            if time.perf_counter() - last >= every:
-                last = time.perf_counter()
-                try:
-                    self.bar.refresh() if self.mode == "bar" else self.bar.beat()
-                except Exception:  # a closed stream must not kill the work
-                    return
+            now = time.perf_counter()
+            try:
+                if self.mode == "bar" and now - last >= 1.0:
+                    last = now
+                    self.bar.refresh()
+                elif self.mode == "plain" and now - _last_output[0] >= PLAIN_EVERY:
+                    self.bar.beat()
+            except Exception:  # a closed stream must not kill the work
+                return
 
     def update(self, n: int = 1, note: str | None = None) -> None:
         if note is not None:
