@@ -38,6 +38,18 @@ def test_list(capsys):
     assert code == 0 and "exponents" in out
 
 
+def test_claim_json_has_the_one_line_fields(capsys):
+    code, out, _ = run(capsys, "claim", "C-V1a", "--json")
+    rec = json.loads(out)
+    assert code == 0
+    assert {"summary", "headline", "headline_unit", "headline_spread", "thesis_figure"} <= set(rec)
+    # the headline is the measured figure the verdict reads (psi <= pi/2 range), not a typed number
+    assert rec["headline"] == pytest.approx(rec["measured"]["z in [sqrt2, 2] (psi <= pi/2)"])
+    assert rec["headline_unit"] == "%" and rec["verdict"] in rec["summary"]
+    code, out, _ = run(capsys, "claim", "C-V1a")
+    assert code == 0 and out.startswith("C-V1a: max relative error")
+
+
 def test_score_json(capsys):
     code, out, err = run(capsys, "score", "phong", "--scene", "sphere-low", "--scene", "torus",
                          "--quick", "--json", "--repeats", "3")
