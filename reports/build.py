@@ -376,7 +376,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         "<h2>Thesis claims</h2><p>One line each: the measured figure with its unit and spread, the"
         " thesis's figure in brackets, the verdict. Click a line for the thesis's statement, the"
         " definition used and every measured figure; <code>shadebench claim ID</code> measures one.</p>",
-        claims_section.claims_html(claim_infos, claim_results)])))
+        claims_section.claims_html(claim_infos, claim_results, anchors=True)])))
     sections.append(("results", "Results tables", "".join([
         "<h2>Results: methods × scenes</h2>", f"<p>{h(method_text)} {h(phong_line)}</p>", legend,
         f"<p class='legend'>Families (row edge): {tables.group_legend()}</p>",

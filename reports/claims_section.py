@@ -46,7 +46,8 @@ def _line(claim_id: str, res) -> str:
     return res.summary or f"{res.verdict} (no headline figure recorded)"
 
 
-def claims_html(claim_infos: dict, claim_results: dict, ids=None) -> str:
+def claims_html(claim_infos: dict, claim_results: dict, ids=None, anchors: bool = False) -> str:
+    """``anchors``: give each line the id ``claim-ID`` (once per page: the claims section)."""
     ids = [i for i in (ids or claim_infos) if i in claim_results]
     items = []
     for cid in ids:
@@ -60,7 +61,8 @@ def claims_html(claim_infos: dict, claim_results: dict, ids=None) -> str:
         if res.detail:
             body.append(f"<dt>detail</dt><dd>{html.escape(res.detail)}</dd>")
         body.append(f"<dt>measure it</dt><dd><code>shadebench claim {cid} --json</code></dd>")
-        items.append(f"<li id='claim-{cid}'><details><summary><span class='v {verdict}'>"
+        anchor = f" id='claim-{cid}'" if anchors else ""
+        items.append(f"<li{anchor}><details><summary><span class='v {verdict}'>"
                      f"{html.escape(res.verdict)}</span><span class='cid'>{cid}</span>"
                      f"{html.escape(_line(cid, res))}</summary><dl class='body'>{''.join(body)}"
                      f"</dl></details></li>")

@@ -37,6 +37,7 @@ caption{caption-side:bottom;text-align:left;font-size:12px;color:#555;padding-to
 .claims summary{cursor:pointer}
 .claims .body{padding:4px 10px 8px 28px;font-size:13px;color:#333}
 .claims .body dt{font-weight:600}.claims .body dd{margin:0 0 4px 12px}
+.claims .body ul{margin:0;padding-left:18px}.claims .body li{border:0;padding:0}
 .v{display:inline-block;min-width:98px;text-align:center;border-radius:10px;padding:0 8px;font-size:12px;
  font-weight:600;margin-right:6px}
 .v.holds{background:#cdeccd;color:#155d15}.v.fails{background:#f6cccc;color:#8a1111}
