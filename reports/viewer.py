@@ -29,7 +29,11 @@ def srgb(rgb: np.ndarray) -> np.ndarray:
 
 
 def save_image(path: Path, rgb: np.ndarray) -> None:
-    plt.imsave(path, srgb(rgb))
+    """sRGB PNG of a linear image; non-finite pixels (a broken method) drawn cyan, not hidden."""
+    bad = ~np.isfinite(rgb).all(axis=-1)
+    out = srgb(np.nan_to_num(rgb, nan=0.0, posinf=1.0, neginf=0.0))
+    out[bad] = (0.0, 1.0, 1.0)
+    plt.imsave(path, out)
 
 
 def save_error(path: Path, img: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> None:
