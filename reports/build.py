@@ -127,12 +127,17 @@ def time_error_plot(df: pd.DataFrame, scenes: list[str], path: Path) -> None:
         order = np.argsort(x[front])
         ax.step(x[front][order], y[front][order], where="post", color="k", lw=0.9, ls="--")
         ax.scatter(x[front], y[front], s=40, facecolors="none", edgecolors="k", lw=0.9)
-        for xi, yi, name in zip(x[front], y[front], sel.method.to_numpy()[front]):
-            ax.annotate(name, (xi, yi), xytext=(3, 3), textcoords="offset points", fontsize=7)
+        names = sel.method.to_numpy()[front]
+        for k, i in enumerate(order):  # alternate the label offsets so neighbours do not overlap
+            ax.annotate(names[i], (x[front][i], y[front][i]), xytext=(4, 4 if k % 2 == 0 else -10),
+                        textcoords="offset points", fontsize=7)
         ax.axhline(2.5e-4, color="#c0392b", lw=0.7, ls=":")
         ax.set_yscale("log")
         ax.set_xscale("log")
+        ax.set_ylim(bottom=NMSE_FLOOR / 20)  # room for the labels of points at the floor
         ax.set_title(scene, fontsize=10)
+        ax.xaxis.set_major_locator(matplotlib.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.tick_params(labelsize=7.5)
         ax.grid(lw=0.3, which="both", alpha=0.6)
