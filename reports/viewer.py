@@ -60,7 +60,7 @@ def colourbar(path: Path) -> None:
 VIEWER_HTML = """
 <h2>Image comparison viewer</h2>
 <p>Choose a scene and a method; <b>1</b> method, <b>2</b> reference, <b>3</b> error map
-(or click the buttons), <b>space</b> flips between the method and the reference,
+(or click the buttons), <b>space</b> or a click on the image flips between the method and the reference,
 <b>&larr; &rarr;</b> previous / next method, <b>&uarr; &darr;</b> previous / next scene,
 <b>+ / &minus;</b> or the mouse wheel zoom (to single pixels). Images: {note}.</p>
 <div id="viewer">
@@ -134,6 +134,8 @@ $('v-zoom-fit').onclick = () => { zoom = 0; applyZoom(); };
 stage.addEventListener('wheel', e => { e.preventDefault(); const r = stage.getBoundingClientRect();
   const z = zoom || fitZoom(); setZoom(e.deltaY < 0 ? z * 2 : Math.floor(z / 2), e.clientX - r.left, e.clientY - r.top); },
   {passive: false});
+img.addEventListener('click', () => { mode = mode === 'reference' ? 'method' : 'reference'; show(); });
+img.title = 'click: flip between the method and the reference';
 img.addEventListener('mousemove', e => { const s = scene(), z = img.width / s.width;
   $('v-pixel').textContent = 'pixel (' + Math.floor(e.offsetX / z) + ', ' + Math.floor(e.offsetY / z) + ')'; });
 function step(sel, d){ const n = sel.options.length; sel.selectedIndex = (sel.selectedIndex + d + n) % n; sel.onchange(); }

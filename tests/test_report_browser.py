@@ -42,12 +42,19 @@ def report(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def browser_page(report):
+def browser():
+    """(playwright's sync API, the Chromium executable), or a skip saying what is missing."""
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed"
                                    " (pip install -e .[test])")
     exe = _chromium()
     if exe is None:
         pytest.skip("no Chromium executable (apt-get install chromium, or set SHADEBENCH_CHROMIUM)")
+    return sync_api, exe
+
+
+@pytest.fixture(scope="module")
+def browser_page(browser, report):
+    sync_api, exe = browser
     with sync_api.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=exe, args=["--no-sandbox"])
         page = browser.new_page(viewport={"width": 1400, "height": 1000})
