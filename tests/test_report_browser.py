@@ -119,6 +119,10 @@ def test_viewer_switches_images_and_zooms_to_pixels(browser_page, report):
     assert loaded_src().endswith("-reference.png")
     page.click("#v-b-method")
     assert loaded_src() == first
+    page.click("#v-img")  # a click on the image flips to the reference and back
+    assert loaded_src().endswith("-reference.png")
+    page.click("#v-img")
+    assert loaded_src() == first
     page.keyboard.press("ArrowRight")  # next method
     second = loaded_src()
     assert second != first and not second.endswith("-reference.png")
