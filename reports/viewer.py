@@ -28,12 +28,18 @@ def srgb(rgb: np.ndarray) -> np.ndarray:
     return np.where(x <= 0.0031308, 12.92 * x, 1.055 * x ** (1 / 2.4) - 0.055)
 
 
+def _write_png(path: Path, rgb01: np.ndarray) -> None:
+    """8-bit PNG of an RGB(A) array in [0, 1] (fast zlib level: the gallery has ~700 images)."""
+    from PIL import Image
+    Image.fromarray(np.round(np.clip(rgb01, 0, 1) * 255).astype(np.uint8)).save(path, compress_level=2)
+
+
 def save_image(path: Path, rgb: np.ndarray) -> None:
     """sRGB PNG of a linear image; non-finite pixels (a broken method) drawn cyan, not hidden."""
     bad = ~np.isfinite(rgb).all(axis=-1)
     out = srgb(np.nan_to_num(rgb, nan=0.0, posinf=1.0, neginf=0.0))
     out[bad] = (0.0, 1.0, 1.0)
-    plt.imsave(path, out)
+    _write_png(path, out)
 
 
 def save_error(path: Path, img: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> None:
@@ -44,7 +50,7 @@ def save_error(path: Path, img: np.ndarray, ref: np.ndarray, mask: np.ndarray) -
     rgba = plt.get_cmap("inferno")(np.clip(np.nan_to_num(v, nan=1.0), 0, 1))
     rgba[~mask] = (0.25, 0.25, 0.25, 1.0)
     rgba[mask & ~np.isfinite(err)] = (0.0, 1.0, 1.0, 1.0)  # NaN/inf pixels: cyan, not hidden
-    plt.imsave(path, rgba)
+    _write_png(path, rgba[..., :3])
 
 
 def colourbar(path: Path) -> None:
