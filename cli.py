@@ -174,7 +174,7 @@ def cmd_claim(args):
            "measured": res.measured, "spread": res.spread, "unit": res.unit,
            "definition": res.definition, "verdict": res.verdict, "detail": res.detail}
     if args.json:
-        print(json.dumps(_jsonable(rec), indent=1))
+        print(json.dumps(_jsonable(rec), indent=1, ensure_ascii=False))
     else:
         print(f"{claim.id}: {res.summary or res.verdict}\n  description: {claim.description}\n"
               f"  thesis:     {claim.thesis}\n"
