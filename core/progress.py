@@ -21,6 +21,8 @@ import time
 
 PLAIN_EVERY = 8.0  # seconds between plain progress lines
 _last_output = [time.perf_counter()]  # when anything was last written (log line or progress)
+_active: list = []  # the progress displays now shown, innermost last (only it beats)
+_lock = threading.Lock()
 
 
 def _mode() -> str:
@@ -39,7 +41,8 @@ def write(msg: str) -> None:
         from tqdm import tqdm
         tqdm.write(msg, file=sys.stderr)
     else:
-        print(msg, file=sys.stderr, flush=True)
+        with _lock:  # not in the middle of a heartbeat line
+            print(msg, file=sys.stderr, flush=True)
     _last_output[0] = time.perf_counter()
 
 
@@ -85,8 +88,9 @@ class _Plain:
         if self.printed:
             el = time.perf_counter() - self.t0
             what = f"{self.n} {self.unit} " if self.n else ""
-            print(f"[{self.desc}] done: {what}in {_clock(el)}", file=sys.stderr, flush=True)
-            _last_output[0] = time.perf_counter()
+            with _lock:
+                print(f"[{self.desc}] done: {what}in {_clock(el)}", file=sys.stderr, flush=True)
+                _last_output[0] = time.perf_counter()
 
 
 class Progress:
@@ -104,6 +108,8 @@ class Progress:
             self.bar = _Plain(total, desc, unit)
         self._stop = threading.Event()
         self._thread = None
+        with _lock:
+            _active.append(self)
         if self.mode != "off":
             self._thread = threading.Thread(target=self._heartbeat, daemon=True)
             self._thread.start()
@@ -119,8 +125,10 @@ class Progress:
                 if self.mode == "bar" and now - last >= 1.0:
                     last = now
                     self.bar.refresh()
-                elif self.mode == "plain" and now - _last_output[0] >= PLAIN_EVERY:
-                    self.bar.beat()
+                elif self.mode == "plain":
+                    with _lock:  # one line at a time, from the innermost stage only
+                        if _active and _active[-1] is self and now - _last_output[0] >= PLAIN_EVERY:
+                            self.bar.beat()
             except Exception:  # a closed stream must not kill the work
                 return
 
@@ -138,6 +146,10 @@ class Progress:
             self.close()
 
     def close(self):
+        with _lock:
+            if self not in _active:  # already closed
+                return
+            _active.remove(self)
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=1)
