@@ -185,11 +185,16 @@ def _pivot(df: pd.DataFrame, value: str, methods: list[str], scenes: list[str]) 
 
 
 def _call_section(mod, img_dir, quick, claim_results, log, df):
+    """``mod.build`` by keyword (img_dir, quick, claim_results, log and, if it asks for it,
+    records_df); a build whose parameters are named otherwise gets the four positionally."""
     params = inspect.signature(mod.build).parameters
-    kwargs = {"img_dir": img_dir, "quick": quick, "claim_results": claim_results, "log": log}
-    if "records_df" in params:
-        kwargs["records_df"] = df
-    return mod.build(**{k: v for k, v in kwargs.items() if k in params})
+    kwargs = {"img_dir": img_dir, "quick": quick, "claim_results": claim_results, "log": log,
+              "records_df": df}
+    required = [n for n, p in params.items() if p.default is inspect.Parameter.empty
+                and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    if all(n in kwargs for n in required):
+        return mod.build(**{k: v for k, v in kwargs.items() if k in params})
+    return mod.build(img_dir, quick, claim_results, log)
 
 
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
