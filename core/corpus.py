@@ -13,6 +13,12 @@ Scenes and what they exercise:
   Blinn materials (chapter 2).
 - ``near``: a long cylinder receding from the camera, depth ratio >= 4 within its side
   triangles (perspective-correct interpolation, chapter 4).
+- Textured (chapter 4; ``provides`` ``texture``), each with a ``nearest`` and a ``bilinear``
+  version: ``checker-plane[-bilinear]`` (a ground plane of two triangles receding to a depth
+  ratio >= 20, a checkerboard: the classic case where affine mapping breaks),
+  ``textured-cube[-nearest]`` (a cube seen from close by, large faces at grazing angles, the
+  photo-like ``pattern`` texture), ``textured-sphere[-nearest]`` (a latitude-longitude sphere
+  with the ``pattern`` texture).
 """
 from __future__ import annotations
 
@@ -114,7 +120,53 @@ def _build() -> dict[str, SceneSpec]:
                              {"translate": (0.0, 0.0, -5.0)}),),
         lights=(Light("point", (0.8, 1.5, -2.0), (5.0, 5.0, 5.0)),),
         camera=Camera((0.0, 0.9, 0.0), (0.0, 0.2, -5.0), (0.0, 1.0, 0.0), 60.0)))
+    scenes += _textured()
     return {s.name: s for s in scenes}
+
+
+def _textured() -> list[SceneSpec]:
+    def both(spec: SceneSpec, other_name: str, other_filter: str) -> list[SceneSpec]:
+        obj = spec.objects[0]
+        tex = dict(obj.texture, filter=other_filter)
+        other = dataclasses.replace(
+            spec, name=other_name, objects=(dataclasses.replace(obj, texture=tex),),
+            description=spec.description.replace(obj.texture["filter"], other_filter))
+        return [spec, other]
+
+    plane = SceneSpec(
+        name="checker-plane", description="ground plane of 2 triangles receding to depth ratio"
+                                          " > 20, 8x8 checker tiled 4x4, nearest, Phong n=20",
+        objects=(SceneObject({"kind": "plane", "width": 6.0, "depth": 30.0, "uv_scale": 4.0},
+                             Material("phong", ka=0.25, kd=(1.0, 1.0, 1.0), ks=0.15, n=20),
+                             {"translate": (0.0, 0.0, -0.4)},
+                             texture={"source": "checker", "size": 512, "checks": 8,
+                                      "filter": "nearest", "wrap": "repeat"}),),
+        lights=(Light("point", (0.5, 2.5, -3.0), (14.0, 14.0, 14.0)),),
+        camera=Camera((0.0, 0.7, 0.0), (0.0, 0.25, -6.0), (0.0, 1.0, 0.0), 60.0))
+    cube = SceneSpec(
+        name="textured-cube", description="cube seen from close by (large faces at grazing"
+                                          " angles), photo-like pattern, bilinear, Blinn n=30",
+        objects=(SceneObject({"kind": "box", "size": 1.6},
+                             Material("blinn", ka=0.2, kd=(1.0, 1.0, 1.0), ks=0.2, n=30),
+                             {"rotate_deg": (-25.0, 50.0, 0.0)},
+                             texture={"source": "pattern", "size": 256, "seed": 3,
+                                      "filter": "bilinear", "wrap": "repeat"}),),
+        lights=(Light("point", (1.5, 2.5, 3.0), (16.0, 16.0, 16.0)),
+                Light("directional", (-1.0, -0.2, -0.6), (0.4, 0.4, 0.4))),
+        camera=Camera((0.0, 0.0, 2.2), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 75.0))
+    sphere = SceneSpec(
+        name="textured-sphere", description="latitude-longitude sphere 16x32, photo-like"
+                                            " pattern tiled 2x, bilinear, Phong n=30",
+        objects=(SceneObject({"kind": "uvsphere", "rings": 16, "segments": 32, "uv_scale": 2.0},
+                             Material("phong", ka=0.2, kd=(1.0, 1.0, 1.0), ks=0.3, n=30),
+                             {"rotate_deg": (20.0, -30.0, 0.0)},
+                             texture={"source": "pattern", "size": 256, "seed": 5,
+                                      "filter": "bilinear", "wrap": "repeat"}),),
+        lights=(Light("point", (2.5, 3.0, 3.5), (28.0, 28.0, 28.0)),),
+        camera=Camera((0.0, 0.0, 3.2), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 45.0))
+    return (both(plane, "checker-plane-bilinear", "bilinear")
+            + both(cube, "textured-cube-nearest", "nearest")
+            + both(sphere, "textured-sphere-nearest", "nearest"))
 
 
 CORPUS: dict[str, SceneSpec] = _build()

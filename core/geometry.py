@@ -14,6 +14,8 @@ import numpy as np
 import trimesh
 
 from shadebench.core.scenes import SceneError, SceneObject
+from shadebench.core.textures import TextureError, check_uvs
+from shadebench.core.uv_meshes import RECIPES as UV_RECIPES
 
 
 @dataclass(frozen=True)
@@ -21,6 +23,7 @@ class Mesh:
     vertices: np.ndarray  # (V, 3) float64 holding float32 values
     faces: np.ndarray     # (F, 3) int64, counter-clockwise seen from outside
     normals: np.ndarray   # (V, 3) unit vertex normals
+    uvs: np.ndarray | None = None  # (V, 2) texture coordinates (core.uv_meshes), or None
 
     @property
     def triangle_count(self) -> int:
@@ -113,11 +116,17 @@ def _mesh_file(g):
     normals = tm.vertex_normals
     if not np.all(np.isfinite(normals)):
         raise SceneError(f"mesh file {path}: vertex normals contain NaN or infinity")
-    return tm.vertices, tm.faces, normals
+    uv = getattr(tm.visual, "uv", None)
+    if uv is not None:
+        try:
+            uv = check_uvs(uv, len(tm.vertices), f"mesh file {path}: texture coordinates")
+        except TextureError as e:
+            raise SceneError(str(e)) from None
+    return tm.vertices, tm.faces, normals, uv
 
 
 RECIPES = {"icosphere": _icosphere, "torus": _torus, "cylinder": _cylinder,
-           "bumpy": _bumpy, "mesh": _mesh_file}
+           "bumpy": _bumpy, "mesh": _mesh_file, **UV_RECIPES}
 
 
 def _rotation(deg) -> np.ndarray:
@@ -134,7 +143,11 @@ def build_mesh(obj: SceneObject) -> Mesh:
     kind = obj.geometry.get("kind")
     if kind not in RECIPES:
         raise SceneError(f"geometry kind {kind!r} unknown; known: {sorted(RECIPES)}")
-    v, f, n = RECIPES[kind](obj.geometry)
+    v, f, n, *uv = RECIPES[kind](obj.geometry)
+    uv = uv[0] if uv else None
+    if getattr(obj, "texture", None) is not None and uv is None:
+        raise SceneError(f"texture: geometry kind {kind!r} has no texture coordinates"
+                         f" (use one of {sorted(UV_RECIPES)} or a mesh file with uvs)")
     tf = obj.transform
     s = np.broadcast_to(np.asarray(tf.get("scale", 1.0), dtype=float), (3,))
     if np.any(s == 0):
@@ -147,7 +160,8 @@ def build_mesh(obj: SceneObject) -> Mesh:
         f = f[:, ::-1]
     return Mesh(vertices=v.astype(np.float32).astype(np.float64),
                 faces=np.ascontiguousarray(f, dtype=np.int64),
-                normals=n.astype(np.float32).astype(np.float64))
+                normals=n.astype(np.float32).astype(np.float64),
+                uvs=None if uv is None else np.asarray(uv, np.float32).astype(np.float64))
 
 
 def export_ply(mesh: Mesh, path: str | Path) -> None:

@@ -23,6 +23,8 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from shadebench.core.textures import TextureError, file_bytes, validate_texture
+
 
 NEAR_CLIP = 1e-2  # the camera near clip plane: Mitsuba's default near_clip; both renderers use it
 
@@ -111,6 +113,7 @@ class SceneObject:
     geometry: dict
     material: Material = field(default_factory=Material)
     transform: dict = field(default_factory=dict)
+    texture: dict | None = None  # see shadebench.core.textures; diffuse reflectance kd * T(u, v)
 
 
 @dataclass(frozen=True)
@@ -137,7 +140,9 @@ class SceneSpec:
             unknown = set(ob.transform) - {"scale", "rotate_deg", "translate"}
             if unknown:
                 raise SceneError(f"{w}.transform: unknown keys {sorted(unknown)}")
-            objs.append(dataclasses.replace(ob, material=ob.material.validate(f"{w}.material")))
+            tex = None if ob.texture is None else validate_texture(ob.texture, f"{w}.texture")
+            objs.append(dataclasses.replace(ob, material=ob.material.validate(f"{w}.material"),
+                                            texture=tex))
         object.__setattr__(self, "objects", tuple(objs))
         object.__setattr__(self, "lights", tuple(
             lt.validate(f"{where}.lights[{i}]") for i, lt in enumerate(self.lights)))
@@ -155,11 +160,17 @@ class SceneSpec:
         has = {"mesh"} | {ob.material.model for ob in self.objects}
         if any(ob.material.ks > 0 for ob in self.objects):
             has.add("specular")
+        if any(ob.texture is not None for ob in self.objects):
+            has.add("texture")
         return frozenset(has)
 
     # -- data ------------------------------------------------------------------------------
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        d = dataclasses.asdict(self)
+        for o in d["objects"]:  # untextured objects keep the hash they had before textures
+            if o.get("texture") is None:
+                o.pop("texture", None)
+        return d
 
     @property
     def hash(self) -> str:
@@ -172,6 +183,8 @@ class SceneSpec:
                     h.update(path.read_bytes())
                 except OSError as e:
                     raise SceneError(f"scene {self.name!r}: mesh file {path}: {e.strerror}") from None
+            if ob.texture is not None:
+                h.update(file_bytes(ob.texture, f"scene {self.name!r} texture"))
         return h.hexdigest()[:16]
 
     def with_resolution(self, width: int, height: int | None = None) -> "SceneSpec":
@@ -183,7 +196,8 @@ def spec_from_dict(data: dict, source: str = "<dict>") -> SceneSpec:
     try:
         objects = tuple(SceneObject(geometry=dict(o["geometry"]),
                                     material=Material(**o.get("material", {})),
-                                    transform=dict(o.get("transform", {})))
+                                    transform=dict(o.get("transform", {})),
+                                    texture=o.get("texture"))
                         for o in data["objects"])
         lights = tuple(Light(**lt) for lt in data["lights"])
         camera = Camera(**data.get("camera", {}))
@@ -191,7 +205,7 @@ def spec_from_dict(data: dict, source: str = "<dict>") -> SceneSpec:
                          objects=objects, lights=lights, camera=camera,
                          ambient=tuple(data.get("ambient", (1.0, 1.0, 1.0))),
                          resolution=tuple(data.get("resolution", (512, 512))))
-    except SceneError as e:
+    except (SceneError, TextureError) as e:
         raise SceneError(f"{source}: {e}") from None
     except (KeyError, TypeError) as e:
         raise SceneError(f"{source}: malformed scene spec ({type(e).__name__}: {e})") from None
@@ -210,4 +224,7 @@ def load_spec_file(path: str | Path) -> SceneSpec:
         g = o.get("geometry", {})
         if g.get("kind") == "mesh" and "path" in g and not Path(g["path"]).is_absolute():
             g["path"] = str((path.parent / g["path"]).resolve())
+        t = o.get("texture")
+        if isinstance(t, dict) and "path" in t and not Path(str(t["path"])).is_absolute():
+            t["path"] = str((path.parent / str(t["path"])).resolve())
     return spec_from_dict(data, source=str(path))

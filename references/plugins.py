@@ -9,6 +9,8 @@ foreshortening, as Mitsuba's ``eval`` does::
 
 with no 1/pi: the radiance toward the viewer is then ``E_l * eval`` per light, exactly the
 rasteriser's sum. ``eval_diffuse_reflectance`` returns the *ambient* reflectance ``ka kd``.
+A textured material (property ``kd``: a texture, e.g. ``bitmap``) uses ``kd * kd.eval(si)``
+in place of ``kd`` in both.
 
 Integrator ``shadebench_local``: Mitsuba's ``direct`` integrator reduced to what a local
 shading model means: at the primary hit, ``ka kd A`` plus, for every delta light
@@ -39,6 +41,8 @@ def register(mi):
             mi.BSDF.__init__(self, props)
             self.ka = props.get("ka", 0.1)
             self.kd = mi.Color3f(props.get("kd_r", 0.5), props.get("kd_g", 0.5), props.get("kd_b", 0.5))
+            # a textured material: kd(uv) = kd * T(uv), T a bitmap texture (chapter 4)
+            self.kd_texture = props["kd"] if props.has_property("kd") else None
             self.ks = props.get("ks", 0.5)
             self.n = props.get("n", 30.0)
             if not self.n > 0:
@@ -53,16 +57,21 @@ def register(mi):
                 return h.z / dr.norm(h)
             return 2.0 * wo.z * wi.z - dr.dot(wo, wi)
 
+        def diffuse(self, si, active):
+            if self.kd_texture is None:
+                return self.kd
+            return self.kd * self.kd_texture.eval(si, active)
+
         def eval(self, ctx, si, wo, active=True):
             cos_l = mi.Frame3f.cos_theta(wo)
             s = self.specular_cosine(si.wi, wo)
             s = dr.select(s > 0, s, 0.0)
             spec = dr.select(s > 0, self.ks * dr.power(s, self.n), 0.0)
-            value = self.kd * cos_l + spec
+            value = self.diffuse(si, active) * cos_l + spec
             return dr.select(active & (cos_l > 0), value, 0.0)
 
         def eval_diffuse_reflectance(self, si, active=True):
-            return self.kd * self.ka
+            return self.diffuse(si, active) * self.ka
 
         def sample(self, ctx, si, sample1, sample2, active=True):
             return dr.zeros(mi.BSDFSample3f), mi.Color3f(0.0)  # never sampled: lights are deltas

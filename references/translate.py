@@ -1,6 +1,7 @@
 """Translate a scene spec into a Mitsuba 3 scene: the same triangle meshes and vertex
 normals (float32, world space), the same camera (``perspective``, ``fov_axis='x'``, the
-rasteriser's near clip), the same lights, the shadebench BSDFs and local integrator; the
+rasteriser's near clip), the same lights, the shadebench BSDFs and local integrator (a textured object: its
+``vertex_texcoords`` and a ``bitmap`` texture as the BSDF's ``kd``); the
 ``stratified`` sampler without jitter and a ``box`` filter put the ``spp = k^2`` samples on a
 regular sub-pixel grid (``spp = 1``: the pixel centre)."""
 from __future__ import annotations
@@ -10,20 +11,36 @@ import math
 import numpy as np
 
 from shadebench.core.scenes import NEAR_CLIP
+from shadebench.core.textures import texture_array
 
 
-def _mesh(mi, name, mesh, material):
+def _mesh(mi, name, mesh, material, texture=None):
     props = mi.Properties()
-    props["bsdf"] = mi.load_dict({
-        "type": f"shadebench_{material.model}", "ka": material.ka, "ks": material.ks,
-        "n": material.n, "kd_r": material.kd[0], "kd_g": material.kd[1], "kd_b": material.kd[2]})
-    m = mi.Mesh(name, len(mesh.vertices), len(mesh.faces), props=props, has_vertex_normals=True)
+    bsdf = {"type": f"shadebench_{material.model}", "ka": material.ka, "ks": material.ks,
+            "n": material.n, "kd_r": material.kd[0], "kd_g": material.kd[1],
+            "kd_b": material.kd[2]}
+    if texture is not None:
+        bsdf["kd"] = bitmap_texture(mi, texture)
+    props["bsdf"] = mi.load_dict(bsdf)
+    textured = texture is not None
+    m = mi.Mesh(name, len(mesh.vertices), len(mesh.faces), props=props, has_vertex_normals=True,
+                has_vertex_texcoords=textured)
     params = mi.traverse(m)
     params["vertex_positions"] = np.ravel(mesh.vertices).astype(np.float32)
     params["faces"] = np.ravel(mesh.faces).astype(np.uint32)
     params["vertex_normals"] = np.ravel(mesh.normals).astype(np.float32)
+    if textured:
+        params["vertex_texcoords"] = np.ravel(mesh.uvs).astype(np.float32)
     params.update()
     return m
+
+
+def bitmap_texture(mi, texture: dict) -> dict:
+    """Mitsuba's ``bitmap`` texture of the same texels (row 0 at ``v = 0``, as
+    :mod:`shadebench.core.textures`), ``raw`` (linear, no colour conversion), the same filter
+    and wrap mode."""
+    return {"type": "bitmap", "data": mi.TensorXf(texture_array(texture)), "raw": True,
+            "filter_type": texture["filter"], "wrap_mode": texture["wrap"]}
 
 
 def scene_dict(mi, spec, meshes, spp: int = 1) -> dict:
@@ -47,7 +64,7 @@ def scene_dict(mi, spec, meshes, spp: int = 1) -> dict:
         },
     }
     for i, (obj, mesh) in enumerate(zip(spec.objects, meshes)):
-        d[f"object_{i}"] = _mesh(mi, f"object_{i}", mesh, obj.material)
+        d[f"object_{i}"] = _mesh(mi, f"object_{i}", mesh, obj.material, obj.texture)
     for i, lt in enumerate(spec.lights):
         rgb = {"type": "rgb", "value": list(lt.intensity)}
         if lt.kind == "point":

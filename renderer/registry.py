@@ -54,6 +54,8 @@ class MethodInfo:
     def applicable(self, spec) -> str | None:
         """None if ``spec`` provides what the method needs, else the reason to skip the pair."""
         missing = sorted(set(self.needs) - set(spec.provides))
+        if not missing and "texture" in spec.provides and "texture" not in self.needs:
+            return f"ignores textures; scene {spec.name!r} is textured"  # it would shade kd alone
         return f"needs {', '.join(missing)}; scene {spec.name!r} has none" if missing else None
 
     @property

@@ -15,6 +15,7 @@ import numpy as np
 from shadebench.renderer.camera import View
 from shadebench.renderer.clipping import clip_near, front_facing
 from shadebench.renderer.raster import Raster, rasterise
+from shadebench.renderer.texture_sampling import TextureTable, mesh_uvs
 
 MODEL_CODES = {"phong": 0, "blinn": 1}
 LIGHT_CODES = {"point": 0, "directional": 1}
@@ -35,6 +36,8 @@ class SceneArrays:
     light_rgb: np.ndarray   # (L, 3)
     ambient: np.ndarray     # (3,)
     view: View
+    uvs: np.ndarray | None = None  # (T, 3, 2) per-corner texture coordinates (chapter 4)
+    textures: object = None        # renderer.texture_sampling.TextureTable or None
 
     @property
     def eye(self) -> np.ndarray:
@@ -60,7 +63,8 @@ class SceneArrays:
             light_kind=np.array([LIGHT_CODES[lt.kind] for lt in spec.lights], dtype=np.int64),
             light_vec=np.array(vec), light_rgb=np.array([lt.intensity for lt in spec.lights]),
             ambient=np.asarray(spec.ambient, float),
-            view=View.from_camera(spec.camera, *spec.resolution))
+            view=View.from_camera(spec.camera, *spec.resolution),
+            uvs=mesh_uvs(meshes), textures=TextureTable.from_spec(spec))
 
 
 def prepare_raster(scene: SceneArrays) -> Raster:
