@@ -42,7 +42,7 @@ def register(mi):
             self.ka = props.get("ka", 0.1)
             self.kd = mi.Color3f(props.get("kd_r", 0.5), props.get("kd_g", 0.5), props.get("kd_b", 0.5))
             # a textured material: kd(uv) = kd * T(uv), T a bitmap texture (chapter 4)
-            self.kd_texture = props["kd"] if props.has_property("kd") else None
+            self.kd_texture = props["kd"] if "kd" in props else None
             self.ks = props.get("ks", 0.5)
             self.n = props.get("n", 30.0)
             if not self.n > 0:

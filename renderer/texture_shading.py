@@ -24,7 +24,7 @@ along a span. With the screen-linear planes of ``W = 1/w`` (``w``: camera depth)
   roles of ``x`` and ``y`` swap). On such a line ``R = 1/W`` is computed once, and
   ``u_{x+1} = u_x + R (A_U + B_U k)`` (the thesis's ``X_{T,v+1} = X_{T,v} + R (a_v + b_v k)``).
   The line through ``y = eta + k x`` visits pixel row ``floor(eta + k x_c)`` of column
-  ``x``; ``fixed = True`` phases all lines alike (``eta = j``, integer ``j``) and walks the
+  ``x``; ``fixed = True`` phases all lines alike (``eta = j + 1/2``, integer ``j``) and walks the
   triangle's bounding rectangle, so every pixel is visited exactly once; ``fixed = False``
   starts one line at the first pixel of every span (each with its own phase), which leaves
   holes and visits some pixels twice. The texture is sampled on the line, up to half a
@@ -386,7 +386,7 @@ def constant_z_kernel(out, lit, ops, visits, uvs, planes, inv_w, positions, norm
             n_lines = span_start[t + 1] - span_start[t]
         for li in range(n_lines):
             if fixed:
-                eta = float(j0 + li)
+                eta = j0 + li + 0.5  # one phase for all lines: through pixel centres when k = 0
                 start = m0
             else:
                 ks = span_start[t] + li

@@ -17,6 +17,9 @@ def test_method_conforms(method, scene, prepared):
     from shadebench.evaluation.metrics import score_image
     from shadebench.references.render import render_reference
     prep = prepared[scene]
+    skip = methods()[method].applicable(prep.spec)
+    if skip:
+        pytest.skip(skip)
     a = render_method(method, prep, fill=-1.0)  # -1: a sentinel no method writes
     b = render_method(method, prep, fill=-1.0)
     covered = prep.raster.ids >= 0
