@@ -1,11 +1,14 @@
 """Texture-mapping span kernels (thesis chapter 4, ``P4``, ``P5`` and their baselines).
 
-Every kernel shades a visible pixel with per-pixel Phong/Blinn lighting (the exact,
-perspective-correct normal and position, as ``renderer.shading``'s ``phong_kernel``) whose
-diffuse reflectance is ``kd * T(u, v)`` (``lit = False``: the texture alone, ``kd T``, the
-"texturing" venue of the speed claims). The kernels differ only in how ``(u, v)`` is found
-along a span. With the screen-linear planes of ``W = 1/w`` (``w``: camera depth),
-``U = u/w`` and ``V = v/w`` (per triangle: ``dW, dU, dV`` per pixel step):
+A texture method is two passes: its own kernel finds the texture coordinates of every
+visible pixel of each triangle (into ``uvbuf``, ``(H, W, 2)``), and the shared
+``shade_uv_kernel`` shades them: per-pixel Phong/Blinn lighting (the exact perspective-
+correct normal and position, as ``renderer.shading``'s ``phong_kernel``) with the diffuse
+reflectance ``kd * T(u, v)`` (``lit = False``: ``kd T`` alone, the texturing venue). (One
+fused kernel with a per-pixel shading helper of ~25 array arguments ran 4x slower: Numba's
+reference counting of the arrays at every inlined call.) The kernels differ only in how
+``(u, v)`` is found along a span. With the screen-linear planes of ``W = 1/w`` (``w``:
+camera depth), ``U = u/w`` and ``V = v/w`` (per triangle: ``dW, dU, dV`` per pixel step):
 
 - ``perspective_kernel`` (exact): ``q = 1/W``, ``u = U q``, ``v = V q`` (1 division);
 - ``heckbert_kernel``: Heckbert's incremental rational form ``u = U/W``, ``v = V/W`` with
@@ -77,65 +80,82 @@ def _sub(ops, phase, a, b):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def shade_textured(out, x, y, t, u, v, lit, planes, inv_w, positions, normals, material,
-                   mat_model, mat_ka, mat_kd, mat_ks, mat_n, light_kind, light_vec, light_rgb,
-                   ambient, eye, texels, mat_tex, tex_h, tex_w, tex_filt, tex_wrap):
-    """Write ``out[y, x]``: ``kd T(u, v)`` (``lit`` False) or the lit model with
+def shade_uv_kernel(out, uvbuf, lit, ids, planes, inv_w, positions, normals, material,
+                    mat_model, mat_ka, mat_kd, mat_ks, mat_n, light_kind, light_vec, light_rgb,
+                    ambient, eye, texels, mat_tex, tex_h, tex_w, tex_filt, tex_wrap):
+    """The pass every texture method shares: for every visible pixel whose ``uvbuf`` a
+    method wrote (not NaN), ``out[y, x] = kd T(u, v)`` (``lit`` False) or the lit model with
     reflectance ``kd T(u, v)`` and the exact perspective-correct normal and position."""
-    m = material[t]
-    k = mat_tex[m]
-    if k >= 0:
-        tr, tg, tb = sample_texture(texels, k, tex_h[k], tex_w[k], tex_filt[k], tex_wrap[k], u, v)
-    else:
-        tr, tg, tb = 1.0, 1.0, 1.0
-    kr, kg, kb = mat_kd[m, 0] * tr, mat_kd[m, 1] * tg, mat_kd[m, 2] * tb
-    if not lit:
-        out[y, x, 0], out[y, x, 1], out[y, x, 2] = kr, kg, kb
-        return
-    xc, yc = x + 0.5, y + 0.5
-    l0 = planes[t, 0, 0] * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
-    l1 = planes[t, 1, 0] * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
-    l2 = planes[t, 2, 0] * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
-    b0, b1, b2 = l0 * inv_w[t, 0], l1 * inv_w[t, 1], l2 * inv_w[t, 2]
-    s = 1.0 / (b0 + b1 + b2)
-    b0, b1, b2 = b0 * s, b1 * s, b2 * s
-    px = b0 * positions[t, 0, 0] + b1 * positions[t, 1, 0] + b2 * positions[t, 2, 0]
-    py = b0 * positions[t, 0, 1] + b1 * positions[t, 1, 1] + b2 * positions[t, 2, 1]
-    pz = b0 * positions[t, 0, 2] + b1 * positions[t, 1, 2] + b2 * positions[t, 2, 2]
-    nx = b0 * normals[t, 0, 0] + b1 * normals[t, 1, 0] + b2 * normals[t, 2, 0]
-    ny = b0 * normals[t, 0, 1] + b1 * normals[t, 1, 1] + b2 * normals[t, 2, 1]
-    nz = b0 * normals[t, 0, 2] + b1 * normals[t, 1, 2] + b2 * normals[t, 2, 2]
-    inv = 1.0 / math.sqrt(nx * nx + ny * ny + nz * nz)
-    nx, ny, nz = nx * inv, ny * inv, nz * inv
-    vx, vy, vz = eye[0] - px, eye[1] - py, eye[2] - pz
-    inv = 1.0 / math.sqrt(vx * vx + vy * vy + vz * vz)
-    vx, vy, vz = vx * inv, vy * inv, vz * inv
-    ka, ks, blinn, n = mat_ka[m], mat_ks[m], mat_model[m] == 1, mat_n[m]
-    r, g, b = ka * kr * ambient[0], ka * kg * ambient[1], ka * kb * ambient[2]
-    for li in range(light_kind.shape[0]):
-        if light_kind[li] == 0:
-            lx, ly, lz = light_vec[li, 0] - px, light_vec[li, 1] - py, light_vec[li, 2] - pz
-            d2 = lx * lx + ly * ly + lz * lz
-            inv = 1.0 / math.sqrt(d2)
-            lx, ly, lz = lx * inv, ly * inv, lz * inv
-            att = 1.0 / d2
-        else:
-            lx, ly, lz = light_vec[li, 0], light_vec[li, 1], light_vec[li, 2]
-            att = 1.0
-        ndl = nx * lx + ny * ly + nz * lz
-        if ndl <= 0.0:
-            continue
-        if blinn:
-            hx, hy, hz = lx + vx, ly + vy, lz + vz
-            hn = math.sqrt(hx * hx + hy * hy + hz * hz)
-            sc = (nx * hx + ny * hy + nz * hz) / hn if hn > 0.0 else 0.0
-        else:
-            sc = 2.0 * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
-        spec = ks * sc ** n if sc > 0.0 else 0.0
-        r += att * light_rgb[li, 0] * (kr * ndl + spec)
-        g += att * light_rgb[li, 1] * (kg * ndl + spec)
-        b += att * light_rgb[li, 2] * (kb * ndl + spec)
-    out[y, x, 0], out[y, x, 1], out[y, x, 2] = r, g, b
+    height, width = ids.shape
+    for y in range(height):
+        for x in range(width):
+            t = ids[y, x]
+            if t < 0:
+                continue
+            u, v = uvbuf[y, x, 0], uvbuf[y, x, 1]
+            if u != u or v != v:  # no line reached the pixel (tex-constant-z without the fix)
+                continue
+            m = material[t]
+            k = mat_tex[m]
+            if k >= 0:
+                tr, tg, tb = sample_texture(texels, k, tex_h[k], tex_w[k], tex_filt[k],
+                                            tex_wrap[k], u, v)
+            else:
+                tr, tg, tb = 1.0, 1.0, 1.0
+            kr, kg, kb = mat_kd[m, 0] * tr, mat_kd[m, 1] * tg, mat_kd[m, 2] * tb
+            if not lit:
+                out[y, x, 0] = kr
+                out[y, x, 1] = kg
+                out[y, x, 2] = kb
+                continue
+            xc, yc = x + 0.5, y + 0.5
+            l0 = planes[t, 0, 0] * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
+            l1 = planes[t, 1, 0] * xc + planes[t, 1, 1] * yc + planes[t, 1, 2]
+            l2 = planes[t, 2, 0] * xc + planes[t, 2, 1] * yc + planes[t, 2, 2]
+            b0, b1, b2 = l0 * inv_w[t, 0], l1 * inv_w[t, 1], l2 * inv_w[t, 2]
+            s = 1.0 / (b0 + b1 + b2)
+            b0, b1, b2 = b0 * s, b1 * s, b2 * s
+            px = b0 * positions[t, 0, 0] + b1 * positions[t, 1, 0] + b2 * positions[t, 2, 0]
+            py = b0 * positions[t, 0, 1] + b1 * positions[t, 1, 1] + b2 * positions[t, 2, 1]
+            pz = b0 * positions[t, 0, 2] + b1 * positions[t, 1, 2] + b2 * positions[t, 2, 2]
+            nx = b0 * normals[t, 0, 0] + b1 * normals[t, 1, 0] + b2 * normals[t, 2, 0]
+            ny = b0 * normals[t, 0, 1] + b1 * normals[t, 1, 1] + b2 * normals[t, 2, 1]
+            nz = b0 * normals[t, 0, 2] + b1 * normals[t, 1, 2] + b2 * normals[t, 2, 2]
+            inv = 1.0 / math.sqrt(nx * nx + ny * ny + nz * nz)
+            nx, ny, nz = nx * inv, ny * inv, nz * inv
+            vx, vy, vz = eye[0] - px, eye[1] - py, eye[2] - pz
+            inv = 1.0 / math.sqrt(vx * vx + vy * vy + vz * vz)
+            vx, vy, vz = vx * inv, vy * inv, vz * inv
+            ka, ks, blinn, n = mat_ka[m], mat_ks[m], mat_model[m] == 1, mat_n[m]
+            r, g, b = ka * kr * ambient[0], ka * kg * ambient[1], ka * kb * ambient[2]
+            for li in range(light_kind.shape[0]):
+                if light_kind[li] == 0:
+                    lx = light_vec[li, 0] - px
+                    ly = light_vec[li, 1] - py
+                    lz = light_vec[li, 2] - pz
+                    d2 = lx * lx + ly * ly + lz * lz
+                    inv = 1.0 / math.sqrt(d2)
+                    lx, ly, lz = lx * inv, ly * inv, lz * inv
+                    att = 1.0 / d2
+                else:
+                    lx, ly, lz = light_vec[li, 0], light_vec[li, 1], light_vec[li, 2]
+                    att = 1.0
+                ndl = nx * lx + ny * ly + nz * lz
+                if ndl <= 0.0:
+                    continue
+                if blinn:
+                    hx, hy, hz = lx + vx, ly + vy, lz + vz
+                    hn = math.sqrt(hx * hx + hy * hy + hz * hz)
+                    sc = (nx * hx + ny * hy + nz * hz) / hn if hn > 0.0 else 0.0
+                else:
+                    sc = 2.0 * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
+                spec = ks * sc ** n if sc > 0.0 else 0.0
+                r += att * light_rgb[li, 0] * (kr * ndl + spec)
+                g += att * light_rgb[li, 1] * (kg * ndl + spec)
+                b += att * light_rgb[li, 2] * (kb * ndl + spec)
+            out[y, x, 0] = r
+            out[y, x, 1] = g
+            out[y, x, 2] = b
 
 
 @numba.njit(cache=True, inline="always")
@@ -164,10 +184,8 @@ def _plane(ops, phase, a, b, c, xc, yc):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def perspective_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, material,
-                       span_start, span_y, span_x0, span_x1, ids, mat_model, mat_ka, mat_kd,
-                       mat_ks, mat_n, light_kind, light_vec, light_rgb, ambient, eye, texels,
-                       mat_tex, tex_h, tex_w, tex_filt, tex_wrap):
+def perspective_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, span_x1,
+                       ids):
     for t in range(span_start.shape[0] - 1):
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
         for k in range(span_start[t], span_start[t + 1]):
@@ -183,20 +201,15 @@ def perspective_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, ma
                 u = _mul(ops, 0, U, q)
                 v = _mul(ops, 0, V, q)
                 if ids[y, x] == t:
-                    shade_textured(out, x, y, t, u, v, lit, planes, inv_w, positions, normals,
-                                   material, mat_model, mat_ka, mat_kd, mat_ks, mat_n,
-                                   light_kind, light_vec, light_rgb, ambient, eye, texels,
-                                   mat_tex, tex_h, tex_w, tex_filt, tex_wrap)
+                    uvbuf[y, x, 0] = u
+                    uvbuf[y, x, 1] = v
                 W = _add(ops, 0, W, aw)
                 U = _add(ops, 0, U, au)
                 V = _add(ops, 0, V, av)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def heckbert_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, material,
-                    span_start, span_y, span_x0, span_x1, ids, mat_model, mat_ka, mat_kd,
-                    mat_ks, mat_n, light_kind, light_vec, light_rgb, ambient, eye, texels,
-                    mat_tex, tex_h, tex_w, tex_filt, tex_wrap):
+def heckbert_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, span_x1, ids):
     for t in range(span_start.shape[0] - 1):
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
         for k in range(span_start[t], span_start[t + 1]):
@@ -211,20 +224,15 @@ def heckbert_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, mater
                 u = _div(ops, 0, U, W)
                 v = _div(ops, 0, V, W)
                 if ids[y, x] == t:
-                    shade_textured(out, x, y, t, u, v, lit, planes, inv_w, positions, normals,
-                                   material, mat_model, mat_ka, mat_kd, mat_ks, mat_n,
-                                   light_kind, light_vec, light_rgb, ambient, eye, texels,
-                                   mat_tex, tex_h, tex_w, tex_filt, tex_wrap)
+                    uvbuf[y, x, 0] = u
+                    uvbuf[y, x, 1] = v
                 W = _add(ops, 0, W, aw)
                 U = _add(ops, 0, U, au)
                 V = _add(ops, 0, V, av)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def affine_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, material,
-                  span_start, span_y, span_x0, span_x1, ids, mat_model, mat_ka, mat_kd,
-                  mat_ks, mat_n, light_kind, light_vec, light_rgb, ambient, eye, texels,
-                  mat_tex, tex_h, tex_w, tex_filt, tex_wrap):
+def affine_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, span_x1, ids):
     for t in range(span_start.shape[0] - 1):
         # screen-linear u = sum_i lambda_i u_i: planes of u and v
         au = bu = cu = av = bv = cv = 0.0
@@ -244,19 +252,15 @@ def affine_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, materia
             v = _plane(ops, 1, av, bv, cv, xc, yc)
             for x in range(x0, x1 + 1):
                 if ids[y, x] == t:
-                    shade_textured(out, x, y, t, u, v, lit, planes, inv_w, positions, normals,
-                                   material, mat_model, mat_ka, mat_kd, mat_ks, mat_n,
-                                   light_kind, light_vec, light_rgb, ambient, eye, texels,
-                                   mat_tex, tex_h, tex_w, tex_filt, tex_wrap)
+                    uvbuf[y, x, 0] = u
+                    uvbuf[y, x, 1] = v
                 u = _add(ops, 0, u, au)
                 v = _add(ops, 0, v, av)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def subdivide_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, material,
-                     span_start, span_y, span_x0, span_x1, ids, mat_model, mat_ka, mat_kd,
-                     mat_ks, mat_n, light_kind, light_vec, light_rgb, ambient, eye, texels,
-                     mat_tex, tex_h, tex_w, tex_filt, tex_wrap, step):
+def subdivide_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, span_x1, ids,
+                     step):
     inv_step = 1.0 / step
     for t in range(span_start.shape[0] - 1):
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
@@ -294,10 +298,8 @@ def subdivide_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, mate
                 dv = _mul(ops, 0, _sub(ops, 0, ve, v), inv_n)
                 for x in range(xs, xs + n):
                     if ids[y, x] == t:
-                        shade_textured(out, x, y, t, u, v, lit, planes, inv_w, positions,
-                                       normals, material, mat_model, mat_ka, mat_kd, mat_ks,
-                                       mat_n, light_kind, light_vec, light_rgb, ambient, eye,
-                                       texels, mat_tex, tex_h, tex_w, tex_filt, tex_wrap)
+                        uvbuf[y, x, 0] = u
+                        uvbuf[y, x, 1] = v
                     u = _add(ops, 0, u, du)
                     v = _add(ops, 0, v, dv)
                 u, v = ue, ve  # the next piece starts exact
@@ -305,10 +307,8 @@ def subdivide_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, mate
 
 
 @numba.njit(cache=True, error_model="numpy")
-def cross_ratio_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, material,
-                       span_start, span_y, span_x0, span_x1, ids, mat_model, mat_ka, mat_kd,
-                       mat_ks, mat_n, light_kind, light_vec, light_rgb, ambient, eye, texels,
-                       mat_tex, tex_h, tex_w, tex_filt, tex_wrap):
+def cross_ratio_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, span_x1,
+                       ids):
     for t in range(span_start.shape[0] - 1):
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
         for k in range(span_start[t], span_start[t + 1]):
@@ -324,10 +324,8 @@ def cross_ratio_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, ma
             m = x1 - x0
             if m == 0:
                 if ids[y, x0] == t:
-                    shade_textured(out, x0, y, t, ua, va, lit, planes, inv_w, positions,
-                                   normals, material, mat_model, mat_ka, mat_kd, mat_ks, mat_n,
-                                   light_kind, light_vec, light_rgb, ambient, eye, texels,
-                                   mat_tex, tex_h, tex_w, tex_filt, tex_wrap)
+                    uvbuf[y, x0, 0] = ua
+                    uvbuf[y, x0, 1] = va
                 continue
             wb = _plane(ops, 1, aw, bw, cw, x1 + 0.5, yc)
             qb = _div(ops, 1, 1.0, wb)
@@ -341,19 +339,15 @@ def cross_ratio_kernel(out, lit, ops, uvs, planes, inv_w, positions, normals, ma
                 u = _add(ops, 0, ua, _mul(ops, 0, s, dU))
                 v = _add(ops, 0, va, _mul(ops, 0, s, dV))
                 if ids[y, x] == t:
-                    shade_textured(out, x, y, t, u, v, lit, planes, inv_w, positions, normals,
-                                   material, mat_model, mat_ka, mat_kd, mat_ks, mat_n,
-                                   light_kind, light_vec, light_rgb, ambient, eye, texels,
-                                   mat_tex, tex_h, tex_w, tex_filt, tex_wrap)
+                    uvbuf[y, x, 0] = u
+                    uvbuf[y, x, 1] = v
                 num = _add(ops, 0, num, wb)
                 den = _add(ops, 0, den, dden)
 
 
 @numba.njit(cache=True, error_model="numpy")
-def constant_z_kernel(out, lit, ops, visits, uvs, planes, inv_w, positions, normals, material,
-                      span_start, span_y, span_x0, span_x1, ids, mat_model, mat_ka, mat_kd,
-                      mat_ks, mat_n, light_kind, light_vec, light_rgb, ambient, eye, texels,
-                      mat_tex, tex_h, tex_w, tex_filt, tex_wrap, fixed, sx, sy):
+def constant_z_kernel(uvbuf, ops, visits, uvs, planes, inv_w, span_start, span_y, span_x0,
+                      span_x1, ids, fixed, sx, sy):
     """``visits[y, x]`` counts how often a line reached the visible pixel ``(x, y)`` of its
     triangle; ``ops[9]`` counts the lines (``U``)."""
     height, width = ids.shape
@@ -377,16 +371,22 @@ def constant_z_kernel(out, lit, ops, visits, uvs, planes, inv_w, positions, norm
         ku = _add(ops, 2, a_u, _mul(ops, 2, b_u, kk))  # A_U + B_U k
         kv = _add(ops, 2, a_v, _mul(ops, 2, b_v, kk))
         if fixed:
-            lo = min(kk * (m0 + 0.5), kk * (m1 + 0.5))
-            hi = max(kk * (m0 + 0.5), kk * (m1 + 0.5))
-            j0 = int(math.floor(n0 - hi)) - 1
-            j1 = int(math.ceil(n1 + 1 - lo)) + 1
+            # a line eta visits a pixel centre (mc, q + 1/2) of the triangle only if
+            # eta in (d_min - 1/2, d_max + 1/2], d = minor - k major over the triangle
+            dmin, dmax = math.inf, -math.inf
+            for i in range(3):
+                d = (sy[t, i] - kk * sx[t, i]) if along_x else (sx[t, i] - kk * sy[t, i])
+                dmin, dmax = min(dmin, d), max(dmax, d)
+            j0 = int(math.floor(dmin)) - 1
+            j1 = int(math.ceil(dmax)) + 1
             n_lines = j1 - j0 + 1
         else:
             n_lines = span_start[t + 1] - span_start[t]
         for li in range(n_lines):
             if fixed:
                 eta = j0 + li + 0.5  # one phase for all lines: through pixel centres when k = 0
+                if eta <= dmin - 0.5 or eta > dmax + 0.5:
+                    continue  # misses the triangle: no division spent on it
                 start = m0
             else:
                 ks = span_start[t] + li
@@ -424,10 +424,8 @@ def constant_z_kernel(out, lit, ops, visits, uvs, planes, inv_w, positions, norm
                     x, y = (p, q) if along_x else (q, p)
                     if ids[y, x] == t:
                         visits[y, x] += 1
-                        shade_textured(out, x, y, t, u, v, lit, planes, inv_w, positions,
-                                       normals, material, mat_model, mat_ka, mat_kd, mat_ks,
-                                       mat_n, light_kind, light_vec, light_rgb, ambient, eye,
-                                       texels, mat_tex, tex_h, tex_w, tex_filt, tex_wrap)
+                        uvbuf[y, x, 0] = u
+                        uvbuf[y, x, 1] = v
                 u = _add(ops, 0, u, du)
                 v = _add(ops, 0, v, dv)
                 minor = minor + kk  # the pixel walk (a DDA), not texture arithmetic

@@ -110,7 +110,7 @@ def _counts(scene_name, kernel, prepared, **extra):
     from shadebench.renderer.methods.texture import counting_module, run_kernel
     prep = prepared[scene_name]
     out = np.zeros((prep.raster.height, prep.raster.width, 3))
-    ops, visits = run_kernel(kernel, prep.scene, prep.raster, out, "none",
+    ops, visits, _ = run_kernel(kernel, prep.scene, prep.raster, out, "none",
                              module=counting_module(), extra=extra.get("extra", ()))
     r = prep.raster
     pixels = int(np.maximum(r.span_x1 - r.span_x0 + 1, 0).sum())

@@ -36,12 +36,12 @@ def _args(scene, raster):
     if tex is None or scene.uvs is None:
         raise ValueError("texture methods need a textured scene (SceneArrays.textures)")
     uvs = raster_uvs(scene, raster)
-    return ((uvs, raster.planes, raster.inv_w, raster.positions, raster.normals,
-             raster.material, raster.span_start, raster.span_y, raster.span_x0,
-             raster.span_x1, raster.ids),
-            (scene.mat_model, scene.mat_ka, scene.mat_kd, scene.mat_ks, scene.mat_n,
-             scene.light_kind, scene.light_vec, scene.light_rgb, scene.ambient, scene.eye,
-             tex.texels, tex.mat_tex, tex.height, tex.width, tex.filt, tex.wrap))
+    return ((uvs, raster.planes, raster.inv_w, raster.span_start, raster.span_y,
+             raster.span_x0, raster.span_x1, raster.ids),
+            (raster.ids, raster.planes, raster.inv_w, raster.positions, raster.normals,
+             raster.material, scene.mat_model, scene.mat_ka, scene.mat_kd, scene.mat_ks,
+             scene.mat_n, scene.light_kind, scene.light_vec, scene.light_rgb, scene.ambient,
+             scene.eye, tex.texels, tex.mat_tex, tex.height, tex.width, tex.filt, tex.wrap))
 
 
 def _lit(lighting: str) -> bool:
@@ -51,19 +51,24 @@ def _lit(lighting: str) -> bool:
 
 
 def run_kernel(name: str, scene, raster, out, lighting="phong", ops=None, module=None,
-               extra=(), visits=None):
-    """Run kernel ``name`` of ``module`` (default: the timed build); ``ops`` receives counts
-    when ``module`` is :func:`counting_module`."""
+               extra=(), visits=None, shade=True):
+    """The uv kernel ``name`` of ``module`` (default: the timed build) and, if ``shade``,
+    the shared shading pass. ``ops`` receives counts when ``module`` is
+    :func:`counting_module`. Returns ``(ops, visits, uvbuf)``."""
     mod = module or texture_shading
     ops = np.zeros(N_OPS, np.int64) if ops is None else ops
-    r, s = _args(scene, raster)
+    lit = _lit(lighting)
+    uv_args, shade_args = _args(scene, raster)
+    uvbuf = np.full((raster.height, raster.width, 2), np.nan)
     fn = getattr(mod, name)
     if name == "constant_z_kernel":
         visits = np.zeros((raster.height, raster.width), np.int32) if visits is None else visits
-        fn(out, _lit(lighting), ops, visits, *r, *s, *extra, raster.sx, raster.sy)
+        fn(uvbuf, ops, visits, *uv_args, *extra, raster.sx, raster.sy)
     else:
-        fn(out, _lit(lighting), ops, *r, *s, *extra)
-    return ops, visits
+        fn(uvbuf, ops, *uv_args, *extra)
+    if shade:
+        mod.shade_uv_kernel(out, uvbuf, lit, *shade_args)
+    return ops, visits, uvbuf
 
 
 @register_method("tex-perspective", thesis_ids=("P4",), family="texture", nmse_bound=1e-6,

@@ -1,0 +1,155 @@
+"""Chapter 4 claims: C-P1 (closed form of the screen-linear intensity error), C-P4 (cross-ratio
+texturing: half of Heckbert's divisions, 20 % faster), C-P5 (constant-depth lines remove
+``P - U`` divisions). Counts from the counting kernels, times from interleaved repeats
+(:mod:`evaluation.texture_analysis`)."""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from shadebench.evaluation.registry import ClaimResult, register_claim
+from shadebench.renderer import perspective_math as pm
+
+MU_GRID = np.geomspace(1 / 50, 50, 81)
+
+
+@register_claim("C-P1", thesis="max difference between screen-linear and perspective-correct"
+                " intensity along a span: (I_B - I_A) sqrt(mu)(sqrt(mu) - 1)^2/(sqrt(mu) - 1),"
+                " mu = z_B/z_A", description="P1: closed form of the linear-interpolation error")
+def claim_p1(quick=True, log=print) -> ClaimResult:
+    derived = pm.p1_max_difference(MU_GRID)
+    numeric = np.array([pm.p1_numerical_max(m)[0] for m in MU_GRID])
+    printed = pm.p1_printed(MU_GRID)
+    ok = np.abs(MU_GRID - 1) > 1e-9
+    err_derived = float(np.max(np.abs(derived - numeric)))
+    err_printed = float(np.nanmax(np.abs(printed[ok] - numeric[ok])))
+    at20 = float(pm.p1_max_difference(20.0))
+    verdict = "holds" if err_derived <= 1e-8 else "fails"
+    return ClaimResult(
+        measured={"derived_vs_numeric_max_abs": err_derived,
+                  "printed_vs_numeric_max_abs": err_printed,
+                  "max_difference_at_mu_20": at20},
+        spread=None, unit="|closed form - dense numerical max| per unit (I_B - I_A)",
+        definition=f"max over u in [0, 1] of u - s(u), s = u/(mu - u(mu - 1)), on 200 001"
+                   f" samples, for {len(MU_GRID)} mu in [1/50, 50]; derived closed form"
+                   " (sqrt(mu) - 1)/(sqrt(mu) + 1) at u* = sqrt(mu)/(sqrt(mu) + 1)",
+        verdict=verdict,
+        detail="A closed form in mu exists and is derived here; the printed form (garbled) equals"
+               f" sqrt(mu)(sqrt(mu) - 1) and is off by up to {err_printed:.3g} (it exceeds 1,"
+               " the whole intensity range, for mu > 2.62): recorded as a finding.",
+        headline=err_derived, headline_unit="max abs error of the derived closed form",
+        thesis_figure="closed form (printed, garbled)",
+        summary=f"derived (sqrt mu - 1)/(sqrt mu + 1) matches the numerical max to"
+                f" {err_derived:.1e}; printed form off by {err_printed:.3g}: {verdict}"
+                " (derived form), printed form fails")
+
+
+@functools.lru_cache(maxsize=4)
+def _counts(quick):
+    from shadebench.evaluation.texture_analysis import operation_table
+    return operation_table(quick)
+
+
+@functools.lru_cache(maxsize=4)
+def _times(quick):
+    from shadebench.evaluation.texture_analysis import texturing_benchmark
+    return texturing_benchmark(quick, repeats=7 if quick else 11)
+
+
+def counts(quick=True):
+    return _counts(bool(quick))
+
+
+def times(quick=True):
+    return _times(bool(quick))
+
+
+@register_claim("C-P4", thesis="cross-ratio texturing halves the divisions of Heckbert's method"
+                " and textures an average triangle 20% faster",
+                description="P4: cross-ratio recurrences vs Heckbert's incremental rational form")
+def claim_p4(quick=True, log=print) -> ClaimResult:
+    from shadebench.evaluation.texture_analysis import time_ratio
+    c = counts(quick)
+    t = times(quick)
+    div = c.groupby("method").div_total.sum()
+    pix = c.groupby("method").pixels.sum()
+    div_ratio = float(div["tex-cross-ratio"] / div["tex-heckbert"])
+    tex, tex_sp, tex_each = time_ratio(t, "tex-heckbert", "tex-cross-ratio", "texturing")
+    ren, ren_sp, _ = time_ratio(t, "tex-heckbert", "tex-cross-ratio", "render")
+    vs_persp, _, _ = time_ratio(t, "tex-perspective", "tex-cross-ratio", "texturing")
+    half = div_ratio <= 0.55
+    fast = tex >= 1.2
+    verdict = "holds" if half and fast else ("fails" if not half and not fast else "depends")
+    return ClaimResult(
+        measured={"division_ratio_cross_ratio_over_heckbert": div_ratio,
+                  "divisions_per_pixel": {m: float(div[m] / pix[m]) for m in
+                                          ("tex-heckbert", "tex-cross-ratio", "tex-perspective")},
+                  "speedup_texturing": tex, "speedup_render": ren,
+                  "speedup_texturing_per_scene": tex_each,
+                  "perspective_over_cross_ratio_texturing": vs_persp},
+        spread={"speedup_texturing_iqr": tex_sp, "speedup_render_iqr": ren_sp},
+        unit="counted divisions ratio; time ratio heckbert / cross-ratio",
+        definition="divisions counted by the counting kernels on the textured scenes"
+                   f" ({'128' if quick else '512'} px; per pixel, per span, per triangle);"
+                   " time: median of interleaved repeats per scene, median over"
+                   " checker-plane, textured-cube, textured-sphere; 'texturing' venue ="
+                   " kernel with lighting none, 'render' = lit shading pass. Half holds if"
+                   " ratio <= 0.55; faster holds if texturing speed-up >= 1.2.",
+        verdict=verdict,
+        detail=f"Heckbert's form as the thesis counts it divides twice per pixel (U/W, V/W);"
+               f" P4 once per pixel plus two per span (the end points' exact uv). Against the"
+               f" reciprocal-then-multiply form (tex-perspective, one division per pixel) P4"
+               f" saves nothing: time ratio perspective/cross-ratio {vs_persp:.2f}.",
+        headline=tex, headline_unit="x texturing speed-up (Heckbert / P4)",
+        headline_spread=tex_sp, thesis_figure="1/2 divisions, 1.2x",
+        summary=f"divisions {div_ratio:.2f} of Heckbert's, texturing {tex:.2f}x (render"
+                f" {ren:.2f}x) vs thesis 1/2 and 1.2x: {verdict}")
+
+
+@register_claim("C-P5", thesis="rasterising along lines of constant depth removes P - U divisions"
+                " for a triangle of P pixels and U lines",
+                description="P5: non-orthogonal rasterisation along lines of constant depth")
+def claim_p5(quick=True, log=print) -> ClaimResult:
+    from shadebench.evaluation.texture_analysis import time_ratio
+    c = counts(quick).set_index(["scene", "method"])
+    t = times(quick)
+    per = {}
+    for scene in c.index.get_level_values(0).unique():
+        p = c.loc[(scene, "tex-perspective")]
+        z = c.loc[(scene, "tex-constant-z")]
+        n = c.loc[(scene, "tex-constant-z[fixed=False]")]
+        removed = int(p.div_total - z.div_total)
+        per[scene] = {"P": int(p.pixels), "U_spans": int(p.spans), "lines": int(z.lines),
+                      "removed": removed, "thesis_P_minus_U": int(p.pixels - p.spans),
+                      "fraction_of_P_minus_U": removed / max(int(p.pixels - p.spans), 1),
+                      "holes_fixed": int(z.holes), "doubles_fixed": int(z.doubles),
+                      "holes_unfixed": int(n.holes), "doubles_unfixed": int(n.doubles)}
+    frac = float(np.median([v["fraction_of_P_minus_U"] for v in per.values()]))
+    sp, sp_iqr, sp_each = time_ratio(t, "tex-perspective", "tex-constant-z", "texturing")
+    ren, ren_iqr, _ = time_ratio(t, "tex-perspective", "tex-constant-z", "render")
+    removes = frac >= 0.9 and all(v["holes_fixed"] == 0 and v["doubles_fixed"] == 0
+                                  for v in per.values())
+    verdict = "holds" if removes and sp >= 1.0 else ("depends" if removes else "fails")
+    return ClaimResult(
+        measured={"per_scene": per, "removed_over_P_minus_U": frac,
+                  "speedup_texturing": sp, "speedup_texturing_per_scene": sp_each,
+                  "speedup_render": ren},
+        spread={"speedup_texturing_iqr": sp_iqr, "speedup_render_iqr": ren_iqr},
+        unit="removed divisions / (P - U); time ratio perspective / constant-z",
+        definition="P = pixels of the spans, U = spans; divisions counted by the counting"
+                   " kernels (exact per-pixel method: one per pixel; constant-z: one per"
+                   " line of constant depth that meets the triangle, lines phased alike and"
+                   " walked over the bounding rectangle: the fix). Holds if >= 90 % of P - U"
+                   " are removed with no holes or doubles and the texturing pass is not"
+                   " slower; depends if the divisions go but the time does not follow.",
+        verdict=verdict,
+        detail="Without the fix (one line per span with its own phase) the counts of holes and"
+               " doubled pixels are in per_scene; the fixed walk over the bounding rectangle"
+               " pays additions for pixels outside the triangle, and the texture is sampled"
+               " on the line, up to half a pixel from the pixel centre (its NMSE is in the"
+               " report).",
+        headline=frac, headline_unit="of P - U divisions removed",
+        thesis_figure="P - U removed", headline_spread=None,
+        summary=f"removes {100 * frac:.0f} % of P - U divisions (no holes with the fix);"
+                f" texturing {sp:.2f}x vs the exact per-pixel method: {verdict}")
