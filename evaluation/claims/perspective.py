@@ -77,6 +77,7 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
     div_ratio = float(div["tex-cross-ratio"] / div["tex-heckbert"])
     tex, tex_sp, tex_each = time_ratio(t, "tex-heckbert", "tex-cross-ratio", "texturing")
     ren, ren_sp, _ = time_ratio(t, "tex-heckbert", "tex-cross-ratio", "render")
+    uv, uv_sp, _ = time_ratio(t, "tex-heckbert", "tex-cross-ratio", "uv")
     vs_persp, _, _ = time_ratio(t, "tex-perspective", "tex-cross-ratio", "texturing")
     half = div_ratio <= 0.55
     fast = tex >= 1.2
@@ -85,16 +86,18 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
         measured={"division_ratio_cross_ratio_over_heckbert": div_ratio,
                   "divisions_per_pixel": {m: float(div[m] / pix[m]) for m in
                                           ("tex-heckbert", "tex-cross-ratio", "tex-perspective")},
-                  "speedup_texturing": tex, "speedup_render": ren,
+                  "speedup_uv_pass": uv, "speedup_texturing": tex, "speedup_render": ren,
                   "speedup_texturing_per_scene": tex_each,
                   "perspective_over_cross_ratio_texturing": vs_persp},
-        spread={"speedup_texturing_iqr": tex_sp, "speedup_render_iqr": ren_sp},
+        spread={"speedup_uv_pass_iqr": uv_sp, "speedup_texturing_iqr": tex_sp,
+                "speedup_render_iqr": ren_sp},
         unit="counted divisions ratio; time ratio heckbert / cross-ratio",
         definition="divisions counted by the counting kernels on the textured scenes"
                    f" ({'128' if quick else '512'} px; per pixel, per span, per triangle);"
                    " time: median of interleaved repeats per scene, median over"
-                   " checker-plane, textured-cube, textured-sphere; 'texturing' venue ="
-                   " kernel with lighting none, 'render' = lit shading pass. Half holds if"
+                   " checker-plane, textured-cube, textured-sphere; venues: 'uv' = the"
+                   " method's texture-coordinate pass alone, 'texturing' = that pass and the"
+                   " texel fetch (the headline), 'render' = the lit shading pass. Half holds if"
                    " ratio <= 0.55; faster holds if texturing speed-up >= 1.2.",
         verdict=verdict,
         detail=f"Heckbert's form as the thesis counts it divides twice per pixel (U/W, V/W);"
@@ -103,8 +106,8 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
                f" saves nothing: time ratio perspective/cross-ratio {vs_persp:.2f}.",
         headline=tex, headline_unit="x texturing speed-up (Heckbert / P4)",
         headline_spread=tex_sp, thesis_figure="1/2 divisions, 1.2x",
-        summary=f"divisions {div_ratio:.2f} of Heckbert's, texturing {tex:.2f}x (render"
-                f" {ren:.2f}x) vs thesis 1/2 and 1.2x: {verdict}")
+        summary=f"divisions {div_ratio:.2f} of Heckbert's, texturing {tex:.2f}x (uv pass"
+                f" {uv:.2f}x, render {ren:.2f}x) vs thesis 1/2 and 1.2x: {verdict}")
 
 
 @register_claim("C-P5", thesis="rasterising along lines of constant depth removes P - U divisions"
@@ -128,14 +131,16 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
     frac = float(np.median([v["fraction_of_P_minus_U"] for v in per.values()]))
     sp, sp_iqr, sp_each = time_ratio(t, "tex-perspective", "tex-constant-z", "texturing")
     ren, ren_iqr, _ = time_ratio(t, "tex-perspective", "tex-constant-z", "render")
+    uv, uv_iqr, _ = time_ratio(t, "tex-perspective", "tex-constant-z", "uv")
     removes = frac >= 0.9 and all(v["holes_fixed"] == 0 and v["doubles_fixed"] == 0
                                   for v in per.values())
     verdict = "holds" if removes and sp >= 1.0 else ("depends" if removes else "fails")
     return ClaimResult(
         measured={"per_scene": per, "removed_over_P_minus_U": frac,
-                  "speedup_texturing": sp, "speedup_texturing_per_scene": sp_each,
-                  "speedup_render": ren},
-        spread={"speedup_texturing_iqr": sp_iqr, "speedup_render_iqr": ren_iqr},
+                  "speedup_uv_pass": uv, "speedup_texturing": sp,
+                  "speedup_texturing_per_scene": sp_each, "speedup_render": ren},
+        spread={"speedup_uv_pass_iqr": uv_iqr, "speedup_texturing_iqr": sp_iqr,
+                "speedup_render_iqr": ren_iqr},
         unit="removed divisions / (P - U); time ratio perspective / constant-z",
         definition="P = pixels of the spans, U = spans; divisions counted by the counting"
                    " kernels (exact per-pixel method: one per pixel; constant-z: one per"
@@ -152,4 +157,5 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
         headline=frac, headline_unit="of P - U divisions removed",
         thesis_figure="P - U removed", headline_spread=None,
         summary=f"removes {100 * frac:.0f} % of P - U divisions (no holes with the fix);"
-                f" texturing {sp:.2f}x vs the exact per-pixel method: {verdict}")
+                f" texturing {sp:.2f}x (uv pass {uv:.2f}x) vs the exact per-pixel method:"
+                f" {verdict}")
