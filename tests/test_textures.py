@@ -205,3 +205,18 @@ def test_texture_file_is_read_bottom_row_first(tmp_path):
     write_exr(tmp_path / "t.exr", img)
     arr = texture_array(validate_texture({"path": str(tmp_path / "t.exr")}, "t"))
     assert arr.shape == (4, 6, 3) and arr[3, 0, 0] == 1.0  # row 3 = top (v near 1)
+
+
+def test_textured_corpus():
+    from shadebench.core.corpus import CORPUS
+    from shadebench.core.geometry import scene_meshes
+    from shadebench.evaluation.runner import prepare
+    for name in TEXTURED:
+        spec = CORPUS[name]
+        assert "texture" in spec.provides and scene_meshes(spec)[0].uvs is not None
+        assert spec.objects[0].texture["filter"] == ("bilinear" if name in (
+            "checker-plane-bilinear", "textured-cube", "textured-sphere") else "nearest")
+    assert "texture" not in CORPUS["sphere-low"].provides
+    r = prepare(CORPUS["checker-plane"].with_resolution(64)).raster
+    depth = 1 / r.inv_w
+    assert (depth.max(axis=1) / depth.min(axis=1)).max() >= 20  # affine mapping's worst case
