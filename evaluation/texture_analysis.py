@@ -75,9 +75,11 @@ def operation_table(quick: bool = True, scenes=TEXTURED_SCENES) -> pd.DataFrame:
 
 def texturing_benchmark(quick: bool = True, repeats: int = 9, scenes=TEXTURED_SCENES,
                         configs=CONFIGS, venues=("uv", "texturing", "render"),
-                        target_ms: float = 20.0) -> pd.DataFrame:
+                        target_ms: float | None = None) -> pd.DataFrame:
     """Median and IQR (ms per pass) per (scene, venue, method); repeats interleaved across
-    methods, each measurement a loop of passes sized to about ``target_ms``."""
+    methods, each measurement a loop of passes sized to about ``target_ms`` (default 5 ms
+    quick, 20 ms full)."""
+    target_ms = target_ms or (5.0 if quick else 20.0)
     rows = []
     for name in scenes:
         prep = _prep(name, quick)

@@ -63,7 +63,9 @@ def test_phong_agrees_with_mitsuba_on_every_quick_scene(prepared, quick_specs):
     from shadebench.references.render import render_reference
     for name, spec in quick_specs.items():
         ref = render_reference(spec)
-        img = render_method("phong", prepared[name])
+        # textured scenes: the exact texture method is Phong with kd T(u, v)
+        method = "tex-perspective" if "texture" in spec.provides else "phong"
+        img = render_method(method, prepared[name])
         rec = score_image(img, ref.rgb, ref.alpha, prepared[name].raster.ids)
         assert rec["nmse"] <= 1e-6, (name, rec["nmse"])
         assert rec["coverage_mismatch"] <= 5, (name, rec["coverage_mismatch"])

@@ -39,10 +39,28 @@ def hostile(tmp_path_factory):
     return prepare(spec)
 
 
+@pytest.fixture(scope="module")
+def hostile_textured(hostile):
+    """The same triangles with texture coordinates and a repeating checker texture."""
+    from shadebench.evaluation.runner import prepare
+    from shadebench.core.geometry import scene_meshes
+    mesh = scene_meshes(hostile.spec)[0]
+    uvs = (mesh.vertices[:, :2] * [3.0, 7.0]).tolist()
+    obj = SceneObject({"kind": "triangles", "vertices": mesh.vertices.tolist(),
+                       "faces": mesh.faces.tolist(), "uvs": uvs},
+                      hostile.spec.objects[0].material,
+                      texture={"source": "checker", "size": 64, "checks": 8, "filter": "bilinear"})
+    return prepare(SceneSpec(name="hostile-textured", description="hostile, textured",
+                             objects=(obj,), lights=hostile.spec.lights,
+                             camera=hostile.spec.camera, resolution=hostile.spec.resolution))
+
+
 @pytest.mark.parametrize("method", sorted(methods()))
 @pytest.mark.parametrize("dtype", ["float64", "float32"])
-def test_no_nan_reaches_a_pixel(hostile, method, dtype):
+def test_no_nan_reaches_a_pixel(hostile, hostile_textured, method, dtype):
     m = methods()[method]
+    if "texture" in m.needs:
+        hostile = hostile_textured
     params = {"dtype": dtype} if "dtype" in m.params else {}
     out = np.zeros((hostile.raster.height, hostile.raster.width, 3))
     m.shade(hostile.scene, hostile.raster, out, **{**m.params, **params})
