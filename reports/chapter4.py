@@ -178,6 +178,24 @@ def build(img_dir, quick: bool, df: pd.DataFrame, claim_results: dict, log=print
     html += ["<img src='img/ch4-p1.png'>",
              pn_tab.to_html(float_format=lambda v: f"{v:.2e}", border=0, classes="t")]
 
+    md += ["### Findings (printed formulas against the derivations)", "",
+           "- P1: the printed maximum `√μ(√μ−1)²/(√μ−1)` reduces to `√μ(√μ−1)`, which exceeds"
+           " the whole intensity range for μ > 2.62; the derived maximum is"
+           " `(√μ−1)/(√μ+1)` at `u* = √μ/(√μ+1)` (tested against a dense numerical maximum).",
+           "- P2: the printed factor `u/(μ − u(1 − μ))` is `1/(2μ − 1)` at `u = 1` (and has a"
+           " pole at μ = 1/2); the factor meeting `s(1) = 1` is `u/(μ − u(μ − 1))`, which the"
+           " methods use.",
+           "- P3: the printed σ gives unit normals and the right end points; it is the"
+           " perspective map of the chord parameter applied to the spherical angle, not the"
+           " exact perspective-correct slerp (`--param sigma=exact`); the two differ by the NMSE"
+           " in the table above.",
+           "- P4: the abstract does not print the recurrences; the ones implemented follow from"
+           " the invariance of the cross-ratio (`s = n/d`, `n += W_B`, `d += W_B − W_A`). They"
+           " need one division per pixel plus two per span: half of Heckbert's two-division form"
+           " only on long spans, and no fewer than the reciprocal form (`tex-perspective`).",
+           "- P5: on a ground plane seen without camera roll the rows are lines of constant"
+           " depth, so `tex-subdivide` and `tex-constant-z` are exact on `checker-plane`; elsewhere"
+           " the texture is sampled on the line, up to half a pixel from the pixel centre.", ""]
     rows = []
     for cid in CLAIMS:
         res = claim_results.get(cid)
