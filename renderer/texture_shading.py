@@ -377,9 +377,15 @@ def constant_z_kernel(uvbuf, ops, visits, uvs, planes, inv_w, span_start, span_y
             for i in range(3):
                 d = (sy[t, i] - kk * sx[t, i]) if along_x else (sx[t, i] - kk * sy[t, i])
                 dmin, dmax = min(dmin, d), max(dmax, d)
+            # ... and it stays inside the bounding rectangle (clipped to the frame) only if
+            # eta + k mc in [n0, n1 + 1) for some of its major coordinates mc
+            klo = min(kk * (m0 + 0.5), kk * (m1 + 0.5))
+            khi = max(kk * (m0 + 0.5), kk * (m1 + 0.5))
+            dmin = max(dmin, n0 - khi - 0.5)
+            dmax = min(dmax, n1 + 1 - klo + 0.5)
             j0 = int(math.floor(dmin)) - 1
             j1 = int(math.ceil(dmax)) + 1
-            n_lines = j1 - j0 + 1
+            n_lines = max(j1 - j0 + 1, 0)
         else:
             n_lines = span_start[t + 1] - span_start[t]
         for li in range(n_lines):
