@@ -107,6 +107,14 @@ def build(img_dir, quick: bool, df: pd.DataFrame, claim_results: dict, log=print
         html.append(f"<img src='img/ch4-pareto-{name}.png'>")
     md += ["#### NMSE against Mitsuba", "", nm.to_markdown(floatfmt=".2e"), ""]
     html.append(nm.to_html(float_format=lambda v: f"{v:.2e}", border=0, classes="t"))
+    tl = df[df.scene.isin(TEXTURED) & (df.family == "texture-lighting")]
+    if len(tl):
+        tl = tl.pivot_table(index="method", columns="scene", values="nmse")
+        md += ["#### Texture x lighting: chapter 2-3 methods on the textured scenes", "",
+               "`<method>+tex`: the method's diffuse part times `kd T(u, v)` (exact uv) plus its"
+               " specular part; NMSE against Mitsuba (the lighting method's own error; times"
+               " not comparable, three passes):", "", tl.to_markdown(floatfmt=".2e"), ""]
+        html.append(tl.to_html(float_format=lambda v: f"{v:.2e}", border=0, classes="t"))
 
     c = counts(quick)
     ops = c.pivot_table(index="method", columns="scene",
