@@ -8,6 +8,7 @@ import functools
 
 import numpy as np
 
+from shadebench.evaluation.claim_line import headline, sig3
 from shadebench.evaluation.registry import ClaimResult, register_claim
 from shadebench.renderer import perspective_math as pm
 
@@ -26,7 +27,7 @@ def claim_p1(quick=True, log=print) -> ClaimResult:
     err_printed = float(np.nanmax(np.abs(printed[ok] - numeric[ok])))
     at20 = float(pm.p1_max_difference(20.0))
     verdict = "holds" if err_derived <= 1e-8 else "fails"
-    return ClaimResult(
+    res = ClaimResult(
         measured={"derived_vs_numeric_max_abs": err_derived,
                   "printed_vs_numeric_max_abs": err_printed,
                   "max_difference_at_mu_20": at20},
@@ -38,11 +39,11 @@ def claim_p1(quick=True, log=print) -> ClaimResult:
         detail="A closed form in mu exists and is derived here; the printed form (garbled) equals"
                f" sqrt(mu)(sqrt(mu) - 1) and is off by up to {err_printed:.3g} (it exceeds 1,"
                " the whole intensity range, for mu > 2.62): recorded as a finding.",
-        headline=err_derived, headline_unit="max abs error of the derived closed form",
-        thesis_figure="closed form (printed, garbled)",
-        summary=f"derived (sqrt mu - 1)/(sqrt mu + 1) matches the numerical max to"
-                f" {err_derived:.1e}; printed form off by {err_printed:.3g}: {verdict}"
-                " (derived form), printed form fails")
+    )
+    return headline(res, what="derived closed form (sqrt mu - 1)/(sqrt mu + 1) vs the dense"
+                    " numerical max: max abs difference", value=err_derived, unit="",
+                    thesis="a closed form in mu (printed form garbled)",
+                    note=f"the printed form is off by {sig3(err_printed)}")
 
 
 @functools.lru_cache(maxsize=4)
@@ -82,7 +83,7 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
     half = div_ratio <= 0.55
     fast = tex >= 1.2
     verdict = "holds" if half and fast else ("fails" if not half and not fast else "depends")
-    return ClaimResult(
+    res = ClaimResult(
         measured={"division_ratio_cross_ratio_over_heckbert": div_ratio,
                   "divisions_per_pixel": {m: float(div[m] / pix[m]) for m in
                                           ("tex-heckbert", "tex-cross-ratio", "tex-perspective")},
@@ -104,10 +105,11 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
                f" P4 once per pixel plus two per span (the end points' exact uv). Against the"
                f" reciprocal-then-multiply form (tex-perspective, one division per pixel) P4"
                f" saves nothing: time ratio perspective/cross-ratio {vs_persp:.2f}.",
-        headline=tex, headline_unit="x texturing speed-up (Heckbert / P4)",
-        headline_spread=tex_sp, thesis_figure="1/2 divisions, 1.2x",
-        summary=f"divisions {div_ratio:.2f} of Heckbert's, texturing {tex:.2f}x (uv pass"
-                f" {uv:.2f}x, render {ren:.2f}x) vs thesis 1/2 and 1.2x: {verdict}")
+    )
+    return headline(res, what="texturing speed-up over Heckbert's method", value=tex, unit="x",
+                    spread=tex_sp, thesis="1.2x, with 1/2 the divisions",
+                    note=f"divisions {sig3(div_ratio)} of Heckbert's; uv pass {sig3(uv)}x,"
+                         f" lit render {sig3(ren)}x")
 
 
 @register_claim("C-P5", thesis="rasterising along lines of constant depth removes P - U divisions"
@@ -135,7 +137,7 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
     removes = frac >= 0.9 and all(v["holes_fixed"] == 0 and v["doubles_fixed"] == 0
                                   for v in per.values())
     verdict = "holds" if removes and sp >= 1.0 else ("depends" if removes else "fails")
-    return ClaimResult(
+    res = ClaimResult(
         measured={"per_scene": per, "removed_over_P_minus_U": frac,
                   "speedup_uv_pass": uv, "speedup_texturing": sp,
                   "speedup_texturing_per_scene": sp_each, "speedup_render": ren},
@@ -154,8 +156,8 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
                " pays additions for pixels outside the triangle, and the texture is sampled"
                " on the line, up to half a pixel from the pixel centre (its NMSE is in the"
                " report).",
-        headline=frac, headline_unit="of P - U divisions removed",
-        thesis_figure="P - U removed", headline_spread=None,
-        summary=f"removes {100 * frac:.0f} % of P - U divisions (no holes with the fix);"
-                f" texturing {sp:.2f}x (uv pass {uv:.2f}x) vs the exact per-pixel method:"
-                f" {verdict}")
+    )
+    return headline(res, what="fraction of the P - U divisions removed", value=frac, unit="",
+                    thesis="all P - U removed",
+                    note=f"no holes with the fix; texturing {sig3(sp)}x (uv pass {sig3(uv)}x)"
+                         " against the exact per-pixel method")
