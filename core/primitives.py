@@ -297,7 +297,7 @@ class PrimitiveSet:
 
     @property
     def provides(self) -> tuple:
-        return ("primitives", self.kind)
+        return ("primitives", self.kind) + (("curve",) if self.kind in ("circle", "conic") else ())
 
     def to_dict(self) -> dict:
         return {"name": self.name, "kind": self.kind, "description": self.description,
