@@ -4,7 +4,7 @@
     shadebench score METHOD [--scene S ...]     score one method on the corpus (--json)
     shadebench render METHOD SCENE -o F.exr     render one frame with the rasteriser
     shadebench reference SCENE -o F.exr         render (or fetch cached) Mitsuba reference
-    shadebench list methods|scenes|claims       what is registered (--json)
+    shadebench list methods|scenes|claims|primitives   what is registered (--json)
     shadebench scene NAME --json                a scene's full spec (--export-mesh F.ply)
     shadebench claim ID                         measure one thesis claim (--json)
 
@@ -66,7 +66,25 @@ def _jsonable(obj):
     return obj
 
 
+def _is_primitive(args) -> bool:
+    from shadebench.core.primitives import is_primitive_scene
+    from shadebench.renderer.primitive_registry import primitive_methods
+    return args.method in primitive_methods() or any(is_primitive_scene(s) for s in args.scene or ())
+
+
 def cmd_score(args):
+    if _is_primitive(args):  # chapter 5: 2-D primitives against the exact coverage
+        from shadebench.evaluation.primitive_runner import score_command
+        records = score_command(args.method, args.scene, args.quick, _parse_params(args.param),
+                                args.repeats, not args.no_cache, log=_log)
+        if args.json:
+            print(json.dumps(_jsonable(records), indent=1))
+        else:
+            import pandas as pd
+            print(pd.DataFrame(records)[["scene", "status", "rms_coverage_error", "max_abs_coverage_error",
+                                         "intensity_error", "endpoint_error", "time_ms",
+                                         "ns_per_pixel"]].to_string(index=False))
+        return 0
     from shadebench.evaluation.runner import score
     method = _method(args)
     from shadebench.evaluation.runner import default_repeats
@@ -112,6 +130,12 @@ def cmd_list(args):
     from shadebench.evaluation.registry import claims
     if args.what == "methods":
         rows = [{k: v for k, v in m.as_record().items()} for m in methods().values()]
+    elif args.what == "primitives":  # chapter-5 methods and the 2-D corpus
+        from shadebench.core.primitives import PRIMITIVE_CORPUS
+        from shadebench.renderer.primitive_registry import primitive_methods
+        rows = [m.as_record() for m in primitive_methods().values()] + [
+            {"set": s.name, "kind": s.kind, "hash": s.hash, "description": s.description,
+             "resolution": list(s.resolution)} for s in PRIMITIVE_CORPUS.values()]
     elif args.what == "scenes":
         rows = [{"name": s.name, "hash": s.hash, "description": s.description,
                  "resolution": list(s.resolution)} for s in CORPUS.values()]
@@ -121,7 +145,7 @@ def cmd_list(args):
         print(json.dumps(rows, indent=1))
     else:
         for r in rows:
-            name = r.get("name", r.get("id"))
+            name = r.get("name", r.get("id", r.get("set")))
             extra = r.get("description", "")
             ids = r.get("thesis_ids")
             print(f"{name:<14} {('[' + ', '.join(ids) + '] ') if ids else ''}{extra}")
@@ -239,7 +263,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_reference)
 
     sp = sub.add_parser("list", help="list registered methods, scenes or claims")
-    sp.add_argument("what", choices=["methods", "scenes", "claims"])
+    sp.add_argument("what", choices=["methods", "scenes", "claims", "primitives"])
     sp.add_argument("--json", action="store_true")
     sp.set_defaults(func=cmd_list)
 

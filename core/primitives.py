@@ -331,7 +331,8 @@ class PrimitiveSet:
             box = p.frame_box
             kept = []
             for row in arr:
-                c = clip_segment(*row, box)
+                with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+                    c = clip_segment(*row, box)
                 if c is None or math.hypot(c[2] - c[0], c[3] - c[1]) < 1e-9:
                     p.dropped += 1  # empty inside the frame: exact coverage 0 as well
                 else:

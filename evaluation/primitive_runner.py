@@ -239,3 +239,23 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
 def _clean(rec: dict) -> dict:
     """JSON-safe: NaN stays NaN in memory but the cache stores it as None."""
     return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in rec.items()}
+
+
+def score_command(method_spec: str, scenes, quick: bool, params: dict, repeats, use_cache: bool,
+                  log=print) -> list[dict]:
+    """What ``shadebench score`` runs for a primitive method or a primitive set: the method
+    on the named sets (default: every corpus set it applies to)."""
+    from shadebench.core.primitives import get_primitive_set, primitive_set_names
+    from shadebench.renderer.primitive_registry import get_primitive_method
+    from shadebench.renderer.registry import RegistryError
+    method = get_primitive_method(method_spec).with_params(**params)
+    specs = [get_primitive_set(s, quick) for s in (scenes or primitive_set_names())]
+    if scenes:
+        for s in specs:
+            why = method.applicable(s)
+            if why:
+                raise RegistryError(f"method {method.name!r} cannot draw {s.name!r}: {why}")
+    else:
+        specs = [s for s in specs if method.applicable(s) is None]
+    return score_primitives([method], specs, repeats=repeats or (3 if quick else 7),
+                            use_cache=use_cache, log=log)

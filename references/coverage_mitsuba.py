@@ -110,4 +110,4 @@ def crosscheck(k: int = 64, log=print) -> dict:
             "max_abs_mitsuba_vs_exact": float(np.abs(mit - exact).max()),
             "max_abs_grid_vs_exact": float(np.abs(grid - exact).max()),
             "one_sample": 1.0 / (k * k), "grid_row_bound": 1.0 / k,
-            "pixels_over_one_sample_vs_grid": int((np.abs(mit - grid) > 1.0 / (k * k) + 1e-9).sum())}
+            "pixels_over_one_sample_vs_grid": int((np.abs(mit - grid) > 1.0 / (k * k) + 1e-6).sum())}

@@ -84,6 +84,12 @@ def cone_slab_volume(h):
     return cone_cdf(np.clip(np.asarray(h, float), -1, 1)) - 0.5
 
 
+def cone_strip(d, width: float = 1.0):
+    """Cone-filtered intensity of a strip of ``width`` whose centre is at distance ``d``."""
+    d = np.asarray(d, float)
+    return cone_cdf(np.clip(d + width / 2, -1, 1)) - cone_cdf(np.clip(d - width / 2, -1, 1))
+
+
 def _odd(f):
     def g(h):
         h = np.asarray(h, float)

@@ -206,8 +206,9 @@ def draw_skimage_ellipse(prims, raster=None, out=None):
         if a.type != "ellipse":
             return None
         cx, cy, ra, rb, th = a.params
-        # skimage's orientation is measured in the (row, column) frame
-        rr, cc = ellipse_perimeter(_ri(cy), _ri(cx), _ri(rb), _ri(ra), orientation=-math.radians(th) + math.pi / 2)
+        # r_radius along rows (y), c_radius along columns (x); orientation = our rotation
+        # from x towards y (checked against the parametric ellipse in tests/test_primitives.py)
+        rr, cc = ellipse_perimeter(_ri(cy), _ri(cx), _ri(rb), _ri(ra), orientation=math.radians(th))
         return rr, cc, np.ones(len(rr))
     return _per_primitive(prims.conics, one)
 
@@ -244,7 +245,8 @@ def draw_l9(prims, raster=None, out=None):
 def _l10(prims, fix):
     W, H = prims.resolution
     tri = np.ascontiguousarray(prims.triangles)
-    area = np.abs(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])) / 2
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    area = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]) / 2
     cap = int((area.sum() * 2 + 8 * np.ptp(tri[:, :, 1], axis=1).sum() + 64 * len(tri))) + 64
     bufs = _buffers(cap)
     n = E.l10_trajectory(tri, W, H, bool(fix), *bufs)
