@@ -1,0 +1,265 @@
+"""Chapter-5 claims: C-L2, C-L5a, C-L5b, C-L6a, C-L6b, C-L10, C-L-AA.
+
+Speed claims are measured in the ``kernel`` venue of :mod:`evaluation.primitive_speed`
+(the compiled kernel drawing the whole ``lines-random`` set, single-threaded, interleaved
+repeats; ratio = median of per-round time ratios, spread = their IQR); the other venues are
+in the detail. Accuracy claims are measured against the exact coverage
+(:mod:`references.coverage`) unless the definition says otherwise.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from shadebench.evaluation.registry import ClaimResult, register_claim
+
+REPEATS = 9
+
+
+def _speed(quick: bool):
+    from shadebench.evaluation.primitive_speed import line_benchmark
+    return line_benchmark("lines-random", quick, REPEATS)
+
+
+def _venue_ratios(df, slow, fast):
+    from shadebench.evaluation.primitive_speed import ratio
+    out = []
+    for venue in ("kernel", "latency", "set"):
+        if ((df.method == slow) & (df.venue == venue)).any() and ((df.method == fast) & (df.venue == venue)).any():
+            r, s = ratio(df, slow, fast, venue)
+            out.append(f"{venue} {r:.2f}x (IQR {s:.2f})")
+    return "; ".join(out)
+
+
+def _scores(methods, sets, quick):
+    from shadebench.core.primitives import get_primitive_set
+    from shadebench.evaluation.primitive_runner import score_primitives
+    from shadebench.renderer.primitive_registry import get_primitive_method
+    ms = [get_primitive_method(m) if isinstance(m, str) else m for m in methods]
+    recs = score_primitives(ms, [get_primitive_set(s, quick) for s in sets], repeats=3, log=lambda *a: None)
+    return {(r["method"], r["scene"]): r for r in recs}
+
+
+@register_claim("C-L2", thesis="counter-directional generation (L2): up to 2x faster linear interpolation"
+                " at maximum accuracy, floor(BP/2) iterations",
+                description="L2 counter-directional lines vs one-directional Bresenham")
+def measure_l2(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.core.primitives import get_primitive_set
+    from shadebench.renderer.primitive_registry import get_primitive_method
+    df = _speed(quick)
+    from shadebench.evaluation.primitive_speed import ratio
+    r, s = ratio(df, "bresenham", "l2-counter", "kernel")
+    prims = get_primitive_set("lines-random", quick).build()
+    f = get_primitive_method("l2-counter").shade(prims, None, None)
+    worst = 0.0
+    for i, (x0, y0, x1, y1) in enumerate(np.floor(prims.lines + 0.5)):
+        sel = f.pid == i
+        x, y = f.x[sel], f.y[sel]
+        if abs(y1 - y0) > abs(x1 - x0):
+            ideal = x0 + (x1 - x0) * (y - y0) / (y1 - y0)
+            worst = max(worst, float(np.abs(x - ideal).max()))
+        elif x1 != x0:
+            ideal = y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+            worst = max(worst, float(np.abs(y - ideal).max()))
+    verdict = "holds" if r >= 1.8 and worst <= 0.5 + 1e-9 else ("depends" if r >= 1.1 else "fails")
+    return ClaimResult(
+        measured=r, spread=s, unit="x (Bresenham time / L2 time)",
+        definition=f"kernel venue, lines-random ({len(prims.lines)} lines), integer end points, both"
+                   " kernels write the same pixels (L2 differs only at ties); max minor-axis deviation"
+                   f" of L2 from the ideal line {worst:.3f} px (maximum accuracy: <= 1/2);"
+                   " holds if >= 1.8x, depends if >= 1.1x, else fails",
+        verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'bresenham', 'l2-counter')}. The writes"
+                                " (one per pixel) are the same for both; L2 halves only the decision updates.",
+        headline=r, headline_unit="x", headline_spread=s, thesis_figure="up to 2x",
+        summary=f"L2 {r:.2f}x Bresenham's speed (thesis up to 2x): {verdict}")
+
+
+@register_claim("C-L5a", thesis="circular pixel model: intensities 1.27x more accurate than the square model",
+                description="L5 (h + 17/32) vs the square model (h + 1/2)")
+def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.renderer.pixel_models import OFFSET_17_32, disk_fraction
+    sc = _scores(["l5-circular", "square-model"], ["lines-random", "lines-star"], quick)
+    rr = {s: sc[("square-model", s)]["rms_coverage_error"] / sc[("l5-circular", s)]["rms_coverage_error"]
+          for s in ("lines-random", "lines-star")}
+    # against the circular pixel's own exact coverage F(h), h uniform over a step
+    h = np.linspace(-0.5, 0.5, 100001)
+    F = disk_fraction(h)
+    e_sq = F - (h + 0.5)
+    e_ci = F - (h + OFFSET_17_32)
+    near = h >= 0
+    ratios_model = {"rms, nearest pixel (h >= 0)": np.sqrt(np.mean(e_sq[near] ** 2)) / np.sqrt(np.mean(e_ci[near] ** 2)),
+                    "max, nearest pixel": np.abs(e_sq[near]).max() / np.abs(e_ci[near]).max(),
+                    "rms, both pixels": np.sqrt(np.mean(e_sq ** 2)) / np.sqrt(np.mean(e_ci ** 2))}
+    r = rr["lines-random"]
+    verdict = "holds" if r >= 1.27 * 0.95 else "fails"
+    return ClaimResult(
+        measured=r, spread=None, unit="x (RMS error of square model / RMS error of circular model)",
+        definition="primary: both models drawn by the same kernel (integer end points, two pixels per"
+                   " step) and scored against the exact box-filter coverage of a width-1 line on"
+                   " lines-random; holds if >= 1.21 (1.27 - 5%)",
+        verdict=verdict,
+        detail=f"lines-star {rr['lines-star']:.3f}x. Against the circular pixel's own exact coverage"
+               " F(h) (disk of diameter 1): " + ", ".join(f"{k} {v:.2f}x" for k, v in ratios_model.items())
+               + ". The derivative of F at h = 0 is 4/pi = 1.27 (the disk's edge sensitivity relative"
+               " to the square's): a likely origin of the figure.",
+        headline=r, headline_unit="x", headline_spread=None, thesis_figure="1.27x",
+        summary=f"circular model {r:.2f}x as accurate as the square model vs exact coverage"
+                f" (thesis 1.27x): {verdict}; {ratios_model['rms, nearest pixel (h >= 0)']:.2f}x against the disk model")
+
+
+@register_claim("C-L5b", thesis="symmetry I(BP - x, MP - y) = I(x, y) nearly doubles antialiasing speed",
+                description="L5 with mirrored half vs the full loop")
+def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.evaluation.primitive_speed import ratio
+    df = _speed(quick)
+    r, s = ratio(df, "l5-circular", "l5-symmetric", "kernel")
+    verdict = "holds" if r >= 1.7 else ("depends" if r >= 1.2 else "fails")
+    return ClaimResult(
+        measured=r, spread=s, unit="x (full loop time / symmetric loop time)",
+        definition="kernel venue, lines-random, same pixels and intensities (tested); holds if >= 1.7x"
+                   " (nearly double), depends if >= 1.2x, else fails",
+        verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')}. The"
+                                " symmetric loop halves the intensity computations, not the pixel writes.",
+        headline=r, headline_unit="x", headline_spread=s, thesis_figure="nearly 2x",
+        summary=f"symmetry speeds L5 up {r:.2f}x (thesis nearly 2x): {verdict}")
+
+
+def _l6(fit, thesis_bound: float, printed: str):
+    from shadebench.renderer.pixel_models import cone_slab_volume
+    h = np.linspace(0, 1, 200001)
+    e = np.abs(cone_slab_volume(h) - fit(h))
+    worst = float(e.max())
+    at = float(h[np.argmax(e)])
+    # the printed bound has two significant digits: it holds if the measured value rounds to it
+    limit = float(f"{thesis_bound:.1e}") * 1.0 + 0.5 * 10 ** (np.floor(np.log10(thesis_bound)) - 1)
+    verdict = "holds" if worst <= limit else "fails"
+    inner = float(e[h >= 0.05].max())
+    return worst, at, inner, limit, verdict
+
+
+@register_claim("C-L6a", thesis="conical pixel: V ~ -0.571 h^2 + 1.076 h - 6.774e-3 with abs. error <= 0.0025",
+                description="L6 quadratic fit of the cone volume")
+def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.renderer.pixel_models import L6A, cone_slab_volume
+    fit = lambda t: L6A[0] * t * t + L6A[1] * t + L6A[2]  # noqa: E731
+    worst, at, inner, limit, verdict = _l6(fit, 0.0025, "0.0025")
+    h = np.linspace(0, 1, 20001)
+    lsq = np.polyfit(h, cone_slab_volume(h), 2)
+    return ClaimResult(
+        measured=worst, spread=None, unit="max |V_exact(h) - V_fit(h)|, 0 <= h <= 1",
+        definition="unit-volume cone of base radius 1; V(h) = volume between the axis plane and a"
+                   " parallel plane at distance h (the reading under which the least-squares quadratic"
+                   f" is the printed one: {lsq[0]:.4f} h^2 + {lsq[1]:.4f} h {lsq[2]:+.5f}); exact V by"
+                   f" integrating the cone's marginal; holds if <= {limit:.5f} (the bound at its printed precision)",
+        verdict=verdict, detail=f"worst at h = {at:.3f} (the constant term: V_fit(0) = -0.0068);"
+                                f" {inner:.4f} on 0.05 <= h <= 1. The printed fit is the least-squares"
+                                " one, whose max error cannot be below its constant term.",
+        headline=worst, headline_unit="", headline_spread=None, thesis_figure="<= 0.0025",
+        summary=f"max abs. error {worst:.4f} (thesis <= 0.0025): {verdict}")
+
+
+@register_claim("C-L6b", thesis="conical pixel: V ~ h (1 - 0.5 h) with abs. error <= 0.015",
+                description="L6 simple fit of the cone volume")
+def measure_l6b(quick: bool = True, log=print) -> ClaimResult:
+    fit = lambda t: t * (1 - 0.5 * t)  # noqa: E731
+    worst, at, inner, limit, verdict = _l6(fit, 0.015, "0.015")
+    return ClaimResult(
+        measured=worst, spread=None, unit="max |V_exact(h) - h(1 - h/2)|, 0 <= h <= 1",
+        definition="as C-L6a; holds if <= 0.0155 (0.015 at its printed two significant digits)",
+        verdict=verdict, detail=f"worst at h = {at:.3f}; exceeds 0.015 by {worst - 0.015:.5f}",
+        headline=worst, headline_unit="", headline_spread=None, thesis_figure="<= 0.015",
+        summary=f"max abs. error {worst:.4f} (thesis <= 0.015): {verdict} at the printed precision")
+
+
+def edge_runs(tri) -> list:
+    """Per triangle: per edge, {row: (first, min, max)} of its trajectory (as L10 walks it)."""
+    from shadebench.renderer.edges import _trace
+    out = []
+    for t in tri:
+        v = np.floor(t + 0.5).astype(np.int64)
+        y0, y1 = int(v[:, 1].min()), int(v[:, 1].max())
+        rows = y1 - y0 + 1
+        edges = []
+        for k in range(3):
+            first = np.full(rows, -(1 << 30), np.int64)
+            rmin = np.full(rows, 1 << 30, np.int64)
+            rmax = np.full(rows, -(1 << 30), np.int64)
+            _trace(v[k, 0], v[k, 1], v[(k + 1) % 3, 0], v[(k + 1) % 3, 1], first, rmin, rmax, y0)
+            edges.append({y0 + r: (int(first[r]), int(rmin[r]), int(rmax[r]))
+                          for r in range(rows) if first[r] != -(1 << 30)})
+        out.append(edges)
+    return out
+
+
+@register_claim("C-L10", thesis="missed pixels between adjacent polygons are possible when trajectory"
+                " points are >= 2 steps apart; L10 detects and fills them during rasterisation",
+                description="L10 crack detection and filling on mesh edges")
+def measure_l10(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.core.primitives import get_primitive_set
+    from shadebench.evaluation.primitive_runner import crack_map
+    from shadebench.renderer.primitive_registry import get_primitive_method
+    spec = get_primitive_set("mesh-edges", quick)
+    prims = spec.build()
+    base = crack_map(get_primitive_method("trajectory-raster").shade(prims, None, None), prims)
+    fixed = crack_map(get_primitive_method("l10-crack-fill").shade(prims, None, None), prims)
+    missed = np.argwhere(base == 3)
+    runs = edge_runs(prims.triangles)
+    # a missed pixel is explained when it lies in a row-run of some edge whose first and
+    # last trajectory points on that row are >= 2 steps apart
+    explained = 0
+    for y, x in missed:
+        ok = False
+        for edges in runs:
+            for e in edges:
+                r = e.get(int(y))
+                if r and r[2] - r[1] >= 2 and r[1] <= x <= r[2]:
+                    ok = True
+                    break
+            if ok:
+                break
+        explained += ok
+    n_missed, n_fixed = len(missed), int((fixed == 3).sum())
+    verdict = "holds" if n_missed > 0 and explained == n_missed and n_fixed == 0 else (
+        "depends" if n_fixed == 0 else "fails")
+    return ClaimResult(
+        measured=n_missed, spread=None, unit="missed pixels without the fix",
+        definition=f"mesh-edges ({len(prims.triangles)} triangles, vertices rounded to pixel centres),"
+                   " trajectory rasteriser of renderer/edges.py (each triangle walks its edges in its"
+                   " own winding order; spans between the first trajectory points per row); missed ="
+                   " centre inside the union, filled by no triangle; condition = the pixel lies in a row"
+                   " run of an edge whose trajectory points on that row are >= 2 steps apart (the"
+                   " scanline axis, which is the minor axis of the stepping for these flat edges);"
+                   " holds if every missed pixel meets the condition and L10 leaves none",
+        verdict=verdict,
+        detail=f"{explained}/{n_missed} missed pixels meet the condition; with L10 {n_fixed} missed,"
+               f" doubled pixels {int((base == 2).sum())} -> {int((fixed == 2).sum())}",
+        headline=float(n_fixed), headline_unit="missed pixels with L10", headline_spread=None,
+        thesis_figure="0 after the fix",
+        summary=f"{n_missed} missed pixels ({explained} meeting the >= 2-step condition), {n_fixed} with"
+                f" L10 (thesis: possible at >= 2 steps, removed): {verdict}")
+
+
+@register_claim("C-L-AA", thesis="line antialiasing 2.2-4.4x faster than Gupta-Sproull",
+                description="thesis antialiasing methods (L4, L5, L6) vs Gupta-Sproull")
+def measure_laa(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.evaluation.primitive_speed import ratio
+    df = _speed(quick)
+    names = ("l4-levels", "l5-circular", "l5-symmetric", "l6-simple", "l6-quadratic", "l3-area")
+    rs = {n: ratio(df, "gupta-sproull", n, "kernel") for n in names}
+    acc = _scores(["gupta-sproull", "l4-levels", "l5-circular", "l6-conical", "l3-area"], ["lines-random"], quick)
+    best = max(names, key=lambda n: rs[n][0])
+    r, s = rs[best]
+    lo, hi = min(v[0] for v in rs.values()), max(v[0] for v in rs.values())
+    verdict = "holds" if r >= 2.2 else ("depends" if r >= 1.0 else "fails")
+    rms = {k[0]: v["rms_coverage_error"] for k, v in acc.items()}
+    return ClaimResult(
+        measured={n: round(v[0], 3) for n, v in rs.items()}, spread={n: round(v[1], 3) for n, v in rs.items()},
+        unit="x (Gupta-Sproull time / method time)",
+        definition="kernel venue, lines-random, integer end points, Gupta-Sproull with its cone filter"
+                   " (radius 1) and a 24-entry distance table, three pixels per step; holds if the fastest"
+                   " thesis method is >= 2.2x faster, depends if faster, fails if slower",
+        verdict=verdict,
+        detail=f"range {lo:.2f}-{hi:.2f}x; fastest {best}; RMS coverage error vs exact: "
+               + ", ".join(f"{k} {v:.3f}" for k, v in rms.items())
+               + f". Set venue (draw calls): {_venue_ratios(df, 'gupta-sproull', 'l5-circular')} (L5).",
+        headline=r, headline_unit="x", headline_spread=s, thesis_figure="2.2-4.4x",
+        summary=f"fastest thesis antialiasing ({best}) {r:.2f}x Gupta-Sproull (thesis 2.2-4.4x): {verdict}")
