@@ -1,0 +1,233 @@
+"""Report section for chapter 5 (thesis section L): lines, circles, second-order curves and
+antialiasing scored against the exact pixel coverage: the scores of every primitive method,
+accuracy against speed (Pareto front), zoomed crops beside the exact coverage and the error,
+intensity profiles across a line, the L10 crack maps, the Mitsuba cross-check and the
+claims."""
+from __future__ import annotations
+
+import numpy as np
+
+CLAIMS = ("C-L2", "C-L5a", "C-L5b", "C-L6a", "C-L6b", "C-L10", "C-L-AA")
+CROP = (slice(None), slice(None))
+
+
+def _pareto(points):
+    """Indices of the points not dominated in (time, error), both lower-better."""
+    idx = []
+    for i, (t, e) in enumerate(points):
+        if not any((t2 <= t and e2 <= e) and (t2 < t or e2 < e) for j, (t2, e2) in enumerate(points) if j != i):
+            idx.append(i)
+    return idx
+
+
+def build(img_dir, quick: bool, claim_results: dict, log=print):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    from shadebench.core.primitives import get_primitive_set, primitive_set_names
+    from shadebench.evaluation.primitive_runner import crack_map, score_primitives
+    from shadebench.evaluation.primitive_speed import circle_benchmark, line_benchmark
+    from shadebench.references.coverage import reference_coverage
+    from shadebench.renderer.primitive_registry import primitive_methods
+
+    log("[report] chapter 5: lines, circles, curves")
+    methods = list(primitive_methods().values())
+    specs = [get_primitive_set(n, quick) for n in primitive_set_names()]
+    recs = score_primitives(methods, specs, repeats=3 if quick else 5, log=lambda *a: None,
+                            keep_fragments=True)
+    df = pd.DataFrame([{k: v for k, v in r.items() if k != "fragments_data"} for r in recs])
+    cols = ["scene", "method", "status", "rms_coverage_error", "max_abs_coverage_error", "intensity_error",
+            "endpoint_error", "ns_per_pixel", "unsupported"]
+    table = df[cols].copy()
+    for c in ("missed_pixels", "doubled_pixels"):
+        if c in df:
+            table[c] = df[c]
+    table = table.set_index(["scene", "method"])
+
+    # accuracy vs speed: lines (kernel venue for own kernels, set venue for peers), circles
+    lb = line_benchmark("lines-random", quick, 7)
+    cb = circle_benchmark("circles", quick, 7)
+    acc = df[df.scene == "lines-random"].set_index("method").rms_coverage_error
+    kernel_name = {"l5-circular": "l5-circular", "l6-conical": "l6-quadratic", "gupta-sproull": "gupta-sproull",
+                   "bresenham": "bresenham", "l1-statistical": "l1-statistical", "l2-counter": "l2-counter",
+                   "l3-area": "l3-area", "l4-levels": "l4-levels", "square-model": "square-model"}
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, title, rows in ((axes[0], "lines-random", []), (axes[1], "circles", [])):
+        if title == "lines-random":
+            for m, e in acc.items():
+                k = kernel_name.get(m)
+                sel = lb[(lb.method == (k or m)) & (lb.venue == ("kernel" if k else "set"))]
+                if len(sel) and np.isfinite(e):
+                    rows.append((m + ("" if k else " (set venue)"), float(sel.ns_per_primitive.iloc[0]), float(e)))
+        else:
+            ca = df[df.scene == "circles"].set_index("method").rms_coverage_error
+            for m, e in ca.items():
+                sel = cb[(cb.method == m) & (cb.venue == "set")]
+                if len(sel) and np.isfinite(e):
+                    rows.append((m + " (set venue)", float(sel.ns_per_primitive.iloc[0]), float(e)))
+        front = set(_pareto([(t, e) for _, t, e in rows]))
+        for i, (m, t, e) in enumerate(rows):
+            ax.scatter(t, e, c="C3" if i in front else "C0", s=28)
+            ax.annotate(m, (t, e), fontsize=6.5, xytext=(3, 2), textcoords="offset points")
+        fr = sorted((rows[i][1], rows[i][2]) for i in front)
+        if fr:
+            ax.plot(*zip(*fr), "C3--", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_xlabel("ns per primitive (median, interleaved)")
+        ax.set_ylabel("RMS coverage error vs exact")
+        ax.set_title(f"{title}: accuracy vs speed (red: Pareto front)", fontsize=9)
+        ax.grid(lw=0.3)
+    fig.tight_layout()
+    fig.savefig(img_dir / "ch5-pareto.png", dpi=90)
+    plt.close(fig)
+
+    # zoomed crops: lines-star, exact coverage beside each line method and its error
+    star = get_primitive_set("lines-star", quick)
+    sp = star.build()
+    W, H = sp.resolution
+    ref = reference_coverage(star).image(sp.resolution)
+    cx, cy = W // 2, H // 2
+    z = 20 if quick else 40
+    crop = (slice(cy + 2, cy + 2 + z), slice(cx + 2, cx + 2 + z))
+    line_methods = [r for r in recs if r["scene"] == "lines-star" and r.get("fragments_data") is not None]
+    n = len(line_methods) + 1
+    fig, axes = plt.subplots(2, n, figsize=(1.25 * n, 2.8))
+    axes[0, 0].imshow(ref[crop], cmap="gray", vmin=0, vmax=1, interpolation="nearest")
+    axes[0, 0].set_title("exact", fontsize=6)
+    axes[1, 0].axis("off")
+    for j, r in enumerate(line_methods, 1):
+        img = r["fragments_data"].image(sp.resolution)
+        axes[0, j].imshow(img[crop], cmap="gray", vmin=0, vmax=1, interpolation="nearest")
+        axes[0, j].set_title(r["method"], fontsize=5.5)
+        axes[1, j].imshow((img - ref)[crop], cmap="RdBu_r", vmin=-1, vmax=1, interpolation="nearest")
+    for ax in axes.ravel():
+        ax.set_xticks([]); ax.set_yticks([])
+    fig.suptitle("lines-star, zoomed: method (top) and method - exact (bottom, blue -1 .. red +1)", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(img_dir / "ch5-crops.png", dpi=110)
+    plt.close(fig)
+
+    # intensity profiles across a line: every pixel of one long line, value vs signed distance
+    L = sp.lines
+    k = int(np.argmin(np.abs(np.degrees(np.arctan2(L[:, 3] - L[:, 1], L[:, 2] - L[:, 0])) % 180 - 22.5)))
+    x0, y0, x1, y1 = L[k]
+    nx, ny = -(y1 - y0), (x1 - x0)
+    nn = np.hypot(nx, ny)
+    fig, ax = plt.subplots(figsize=(7, 3.4))
+    ex = reference_coverage(star)
+
+    def profile(f, **kw):
+        s = f.pid == k
+        x, y, v = f.x[s], f.y[s], f.v[s]
+        t = ((x - x0) * (x1 - x0) + (y - y0) * (y1 - y0)) / nn ** 2
+        inner = (t > 0.1) & (t < 0.9)
+        d = ((x - x0) * nx + (y - y0) * ny) / nn
+        order = np.argsort(d[inner])
+        ax.plot(d[inner][order], v[inner][order], **kw)
+
+    profile(ex, color="k", lw=0, marker="o", ms=3, label="exact coverage")
+    for r, mk in zip([r for r in line_methods if r["method"] in ("l3-area", "l5-circular", "square-model",
+                                                                 "l6-conical", "gupta-sproull", "skimage-line-aa")],
+                     "s^vD<>"):
+        profile(r["fragments_data"], lw=0, marker=mk, ms=3, alpha=0.7, label=r["method"])
+    ax.set_xlabel("signed distance of the pixel centre from the line, px (22.5 deg line, interior pixels)")
+    ax.set_ylabel("pixel value")
+    ax.legend(fontsize=6.5, ncol=2)
+    ax.grid(lw=0.3)
+    fig.tight_layout()
+    fig.savefig(img_dir / "ch5-profiles.png", dpi=90)
+    plt.close(fig)
+
+    # L10 crack maps
+    mesh = get_primitive_set("mesh-edges", quick)
+    mp = mesh.build()
+    maps = {}
+    for r in recs:
+        if r["scene"] == "mesh-edges" and r["method"] in ("trajectory-raster", "l10-crack-fill"):
+            maps[r["method"]] = crack_map(r["fragments_data"], mp)
+    if maps:
+        from matplotlib.colors import ListedColormap
+        cmap = ListedColormap(["white", "#bbbbbb", "#3070d0", "#e02020"])
+        fig, axes = plt.subplots(1, len(maps), figsize=(4 * len(maps), 4))
+        for ax, (m, cm) in zip(np.atleast_1d(axes), maps.items()):
+            ax.imshow(cm, cmap=cmap, vmin=0, vmax=3, interpolation="nearest")
+            ax.set_title(f"{m}: missed {int((cm == 3).sum())} (red), doubled {int((cm == 2).sum())} (blue)",
+                         fontsize=7)
+            ax.set_xticks([]); ax.set_yticks([])
+        fig.tight_layout()
+        fig.savefig(img_dir / "ch5-cracks.png", dpi=90)
+        plt.close(fig)
+
+    try:
+        from shadebench.references.coverage_mitsuba import crosscheck
+        xc = crosscheck(log=log)
+        xc_line = (f"Mitsuba cross-check (`references/coverage_mitsuba.py`, 48x48, three lines and a"
+                   f" circle, orthographic, box filter, {xc['k']}x{xc['k']} stratified samples without"
+                   f" jitter): max |Mitsuba - the same grid on the shapely polygons| ="
+                   f" {xc['max_abs_mitsuba_vs_grid']:.2e} (one sample = {xc['one_sample']:.2e});"
+                   f" max |Mitsuba - exact area| = {xc['max_abs_mitsuba_vs_exact']:.2e}, the grid's own"
+                   f" quantisation (bound 1/{xc['k']} for an edge along a sample row). So the exact"
+                   " coverage and Mitsuba agree to one sample where they sample the same points;"
+                   " against the area itself a 64x64 grid is only good to ~2e-3, not 1/4096.")
+    except Exception as e:  # Mitsuba missing: say so
+        xc_line = f"Mitsuba cross-check not run: {type(e).__name__}: {e}"
+
+    fmt = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)  # noqa: E731
+    claim_rows = []
+    for cid in CLAIMS:
+        res = claim_results.get(cid)
+        if res is not None:
+            claim_rows.append(f"| {cid} | {res.thesis_figure} | {res.summary} | **{res.verdict}** |")
+    md = ["## Chapter 5: lines, circles, second-order curves and antialiasing (L1-L10)", "",
+          "Reference: the exact area of each pixel square covered by the primitive (a width-1"
+          " line is its rectangle, a circle the annulus r ± 1/2, a conic arc the width-1 band),"
+          " computed with shapely in float64 (`references/coverage.py`). Every method and peer"
+          " is scored by the same code (`evaluation/primitive_runner.py`) over the union of the"
+          " pixels it draws and the pixels the primitive covers; `shadebench score METHOD"
+          " --scene lines-star --json` gives one record. Integer methods (Bresenham family,"
+          " L4-L7, Gupta-Sproull, scikit-image) get rounded end points, centres and radii: that"
+          " error is theirs. Peers that cannot draw a primitive (e.g. ellipse_perimeter on a"
+          " hyperbola) leave it out and say how many (`unsupported`).", "",
+          xc_line, "",
+          "### Scores against the exact coverage", "",
+          table.to_markdown(floatfmt=".3g"), "",
+          "![accuracy vs speed](img/ch5-pareto.png)", "",
+          "Own kernels are timed in the kernel venue (the compiled kernel drawing the whole set);"
+          " scikit-image's functions in the set venue (one Python call per primitive), so the"
+          " horizontal gap to them includes Python call overhead.", "",
+          "### Zoomed crops", "", "![crops](img/ch5-crops.png)", "",
+          "### Intensity profile across a line", "", "![profiles](img/ch5-profiles.png)", "",
+          "The square and circular models and Wu's line give the two pixels of a step values"
+          " that sum to about one; the cone-filtered methods (Gupta-Sproull, L6) spread the line"
+          " over three pixels with a peak below one, which the box-filter reference counts as"
+          " error; L3 reproduces the box-filter coverage away from the caps.", "",
+          "### L10: pixels missed between adjacent triangles", "", "![cracks](img/ch5-cracks.png)", "",
+          "### Findings (derivations)", "",
+          "- **L5's 17/32**: the best slope-1 line `h + c` to the disk-pixel coverage over the"
+          " nearest pixel's range 0 ≤ h ≤ 1/2 (minimax) has c = 0.5289; 17/32 = 0.53125 is it"
+          " rounded to 1/32. For the far pixel (h < 0) the same condition gives 15/32: the"
+          " printed +17/32 over-estimates it by 1/16.",
+          "- **L6's V(h)**: the printed fits are the least-squares fits (on 0 ≤ h ≤ 1) of the"
+          " unit cone's volume between its axis plane and a parallel plane at distance h"
+          " (recovered to 1e-3); read as the volume beyond a plane reaching h into the base they"
+          " are off by 0.28.",
+          "- **L7**: the printed `17 I_M/32 - I_M OF/(2R)` is L5's formula with h = -OF/(2R);"
+          " for a ring of width 1 the implementation uses h = 1/2 - |OF|/(2R).", "",
+          "### Claims", "", "| claim | thesis | measured | verdict |", "|---|---|---|---|"] + claim_rows + [""]
+    for cid in CLAIMS:
+        res = claim_results.get(cid)
+        if res is not None:
+            md += [f"- **{cid}** ({res.verdict}): {res.definition}. {res.detail}"]
+    md.append("")
+    html = ["<h2>Chapter 5: lines, circles, second-order curves and antialiasing</h2>",
+            f"<p>{xc_line}</p>", table.to_html(float_format=fmt, border=0, classes="t"),
+            "<img src='img/ch5-pareto.png'><img src='img/ch5-crops.png'>",
+            "<img src='img/ch5-profiles.png'><img src='img/ch5-cracks.png'>", "<ul>"]
+    for cid in CLAIMS:
+        res = claim_results.get(cid)
+        if res is not None:
+            html.append(f"<li><b>{cid}</b>: {res.summary}</li>")
+    html.append("</ul>")
+    return md, html
