@@ -372,7 +372,7 @@ def _build_corpus(quick: bool) -> dict[str, PrimitiveSet]:
                       "cy": W // 2, "length": 0.45 * W}),
         PrimitiveSet("lines-random", "line", "random segments, log-uniform lengths, sub-pixel"
                      " end points", (W, W),
-                     {"generator": "random", "count": 60 if quick else 1000, "seed": 5,
+                     {"generator": "random", "count": 60 if quick else 2000, "seed": 5,
                       "min_length": 1.0, "max_length": 100.0 if quick else 500.0}),
         PrimitiveSet("circles", "circle", "circles, log-uniform radii, sub-pixel centres", (W, W),
                      {"generator": "random", "count": 16 if quick else 120, "seed": 6,

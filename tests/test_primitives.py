@@ -38,7 +38,7 @@ def test_corpus_hashes_are_stable_distinct_and_sets_build():
         assert np.min(np.abs(ang - a)) < 1e-6  # axes and exact diagonals present
     rnd = PRIMITIVE_CORPUS["lines-random"].build()
     L = np.hypot(rnd.lines[:, 2] - rnd.lines[:, 0], rnd.lines[:, 3] - rnd.lines[:, 1])
-    assert len(rnd.lines) == 1000 and L.min() >= 1.0 - 1e-9 and L.max() <= 500 + 1e-9
+    assert len(rnd.lines) == 2000 and L.min() >= 1.0 - 1e-9 and L.max() <= 500 + 1e-9
 
 
 def test_conic_general_form_vanishes_on_the_arc():
