@@ -38,6 +38,8 @@ class PrimitiveError(SceneError):
 
 
 KINDS = ("line", "circle", "conic", "triangles")
+FAR = 4  # circles, conics and triangles must lie within FAR x the frame size of the origin
+# (lines are clipped to the frame instead): bounds the work of every method and reference
 
 
 # ------------------------------------------------------------------------------- conics
@@ -344,13 +346,21 @@ class PrimitiveSet:
             neg = np.flatnonzero(arr[:, 2] < 0) if len(arr) else []
             if len(neg):
                 raise PrimitiveError(f"{where}.circles[{neg[0]}].r: negative radius {arr[neg[0], 2]!r}")
-            if len(arr) and np.abs(arr).max() > 1e6:
-                i = int(np.argwhere(np.abs(arr) > 1e6)[0, 0])
-                raise PrimitiveError(f"{where}.circles[{i}]: |value| <= 1e6 expected, got {arr[i].tolist()}")
+            lim = FAR * max(W, H)
+            if len(arr) and np.abs(arr).max() > lim:
+                i, j = (int(v) for v in np.argwhere(np.abs(arr) > lim)[0])
+                raise PrimitiveError(f"{where}.circles[{i}].{('cx', 'cy', 'r')[j]}: |value| <= {lim}"
+                                     f" ({FAR} x the frame) expected, got {arr[i, j]!r}")
             p.circles = arr
         elif self.kind == "conic":
             raw = _conic_corpus(r, W, H) if gen == "corpus" else r.get("conics", [])
             p.conics = [conic_from(d, f"{where}.conics[{i}]") for i, d in enumerate(raw)]
+            lim = FAR * max(W, H)
+            for i, c in enumerate(p.conics):
+                span = np.abs(c.polyline(max(1.0, c.length_bound() / 64))).max()
+                if span > lim:
+                    raise PrimitiveError(f"{where}.conics[{i}]: the arc reaches {span:.3g} px from the"
+                                         f" origin; <= {lim} ({FAR} x the frame) expected")
         else:
             if gen == "mesh":
                 tri, inten = _mesh_triangles(r, W, H)
@@ -359,6 +369,13 @@ class PrimitiveSet:
                 inten = np.asarray(r.get("intensities", np.ones(tri.shape[:2])), np.float64)
             flat = _finite_array(tri.reshape(-1, 6), 6, ("x0", "y0", "x1", "y1", "x2", "y2"),
                                  f"{where}.triangles")
+            lim = FAR * max(W, H)
+            if len(flat) and np.abs(flat).max() > lim:
+                i, j = (int(v) for v in np.argwhere(np.abs(flat) > lim)[0])
+                raise PrimitiveError(f"{where}.triangles[{i}].{('x0', 'y0', 'x1', 'y1', 'x2', 'y2')[j]}:"
+                                     f" |value| <= {lim} ({FAR} x the frame) expected, got {flat[i, j]!r}")
+            if inten.size != flat.shape[0] * 3 or not np.all(np.isfinite(inten)):
+                raise PrimitiveError(f"{where}.intensities: expected 3 finite numbers per triangle")
             p.triangles, p.intensities = flat.reshape(-1, 3, 2), inten.reshape(-1, 3)
         return p
 

@@ -67,6 +67,10 @@ def test_bad_widths_radii_and_conics():
         PrimitiveSet("c", "circle", "", (32, 32), {"circles": [[5, 5, 2], [5, 5, -1]]}).build()
     with pytest.raises(PrimitiveError, match="degenerate ellipse"):
         PrimitiveSet("k", "conic", "", (32, 32), {"conics": [{"type": "ellipse", "params": [5, 5, 0, 2, 0]}]}).build()
+    with pytest.raises(PrimitiveError, match=r"circles\[0\]\.r"):
+        PrimitiveSet("c", "circle", "", (32, 32), {"circles": [[5, 5, 1e9]]}).build()
+    with pytest.raises(PrimitiveError, match=r"triangles\[0\]\.y2"):
+        PrimitiveSet("m", "triangles", "", (32, 32), {"triangles": [[[0, 0], [5, 0], [0, 1e12]]]}).build()
     with pytest.raises(PrimitiveError, match="collinear"):
         PrimitiveSet("k", "conic", "", (32, 32), {"conics": [{"type": "parabola", "params": [0, 0, 1, 1, 2, 2]}]}).build()
 
