@@ -13,8 +13,9 @@ For every (method, primitive set) the method's fragments are merged per (primiti
 - ``coverage_mismatch``: pixels one of the two has and the other lacks;
 - triangle sets: coverage of the union (all triangles' fragments by ``max``), and for
   fragment sets with one primitive per triangle (L10) ``missed_pixels`` (centre inside the
-  union of the rasterised, vertex-rounded triangles and filled by none) and
-  ``doubled_pixels`` (filled by two or more).
+  union of the rasterised, vertex-rounded triangles, filled by none, with filled pixels on
+  both sides in its row: a crack between polygons) and ``doubled_pixels`` (filled by two or
+  more).
 
 A method that yields no pixel, a non-finite value, a value outside [0, 1] beyond rounding,
 or raises, gets ``status`` ``failed: ...`` and NaN metrics (shown as failures, never as 0).
@@ -104,34 +105,42 @@ def endpoint_error(keys, err, prims) -> float:
     return total / count if count else NAN
 
 
-def triangle_counts(frags: Fragments, prims) -> dict:
-    """Missed and doubled pixels of per-triangle fragments (see the module docstring)."""
+def _fill_counts(frags: Fragments, prims):
+    """(per-pixel count of triangles filling it, mask of pixel centres inside the union of
+    the vertex-rounded triangles)."""
     import shapely
     W, H = prims.resolution
     per_tri, _ = frags.merged(prims.resolution)  # unique (triangle, pixel)
     cnt = np.zeros((H, W), np.int64)
     np.add.at(cnt, (per_tri.y, per_tri.x), 1)
-    rounded = np.floor(prims.triangles + 0.5)
-    union = shapely.union_all(shapely.polygons(rounded))
+    union = shapely.union_all(shapely.polygons(np.floor(prims.triangles + 0.5)))
     shapely.prepare(union)
     yy, xx = np.mgrid[0:H, 0:W]
     inside = shapely.contains_xy(union, xx.ravel(), yy.ravel()).reshape(H, W)
-    return {"missed_pixels": int((inside & (cnt == 0)).sum()), "doubled_pixels": int((cnt >= 2).sum()),
-            "missed_map": None}
+    return cnt, inside
+
+
+def crack_mask(cnt, inside):
+    """Missed pixels between polygons: centre inside the union, filled by no triangle, with
+    filled pixels on both sides in its row (a hole in the row, not a pixel lost at the
+    silhouette, which the coverage error already counts)."""
+    filled = cnt > 0
+    left = np.maximum.accumulate(filled, axis=1)
+    right = np.maximum.accumulate(filled[:, ::-1], axis=1)[:, ::-1]
+    return inside & ~filled & left & right
+
+
+def triangle_counts(frags: Fragments, prims) -> dict:
+    """Missed (see :func:`crack_mask`) and doubled (filled by two or more) pixels."""
+    cnt, inside = _fill_counts(frags, prims)
+    return {"missed_pixels": int(crack_mask(cnt, inside).sum()), "doubled_pixels": int((cnt >= 2).sum())}
 
 
 def crack_map(frags: Fragments, prims) -> np.ndarray:
     """(H, W) image: 0 empty, 1 filled once, 2 doubled, 3 missed (for the report)."""
-    import shapely
-    W, H = prims.resolution
-    per_tri, _ = frags.merged(prims.resolution)
-    cnt = np.zeros((H, W), np.int64)
-    np.add.at(cnt, (per_tri.y, per_tri.x), 1)
-    union = shapely.union_all(shapely.polygons(np.floor(prims.triangles + 0.5)))
-    yy, xx = np.mgrid[0:H, 0:W]
-    inside = shapely.contains_xy(union, xx.ravel(), yy.ravel()).reshape(H, W)
+    cnt, inside = _fill_counts(frags, prims)
     out = np.minimum(cnt, 2)
-    out[inside & (cnt == 0)] = 3
+    out[crack_mask(cnt, inside)] = 3
     return out
 
 
@@ -167,7 +176,9 @@ def time_interleaved(methods, prims, repeats: int) -> dict:
 
 
 def _key(method, spec, repeats) -> str:
-    raw = f"{method.fingerprint()}|{spec.hash}|{coverage_key(spec)}|{repeats}"
+    from pathlib import Path
+    metrics_code = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()[:12]
+    raw = f"{method.fingerprint()}|{spec.hash}|{coverage_key(spec)}|{repeats}|{metrics_code}"
     return hashlib.sha256(raw.encode()).hexdigest()[:20]
 
 
@@ -220,7 +231,6 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                 frags = draw(m, prims)
                 unsup = list(getattr(frags, "unsupported", []))
                 metrics = compare(frags, ref, prims, unsup)
-                metrics.pop("missed_map", None)
                 n = len(frags.v)
                 rec = {**base, **metrics, "time_ms": t["time_ms"], "time_ms_spread": t["time_ms_spread"],
                        "first_call_ms": t["first_call_ms"], "fragments": n,

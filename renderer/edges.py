@@ -17,10 +17,13 @@ two triangles is stepped in opposite directions; on each row the triangle fills 
 between the first trajectory points its edges generate on that row. Where a shared edge is
 flat, the row's run of trajectory points is entered from opposite ends by the two
 triangles: when the two first points are two or more steps apart, the pixels between them
-belong to neither triangle (missed pixels, C-L10). ``fix=True`` is L10: while walking, a
-triangle detects that a run on a row is 3 or more points long (first and last point >= 2
-apart) and fills the whole run, so the missed pixels are filled during rasterisation;
-pixels both triangles then fill are counted as doubled.
+belong to neither triangle (missed pixels, C-L10); ties (slopes like 1/2) make the two walks
+differ, so their first points on a row can be two or more steps apart even for runs of two.
+``fix=True`` is L10: while walking an edge the triangle also derives the opposite walk (the
+neighbour's) from the same increments, checks on each row whether the two first points are
+two or more steps apart, and if so the triangle that walks the edge in the canonical
+direction fills the pixels between them, so the missed pixels are filled during
+rasterisation, each once (a silhouette edge, which has no neighbour, may gain a pixel).
 """
 from __future__ import annotations
 
@@ -131,18 +134,30 @@ def l10_trajectory(tri, W, H, fix, P, X, Y, V):
         lo = np.full(rows, 1 << 30, np.int64)
         hi = np.full(rows, -(1 << 30), np.int64)
         for k in range(3):
+            ax, ay = vx[k], vy[k]
+            bx, by = vx[(k + 1) % 3], vy[(k + 1) % 3]
             first = np.full(rows, NONE, np.int64)
             rmin = np.full(rows, 1 << 30, np.int64)
             rmax = np.full(rows, -(1 << 30), np.int64)
-            _trace(vx[k], vy[k], vx[(k + 1) % 3], vy[(k + 1) % 3], first, rmin, rmax, y0)
+            _trace(ax, ay, bx, by, first, rmin, rmax, y0)
+            if fix:
+                # L10: the neighbour walks this edge the other way; where the two walks'
+                # first points on a row are >= 2 apart, the pixels between belong to neither.
+                # The triangle walking the edge in the canonical direction (from the
+                # lexicographically smaller vertex) fills them: once, during rasterisation.
+                rev = np.full(rows, NONE, np.int64)
+                rmin2 = np.full(rows, 1 << 30, np.int64)
+                rmax2 = np.full(rows, -(1 << 30), np.int64)
+                _trace(bx, by, ax, ay, rev, rmin2, rmax2, y0)
+                canonical = (ay < by) or (ay == by and ax < bx)
             for r in range(rows):
                 if first[r] != NONE:
-                    if fix and rmax[r] - rmin[r] >= 2:
-                        lo[r] = min(lo[r], rmin[r])
-                        hi[r] = max(hi[r], rmax[r])
-                    else:
-                        lo[r] = min(lo[r], first[r])
-                        hi[r] = max(hi[r], first[r])
+                    lo[r] = min(lo[r], first[r])
+                    hi[r] = max(hi[r], first[r])
+                    if fix and canonical and rev[r] != NONE and abs(rev[r] - first[r]) >= 2:
+                        g = rev[r] - 1 if rev[r] > first[r] else rev[r] + 1
+                        lo[r] = min(lo[r], g)
+                        hi[r] = max(hi[r], g)
         for r in range(rows):
             y = y0 + r
             if y < 0 or y >= H or hi[r] < lo[r]:

@@ -229,6 +229,25 @@ def test_circle_methods_in_range_and_inside_the_bounding_box(cx, cy, r):
             assert np.abs(f.x - cx).max() <= r + 3 and np.abs(f.y - cy).max() <= r + 3, name
 
 
+# -------------------------------------------------------------------------- conformance
+@pytest.mark.parametrize("method", sorted(primitive_methods()))
+def test_every_primitive_method_conforms(method):
+    """On every quick set it applies to: deterministic, finite, in [0, 1], scored ok."""
+    from shadebench.evaluation.primitive_runner import compare
+    m = get_primitive_method(method)
+    sets = [s for s in PRIMITIVE_CORPUS_QUICK.values() if m.applicable(s) is None]
+    assert sets, f"{method} applies to no corpus set"
+    for spec in sets:
+        prims = spec.build()
+        a, b = draw(method, prims), draw(method, prims)
+        assert np.array_equal(a.v, b.v) and np.array_equal(a.x, b.x), "not deterministic"
+        assert np.isfinite(a.v).all() and (a.v >= 0).all() and (a.v <= 1 + 1e-12).all()
+        from shadebench.references.coverage import reference_coverage
+        ref = reference_coverage(spec, log=lambda *_: None)  # cached for the session
+        rec = compare(a, ref, prims, list(getattr(a, "unsupported", [])))
+        assert rec["status"] == "ok" and rec["rms_coverage_error"] < 0.75, (spec.name, rec)
+
+
 # ----------------------------------------------------------------------------- scoring
 def test_score_records_and_failures_are_not_zero(tmp_path):
     from shadebench.core.primitives import Fragments

@@ -170,23 +170,29 @@ def measure_l6b(quick: bool = True, log=print) -> ClaimResult:
         summary=f"max abs. error {worst:.4f} (thesis <= 0.015): {verdict} at the printed precision")
 
 
-def edge_runs(tri) -> list:
-    """Per triangle: per edge, {row: (first, min, max)} of its trajectory (as L10 walks it)."""
+def edge_gaps(tri) -> dict:
+    """{(row, x): True} for every pixel strictly between the first points, on a row, of an
+    edge's two walks (each direction, as two adjacent triangles walk a shared edge) when
+    those points are >= 2 steps apart: where C-L10 says missed pixels are possible."""
     from shadebench.renderer.edges import _trace
-    out = []
+    out = set()
     for t in tri:
         v = np.floor(t + 0.5).astype(np.int64)
         y0, y1 = int(v[:, 1].min()), int(v[:, 1].max())
         rows = y1 - y0 + 1
-        edges = []
         for k in range(3):
-            first = np.full(rows, -(1 << 30), np.int64)
-            rmin = np.full(rows, 1 << 30, np.int64)
-            rmax = np.full(rows, -(1 << 30), np.int64)
-            _trace(v[k, 0], v[k, 1], v[(k + 1) % 3, 0], v[(k + 1) % 3, 1], first, rmin, rmax, y0)
-            edges.append({y0 + r: (int(first[r]), int(rmin[r]), int(rmax[r]))
-                          for r in range(rows) if first[r] != -(1 << 30)})
-        out.append(edges)
+            a, b = v[k], v[(k + 1) % 3]
+            firsts = []
+            for p, q in ((a, b), (b, a)):
+                first = np.full(rows, -(1 << 30), np.int64)
+                _trace(p[0], p[1], q[0], q[1], first, np.full(rows, 1 << 30, np.int64),
+                       np.full(rows, -(1 << 30), np.int64), y0)
+                firsts.append(first)
+            for r in range(rows):
+                f, g = firsts[0][r], firsts[1][r]
+                if f != -(1 << 30) and g != -(1 << 30) and abs(f - g) >= 2:
+                    for x in range(min(f, g) + 1, max(f, g)):
+                        out.add((y0 + r, x))
     return out
 
 
@@ -202,21 +208,8 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
     base = crack_map(get_primitive_method("trajectory-raster").shade(prims, None, None), prims)
     fixed = crack_map(get_primitive_method("l10-crack-fill").shade(prims, None, None), prims)
     missed = np.argwhere(base == 3)
-    runs = edge_runs(prims.triangles)
-    # a missed pixel is explained when it lies in a row-run of some edge whose first and
-    # last trajectory points on that row are >= 2 steps apart
-    explained = 0
-    for y, x in missed:
-        ok = False
-        for edges in runs:
-            for e in edges:
-                r = e.get(int(y))
-                if r and r[2] - r[1] >= 2 and r[1] <= x <= r[2]:
-                    ok = True
-                    break
-            if ok:
-                break
-        explained += ok
+    gaps = edge_gaps(prims.triangles)
+    explained = sum((int(y), int(x)) in gaps for y, x in missed)
     n_missed, n_fixed = len(missed), int((fixed == 3).sum())
     verdict = "holds" if n_missed > 0 and explained == n_missed and n_fixed == 0 else (
         "depends" if n_fixed == 0 else "fails")
@@ -225,12 +218,14 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
         definition=f"mesh-edges ({len(prims.triangles)} triangles, vertices rounded to pixel centres),"
                    " trajectory rasteriser of renderer/edges.py (each triangle walks its edges in its"
                    " own winding order; spans between the first trajectory points per row); missed ="
-                   " centre inside the union, filled by no triangle; condition = the pixel lies in a row"
-                   " run of an edge whose trajectory points on that row are >= 2 steps apart (the"
-                   " scanline axis, which is the minor axis of the stepping for these flat edges);"
-                   " holds if every missed pixel meets the condition and L10 leaves none",
+                   " centre inside the union, filled by no triangle, filled pixels on both sides in"
+                   " its row (a crack, not a silhouette pixel); condition = the pixel lies between"
+                   " the first points, on its row, of the two walks of an edge (one per direction, as"
+                   " two adjacent triangles walk a shared edge) that are >= 2 steps apart (along the"
+                   " scanline); holds if every missed pixel meets the condition and L10 leaves none",
         verdict=verdict,
-        detail=f"{explained}/{n_missed} missed pixels meet the condition; with L10 {n_fixed} missed,"
+        detail=f"{explained}/{n_missed} missed pixels meet the condition ({len(gaps)} pixels meet it, so"
+               f" the condition is necessary, not sufficient: 'possible'); with L10 {n_fixed} missed,"
                f" doubled pixels {int((base == 2).sum())} -> {int((fixed == 2).sum())}",
         headline=float(n_fixed), headline_unit="missed pixels with L10", headline_spread=None,
         thesis_figure="0 after the fix",
