@@ -6,17 +6,27 @@
 - ``latency``: one call per primitive of median length (Numba dispatch included: the cost
   of drawing one primitive from Python);
 - ``set``: the registered method's ``draw`` on the whole set (buffers allocated, peers'
-  per-primitive Python calls included): what ``shadebench score`` times.
+  per-primitive Python calls included): what ``shadebench score`` times;
+- ``compute``: the same kernel source compiled with its fragment output going to a ring of
+  1 024 fragments (32 KiB, resident in the L1/L2 cache) instead of the whole list, so every
+  coordinate and intensity is still computed and stored, without the memory traffic of a
+  list of hundreds of thousands of fragments: the cost of the interpolation itself, the
+  thesis's venue for "faster linear interpolation".
 
-Each measurement is a call (or loop of calls) sized to about 10 ms, repeated ``repeats``
-times with all jobs interleaved (A B C A B C ...); reported per job: median and IQR of ns
-per pixel written and per primitive, and per-round ratios for speed-ups.
+Each measurement (one job in one round) is the fastest of ``SUB`` sub-batches of calls of
+about 1 ms each (the machine is shared: another process preempting a sub-batch only ever
+adds time, so the fastest sub-batch rejects it), repeated ``repeats`` times with all jobs
+interleaved (A B C A B C ...); reported per job: median and IQR over the rounds of ns per
+pixel written and per primitive, and per-round ratios for speed-ups. A control (a kernel
+timed against itself, ``name#2``) shows the remaining noise.
 """
 from __future__ import annotations
 
 import functools
 import time
+import types
 
+import numba
 import numpy as np
 import pandas as pd
 
@@ -29,12 +39,40 @@ LINE_KERNELS = ("bresenham", "l1-statistical", "l2-counter", "l3-area", "l4-leve
                 "l5-symmetric", "square-model", "l6-quadratic", "l6-simple", "gupta-sproull")
 
 
+RING = 1024
+
+
+@numba.njit(cache=False, inline="always")
+def _put_ring(P, X, Y, V, n, pid, a, b, v, steep):
+    i = n & (RING - 1)
+    P[i] = pid
+    if steep:
+        X[i] = b
+        Y[i] = a
+    else:
+        X[i] = a
+        Y[i] = b
+    V[i] = v
+    return n + 1
+
+
+@functools.lru_cache(maxsize=None)
+def compute_only(kernel):
+    """``kernel`` recompiled with ``_put`` writing into a ring of RING fragments (see
+    ``compute``)."""
+    fn = kernel.py_func
+    g = dict(fn.__globals__, _put=_put_ring)
+    clone = types.FunctionType(fn.__code__, g, fn.__name__ + "_compute", fn.__defaults__, fn.__closure__)
+    return numba.njit(cache=False)(clone)
+
+
 def _buffers(cap):
     return (np.empty(cap, np.int64), np.empty(cap, np.int64), np.empty(cap, np.int64), np.empty(cap))
 
 
-def line_kernel_job(name: str, lines: np.ndarray, width: float = 1.0):
-    """(callable drawing ``lines`` once, returning the fragment count)."""
+def line_kernel_job(name: str, lines: np.ndarray, width: float = 1.0, compute: bool = False):
+    """(callable drawing ``lines`` once, returning the fragment count); ``compute``: the
+    running-sum build of the kernel."""
     lines = np.ascontiguousarray(lines, np.float64)
     near, far = L.wu_tables(16)
     table = {"bresenham": (L.bresenham, (), 1), "l1-statistical": (L.l1_statistical, (), 1),
@@ -46,7 +84,11 @@ def line_kernel_job(name: str, lines: np.ndarray, width: float = 1.0):
              "l6-quadratic": (L.strip_filtered, (strip_table("quadratic", 64, 1.5), 1.5), 3),
              "l6-simple": (L.strip_filtered, (strip_table("simple", 64, 1.5), 1.5), 3),
              "gupta-sproull": (L.strip_filtered, (L.gs_table(), 1.5), 3)}
-    kernel, args, per = table[name]
+    kernel, args, per = table[name.split("#")[0]]  # "name#2": the same kernel again (a control)
+    if compute:
+        kernel = compute_only(kernel)
+        bufs = _buffers(RING)
+        return lambda: kernel(lines, *args, *bufs)
     bufs = _buffers(L.capacity_lines(lines, per))
     return lambda: kernel(lines, *args, *bufs)
 
@@ -59,7 +101,10 @@ def circle_kernel_job(model: str, circles: np.ndarray):
     return lambda: C.l7_circles(centres, radii, tables, offsets, *bufs)
 
 
-def _calibrate(run, target_s: float = 0.01) -> int:
+SUB = 5
+
+
+def _calibrate(run, target_s: float = 0.001) -> int:
     run()
     reps = 1
     while True:
@@ -80,10 +125,13 @@ def benchmark(jobs: dict, repeats: int = 7) -> pd.DataFrame:
     for _ in range(repeats):
         for k, (run, _, _, _) in jobs.items():  # interleaved: every job once per round
             n = reps[k]
-            t0 = time.perf_counter()
-            for _ in range(n):
-                run()
-            times[k].append((time.perf_counter() - t0) / n * 1e9)
+            best = float("inf")
+            for _ in range(SUB):
+                t0 = time.perf_counter()
+                for _ in range(n):
+                    run()
+                best = min(best, time.perf_counter() - t0)
+            times[k].append(best / n * 1e9)
     rows = []
     for k, (run, pixels, prims, venue) in jobs.items():
         t = np.array(times[k])
@@ -96,25 +144,33 @@ def benchmark(jobs: dict, repeats: int = 7) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-@functools.lru_cache(maxsize=4)
+@functools.lru_cache(maxsize=16)
 def line_benchmark(scene: str = "lines-random", quick: bool = False, repeats: int = 7,
-                   with_set_venue: bool = True) -> pd.DataFrame:
-    """Every line kernel in the kernel and latency venues and every registered line method
-    (thesis, Gupta-Sproull, scikit-image) in the set venue, interleaved in one run."""
+                   names: tuple = LINE_KERNELS, venues: tuple = ("kernel", "compute", "latency", "set")
+                   ) -> pd.DataFrame:
+    """Line kernels ``names`` in the kernel, compute and latency venues and every
+    registered line method (thesis, Gupta-Sproull, scikit-image) in the set venue,
+    interleaved in one run (a claim benchmarks only the jobs it compares, so that they are
+    measured close together in time)."""
     from shadebench.renderer.primitive_registry import primitive_methods
     prims = get_primitive_set(scene, quick).build()
     lines = prims.lines
     major = np.maximum(np.abs(lines[:, 2] - lines[:, 0]), np.abs(lines[:, 3] - lines[:, 1]))
     one = lines[np.argsort(major)[len(major) // 2]][None, :]
     jobs = {}
-    for name in LINE_KERNELS:
+    for name in names:
         run = line_kernel_job(name, lines, prims.width)
-        jobs[(name, "kernel")] = (run, run(), len(lines), "kernel")
-        run1 = line_kernel_job(name, one, prims.width)
-        jobs[(name, "latency")] = (run1, run1(), 1, "latency")
-    if with_set_venue:
+        count = run()
+        if "kernel" in venues:
+            jobs[(name, "kernel")] = (run, count, len(lines), "kernel")
+        if "compute" in venues:
+            jobs[(name, "compute")] = (line_kernel_job(name, lines, prims.width, True), count, len(lines), "compute")
+        if "latency" in venues:
+            run1 = line_kernel_job(name, one, prims.width)
+            jobs[(name, "latency")] = (run1, run1(), 1, "latency")
+    if "set" in venues:
         for name, m in primitive_methods().items():
-            if "line" in m.needs:
+            if "line" in m.needs and (names == LINE_KERNELS or name in names):
                 f = m.shade(prims, None, None, **m.params)
                 jobs[(name, "set")] = (lambda m=m: m.shade(prims, None, None, **m.params), len(f.v),
                                        len(lines), "set")

@@ -145,18 +145,22 @@ def l2_counter(lines, P, X, Y, V):
         x0, y0, x1, y1, dy, sy, steep = _canonical(lines[i, 0], lines[i, 1], lines[i, 2], lines[i, 3])
         dx = x1 - x0
         r = dx
-        yo = 0
-        half = dx // 2
-        for t in range(half + 1):
-            if 2 * t == dx:
-                n = _put(P, X, Y, V, n, i, x0 + t, y0 + sy * yo, 1.0, steep)
-            else:
-                n = _put(P, X, Y, V, n, i, x0 + t, y0 + sy * yo, 1.0, steep)
-                n = _put(P, X, Y, V, n, i, x1 - t, y1 - sy * yo, 1.0, steep)
-            r += 2 * dy
-            if r >= 2 * dx and dx > 0:
-                r -= 2 * dx
-                yo += 1
+        yf = y0                            # front pixel's minor coordinate
+        yb = y1                            # its mirror's
+        xb = x1
+        two_dx = 2 * dx
+        two_dy = 2 * dy
+        for xf in range(x0, x0 + (dx + 1) // 2):   # the two ends, then floor(BP/2) steps
+            n = _put(P, X, Y, V, n, i, xf, yf, 1.0, steep)
+            n = _put(P, X, Y, V, n, i, xb, yb, 1.0, steep)
+            xb -= 1
+            r += two_dy
+            if r >= two_dx:
+                r -= two_dx
+                yf += sy
+                yb -= sy
+        if dx % 2 == 0:                    # the centre pixel (BP even)
+            n = _put(P, X, Y, V, n, i, x0 + dx // 2, yf, 1.0, steep)
     return n
 
 

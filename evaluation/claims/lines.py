@@ -1,9 +1,11 @@
 """Chapter-5 claims: C-L2, C-L5a, C-L5b, C-L6a, C-L6b, C-L10, C-L-AA.
 
-Speed claims are measured in the ``kernel`` venue of :mod:`evaluation.primitive_speed`
-(the compiled kernel drawing the whole ``lines-random`` set, single-threaded, interleaved
-repeats; ratio = median of per-round time ratios, spread = their IQR); the other venues are
-in the detail. Accuracy claims are measured against the exact coverage
+Speed claims are measured in the ``compute`` venue of :mod:`evaluation.primitive_speed`
+(the compiled kernel computing every coordinate and intensity of the ``lines-random`` set
+into a cache-resident ring instead of a fragment list: the thesis's claims are about the cost of
+interpolation; single-threaded, interleaved repeats; ratio = median of per-round time
+ratios, spread = their IQR); the kernel venue (fragment list written), latency and set
+venues and a control (a kernel timed against itself) are in the detail. Accuracy claims are measured against the exact coverage
 (:mod:`references.coverage`) unless the definition says otherwise.
 """
 from __future__ import annotations
@@ -12,18 +14,28 @@ import numpy as np
 
 from shadebench.evaluation.registry import ClaimResult, register_claim
 
-REPEATS = 9
+REPEATS = 15
+PRIMARY = "compute"  # the thesis's speed claims are about computing trajectories and intensities
 
 
-def _speed(quick: bool):
+def _speed(quick: bool, names: tuple):
+    """The benchmark of only the kernels a claim compares (plus a control: the first kernel
+    twice), so they are measured close together in time."""
     from shadebench.evaluation.primitive_speed import line_benchmark
-    return line_benchmark("lines-random", quick, REPEATS)
+    return line_benchmark("lines-random", quick, REPEATS, tuple(names) + (names[0] + "#2",),
+                          ("compute", "kernel", "latency"))
+
+
+def _control(df, name):
+    from shadebench.evaluation.primitive_speed import ratio
+    r, s = ratio(df, name, name + "#2", PRIMARY)
+    return f"control ({name} against itself, {PRIMARY} venue): {r:.2f}x (IQR {s:.2f}), the timing noise"
 
 
 def _venue_ratios(df, slow, fast):
     from shadebench.evaluation.primitive_speed import ratio
     out = []
-    for venue in ("kernel", "latency", "set"):
+    for venue in ("compute", "kernel", "latency", "set"):
         if ((df.method == slow) & (df.venue == venue)).any() and ((df.method == fast) & (df.venue == venue)).any():
             r, s = ratio(df, slow, fast, venue)
             out.append(f"{venue} {r:.2f}x (IQR {s:.2f})")
@@ -45,9 +57,9 @@ def _scores(methods, sets, quick):
 def measure_l2(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.core.primitives import get_primitive_set
     from shadebench.renderer.primitive_registry import get_primitive_method
-    df = _speed(quick)
+    df = _speed(quick, ("bresenham", "l2-counter", "l1-statistical"))
     from shadebench.evaluation.primitive_speed import ratio
-    r, s = ratio(df, "bresenham", "l2-counter", "kernel")
+    r, s = ratio(df, "bresenham", "l2-counter", PRIMARY)
     prims = get_primitive_set("lines-random", quick).build()
     f = get_primitive_method("l2-counter").shade(prims, None, None)
     worst = 0.0
@@ -63,12 +75,15 @@ def measure_l2(quick: bool = True, log=print) -> ClaimResult:
     verdict = "holds" if r >= 1.8 and worst <= 0.5 + 1e-9 else ("depends" if r >= 1.1 else "fails")
     return ClaimResult(
         measured=r, spread=s, unit="x (Bresenham time / L2 time)",
-        definition=f"kernel venue, lines-random ({len(prims.lines)} lines), integer end points, both"
-                   " kernels write the same pixels (L2 differs only at ties); max minor-axis deviation"
+        definition=f"{PRIMARY} venue (trajectory computed, fragments into a cache-resident ring), lines-random"
+                   f" ({len(prims.lines)} lines), integer end points, interleaved repeats, median of per-round"
+                   " ratios; both kernels produce the same pixels (L2 differs only at ties); max minor-axis deviation"
                    f" of L2 from the ideal line {worst:.3f} px (maximum accuracy: <= 1/2);"
                    " holds if >= 1.8x, depends if >= 1.1x, else fails",
-        verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'bresenham', 'l2-counter')}. The writes"
-                                " (one per pixel) are the same for both; L2 halves only the decision updates.",
+        verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'bresenham', 'l2-counter')}; L1 (run"
+                                f" slices) in {PRIMARY}: {ratio(df, 'bresenham', 'l1-statistical', PRIMARY)[0]:.2f}x;"
+                                f" {_control(df, 'bresenham')}. With the fragment list written (kernel venue)"
+                                " the writes, the same for both, dominate; L2 halves only the decision updates.",
         headline=r, headline_unit="x", headline_spread=s, thesis_figure="up to 2x",
         summary=f"L2 {r:.2f}x Bresenham's speed (thesis up to 2x): {verdict}")
 
@@ -110,15 +125,17 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
                 description="L5 with mirrored half vs the full loop")
 def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.evaluation.primitive_speed import ratio
-    df = _speed(quick)
-    r, s = ratio(df, "l5-circular", "l5-symmetric", "kernel")
+    df = _speed(quick, ("l5-circular", "l5-symmetric"))
+    r, s = ratio(df, "l5-circular", "l5-symmetric", PRIMARY)
     verdict = "holds" if r >= 1.7 else ("depends" if r >= 1.2 else "fails")
     return ClaimResult(
         measured=r, spread=s, unit="x (full loop time / symmetric loop time)",
-        definition="kernel venue, lines-random, same pixels and intensities (tested); holds if >= 1.7x"
-                   " (nearly double), depends if >= 1.2x, else fails",
-        verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')}. The"
-                                " symmetric loop halves the intensity computations, not the pixel writes.",
+        definition=f"{PRIMARY} venue (intensities computed, fragments into a cache-resident ring), lines-random,"
+                   " same pixels and intensities (tested); holds if >= 1.7x (nearly double), depends if"
+                   " >= 1.2x, else fails",
+        verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')};"
+                                f" {_control(df, 'l5-circular')}. The symmetric loop halves the decision and"
+                                " intensity updates, not the pixel writes.",
         headline=r, headline_unit="x", headline_spread=s, thesis_figure="nearly 2x",
         summary=f"symmetry speeds L5 up {r:.2f}x (thesis nearly 2x): {verdict}")
 
@@ -237,24 +254,30 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
                 description="thesis antialiasing methods (L4, L5, L6) vs Gupta-Sproull")
 def measure_laa(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.evaluation.primitive_speed import ratio
-    df = _speed(quick)
-    names = ("l4-levels", "l5-circular", "l5-symmetric", "l6-simple", "l6-quadratic", "l3-area")
-    rs = {n: ratio(df, "gupta-sproull", n, "kernel") for n in names}
-    acc = _scores(["gupta-sproull", "l4-levels", "l5-circular", "l6-conical", "l3-area"], ["lines-random"], quick)
-    best = max(names, key=lambda n: rs[n][0])
-    r, s = rs[best]
-    lo, hi = min(v[0] for v in rs.values()), max(v[0] for v in rs.values())
-    verdict = "holds" if r >= 2.2 else ("depends" if r >= 1.0 else "fails")
+    names = ("l3-area", "l4-levels", "l5-circular", "l5-symmetric", "l6-simple", "l6-quadratic")
+    df = _speed(quick, ("gupta-sproull",) + names)
+    rs = {n: ratio(df, "gupta-sproull", n, PRIMARY) for n in names}
+    acc = _scores(["gupta-sproull", "l3-area", "l4-levels", "l5-circular", "l6-conical"], ["lines-random"], quick)
+    vals = np.array([v[0] for v in rs.values()])
+    r = float(np.median(vals))
+    s = float(np.median([v[1] for v in rs.values()]))
+    lo, hi = float(vals.min()), float(vals.max())
+    verdict = "holds" if lo >= 2.2 else ("depends" if hi >= 2.2 else "fails")
     rms = {k[0]: v["rms_coverage_error"] for k, v in acc.items()}
     return ClaimResult(
         measured={n: round(v[0], 3) for n, v in rs.items()}, spread={n: round(v[1], 3) for n, v in rs.items()},
         unit="x (Gupta-Sproull time / method time)",
-        definition="kernel venue, lines-random, integer end points, Gupta-Sproull with its cone filter"
-                   " (radius 1) and a 24-entry distance table, three pixels per step; holds if the fastest"
-                   " thesis method is >= 2.2x faster, depends if faster, fails if slower",
+        definition=f"{PRIMARY} venue (coordinates and intensities computed, fragments into a cache-resident ring),"
+                   " lines-random, integer end points, Gupta-Sproull with its cone filter (radius 1), a 24-entry"
+                   " distance table and three pixels per step; thesis methods L3, L4, L5 (full and symmetric),"
+                   " L6 (both fits); headline = median over them; holds if every one is >= 2.2x faster,"
+                   " depends if some are, fails if none",
         verdict=verdict,
-        detail=f"range {lo:.2f}-{hi:.2f}x; fastest {best}; RMS coverage error vs exact: "
-               + ", ".join(f"{k} {v:.3f}" for k, v in rms.items())
-               + f". Set venue (draw calls): {_venue_ratios(df, 'gupta-sproull', 'l5-circular')} (L5).",
+        detail=f"range {lo:.2f}-{hi:.2f}x; kernel venue (fragment list written): "
+               + ", ".join(f"{n} {ratio(df, 'gupta-sproull', n, 'kernel')[0]:.2f}x" for n in names)
+               + f"; {_control(df, 'gupta-sproull')}; L6 uses Gupta-Sproull's loop with another table, so"
+               " its ratio is a second control. RMS coverage error vs exact: "
+               + ", ".join(f"{k} {v:.3f}" for k, v in rms.items()),
         headline=r, headline_unit="x", headline_spread=s, thesis_figure="2.2-4.4x",
-        summary=f"fastest thesis antialiasing ({best}) {r:.2f}x Gupta-Sproull (thesis 2.2-4.4x): {verdict}")
+        summary=f"thesis antialiasing {lo:.2f}-{hi:.2f}x (median {r:.2f}x) Gupta-Sproull's speed"
+                f" (thesis 2.2-4.4x): {verdict}")
