@@ -281,6 +281,10 @@ def l5_circular(lines, offset, symmetric, P, X, Y, V):
     """L5: circular pixel model, ``I = (h + 17/32) I_M`` with
     ``h = (BP/2 - OF)/sqrt(BP^2 + MP^2)`` for the pixel of the step and
     ``h = (OF - BP/2)/sqrt(...)`` for its neighbour across the line (``OF = |delta| BP``).
+    As printed, ``h = BP/(2L) - d`` (``d`` the pixel centre's distance from the line): the
+    distance to the edge of a strip of thickness 1 along the minor axis (perpendicular width
+    ``BP/L``, Wu's line), not of a width-1 line; the reference is the width-1 line, so the
+    mismatch (up to 29 % narrower at 45 degrees) is part of L5's measured error.
     With ``symmetric`` the intensities are computed for the first half only and mirrored,
     ``I(BP - x, MP - y) = I(x, y)`` (C-L5b); the mirrored half then steps like L2. The
     loop has one multiplication by the precomputed ``1/(2 L)`` (no division, no root)."""

@@ -295,3 +295,30 @@ def test_cli_score_list_and_bad_input(tmp_path, capsys):
     assert main(["score", "l7-circle", "--scene", str(bad)]) == 2
     assert "circles[0].r" in capsys.readouterr().err
     assert main(["score", "l7-circle", "--scene", "lines-star", "--quick"]) == 2
+
+
+def _perp(f, line):
+    x0, y0, x1, y1 = np.floor(np.asarray(line) + 0.5)
+    return np.abs((f.x - x0) * (y1 - y0) - (f.y - y0) * (x1 - x0)) / math.hypot(x1 - x0, y1 - y0)
+
+
+def test_l5_decision_function_is_the_distance_and_gs_is_the_cone_filter():
+    """h = (BP/2 - OF)/sqrt(BP^2 + MP^2) from the integer decision function equals
+    BP/(2L) - d (d: the pixel centre's distance from the line; the distance to the edge of a
+    strip of minor-axis thickness 1), and Gupta-Sproull's table
+    reproduces the cone-filtered strip to its quantisation; the cone has unit volume."""
+    from shadebench.renderer.pixel_models import OFFSET_17_32, cone_marginal, cone_strip
+    u = np.linspace(-1, 1, 200001)
+    assert abs(np.trapezoid(cone_marginal(u), u) - 1) < 1e-6
+    p = lines_set([[2, 3, 57, 21], [60, 2, 41, 58], [5, 50, 50, 50]]).build()
+    f5, fg = draw("l5-circular", p), draw("gupta-sproull", p)
+    for i, line in enumerate(p.lines):
+        s = f5.pid == i
+        d = _perp(f5, line)[s]
+        x0, y0, x1, y1 = np.floor(line + 0.5)
+        bp, mp = max(abs(x1 - x0), abs(y1 - y0)), min(abs(x1 - x0), abs(y1 - y0))
+        h = bp / (2 * math.hypot(bp, mp)) - d
+        assert np.allclose(f5.v[s], np.clip(h + OFFSET_17_32, 0, 1), atol=1e-12)
+        s = fg.pid == i
+        d = _perp(fg, line)[s]
+        assert np.abs(fg.v[s] - cone_strip(d)).max() < 0.05
