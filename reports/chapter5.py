@@ -39,7 +39,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                             keep_fragments=True)
     df = pd.DataFrame([{k: v for k, v in r.items() if k != "fragments_data"} for r in recs])
     cols = ["scene", "method", "status", "rms_coverage_error", "max_abs_coverage_error", "intensity_error",
-            "endpoint_error", "ns_per_pixel", "unsupported"]
+            "endpoint_error", "ns_per_pixel", "unsupported"]  # ns_per_pixel: the draw call (set venue)
     table = df[cols].copy()
     for c in ("missed_pixels", "doubled_pixels"):
         if c in df:
@@ -150,12 +150,23 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     if maps:
         from matplotlib.colors import ListedColormap
         cmap = ListedColormap(["white", "#bbbbbb", "#3070d0", "#e02020"])
-        fig, axes = plt.subplots(1, len(maps), figsize=(4 * len(maps), 4))
-        for ax, (m, cm) in zip(np.atleast_1d(axes), maps.items()):
-            ax.imshow(cm, cmap=cmap, vmin=0, vmax=3, interpolation="nearest")
-            ax.set_title(f"{m}: missed {int((cm == 3).sum())} (red), doubled {int((cm == 2).sum())} (blue)",
-                         fontsize=7)
-            ax.set_xticks([]); ax.set_yticks([])
+        order = [m for m in ("trajectory-raster", "l10-crack-fill") if m in maps]
+        base = maps[order[0]] == 3
+        win = max(17, min(mp.resolution) // 8) | 1
+        from scipy.ndimage import uniform_filter
+        dens = uniform_filter(base.astype(float), win)
+        cy_, cx_ = np.unravel_index(np.argmax(dens), dens.shape)
+        y0_ = int(np.clip(cy_ - win // 2, 0, mp.resolution[1] - win))
+        x0_ = int(np.clip(cx_ - win // 2, 0, mp.resolution[0] - win))
+        zoom = (slice(y0_, y0_ + win), slice(x0_, x0_ + win))
+        fig, axes = plt.subplots(1, 2 * len(order), figsize=(3.2 * 2 * len(order), 3.4))
+        for j, m in enumerate(order):
+            cm = maps[m]
+            for ax, part, label in ((axes[2 * j], cm, ""), (axes[2 * j + 1], cm[zoom], " (zoom)")):
+                ax.imshow(part, cmap=cmap, vmin=0, vmax=3, interpolation="nearest")
+                ax.set_title(f"{m}{label}: missed {int((cm == 3).sum())} (red),"
+                             f" doubled {int((cm == 2).sum())} (blue)", fontsize=6)
+                ax.set_xticks([]); ax.set_yticks([])
         fig.tight_layout()
         fig.savefig(img_dir / "ch5-cracks.png", dpi=90)
         plt.close(fig)
@@ -204,6 +215,10 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
           " over three pixels with a peak below one, which the box-filter reference counts as"
           " error; L3 reproduces the box-filter coverage away from the caps.", "",
           "### L10: pixels missed between adjacent triangles", "", "![cracks](img/ch5-cracks.png)", "",
+          "The trajectory rasteriser (`renderer/edges.py`) fills each row between the first"
+          " trajectory points of a triangle's edges, both ends included, so shared-edge pixels are"
+          " usually filled twice (blue); red pixels are holes in a row between two triangles."
+          " L10 fills them while rasterising, once each.", "",
           "### Findings (derivations)", "",
           "- **L5's 17/32**: the best slope-1 line `h + c` to the disk-pixel coverage over the"
           " nearest pixel's range 0 ≤ h ≤ 1/2 (minimax) has c = 0.5289; 17/32 = 0.53125 is it"
@@ -213,6 +228,10 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
           " unit cone's volume between its axis plane and a parallel plane at distance h"
           " (recovered to 1e-3); read as the volume beyond a plane reaching h into the base they"
           " are off by 0.28.",
+          "- **L5's h**: the printed h = (BP/2 - OF)/sqrt(BP² + MP²) is BP/(2L) - d (d the pixel"
+          " centre's distance from the line): the distance to the edge of a strip one pixel thick"
+          " along the minor axis (Wu's line, perpendicular width BP/L), not of a width-1 line; the"
+          " reference is the width-1 line, so L5 and the square model lose accuracy on diagonals.",
           "- **L7**: the printed `17 I_M/32 - I_M OF/(2R)` is L5's formula with h = -OF/(2R);"
           " for a ring of width 1 the implementation uses h = 1/2 - |OF|/(2R).", "",
           "### Claims", "", "| claim | thesis | measured | verdict |", "|---|---|---|---|"] + claim_rows + [""]
