@@ -11,7 +11,9 @@ For every (method, primitive set) the method's fragments are merged per (primiti
 - ``endpoint_error`` (lines): ``sum |v - c|`` over the pixels within 1.5 px of an end
   point, per end point (mean), in pixel areas;
 - ``coverage_mismatch``: pixels one of the two has and the other lacks;
-- triangle sets: coverage of the union (all triangles' fragments by ``max``), and for
+- triangle sets: ``rms_intensity_error`` and ``max_abs_intensity_error`` of a method that
+  also shades (L9's ``intensity``) against the exact box-filtered Gouraud intensity;
+  coverage of the union (all triangles' fragments by ``max``), and for
   fragment sets with one primitive per triangle (L10) ``missed_pixels`` (centre inside the
   union of the rasterised, vertex-rounded triangles, filled by none, with filled pixels on
   both sides in its row: a crack between polygons) and ``doubled_pixels`` (filled by two or
@@ -144,6 +146,19 @@ def crack_map(frags: Fragments, prims) -> np.ndarray:
     return out
 
 
+def intensity_metrics(image, prims) -> dict:
+    """RMS and max abs error of a shaded triangle-set image against the exact box-filtered
+    Gouraud intensity (:func:`references.coverage.gouraud_intensity`), over the pixels either
+    has."""
+    from shadebench.references.coverage import gouraud_intensity
+    ref = gouraud_intensity(prims)
+    m = (ref > 0) | (image > 0)
+    if not m.any() or not np.all(np.isfinite(image)):
+        return {"rms_intensity_error": NAN, "max_abs_intensity_error": NAN}
+    e = image[m] - ref[m]
+    return {"rms_intensity_error": float(np.sqrt(np.mean(e ** 2))), "max_abs_intensity_error": float(np.abs(e).max())}
+
+
 def draw(method, prims) -> Fragments:
     f = method.shade(prims, None, None, **method.params)
     if not isinstance(f, Fragments):
@@ -231,6 +246,8 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                 frags = draw(m, prims)
                 unsup = list(getattr(frags, "unsupported", []))
                 metrics = compare(frags, ref, prims, unsup)
+                if getattr(frags, "intensity", None) is not None:  # L9: shading + edge AA
+                    metrics.update(intensity_metrics(frags.intensity, prims))
                 n = len(frags.v)
                 rec = {**base, **metrics, "time_ms": t["time_ms"], "time_ms_spread": t["time_ms_spread"],
                        "first_call_ms": t["first_call_ms"], "fragments": n,

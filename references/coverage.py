@@ -224,3 +224,37 @@ def reference_coverage(spec, use_cache: bool = True, log=print) -> Fragments:
     os.replace(tmp, path)
     log(f"[coverage] {spec.name}: {len(f.v)} pixels, exact coverage in {time.perf_counter() - t0:.1f} s")
     return f
+
+
+def gouraud_intensity(prims: Primitives) -> np.ndarray:
+    """(H, W) exact box-filtered Gouraud intensity of a triangle set: per pixel, the sum over
+    triangles of ``area(T ∩ pixel) * I(centroid(T ∩ pixel))`` with ``I`` the linear
+    interpolation of the vertex intensities (exact: the mean of a linear function over a
+    polygon is its value at the centroid). Triangles are assumed not to overlap (the front
+    faces of a convex object)."""
+    W, H = prims.resolution
+    out = np.zeros((H, W))
+    for tri, inten in zip(prims.triangles, prims.intensities):
+        poly = shapely.Polygon(tri)
+        if poly.area <= 0:
+            continue
+        x0, y0, x1, y1 = poly.bounds
+        xs = np.arange(max(0, math.floor(x0)), min(W - 1, math.ceil(x1)) + 1)
+        ys = np.arange(max(0, math.floor(y0)), min(H - 1, math.ceil(y1)) + 1)
+        if not len(xs) or not len(ys):
+            continue
+        X, Y = (a.ravel() for a in np.meshgrid(xs, ys))
+        parts = shapely.intersection(poly, _boxes(X, Y))
+        a = shapely.area(parts)
+        keep = a > 0
+        if not keep.any():
+            continue
+        c = shapely.centroid(parts[keep])
+        cx, cy = shapely.get_x(c), shapely.get_y(c)
+        (ax, ay), (bx, by), (qx, qy) = tri
+        det = (bx - ax) * (qy - ay) - (qx - ax) * (by - ay)
+        l1 = ((cx - ax) * (qy - ay) - (qx - ax) * (cy - ay)) / det
+        l2 = ((bx - ax) * (cy - ay) - (cx - ax) * (by - ay)) / det
+        val = (1 - l1 - l2) * inten[0] + l1 * inten[1] + l2 * inten[2]
+        np.add.at(out, (Y[keep], X[keep]), a[keep] * val)
+    return out

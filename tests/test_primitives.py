@@ -322,3 +322,26 @@ def test_l5_decision_function_is_the_distance_and_gs_is_the_cone_filter():
         s = fg.pid == i
         d = _perp(fg, line)[s]
         assert np.abs(fg.v[s] - cone_strip(d)).max() < 0.05
+
+
+def test_l9_shades_and_antialiases_edges_within_its_sampling_bound():
+    from shadebench.evaluation.primitive_runner import score_primitives
+    rec = score_primitives([get_primitive_method("l9-abuffer")], [PRIMITIVE_CORPUS_QUICK["mesh-edges"]],
+                           repeats=1, use_cache=False, log=lambda *a: None)[0]
+    # 16 samples per pixel: coverage error per edge pixel <~ 1/16; the RMS over all pixels less
+    assert rec["rms_coverage_error"] < 0.01 and rec["max_abs_coverage_error"] < 0.1
+    assert rec["rms_intensity_error"] < 0.01 and rec["missed_pixels"] == 0
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.floats(10, 54), st.floats(10, 54), st.floats(0.5, 30), st.floats(0.5, 30), st.floats(-180, 180))
+def test_conic_methods_in_range_and_inside_the_bounding_box(cx, cy, a, b, th):
+    p = PrimitiveSet("e", "conic", "", (64, 64), {"conics": [{"type": "ellipse", "params": [cx, cy, a, b, th]}]}).build()
+    for name, m in primitive_methods().items():
+        if "conic" not in m.needs and "curve" not in m.needs:
+            continue
+        f = draw(name, p)
+        assert np.isfinite(f.v).all() and (f.v >= 0).all() and (f.v <= 1 + 1e-12).all(), name
+        if len(f.x):
+            r = max(a, b) + 3
+            assert np.abs(f.x - cx).max() <= r and np.abs(f.y - cy).max() <= r, name
