@@ -173,7 +173,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
 
     try:
         from shadebench.references.coverage_mitsuba import crosscheck
-        xc = crosscheck(log=log)
+        xc = crosscheck(k=16 if quick else 64, log=log)
         xc_line = (f"Mitsuba cross-check (`references/coverage_mitsuba.py`, 48x48, three lines and a"
                    f" circle, orthographic, box filter, {xc['k']}x{xc['k']} stratified samples without"
                    f" jitter): max |Mitsuba - the same grid on the shapely polygons| ="
