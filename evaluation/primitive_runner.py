@@ -173,6 +173,8 @@ def time_interleaved(methods, prims, repeats: int) -> dict:
         try:
             draw(m, prims)
             stats[m.label] = {"first_call_ms": 1e3 * (time.perf_counter() - t0), "times": []}
+        except ValueError:  # a bad parameter or primitive: the user's input, exit status 2
+            raise
         except Exception as e:  # a crashed method is a failure, shown
             stats[m.label] = {"error": f"{type(e).__name__}: {e}"}
     live = [m for m in methods if "error" not in stats[m.label]]
@@ -258,8 +260,9 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
             if keep_fragments:
                 rec["fragments_data"] = frags
             records.append(rec)
+            t_ms = rec["time_ms"]
             log(f"[score] {m.label:>18} on {spec.name:<12} rms={rec['rms_coverage_error']}"
-                f"  {rec['status']}  ({rec['time_ms']:.3f} ms)")
+                f"  {rec['status']}  ({'-' if t_ms is None else f'{t_ms:.3f}'} ms)")
     return records
 
 

@@ -345,3 +345,15 @@ def test_conic_methods_in_range_and_inside_the_bounding_box(cx, cy, a, b, th):
         if len(f.x):
             r = max(a, b) + 3
             assert np.abs(f.x - cx).max() <= r and np.abs(f.y - cy).max() <= r, name
+
+
+def test_a_crashing_method_is_a_failure_not_a_zero():
+    from shadebench.evaluation.primitive_runner import score_primitives
+    from shadebench.renderer.registry import MethodInfo
+
+    def boom(prims, raster=None, out=None):
+        raise RuntimeError("boom")
+    m = MethodInfo("boom", boom, (), "line", "crashes", None, {}, ("primitives", "line"))
+    rec = score_primitives([m], [PRIMITIVE_CORPUS_QUICK["lines-star"]], repeats=1, use_cache=False,
+                           log=lambda *a: None)[0]
+    assert rec["status"].startswith("failed: RuntimeError") and rec["rms_coverage_error"] is None
