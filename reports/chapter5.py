@@ -41,7 +41,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     cols = ["scene", "method", "status", "rms_coverage_error", "max_abs_coverage_error", "intensity_error",
             "endpoint_error", "ns_per_pixel", "unsupported"]  # ns_per_pixel: the draw call (set venue)
     table = df[cols].copy()
-    for c in ("missed_pixels", "doubled_pixels"):
+    for c in ("missed_pixels", "doubled_pixels", "rms_intensity_error"):
         if c in df:
             table[c] = df[c]
     table = table.set_index(["scene", "method"])
