@@ -1,0 +1,279 @@
+"""Chapter-5 claims: C-L2, C-L5a, C-L5b, C-L6a, C-L6b, C-L10, C-L-AA.
+
+Speed claims are measured in the ``compute`` venue of :mod:`evaluation.primitive_speed`
+(the compiled kernel computing every coordinate and intensity of the ``lines-random`` set
+into a cache-resident ring instead of a fragment list: the thesis's claims are about the cost of
+interpolation; single-threaded, interleaved repeats; ratio = median of per-round time
+ratios, spread = their IQR); the kernel venue (fragment list written), latency and set
+venues and a control (a kernel timed against itself) are in the detail. Accuracy claims are measured against the exact coverage
+(:mod:`references.coverage`) unless the definition says otherwise.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from shadebench.evaluation.claim_line import headline, sig3
+from shadebench.evaluation.registry import ClaimResult, register_claim
+
+REPEATS = 15
+PRIMARY = "compute"  # the thesis's speed claims are about computing trajectories and intensities
+
+
+def _speed(quick: bool, names: tuple):
+    """The benchmark of only the kernels a claim compares (plus a control: the first kernel
+    twice), so they are measured close together in time."""
+    from shadebench.evaluation.primitive_speed import line_benchmark
+    return line_benchmark("lines-random", quick, REPEATS, tuple(names) + (names[0] + "#2",),
+                          ("compute", "kernel", "latency"))
+
+
+def _control(df, name):
+    from shadebench.evaluation.primitive_speed import ratio
+    r, s = ratio(df, name, name + "#2", PRIMARY)
+    return f"control ({name} against itself, {PRIMARY} venue): {r:.2f}x (IQR {s:.2f}), the timing noise"
+
+
+def _venue_ratios(df, slow, fast):
+    from shadebench.evaluation.primitive_speed import ratio
+    out = []
+    for venue in ("compute", "kernel", "latency", "set"):
+        if ((df.method == slow) & (df.venue == venue)).any() and ((df.method == fast) & (df.venue == venue)).any():
+            r, s = ratio(df, slow, fast, venue)
+            out.append(f"{venue} {r:.2f}x (IQR {s:.2f})")
+    return "; ".join(out)
+
+
+def _scores(methods, sets, quick):
+    from shadebench.core.primitives import get_primitive_set
+    from shadebench.evaluation.primitive_runner import score_primitives
+    from shadebench.renderer.primitive_registry import get_primitive_method
+    ms = [get_primitive_method(m) if isinstance(m, str) else m for m in methods]
+    recs = score_primitives(ms, [get_primitive_set(s, quick) for s in sets], repeats=3, log=lambda *a: None)
+    return {(r["method"], r["scene"]): r for r in recs}
+
+
+@register_claim("C-L2", thesis="counter-directional generation (L2): up to 2x faster linear interpolation"
+                " at maximum accuracy, floor(BP/2) iterations",
+                description="L2 counter-directional lines vs one-directional Bresenham")
+def measure_l2(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.core.primitives import get_primitive_set
+    from shadebench.renderer.primitive_registry import get_primitive_method
+    df = _speed(quick, ("bresenham", "l2-counter", "l1-statistical"))
+    from shadebench.evaluation.primitive_speed import ratio
+    r, s = ratio(df, "bresenham", "l2-counter", PRIMARY)
+    prims = get_primitive_set("lines-random", quick).build()
+    f = get_primitive_method("l2-counter").shade(prims, None, None)
+    worst = 0.0
+    for i, (x0, y0, x1, y1) in enumerate(np.floor(prims.lines + 0.5)):
+        sel = f.pid == i
+        x, y = f.x[sel], f.y[sel]
+        if abs(y1 - y0) > abs(x1 - x0):
+            ideal = x0 + (x1 - x0) * (y - y0) / (y1 - y0)
+            worst = max(worst, float(np.abs(x - ideal).max()))
+        elif x1 != x0:
+            ideal = y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+            worst = max(worst, float(np.abs(y - ideal).max()))
+    verdict = "holds" if r >= 1.8 and worst <= 0.5 + 1e-9 else ("depends" if r >= 1.1 else "fails")
+    return headline(ClaimResult(
+        measured=r, spread=s, unit="x (Bresenham time / L2 time)",
+        definition=f"{PRIMARY} venue (trajectory computed, fragments into a cache-resident ring), lines-random"
+                   f" ({len(prims.lines)} lines), integer end points, interleaved repeats, median of per-round"
+                   " ratios; both kernels produce the same pixels (L2 differs only at ties); max minor-axis deviation"
+                   f" of L2 from the ideal line {worst:.3f} px (maximum accuracy: <= 1/2);"
+                   " holds if >= 1.8x, depends if >= 1.1x, else fails",
+        verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'bresenham', 'l2-counter')}; L1 (run"
+                                f" slices) in {PRIMARY}: {ratio(df, 'bresenham', 'l1-statistical', PRIMARY)[0]:.2f}x;"
+                                f" {_control(df, 'bresenham')}. With the fragment list written (kernel venue)"
+                                " the writes, the same for both, dominate; L2 halves only the decision updates.",
+    ), what="L2 speed-up over Bresenham", value=r, unit="x", spread=s, thesis="up to 2x")
+
+
+@register_claim("C-L5a", thesis="circular pixel model: intensities 1.27x more accurate than the square model",
+                description="L5 (h + 17/32) vs the square model (h + 1/2)")
+def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.renderer.pixel_models import OFFSET_17_32, disk_fraction
+    sc = _scores(["l5-circular", "square-model"], ["lines-random", "lines-star"], quick)
+    rr = {s: sc[("square-model", s)]["rms_coverage_error"] / sc[("l5-circular", s)]["rms_coverage_error"]
+          for s in ("lines-random", "lines-star")}
+    # against the circular pixel's own exact coverage F(h), h uniform over a step
+    h = np.linspace(-0.5, 0.5, 100001)
+    F = disk_fraction(h)
+    e_sq = F - (h + 0.5)
+    e_ci = F - (h + OFFSET_17_32)
+    near = h >= 0
+    ratios_model = {"rms, nearest pixel (h >= 0)": np.sqrt(np.mean(e_sq[near] ** 2)) / np.sqrt(np.mean(e_ci[near] ** 2)),
+                    "max, nearest pixel": np.abs(e_sq[near]).max() / np.abs(e_ci[near]).max(),
+                    "rms, both pixels": np.sqrt(np.mean(e_sq ** 2)) / np.sqrt(np.mean(e_ci ** 2))}
+    r = rr["lines-random"]
+    verdict = "holds" if r >= 1.27 * 0.95 else "fails"
+    return headline(ClaimResult(
+        measured=r, spread=None, unit="x (RMS error of square model / RMS error of circular model)",
+        definition="primary: both models drawn by the same kernel (integer end points, two pixels per"
+                   " step) and scored against the exact box-filter coverage of a width-1 line on"
+                   " lines-random; holds if >= 1.21 (1.27 - 5%)",
+        verdict=verdict,
+        detail=f"lines-star {rr['lines-star']:.3f}x. Against the circular pixel's own exact coverage"
+               " F(h) (disk of diameter 1): " + ", ".join(f"{k} {v:.2f}x" for k, v in ratios_model.items())
+               + ". The derivative of F at h = 0 is 4/pi = 1.27 (the disk's edge sensitivity relative"
+               " to the square's): a likely origin of the figure.",
+    ), what="accuracy of the circular model over the square model, against exact coverage",
+        value=r, unit="x", thesis="1.27x",
+        note=f"{sig3(ratios_model['rms, nearest pixel (h >= 0)'])}x against the disk model's own coverage")
+
+
+@register_claim("C-L5b", thesis="symmetry I(BP - x, MP - y) = I(x, y) nearly doubles antialiasing speed",
+                description="L5 with mirrored half vs the full loop")
+def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.evaluation.primitive_speed import ratio
+    df = _speed(quick, ("l5-circular", "l5-symmetric"))
+    r, s = ratio(df, "l5-circular", "l5-symmetric", PRIMARY)
+    verdict = "holds" if r >= 1.7 else ("depends" if r >= 1.2 else "fails")
+    return headline(ClaimResult(
+        measured=r, spread=s, unit="x (full loop time / symmetric loop time)",
+        definition=f"{PRIMARY} venue (intensities computed, fragments into a cache-resident ring), lines-random,"
+                   " same pixels and intensities (tested); holds if >= 1.7x (nearly double), depends if"
+                   " >= 1.2x, else fails",
+        verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')};"
+                                f" {_control(df, 'l5-circular')}. The symmetric loop halves the decision and"
+                                " intensity updates, not the pixel writes.",
+    ), what="speed-up of L5 from its symmetry", value=r, unit="x", spread=s, thesis="nearly 2x")
+
+
+def _l6(fit, thesis_bound: float, printed: str):
+    from shadebench.renderer.pixel_models import cone_slab_volume
+    h = np.linspace(0, 1, 200001)
+    e = np.abs(cone_slab_volume(h) - fit(h))
+    worst = float(e.max())
+    at = float(h[np.argmax(e)])
+    # the printed bound has two significant digits: it holds if the measured value rounds to it
+    limit = float(f"{thesis_bound:.1e}") * 1.0 + 0.5 * 10 ** (np.floor(np.log10(thesis_bound)) - 1)
+    verdict = "holds" if worst <= limit else "fails"
+    inner = float(e[h >= 0.05].max())
+    return worst, at, inner, limit, verdict
+
+
+@register_claim("C-L6a", thesis="conical pixel: V ~ -0.571 h^2 + 1.076 h - 6.774e-3 with abs. error <= 0.0025",
+                description="L6 quadratic fit of the cone volume")
+def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.renderer.pixel_models import L6A, cone_slab_volume
+    fit = lambda t: L6A[0] * t * t + L6A[1] * t + L6A[2]  # noqa: E731
+    worst, at, inner, limit, verdict = _l6(fit, 0.0025, "0.0025")
+    h = np.linspace(0, 1, 20001)
+    lsq = np.polyfit(h, cone_slab_volume(h), 2)
+    return headline(ClaimResult(
+        measured=worst, spread=None, unit="max |V_exact(h) - V_fit(h)|, 0 <= h <= 1",
+        definition="unit-volume cone of base radius 1; V(h) = volume between the axis plane and a"
+                   " parallel plane at distance h (the reading under which the least-squares quadratic"
+                   f" is the printed one: {lsq[0]:.4f} h^2 + {lsq[1]:.4f} h {lsq[2]:+.5f}); exact V by"
+                   f" integrating the cone's marginal; holds if <= {limit:.5f} (the bound at its printed precision)",
+        verdict=verdict, detail=f"worst at h = {at:.3f} (the constant term: V_fit(0) = -0.0068);"
+                                f" {inner:.4f} on 0.05 <= h <= 1. The printed fit is the least-squares"
+                                " one, whose max error cannot be below its constant term.",
+    ), what="max abs. error of the quadratic volume fit", value=worst, thesis="<= 0.0025")
+
+
+@register_claim("C-L6b", thesis="conical pixel: V ~ h (1 - 0.5 h) with abs. error <= 0.015",
+                description="L6 simple fit of the cone volume")
+def measure_l6b(quick: bool = True, log=print) -> ClaimResult:
+    fit = lambda t: t * (1 - 0.5 * t)  # noqa: E731
+    worst, at, inner, limit, verdict = _l6(fit, 0.015, "0.015")
+    return headline(ClaimResult(
+        measured=worst, spread=None, unit="max |V_exact(h) - h(1 - h/2)|, 0 <= h <= 1",
+        definition="as C-L6a; holds if <= 0.0155 (0.015 at its printed two significant digits)",
+        verdict=verdict, detail=f"worst at h = {at:.3f}; exceeds 0.015 by {worst - 0.015:.5f}",
+    ), what="max abs. error of h(1 - h/2)", value=worst, thesis="<= 0.015",
+        note="at the printed precision")
+
+
+def edge_gaps(tri) -> dict:
+    """{(row, x): True} for every pixel strictly between the first points, on a row, of an
+    edge's two walks (each direction, as two adjacent triangles walk a shared edge) when
+    those points are >= 2 steps apart: where C-L10 says missed pixels are possible."""
+    from shadebench.renderer.edges import _trace
+    out = set()
+    for t in tri:
+        v = np.floor(t + 0.5).astype(np.int64)
+        y0, y1 = int(v[:, 1].min()), int(v[:, 1].max())
+        rows = y1 - y0 + 1
+        for k in range(3):
+            a, b = v[k], v[(k + 1) % 3]
+            firsts = []
+            for p, q in ((a, b), (b, a)):
+                first = np.full(rows, -(1 << 30), np.int64)
+                _trace(p[0], p[1], q[0], q[1], first, np.full(rows, 1 << 30, np.int64),
+                       np.full(rows, -(1 << 30), np.int64), y0)
+                firsts.append(first)
+            for r in range(rows):
+                f, g = firsts[0][r], firsts[1][r]
+                if f != -(1 << 30) and g != -(1 << 30) and abs(f - g) >= 2:
+                    for x in range(min(f, g) + 1, max(f, g)):
+                        out.add((y0 + r, x))
+    return out
+
+
+@register_claim("C-L10", thesis="missed pixels between adjacent polygons are possible when trajectory"
+                " points are >= 2 steps apart; L10 detects and fills them during rasterisation",
+                description="L10 crack detection and filling on mesh edges")
+def measure_l10(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.core.primitives import get_primitive_set
+    from shadebench.evaluation.primitive_runner import crack_map
+    from shadebench.renderer.primitive_registry import get_primitive_method
+    spec = get_primitive_set("mesh-edges", quick)
+    prims = spec.build()
+    base = crack_map(get_primitive_method("trajectory-raster").shade(prims, None, None), prims)
+    fixed = crack_map(get_primitive_method("l10-crack-fill").shade(prims, None, None), prims)
+    missed = np.argwhere(base == 3)
+    gaps = edge_gaps(prims.triangles)
+    explained = sum((int(y), int(x)) in gaps for y, x in missed)
+    n_missed, n_fixed = len(missed), int((fixed == 3).sum())
+    verdict = "holds" if n_missed > 0 and explained == n_missed and n_fixed == 0 else (
+        "depends" if n_fixed == 0 else "fails")
+    return headline(ClaimResult(
+        measured=n_missed, spread=None, unit="missed pixels without the fix",
+        definition=f"mesh-edges ({len(prims.triangles)} triangles, vertices rounded to pixel centres),"
+                   " trajectory rasteriser of renderer/edges.py (each triangle walks its edges in its"
+                   " own winding order; spans between the first trajectory points per row); missed ="
+                   " centre inside the union, filled by no triangle, filled pixels on both sides in"
+                   " its row (a crack, not a silhouette pixel); condition = the pixel lies between"
+                   " the first points, on its row, of the two walks of an edge (one per direction, as"
+                   " two adjacent triangles walk a shared edge) that are >= 2 steps apart (along the"
+                   " scanline); holds if every missed pixel meets the condition and L10 leaves none",
+        verdict=verdict,
+        detail=f"{explained}/{n_missed} missed pixels meet the condition ({len(gaps)} pixels meet it, so"
+               f" the condition is necessary, not sufficient: 'possible'); with L10 {n_fixed} missed,"
+               f" doubled pixels {int((base == 2).sum())} -> {int((fixed == 2).sum())}",
+    ), what="missed pixels left with L10", value=int(n_fixed), unit="",
+        thesis="possible when >= 2 steps apart; removed by the fix",
+        note=f"{n_missed} missed without it, {explained} of them meeting the >= 2-step condition")
+
+
+@register_claim("C-L-AA", thesis="line antialiasing 2.2-4.4x faster than Gupta-Sproull",
+                description="thesis antialiasing methods (L4, L5, L6) vs Gupta-Sproull")
+def measure_laa(quick: bool = True, log=print) -> ClaimResult:
+    from shadebench.evaluation.primitive_speed import ratio
+    names = ("l3-area", "l4-levels", "l5-circular", "l5-symmetric", "l6-simple", "l6-quadratic")
+    df = _speed(quick, ("gupta-sproull",) + names)
+    rs = {n: ratio(df, "gupta-sproull", n, PRIMARY) for n in names}
+    acc = _scores(["gupta-sproull", "l3-area", "l4-levels", "l5-circular", "l6-conical"], ["lines-random"], quick)
+    vals = np.array([v[0] for v in rs.values()])
+    r = float(np.median(vals))
+    s = float(np.median([v[1] for v in rs.values()]))
+    lo, hi = float(vals.min()), float(vals.max())
+    verdict = "holds" if lo >= 2.2 else ("depends" if hi >= 2.2 else "fails")
+    rms = {k[0]: v["rms_coverage_error"] for k, v in acc.items()}
+    return headline(ClaimResult(
+        measured={n: round(v[0], 3) for n, v in rs.items()}, spread={n: round(v[1], 3) for n, v in rs.items()},
+        unit="x (Gupta-Sproull time / method time)",
+        definition=f"{PRIMARY} venue (coordinates and intensities computed, fragments into a cache-resident ring),"
+                   " lines-random, integer end points, Gupta-Sproull with its cone filter (radius 1), a 24-entry"
+                   " distance table and three pixels per step; thesis methods L3, L4, L5 (full and symmetric),"
+                   " L6 (both fits); headline = median over them; holds if every one is >= 2.2x faster,"
+                   " depends if some are, fails if none",
+        verdict=verdict,
+        detail=f"range {lo:.2f}-{hi:.2f}x; kernel venue (fragment list written): "
+               + ", ".join(f"{n} {ratio(df, 'gupta-sproull', n, 'kernel')[0]:.2f}x" for n in names)
+               + f"; {_control(df, 'gupta-sproull')}; L6 uses Gupta-Sproull's loop with another table, so"
+               " its ratio is a second control. RMS coverage error vs exact: "
+               + ", ".join(f"{k} {v:.3f}" for k, v in rms.items()),
+    ), what="speed-up of the thesis's antialiasing over Gupta-Sproull (median)", value=r, unit="x",
+        spread=s, thesis="2.2-4.4x", note=f"range {sig3(lo)}-{sig3(hi)}x")
