@@ -8,7 +8,9 @@
     shadebench scene NAME --json                a scene's full spec (--export-mesh F.ply)
     shadebench claim ID                         measure one thesis claim (--json)
 
-Progress goes to stderr; results to stdout. Errors name the problem and exit with 2.
+Progress goes to stderr; results to stdout. Errors name the problem and exit with 2; a
+(method, scene) result that failed (the method raised, timed out, wrote NaN/inf or outside
+its pixels, or nothing was comparable) is named on stderr and the exit status is 1.
 """
 from __future__ import annotations
 
@@ -75,12 +77,27 @@ def cmd_score(args):
                     use_cache=not args.no_cache, with_flip=args.flip, log=_log)
     if args.json:
         print(json.dumps(_jsonable(records), indent=1))
-        return 0
-    cols = ["scene", "nmse", "nmse_interior", "coverage_mismatch", "psnr", "ssim", "max_abs",
-            "time_ms", "time_ms_spread"]
-    import pandas as pd
-    print(pd.DataFrame(records)[cols].to_string(index=False))
-    return 0
+    else:
+        cols = ["scene", "status", "nmse", "nmse_interior", "coverage_mismatch", "psnr", "ssim",
+                "max_abs", "time_ms", "time_ms_spread"]
+        import pandas as pd
+        print(pd.DataFrame(records).reindex(columns=cols).to_string(index=False))
+    return _report_failures(records)
+
+
+# -- failures: a failed (method, scene) is named on stderr and the exit status is 1 --------
+EXIT_FAILED = 1
+
+
+def _report_failures(records) -> int:
+    from shadebench.evaluation.runner import failures
+    failed = failures(records)
+    for r in failed:
+        _log(f"shadebench: warning: {r['method']} on {r['scene']} failed: {r['failure']}")
+    if failed:
+        _log(f"shadebench: {len(failed)} of {len(records)} (method, scene) results failed"
+             " (recorded with their reasons, NaN metrics; exit status 1)")
+    return EXIT_FAILED if failed else 0
 
 
 def cmd_render(args):
@@ -88,11 +105,21 @@ def cmd_render(args):
     from shadebench.evaluation.runner import prepare, render
     method = _method(args)
     spec = _specs([args.scene], args.quick)[0]
+    from shadebench.evaluation.runner import render_checked
     prep = prepare(spec)
-    img = render(method, prep)
+    img, failure = render_checked(method, prep)
+    if img is None:
+        _log(f"shadebench: warning: {method.label} on {spec.name} failed: {failure}")
+        return EXIT_FAILED
+    import numpy as np
+    failure = failure or (None if np.isfinite(img).all() else
+                          f"{int((~np.isfinite(img)).any(axis=-1).sum())} pixels are NaN or infinite")
     write_exr(args.output, img, (prep.raster.ids >= 0).astype(float),
               {"method": method.label, "scene": spec.name, "scene_hash": spec.hash})
     _log(f"wrote {args.output} ({spec.resolution[0]}x{spec.resolution[1]}, {method.label})")
+    if failure:
+        _log(f"shadebench: warning: {method.label} on {spec.name} failed: {failure}")
+        return EXIT_FAILED
     return 0
 
 
@@ -181,9 +208,11 @@ def cmd_claim(args):
 
 def cmd_report(args):
     from shadebench.reports.build import build_report
-    build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
-                 use_cache=not args.no_cache, log=_log)
-    return 0
+    out = build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
+                       use_cache=not args.no_cache, log=_log)
+    import pandas as pd
+    results = pd.read_csv(out / "results.csv")
+    return _report_failures(results.to_dict("records") if "status" in results else [])
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -258,9 +287,18 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+# commands that run methods: a method that hangs or crashes the process is recorded as
+# failed and the command resumes (shadebench.evaluation.watchdog)
+SUPERVISED_COMMANDS = ("score", "report")
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     from shadebench.renderer.registry import RegistryError
+    if args.command in SUPERVISED_COMMANDS and argv is None:
+        from shadebench.evaluation import watchdog
+        if not watchdog.supervised():  # run the work in a child that may hang or crash
+            return watchdog.supervise(sys.argv[1:])
     try:
         return args.func(args)
     except (SceneError, RegistryError, UsageError, ValueError, OSError) as e:

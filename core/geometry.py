@@ -106,14 +106,39 @@ def _mesh_file(g):
         raise SceneError(f"mesh file {path}: cannot be read as a mesh ({type(e).__name__}: {e})") from None
     if not isinstance(tm, trimesh.Trimesh) or len(tm.faces) == 0 or len(tm.vertices) < 3:
         raise SceneError(f"mesh file {path}: contains no triangles")
-    if not np.all(np.isfinite(tm.vertices)):
-        raise SceneError(f"mesh file {path}: vertex positions contain NaN or infinity")
+    _check_finite_vertices(tm, path)
     if tm.faces.min() < 0 or tm.faces.max() >= len(tm.vertices):
         raise SceneError(f"mesh file {path}: face indices out of range")
     normals = tm.vertex_normals
-    if not np.all(np.isfinite(normals)):
-        raise SceneError(f"mesh file {path}: vertex normals contain NaN or infinity")
+    _first_bad(normals, ("nx", "ny", "nz"), path, "normal")
+    lengths = np.linalg.norm(normals, axis=1)
+    if np.any(lengths == 0):
+        i = int(np.argmax(lengths == 0))
+        raise SceneError(f"mesh file {path}: vertex {i}: the normal is zero")
     return tm.vertices, tm.faces, normals
+
+
+def _first_bad(values: np.ndarray, names, path, what: str) -> None:
+    bad = ~np.isfinite(np.asarray(values, dtype=float))
+    if bad.any():
+        i, c = (int(v[0]) for v in np.nonzero(bad))
+        raise SceneError(f"mesh file {path}: vertex {i}: {what} {names[c]} = {values[i][c]}"
+                         f" is not finite ({int(bad.any(axis=1).sum())} vertices affected)")
+
+
+def _check_finite_vertices(tm, path) -> None:
+    """A non-finite value in the file is an error naming the file, vertex and field: trimesh
+    silently recomputes non-finite vertex normals from the faces, so the file's own PLY
+    vertex fields are checked too (never a silent repair)."""
+    raw = tm.metadata.get("_ply_raw", {}).get("vertex", {}).get("data")
+    if raw is not None:  # a dict of columns (ASCII) or a structured array (binary)
+        names = list(raw.keys()) if isinstance(raw, dict) else list(raw.dtype.names or ())
+        arrays = {n: np.asarray(raw[n]) for n in names}
+        cols = [n for n, a in arrays.items() if a.dtype.kind == "f" and a.size == len(a)]
+        if cols:
+            _first_bad(np.stack([arrays[n].reshape(-1) for n in cols], axis=1), cols, path,
+                       "field")
+    _first_bad(tm.vertices, ("x", "y", "z"), path, "position")
 
 
 RECIPES = {"icosphere": _icosphere, "torus": _torus, "cylinder": _cylinder,

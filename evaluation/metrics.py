@@ -18,6 +18,11 @@ Metrics over the masked pixels ``M`` and all three channels:
   mean does);
 - optionally FLIP (Andersson et al. 2020, ``flip-evaluator``, LDR mode on the images clipped
   to [0, 1]), the mean of the FLIP map over ``M``.
+
+No metric reads better than the truth: over an empty mask, or a mask where the reference is
+black (``sum I_ref^2 = 0``, so NMSE is 0/0), NMSE, ``max_abs``, PSNR and SSIM are NaN, never
+0; :func:`comparison_failure` names why a record cannot be scored (no common pixel, NaN or
+infinity in the image), and the runner records it as a failure.
 """
 from __future__ import annotations
 
@@ -41,13 +46,19 @@ def masks(ids: np.ndarray, ref_alpha: np.ndarray) -> dict:
 
 
 def nmse(img, ref, mask) -> float:
+    """``sum (I - I_ref)^2 / sum I_ref^2`` over ``mask``; NaN over an empty mask or when both
+    sums are 0 (0/0: no evidence either way), infinity when only the reference is black."""
+    if not mask.any():
+        return math.nan
     num = float(((img[mask] - ref[mask]) ** 2).sum())
     den = float((ref[mask] ** 2).sum())
-    return num / den if den > 0 else (0.0 if num == 0 else math.inf)
+    if den > 0:
+        return num / den
+    return math.nan if num == 0 else math.inf
 
 
 def max_abs(img, ref, mask) -> float:
-    return float(np.abs(img[mask] - ref[mask]).max()) if mask.any() else 0.0
+    return float(np.abs(img[mask] - ref[mask]).max()) if mask.any() else math.nan
 
 
 def psnr(img, ref, mask) -> float:
@@ -55,11 +66,13 @@ def psnr(img, ref, mask) -> float:
         return math.nan
     mse = float(((img[mask] - ref[mask]) ** 2).mean())
     peak = float(ref[mask].max())
+    if not (math.isfinite(mse) and peak > 0):
+        return math.nan
     return math.inf if mse == 0 else 10.0 * math.log10(peak * peak / mse)
 
 
 def ssim(img, ref, mask) -> float:
-    if not mask.any():
+    if not mask.any() or not np.isfinite(img).all():
         return math.nan
     peak = float(ref[mask].max()) or 1.0
     _, smap = structural_similarity(ref, img, channel_axis=-1, data_range=peak, full=True)
@@ -81,8 +94,21 @@ def flip(img, ref, mask) -> float:
     return float(np.asarray(fmap)[mask].mean())
 
 
+def comparison_failure(rec: dict) -> str | None:
+    """Why the metric record ``rec`` (from :func:`score_image`) is not a valid score, or None."""
+    if rec["pixels"] == 0:
+        return (f"no pixel is covered in both the image and the reference (coverage mismatch"
+                f" {rec['coverage_mismatch']} pixels): nothing to compare, NMSE undefined")
+    if not rec["finite"]:
+        return f"{rec['nonfinite_pixels']} pixels of the image are NaN or infinite"
+    if not math.isfinite(rec["nmse"]):
+        return f"NMSE is {rec['nmse']} (reference black over the {rec['pixels']} common pixels)"
+    return None
+
+
 def score_image(img, ref_rgb, ref_alpha, ids, with_flip: bool = False) -> dict:
-    """The metric record of one image against its reference."""
+    """The metric record of one image against its reference; ``failure`` is
+    :func:`comparison_failure` (None for a valid score)."""
     m = masks(ids, ref_alpha)
     both, interior = m["both"], m["interior"]
     rec = {"nmse": nmse(img, ref_rgb, both),
@@ -93,7 +119,9 @@ def score_image(img, ref_rgb, ref_alpha, ids, with_flip: bool = False) -> dict:
            "max_abs": max_abs(img, ref_rgb, both),
            "psnr": psnr(img, ref_rgb, both),
            "ssim": ssim(img, ref_rgb, both),
-           "finite": bool(np.isfinite(img).all())}
+           "finite": bool(np.isfinite(img).all()),
+           "nonfinite_pixels": int((~np.isfinite(img)).any(axis=-1).sum())}
     if with_flip:
         rec["flip"] = flip(img, ref_rgb, both)
+    rec["failure"] = comparison_failure(rec)
     return rec

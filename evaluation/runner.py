@@ -12,8 +12,12 @@ its image as EXR, so an unchanged pair is never recomputed.
 from __future__ import annotations
 
 import hashlib
+import sys
 import time
+import traceback
+from contextlib import nullcontext
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -23,6 +27,7 @@ from shadebench.core.cache import cache_dir, read_json, write_json
 from shadebench.core.geometry import scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
 from shadebench.evaluation.metrics import score_image
+from shadebench.evaluation.watchdog import failed_keys, guard, method_timeout
 from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
 
 
@@ -61,22 +66,88 @@ def render(method, prep: Prepared) -> np.ndarray:
     return out
 
 
-def time_interleaved(methods, prep: Prepared, repeats: int) -> dict:
-    """Per method label: first-call ms, median ms and IQR of ``repeats`` interleaved runs."""
+# -- isolation: a method that raises, hangs, writes NaN/inf or writes outside its pixels is
+#    a recorded failure with its reason; the other results of the run are kept -------------
+
+SENTINEL = -1.0  # what ``out`` holds before a checked render; no method writes it
+
+
+def _where(exc: BaseException) -> str:
+    tb = traceback.extract_tb(exc.__traceback__)
+    return f" at {Path(tb[-1].filename).name}:{tb[-1].lineno}" if tb else ""
+
+
+def _call(m, prep: Prepared, out: np.ndarray, guard=None) -> float:
+    """One call of method ``m``; its time in ms. Under the watchdog's ``guard`` (a context
+    manager from :func:`shadebench.evaluation.watchdog.guard`) when given; an overrun of the
+    time limit is a ``TimeoutError`` once the call returns."""
+    with guard if guard is not None else nullcontext():
+        t0 = time.perf_counter()
+        m.shade(prep.scene, prep.raster, out, **m.params)
+        seconds = time.perf_counter() - t0
+    if seconds > method_timeout():
+        raise TimeoutError(f"one call took {seconds:.1f} s, over the {method_timeout():g} s"
+                           " limit ($SHADEBENCH_METHOD_TIMEOUT)")
+    return 1e3 * seconds
+
+
+def render_checked(method, prep: Prepared, guard=None) -> tuple[np.ndarray | None, str | None]:
+    """``(image, failure)``: the frame with the background set to 0, and why it is not a valid
+    frame (None if it is): the method raised or overran its time limit, wrote pixels outside
+    its triangles' coverage, or left covered pixels unwritten. NaN/inf are caught by
+    :func:`shadebench.evaluation.metrics.comparison_failure`."""
+    out = np.full((prep.raster.height, prep.raster.width, 3), SENTINEL)
+    try:
+        _call(method, prep, out, guard)
+    except Exception as e:
+        return None, _raised(e)
+    covered = prep.raster.ids >= 0
+    outside = int((out[~covered] != SENTINEL).any(axis=-1).sum())
+    unshaded = int((out[covered] == SENTINEL).all(axis=-1).sum())
+    out[~covered] = 0.0
+    if outside:
+        return out, f"wrote {outside} pixels outside the covered pixels (background)"
+    if unshaded:
+        return out, f"left {unshaded} of {int(covered.sum())} covered pixels unwritten"
+    return out, None
+
+
+def _raised(e: Exception) -> str:
+    if isinstance(e, TimeoutError):
+        return f"timed out: {e}"
+    return f"raised {type(e).__name__}: {e}{_where(e)}"
+
+
+def time_interleaved(methods, prep: Prepared, repeats: int, guards=None) -> dict:
+    """Per method label: first-call ms, median ms and IQR of ``repeats`` interleaved runs.
+    A method that raises or overruns gets ``{"failure": reason}`` and leaves the rotation;
+    the others are timed as before. ``guards[label]()`` makes the watchdog's guard."""
     outs = {m.label: np.zeros((prep.raster.height, prep.raster.width, 3)) for m in methods}
     stats = {m.label: {"times": []} for m in methods}
-    for m in methods:  # first call: compile or cache load
-        t0 = time.perf_counter()
-        m.shade(prep.scene, prep.raster, outs[m.label], **m.params)
-        stats[m.label]["first_call_ms"] = 1e3 * (time.perf_counter() - t0)
-    for m in methods:  # warm-up
-        m.shade(prep.scene, prep.raster, outs[m.label], **m.params)
+    live = list(methods)
+
+    def run(m, record_first=False):
+        try:
+            return _call(m, prep, outs[m.label], guards[m.label]() if guards else None)
+        except Exception as e:
+            stats[m.label] = {"failure": _raised(e)}
+            live.remove(m)
+            return None
+
+    for m in list(live):  # first call: compile or cache load
+        ms = run(m)
+        if ms is not None:
+            stats[m.label]["first_call_ms"] = ms
+    for m in list(live):  # warm-up
+        run(m)
     for _ in range(repeats):
-        for m in methods:
-            t0 = time.perf_counter()
-            m.shade(prep.scene, prep.raster, outs[m.label], **m.params)
-            stats[m.label]["times"].append(1e3 * (time.perf_counter() - t0))
+        for m in list(live):
+            ms = run(m)
+            if ms is not None:
+                stats[m.label]["times"].append(ms)
     for s in stats.values():
+        if "failure" in s:
+            continue
         t = np.array(s["times"])
         s["time_ms"] = float(np.median(t))
         s["time_ms_spread"] = float(np.percentile(t, 75) - np.percentile(t, 25))
@@ -88,18 +159,42 @@ def default_repeats(quick: bool) -> int:
     return 5 if quick else 9
 
 
+RECORD_VERSION = 2  # 2: failures recorded (status, failure); NaN, never 0, over no pixels
+
+
 def _record_key(method, spec, ref: Reference, repeats: int) -> str:
-    raw = f"{method.fingerprint()}|{spec.hash}|{ref.path.name}|{repeats}"
+    metrics_src = hashlib.sha256(Path(sys.modules[score_image.__module__].__file__)
+                                 .read_bytes()).hexdigest()[:12]
+    raw = (f"{method.fingerprint()}|{spec.hash}|{ref.path.name}|{repeats}|v{RECORD_VERSION}"
+           f"|{metrics_src}")
     return hashlib.sha256(raw.encode()).hexdigest()[:20]
+
+
+_NO_METRICS = {"nmse": float("nan"), "nmse_interior": float("nan"),
+               "nmse_silhouette": float("nan"), "coverage_mismatch": -1, "pixels": 0,
+               "max_abs": float("nan"), "psnr": float("nan"), "ssim": float("nan"),
+               "finite": False, "nonfinite_pixels": -1}
+
+
+_NO_TIMES = {"time_ms": float("nan"), "time_ms_spread": float("nan"),
+             "first_call_ms": float("nan")}
+_SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim", "flip")
 
 
 def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = True,
           with_flip: bool = False, keep_images: bool = False, log=print) -> list[dict]:
-    """One record per (method, scene). ``keep_images`` adds ``image`` (the rendered frame)."""
+    """One record per (method, scene). ``keep_images`` adds ``image`` (the rendered frame,
+    None for a method that produced none).
+
+    Every record has ``status`` (``ok`` or ``failed``) and ``failure`` (the reason, or None):
+    a method that raises, overruns its time limit, writes NaN/inf or pixels outside its
+    coverage, or a comparison over no common pixel, is a failed record with NaN metrics;
+    the other records of the run are unaffected."""
     records = []
     total = len(methods) * len(specs)
     done = 0
     all_methods = methods
+    timed_out = failed_keys()  # recorded by the supervisor after a hang or crash
     for spec in specs:
         methods = [m for m in all_methods if m.applicable(spec) is None]
         for m in all_methods:
@@ -108,46 +203,70 @@ def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = T
         total -= len(all_methods) - len(methods)
         if not methods:
             continue
+        scene_meshes(spec)  # bad input is an error even when every result is cached
         ref = render_reference(spec, spp=spp, log=log)
         cached, todo = {}, []
         for m in methods:
             key = _record_key(m, spec, ref, repeats)
             rec_path = cache_dir("results") / f"{key}.json"
             img_path = rec_path.with_suffix(".exr")
-            rec = read_json(rec_path) if use_cache else None
-            if rec is not None and (not with_flip or "flip" in rec) and img_path.exists():
+            rec = read_json(rec_path) if (use_cache or key in timed_out) else None
+            complete = rec is not None and (img_path.exists() or rec.get("status") == "failed")
+            if complete and (not with_flip or "flip" in rec or rec.get("status") == "failed"):
                 cached[m.label] = (rec, img_path)
             else:
                 todo.append((m, rec_path, img_path))
         prep = prepare(spec) if todo or keep_images else None
-        timing = time_interleaved([m for m, _, _ in todo], prep, repeats) if todo else {}
+        base = {}
+        for m, rec_path, _ in todo:
+            base[m.label] = {"scene": spec.name, "scene_hash": spec.hash, "method": m.label,
+                             "method_name": m.name, "params": dict(m.params),
+                             "thesis_ids": list(m.thesis_ids), "family": m.family,
+                             "nmse_bound": m.nmse_bound, "resolution": list(spec.resolution),
+                             "triangles": prep.triangles, "repeats": repeats,
+                             "raster_ms": prep.raster_ms, "reference": ref.path.name,
+                             "reference_variant": ref.meta.get("variant"), "spp": spp}
+        guards = {m.label: (lambda p=rec_path, b=base[m.label]: guard(p, {**b, **_NO_METRICS, **_NO_TIMES}))
+                  for m, rec_path, _ in todo}
+        timing = time_interleaved([m for m, _, _ in todo], prep, repeats, guards) if todo else {}
         for m in methods:
             done += 1
             if m.label in cached:
                 rec, img_path = cached[m.label]
-                img = read_exr(img_path)[0] if keep_images else None
+                img = read_exr(img_path)[0] if keep_images and img_path.exists() else None
                 note = "cached"
             else:
                 _, rec_path, img_path = next(t for t in todo if t[0] is m)
-                img = render(m, prep)
                 t = timing[m.label]
-                rec = {"scene": spec.name, "scene_hash": spec.hash, "method": m.label,
-                       "method_name": m.name, "params": dict(m.params),
-                       "thesis_ids": list(m.thesis_ids), "family": m.family,
-                       "nmse_bound": m.nmse_bound,
-                       "resolution": list(spec.resolution), "triangles": prep.triangles,
-                       **score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip),
-                       "time_ms": t["time_ms"], "time_ms_spread": t["time_ms_spread"],
-                       "first_call_ms": t["first_call_ms"], "repeats": repeats,
-                       "raster_ms": prep.raster_ms, "reference": ref.path.name,
-                       "reference_variant": ref.meta.get("variant"), "spp": spp}
-                write_exr(img_path, img.astype(np.float32))
+                img, failure = (None, t["failure"]) if "failure" in t else \
+                    render_checked(m, prep, guards[m.label]())
+                metrics = _NO_METRICS if img is None else \
+                    score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip)
+                failure = failure or (metrics.get("failure") if img is not None else None)
+                rec = {**base[m.label], **{k: v for k, v in metrics.items() if k != "failure"},
+                       "time_ms": t.get("time_ms", float("nan")),
+                       "time_ms_spread": t.get("time_ms_spread", float("nan")),
+                       "first_call_ms": t.get("first_call_ms", float("nan")),
+                       "status": "failed" if failure else "ok", "failure": failure}
+                if failure:  # a failed record's numbers are not scores
+                    rec.update({k: float("nan") for k in _SCORES if k in rec})
+                if img is not None:
+                    write_exr(img_path, np.nan_to_num(img, nan=0.0, posinf=0.0,
+                                                      neginf=0.0).astype(np.float32))
                 write_json(rec_path, rec)
                 note = f"{rec['time_ms']:.2f} ms"
-            log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} nmse={rec['nmse']:.3e}"
-                f"  mismatch={rec['coverage_mismatch']}  ({note})")
+            if rec.get("status") == "failed":
+                log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} FAILED: {rec['failure']}")
+            else:
+                log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} nmse={rec['nmse']:.3e}"
+                    f"  mismatch={rec['coverage_mismatch']}  ({note})")
             rec = dict(rec, cached=m.label in cached)
             if keep_images:
                 rec["image"] = img
             records.append(rec)
     return records
+
+
+def failures(records) -> list[dict]:
+    """The failed records of a run (``status == 'failed'``)."""
+    return [r for r in records if r.get("status") == "failed"]

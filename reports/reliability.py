@@ -1,0 +1,90 @@
+"""Report section "Reliability": failed (method, scene) results and the robustness tests.
+
+A failed result (the method raised, timed out, crashed the process, wrote NaN/inf or
+outside its pixels, or the comparison had no common pixel) is listed here with its reason
+and taken out of every table, plot and ranking of the report (``split``); ``results.csv``
+keeps it with ``status = failed``. The robustness tests (``tests/test_robustness.py``:
+property-based scene and mesh fuzzing, SIGKILL-and-resume, two concurrent reports on one
+cache) write their counts to ``ROBUSTNESS_LOG``; this section quotes the latest run, with its
+time and commit, rather than re-running minutes of tests inside the report.
+"""
+from __future__ import annotations
+
+import html
+import json
+import os
+from pathlib import Path
+
+import pandas as pd
+
+ROBUSTNESS_LOG = Path(os.environ.get("SHADEBENCH_ROBUSTNESS_LOG",
+                                     Path(__file__).resolve().parent / "robustness.json"))
+
+
+def split(records: list[dict], df: pd.DataFrame):
+    """``(ok records, ok rows of df, failed records)``."""
+    failed = [r for r in records if r.get("status") == "failed"]
+    ok = [r for r in records if r.get("status") != "failed"]
+    rows = df[df["status"] != "failed"] if "status" in df else df
+    return ok, rows.reset_index(drop=True), failed
+
+
+def load_robustness(path: Path = ROBUSTNESS_LOG) -> dict:
+    try:
+        return json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError):
+        return {}
+
+
+def record_robustness(test: str, summary: dict, path: Path = ROBUSTNESS_LOG) -> None:
+    """Merge one robustness test's counts into the log (called by the tests)."""
+    from shadebench.core.cache import write_json
+    import datetime as dt
+    import subprocess
+    data = load_robustness(path)
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).parent,
+                                capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = "?"
+    data[test] = {**summary, "when": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+                  "commit": commit or "?"}
+    write_json(Path(path), data)
+
+
+def build(img_dir, quick, claim_results, log, failed=()):
+    md = ["## Reliability", ""]
+    md += ["A result that cannot be a score is a failure shown as such, never a number: a"
+           " method that raises, overruns `$SHADEBENCH_METHOD_TIMEOUT`, crashes the process,"
+           " writes NaN/inf or pixels outside its coverage, or a comparison over no common"
+           " pixel (NMSE is NaN there, never 0). Failed pairs are listed here, left out of"
+           " every table and ranking above, kept in `results.csv` with `status = failed`; the"
+           " `report` and `score` commands then exit with status 1.", ""]
+    if failed:
+        tab = pd.DataFrame([{"method": r["method"], "scene": r["scene"], "reason": r["failure"]}
+                            for r in failed])
+        md += [f"**{len(failed)} failed (method, scene) results:**", "",
+               tab.to_markdown(index=False), ""]
+    else:
+        md += ["No (method, scene) result of this run failed.", ""]
+    rob = load_robustness()
+    rows = []
+    for test, s in sorted(rob.items()):
+        rows.append({"test": test, "what": s.get("what", ""), "cases": s.get("cases"),
+                     "passed": s.get("passed"), "detail": s.get("detail", ""),
+                     "run": f"{s.get('when', '?')}, commit {s.get('commit', '?')}"})
+    if rows:
+        md += ["### Robustness tests (latest `pytest tests/test_robustness.py` run)", "",
+               pd.DataFrame(rows).to_markdown(index=False), ""]
+    else:
+        md += [f"No robustness-test log at `{ROBUSTNESS_LOG.name}`: run"
+               " `pytest tests/test_robustness.py`.", ""]
+    body = ["<h2>Reliability</h2>", f"<p>{html.escape(md[2])}</p>"]
+    if failed:
+        body.append(tab.to_html(index=False, border=0, classes="t"))
+    else:
+        body.append("<p>No (method, scene) result of this run failed.</p>")
+    if rows:
+        body += ["<h3>Robustness tests</h3>",
+                 pd.DataFrame(rows).to_html(index=False, border=0, classes="t")]
+    return md, body

@@ -1,0 +1,204 @@
+"""No number reads better than the truth; bad input and broken methods are isolated.
+
+Regression tests for issue 14: a comparison over zero common pixels (camera inside a
+sphere), a method that writes NaN, raises, writes outside its pixels, hangs in compiled
+code or crashes the process, and a PLY with a NaN vertex normal."""
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shadebench.evaluation import metrics
+
+BROKEN = '''
+import os, signal
+import numpy as np
+import numba
+from shadebench.renderer.registry import get_method
+
+def shade(scene, raster, out):
+    get_method("phong").shade(scene, raster, out)
+
+def nanshade(scene, raster, out):
+    out[raster.ids >= 0] = np.nan
+
+def infshade(scene, raster, out):
+    get_method("phong").shade(scene, raster, out)
+    out[raster.ids >= 0][:5] = np.inf
+    out[np.argwhere(raster.ids >= 0)[0][0], np.argwhere(raster.ids >= 0)[0][1]] = np.inf
+
+def boom(scene, raster, out):
+    raise RuntimeError("kaputt")
+
+def spill(scene, raster, out):
+    get_method("phong").shade(scene, raster, out)
+    out[0, 0] = 0.5          # the corner is background in every corpus scene
+
+def holes(scene, raster, out):
+    pass                     # writes nothing
+
+@numba.njit
+def _spin(n):
+    i = 0
+    while n > 0:
+        i += 1
+    return i
+
+def hang(scene, raster, out):
+    _spin(1)                 # compiled code: holds the GIL, no Python signal gets in
+
+def segv(scene, raster, out):
+    os.kill(os.getpid(), signal.SIGSEGV)
+'''
+
+
+def _run(*argv, cwd=None, env=None, timeout=600):
+    return subprocess.run([sys.executable, "-m", "shadebench", *argv], cwd=cwd,
+                          env=dict(os.environ, **(env or {})), capture_output=True, text=True,
+                          timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("broken")
+    (d / "mymod.py").write_text(BROKEN)
+    return d
+
+
+def _inside_scene(d: Path) -> Path:
+    """The issue's case 1: sphere-low with the camera at [0, 0, 0.5], inside the sphere:
+    the rasteriser culls every face (all back-facing), Mitsuba sees the inside."""
+    from shadebench.core.corpus import get_scene
+    data = get_scene("sphere-low").to_dict()
+    data["name"] = "inside"
+    data["camera"]["origin"] = [0.0, 0.0, 0.5]
+    path = d / "inside.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+# -- case 1 -----------------------------------------------------------------------------
+
+def test_metrics_over_no_pixels_are_nan_never_zero():
+    img = ref = np.zeros((8, 8, 3))
+    empty = np.zeros((8, 8), bool)
+    assert math.isnan(metrics.nmse(img, ref, empty))
+    assert math.isnan(metrics.max_abs(img, ref, empty))
+    full = np.ones((8, 8), bool)
+    assert math.isnan(metrics.nmse(img, ref, full))  # 0/0: a black reference proves nothing
+    rec = metrics.score_image(img, ref, np.zeros((8, 8)), -np.ones((8, 8), int))
+    assert rec["pixels"] == 0 and "no pixel is covered" in rec["failure"]
+
+
+def test_camera_inside_sphere_is_a_failure_not_a_perfect_score(workdir):
+    scene = _inside_scene(workdir)
+    proc = _run("score", "phong", "--scene", str(scene), "--quick", "--json", "--repeats", "1")
+    assert proc.returncode == 1, proc.stderr
+    rec = json.loads(proc.stdout)[0]
+    assert rec["nmse"] is None  # NaN in JSON
+    assert rec["status"] == "failed" and "no pixel is covered" in rec["failure"]
+    assert rec["pixels"] == 0 and rec["coverage_mismatch"] == 128 * 128
+    assert "shadebench: warning: phong on inside failed" in proc.stderr
+
+
+# -- case 2 and isolation ------------------------------------------------------------------
+
+def test_nanshade_from_the_current_directory_warns_and_exits_1(workdir):
+    proc = _run("score", "mymod:nanshade", "--scene", "sphere-low", "--quick", "--repeats", "1",
+                cwd=workdir)
+    assert proc.returncode == 1, proc.stderr
+    assert "shadebench: warning: mymod:nanshade on sphere-low failed" in proc.stderr
+    assert "NaN or infinite" in proc.stderr
+    # issue case 3: ``mymod:shade`` next to mymod.py is found
+    proc = _run("score", "mymod:shade", "--scene", "sphere-low", "--quick", "--json",
+                "--repeats", "1", cwd=workdir)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)[0]["nmse"] < 1e-9
+
+
+def test_each_broken_method_is_failed_with_its_reason_and_the_rest_kept(workdir):
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner import failures, score
+    from shadebench.renderer.registry import get_method
+    names = ["nanshade", "infshade", "boom", "spill", "holes"]
+    ms = [get_method("phong")] + [get_method(f"{workdir / 'mymod.py'}:{n}") for n in names]
+    specs = [get_scene("sphere-low", quick=True), get_scene("torus", quick=True)]
+    recs = score(ms, specs, repeats=1, use_cache=False, log=lambda *_: None)
+    assert len(recs) == 2 * len(ms)
+    by = {(r["method"].rsplit(":", 1)[-1], r["scene"]): r for r in recs}
+    for scene in ("sphere-low", "torus"):
+        ok = by["phong", scene]
+        assert ok["status"] == "ok" and ok["nmse"] < 1e-9 and ok["failure"] is None
+        reasons = {n: by[n, scene]["failure"] for n in names}
+        assert all(by[n, scene]["status"] == "failed" for n in names)
+        assert all(math.isnan(by[n, scene]["nmse"]) for n in names)
+        assert "NaN or infinite" in reasons["nanshade"]
+        assert "NaN or infinite" in reasons["infshade"]
+        assert "RuntimeError: kaputt" in reasons["boom"]
+        assert "outside the covered pixels" in reasons["spill"]
+        assert "unwritten" in reasons["holes"]
+    assert len(failures(recs)) == 2 * len(names)
+
+
+@pytest.mark.parametrize("fn,reason", [("hang", "timed out"), ("segv", "signal SIGSEGV")])
+def test_hanging_or_crashing_method_is_recorded_and_the_run_resumes(workdir, fn, reason):
+    proc = _run("score", f"mymod:{fn}", "--scene", "sphere-low", "--scene", "torus", "--quick",
+                "--json", "--repeats", "1", cwd=workdir,
+                env={"SHADEBENCH_METHOD_TIMEOUT": "4"}, timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    recs = json.loads(proc.stdout)
+    assert [r["scene"] for r in recs] == ["sphere-low", "torus"]
+    assert all(r["status"] == "failed" and reason in r["failure"] for r in recs), recs
+
+
+def test_report_lists_failures_and_keeps_them_out_of_tables():
+    import pandas as pd
+    from shadebench.reports import reliability
+    recs = [{"method": "a", "scene": "s", "status": "ok", "failure": None, "nmse": 1e-5},
+            {"method": "b", "scene": "s", "status": "failed", "failure": "raised X",
+             "nmse": float("nan")}]
+    ok, df, failed = reliability.split(recs, pd.DataFrame(recs))
+    assert [r["method"] for r in ok] == ["a"] and list(df.method) == ["a"]
+    md, html = reliability.build(None, True, {}, print, failed=failed)
+    text = "\n".join(md)
+    assert "| b " in text and "raised X" in text and "1 failed" in text
+
+
+# -- case 4 ---------------------------------------------------------------------------------
+
+def test_nan_normal_in_a_ply_names_the_file_and_vertex(tmp_path):
+    import trimesh
+    from shadebench.core.corpus import get_scene
+    from shadebench.core.geometry import scene_meshes
+    mesh = scene_meshes(get_scene("sphere-low"))[0]
+    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, vertex_normals=mesh.normals, process=False)
+    for encoding in ("ascii", "binary"):
+        ply = tmp_path / f"nan-{encoding}.ply"
+        data = trimesh.exchange.ply.export_ply(tm, vertex_normal=True, encoding=encoding)
+        if encoding == "ascii":
+            lines = data.decode().split("\n")
+            first = lines.index("end_header") + 1
+            fields = lines[first].split()
+            fields[3] = "nan"  # vertex 0, nx
+            lines[first] = " ".join(fields)
+            ply.write_text("\n".join(lines))
+        else:
+            head, _, body = data.partition(b"end_header\n")
+            arr = np.frombuffer(body[:4 * 6 * len(mesh.vertices)], "<f4").copy()
+            arr[6 * 7 + 4] = np.inf  # vertex 7, ny
+            ply.write_bytes(head + b"end_header\n" + arr.tobytes() + body[arr.nbytes:])
+        spec = get_scene("sphere-low").to_dict()
+        spec["name"] = f"nan-{encoding}"
+        spec["objects"][0]["geometry"] = {"kind": "mesh", "path": ply.name}
+        (tmp_path / f"{encoding}.json").write_text(json.dumps(spec))
+        proc = _run("score", "phong", "--scene", str(tmp_path / f"{encoding}.json"), "--quick",
+                    "--repeats", "1")
+        assert proc.returncode == 2, proc.stderr
+        want = "vertex 0: field nx = nan" if encoding == "ascii" else "vertex 7: field ny = inf"
+        assert "shadebench: error:" in proc.stderr and ply.name in proc.stderr
+        assert want in proc.stderr, proc.stderr
