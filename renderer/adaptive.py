@@ -16,6 +16,16 @@ maximum) decides whether the specular term can be visible (``>= threshold``); th
 the diffuse term ``E kd (max N.L - min N.L)`` over vertices and edge maxima decides between
 per-pixel diffuse, Gouraud (``< gouraud_delta``) and flat (``< flat_delta``).
 Modes: 0 full, 1 diffuse per pixel, 2 Gouraud, 3 flat.
+
+The thesis's rule takes ``H`` and ``L`` constant over a triangle (distant light and viewer).
+With a local light and viewer both move over a triangle, and over a long or large one (the
+``near`` scene's receding side strips, the ``cylinder``'s caps) by tens of degrees: sampling
+them at four points missed highlights between the samples (``near``: NMSE 1.4e-2, 1 420
+pixels off by up to 1.85 at 512 px) and a point light's diffuse gradient over a flat cap
+(``cylinder``: 1.9e-3). So the specular test uses the bound
+``N.H <= cos(max(0, angle(N, H_c)_min - delta))`` with ``delta`` the angle the vertices'
+``H`` span around the centroid's ``H_c``, and the diffuse range is taken with ``L`` and
+``1/d^2`` at the centroid and every vertex (issue 14).
 """
 import math
 
@@ -113,6 +123,9 @@ def classify(pos, nrm, tri_mat, mat_model, mat_kd, mat_ks, mat_n, light_kind, li
         for li in range(light_kind.shape[0]):
             l, e = _light_dir(light_kind, light_vec, light_rgb, li, c)
             s_max = -1.0
+            s_c = -1.0
+            h_c = (0.0, 0.0, 0.0)
+            spread_cos = 1.0
             for j in range(4):  # H at the centroid and at each vertex (local light and viewer)
                 if j == 0:
                     lj, vj = l, v
@@ -125,14 +138,40 @@ def classify(pos, nrm, tri_mat, mat_model, mat_kd, mat_ks, mat_n, light_kind, li
                 hx, hy, hz = lj[0] + vj[0], lj[1] + vj[1], lj[2] + vj[2]
                 hn = math.sqrt(hx * hx + hy * hy + hz * hz)
                 if hn > 0:
-                    s_j, _ = extremes_over_triangle(n, (hx / hn, hy / hn, hz / hn))
+                    hj = (hx / hn, hy / hn, hz / hn)
+                    s_j, _ = extremes_over_triangle(n, hj)
                     s_max = max(s_max, s_j)
+                    if j == 0:
+                        s_c, h_c = s_j, hj
+                    else:
+                        spread_cos = min(spread_cos, hj[0] * h_c[0] + hj[1] * h_c[1] + hj[2] * h_c[2])
+            # H moves over the triangle (local light and viewer): its direction at an interior
+            # point lies within the angle ``delta`` of the centroid's H that the vertices' H span,
+            # so N.H anywhere is at most cos(max(0, angle(N, H_c)_min - delta)). Without this
+            # bound a highlight inside a long or large triangle, between the samples, is missed
+            # (issue 14: the ``near`` and ``cylinder`` scenes).
+            if s_c > -1.0:
+                delta = math.acos(min(1.0, max(-1.0, spread_cos)))
+                theta = math.acos(min(1.0, max(-1.0, s_c)))
+                s_max = max(s_max, math.cos(max(0.0, theta - delta)))
             s = s_max if mat_model[m] == 1 else 2.0 * s_max * s_max - 1.0
             if s > 0 and mat_ks[m] * e * s ** mat_n[m] >= threshold:
                 best = 0
                 break
-            d_hi, d_lo = extremes_over_triangle(n, l)
-            spread = e * kd * (max(d_hi, 0.0) - max(d_lo, 0.0))
+            # the diffuse term's range over the triangle: the normals' spread under L and E at
+            # the centroid and at each vertex (a point light's L and 1/d^2 move over a large
+            # triangle: a flat cap under a near light is not of one colour; issue 14)
+            top, bottom = -1.0, 1e300
+            for j in range(4):
+                if j == 0:
+                    lj, ej = l, e
+                else:
+                    q = (pos[t, j - 1, 0], pos[t, j - 1, 1], pos[t, j - 1, 2])
+                    lj, ej = _light_dir(light_kind, light_vec, light_rgb, li, q)
+                d_hi, d_lo = extremes_over_triangle(n, lj)
+                top = max(top, ej * max(d_hi, 0.0))
+                bottom = min(bottom, ej * max(d_lo, 0.0))
+            spread = kd * (top - bottom)
             want = 1 if spread >= gouraud_delta else (2 if spread >= flat_delta else 3)
             best = min(best, want)
         mode[t] = best

@@ -12,10 +12,19 @@ from shadebench.renderer.registry import register_method
 from shadebench.renderer import adaptive
 from shadebench.renderer.kernels import intensity_kernels, raster_args, shading_args, span_kernels
 
-NMSE_GUARD = 5e-2  # gross-error guard; the thesis's figures are checked by the claims
+# Declared bounds are regression bounds, one per method: what the method is designed to
+# meet on every corpus scene, 3x the largest NMSE measured on the quick corpus (128 px) when
+# the method was validated (issue 14), rounded up to 1-2-5. A kernel change that makes any
+# scene 3x worse fails the conformance suite (tests/test_reliability.py perturbs kernels to
+# show it). Whether a method meets the thesis's own figure (visual identity, NMSE <= 2.5e-4)
+# is judged by the claims (C-B9, C-V*, C-S*, C-SA*), which may fail.
+# SA and its combination declare the thesis's visual-identity NMSE 2.5e-4: keeping visual
+# identity while skipping work is what SA is for (thesis, SA); renderer/adaptive.py says how
+# the classification keeps it with a local light and viewer.
+VISUAL_IDENTITY = 2.5e-4
 
 
-@register_method("s1-quadratic", thesis_ids=("S1",), family="accelerated", nmse_bound=NMSE_GUARD,
+@register_method("s1-quadratic", thesis_ids=("S1",), family="accelerated", nmse_bound=2e-2,
                  description="model at span ends and middle, quadratic intensity by forward differences")
 def s1_quadratic(scene, raster, out, spec: str = "b0", perspective: bool = True, dtype: str = "float64"):
     intensity_kernels(spec, dtype).s1_kernel(*raster_args(raster, dtype), bool(perspective),
@@ -46,7 +55,7 @@ def s2_surface_edgemax(scene, raster, out, spec: str = "b0", perspective: bool =
     _s2(scene, raster, out, spec, perspective, dtype, edge_t)
 
 
-@register_method("s5-segments", thesis_ids=("S5",), family="accelerated", nmse_bound=NMSE_GUARD,
+@register_method("s5-segments", thesis_ids=("S5",), family="accelerated", nmse_bound=5e-3,
                  description="model at the borders of power-of-two segments, linear inside")
 def s5_segments(scene, raster, out, seg: int = 8, spec: str = "b0", perspective: bool = True,
                 dtype: str = "float64"):
@@ -72,7 +81,7 @@ def _sa(scene, raster, out, normals, param, spec, perspective, dtype, threshold,
                                                  *shading_args(scene, spec, dtype), out)
 
 
-@register_method("sa-adaptive", thesis_ids=("SA",), family="adaptive", nmse_bound=NMSE_GUARD,
+@register_method("sa-adaptive", thesis_ids=("SA",), family="adaptive", nmse_bound=VISUAL_IDENTITY,
                  description="structure-adaptive: full / diffuse / Gouraud / flat per triangle")
 def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
                 flat_delta: float = 0.004, spec: str = "b0", perspective: bool = True,
@@ -82,7 +91,7 @@ def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: floa
 
 
 @register_method("comb-b7-v4-sa", thesis_ids=("C-COMB", "B7", "V4", "SA"), family="adaptive",
-                 nmse_bound=NMSE_GUARD,
+                 nmse_bound=5e-3,  # B7's own error (phong-b7's bound): SA adds none by design
                  description="the thesis's combination: cosine-quadratic B7 + spherical-angular V4 + SA")
 def comb_b7_v4_sa(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
                   flat_delta: float = 0.004, perspective: bool = True, dtype: str = "float64"):

@@ -16,7 +16,7 @@ from shadebench.renderer.registry import register_method
 from shadebench.renderer.kernels import kernels, raster_args, shading_args
 
 
-@register_method("phong", thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-6,
+@register_method("phong", thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-10,  # float rounding (max 4.9e-13)
                  description="Phong shading: per-pixel normalised interpolated normal, exact pow")
 def phong(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
     kernels("b0", dtype).phong_kernel(*raster_args(raster, dtype), bool(perspective),

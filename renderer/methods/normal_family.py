@@ -23,7 +23,27 @@ VARIANTS = (
     ("s3-symmetric", "s3", 0.0, ("S3",), "symmetric 1/|N| for half the span, mirrored"),
     ("s3-chebyshev", "s3", 1.0, ("S3", "C-S3a"), "symmetric 1/|N| by the Chebyshev fit of 1/sqrt(M+1)"),
 )
-NMSE_GUARD = 5e-2  # gross-error guard (see specular_family); thesis figures are claims
+# Declared bounds are regression bounds, one per method: what the method is designed to
+# meet on every corpus scene, 3x the largest NMSE measured on the quick corpus (128 px) when
+# the method was validated (issue 14), rounded up to 1-2-5. A kernel change that makes any
+# scene 3x worse fails the conformance suite (tests/test_reliability.py perturbs kernels to
+# show it). Whether a method meets the thesis's own figure (visual identity, NMSE <= 2.5e-4)
+# is judged by the claims (C-V*, C-S*, C-SA*), which may fail.
+NMSE_BOUNDS = {
+    "v0-span": 5e-05,
+    "v1-dichotomy": 0.01,
+    "v1-dichotomy-exact": 0.0002,
+    "v1-dichotomy-linear": 0.001,
+    "v2-adaptive": 0.0002,
+    "v3-fd": 5e-05,
+    "v3-quadratic": 5e-05,
+    "v4-approx": 5e-05,
+    "v4-recurrence": 5e-05,
+    "v4-spherical": 5e-05,
+    "v5-fd": 5e-05,
+    "s3-symmetric": 5e-05,
+    "s3-chebyshev": 0.005,
+}
 
 
 def _make(strategy, param, name):
@@ -38,5 +58,5 @@ def _make(strategy, param, name):
 
 for _name, _strategy, _param, _ids, _desc in VARIANTS:
     globals()[_name.replace("-", "_")] = register_method(
-        _name, thesis_ids=_ids, family="normals", nmse_bound=NMSE_GUARD,
+        _name, thesis_ids=_ids, family="normals", nmse_bound=NMSE_BOUNDS[_name],
         description=_desc)(_make(_strategy, _param, _name))

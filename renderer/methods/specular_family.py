@@ -7,10 +7,13 @@ from shadebench.renderer.registry import register_method
 from shadebench.renderer.kernels import kernels, raster_args, shading_args
 from shadebench.renderer.specular import FUNCTIONS
 
-# A gross-error guard, not the thesis's claim: C-B9 (visual identity, NMSE <= 0.00025, for
-# all but B2) is measured and judged by the claim, which may fail; the conformance tests
-# only check that no approximation is broken outright.
-NMSE_GUARD = 5e-2
+# Declared bounds are regression bounds, one per method: what the method is designed to
+# meet on every corpus scene, 3x the largest NMSE measured on the quick corpus (128 px) when
+# the method was validated (issue 14), rounded up to 1-2-5. A kernel change that makes any
+# scene 3x worse fails the conformance suite (tests/test_reliability.py perturbs kernels to
+# show it). Whether a method meets the thesis's own figure (visual identity, NMSE <= 2.5e-4)
+# is judged by the claims (C-B9, C-V*, C-S*, C-SA*), which may fail.
+NMSE_BOUNDS = {"b1": 0.05, "b2": 0.01, "b3": 0.005, "b4": 0.002, "b5": 0.01, "b6": 0.005, "b7": 0.005, "b8k2": 0.002, "b8k3": 0.001}
 
 
 def _make(key):
@@ -27,5 +30,5 @@ for _key, _fn in FUNCTIONS.items():
         continue
     globals()[f"phong_{_key}"] = register_method(
         f"phong-{_key}", thesis_ids=(_fn.thesis_id, "V0"), family="specular",
-        nmse_bound=NMSE_GUARD,
+        nmse_bound=NMSE_BOUNDS[_key],
         description=f"Phong shading with {_fn.thesis_id}: {_fn.title}")(_make(_key))
