@@ -209,7 +209,8 @@ def cmd_claim(args):
 def cmd_report(args):
     from shadebench.reports.build import build_report
     out = build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
-                       use_cache=not args.no_cache, log=_log)
+                       use_cache=not args.no_cache, log=_log, only_methods=args.method,
+                       only_scenes=args.scene, chapters=not args.no_chapters)
     import pandas as pd
     results = pd.read_csv(out / "results.csv")
     return _report_failures(results.to_dict("records") if "status" in results else [])
@@ -234,6 +235,11 @@ def build_parser() -> argparse.ArgumentParser:
                     " checkout)")
     sp.add_argument("--repeats", type=int, default=None, help="timed repeats per method and scene")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
+    sp.add_argument("--method", action="append", help="only this method (repeatable; a name,"
+                    " module:function or file.py:function)")
+    sp.add_argument("--scene", action="append", help="only this scene (repeatable)")
+    sp.add_argument("--no-chapters", action="store_true", help="skip the claims and the"
+                    " chapter sections (tables and reliability only; for quick checks)")
     sp.set_defaults(func=cmd_report)
 
     sp = sub.add_parser("score", help="score one method on the corpus",

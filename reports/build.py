@@ -124,7 +124,9 @@ def _colourbar(path: Path) -> None:
 
 
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
-                 log=print) -> Path:
+                 log=print, only_methods=None, only_scenes=None, chapters: bool = True) -> Path:
+    """``only_methods`` / ``only_scenes``: a subset (method specs as ``shadebench score``
+    takes them); ``chapters=False``: no claims and chapter sections (tables only)."""
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.evaluation.metrics import masks
     from shadebench.renderer.registry import methods
@@ -141,8 +143,9 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     gallery_dir.mkdir(parents=True, exist_ok=True)
     load_mitsuba(log)
     vinfo = variant_info()
-    specs = [get_scene(n, quick) for n in scene_names()]
-    method_list = list(methods().values())
+    specs = [get_scene(n, quick) for n in (only_scenes or scene_names())]
+    from shadebench.renderer.registry import get_method
+    method_list = [get_method(n) for n in only_methods] if only_methods else list(methods().values())
     repeats = repeats or default_repeats(quick)
     log(f"[report] {len(method_list)} methods x {len(specs)} scenes"
         f" ({'quick' if quick else 'full'}), references with {vinfo['variant']}")
@@ -152,6 +155,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     df = pd.DataFrame([{k: v for k, v in r.items() if k != "image"} for r in records])
     df.to_csv(out / "results.csv", index=False)
     from shadebench.reports import reliability  # failed pairs: listed there, out of every table
+    df_all = df
     records, df, failed = reliability.split(records, df)
 
     # images
@@ -171,22 +175,22 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     _gouraud_density_plot(df, img_dir / "nmse-vs-density.png")
 
     # tables
-    nmse = df.pivot(index="scene", columns="method", values="nmse").loc[[s.name for s in specs]]
+    nmse = df.pivot(index="scene", columns="method", values="nmse").reindex([s.name for s in specs])
     mismatch = df.pivot(index="scene", columns="method", values="coverage_mismatch").loc[nmse.index]
     df["time"] = df.apply(_fmt_time, axis=1)
     timing = df.pivot(index="scene", columns="method", values="time").loc[nmse.index]
     first_call = df.pivot(index="scene", columns="method", values="first_call_ms").loc[nmse.index]
     psnr_tab = df.pivot(index="scene", columns="method", values="psnr").loc[nmse.index]
     ssim_tab = df.pivot(index="scene", columns="method", values="ssim").loc[nmse.index]
-    scenes_tab = pd.DataFrame([{"scene": s.name, "triangles": int(df[df.scene == s.name].triangles.iloc[0]),
+    scenes_tab = pd.DataFrame([{"scene": s.name, "triangles": int(df_all[df_all.scene == s.name].triangles.iloc[0]),
                                 "resolution": f"{s.resolution[0]}x{s.resolution[1]}",
-                                "hash": s.hash, "raster ms": df[df.scene == s.name].raster_ms.iloc[0],
+                                "hash": s.hash, "raster ms": df_all[df_all.scene == s.name].raster_ms.iloc[0],
                                 "description": s.description} for s in specs]).set_index("scene")
     method_tab = pd.DataFrame([{"method": m.name, "thesis IDs": ", ".join(m.thesis_ids),
                                 "family": m.family, "declared NMSE bound": _fmt_bound(m.nmse_bound),
                                 "description": m.description} for m in method_list]).set_index("method")
     claim_rows, claim_results = [], {}
-    for c in claims().values():
+    for c in (claims().values() if chapters else ()):
         log(f"[report] claim {c.id}")
         res = c.measure(quick=quick, log=log)
         claim_results[c.id] = res
@@ -194,9 +198,9 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
                            "unit": res.unit, "verdict": res.verdict})
     claims_tab = pd.DataFrame(claim_rows).set_index("claim") if claim_rows else None
     from shadebench.reports import chapter2, chapter3, chapter6
-    ch2_md, ch2_html = chapter2.build(img_dir, quick, claim_results, log)
-    ch3_md, ch3_html = chapter3.build(img_dir, quick, df, claim_results, log)
-    ch6_md, ch6_html = chapter6.build(img_dir, quick, claim_results, log)
+    ch2_md, ch2_html = chapter2.build(img_dir, quick, claim_results, log) if chapters else ([], [])
+    ch3_md, ch3_html = chapter3.build(img_dir, quick, df, claim_results, log) if chapters else ([], [])
+    ch6_md, ch6_html = chapter6.build(img_dir, quick, claim_results, log) if chapters else ([], [])
     rel_md, rel_html = reliability.build(img_dir, quick, claim_results, log, failed=failed)
 
     phong_ok = df[df.method == "phong"]
