@@ -111,10 +111,17 @@ def _mesh_file(g):
         raise SceneError(f"mesh file {path}: face indices out of range")
     normals = tm.vertex_normals
     _first_bad(normals, ("nx", "ny", "nz"), path, "normal")
-    lengths = np.linalg.norm(normals, axis=1)
-    if np.any(lengths == 0):
-        i = int(np.argmax(lengths == 0))
-        raise SceneError(f"mesh file {path}: vertex {i}: the normal is zero")
+    # a zero normal shades as NaN; it is harmless only on vertices that no triangle of
+    # non-zero area uses (unreferenced vertices, corners of degenerate faces: no pixels)
+    area = np.linalg.norm(np.cross(tm.vertices[tm.faces[:, 1]] - tm.vertices[tm.faces[:, 0]],
+                                   tm.vertices[tm.faces[:, 2]] - tm.vertices[tm.faces[:, 0]]), axis=1)
+    used = np.zeros(len(tm.vertices), bool)
+    used[tm.faces[area > 0].ravel()] = True
+    zero = used & (np.linalg.norm(normals, axis=1) == 0)
+    if zero.any():
+        i = int(np.argmax(zero))
+        raise SceneError(f"mesh file {path}: vertex {i}: the normal is zero (the vertex belongs"
+                         " to a triangle of non-zero area)")
     return tm.vertices, tm.faces, normals
 
 

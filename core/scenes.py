@@ -193,7 +193,7 @@ def spec_from_dict(data: dict, source: str = "<dict>") -> SceneSpec:
                          resolution=tuple(data.get("resolution", (512, 512))))
     except SceneError as e:
         raise SceneError(f"{source}: {e}") from None
-    except (KeyError, TypeError) as e:
+    except (KeyError, TypeError, AttributeError, ValueError) as e:
         raise SceneError(f"{source}: malformed scene spec ({type(e).__name__}: {e})") from None
 
 
@@ -205,9 +205,13 @@ def load_spec_file(path: str | Path) -> SceneSpec:
         raise SceneError(f"{path}: {e.strerror}") from None
     except json.JSONDecodeError as e:
         raise SceneError(f"{path}: not valid JSON ({e})") from None
+    if not isinstance(data, dict):
+        raise SceneError(f"{path}: expected a JSON object (a scene spec), got {type(data).__name__}")
     # mesh paths in a spec file are relative to the file
-    for o in data.get("objects", []):
-        g = o.get("geometry", {})
-        if g.get("kind") == "mesh" and "path" in g and not Path(g["path"]).is_absolute():
+    objects = data.get("objects", [])
+    for o in objects if isinstance(objects, list) else []:
+        g = o.get("geometry", {}) if isinstance(o, dict) else {}
+        if isinstance(g, dict) and g.get("kind") == "mesh" and isinstance(g.get("path"), str) \
+                and not Path(g["path"]).is_absolute():
             g["path"] = str((path.parent / g["path"]).resolve())
     return spec_from_dict(data, source=str(path))

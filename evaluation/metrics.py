@@ -72,8 +72,8 @@ def psnr(img, ref, mask) -> float:
 
 
 def ssim(img, ref, mask) -> float:
-    if not mask.any() or not np.isfinite(img).all():
-        return math.nan
+    if not mask.any() or not np.isfinite(img).all() or min(mask.shape) < 2 * _SSIM_PAD + 1:
+        return math.nan  # (an image smaller than the 7x7 window has no SSIM)
     peak = float(ref[mask].max()) or 1.0
     _, smap = structural_similarity(ref, img, channel_axis=-1, data_range=peak, full=True)
     inner = np.zeros_like(mask)
