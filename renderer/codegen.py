@@ -14,11 +14,23 @@ import importlib.util
 import inspect
 import os
 import sys
+from pathlib import Path
 from types import ModuleType
 
 from shadebench.core.cache import cache_dir
 
 _MODULES: dict[str, ModuleType] = {}
+_SOURCES: str | None = None
+
+
+def _renderer_sources() -> str:
+    global _SOURCES
+    if _SOURCES is None:
+        h = hashlib.sha256()
+        for p in sorted(Path(__file__).resolve().parent.rglob("*.py")):
+            h.update(p.read_bytes())
+        _SOURCES = h.hexdigest()[:16]
+    return _SOURCES
 
 
 def instantiate(template: ModuleType, replacements: dict[str, str]) -> ModuleType:
@@ -31,7 +43,11 @@ def instantiate(template: ModuleType, replacements: dict[str, str]) -> ModuleTyp
             raise ValueError(f"{template.__name__}: marker {marker!r} found {len(hits)} times")
         indent = lines[hits[0]][: len(lines[hits[0]]) - len(lines[hits[0]].lstrip())]
         lines[hits[0]] = indent + new + f"  # {marker}"
-    text = "\n".join(lines) + "\n"
+    # Numba's on-disk cache checks only the generated file's own time stamp, not the modules
+    # its code inlines (normals, specular, ...): the renderer's source hash in the text gives
+    # a new module, hence a fresh compile, whenever any of them changes (issue 14: a change
+    # to renderer/normals.py was served stale compiled code)
+    text = "\n".join(lines) + f"\n# renderer sources {_renderer_sources()}\n"
     digest = hashlib.sha256(text.encode()).hexdigest()[:12]
     name = f"_sbgen_{template.__name__.rsplit('.', 1)[-1]}_{digest}"
     if name in _MODULES:

@@ -21,7 +21,8 @@ at once. :mod:`renderer.kernels` compiles the span kernel with one pair inlined.
 - ``V1`` dichotomy: the span extended to ``M = 2^k >= m``, the end normal at ``M`` computed
   classically; midpoints ``(N_a + N_b) / z_j`` level by level, ``z_1 = sqrt(2(1 + cos psi))``,
   ``z_{j+1} = sqrt(2 + z_j)``; ``1/sqrt(2 + z)`` exact (``p = 0``) or by the Chebyshev fits
-  ``-0.07 z + 0.64`` (``p = 1``, C-V1a) and ``0.014 z^2 - 0.119 z + 0.681`` (``p = 2``, C-V1b).
+  ``-0.07 z + 0.64`` (``p = 1``, C-V1a) and ``0.014 z^2 - 0.119 z + 0.681`` (``p = 2``, C-V1b)
+  as printed, or the minimax fits they round (``p = 3`` linear, ``p = 4`` quadratic).
 - ``V2`` adaptive normalisation: halve the (extended) span while the mid-segment deviation
   from unit length ``d_j = 1 - z_j/2`` exceeds the tolerance ``p``; normalise at the segment
   borders, interpolate linearly inside.
@@ -157,12 +158,30 @@ def v4_step(s, i, buf):
 
 
 # --- V1 and V2: fill the span at once -------------------------------------------------------
+# Minimax (least maximum relative error) fits of 1/sqrt(2 + z) on z in [1.4, 2] (pairs of
+# normals up to ~91 degrees apart): linear, max rel. error 0.124 %, and quadratic, 0.0042 %:
+# the thesis's stated errors (0.12 %, 0.004 %) are these fits', and its printed coefficients
+# are them rounded. Rounded, the quadratic gives 0.499 at z = 2 (-0.2 %: where nearly
+# parallel normals put most dichotomy levels) and the bias compounds over the levels; the
+# printed linear fit happens to give exactly 0.5 there. Recomputed by linear programming in
+# tests/test_normals.py.
+MINIMAX_RANGE = (1.4, 2.0)
+MINIMAX_LINEAR = (-0.07045629161700845, 0.6402939398754464)
+MINIMAX_QUADRATIC = (0.014306726872273273, -0.11911370653457991, 0.681021441179523)
+
+
 @_jit
 def _inv_sqrt_2pz(z, fit):
+    """1/sqrt(2 + z): exact (0), the printed linear (1) and quadratic (2) fits, the minimax
+    linear (3) and quadratic (4) fits."""
     if fit == 1:
         return F(-0.07) * z + F(0.64)
     if fit == 2:
         return (F(0.014) * z - F(0.119)) * z + F(0.681)
+    if fit == 3:
+        return F(-0.07045629161700845) * z + F(0.6402939398754464)
+    if fit == 4:
+        return (F(0.014306726872273273) * z - F(0.11911370653457991)) * z + F(0.681021441179523)
     return F(1.0) / math.sqrt(F(2.0) + z)
 
 

@@ -95,6 +95,9 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
                      "flat": f"{counts[3]} ({area[3]:.0%})"})
     maps_tab = pd.DataFrame(maps).set_index("scene")
 
+    v1_tab, v1_text = _v1_fits(nm)
+    sa_text = _sa_local_light(nm)
+
     rows = [{"claim": c, "verdict": claim_results[c].verdict, "measured": claim_results[c].measured,
              "definition": claim_results[c].definition, "detail": claim_results[c].detail}
             for c in CLAIMS if c in claim_results]
@@ -115,6 +118,8 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
           "![pareto sphere-low](img/ch3-pareto-sphere-low.png) ![pareto exponents](img/ch3-pareto-exponents.png)", "",
           "### Speed-up against phong, every scene", "", speed.to_markdown(floatfmt=".3g"), "",
           "### NMSE, every scene", "", nm.to_markdown(floatfmt=".2e"), "",
+          "### V1: the printed fits of 1/sqrt(2+z) against the minimax fits", "", v1_text, "",
+          v1_tab.to_markdown(floatfmt=".3g"), "",
           "### Normal computation alone (ns per normal over sphere-med's "
           f"{nb.attrs['spans']} spans, {nb.attrs['normals']} normals)", "",
           nt.to_markdown(floatfmt=".3g"), "",
@@ -127,7 +132,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
           extremes.to_markdown(floatfmt=".3g"), "",
           "### SA decisions (triangles, and share of covered pixels): red full, yellow diffuse"
           " per pixel, blue Gouraud, grey flat", "", maps_tab.to_markdown(), "",
-          " ".join(f"![SA {s}](img/ch3-sa-{s}.png)" for s in maps_tab.index), ""]
+          " ".join(f"![SA {s}](img/ch3-sa-{s}.png)" for s in maps_tab.index), "", sa_text, ""]
     if claims_tab is not None:
         md += ["### Chapters 2-3 claims", "", claims_tab.to_markdown(), ""]
     fmt = lambda v: f"{v:.3g}"  # noqa: E731
@@ -137,11 +142,78 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
             "<img src='img/ch3-pareto-exponents.png'>",
             "<h3>Speed-up against phong</h3>", speed.to_html(float_format=fmt, border=0, classes="t"),
             "<h3>NMSE</h3>", nm.to_html(float_format=lambda v: f"{v:.2e}", border=0, classes="t"),
+            "<h3>V1: printed against minimax fits of 1/sqrt(2+z)</h3>", f"<p>{v1_text}</p>",
+            v1_tab.to_html(float_format=fmt, border=0, classes="t"),
             "<h3>Normal computation alone (ns per normal)</h3>", nt.to_html(float_format=fmt, border=0, classes="t"),
             "<h3>Stability (max angle error, degrees)</h3>", growth.to_html(float_format=lambda v: f"{v:.2e}", border=0, classes="t"),
             extremes.to_html(float_format=fmt, border=0, classes="t"),
             "<h3>SA decisions</h3>", maps_tab.to_html(border=0, classes="t"),
-            "".join(f"<img src='img/ch3-sa-{s}.png' width=256>" for s in maps_tab.index)]
+            "".join(f"<img src='img/ch3-sa-{s}.png' width=256>" for s in maps_tab.index),
+            f"<p>{sa_text}</p>"]
     if claims_tab is not None:
         html += ["<h3>Chapters 2-3 claims</h3>", claims_tab.to_html(border=0, classes="t")]
     return md, html
+
+
+V1_FITS = {  # method: (fit label, coefficients, highest power first)
+    "v1-dichotomy": ("printed quadratic (C-V1b)", (0.014, -0.119, 0.681)),
+    "v1-dichotomy-linear": ("printed linear (C-V1a)", (-0.07, 0.64)),
+    "v1-dichotomy-minimax": ("minimax quadratic on [1.4, 2]", None),
+    "v1-dichotomy-minimax-linear": ("minimax linear on [1.4, 2]", None),
+}
+
+
+def _v1_fits(nm: pd.DataFrame):
+    """The four fits of V1's normalising factor: error at z = 2, max error on [1.4, 2], and
+    the measured NMSE (issue 14: why the printed quadratic is 1 000x worse than the linear)."""
+    from shadebench.renderer import normals
+    coefs = {"v1-dichotomy-minimax": normals.MINIMAX_QUADRATIC,
+             "v1-dichotomy-minimax-linear": normals.MINIMAX_LINEAR}
+    z = np.linspace(*normals.MINIMAX_RANGE, 20001)
+    rows = []
+    for method, (label, c) in V1_FITS.items():
+        c = c or coefs[method]
+        rows.append({"method": method, "fit": label,
+                     "value at z = 2 (exact 0.5)": float(np.polyval(c, 2.0)),
+                     "rel. error at z = 2, %": 100 * (2 * float(np.polyval(c, 2.0)) - 1),
+                     "max rel. error on [1.4, 2], %": 100 * float(np.abs(np.polyval(c, z) * np.sqrt(2 + z) - 1).max()),
+                     **{f"NMSE {s}": nm.loc[method, s] if method in nm.index and s in nm.columns else np.nan
+                        for s in ("sphere-med", "sphere-low", "torus")}})
+    tab = pd.DataFrame(rows).set_index("method")
+    get = lambda m: tab.loc[m, "NMSE sphere-med"]  # noqa: E731
+    text = ("The thesis's error figures (0.12 %, 0.004 %) are those of the minimax fits of"
+            " 1/sqrt(2+z) on z in [1.4, 2] (pairs of normals up to ~91 degrees apart;"
+            " recomputed by linear programming in tests/test_normals.py), and its printed"
+            " coefficients are them rounded to 2-3 digits. What decides the image is the error"
+            " at z = 2, where nearly parallel normals put most dichotomy levels, because every"
+            " level multiplies the previous level's (already scaled) normals by the fit and the"
+            " bias compounds: the printed quadratic gives"
+            f" {tab.loc['v1-dichotomy', 'value at z = 2 (exact 0.5)']:.4f} there"
+            f" ({tab.loc['v1-dichotomy', 'rel. error at z = 2, %']:+.2f} %) and has NMSE"
+            f" {get('v1-dichotomy'):.2e} on sphere-med, the printed linear fit gives exactly"
+            f" 0.5 and has {get('v1-dichotomy-linear'):.2e}, although its maximum error is larger."
+            " The minimax fits confirm it: the minimax quadratic (error at z = 2"
+            f" {tab.loc['v1-dichotomy-minimax', 'rel. error at z = 2, %']:+.4f} %) has"
+            f" {get('v1-dichotomy-minimax'):.2e}, the minimax linear fit, whose equioscillating"
+            f" error is largest at the end z = 2 ({tab.loc['v1-dichotomy-minimax-linear', 'rel. error at z = 2, %']:+.3f} %),"
+            f" {get('v1-dichotomy-minimax-linear'):.2e}. So C-V1b's printed digits, not the"
+            " dichotomy, make `v1-dichotomy` the worst V method; a fit for the dichotomy should"
+            " be exact at z = 2.")
+    return tab, text
+
+
+def _sa_local_light(nm: pd.DataFrame) -> str:
+    """SA with a local light and viewer (issue 14), with the measured NMSE of this run."""
+    vals = {s: nm.loc["sa-adaptive", s] for s in ("near", "cylinder")
+            if "sa-adaptive" in nm.index and s in nm.columns}
+    got = ", ".join(f"{s} {v:.2e}" for s, v in vals.items())
+    return ("SA's decision rule takes H and L constant over a triangle (distant light and"
+            " viewer). With a point light and a near camera they move by tens of degrees over"
+            " a long or large triangle: sampling H at the centroid and vertices only missed"
+            " highlights inside the `near` scene's receding side strips (NMSE 1.4e-2 at 512 px"
+            " before the fix, 1 420 pixels off by up to 1.85) and a point light's diffuse"
+            " gradient over the `cylinder`'s flat caps (1.9e-3). The classification now bounds"
+            " N.H over the triangle by the angle the vertices' H span around the centroid's,"
+            " and takes the diffuse range with L and 1/d^2 at every vertex"
+            f" (`renderer/adaptive.py`); measured now: {got or 'not in this run'}. The cost is"
+            " more triangles in full mode on such scenes (the decision table above).")

@@ -122,3 +122,26 @@ def test_s2_closed_form_matches_the_linear_system_and_the_midpoint_formulas():
     a, b, c, *_ = s2_fit(i1, i2, i3, i12, i13, i23, 0.5, 0.5, 0.5)
     assert a == pytest.approx(2 * (i1 + i2 - 2 * i12)) and b == pytest.approx(2 * (i1 + i3 - 2 * i13))
     assert c == pytest.approx(4 * (i1 + i23 - i12 - i13))
+
+
+def test_v1_minimax_fits_are_the_thesis_error_figures_and_the_printed_ones_round_them():
+    """The minimax (least max relative error) fits of 1/sqrt(2+z) on [1.4, 2], recomputed by
+    linear programming, are the kernel's constants; their errors are the thesis's stated
+    0.12 % and 0.004 %; the printed quadratic gives 0.499 at z = 2, the printed linear 0.5."""
+    from scipy.optimize import linprog
+    from shadebench.renderer import normals
+    a, b = normals.MINIMAX_RANGE
+    z = np.linspace(a, b, 4001)
+    f = 1 / np.sqrt(2 + z)
+    for deg, coef, stated in ((1, normals.MINIMAX_LINEAR, 0.12e-2),
+                              (2, normals.MINIMAX_QUADRATIC, 0.004e-2)):
+        V = np.vander(z, deg + 1) / f[:, None]
+        A = np.vstack([np.hstack([V, -np.ones((len(z), 1))]), np.hstack([-V, -np.ones((len(z), 1))])])
+        res = linprog(np.r_[np.zeros(deg + 1), 1], A_ub=A, b_ub=np.r_[np.ones(len(z)), -np.ones(len(z))],
+                      bounds=[(None, None)] * (deg + 2))
+        assert np.allclose(res.x[:-1], coef, atol=2e-5)
+        err = np.abs(np.polyval(coef, z) / f - 1).max()
+        assert abs(err - stated) / stated < 0.05
+    assert np.polyval([0.014, -0.119, 0.681], 2.0) == pytest.approx(0.499, abs=1e-12)
+    assert np.polyval([-0.07, 0.64], 2.0) == pytest.approx(0.5, abs=1e-12)
+    assert abs(np.polyval(normals.MINIMAX_QUADRATIC, 2.0) * 2 - 1) < 5e-5
