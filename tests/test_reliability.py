@@ -202,3 +202,52 @@ def test_nan_normal_in_a_ply_names_the_file_and_vertex(tmp_path):
         want = "vertex 0: field nx = nan" if encoding == "ascii" else "vertex 7: field ny = inf"
         assert "shadebench: error:" in proc.stderr and ply.name in proc.stderr
         assert want in proc.stderr, proc.stderr
+
+
+# -- case 6: a declared bound is one a regression fails ------------------------------------
+
+def _exponent(scale):
+    import dataclasses
+    return lambda sc: dataclasses.replace(sc, mat_n=sc.mat_n * scale)
+
+
+PERTURBED = [  # (method, scene, what is perturbed, scene-arrays change, parameter change, stand-in)
+    ("phong", "sphere-med", "specular exponent +10 % in the kernel", _exponent(1.1), {}, None),
+    ("v0-span", "exponents", "specular exponent +10 %", _exponent(1.1), {}, None),
+    ("v4-spherical", "exponents", "specular exponent +10 %", _exponent(1.1), {}, None),
+    ("v3-fd", "exponents", "specular exponent +10 %", _exponent(1.1), {}, None),
+    ("v4-spherical", "sphere-med", "B7 in place of pow", None, {"spec": "b7"}, None),
+    ("v1-dichotomy-minimax", "sphere-med", "the printed quadratic in place of the minimax one",
+     None, {"param_value": 2.0}, None),
+    ("v2-adaptive", "sphere-low", "tolerance 1e-3 -> 3e-2", None, {"param_value": 3e-2}, None),
+    ("phong-b8k3", "sphere-med", "B1's kernel in place of B8 k=3", None, {}, "phong-b1"),
+    ("phong-b4", "torus", "B5's kernel in place of B4", None, {}, "phong-b5"),
+    ("sa-adaptive", "sphere-med", "specular threshold 2e-3 -> 1: highlights skipped", None,
+     {"threshold": 1.0}, None),
+    ("sa-adaptive", "near", "Gouraud/flat thresholds x100: flat where the diffuse term varies",
+     None, {"gouraud_delta": 5.0, "flat_delta": 0.4}, None),
+    ("comb-b7-v4-sa", "sphere-med", "specular threshold 2e-3 -> 1", None, {"threshold": 1.0}, None),
+    ("s5-segments", "sphere-low", "segments 8 -> 32 pixels", None, {"seg": 32}, None),
+]
+
+
+@pytest.mark.parametrize("method,scene,what,change,params,standin", PERTURBED,
+                         ids=[f"{p[0]}-{p[1]}-{i}" for i, p in enumerate(PERTURBED)])
+def test_perturbed_kernel_fails_its_declared_bound(method, scene, what, change, params, standin,
+                                                   prepared):
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.metrics import score_image
+    from shadebench.references.render import render_reference
+    from shadebench.renderer.registry import get_method
+    prep = prepared[scene]
+    ref = render_reference(get_scene(scene, quick=True))
+    bound = get_method(method).nmse_bound
+
+    def nmse(m, scene_arrays):
+        out = np.zeros((prep.raster.height, prep.raster.width, 3))
+        m.shade(scene_arrays, prep.raster, out, **m.params)
+        return score_image(out, ref.rgb, ref.alpha, prep.raster.ids)["nmse"]
+
+    assert nmse(get_method(method), prep.scene) <= bound  # as declared
+    bad = get_method(standin or method).with_params(**params)
+    assert nmse(bad, change(prep.scene) if change else prep.scene) > bound, what
