@@ -69,7 +69,7 @@ def render(method, prep: Prepared) -> np.ndarray:
 # -- isolation: a method that raises, hangs, writes NaN/inf or writes outside its pixels is
 #    a recorded failure with its reason; the other results of the run are kept -------------
 
-SENTINEL = -1.0  # what ``out`` holds before a checked render; no method writes it
+SENTINEL = -1.0  # what covered pixels hold before a checked render; no method writes it
 
 
 def _where(exc: BaseException) -> str:
@@ -93,16 +93,17 @@ def _call(m, prep: Prepared, out: np.ndarray, guard=None) -> float:
 
 def render_checked(method, prep: Prepared, guard=None) -> tuple[np.ndarray | None, str | None]:
     """``(image, failure)``: the frame with the background set to 0, and why it is not a valid
-    frame (None if it is): the method raised or overran its time limit, wrote pixels outside
-    its triangles' coverage, or left covered pixels unwritten. NaN/inf are caught by
+    frame (None if it is): the method raised or overran its time limit, wrote non-zero pixels
+    outside its triangles' coverage, or left covered pixels unwritten. NaN/inf are caught by
     :func:`shadebench.evaluation.metrics.comparison_failure`."""
-    out = np.full((prep.raster.height, prep.raster.width, 3), SENTINEL)
+    covered = prep.raster.ids >= 0
+    out = np.zeros((prep.raster.height, prep.raster.width, 3))
+    out[covered] = SENTINEL  # the background stays 0 (a method may scale the whole buffer)
     try:
         _call(method, prep, out, guard)
     except Exception as e:
         return None, _raised(e)
-    covered = prep.raster.ids >= 0
-    outside = int((out[~covered] != SENTINEL).any(axis=-1).sum())
+    outside = int((out[~covered] != 0).any(axis=-1).sum())
     unshaded = int((out[covered] == SENTINEL).all(axis=-1).sum())
     out[~covered] = 0.0
     if outside:
