@@ -67,6 +67,7 @@ def build(img_dir, quick, claim_results, log, failed=()):
                tab.to_markdown(index=False), ""]
     else:
         md += ["No (method, scene) result of this run failed.", ""]
+    md += _reference_gap(log)
     rob = load_robustness()
     rows = []
     for test, s in sorted(rob.items()):
@@ -79,7 +80,9 @@ def build(img_dir, quick, claim_results, log, failed=()):
     else:
         md += [f"No robustness-test log at `{ROBUSTNESS_LOG.name}`: run"
                " `pytest tests/test_robustness.py`.", ""]
-    body = ["<h2>Reliability</h2>", f"<p>{html.escape(md[2])}</p>"]
+    body = ["<h2>Reliability</h2>", f"<p>{html.escape(md[2])}</p>",
+            "<h3>A limit of the references: rays slipping through shared edges</h3>",
+            f"<p>{html.escape(_GAP_TEXT[0]) if _GAP_TEXT else ''}</p>"]
     if failed:
         body.append(tab.to_html(index=False, border=0, classes="t"))
     else:
@@ -88,3 +91,30 @@ def build(img_dir, quick, claim_results, log, failed=()):
         body += ["<h3>Robustness tests</h3>",
                  pd.DataFrame(rows).to_html(index=False, border=0, classes="t")]
     return md, body
+
+
+_GAP_TEXT: list = []
+
+
+def _reference_gap(log) -> list:
+    """Measured now: how many rays through a shared edge Mitsuba's intersection misses."""
+    from shadebench.evaluation.watertight import shared_edge_misses
+    rows = [shared_edge_misses(edge=e, log=log) for e in (0.0043, 0.017, 0.27)]
+    r = rows[0]
+    text = ("Dense meshes: on an icosphere of 8 subdivisions (1 310 720 triangles, 512 px;"
+            " investigation of issue 14, `evaluation/watertight.py`) `phong` has NMSE 2.1e-5 and"
+            " max_abs 0.97, all from one pixel: the rasteriser shades the front triangle its"
+            " centre lies in (1e-5 inside a shared edge), Mitsuba's ray misses both triangles of"
+            " that edge and hits the inside of the far side (ambient only). The reference is"
+            " the wrong one: its single-precision ray-triangle test is not watertight, the"
+            " rasteriser's top-left rule is (tests/test_raster.py). Measured now"
+            f" ({r['variant']}), rays from 4 units away through points within"
+            f" {r['band']:g} edge lengths of the shared edge of two triangles on the unit"
+            " sphere: " + "; ".join(f"edge {x['edge']:g}: {x['misses']} of {x['rays']} miss"
+                                    f" (gap up to {x['gap']:.1e} edge lengths)" for x in rows)
+            + ". The gap is a few float32 ulps of the coordinates, so it is a fraction of a"
+            " triangle only for triangles a few thousand ulps across: the corpus meshes"
+            " (<= 20 480 triangles) are not affected; a dense mesh's score can carry a few"
+            " such pixels (seen in max_abs, barely in NMSE).")
+    _GAP_TEXT[:] = [text]
+    return ["### A limit of the references: rays slipping through shared edges", "", text, ""]

@@ -251,3 +251,16 @@ def test_perturbed_kernel_fails_its_declared_bound(method, scene, what, change, 
     assert nmse(get_method(method), prep.scene) <= bound  # as declared
     bad = get_method(standin or method).with_params(**params)
     assert nmse(bad, change(prep.scene) if change else prep.scene) > bound, what
+
+
+# -- case 5: which renderer is wrong on the dense icosphere ----------------------------------
+
+def test_reference_rays_slip_through_shared_edges_of_tiny_triangles():
+    """The documented limit (evaluation/watertight.py): Mitsuba's float32 ray-triangle test
+    misses some rays through a shared edge of ico8-sized triangles, within ~2e-5 edge
+    lengths of the edge, and the gap shrinks with the triangle (fixed float32 ulps)."""
+    from shadebench.evaluation.watertight import shared_edge_misses
+    dense = shared_edge_misses(edge=0.0043, rays=50_000, log=lambda *_: None)
+    coarse = shared_edge_misses(edge=0.27, rays=50_000, log=lambda *_: None)
+    assert dense["misses"] > 0 and dense["gap"] < 1e-4
+    assert coarse["gap"] < dense["gap"] / 10
