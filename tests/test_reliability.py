@@ -264,3 +264,20 @@ def test_reference_rays_slip_through_shared_edges_of_tiny_triangles():
     coarse = shared_edge_misses(edge=0.27, rays=50_000, log=lambda *_: None)
     assert dense["misses"] > 0 and dense["gap"] < 1e-4
     assert coarse["gap"] < dense["gap"] / 10
+
+
+def test_report_with_a_broken_method_keeps_the_rest_and_exits_1(workdir, tmp_path):
+    proc = _run("report", "--quick", "--no-chapters", "--repeats", "1", "--method", "phong",
+                "--method", "mymod:boom", "--method", "mymod:nanshade", "--scene", "sphere-low",
+                "--out", str(tmp_path), cwd=workdir)
+    assert proc.returncode == 1, proc.stderr[-2000:]
+    text = (tmp_path / "REPORT.md").read_text()
+    reliability = text[text.index("## Reliability"):]
+    assert "2 failed (method, scene) results" in reliability
+    assert "RuntimeError: kaputt" in reliability and "NaN or infinite" in reliability
+    tables = text[text.index("## NMSE against"):text.index("## Reliability")]  # every score table
+    assert "mymod:boom" not in tables and "mymod:nanshade" not in tables and "phong" in tables
+    import pandas as pd
+    res = pd.read_csv(tmp_path / "results.csv").set_index("method")
+    assert res.loc["phong", "status"] == "ok" and res.loc["phong", "nmse"] < 1e-9
+    assert set(res.status) == {"ok", "failed"} and len(res) == 3
