@@ -127,7 +127,7 @@ def time_interleaved(methods, prep: Prepared, repeats: int, guards=None) -> dict
     stats = {m.label: {"times": []} for m in methods}
     live = list(methods)
 
-    def run(m, record_first=False):
+    def run(m):
         try:
             return _call(m, prep, outs[m.label], guards[m.label]() if guards else None)
         except Exception as e:

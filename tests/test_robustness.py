@@ -36,7 +36,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from shadebench.cli import main
 from shadebench.reports.reliability import record_robustness
 
-FUZZ_SETTINGS = settings(max_examples=int(os.environ.get("SHADEBENCH_FUZZ_EXAMPLES", 60)),
+FUZZ_SETTINGS = settings(max_examples=int(os.environ.get("SHADEBENCH_FUZZ_EXAMPLES", 150)),
                          deadline=None, derandomize=True, database=None,
                          suppress_health_check=list(HealthCheck))
 
@@ -67,6 +67,9 @@ def _check_outcome(rc, out, err, tally, what):
         assert all(r["nmse"] is None for r in recs if r["status"] == "failed")
         assert "shadebench: warning:" in err
         tally["failed with a reason (exit 1)"] += 1
+        for r in recs:
+            if r["status"] == "failed":
+                tally[f"  of which: {r['failure'].split(' (')[0].split(':')[0][:70]}"] += 1
         return
     assert rc == 0, (what, rc, err)
     for r in recs:
@@ -279,8 +282,12 @@ def test_record_fuzz_counts():
         if not tally["cases"]:
             pytest.skip("the fuzz properties did not run in this session")
         record_robustness(name, {"what": what, "cases": tally["cases"], "passed": tally["cases"],
-                                 "detail": ", ".join(f"{k}: {v}" for k, v in sorted(tally.items())
-                                                     if k != "cases")})
+                                 "detail": ", ".join(f"{k.strip()}: {v}" for k, v in sorted(
+                                     tally.items(), key=lambda kv: (_ORDER.get(kv[0][:6], 9), kv[0]))
+                                     if k != "cases")})
+
+
+_ORDER = {"clear ": 0, "failed": 1, "  of w": 2, "finite": 3}
 
 
 # -- SIGKILL and resume; concurrent reports ---------------------------------------------------
