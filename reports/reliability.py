@@ -67,7 +67,7 @@ def build(img_dir, quick, claim_results, log, failed=()):
                tab.to_markdown(index=False), ""]
     else:
         md += ["No (method, scene) result of this run failed.", ""]
-    md += _reference_gap(log)
+    md += _reference_gap(quick, log)
     rob = load_robustness()
     rows = []
     for test, s in sorted(rob.items()):
@@ -96,14 +96,38 @@ def build(img_dir, quick, claim_results, log, failed=()):
 _GAP_TEXT: list = []
 
 
-def _reference_gap(log) -> list:
+def _dense_case(quick: bool, log) -> str:
+    """The full report measures the dense icosphere (sphere-low at 8 subdivisions) now."""
+    if quick:
+        return ("an icosphere of 8 subdivisions (1 310 720 triangles; measured in the full"
+                " report, 512 px)")
+    import dataclasses
+    import numpy as np
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner import score
+    from shadebench.references.render import render_reference
+    from shadebench.renderer.registry import get_method
+    base = get_scene("sphere-low")
+    ob = base.objects[0]
+    spec = dataclasses.replace(base, name="sphere-ico8", objects=(dataclasses.replace(
+        ob, geometry={**ob.geometry, "subdivisions": 8}),))
+    log("[report] reliability: dense icosphere (1.3 M triangles)")
+    rec = score([get_method("phong")], [spec], repeats=1, keep_images=True, log=log)[0]
+    ref = render_reference(spec, log=log)
+    bad = int((np.abs(rec["image"] - ref.rgb).max(axis=-1) > 0.1).sum()) if rec["image"] is not None else -1
+    return (f"an icosphere of 8 subdivisions ({rec['triangles']:,} triangles, 512 px, measured"
+            f" now) `phong` has NMSE {rec['nmse']:.2e} and max_abs {rec['max_abs']:.2f}, from"
+            f" {bad} of {rec['pixels']:,} pixels off by more than 0.1; in the case investigated"
+            " (issue 14) one such pixel")
+
+
+def _reference_gap(quick: bool, log) -> list:
     """Measured now: how many rays through a shared edge Mitsuba's intersection misses."""
     from shadebench.evaluation.watertight import shared_edge_misses
     rows = [shared_edge_misses(edge=e, log=log) for e in (0.0043, 0.017, 0.27)]
     r = rows[0]
-    text = ("Dense meshes: on an icosphere of 8 subdivisions (1 310 720 triangles, 512 px;"
-            " investigation of issue 14, `evaluation/watertight.py`) `phong` has NMSE 2.1e-5 and"
-            " max_abs 0.97, all from one pixel: the rasteriser shades the front triangle its"
+    text = (f"Dense meshes: on {_dense_case(quick, log)}"
+            " (`evaluation/watertight.py`): the rasteriser shades the front triangle its"
             " centre lies in (1e-5 inside a shared edge), Mitsuba's ray misses both triangles of"
             " that edge and hits the inside of the far side (ambient only). The reference is"
             " the wrong one: its single-precision ray-triangle test is not watertight, the"
