@@ -107,6 +107,10 @@ def supervise(argv: list[str]) -> int:
                                      preexec_fn=_die_with_parent)
             rc = child.wait()
             pending = sorted(_pending_dir().glob(f"{child.pid}-*.json"))
+            if rc in (130, -signal.SIGINT):  # the user's Ctrl-C is not the method's failure
+                for path in pending:
+                    path.unlink(missing_ok=True)
+                return 130
             if rc == 0 or not pending:
                 return rc if rc >= 0 else 128 - rc
             keys = [k for k in env.get(FAILED_ENV, "").split(",") if k]
