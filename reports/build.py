@@ -198,7 +198,9 @@ def _call_section(mod, img_dir, quick, claim_results, log, df):
 
 
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
-                 log=print) -> Path:
+                 log=print, only_methods=None, only_scenes=None, chapters: bool = True) -> Path:
+    """``only_methods`` / ``only_scenes``: a subset (method specs as ``shadebench score``
+    takes them); ``chapters=False``: no claims and chapter sections (tables only)."""
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.evaluation.metrics import masks
     from shadebench.evaluation.registry import claims
@@ -215,8 +217,9 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     gallery_dir.mkdir(parents=True, exist_ok=True)
     load_mitsuba(log)
     vinfo = variant_info()
-    specs = [get_scene(n, quick) for n in scene_names()]
-    method_list = list(methods().values())
+    specs = [get_scene(n, quick) for n in (only_scenes or scene_names())]
+    from shadebench.renderer.registry import get_method
+    method_list = [get_method(n) for n in only_methods] if only_methods else list(methods().values())
     repeats = repeats or default_repeats(quick)
     log(f"[report] {len(method_list)} methods x {len(specs)} scenes"
         f" ({'quick' if quick else 'full'}), references with {vinfo['variant']}")
@@ -226,6 +229,9 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
                     keep_images=True, log=log)
     df = pd.DataFrame([{k: v for k, v in r.items() if k != "image"} for r in records])
     df.to_csv(out / "results.csv", index=False)
+    from shadebench.reports import reliability  # failed pairs: listed there, out of every table
+    df_all = df
+    records, df, failed = reliability.split(records, df)
     scenes = [s.name for s in specs]
     method_names = [m.label for m in sorted(method_list, key=lambda m: _family_rank(m.family))
                     if m.label in set(df.method)]
@@ -268,17 +274,17 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     psnr_tab = _pivot(df, "psnr", method_names, scenes)
     ssim_tab = _pivot(df, "ssim", method_names, scenes)
     fam_s = families.reindex(method_names)
-    scenes_tab = pd.DataFrame([{"scene": s.name, "triangles": int(df[df.scene == s.name].triangles.iloc[0]),
+    scenes_tab = pd.DataFrame([{"scene": s.name, "triangles": int(df_all[df_all.scene == s.name].triangles.iloc[0]),
                                 "resolution": f"{s.resolution[0]}x{s.resolution[1]}",
-                                "raster ms": df[df.scene == s.name].raster_ms.iloc[0],
+                                "raster ms": df_all[df_all.scene == s.name].raster_ms.iloc[0],
                                 "hash": s.hash, "description": s.description}
-                               for s in specs if (df.scene == s.name).any()]).set_index("scene")
+                               for s in specs if (df_all.scene == s.name).any()]).set_index("scene")
     method_tab = pd.DataFrame([{"method": m.name, "thesis IDs": ", ".join(m.thesis_ids),
                                 "family": m.family, "declared NMSE bound": _fmt_bound(m.nmse_bound),
                                 "description": m.description} for m in method_list]).set_index("method")
 
     # claims, then the chapter sections
-    claim_infos = claims()
+    claim_infos = claims() if chapters else {}
     claim_results = {}
     bar = progress(total=len(claim_infos), desc="claims", unit="claims")
     with bar:
@@ -288,7 +294,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
             claim_results[c.id] = c.measure(quick=quick, log=log)
             bar.update()
     chapter_parts = []
-    for name in SECTIONS:
+    for name in (SECTIONS if chapters else ()):
         try:
             mod = importlib.import_module(f"shadebench.reports.{name}")
         except ModuleNotFoundError as e:
@@ -299,6 +305,8 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         with stage(f"section {name}"):
             md_lines, html_lines = _call_section(mod, img_dir, quick, claim_results, log, df)
         chapter_parts.append((name, md_lines, html_lines))
+    rel_md, rel_html = reliability.build(img_dir, quick, claim_results, log, failed=failed)
+    chapter_parts.append(("reliability", rel_md, rel_html))
 
     phong_ok = df[df.method == "phong"]
     wall = time.perf_counter() - t_start

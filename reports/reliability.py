@@ -1,0 +1,144 @@
+"""Report section "Reliability": failed (method, scene) results and the robustness tests.
+
+A failed result (the method raised, timed out, crashed the process, wrote NaN/inf or
+outside its pixels, or the comparison had no common pixel) is listed here with its reason
+and taken out of every table, plot and ranking of the report (``split``); ``results.csv``
+keeps it with ``status = failed``. The robustness tests (``tests/test_robustness.py``:
+property-based scene and mesh fuzzing, SIGKILL-and-resume, two concurrent reports on one
+cache) write their counts to ``ROBUSTNESS_LOG``; this section quotes the latest run, with its
+time and commit, rather than re-running minutes of tests inside the report.
+"""
+from __future__ import annotations
+
+import html
+import json
+import os
+from pathlib import Path
+
+import pandas as pd
+
+ROBUSTNESS_LOG = Path(os.environ.get("SHADEBENCH_ROBUSTNESS_LOG",
+                                     Path(__file__).resolve().parent / "robustness.json"))
+
+
+def split(records: list[dict], df: pd.DataFrame):
+    """``(ok records, ok rows of df, failed records)``."""
+    failed = [r for r in records if r.get("status") == "failed"]
+    ok = [r for r in records if r.get("status") != "failed"]
+    rows = df[df["status"] != "failed"] if "status" in df else df
+    return ok, rows.reset_index(drop=True), failed
+
+
+def load_robustness(path: Path = ROBUSTNESS_LOG) -> dict:
+    try:
+        return json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError):
+        return {}
+
+
+def record_robustness(test: str, summary: dict, path: Path = ROBUSTNESS_LOG) -> None:
+    """Merge one robustness test's counts into the log (called by the tests)."""
+    from shadebench.core.cache import write_json
+    import datetime as dt
+    import subprocess
+    data = load_robustness(path)
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).parent,
+                                capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = "?"
+    data[test] = {**summary, "when": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+                  "commit": commit or "?"}
+    write_json(Path(path), data)
+
+
+def build(img_dir, quick, claim_results, log, failed=()):
+    md = ["## Reliability", ""]
+    md += ["A result that cannot be a score is a failure shown as such, never a number: a"
+           " method that raises, overruns `$SHADEBENCH_METHOD_TIMEOUT`, crashes the process,"
+           " writes NaN/inf or pixels outside its coverage, or a comparison over no common"
+           " pixel (NMSE is NaN there, never 0). Failed pairs are listed here, left out of"
+           " every table and ranking above, kept in `results.csv` with `status = failed`; the"
+           " `report` and `score` commands then exit with status 1.", ""]
+    if failed:
+        tab = pd.DataFrame([{"method": r["method"], "scene": r["scene"], "reason": r["failure"]}
+                            for r in failed])
+        md += [f"**{len(failed)} failed (method, scene) results:**", "",
+               tab.to_markdown(index=False), ""]
+    else:
+        md += ["No (method, scene) result of this run failed.", ""]
+    md += _reference_gap(quick, log)
+    rob = load_robustness()
+    rows = []
+    for test, s in sorted(rob.items()):
+        rows.append({"test": test, "what": s.get("what", ""), "cases": s.get("cases"),
+                     "passed": s.get("passed"), "detail": s.get("detail", ""),
+                     "run": f"{s.get('when', '?')}, commit {s.get('commit', '?')}"})
+    if rows:
+        md += ["### Robustness tests (latest `pytest tests/test_robustness.py` run)", "",
+               pd.DataFrame(rows).to_markdown(index=False), ""]
+    else:
+        md += [f"No robustness-test log at `{ROBUSTNESS_LOG.name}`: run"
+               " `pytest tests/test_robustness.py`.", ""]
+    body = ["<h2>Reliability</h2>", f"<p>{html.escape(md[2])}</p>",
+            "<h3>A limit of the references: rays slipping through shared edges</h3>",
+            f"<p>{html.escape(_GAP_TEXT[0]) if _GAP_TEXT else ''}</p>"]
+    if failed:
+        body.append(tab.to_html(index=False, border=0, classes="t"))
+    else:
+        body.append("<p>No (method, scene) result of this run failed.</p>")
+    if rows:
+        body += ["<h3>Robustness tests</h3>",
+                 pd.DataFrame(rows).to_html(index=False, border=0, classes="t")]
+    return md, body
+
+
+_GAP_TEXT: list = []
+
+
+def _dense_case(quick: bool, log) -> str:
+    """The full report measures the dense icosphere (sphere-low at 8 subdivisions) now."""
+    if quick:
+        return ("an icosphere of 8 subdivisions (1 310 720 triangles; measured in the full"
+                " report, 512 px)")
+    import dataclasses
+    import numpy as np
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner import score
+    from shadebench.references.render import render_reference
+    from shadebench.renderer.registry import get_method
+    base = get_scene("sphere-low")
+    ob = base.objects[0]
+    spec = dataclasses.replace(base, name="sphere-ico8", objects=(dataclasses.replace(
+        ob, geometry={**ob.geometry, "subdivisions": 8}),))
+    log("[report] reliability: dense icosphere (1.3 M triangles)")
+    rec = score([get_method("phong")], [spec], repeats=1, keep_images=True, log=log)[0]
+    ref = render_reference(spec, log=log)
+    bad = int((np.abs(rec["image"] - ref.rgb).max(axis=-1) > 0.1).sum()) if rec["image"] is not None else -1
+    return (f"an icosphere of 8 subdivisions ({rec['triangles']:,} triangles, 512 px, measured"
+            f" now) `phong` has NMSE {rec['nmse']:.2e} and max_abs {rec['max_abs']:.2f}, from"
+            f" {bad} of {rec['pixels']:,} pixels off by more than 0.1; in the case investigated"
+            " (issue 14) one such pixel")
+
+
+def _reference_gap(quick: bool, log) -> list:
+    """Measured now: how many rays through a shared edge Mitsuba's intersection misses."""
+    from shadebench.evaluation.watertight import shared_edge_misses
+    rows = [shared_edge_misses(edge=e, log=log) for e in (0.0043, 0.017, 0.27)]
+    r = rows[0]
+    text = (f"Dense meshes: on {_dense_case(quick, log)}"
+            " (`evaluation/watertight.py`): the rasteriser shades the front triangle its"
+            " centre lies in (1e-5 inside a shared edge), Mitsuba's ray misses both triangles of"
+            " that edge and hits the inside of the far side (ambient only). The reference is"
+            " the wrong one: its single-precision ray-triangle test is not watertight, the"
+            " rasteriser's top-left rule is (tests/test_raster.py). Measured now"
+            f" ({r['variant']}), rays from 4 units away through points within"
+            f" {r['band']:g} edge lengths of the shared edge of two triangles on the unit"
+            " sphere: " + "; ".join(f"edge {x['edge']:g}: {x['misses']} of {x['rays']} miss"
+                                    f" (gap up to {x['gap']:.1e} edge lengths)" for x in rows)
+            + ". The gap is a few float32 ulps of the coordinates, so it is a fraction of a"
+            " triangle only for triangles a few thousand ulps across: the corpus meshes"
+            " (<= 20 480 triangles) are not affected; a dense mesh's score can carry a few"
+            " such pixels (seen in max_abs, barely in NMSE).")
+    _GAP_TEXT[:] = [text]
+    return ["### A limit of the references: rays slipping through shared edges", "", text, ""]
