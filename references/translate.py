@@ -12,11 +12,15 @@ import numpy as np
 from shadebench.core.scenes import NEAR_CLIP
 
 
-def _mesh(mi, name, mesh, material):
+def bsdf_dict(material, suffix: str = "") -> dict:
+    """The shadebench BSDF of ``material`` (``suffix='_pb'``: the physically based one)."""
+    return {"type": f"shadebench_{material.model}{suffix}", "ka": material.ka, "ks": material.ks,
+            "n": material.n, "kd_r": material.kd[0], "kd_g": material.kd[1], "kd_b": material.kd[2]}
+
+
+def _mesh(mi, name, mesh, material, bsdf_suffix: str = ""):
     props = mi.Properties()
-    props["bsdf"] = mi.load_dict({
-        "type": f"shadebench_{material.model}", "ka": material.ka, "ks": material.ks,
-        "n": material.n, "kd_r": material.kd[0], "kd_g": material.kd[1], "kd_b": material.kd[2]})
+    props["bsdf"] = mi.load_dict(bsdf_dict(material, bsdf_suffix))
     m = mi.Mesh(name, len(mesh.vertices), len(mesh.faces), props=props, has_vertex_normals=True)
     params = mi.traverse(m)
     params["vertex_positions"] = np.ravel(mesh.vertices).astype(np.float32)
@@ -26,7 +30,7 @@ def _mesh(mi, name, mesh, material):
     return m
 
 
-def scene_dict(mi, spec, meshes, spp: int = 1) -> dict:
+def scene_dict(mi, spec, meshes, spp: int = 1, bsdf_suffix: str = "") -> dict:
     k = math.isqrt(spp)
     if spp < 1 or k * k != spp:
         raise ValueError(f"spp must be a square (1, 4, 9, ...), got {spp}")
@@ -47,7 +51,7 @@ def scene_dict(mi, spec, meshes, spp: int = 1) -> dict:
         },
     }
     for i, (obj, mesh) in enumerate(zip(spec.objects, meshes)):
-        d[f"object_{i}"] = _mesh(mi, f"object_{i}", mesh, obj.material)
+        d[f"object_{i}"] = _mesh(mi, f"object_{i}", mesh, obj.material, bsdf_suffix)
     for i, lt in enumerate(spec.lights):
         rgb = {"type": "rgb", "value": list(lt.intensity)}
         if lt.kind == "point":
