@@ -72,7 +72,8 @@ def cmd_score(args):
     from shadebench.evaluation.runner import default_repeats
     records = score([method], _specs(args.scene, args.quick),
                     repeats=args.repeats or default_repeats(args.quick),
-                    use_cache=not args.no_cache, with_flip=args.flip, log=_log)
+                    use_cache=not args.no_cache, with_flip=args.flip, log=_log,
+                    reference=args.reference, spp=args.spp)
     if args.json:
         print(json.dumps(_jsonable(records), indent=1))
         return 0
@@ -97,12 +98,14 @@ def cmd_render(args):
 
 
 def cmd_reference(args):
-    from shadebench.references.render import render_reference
+    from shadebench.references.kinds import render_kind
     from shadebench.core.image_io import write_exr
     spec = _specs([args.scene], args.quick)[0]
-    ref = render_reference(spec, spp=args.spp, log=_log, use_cache=not args.no_cache)
+    ref = render_kind(spec, args.reference, args.spp, log=_log, use_cache=not args.no_cache)
     write_exr(args.output, ref.rgb, ref.alpha, ref.meta)
     _log(f"wrote {args.output} ({'cached' if ref.cached else 'rendered'}, {ref.meta['variant']})")
+    if args.json:
+        print(json.dumps(_jsonable({k: v for k, v in ref.meta.items()}), indent=1, default=str))
     return 0
 
 
@@ -182,8 +185,21 @@ def cmd_claim(args):
 def cmd_report(args):
     from shadebench.reports.build import build_report
     build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
-                 use_cache=not args.no_cache, log=_log)
+                 use_cache=not args.no_cache, log=_log, reference=args.reference)
     return 0
+
+
+def _reference_option(sp, spp: bool = True):
+    """``--reference KIND`` (and ``--spp``): references/kinds.py; checked there, so an
+    unknown kind is a clear error naming scene and kind (exit 2)."""
+    sp.add_argument("--reference", default="local", metavar="KIND",
+                    help="reference kind: local (default: same model on the same mesh),"
+                    " surface (the smooth object), gi (path traced: shadows, interreflection),"
+                    " aa (k x k sub-pixel grid)")
+    if spp:
+        sp.add_argument("--spp", type=int, default=None, help="reference samples per pixel"
+                        " (default per kind: local/surface 1, aa 256 = 16x16, gi 64 per each"
+                        " of two renders); a square except for gi")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -205,6 +221,7 @@ def build_parser() -> argparse.ArgumentParser:
                     " checkout)")
     sp.add_argument("--repeats", type=int, default=None, help="timed repeats per method and scene")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
+    _reference_option(sp, spp=False)
     sp.set_defaults(func=cmd_report)
 
     sp = sub.add_parser("score", help="score one method on the corpus",
@@ -219,6 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="timed repeats (default 9, --quick 5)")
     sp.add_argument("--flip", action="store_true", help="also compute mean FLIP")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
+    _reference_option(sp)
     common(sp)
     sp.set_defaults(func=cmd_score)
 
@@ -233,8 +251,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("reference", help="render a Mitsuba 3 reference image")
     sp.add_argument("scene")
     sp.add_argument("-o", "--output", required=True, help="output .exr (RGB + alpha)")
-    sp.add_argument("--spp", type=int, default=1, help="samples per pixel, a square (default 1)")
     sp.add_argument("--no-cache", action="store_true", help="render even if cached")
+    sp.add_argument("--json", action="store_true", help="print the reference's record (render"
+                    " time, threads, gi noise) as JSON")
+    _reference_option(sp)
     common(sp)
     sp.set_defaults(func=cmd_reference)
 

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shadebench.references.render import Reference, render_reference
+from shadebench.references.kinds import check_kind, reference_fields, render_kind
+from shadebench.references.render import Reference
 
 from shadebench.core.cache import cache_dir, read_json, write_json
 from shadebench.core.geometry import scene_meshes
@@ -93,13 +94,17 @@ def _record_key(method, spec, ref: Reference, repeats: int) -> str:
     return hashlib.sha256(raw.encode()).hexdigest()[:20]
 
 
-def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = True,
-          with_flip: bool = False, keep_images: bool = False, log=print) -> list[dict]:
-    """One record per (method, scene). ``keep_images`` adds ``image`` (the rendered frame)."""
+def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache: bool = True,
+          with_flip: bool = False, keep_images: bool = False, log=print,
+          reference: str = "local") -> list[dict]:
+    """One record per (method, scene). ``keep_images`` adds ``image`` (the rendered frame).
+    ``reference``: the reference kind (``references/kinds.py``; ``spp`` None: its default)."""
     records = []
     total = len(methods) * len(specs)
     done = 0
     all_methods = methods
+    for spec in specs:  # bad kind / spp for any scene: fail before any work
+        check_kind(spec, reference, spp)
     for spec in specs:
         methods = [m for m in all_methods if m.applicable(spec) is None]
         for m in all_methods:
@@ -108,7 +113,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = T
         total -= len(all_methods) - len(methods)
         if not methods:
             continue
-        ref = render_reference(spec, spp=spp, log=log)
+        ref = render_kind(spec, reference, spp, log=log)
         cached, todo = {}, []
         for m in methods:
             key = _record_key(m, spec, ref, repeats)
@@ -140,7 +145,8 @@ def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = T
                        "time_ms": t["time_ms"], "time_ms_spread": t["time_ms_spread"],
                        "first_call_ms": t["first_call_ms"], "repeats": repeats,
                        "raster_ms": prep.raster_ms, "reference": ref.path.name,
-                       "reference_variant": ref.meta.get("variant"), "spp": spp}
+                       "reference_variant": ref.meta.get("variant"),
+                       "spp": int(ref.meta.get("spp", spp or 1)), **reference_fields(ref)}
                 write_exr(img_path, img.astype(np.float32))
                 write_json(rec_path, rec)
                 note = f"{rec['time_ms']:.2f} ms"

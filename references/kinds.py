@@ -234,3 +234,11 @@ def render_kind(spec, kind: str = "local", spp: int | None = None, log=print,
     log(f"[reference] {spec.name} {tag} {spec.resolution[0]}x{spec.resolution[1]} spp={spp}"
         f" ({meta['variant']}, {meta['threads']} threads): {seconds:.2f} s{noise}")
     return Reference(rgb, alpha, meta, path, False)
+
+
+def reference_fields(ref: Reference) -> dict:
+    """What a score record says about its reference: the kind and, for ``gi``, its noise."""
+    out = {"reference_kind": ref.meta.get("reference_kind", "local")}
+    if "noise_nmse" in ref.meta:
+        out["reference_noise_nmse"] = float(ref.meta["noise_nmse"])
+    return out

@@ -124,7 +124,7 @@ def _colourbar(path: Path) -> None:
 
 
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
-                 log=print) -> Path:
+                 log=print, reference: str = "local") -> Path:
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.evaluation.metrics import masks
     from shadebench.renderer.registry import methods
@@ -146,8 +146,9 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     repeats = repeats or default_repeats(quick)
     log(f"[report] {len(method_list)} methods x {len(specs)} scenes"
         f" ({'quick' if quick else 'full'}), references with {vinfo['variant']}")
-    refs = {s.name: render_reference(s, log=log) for s in specs}
-    records = score(method_list, specs, repeats=repeats, use_cache=use_cache,
+    from shadebench.references.kinds import render_kind
+    refs = {s.name: render_kind(s, reference, log=log) for s in specs}
+    records = score(method_list, specs, repeats=repeats, use_cache=use_cache, reference=reference,
                     keep_images=True, log=log)
     df = pd.DataFrame([{k: v for k, v in r.items() if k != "image"} for r in records])
     df.to_csv(out / "results.csv", index=False)
