@@ -33,10 +33,13 @@ def _ppd(ppd: float, spec) -> float:
     return ppd * spec.resolution[0] / DEFAULT_RESOLUTION
 
 
-@functools.lru_cache(maxsize=4)
-def mach_images(quick: bool, methods: tuple | None = None):
-    """Per density: (spec, reference, prepared raster, {method: image})."""
-    from shadebench.references.render import render_reference
+@functools.lru_cache(maxsize=8)
+def mach_images(quick: bool, methods: tuple | None = None, reference: str = "local"):
+    """Per density: (spec, reference, prepared raster, {method: image}). ``reference``: the
+    kind the bands are measured against (``surface``: the smooth spheres, so Phong's own
+    slope breaks at the mesh edges count; ``local``: the same model on the same mesh, the
+    original definition, under which Phong scores ~0 by construction)."""
+    from shadebench.references.kinds import render_kind
 
     from shadebench.renderer.registry import get_method
     from shadebench.renderer.registry import methods as all_methods
@@ -45,7 +48,7 @@ def mach_images(quick: bool, methods: tuple | None = None):
     out = []
     for s in SUBDIVISIONS:
         spec = colours_scene(s, quick)
-        ref = render_reference(spec, log=lambda *_: None)
+        ref = render_kind(spec, reference, log=lambda *_: None)
         recs = score([get_method(n) for n in names], [spec], repeats=default_repeats(quick),
                      keep_images=True, log=lambda *_: None)
         out.append((spec, ref, prepare(spec), {r["method"]: r["image"].astype(np.float32) for r in recs}))
@@ -53,10 +56,10 @@ def mach_images(quick: bool, methods: tuple | None = None):
 
 
 def mach_table(quick: bool = False, ppd: float = 60.0, space: str = "lab",
-               methods: tuple | None = None) -> pd.DataFrame:
+               methods: tuple | None = None, reference: str = "local") -> pd.DataFrame:
     """Rows: colour, triangles (per sphere), method, score (JND)."""
     rows = []
-    for spec, ref, prep, images in mach_images(quick, methods):
+    for spec, ref, prep, images in mach_images(quick, methods, reference):
         ids = prep.raster.ids
         covered = (ids >= 0) & (ref.alpha > 0.5)
         mat = np.where(ids >= 0, prep.raster.material[np.maximum(ids, 0)], -1)

@@ -15,7 +15,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                                        mach_images, mach_table, ranking, _ppd)
 
     log("[report] chapter 6: Mach bands")
-    table = mach_table(quick)
+    table = mach_table(quick, reference="surface")  # the local-reference variant: references_section.py
     piv = table.pivot_table(index=["method", "triangles"], columns="colour", values="score")
     piv = piv[list(COLOURS)]
     classic = piv.loc[["flat", "gouraud", "phong"]]
@@ -41,7 +41,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     plt.close(fig)
 
     # images and score maps of the 80-triangle colours scene
-    for spec, ref, prep, images in mach_images(quick):
+    for spec, ref, prep, images in mach_images(quick, None, "surface"):
         if prep.triangles // len(spec.objects) != 80:
             continue
         covered = (prep.raster.ids >= 0) & (ref.alpha > 0.5)
@@ -54,7 +54,9 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     res = claim_results.get("C-MACH")
     md = ["## Chapter 6: Mach bands by surface colour (C-MACH)", "",
           "Metric (`evaluation/mach.py`, full formula and literature in its docstring): the"
-          " method's image minus the smooth Mitsuba reference, in CIELAB L*; a difference of"
+          " method's image minus the smooth Mitsuba reference (the `surface` kind: analytic"
+          " spheres, so Phong's own bands count; the original definition against `local` is"
+          " the stated variant in the reference-kinds section), in CIELAB L*; a difference of"
           " Gaussians (lateral inhibition; centre 0.04 deg, surround 3x, 60 pixels per degree"
           " for the 512-px images) gives the band response, suppressed where the error is an"
           " edge (a step) rather than a ridge (a slope break); sampled on the pixels adjacent to"

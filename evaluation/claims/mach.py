@@ -8,31 +8,63 @@ from shadebench.evaluation.registry import ClaimResult, register_claim
 THESIS_TOP = ("white", "yellow", "violet")
 
 
+def _measure(quick, reference):
+    from shadebench.evaluation.mach import SPACES
+    from shadebench.evaluation.mach_table import density_threshold, mach_table, ranking
+    classic = ("flat", "gouraud", "phong")
+    base = mach_table(quick, methods=classic, reference=reference)
+    tops = {}
+    for ppd, space in itertools.product((30.0, 60.0, 120.0), SPACES):
+        t = base if (ppd, space) == (60.0, "lab") else mach_table(quick, ppd, space, classic, reference)
+        tops[f"ppd={ppd:g},{space}"] = ranking(t)[:3]
+    match = {k: set(v) == set(THESIS_TOP) for k, v in tops.items()}
+    verdict = ("holds" if all(match.values()) else "fails" if not any(match.values()) else "depends")
+    phong80 = base[(base.method == "phong") & (base.triangles == 80)].score
+    return {"ranking": ranking(base), "top3_by_parameters": tops, "match": match, "verdict": verdict,
+            "gouraud_density_below_1_jnd": density_threshold(base),
+            "phong_density_below_1_jnd": density_threshold(base, "phong"),
+            "phong_ranking": ranking(base, "phong"),
+            "phong_80_median_jnd": float(phong80.median()), "phong_80_max_jnd": float(phong80.max())}
+
+
 @register_claim("C-MACH", thesis="Mach bands are most visible on white, yellow and violet surfaces,"
                 " which therefore deserve denser triangulation",
                 description="Mach-band visibility by surface colour (Gouraud, colours scene)")
 def claim_mach(quick=False, log=print):
     from shadebench.evaluation.mach import SPACES
-    from shadebench.evaluation.mach_table import density_threshold, mach_table, ranking
-    base = mach_table(quick, methods=("flat", "gouraud", "phong"))
-    rank = ranking(base)
-    tops = {}
-    for ppd, space in itertools.product((30.0, 60.0, 120.0), SPACES):
-        t = base if (ppd, space) == (60.0, "lab") else mach_table(quick, ppd, space, ("flat", "gouraud", "phong"))
-        tops[f"ppd={ppd:g},{space}"] = ranking(t)[:3]
-    match = {k: set(v) == set(THESIS_TOP) for k, v in tops.items()}
+    new, old = _measure(quick, "surface"), _measure(quick, "local")
+    match = new["match"]
     default = match["ppd=60,lab"]
-    verdict = ("holds" if all(match.values()) else "fails" if not any(match.values()) else "depends")
-    stable = len({tuple(sorted(v)) for v in tops.values()}) == 1
+    stable = len({tuple(sorted(v)) for v in new["top3_by_parameters"].values()}) == 1
+    changed = new["verdict"] != old["verdict"]
     return ClaimResult(
-        measured={"ranking": rank, "top3_by_parameters": tops,
-                  "gouraud_density_below_1_jnd": density_threshold(base)},
+        measured={"ranking": new["ranking"], "top3_by_parameters": new["top3_by_parameters"],
+                  "gouraud_density_below_1_jnd": new["gouraud_density_below_1_jnd"],
+                  "phong_ranking": new["phong_ranking"],
+                  "phong_density_below_1_jnd": new["phong_density_below_1_jnd"],
+                  "variant_local_reference": {k: old[k] for k in ("ranking", "verdict",
+                                                                  "gouraud_density_below_1_jnd",
+                                                                  "phong_80_max_jnd")}},
         spread=None, unit="colours by decreasing Mach-band visibility (JND)",
         definition="evaluation/mach.py: DoG lateral inhibition (sigma_c = 0.04 deg, surround 3x)"
-                   " on CIELAB L* of Gouraud minus the Mitsuba reference, edge-centred, 99th"
-                   " percentile per sphere; 80-triangle spheres of linear RGB max 0.8; ppd 60 for"
-                   " 512 px; sensitivity over ppd 30/60/120 and colour spaces " + ", ".join(SPACES),
-        verdict=verdict,
+                   " on CIELAB L* of Gouraud minus the *surface* reference (Mitsuba's analytic"
+                   " spheres: every method, Phong included, is scored for its own bands),"
+                   " edge-centred, 99th percentile per sphere; 80-triangle spheres of linear RGB"
+                   " max 0.8; ppd 60 for 512 px; sensitivity over ppd 30/60/120 and colour spaces "
+                   + ", ".join(SPACES) + ". Stated variant: the original definition against the"
+                   " local reference (same model on the same mesh), in measured"
+                   "['variant_local_reference']",
+        verdict=new["verdict"],
         detail=(f"default parameters: top 3 {'match' if default else 'do not match'} the thesis;"
                 f" the top 3 {'are the same' if stable else 'change'} across the parameter variations"
-                f" ({sum(match.values())}/{len(match)} variations match)"))
+                f" ({sum(match.values())}/{len(match)} variations match). Phong's own bands (80"
+                f" triangles): median {new['phong_80_median_jnd']:.2f}, max {new['phong_80_max_jnd']:.2f}"
+                f" JND against surface (local variant: max {old['phong_80_max_jnd']:.2g}). Against"
+                f" the local reference the verdict is {old['verdict']} (ranking"
+                f" {', '.join(old['ranking'][:3])}): the verdict "
+                f"{'changes' if changed else 'does not change'} with the reference"),
+        headline=float(sum(match.values())), headline_unit=f"of {len(match)} parameter variations"
+                 " whose top 3 is the thesis's",
+        thesis_figure="white, yellow, violet most visible",
+        summary=(f"top 3 {', '.join(new['ranking'][:3])} vs thesis white, yellow, violet:"
+                 f" {new['verdict']} (local-reference variant: {old['verdict']})"))
