@@ -7,6 +7,7 @@
     shadebench list methods|scenes|claims       what is registered (--json)
     shadebench scene NAME --json                a scene's full spec (--export-mesh F.ply)
     shadebench claim ID                         measure one thesis claim (--json)
+    shadebench animate METHOD SCENE --frames N  turntable / orbit sequence, temporal metrics
 
 Progress goes to stderr; results to stdout. Errors name the problem and exit with 2.
 """
@@ -182,6 +183,24 @@ def cmd_claim(args):
     return 0
 
 
+def cmd_animate(args):
+    from pathlib import Path
+
+    from shadebench.evaluation.animate import animate, summary_json, write_sequence
+    method = _method(args)
+    spec = _specs([args.scene], args.quick)[0]
+    result = animate(method, spec, args.frames, args.mode, args.reference, log=_log)
+    out = Path(args.out or f"animate-{method.name}-{spec.name}-{args.mode}")
+    paths = write_sequence(result, out)
+    _log(f"wrote {len(paths['frames'])} frames, {paths['animation']} and {paths['metrics']}")
+    if args.json:
+        print(summary_json(result))
+    else:
+        for k, v in result["summary"].items():
+            print(f"{k:>20}: {v}")
+    return 0
+
+
 def cmd_report(args):
     from shadebench.reports.build import build_report
     build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
@@ -257,6 +276,24 @@ def build_parser() -> argparse.ArgumentParser:
     _reference_option(sp)
     common(sp)
     sp.set_defaults(func=cmd_reference)
+
+    sp = sub.add_parser("animate", help="a method on a turntable or camera-orbit sequence",
+                        description="Render METHOD on N frames of SCENE (turntable: the objects"
+                        " turn about the vertical axis; orbit: the camera does), each frame with"
+                        " its own reference; per-frame NMSE, temporal flicker, SA decision flips,"
+                        " frames per second; writes frame PNGs (method | reference | error x10),"
+                        " an animated PNG and metrics.json.")
+    sp.add_argument("method")
+    sp.add_argument("scene")
+    sp.add_argument("--frames", type=int, default=24, help="frames in one revolution (default 24)")
+    sp.add_argument("--mode", default="turntable", help="turntable (default) or orbit")
+    sp.add_argument("--out", default=None, help="output directory (default"
+                    " ./animate-METHOD-SCENE-MODE)")
+    sp.add_argument("--param", action="append", metavar="KEY=VALUE", help="method parameter")
+    sp.add_argument("--json", action="store_true", help="print the summary and temporal metrics")
+    _reference_option(sp, spp=False)
+    common(sp)
+    sp.set_defaults(func=cmd_animate)
 
     sp = sub.add_parser("list", help="list registered methods, scenes or claims")
     sp.add_argument("what", choices=["methods", "scenes", "claims"])
