@@ -58,7 +58,12 @@ def energy_table(cos_views=(1.0, 0.7, 0.4, 0.1), res: int = 96) -> pd.DataFrame:
 def convergence_series(scene: str, quick: bool, log=print) -> pd.DataFrame:
     """The dense-mesh ``surface`` of ``scene`` at each level of its series against the finest:
     NMSE and coverage mismatch; the finest level's own error is estimated by extrapolating
-    the last ratio (``e_last ~ e_prev * e_prev / e_prevprev``)."""
+    the last ratio (``e_last ~ e_prev * e_prev / e_prevprev``). ``phong_nmse``: the scene's
+    Phong image scored against each level, so the digits of the reported mesh error can be
+    watched converge (``phong_change`` = its relative change from the previous level)."""
+    from shadebench.evaluation.metrics import nmse
+    from shadebench.evaluation.runner import prepare, render
+    from shadebench.renderer.registry import get_method
     from shadebench.core.corpus import get_scene
     from shadebench.core.geometry import build_mesh
     from shadebench.references.analytic import SERIES, dense_object, is_analytic
@@ -68,19 +73,28 @@ def convergence_series(scene: str, quick: bool, log=print) -> pd.DataFrame:
         raise ValueError(f"scene {scene!r}: every object is analytic; no convergence series")
     levels = SERIES[dense[0].geometry["kind"]]
     finest = render_kind(spec, "surface", log=log)
+    prep = prepare(spec)
+    phong = render(get_method("phong"), prep)
+    drawn = prep.raster.ids >= 0
+
+    def phong_nmse(ref):
+        return nmse(phong, ref.rgb, drawn & (ref.alpha > 0.5))
     rows = []
     for lv in levels[:-1]:
         ref = render_kind(spec, "surface", log=log, level=lv)
         rec = compare_references(ref, finest)
         rows.append({"scene": scene, "level": lv,
                      "triangles": sum(build_mesh(dense_object(ob, lv)).triangle_count for ob in dense),
-                     "nmse_vs_finest": rec["nmse"], "mismatch_vs_finest": rec["coverage_mismatch"]})
+                     "nmse_vs_finest": rec["nmse"], "mismatch_vs_finest": rec["coverage_mismatch"],
+                     "phong_nmse": phong_nmse(ref)})
     e = [r["nmse_vs_finest"] for r in rows]
     est = e[-1] * e[-1] / e[-2] if len(e) >= 2 and e[-2] > 0 else math.nan
     rows.append({"scene": scene, "level": levels[-1],
                  "triangles": sum(build_mesh(dense_object(ob)).triangle_count for ob in dense),
-                 "nmse_vs_finest": est, "mismatch_vs_finest": 0, "estimated": True})
+                 "nmse_vs_finest": est, "mismatch_vs_finest": 0, "estimated": True,
+                 "phong_nmse": phong_nmse(finest)})
     df = pd.DataFrame(rows)
+    df["phong_change"] = df.phong_nmse.pct_change().abs()
     df["estimated"] = df.get("estimated", False)
     df["estimated"] = df["estimated"].fillna(False).astype(bool)
     return df

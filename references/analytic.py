@@ -7,7 +7,8 @@ Per scene object, with the object's own transform ``p' = R (s p) + t`` (``core/g
   ``cylinder`` from ``z = -h/2`` to ``h/2`` plus two analytic ``disk`` caps (outward normals:
   the mesh's caps are hard-edged, split-normal faces);
 - ``torus`` and ``bumpy`` (no analytic primitive), and any object with a non-uniform scale:
-  the same recipe at a much higher density (:data:`DENSE`), whose own error is shown by a
+  the same recipe at a much higher density (:data:`DENSE`; the torus recipe has exact
+  normals, the dense bumpy sphere gets its exact normals here), whose own error is shown by a
   convergence series (:func:`dense_geometry` at each level of :data:`SERIES`, scored in
   ``evaluation/budget.py``);
 - ``mesh`` files have no smooth counterpart: :class:`SurfaceUnavailable`.
@@ -23,12 +24,14 @@ import numpy as np
 from shadebench.core.geometry import _rotation, build_mesh
 
 # densification of the recipes without an analytic primitive: (parameter, finest value)
-DENSE = {"torus": {"major_sections": 16, "minor_sections": 16},   # multipliers
-         "bumpy": {"subdivisions": 3},                              # added levels
+DENSE = {"torus": {"major_sections": 32, "minor_sections": 32},   # multipliers
+         "bumpy": {"subdivisions": 4},                              # added levels
          "icosphere": {"subdivisions": 3},                          # (non-uniform scale only)
          "cylinder": {"sections": 16}}
 # the convergence series: the finest level is the reference, the coarser ones show its error
-SERIES = {"torus": (2, 4, 8, 16), "bumpy": (0, 1, 2, 3), "icosphere": (1, 2, 3),
+# (finest: torus 2.4 M, bumpy 1.3 M triangles; trimesh's icosphere breaks down beyond that.
+# The series shows how far Phong's NMSE against them still moves per level at the end.)
+SERIES = {"torus": (2, 4, 8, 16, 32), "bumpy": (0, 1, 2, 3, 4), "icosphere": (1, 2, 3),
           "cylinder": (2, 4, 8, 16)}
 
 
@@ -62,6 +65,40 @@ def dense_object(obj, level=None):
         base = int(g.get(key, defaults[key]))
         g[key] = base + level if key == "subdivisions" else base * level
     return dataclasses.replace(obj, geometry=g)
+
+
+def _bumpy_exact_normals(obj, mesh):
+    """The dense bumpy mesh with the surface's exact normals: for ``p = r(u) u``,
+    ``r = R (1 + d(u))``, ``n ~ u - grad_S d / (1 + d)`` with ``grad_S d = g - (g.u) u`` and
+    ``g = a mean_k f_k w_k cos(f_k u.w_k + phi_k)`` (the recipe's ``d``, same random draws as
+    ``core/geometry._bumpy``), transformed like ``build_mesh`` does (``R n / s``)."""
+    from shadebench.core.geometry import Mesh
+    g = obj.geometry
+    rng = np.random.default_rng(int(g.get("seed", 7)))
+    k = int(g.get("waves", 6))
+    w = rng.normal(size=(k, 3))
+    w /= np.linalg.norm(w, axis=1, keepdims=True)
+    freq = rng.uniform(2.0, float(g.get("max_frequency", 4.0)), size=k)
+    phase = rng.uniform(0, 2 * np.pi, size=k)
+    m, s = _object_matrix(obj)
+    rot = m[:3, :3] / s
+    local = (mesh.vertices - m[:3, 3]) @ rot / s  # back to object space
+    u = local / np.linalg.norm(local, axis=1, keepdims=True)
+    arg = u @ w.T * freq + phase
+    a = float(g.get("amplitude", 0.12))
+    d = a * np.sin(arg).mean(axis=1)
+    grad = a * (np.cos(arg) * freq) @ w / k
+    grad_s = grad - (grad * u).sum(1, keepdims=True) * u
+    n = u - grad_s / (1 + d)[:, None]
+    n = (n / s) @ rot.T
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    return Mesh(mesh.vertices, mesh.faces, n.astype(np.float32).astype(np.float64))
+
+
+def dense_mesh(obj, level=None):
+    """The world-space dense mesh of :func:`dense_object` (bumpy: with its exact normals)."""
+    mesh = build_mesh(dense_object(obj, level))
+    return _bumpy_exact_normals(obj, mesh) if obj.geometry["kind"] == "bumpy" else mesh
 
 
 def is_analytic(obj) -> bool:
@@ -126,6 +163,6 @@ def surface_scene_dict(mi, spec, base: dict, level=None, bsdf_suffix: str = "") 
             for j, shape in enumerate(_shapes(mi, obj, bsdf_dict(obj.material, bsdf_suffix))):
                 d[f"object_{i}_{j}"] = shape
         else:
-            dense = build_mesh(dense_object(obj, level))
+            dense = dense_mesh(obj, level)
             d[f"object_{i}"] = _mesh(mi, f"object_{i}", dense, obj.material, bsdf_suffix)
     return d

@@ -221,3 +221,18 @@ def test_bad_kinds_are_clear_errors(tmp_path):
                             material=dataclasses.replace(CORPUS["colours"].objects[1].material, ka=0.3))))
     with pytest.raises(ReferenceKindError, match="'gi'.*ka"):
         check_kind(mixed, "gi")
+
+
+def test_exact_bumpy_normals_agree_with_the_mesh_estimate_and_converge():
+    """The derived normal of the displaced sphere (analytic._bumpy_exact_normals) against
+    trimesh's area-weighted vertex normals: small, and shrinking with density (a sign or
+    factor error in the derivation would not shrink)."""
+    from shadebench.core.geometry import build_mesh
+    from shadebench.references.analytic import dense_mesh, dense_object
+    ob = dataclasses.replace(CORPUS["bumpy"].objects[0], transform={"rotate_deg": (20, 40, 0),
+                                                                    "translate": (0.3, 0, 0)})
+    errs = []
+    for lv in (0, 1):
+        exact, est = dense_mesh(ob, lv), build_mesh(dense_object(ob, lv))
+        errs.append(np.degrees(np.arccos(np.clip((exact.normals * est.normals).sum(1), -1, 1))).max())
+    assert errs[0] < 0.5 and errs[1] < errs[0] / 2, errs
