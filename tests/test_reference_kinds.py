@@ -236,3 +236,19 @@ def test_exact_bumpy_normals_agree_with_the_mesh_estimate_and_converge():
         exact, est = dense_mesh(ob, lv), build_mesh(dense_object(ob, lv))
         errs.append(np.degrees(np.arccos(np.clip((exact.normals * est.normals).sum(1), -1, 1))).max())
     assert errs[0] < 0.5 and errs[1] < errs[0] / 2, errs
+
+
+def test_cli_reference_gi_prints_its_noise_and_score_names_the_kind(tmp_path):
+    out = tmp_path / "gi.exr"
+    proc = subprocess.run([sys.executable, "-m", "shadebench", "reference", "exponents", "--quick",
+                           "--reference", "gi", "--spp", "4", "-o", str(out), "--json"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    rec = json.loads(proc.stdout)
+    assert rec["reference_kind"] == "gi" and rec["noise_nmse"] > 0 and out.exists()
+    proc = subprocess.run([sys.executable, "-m", "shadebench", "score", "phong", "--quick", "--scene",
+                           "sphere-low", "--reference", "surface", "--json", "--repeats", "1"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    rec = json.loads(proc.stdout)[0]
+    assert rec["reference_kind"] == "surface" and rec["nmse"] > 1e-4 and rec["coverage_mismatch"] > 0
