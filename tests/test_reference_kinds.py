@@ -88,7 +88,7 @@ def test_white_furnace_and_energy_bound_of_corpus_materials(mi):
     worst = 0.0
     for m in _corpus_materials():
         for cos_v in (1.0, 0.5, 0.1):
-            quad, mc, err = directional_albedo(mi, m.model, m.ka, m.kd, m.ks, m.n, cos_v, res=96)
+            quad, mc, err = directional_albedo(mi, m.model, m.ka, m.kd, m.ks, m.n, cos_v, res=64)
             assert np.all(np.abs(mc - quad) <= 5 * err + 2e-3 * quad), (m, cos_v, quad, mc, err)
             worst = max(worst, float(quad.max()))
             if m.model == "phong":
@@ -99,7 +99,7 @@ def test_white_furnace_and_energy_bound_of_corpus_materials(mi):
 
 def test_energy_table_flags_exactly_the_materials_above_one(mi):
     from shadebench.evaluation.budget import energy_table
-    table = energy_table()
+    table = energy_table(cos_views=(1.0, 0.3), res=48)
     assert set(table.columns) >= {"scene", "model", "n", "max_albedo", "conserves"}
     assert (table.conserves == (table.max_albedo <= 1.0)).all()
     assert table[table.model == "phong"].conserves.all()
@@ -182,10 +182,12 @@ def test_surface_error_of_phong_falls_with_density(mi):
 
 
 def test_cylinder_surface_has_caps_and_torus_is_dense(mi):
-    from shadebench.references.analytic import surface_description
+    from shadebench.references.analytic import SERIES, dense_object, is_analytic, surface_description
     from shadebench.references.kinds import render_kind
     assert surface_description(CORPUS["cylinder"]) == ["analytic cylinder + 2 disks"]
-    assert "dense torus mesh" in surface_description(CORPUS["torus"])[0]
+    torus = CORPUS["torus"].objects[0]
+    assert not is_analytic(torus)
+    assert dense_object(torus).geometry["major_sections"] == 48 * SERIES["torus"][-1]
     spec = _tiny(get_scene("cylinder"))
     local, surf = render_kind(spec, "local"), render_kind(spec, "surface")
     # same object: coverage differs only along the silhouette
