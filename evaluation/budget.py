@@ -37,9 +37,18 @@ def compare_references(a, b) -> dict:
 def energy_table(cos_views=(1.0, 0.7, 0.4, 0.1), res: int = 96) -> pd.DataFrame:
     """Per corpus scene and material: the largest directional albedo ``a(V)`` of the ``gi``
     lobes over the viewing angles and channels; ``conserves`` = ``max_albedo <= 1``."""
+    from pathlib import Path
+
+    from shadebench.core.cache import cache_dir, read_json, source_hash, write_json
+    from shadebench.references import gi_plugins
     from shadebench.references.gi_plugins import directional_albedo
     from shadebench.references.kinds import load
     mi = load(lambda *_: None)
+    key = f"{source_hash(Path(gi_plugins.__file__).parent)}-{res}-{'-'.join(map(str, cos_views))}"
+    path = cache_dir("budget") / f"energy-{key}.json"
+    stored = read_json(path)
+    if stored is not None:
+        return pd.DataFrame(stored)
     rows, seen = [], {}
     for spec in CORPUS.values():
         for ob in spec.objects:
@@ -52,7 +61,9 @@ def energy_table(cos_views=(1.0, 0.7, 0.4, 0.1), res: int = 96) -> pd.DataFrame:
                          "ks": m.ks, "n": m.n, "max_albedo": seen[key]})
     df = pd.DataFrame(rows).drop_duplicates()
     df["conserves"] = df.max_albedo <= 1.0
-    return df.reset_index(drop=True)
+    df = df.reset_index(drop=True)
+    write_json(path, df.to_dict(orient="records"))
+    return df
 
 
 def convergence_series(scene: str, quick: bool, log=print) -> pd.DataFrame:
@@ -65,8 +76,7 @@ def convergence_series(scene: str, quick: bool, log=print) -> pd.DataFrame:
     from shadebench.evaluation.runner import prepare, render
     from shadebench.renderer.registry import get_method
     from shadebench.core.corpus import get_scene
-    from shadebench.core.geometry import build_mesh
-    from shadebench.references.analytic import SERIES, dense_object, is_analytic
+    from shadebench.references.analytic import SERIES, dense_triangles, is_analytic
     spec = get_scene(scene, quick)
     dense = [ob for ob in spec.objects if not is_analytic(ob)]
     if not dense:
@@ -84,13 +94,13 @@ def convergence_series(scene: str, quick: bool, log=print) -> pd.DataFrame:
         ref = render_kind(spec, "surface", log=log, level=lv)
         rec = compare_references(ref, finest)
         rows.append({"scene": scene, "level": lv,
-                     "triangles": sum(build_mesh(dense_object(ob, lv)).triangle_count for ob in dense),
+                     "triangles": sum(dense_triangles(ob, lv) for ob in dense),
                      "nmse_vs_finest": rec["nmse"], "mismatch_vs_finest": rec["coverage_mismatch"],
                      "phong_nmse": phong_nmse(ref)})
     e = [r["nmse_vs_finest"] for r in rows]
     est = e[-1] * e[-1] / e[-2] if len(e) >= 2 and e[-2] > 0 else math.nan
     rows.append({"scene": scene, "level": levels[-1],
-                 "triangles": sum(build_mesh(dense_object(ob)).triangle_count for ob in dense),
+                 "triangles": sum(dense_triangles(ob) for ob in dense),
                  "nmse_vs_finest": est, "mismatch_vs_finest": 0, "estimated": True,
                  "phong_nmse": phong_nmse(finest)})
     df = pd.DataFrame(rows)

@@ -101,6 +101,18 @@ def dense_mesh(obj, level=None):
     return _bumpy_exact_normals(obj, mesh) if obj.geometry["kind"] == "bumpy" else mesh
 
 
+def dense_triangles(obj, level=None) -> int:
+    """Triangle count of :func:`dense_object` without building it (the recipes' formulas:
+    icosphere 20 4^s, torus 2 M m, cylinder 4 sections)."""
+    g = dense_object(obj, level).geometry
+    kind = g["kind"]
+    if kind in ("icosphere", "bumpy"):
+        return 20 * 4 ** int(g["subdivisions"])
+    if kind == "torus":
+        return 2 * int(g["major_sections"]) * int(g["minor_sections"])
+    return 4 * int(g["sections"])
+
+
 def is_analytic(obj) -> bool:
     _, s = _object_matrix(obj)
     return obj.geometry.get("kind") in ("icosphere", "cylinder") and _uniform(s)
@@ -124,8 +136,7 @@ def surface_description(spec) -> list[str]:
         if is_analytic(obj):
             out.append(f"analytic {'sphere' if kind == 'icosphere' else 'cylinder + 2 disks'}")
         else:
-            dense = build_mesh(dense_object(obj))
-            out.append(f"dense {kind} mesh, {dense.triangle_count} triangles")
+            out.append(f"dense {kind} mesh, {dense_triangles(obj)} triangles")
     return out
 
 
