@@ -152,6 +152,9 @@ def register(mi):
         two lights), continuation by the BSDF's importance sampling, Russian roulette from
         depth ``rr_depth``; plus the local model's ``ka kd A`` at the first hit. Converges to
         Mitsuba's ``path`` (same lights, no ambient): ``tests/test_reference_kinds.py``.
+        Beyond the first hit, hits on the back of a face end the path (one-sided surfaces:
+        without this, rays leaving below a coarse mesh's geometric face reach the inside of
+        the closed mesh, whose faces toward the light then "see" it: light leaks).
         ``visibility=False`` and ``max_depth=1`` give the local model exactly."""
 
         def __init__(self, props):
@@ -194,7 +197,10 @@ def register(mi):
                     break
                 ray = si.spawn_ray(si.to_world(bs.wo))
                 si = scene.ray_intersect(ray, alive)
-                alive = alive & si.is_valid()
+                # surfaces are one-sided beyond the first hit: a ray that reaches the back of
+                # a face (it left below the geometric surface, where the interpolated shading
+                # normal still allowed it) is absorbed, so no light leaks through closed meshes
+                alive = alive & si.is_valid() & (dr.dot(si.n, ray.d) < 0)
                 bsdf = si.bsdf(ray)
             return dr.select(first, result, 0.0), first, []
 
