@@ -14,7 +14,8 @@
   (model / pi, light intensities x pi, so that the direct term without visibility is
   ``local`` exactly). Ambient: the local model's ``ka kd A`` is kept as it is, added
   unoccluded at the first hit (a constant environment of radiance ``ka A`` would give the
-  same term unoccluded, but it made Mitsuba's one-light-per-vertex sampling 10x noisier and
+  same term unoccluded, but with Mitsuba's one-light-per-vertex sampling it was two orders of
+  magnitude noisier (sphere-low, 128 px, 16 spp: noise NMSE 2.4e-2 against 8.7e-5) and it
   would count indirect light twice: ambient *is* the local model's stand-in for it), so
   ``gi - local`` is exactly the shadows and the interreflection of the lights. The camera ray
   of every sample goes through the pixel centre (the rasteriser's sampling point), so
