@@ -148,7 +148,11 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
           ("Where noise / omission > 0.1 (" + ", ".join(unresolved) + ") the gi reference does not"
            " resolve the omission: it is of the order of the noise or below (single convex objects:"
            " only the terminator's self-shadowing); elsewhere the omission is resolved."
-           if unresolved else "The omission is resolved (noise < 0.1 × omission) on every scene."), "",
+           if unresolved else "The omission is resolved (noise < 0.1 × omission) on every scene.")
+          + (" A noise of 0 means the estimator has no variance on that scene: the lights are"
+             " sampled deterministically at the first hit and every bounce escapes or is absorbed"
+             " (single convex objects), so the two renders agree bit for bit."
+             if (per_scene.gi_noise == 0).any() else ""), "",
           "### Error budget, selected methods (all methods: `budget.csv`)", "",
           "`method_error` = NMSE(method, local); `vs_surface` = NMSE(method, surface) (what a"
           " viewer of the smooth object sees); `vs_aa_silhouette` = NMSE on the silhouette"
