@@ -7,6 +7,7 @@
     shadebench list methods|scenes|claims|primitives   what is registered (--json)
     shadebench scene NAME --json                a scene's full spec (--export-mesh F.ply)
     shadebench claim ID                         measure one thesis claim (--json)
+    shadebench animate METHOD SCENE --frames N  turntable / orbit sequence, temporal metrics
 
 Progress goes to stderr; results to stdout. Errors name the problem and exit with 2; a
 (method, scene) result that failed (the method raised, timed out, wrote NaN/inf or outside
@@ -93,7 +94,8 @@ def cmd_score(args):
     from shadebench.evaluation.runner import default_repeats
     records = score([method], _specs(args.scene, args.quick),
                     repeats=args.repeats or default_repeats(args.quick),
-                    use_cache=not args.no_cache, with_flip=args.flip, log=_log)
+                    use_cache=not args.no_cache, with_flip=args.flip, log=_log,
+                    reference=args.reference, spp=args.spp)
     if args.json:
         print(json.dumps(_jsonable(records), indent=1))
     else:
@@ -143,12 +145,14 @@ def cmd_render(args):
 
 
 def cmd_reference(args):
-    from shadebench.references.render import render_reference
+    from shadebench.references.kinds import render_kind
     from shadebench.core.image_io import write_exr
     spec = _specs([args.scene], args.quick)[0]
-    ref = render_reference(spec, spp=args.spp, log=_log, use_cache=not args.no_cache)
+    ref = render_kind(spec, args.reference, args.spp, log=_log, use_cache=not args.no_cache)
     write_exr(args.output, ref.rgb, ref.alpha, ref.meta)
     _log(f"wrote {args.output} ({'cached' if ref.cached else 'rendered'}, {ref.meta['variant']})")
+    if args.json:
+        print(json.dumps(_jsonable({k: v for k, v in ref.meta.items()}), indent=1, default=str))
     return 0
 
 
@@ -236,14 +240,46 @@ def cmd_claim(args):
     return 0
 
 
+def cmd_animate(args):
+    from pathlib import Path
+
+    from shadebench.evaluation.animate import animate, summary_json, write_sequence
+    method = _method(args)
+    spec = _specs([args.scene], args.quick)[0]
+    result = animate(method, spec, args.frames, args.mode, args.reference, log=_log)
+    out = Path(args.out or f"animate-{method.name}-{spec.name}-{args.mode}")
+    paths = write_sequence(result, out)
+    _log(f"wrote {len(paths['frames'])} frames, {paths['animation']} and {paths['metrics']}")
+    if args.json:
+        print(summary_json(result))
+    else:
+        for k, v in result["summary"].items():
+            print(f"{k:>20}: {v}")
+    return 0
+
+
 def cmd_report(args):
     from shadebench.reports.build import build_report
     out = build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
                        use_cache=not args.no_cache, log=_log, only_methods=args.method,
-                       only_scenes=args.scene, chapters=not args.no_chapters)
+                       only_scenes=args.scene, chapters=not args.no_chapters,
+                       reference=args.reference)
     import pandas as pd
     results = pd.read_csv(out / "results.csv")
     return _report_failures(results.to_dict("records") if "status" in results else [])
+
+
+def _reference_option(sp, spp: bool = True):
+    """``--reference KIND`` (and ``--spp``): references/kinds.py; checked there, so an
+    unknown kind is a clear error naming scene and kind (exit 2)."""
+    sp.add_argument("--reference", default="local", metavar="KIND",
+                    help="reference kind: local (default: same model on the same mesh),"
+                    " surface (the smooth object), gi (path traced: shadows, interreflection),"
+                    " aa (k x k sub-pixel grid)")
+    if spp:
+        sp.add_argument("--spp", type=int, default=None, help="reference samples per pixel"
+                        " (default per kind: local/surface 1, aa 256 = 16x16, gi 64 per each"
+                        " of two renders); a square except for gi")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -270,6 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--scene", action="append", help="only this scene (repeatable)")
     sp.add_argument("--no-chapters", action="store_true", help="skip the claims and the"
                     " chapter sections (tables and reliability only; for quick checks)")
+    _reference_option(sp, spp=False)
     sp.set_defaults(func=cmd_report)
 
     sp = sub.add_parser("score", help="score one method on the corpus",
@@ -284,6 +321,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="timed repeats (default 9, --quick 5)")
     sp.add_argument("--flip", action="store_true", help="also compute mean FLIP")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
+    _reference_option(sp)
     common(sp)
     sp.set_defaults(func=cmd_score)
 
@@ -298,10 +336,30 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("reference", help="render a Mitsuba 3 reference image")
     sp.add_argument("scene")
     sp.add_argument("-o", "--output", required=True, help="output .exr (RGB + alpha)")
-    sp.add_argument("--spp", type=int, default=1, help="samples per pixel, a square (default 1)")
     sp.add_argument("--no-cache", action="store_true", help="render even if cached")
+    sp.add_argument("--json", action="store_true", help="print the reference's record (render"
+                    " time, threads, gi noise) as JSON")
+    _reference_option(sp)
     common(sp)
     sp.set_defaults(func=cmd_reference)
+
+    sp = sub.add_parser("animate", help="a method on a turntable or camera-orbit sequence",
+                        description="Render METHOD on N frames of SCENE (turntable: the objects"
+                        " turn about the vertical axis; orbit: the camera does), each frame with"
+                        " its own reference; per-frame NMSE, temporal flicker, SA decision flips,"
+                        " frames per second; writes frame PNGs (method | reference | error x10),"
+                        " an animated PNG and metrics.json.")
+    sp.add_argument("method")
+    sp.add_argument("scene")
+    sp.add_argument("--frames", type=int, default=24, help="frames in one revolution (default 24)")
+    sp.add_argument("--mode", default="turntable", help="turntable (default) or orbit")
+    sp.add_argument("--out", default=None, help="output directory (default"
+                    " ./animate-METHOD-SCENE-MODE)")
+    sp.add_argument("--param", action="append", metavar="KEY=VALUE", help="method parameter")
+    sp.add_argument("--json", action="store_true", help="print the summary and temporal metrics")
+    _reference_option(sp, spp=False)
+    common(sp)
+    sp.set_defaults(func=cmd_animate)
 
     sp = sub.add_parser("list", help="list registered methods, scenes or claims")
     sp.add_argument("what", choices=["methods", "scenes", "claims", "primitives"])

@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from shadebench.references.render import Reference, render_reference
+from shadebench.references.kinds import check_kind, reference_fields, render_kind
+from shadebench.references.render import Reference
 
 from shadebench.core.cache import cache_dir, read_json, write_json
 from shadebench.core.geometry import scene_meshes
@@ -188,10 +189,12 @@ _NO_TIMES = {"time_ms": float("nan"), "time_ms_spread": float("nan"),
 _SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim", "flip")
 
 
-def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = True,
-          with_flip: bool = False, keep_images: bool = False, log=print) -> list[dict]:
+def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache: bool = True,
+          with_flip: bool = False, keep_images: bool = False, log=print,
+          reference: str = "local") -> list[dict]:
     """One record per (method, scene). ``keep_images`` adds ``image`` (the rendered frame,
-    None for a method that produced none).
+    None for a method that produced none). ``reference``: the reference kind
+    (``references/kinds.py``; ``spp`` None: its default).
 
     Every record has ``status`` (``ok`` or ``failed``) and ``failure`` (the reason, or None):
     a method that raises, overruns its time limit, writes NaN/inf or pixels outside its
@@ -202,6 +205,8 @@ def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = T
     done = 0
     all_methods = methods
     timed_out = failed_keys()  # recorded by the supervisor after a hang or crash
+    for spec in specs:  # bad kind / spp for any scene: fail before any work
+        check_kind(spec, reference, spp)
     for spec in progress(specs, desc=f"scoring {len(all_methods)} methods", unit="scenes"):
         methods = [m for m in all_methods if m.applicable(spec) is None]
         for m in all_methods:
@@ -211,7 +216,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = T
         if not methods:
             continue
         scene_meshes(spec)  # bad input is an error even when every result is cached
-        ref = render_reference(spec, spp=spp, log=log)
+        ref = render_kind(spec, reference, spp, log=log)
         cached, todo = {}, []
         for m in methods:
             key = _record_key(m, spec, ref, repeats)
@@ -232,7 +237,8 @@ def score(methods, specs, *, repeats: int = 7, spp: int = 1, use_cache: bool = T
                              "nmse_bound": m.nmse_bound, "resolution": list(spec.resolution),
                              "triangles": prep.triangles, "repeats": repeats,
                              "raster_ms": prep.raster_ms, "reference": ref.path.name,
-                             "reference_variant": ref.meta.get("variant"), "spp": spp}
+                             "reference_variant": ref.meta.get("variant"),
+                             "spp": int(ref.meta.get("spp", spp or 1)), **reference_fields(ref)}
         guards = {m.label: (lambda p=rec_path, b=base[m.label]: guard(p, {**b, **_NO_METRICS, **_NO_TIMES}))
                   for m, rec_path, _ in todo}
         timing = time_interleaved([m for m, _, _ in todo], prep, repeats, guards) if todo else {}

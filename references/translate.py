@@ -14,12 +14,19 @@ from shadebench.core.scenes import NEAR_CLIP
 from shadebench.core.textures import texture_array
 
 
-def _mesh(mi, name, mesh, material, texture=None):
+def bsdf_dict(material, suffix: str = "") -> dict:
+    """The shadebench BSDF of ``material`` (``suffix='_pb'``: the physically based one)."""
+    return {"type": f"shadebench_{material.model}{suffix}", "ka": material.ka, "ks": material.ks,
+            "n": material.n, "kd_r": material.kd[0], "kd_g": material.kd[1], "kd_b": material.kd[2]}
+
+
+def _mesh(mi, name, mesh, material, texture=None, bsdf_suffix: str = ""):
     props = mi.Properties()
-    bsdf = {"type": f"shadebench_{material.model}", "ka": material.ka, "ks": material.ks,
-            "n": material.n, "kd_r": material.kd[0], "kd_g": material.kd[1],
-            "kd_b": material.kd[2]}
+    bsdf = bsdf_dict(material, bsdf_suffix)
     if texture is not None:
+        if bsdf_suffix:
+            raise ValueError(f"object {name}: a textured material has no physically based"
+                             " (gi) BSDF; use the local, surface or aa reference")
         bsdf["kd"] = bitmap_texture(mi, texture)
     props["bsdf"] = mi.load_dict(bsdf)
     textured = texture is not None
@@ -43,7 +50,7 @@ def bitmap_texture(mi, texture: dict) -> dict:
             "filter_type": texture["filter"], "wrap_mode": texture["wrap"]}
 
 
-def scene_dict(mi, spec, meshes, spp: int = 1) -> dict:
+def scene_dict(mi, spec, meshes, spp: int = 1, bsdf_suffix: str = "") -> dict:
     k = math.isqrt(spp)
     if spp < 1 or k * k != spp:
         raise ValueError(f"spp must be a square (1, 4, 9, ...), got {spp}")
@@ -64,7 +71,7 @@ def scene_dict(mi, spec, meshes, spp: int = 1) -> dict:
         },
     }
     for i, (obj, mesh) in enumerate(zip(spec.objects, meshes)):
-        d[f"object_{i}"] = _mesh(mi, f"object_{i}", mesh, obj.material, obj.texture)
+        d[f"object_{i}"] = _mesh(mi, f"object_{i}", mesh, obj.material, obj.texture, bsdf_suffix)
     for i, lt in enumerate(spec.lights):
         rgb = {"type": "rgb", "value": list(lt.intensity)}
         if lt.kind == "point":

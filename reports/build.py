@@ -44,9 +44,10 @@ REPORT_DIR = Path(__file__).resolve().parent
 SECTIONS = (
     "chapter2",
     "chapter3",
-    "chapter4",  # chapter 4 (another issue); skipped, with a log line, until its module lands
-    "chapter5",  # chapter 5 (another issue); likewise
+    "chapter4",
+    "chapter5",
     "chapter6",
+    "references_section",
 )
 
 FAMILY_ORDER = ("classic", "specular", "normals", "accelerated", "adaptive")
@@ -198,9 +199,11 @@ def _call_section(mod, img_dir, quick, claim_results, log, df):
 
 
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
-                 log=print, only_methods=None, only_scenes=None, chapters: bool = True) -> Path:
+                 log=print, only_methods=None, only_scenes=None, chapters: bool = True,
+                 reference: str = "local") -> Path:
     """``only_methods`` / ``only_scenes``: a subset (method specs as ``shadebench score``
-    takes them); ``chapters=False``: no claims and chapter sections (tables only)."""
+    takes them); ``chapters=False``: no claims and chapter sections (tables only);
+    ``reference``: the reference kind of the main tables (references/kinds.py)."""
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.evaluation.metrics import masks
     from shadebench.evaluation.registry import claims
@@ -223,9 +226,10 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     repeats = repeats or default_repeats(quick)
     log(f"[report] {len(method_list)} methods x {len(specs)} scenes"
         f" ({'quick' if quick else 'full'}), references with {vinfo['variant']}")
-    refs = {s.name: render_reference(s, log=log)
+    from shadebench.references.kinds import render_kind
+    refs = {s.name: render_kind(s, reference, log=log)
             for s in progress(specs, desc="references", unit="scenes")}
-    records = score(method_list, specs, repeats=repeats, use_cache=use_cache,
+    records = score(method_list, specs, repeats=repeats, use_cache=use_cache, reference=reference,
                     keep_images=True, log=log)
     df = pd.DataFrame([{k: v for k, v in r.items() if k != "image"} for r in records])
     df.to_csv(out / "results.csv", index=False)
@@ -326,7 +330,10 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
                    " fill rule, z-buffer, perspective-correct attributes. Metrics over the pixels"
                    " covered in both images; NMSE = Σ(I−I_ref)²/ΣI_ref² (the thesis's metric).")
     phong_line = (f"Phong against Mitsuba: max NMSE {phong_ok.nmse.max():.2e} over the corpus"
-                  " (float rounding only: same geometry, camera and sampling points).")
+                  + (" (float rounding only: same geometry, camera and sampling points)."
+                     if reference == "local" else
+                     f" against the {reference!r} reference (not float rounding: that reference"
+                     " differs from the local model on the mesh by construction)."))
     nmse_fmt = lambda v: f"{v:.2e}"  # noqa: E731
     int_fmt = lambda v: f"{v:.0f}"  # noqa: E731
 
