@@ -275,7 +275,7 @@ def test_report_with_a_broken_method_keeps_the_rest_and_exits_1(workdir, tmp_pat
     reliability = text[text.index("## Reliability"):]
     assert "2 failed (method, scene) results" in reliability
     assert "RuntimeError: kaputt" in reliability and "NaN or infinite" in reliability
-    tables = text[text.index("## NMSE against"):text.index("## Reliability")]  # every score table
+    tables = text[text.index("### NMSE against"):text.index("### Scenes")]  # every score table (the methods list after it names every method run)
     assert "mymod:boom" not in tables and "mymod:nanshade" not in tables and "phong" in tables
     import pandas as pd
     res = pd.read_csv(tmp_path / "results.csv").set_index("method")

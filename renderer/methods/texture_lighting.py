@@ -9,8 +9,11 @@ from shadebench.renderer.methods import accelerated, classic, normal_family, spe
 from shadebench.renderer.registry import get_method, register_method
 from shadebench.renderer.texture_lighting import shade_textured
 
-# the bases; each keeps its declared NMSE bound (the texture is exact)
+# the bases; each keeps its declared NMSE bound, but no tighter than the exact texture
+# lookup's own (tex-perspective: Mitsuba interpolates uv in float32, so a few pixels fall on
+# the other side of a texel edge, or bilinear weights differ in the 7th digit)
 BASES = ("phong", "gouraud", "flat", "phong-b7", "v4-spherical", "s1-quadratic")
+TEXTURE_BOUND = 1e-6
 
 
 def _make(info):
@@ -24,7 +27,7 @@ def _register():
     for base in BASES:
         info = get_method(base)
         register_method(f"{base}+tex", thesis_ids=info.thesis_ids, family="texture-lighting",
-                        nmse_bound=info.nmse_bound, needs=("texture",),
+                        nmse_bound=None if info.nmse_bound is None else max(info.nmse_bound, TEXTURE_BOUND), needs=("texture",),
                         description=f"{base} on a textured scene: kd T(u, v) times its diffuse"
                                     " part plus its specular part (T at the exact uv)")(_make(info))
 
