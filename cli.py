@@ -7,6 +7,8 @@
     shadebench list methods|scenes|claims       what is registered (--json)
     shadebench scene NAME --json                a scene's full spec (--export-mesh F.ply)
     shadebench claim ID                         measure one thesis claim (--json)
+    shadebench bench frame [--scene S]          a frame: shadebench vs llvmpipe (--json)
+    shadebench sweep METHOD... [--grid K=V,..]  a grid of (method, scene, params) on Dask
 
 Progress goes to stderr; results to stdout. Errors name the problem and exit with 2.
 """
@@ -179,6 +181,36 @@ def cmd_claim(args):
     return 0
 
 
+def cmd_bench(args):
+    from shadebench.evaluation.frame_bench import frame_benchmark
+    from shadebench.renderer.glsl import GLSL_SPECULAR, GLUnavailable
+    specs = list(GLSL_SPECULAR) if args.glsl == "all" else [s for s in args.glsl.split(",") if s]
+    unknown = [s for s in specs if s not in GLSL_SPECULAR]
+    if unknown or not specs:
+        raise UsageError(f"--glsl {args.glsl!r}: unknown specular function(s) {unknown};"
+                         f" known: {', '.join(GLSL_SPECULAR)} or 'all'")
+    if args.threads < 1:
+        raise UsageError(f"--threads {args.threads}: must be >= 1")
+    try:
+        res = frame_benchmark(args.scene, threads=args.threads, quick=args.quick,
+                              repeats=args.repeats, gl_specs=tuple(specs), log=_log)
+    except GLUnavailable as e:
+        raise UsageError(f"the llvmpipe venue is unavailable: {e}") from None
+    if args.json:
+        print(json.dumps(_jsonable(res), indent=1))
+        return 0
+    print(f"{res['scene']} {res['resolution'][0]}x{res['resolution'][1]}, {res['triangles']}"
+          f" triangles, {res['threads']} thread(s), {res['repeats']} interleaved rounds on"
+          f" {res['host']} ({res['gl_renderer']})")
+    for r in res["rows"]:
+        ratio = res["ratios"].get(r["label"])
+        extra = f"  ratio {ratio['median']:.3f} (IQR {ratio['iqr']:.3f})" if ratio else ""
+        print(f"  {r['label']:<32} {r['median_ms']:8.3f} ms (IQR {r['iqr_ms']:.3f})"
+              f"  nmse {r['nmse']:.3e}  mismatch {r['coverage_mismatch']}{extra}")
+    print(f"  ratio = shadebench / {res['ratio_vs']} per round (< 1: shadebench faster)")
+    return 0
+
+
 def cmd_report(args):
     from shadebench.reports.build import build_report
     build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
@@ -249,6 +281,21 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--export-mesh", metavar="FILE.ply", help="write the world-space mesh")
     common(sp)
     sp.set_defaults(func=cmd_scene)
+
+    sp = sub.add_parser("bench", help="benchmarks: a whole frame against Mesa's llvmpipe",
+                        description="bench frame: the raster + shading pass of phong (float64"
+                        " and float32) and the same scene through llvmpipe (GLSL shaders,"
+                        " moderngl EGL), interleaved; median, IQR, per-round ratio; every image"
+                        " scored against the Mitsuba reference.")
+    sp.add_argument("what", choices=["frame"])
+    sp.add_argument("--scene", default="sphere-med", help="scene name or .json (default sphere-med)")
+    sp.add_argument("--threads", type=int, default=1, help="threads for both renderers (default 1)")
+    sp.add_argument("--repeats", type=int, default=15, help="interleaved rounds (default 15)")
+    sp.add_argument("--glsl", default="b0", help="GLSL specular functions, comma-separated"
+                    " (b0 = pow, b1 ... b8k3) or 'all' (default b0)")
+    sp.add_argument("--json", action="store_true")
+    common(sp)
+    sp.set_defaults(func=cmd_bench)
 
     sp = sub.add_parser("claim", help="measure one thesis claim")
     sp.add_argument("id")

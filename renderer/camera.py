@@ -44,9 +44,13 @@ class View:
         return cls(o, f, r, u, tan_x, tan_x * height / width, width, height)
 
     def to_camera(self, p: np.ndarray) -> np.ndarray:
-        """World points ``(..., 3)`` to camera coordinates ``(x_c, y_c, w)``."""
+        """World points ``(..., 3)`` to camera coordinates ``(x_c, y_c, w)``; each dot
+        product summed left to right, ``d_0 r_0 + d_1 r_1 + d_2 r_2`` (not ``d @ r``, which
+        BLAS may evaluate with fused multiply-adds, differently on different CPUs), as the
+        compiled raster pass (:mod:`renderer.raster_pass`) does."""
         d = p - self.origin
-        return np.stack([d @ self.right, d @ self.up, d @ self.forward], axis=-1)
+        return np.stack([d[..., 0] * a[0] + d[..., 1] * a[1] + d[..., 2] * a[2]
+                         for a in (self.right, self.up, self.forward)], axis=-1)
 
     def to_screen(self, pc: np.ndarray):
         """Camera coordinates to ``(sx, sy, 1/w)``; needs ``w > 0``."""

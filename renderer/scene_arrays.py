@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from shadebench.renderer.camera import View
-from shadebench.renderer.clipping import clip_near, front_facing
-from shadebench.renderer.raster import Raster, rasterise
+from shadebench.renderer.raster import Raster
+from shadebench.renderer.raster_pass import prepare_raster_fast
 
 MODEL_CODES = {"phong": 0, "blinn": 1}
 LIGHT_CODES = {"point": 0, "directional": 1}
@@ -63,14 +63,8 @@ class SceneArrays:
             view=View.from_camera(spec.camera, *spec.resolution))
 
 
-def prepare_raster(scene: SceneArrays) -> Raster:
-    """Project, clip at the near plane, cull back faces, walk spans, resolve visibility."""
-    view = scene.view
-    cam = view.to_camera(scene.positions)
-    mat = np.repeat(scene.material[:, None, None].astype(float), 3, axis=1)
-    cam, (pos, nrm, mat), src = clip_near(cam, [scene.positions, scene.normals, mat], view.near)
-    sx, sy, inv_w = view.to_screen(cam)
-    keep = front_facing(sx, sy)
-    return rasterise(np.ascontiguousarray(pos[keep]), np.ascontiguousarray(nrm[keep]),
-                     mat[keep, 0, 0].astype(np.int64), src[keep],
-                     sx[keep], sy[keep], inv_w[keep], view.width, view.height)
+def prepare_raster(scene: SceneArrays, threads: int = 1) -> Raster:
+    """Project, clip at the near plane, cull back faces, walk spans, resolve visibility
+    (compiled: :func:`renderer.raster_pass.prepare_raster_fast`; its NumPy oracle is
+    :func:`renderer.raster_pass.prepare_raster_numpy`)."""
+    return prepare_raster_fast(scene, threads)

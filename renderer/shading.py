@@ -28,6 +28,8 @@ import numpy as np
 
 from shadebench.renderer.specular import F, b0_pow as spec_fn  # codegen: specular
 
+CHUNK = 256  # pixels of a span staged at a time (phong_kernel)
+
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def interpolate3(a, t, b0, b1, b2):
@@ -99,10 +101,161 @@ def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, ma
     return r, g, b
 
 
+# scratch rows of the batched Phong kernel, CHUNK values each at constant offsets
+_PX, _PY, _PZ, _NX, _NY, _NZ, _VX, _VY, _VZ, _R, _G, _B, _NDL, _S, _ATT, _SPEC = range(16)
+_L0, _L1, _L2 = _VX, _VY, _VZ  # the screen-linear weights, until interpolate_batch
+_ROWS = 16
+
+
+@numba.njit(cache=True, error_model="numpy")
+def interpolate_batch(sc, lo, hi, t, w0, w1, w2, pos, nrm):
+    """Batch entries ``lo .. hi - 1`` (pixels of triangle ``t``): the perspective-correct
+    weights from the screen-linear ones, then position and normal (:func:`interpolate3`)."""
+    C = CHUNK
+    for i in range(lo, hi):
+        b0, b1, b2 = perspective_weights(sc[_L0 * C + i], sc[_L1 * C + i], sc[_L2 * C + i], w0, w1, w2)
+        sc[_PX * C + i], sc[_PY * C + i], sc[_PZ * C + i] = interpolate3(pos, t, b0, b1, b2)
+        sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i] = interpolate3(nrm, t, b0, b1, b2)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
+                light_vec, light_rgb, ambient, eye, out):
+    """:func:`shade_point` for ``count`` pixels of material ``m`` at once: interpolated
+    positions ``sc[_P*]`` and (not yet unit) normals ``sc[_N*]``, written to ``out`` at the
+    flat pixel indices ``pix``. Each stage is a loop over the batch (the branch-free ones
+    compile to SIMD), with the arithmetic of :func:`shade_point` in the same order."""
+    C = CHUNK
+    ka = mat_ka[m]
+    kr, kg, kb = mat_kd[m, 0], mat_kd[m, 1], mat_kd[m, 2]
+    ks, blinn = mat_ks[m], mat_model[m] == 1
+    coef = mat_coef[m]
+    ar, ag, ab = ka * kr * ambient[0], ka * kg * ambient[1], ka * kb * ambient[2]
+    ex, ey, ez = eye[0], eye[1], eye[2]
+    for i in range(count):  # unit N, unit V, the ambient term
+        nx, ny, nz = sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i]
+        q = nx * nx + ny * ny + nz * nz
+        inv = F(1.0) / math.sqrt(q if q > F(1e-30) else F(1e-30))
+        sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i] = nx * inv, ny * inv, nz * inv
+        vx, vy, vz = ex - sc[_PX * C + i], ey - sc[_PY * C + i], ez - sc[_PZ * C + i]
+        inv = F(1.0) / math.sqrt(vx * vx + vy * vy + vz * vz)
+        sc[_VX * C + i], sc[_VY * C + i], sc[_VZ * C + i] = vx * inv, vy * inv, vz * inv
+        sc[_R * C + i], sc[_G * C + i], sc[_B * C + i] = ar, ag, ab
+    for li in range(light_kind.shape[0]):
+        point = light_kind[li] == 0
+        qx, qy, qz = light_vec[li, 0], light_vec[li, 1], light_vec[li, 2]
+        er, eg, eb = light_rgb[li, 0], light_rgb[li, 1], light_rgb[li, 2]
+        for i in range(count):  # L, attenuation, N.L, s
+            nx, ny, nz = sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i]
+            vx, vy, vz = sc[_VX * C + i], sc[_VY * C + i], sc[_VZ * C + i]
+            if point:
+                lx, ly, lz = qx - sc[_PX * C + i], qy - sc[_PY * C + i], qz - sc[_PZ * C + i]
+                d2 = lx * lx + ly * ly + lz * lz
+                inv = F(1.0) / math.sqrt(d2)
+                lx, ly, lz = lx * inv, ly * inv, lz * inv
+                att = F(1.0) / d2
+            else:
+                lx, ly, lz = qx, qy, qz
+                att = F(1.0)
+            ndl = nx * lx + ny * ly + nz * lz
+            if blinn:
+                hx, hy, hz = lx + vx, ly + vy, lz + vz
+                hn = math.sqrt(hx * hx + hy * hy + hz * hz)
+                s = (nx * hx + ny * hy + nz * hz) / hn if hn > F(0.0) else F(0.0)
+            else:
+                s = F(2.0) * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
+            sc[_NDL * C + i] = ndl
+            sc[_S * C + i] = s if ndl > F(0.0) else F(0.0)
+            sc[_ATT * C + i] = att
+        for i in range(count):  # the specular function where N.L > 0 and s > 0
+            s = sc[_S * C + i]
+            sc[_SPEC * C + i] = ks * spec_fn(s, coef) if s > F(0.0) else F(0.0)
+        for i in range(count):  # accumulate where N.L > 0
+            ndl, att, spec = sc[_NDL * C + i], sc[_ATT * C + i], sc[_SPEC * C + i]
+            lit = ndl > F(0.0)
+            r = sc[_R * C + i] + att * er * (kr * ndl + spec)
+            g = sc[_G * C + i] + att * eg * (kg * ndl + spec)
+            b = sc[_B * C + i] + att * eb * (kb * ndl + spec)
+            sc[_R * C + i] = r if lit else sc[_R * C + i]
+            sc[_G * C + i] = g if lit else sc[_G * C + i]
+            sc[_B * C + i] = b if lit else sc[_B * C + i]
+    flat = out.reshape(-1, 3)
+    for i in range(count):
+        flat[pix[i], 0] = sc[_R * C + i]
+        flat[pix[i], 1] = sc[_G * C + i]
+        flat[pix[i], 2] = sc[_B * C + i]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def phong_tris(t_lo, t_hi, ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0,
+               span_x1, perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
+               light_vec, light_rgb, ambient, eye, out):
+    """Triangles ``t_lo .. t_hi - 1`` of :func:`phong_kernel`."""
+    C = CHUNK
+    width = ids.shape[1]
+    sc = np.empty(_ROWS * C, dtype=F)
+    pix = np.empty(C, dtype=np.int64)
+    count = 0
+    cur = -1
+    for t in range(t_lo, t_hi):
+        m = tri_mat[t]
+        if m != cur:
+            if count:
+                shade_batch(sc, pix, count, cur, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                            light_kind, light_vec, light_rgb, ambient, eye, out)
+                count = 0
+            cur = m
+        a0, a1, a2 = planes[t, 0, 0], planes[t, 1, 0], planes[t, 2, 0]
+        if perspective:
+            w0, w1, w2 = inv_w[t, 0], inv_w[t, 1], inv_w[t, 2]
+        else:
+            w0, w1, w2 = F(1.0), F(1.0), F(1.0)
+        start = count
+        for k in range(span_start[t], span_start[t + 1]):
+            y = span_y[k]
+            yc = F(y) + F(0.5)
+            xc = F(span_x0[k]) + F(0.5)
+            l0, l1, l2 = plane_at(planes, t, xc, yc)
+            for x in range(span_x0[k], span_x1[k] + 1):
+                if ids[y, x] == t:
+                    sc[_L0 * C + count], sc[_L1 * C + count], sc[_L2 * C + count] = l0, l1, l2
+                    pix[count] = y * width + x
+                    count += 1
+                    if count == C:
+                        interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
+                        shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks,
+                                    mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out)
+                        count = start = 0
+                l0 += a0
+                l1 += a1
+                l2 += a2
+        interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
+    if count:
+        shade_batch(sc, pix, count, cur, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                    light_kind, light_vec, light_rgb, ambient, eye, out)
+
+
 @numba.njit(cache=True, error_model="numpy")
 def phong_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
                  perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
                  light_rgb, ambient, eye, out):
+    """Phong shading in batches: walking the spans, each pixel the triangle owns gets its
+    perspective-correct position and normal (the weights incremented along x, as in
+    :func:`phong_kernel_scalar`); every ``CHUNK`` pixels (or at a change of material) the
+    batch is shaded by :func:`shade_batch`, stage by stage over the batch. Every pixel gets
+    the arithmetic of :func:`shade_point` in the same order: the image equals
+    :func:`phong_kernel_scalar`'s bit for bit."""
+    phong_tris(0, planes.shape[0], ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y,
+               span_x0, span_x1, perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+               light_kind, light_vec, light_rgb, ambient, eye, out)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def phong_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
+                 perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
+                 light_rgb, ambient, eye, out):
+    """The pixel-at-a-time form of :func:`phong_kernel` (same arithmetic, same image):
+    the baseline the span-staged kernel is measured against."""
     for t in range(planes.shape[0]):
         m = tri_mat[t]
         a0, a1, a2 = planes[t, 0, 0], planes[t, 1, 0], planes[t, 2, 0]

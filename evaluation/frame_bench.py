@@ -1,0 +1,146 @@
+"""A whole frame, shadebench against Mesa's llvmpipe, interleaved in one process.
+
+shadebench's frame is the raster pass (:func:`renderer.scene_arrays.prepare_raster`:
+projection, near clipping, culling, spans, z-buffer) plus the shading pass of one method
+into a freshly zeroed frame; llvmpipe's is clear + draw (GLSL vertex and fragment shaders
+of :mod:`renderer.glsl`, depth test, back faces culled) + ``glFinish`` into a float32 RGBA
+framebuffer (its readback is timed separately and not included: shadebench's frame is
+already in host memory, llvmpipe's in its tiled render target).
+
+Timing rule (as :mod:`evaluation.runner`): warm-up first, then ``repeats`` rounds, each
+round one frame of every venue in turn (A B C A B C ...); per venue the median and IQR in
+ms, and per pair the median and IQR of the per-round ratios, which a machine shared with
+other work disturbs much less than the absolute times. Every image is scored against the
+Mitsuba reference (NMSE, coverage mismatch), so both venues are seen to render the same
+thing.
+
+``threads``: Numba threads of shadebench's kernels (``numba.set_num_threads``; 1 = the
+single-threaded kernels every thesis-claim timing uses) and ``LP_NUM_THREADS`` of llvmpipe
+(read at the first GL context of a process: :func:`frame_benchmark_subprocess` runs each
+thread count in its own process).
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from shadebench.evaluation.metrics import score_image
+
+SHADEBENCH_METHODS = (("phong", "float64"), ("phong", "float32"))
+
+
+def _stats(t) -> dict:
+    t = np.asarray(t, float)
+    return {"median_ms": float(np.median(t)), "iqr_ms": float(np.percentile(t, 75) - np.percentile(t, 25)),
+            "min_ms": float(t.min()), "runs_ms": [round(float(x), 4) for x in t]}
+
+
+def _ratio(a, b) -> dict:
+    r = np.asarray(a, float) / np.asarray(b, float)
+    return {"median": float(np.median(r)), "iqr": float(np.percentile(r, 75) - np.percentile(r, 25))}
+
+
+def shadebench_frame(scene, method, threads: int = 1):
+    """One frame: raster pass + shading pass into a new zeroed image. Returns (image, raster,
+    raster seconds, total seconds)."""
+    from shadebench.renderer.scene_arrays import prepare_raster
+    t0 = time.perf_counter()
+    raster = prepare_raster(scene, threads=threads)
+    t1 = time.perf_counter()
+    out = np.zeros((raster.height, raster.width, 3))
+    method.shade(scene, raster, out, **method.params)
+    t2 = time.perf_counter()
+    return out, raster, t1 - t0, t2 - t0
+
+
+def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, quick: bool = False,
+                    repeats: int = 15, gl_specs: tuple = ("b0",), log=print) -> dict:
+    """Frame times of shadebench (phong, float64 and float32) and llvmpipe (GLSL, each
+    specular function of ``gl_specs``) on one scene, interleaved; images scored."""
+    import numba
+    from shadebench.core.corpus import get_scene
+    from shadebench.core.geometry import scene_meshes
+    from shadebench.references.render import render_reference
+    from shadebench.renderer.glsl import GLRenderer
+    from shadebench.renderer.registry import get_method
+    from shadebench.renderer.scene_arrays import SceneArrays
+    spec = get_scene(scene_name, quick)
+    scene = SceneArrays.from_spec(spec, scene_meshes(spec))
+    ref = render_reference(spec, log=log)
+    numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    gl = GLRenderer(scene, threads=threads)
+    venues, images = {}, {}
+    for name, dtype in SHADEBENCH_METHODS:
+        m = get_method(name).with_params(dtype=dtype)
+        label = f"shadebench {m.label}"
+        venues[label] = lambda m=m: shadebench_frame(scene, m, threads)
+    for s in gl_specs:
+        venues[f"llvmpipe glsl-{s}"] = lambda s=s: gl.time_draw(s)
+    # first call (compile / cache load / shader compile) and warm-up
+    first = {}
+    for label, run in venues.items():
+        t0 = time.perf_counter()
+        run()
+        first[label] = 1e3 * (time.perf_counter() - t0)
+        run()
+    times = {label: [] for label in venues}
+    raster_times = {label: [] for label in venues if label.startswith("shadebench")}
+    for _ in range(repeats):
+        for label, run in venues.items():
+            if label.startswith("shadebench"):
+                _, _, tr, tt = run()
+                times[label].append(1e3 * tt)
+                raster_times[label].append(1e3 * tr)
+            else:
+                times[label].append(1e3 * run())
+    rows = []
+    for label in venues:
+        row = {"venue": label.split()[0], "label": label, "threads": int(threads),
+               "first_call_ms": first[label], **_stats(times[label])}
+        if label.startswith("shadebench"):
+            img, raster, _, _ = venues[label]()
+            row["raster_median_ms"] = float(np.median(raster_times[label]))
+            row["triangles_rastered"] = int(len(raster.positions))
+            ids = raster.ids
+        else:
+            img, alpha = gl.render(label.split("glsl-")[1])
+            ids = np.where(alpha > 0.5, 0, -1)
+        sc = score_image(img, ref.rgb, ref.alpha, ids)
+        row.update({k: sc[k] for k in ("nmse", "coverage_mismatch", "pixels", "finite")})
+        rows.append(row)
+    t_gl = times[f"llvmpipe glsl-{gl_specs[0]}"]
+    ratios = {label: _ratio(times[label], t_gl) for label in venues if label.startswith("shadebench")}
+    t0 = time.perf_counter()
+    gl.read()
+    readback_ms = 1e3 * (time.perf_counter() - t0)
+    return {"scene": spec.name, "resolution": list(spec.resolution), "threads": int(threads),
+            "repeats": repeats, "host": platform.node(), "gl_renderer": gl.renderer_name,
+            "gl_vertices": gl.vertices, "gl_indices": gl.indices,
+            "triangles": int(len(scene.positions)), "llvmpipe_readback_ms": readback_ms,
+            "rows": rows, "ratio_vs": f"llvmpipe glsl-{gl_specs[0]}",
+            "ratios": ratios, "reference": ref.path.name,
+            "note": "shadebench frame = raster pass + shading pass (new zeroed frame); llvmpipe"
+                    " frame = clear + draw + glFinish (readback not included); ratio ="
+                    " median of per-round time ratios shadebench / llvmpipe (< 1: shadebench"
+                    " faster); glsl-b0 is GLSL pow, float32 (llvmpipe: exp2(n log2 x));"
+                    " shadebench phong is exact pow (float64 or float32 libm)"}
+
+
+def frame_benchmark_subprocess(scene_name: str, threads: int, quick: bool = False,
+                               repeats: int = 15, gl_specs: tuple = ("b0",)) -> dict:
+    """:func:`frame_benchmark` in a fresh process (llvmpipe reads ``LP_NUM_THREADS`` once
+    per process)."""
+    cmd = [sys.executable, "-m", "shadebench", "bench", "frame", "--scene", scene_name,
+           "--threads", str(threads), "--repeats", str(repeats), "--json",
+           "--glsl", ",".join(gl_specs)] + (["--quick"] if quick else [])
+    env = dict(os.environ, LP_NUM_THREADS=str(threads))
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if res.returncode != 0:
+        raise RuntimeError(f"bench frame --threads {threads} failed: {res.stderr.strip()[-500:]}")
+    return json.loads(res.stdout)

@@ -1,0 +1,262 @@
+"""The local illumination model as GLSL vertex + fragment shaders, run by Mesa's llvmpipe
+(a software rasteriser, SIMD over 8 float32 lanes) through ``moderngl``'s EGL backend.
+
+This is the "real shader pipeline" venue of the speed claims: the same scene arrays as the
+Numba rasteriser (world positions, vertex normals, materials, lights, the pinhole view of
+:mod:`renderer.camera`), a GL projection built from that view, and per fragment the model of
+:mod:`renderer.shading` in float32::
+
+    I = ka kd A + sum_l E_l (kd max(N.L, 0) + ks spec(s, c) [N.L > 0])
+
+with ``spec`` one of the ``B*`` functions of :mod:`renderer.specular` written in GLSL
+(:data:`GLSL_SPECULAR`, the same formulas and the same coefficient vectors ``c`` from
+``setup(n)``), or ``pow`` (``b0``: GLSL's ``pow``, which llvmpipe computes as
+``exp2(n log2 x)`` in float32).
+
+Projection (clip space, ``w_clip`` = camera depth): ``x_clip = x_c / tan_x``,
+``y_clip = y_c / tan_y``, ``z_clip = A w + B`` (near plane of the view, far plane past the
+scene). GL's window row 0 is the bottom row; images are flipped to the rasteriser's
+top-down rows. Perspective-correct interpolation of position and normal is GL's default.
+
+``moderngl`` and the EGL/Mesa libraries are an optional extra (``pip install
+shadebench[gl]``; Debian ``libegl1 libgl1-mesa-dri``). ``LP_NUM_THREADS`` (llvmpipe's
+rasteriser threads, 0 = render on the calling thread) is read when the first context of a
+process is created: :func:`GLRenderer` sets it, and a second thread count needs a new
+process.
+"""
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+MAX_MATERIALS = 16
+MAX_LIGHTS = 4
+
+VERTEX_SHADER = """
+#version 330
+uniform vec3 origin, right_, up_, forward;
+uniform vec2 inv_tan;
+uniform vec2 depth_ab;
+in vec3 in_pos;
+in vec3 in_nrm;
+in int in_mat;
+out vec3 v_pos;
+out vec3 v_nrm;
+flat out int v_mat;
+void main() {
+    vec3 d = in_pos - origin;
+    float w = dot(d, forward);
+    gl_Position = vec4(dot(d, right_) * inv_tan.x, dot(d, up_) * inv_tan.y,
+                       depth_ab.x * w + depth_ab.y, w);
+    v_pos = in_pos;
+    v_nrm = in_nrm;
+    v_mat = in_mat;
+}
+"""
+
+FRAGMENT_SHADER = """
+#version 330
+#define MAX_MATERIALS %(nm)d
+#define MAX_LIGHTS %(nl)d
+uniform vec3 eye;
+uniform vec3 ambient;
+uniform int n_lights;
+uniform int light_kind[MAX_LIGHTS];
+uniform vec3 light_vec[MAX_LIGHTS];
+uniform vec3 light_rgb[MAX_LIGHTS];
+uniform int mat_model[MAX_MATERIALS];
+uniform float mat_ka[MAX_MATERIALS];
+uniform vec3 mat_kd[MAX_MATERIALS];
+uniform float mat_ks[MAX_MATERIALS];
+uniform vec4 mat_c0[MAX_MATERIALS];
+uniform vec4 mat_c1[MAX_MATERIALS];
+in vec3 v_pos;
+in vec3 v_nrm;
+flat in int v_mat;
+out vec4 frag;
+%(spec)s
+void main() {
+    int m = v_mat;
+    vec4 c0 = mat_c0[m];
+    vec4 c1 = mat_c1[m];
+    vec3 N = v_nrm * inversesqrt(max(dot(v_nrm, v_nrm), 1e-30));
+    vec3 V = normalize(eye - v_pos);
+    vec3 kd = mat_kd[m];
+    vec3 I = mat_ka[m] * kd * ambient;
+    for (int li = 0; li < n_lights; ++li) {
+        vec3 L;
+        float att;
+        if (light_kind[li] == 0) {
+            L = light_vec[li] - v_pos;
+            float d2 = dot(L, L);
+            L *= inversesqrt(d2);
+            att = 1.0 / d2;
+        } else {
+            L = light_vec[li];
+            att = 1.0;
+        }
+        float ndl = dot(N, L);
+        if (ndl <= 0.0) continue;
+        float s;
+        if (mat_model[m] == 1) {
+            vec3 H = L + V;
+            float hn = length(H);
+            s = hn > 0.0 ? dot(N, H) / hn : 0.0;
+        } else {
+            s = 2.0 * ndl * dot(N, V) - dot(L, V);
+        }
+        float sp = s > 0.0 ? mat_ks[m] * spec(s, c0, c1) : 0.0;
+        I += att * light_rgb[li] * (kd * ndl + sp);
+    }
+    frag = vec4(I, 1.0);
+}
+"""
+
+# The B* functions of renderer.specular in GLSL; c = (c0.xyzw, c1.xyzw) = setup(n)[:8].
+_SPEC_HEAD = "float spec(float x, vec4 c0, vec4 c1) {\n    if (x <= 0.0) return 0.0;\n    x = min(x, 1.0);\n"
+_CUBIC = "    float u = x - 1.0;\n    float cub = 1.0 + u * (c0.x + u * (c0.y + u * c0.z));\n"
+GLSL_SPECULAR = {
+    "b0": "    return pow(x, c0.x);",
+    "b1": "    return x / (c0.x - c0.y * x);",
+    "b2": "    return max(x * (c0.x * x + c0.y), 0.0);",
+    "b3": "    if (x < c0.w) return 0.0;\n" + _CUBIC + "    return clamp(cub, 0.0, 1.0);",
+    "b4": "    if (x < c0.w) return 0.0;\n" + _CUBIC + "    return clamp(cub, 0.0, 1.0);",
+    "b5": "    if (x >= c0.w) {\n" + _CUBIC + "        return clamp(cub, 0.0, 1.0);\n    }\n"
+          "    return x / (c1.x - c1.y * x);",
+    "b6": "    float u = -c0.x * log2(x);\n    return max(1.0 - 0.5 * log2(1.0 + u), 0.0);",
+    "b7": "    float t = c0.x * x + c0.y;\n    return t > 0.0 ? t * t : 0.0;",
+    "b8k2": "    float a = c0.x * acos(x);\n    float v = a < 1.5707963267948966 ? cos(a) : 0.0;\n"
+            "    return v * v;",
+    "b8k3": "    float a = c0.x * acos(x);\n    float v = a < 1.5707963267948966 ? cos(a) : 0.0;\n"
+            "    return v * v * v;",
+}
+
+
+def fragment_source(spec: str = "b0") -> str:
+    if spec not in GLSL_SPECULAR:
+        raise ValueError(f"no GLSL version of specular function {spec!r};"
+                         f" known: {', '.join(GLSL_SPECULAR)}")
+    body = _SPEC_HEAD + GLSL_SPECULAR[spec] + "\n}\n"
+    return FRAGMENT_SHADER % {"nm": MAX_MATERIALS, "nl": MAX_LIGHTS, "spec": body}
+
+
+class GLUnavailable(RuntimeError):
+    """moderngl or an EGL/llvmpipe driver is missing."""
+
+
+def indexed_mesh(scene):
+    """The scene's corners deduplicated into an indexed mesh (each distinct (position,
+    normal, material) once): what an application would hand to GL, so the vertex shader runs
+    once per vertex, not once per triangle corner."""
+    pos = scene.positions.reshape(-1, 3).astype(np.float32)
+    nrm = scene.normals.reshape(-1, 3).astype(np.float32)
+    mat = np.repeat(scene.material, 3).astype(np.int32)
+    rec = np.empty(len(pos), dtype=[("p", np.float32, 3), ("n", np.float32, 3), ("m", np.int32)])
+    rec["p"], rec["n"], rec["m"] = pos, nrm, mat
+    uniq, inverse = np.unique(rec.view(np.void(rec.dtype.itemsize)), return_inverse=True)
+    verts = uniq.view(rec.dtype).ravel()
+    return verts, inverse.astype(np.int32).ravel()
+
+
+class GLRenderer:
+    """One llvmpipe context rendering one scene with one program per specular function.
+    ``threads``: llvmpipe's ``LP_NUM_THREADS`` (1 = one rasteriser thread; applies only to
+    the first context of the process)."""
+
+    def __init__(self, scene, threads: int = 1):
+        try:
+            import moderngl
+        except ImportError as e:
+            raise GLUnavailable(f"moderngl is not installed ({e}); pip install shadebench[gl]") from None
+        if len(scene.mat_model) > MAX_MATERIALS or len(scene.light_kind) > MAX_LIGHTS:
+            raise ValueError(f"the GLSL venue takes at most {MAX_MATERIALS} materials and"
+                             f" {MAX_LIGHTS} lights; scene has {len(scene.mat_model)} and"
+                             f" {len(scene.light_kind)}")
+        os.environ["LP_NUM_THREADS"] = str(int(threads))
+        try:
+            self.ctx = moderngl.create_context(standalone=True, backend="egl", require=330)
+        except Exception as e:
+            raise GLUnavailable(f"no EGL context ({type(e).__name__}: {e}); install libegl1"
+                                " libgl1-mesa-dri") from None
+        self.moderngl = moderngl
+        self.renderer_name = self.ctx.info.get("GL_RENDERER", "?")
+        self.threads = int(threads)
+        self.scene = scene
+        v = scene.view
+        self.size = (v.width, v.height)
+        ctx = self.ctx
+        self.fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer(self.size, 4, dtype="f4")],
+                                   depth_attachment=ctx.depth_renderbuffer(self.size))
+        verts, index = indexed_mesh(scene)
+        self.vertices, self.indices = len(verts), len(index)
+        self.vbo = ctx.buffer(verts.tobytes())
+        self.ibo = ctx.buffer(index.tobytes())
+        d = (scene.positions.reshape(-1, 3) - v.origin) @ v.forward
+        near, far = v.near, max(float(d.max()) * 2.0, v.near * 10)
+        self.depth_ab = ((far + near) / (far - near), -2 * far * near / (far - near))
+        self._programs = {}
+
+    def program(self, spec: str = "b0"):
+        if spec not in self._programs:
+            from shadebench.renderer.specular import FUNCTIONS
+            ctx, s, v = self.ctx, self.scene, self.scene.view
+            prog = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=fragment_source(spec))
+            vals = {"origin": v.origin, "right_": v.right, "up_": v.up, "forward": v.forward,
+                    "inv_tan": (1 / v.tan_x, 1 / v.tan_y), "depth_ab": self.depth_ab,
+                    "eye": v.origin, "ambient": s.ambient}
+            for k, val in vals.items():
+                if k in prog:
+                    prog[k].value = tuple(float(x) for x in val)
+            if "n_lights" in prog:
+                prog["n_lights"].value = len(s.light_kind)
+            arrays = {
+                "light_kind": [int(k) for k in s.light_kind],
+                "light_vec": [tuple(map(float, x)) for x in s.light_vec],
+                "light_rgb": [tuple(map(float, x)) for x in s.light_rgb],
+                "mat_model": [int(k) for k in s.mat_model],
+                "mat_ka": [float(k) for k in s.mat_ka],
+                "mat_kd": [tuple(map(float, x)) for x in s.mat_kd],
+                "mat_ks": [float(k) for k in s.mat_ks]}
+            coef = np.stack([FUNCTIONS[spec].setup(n) for n in s.mat_n])
+            arrays["mat_c0"] = [tuple(map(float, c[:4])) for c in coef]
+            arrays["mat_c1"] = [tuple(map(float, c[4:8])) for c in coef]
+            for k, vals_ in arrays.items():
+                if k in prog:
+                    n = prog[k].array_length
+                    prog[k].value = vals_ + [vals_[0]] * (n - len(vals_))
+            vao = ctx.vertex_array(prog, [(self.vbo, "3f 3f 1i", "in_pos", "in_nrm", "in_mat")],
+                                   index_buffer=self.ibo, index_element_size=4)
+            self._programs[spec] = (prog, vao)
+        return self._programs[spec]
+
+    def draw(self, spec: str = "b0") -> None:
+        """One frame: clear, draw every triangle (depth test, back faces culled), finish."""
+        _, vao = self.program(spec)
+        mgl = self.moderngl
+        self.fbo.use()
+        self.ctx.enable(mgl.DEPTH_TEST | mgl.CULL_FACE)
+        self.ctx.front_face = "ccw"
+        self.fbo.clear(0.0, 0.0, 0.0, 0.0, depth=1.0)
+        vao.render(mgl.TRIANGLES)
+        self.ctx.finish()
+
+    def read(self) -> tuple[np.ndarray, np.ndarray]:
+        """The last frame as (H, W, 3) float64 RGB and (H, W) coverage alpha, rows top-down."""
+        w, h = self.size
+        data = np.frombuffer(self.fbo.read(components=4, dtype="f4"), np.float32).reshape(h, w, 4)
+        img = data[::-1].astype(np.float64)
+        return img[..., :3].copy(), img[..., 3].copy()
+
+    def render(self, spec: str = "b0"):
+        self.draw(spec)
+        return self.read()
+
+    def time_draw(self, spec: str = "b0") -> float:
+        t0 = time.perf_counter()
+        self.draw(spec)
+        return time.perf_counter() - t0
+
+    def release(self):
+        self.ctx.release()

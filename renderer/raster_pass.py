@@ -1,0 +1,279 @@
+"""The raster pass compiled: projection, culling, span walking, barycentric planes and the
+z-buffer in Numba loops over triangles, with no per-triangle NumPy temporaries.
+
+It computes exactly what the NumPy formulation does (:func:`prepare_raster_numpy`, kept as
+the test oracle), operation for operation and in the same order, so every ``Raster`` field
+is bit-identical:
+
+- camera coordinates ``x_c = (P - O).r``, ``y_c = (P - O).u``, ``w = (P - O).f``, each dot
+  product summed left to right (as NumPy's ``d @ r``);
+- ``1/w``, ``sx = (W/2) (1 + x_c (1/w) / tan_x)``, ``sy = (H/2) (1 - y_c (1/w) / tan_y)``
+  (:mod:`renderer.camera`);
+- a triangle with every corner at ``w >= near`` is kept if front-facing (signed area < 0,
+  :func:`renderer.clipping.front_facing`); one with no corner there is dropped; the rest
+  (rare: they cross the near plane) go through :func:`renderer.clipping.clip_near` and are
+  appended after the unclipped ones, in the order the NumPy path produces;
+- spans, planes ``(A_i, B_i, C_i)``, the ``1/w`` plane ``sum_i w_i^-1 (A_i, B_i, C_i)`` and
+  the z-buffer as in :mod:`renderer.raster`.
+
+The memory a frame needs is estimated up front (:func:`frame_memory_bytes`): a scene that
+cannot fit is refused with the estimate in the error instead of running out of memory.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from shadebench.renderer.clipping import clip_near, front_facing
+from shadebench.renderer.raster import Raster, _row_range, _sorted_by_y, edge_x
+
+
+@numba.njit(cache=True, error_model="numpy")
+def project_and_cull(positions, origin, right, up, forward, tan_x, tan_y, width, height, near):
+    """Per input triangle: status (1 kept: all corners in front of the near plane and
+    front-facing; 0 dropped; 2 crosses the near plane), its camera coordinates and, for
+    kept ones, the screen coordinates."""
+    n = positions.shape[0]
+    status = np.zeros(n, dtype=np.int8)
+    cam = np.empty((n, 3, 3))
+    sx = np.empty((n, 3))
+    sy = np.empty((n, 3))
+    inv_w = np.empty((n, 3))
+    hw = 0.5 * width
+    hh = 0.5 * height
+    for t in range(n):
+        inside = 0
+        for i in range(3):
+            d0 = positions[t, i, 0] - origin[0]
+            d1 = positions[t, i, 1] - origin[1]
+            d2 = positions[t, i, 2] - origin[2]
+            xc = d0 * right[0] + d1 * right[1] + d2 * right[2]
+            yc = d0 * up[0] + d1 * up[1] + d2 * up[2]
+            w = d0 * forward[0] + d1 * forward[1] + d2 * forward[2]
+            cam[t, i, 0] = xc
+            cam[t, i, 1] = yc
+            cam[t, i, 2] = w
+            if w >= near:
+                inside += 1
+        if inside == 0:
+            continue
+        if inside < 3:
+            status[t] = 2
+            continue
+        for i in range(3):
+            iw = 1.0 / cam[t, i, 2]
+            inv_w[t, i] = iw
+            sx[t, i] = hw * (1.0 + cam[t, i, 0] * iw / tan_x)
+            sy[t, i] = hh * (1.0 - cam[t, i, 1] * iw / tan_y)
+        area2 = (sx[t, 1] - sx[t, 0]) * (sy[t, 2] - sy[t, 0]) - (sx[t, 2] - sx[t, 0]) * (sy[t, 1] - sy[t, 0])
+        if area2 < 0:
+            status[t] = 1
+    return status, cam, sx, sy, inv_w
+
+
+@numba.njit(cache=True, error_model="numpy")
+def gather(status, positions, normals, material, sx, sy, inv_w):
+    """The kept triangles (status 1), in input order, as contiguous arrays."""
+    n = 0
+    for t in range(status.shape[0]):
+        if status[t] == 1:
+            n += 1
+    pos = np.empty((n, 3, 3))
+    nrm = np.empty((n, 3, 3))
+    mat = np.empty(n, dtype=np.int64)
+    src = np.empty(n, dtype=np.int64)
+    osx = np.empty((n, 3))
+    osy = np.empty((n, 3))
+    oiw = np.empty((n, 3))
+    k = 0
+    for t in range(status.shape[0]):
+        if status[t] != 1:
+            continue
+        for i in range(3):
+            for c in range(3):
+                pos[k, i, c] = positions[t, i, c]
+                nrm[k, i, c] = normals[t, i, c]
+            osx[k, i] = sx[t, i]
+            osy[k, i] = sy[t, i]
+            oiw[k, i] = inv_w[t, i]
+        mat[k] = material[t]
+        src[k] = t
+        k += 1
+    return pos, nrm, mat, src, osx, osy, oiw
+
+
+@numba.njit(cache=True, error_model="numpy")
+def raster_core(sx, sy, inv_w, width, height):
+    """Spans, barycentric planes, the 1/w plane and the z-buffer (see :mod:`renderer.raster`)."""
+    n = sx.shape[0]
+    span_start = np.zeros(n + 1, dtype=np.int64)
+    for t in range(n):
+        i0, i1, i2 = _sorted_by_y(sx, sy, t)
+        j0, j1 = _row_range(sy[t, i0], sy[t, i2], height)
+        span_start[t + 1] = span_start[t] + max(j1 - j0 + 1, 0)
+    n_spans = span_start[n]
+    span_y = np.empty(n_spans, dtype=np.int64)
+    span_x0 = np.empty(n_spans, dtype=np.int64)
+    span_x1 = np.empty(n_spans, dtype=np.int64)
+    planes = np.empty((n, 3, 3))
+    ids = np.full((height, width), -1, dtype=np.int32)
+    inv_depth = np.zeros((height, width))
+    coverage = np.zeros((height, width), dtype=np.int32)
+    for t in range(n):
+        # spans (renderer.raster.walk_spans)
+        i0, i1, i2 = _sorted_by_y(sx, sy, t)
+        x0, y0 = sx[t, i0], sy[t, i0]
+        x1, y1 = sx[t, i1], sy[t, i1]
+        x2, y2 = sx[t, i2], sy[t, i2]
+        j0, j1 = _row_range(y0, y2, height)
+        k = span_start[t]
+        for j in range(j0, j1 + 1):
+            yc = j + 0.5
+            xa = edge_x(x0, y0, x2, y2, yc)
+            if yc < y1:
+                xb = edge_x(x0, y0, x1, y1, yc)
+            else:
+                xb = edge_x(x1, y1, x2, y2, yc)
+            xl = min(xa, xb)
+            xr = max(xa, xb)
+            span_y[k] = j
+            span_x0[k] = max(int(np.ceil(xl - 0.5)), 0)
+            span_x1[k] = min(int(np.ceil(xr - 0.5)) - 1, width - 1)
+            k += 1
+        # planes (renderer.raster.barycentric_planes)
+        ax, bx, cx = sx[t, 0], sx[t, 1], sx[t, 2]
+        ay, by, cy = sy[t, 0], sy[t, 1], sy[t, 2]
+        area2 = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
+        for i in range(3):
+            if i == 0:
+                xa, ya, xb, yb = bx, by, cx, cy
+            elif i == 1:
+                xa, ya, xb, yb = cx, cy, ax, ay
+            else:
+                xa, ya, xb, yb = ax, ay, bx, by
+            planes[t, i, 0] = (ya - yb) / area2
+            planes[t, i, 1] = (xb - xa) / area2
+            planes[t, i, 2] = (xa * yb - xb * ya) / area2
+        # the 1/w plane (einsum "tik,ti->tk", summed i = 0, 1, 2) and the z-buffer
+        pa = planes[t, 0, 0] * inv_w[t, 0] + planes[t, 1, 0] * inv_w[t, 1] + planes[t, 2, 0] * inv_w[t, 2]
+        pb = planes[t, 0, 1] * inv_w[t, 0] + planes[t, 1, 1] * inv_w[t, 1] + planes[t, 2, 1] * inv_w[t, 2]
+        pc = planes[t, 0, 2] * inv_w[t, 0] + planes[t, 1, 2] * inv_w[t, 1] + planes[t, 2, 2] * inv_w[t, 2]
+        for k in range(span_start[t], span_start[t + 1]):
+            y = span_y[k]
+            yc = y + 0.5
+            for x in range(span_x0[k], span_x1[k] + 1):
+                iw = pa * (x + 0.5) + pb * yc + pc
+                coverage[y, x] += 1
+                if iw > inv_depth[y, x]:
+                    inv_depth[y, x] = iw
+                    ids[y, x] = t
+    depth = np.empty((height, width))
+    for y in range(height):
+        for x in range(width):
+            depth[y, x] = 1.0 / inv_depth[y, x] if ids[y, x] >= 0 else np.inf
+    return span_start, span_y, span_x0, span_x1, planes, ids, depth, coverage
+
+
+def rasterise_fast(positions, normals, material, source, sx, sy, inv_w, width, height) -> Raster:
+    """:func:`renderer.raster.rasterise`, compiled in one pass."""
+    sx = np.ascontiguousarray(sx, dtype=np.float64)
+    sy = np.ascontiguousarray(sy, dtype=np.float64)
+    inv_w = np.ascontiguousarray(inv_w, dtype=np.float64)
+    span_start, span_y, span_x0, span_x1, planes, ids, depth, coverage = raster_core(
+        sx, sy, inv_w, int(width), int(height))
+    return Raster(width, height, positions, normals, material, source, sx, sy, inv_w, planes,
+                  span_start, span_y, span_x0, span_x1, ids, depth, coverage)
+
+
+# ---- memory: refuse what cannot fit --------------------------------------------------------
+BYTES_PER_TRIANGLE = (
+    2 * 9 * 8      # input positions + normals (T, 3, 3) float64
+    + 9 * 8        # camera coordinates
+    + 3 * 3 * 8    # sx, sy, 1/w before culling
+    + 2 * 9 * 8    # kept positions + normals
+    + 4 * 8 + 3 * 3 * 8  # material, source, span_start; kept sx, sy, 1/w
+    + 9 * 8        # barycentric planes
+)
+BYTES_PER_PIXEL = 4 + 8 + 8 + 4 + 3 * 8  # ids, 1/w, depth, coverage, the RGB frame
+
+
+class SceneTooLarge(ValueError):
+    """The frame's estimated memory exceeds what may be used."""
+
+
+def frame_memory_bytes(triangles: int, width: int, height: int, span_rows: int = 0) -> int:
+    """Estimated peak bytes of one frame: per triangle the arrays above, per span row 24
+    bytes (y, x0, x1), per pixel the buffers."""
+    return int(triangles) * BYTES_PER_TRIANGLE + 24 * int(span_rows) \
+        + int(width) * int(height) * BYTES_PER_PIXEL
+
+
+def memory_budget() -> int:
+    """Bytes a frame may use: ``$SHADEBENCH_MAX_FRAME_GB`` GiB if set, else half the
+    memory available now (``/proc/meminfo`` MemAvailable; 8 GiB when unknown)."""
+    import os
+    env = os.environ.get("SHADEBENCH_MAX_FRAME_GB")
+    if env:
+        return int(float(env) * 2 ** 30)
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024 // 2
+    except OSError:
+        pass
+    return 8 * 2 ** 30
+
+
+def check_fits(triangles: int, width: int, height: int, what: str = "scene") -> int:
+    need = frame_memory_bytes(triangles, width, height)
+    budget = memory_budget()
+    if need > budget:
+        raise SceneTooLarge(
+            f"{what}: {triangles:,} triangles at {width}x{height} need an estimated"
+            f" {need / 2 ** 30:.1f} GiB to rasterise, more than the {budget / 2 ** 30:.1f} GiB"
+            " allowed (half the available memory, or $SHADEBENCH_MAX_FRAME_GB)")
+    return need
+
+
+def prepare_raster_fast(scene, threads: int = 1) -> Raster:
+    """Project, clip at the near plane, cull back faces, walk spans, resolve visibility."""
+    view = scene.view
+    check_fits(len(scene.positions), view.width, view.height)
+    positions = np.ascontiguousarray(scene.positions, dtype=np.float64)
+    normals = np.ascontiguousarray(scene.normals, dtype=np.float64)
+    status, cam, sx, sy, inv_w = project_and_cull(
+        positions, view.origin, view.right, view.up, view.forward, float(view.tan_x),
+        float(view.tan_y), int(view.width), int(view.height), float(view.near))
+    pos, nrm, mat, src, ksx, ksy, kiw = gather(status, positions, normals, scene.material,
+                                               sx, sy, inv_w)
+    partial = np.flatnonzero(status == 2)
+    if len(partial):  # triangles crossing the near plane: the NumPy clipper, appended
+        m = np.repeat(scene.material[partial, None, None].astype(float), 3, axis=1)
+        c, (p2, n2, m2), s2 = clip_near(cam[partial], [positions[partial], normals[partial], m],
+                                        view.near)
+        s2 = partial[s2]
+        csx, csy, ciw = view.to_screen(c)
+        keep = front_facing(csx, csy)
+        pos = np.concatenate([pos, p2[keep]])
+        nrm = np.concatenate([nrm, n2[keep]])
+        mat = np.concatenate([mat, m2[keep, 0, 0].astype(np.int64)])
+        src = np.concatenate([src, s2[keep]])
+        ksx = np.concatenate([ksx, csx[keep]])
+        ksy = np.concatenate([ksy, csy[keep]])
+        kiw = np.concatenate([kiw, ciw[keep]])
+    return rasterise_fast(pos, nrm, mat, src, ksx, ksy, kiw, view.width, view.height)
+
+
+def prepare_raster_numpy(scene) -> Raster:
+    """The NumPy formulation of the raster pass (the oracle the compiled pass must equal)."""
+    from shadebench.renderer.raster import rasterise
+    view = scene.view
+    cam = view.to_camera(scene.positions)
+    mat = np.repeat(scene.material[:, None, None].astype(float), 3, axis=1)
+    cam, (pos, nrm, mat), src = clip_near(cam, [scene.positions, scene.normals, mat], view.near)
+    sx, sy, inv_w = view.to_screen(cam)
+    keep = front_facing(sx, sy)
+    return rasterise(np.ascontiguousarray(pos[keep]), np.ascontiguousarray(nrm[keep]),
+                     mat[keep, 0, 0].astype(np.int64), src[keep],
+                     sx[keep], sy[keep], inv_w[keep], view.width, view.height)
