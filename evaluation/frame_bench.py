@@ -70,11 +70,20 @@ def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, quick: 
     from shadebench.renderer.glsl import GLRenderer
     from shadebench.renderer.registry import get_method
     from shadebench.renderer.scene_arrays import SceneArrays
+    from shadebench.renderer.threads import set_render_threads
     spec = get_scene(scene_name, quick)
     scene = SceneArrays.from_spec(spec, scene_meshes(spec))
     ref = render_reference(spec, log=log)
-    numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
     gl = GLRenderer(scene, threads=threads)
+    set_render_threads(threads)
+    try:
+        return _interleave(spec, scene, ref, gl, threads, repeats, gl_specs)
+    finally:
+        set_render_threads(1)
+
+
+def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
+    from shadebench.renderer.registry import get_method
     venues, images = {}, {}
     for name, dtype in SHADEBENCH_METHODS:
         m = get_method(name).with_params(dtype=dtype)

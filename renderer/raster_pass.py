@@ -102,85 +102,161 @@ def gather(status, positions, normals, material, sx, sy, inv_w):
     return pos, nrm, mat, src, osx, osy, oiw
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _walk_and_planes(t, sx, sy, inv_w, width, height, span_start, span_y, span_x0, span_x1,
+                     planes, zplane):
+    """Triangle ``t``'s spans (:func:`renderer.raster.walk_spans`), barycentric planes
+    (:func:`renderer.raster.barycentric_planes`) and 1/w plane (einsum ``tik,ti->tk``, summed
+    i = 0, 1, 2)."""
+    i0, i1, i2 = _sorted_by_y(sx, sy, t)
+    x0, y0 = sx[t, i0], sy[t, i0]
+    x1, y1 = sx[t, i1], sy[t, i1]
+    x2, y2 = sx[t, i2], sy[t, i2]
+    j0, j1 = _row_range(y0, y2, height)
+    k = span_start[t]
+    for j in range(j0, j1 + 1):
+        yc = j + 0.5
+        xa = edge_x(x0, y0, x2, y2, yc)
+        if yc < y1:
+            xb = edge_x(x0, y0, x1, y1, yc)
+        else:
+            xb = edge_x(x1, y1, x2, y2, yc)
+        xl = min(xa, xb)
+        xr = max(xa, xb)
+        span_y[k] = j
+        span_x0[k] = max(int(np.ceil(xl - 0.5)), 0)
+        span_x1[k] = min(int(np.ceil(xr - 0.5)) - 1, width - 1)
+        k += 1
+    ax, bx, cx = sx[t, 0], sx[t, 1], sx[t, 2]
+    ay, by, cy = sy[t, 0], sy[t, 1], sy[t, 2]
+    area2 = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
+    for i in range(3):
+        if i == 0:
+            xa, ya, xb, yb = bx, by, cx, cy
+        elif i == 1:
+            xa, ya, xb, yb = cx, cy, ax, ay
+        else:
+            xa, ya, xb, yb = ax, ay, bx, by
+        planes[t, i, 0] = (ya - yb) / area2
+        planes[t, i, 1] = (xb - xa) / area2
+        planes[t, i, 2] = (xa * yb - xb * ya) / area2
+    for c in range(3):
+        zplane[t, c] = planes[t, 0, c] * inv_w[t, 0] + planes[t, 1, c] * inv_w[t, 1] \
+            + planes[t, 2, c] * inv_w[t, 2]
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _zbuffer_rows(t, y_lo, y_hi, span_start, span_y, span_x0, span_x1, zplane, ids, inv_depth,
+                  coverage):
+    """Triangle ``t``'s spans on rows ``y_lo .. y_hi - 1`` into the z-buffer
+    (:func:`renderer.raster.resolve_visibility`)."""
+    k0, k1 = span_start[t], span_start[t + 1]
+    if k1 == k0:
+        return
+    first = span_y[k0]
+    lo = k0 + max(0, y_lo - first)
+    hi = min(k1, k0 + max(0, y_hi - first))
+    pa, pb, pc = zplane[t, 0], zplane[t, 1], zplane[t, 2]
+    for k in range(lo, hi):
+        y = span_y[k]
+        yc = y + 0.5
+        for x in range(span_x0[k], span_x1[k] + 1):
+            iw = pa * (x + 0.5) + pb * yc + pc
+            coverage[y, x] += 1
+            if iw > inv_depth[y, x]:
+                inv_depth[y, x] = iw
+                ids[y, x] = t
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _span_count(t, sx, sy, height):
+    i0, i1, i2 = _sorted_by_y(sx, sy, t)
+    j0, j1 = _row_range(sy[t, i0], sy[t, i2], height)
+    return max(j1 - j0 + 1, 0)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _depth_rows(y_lo, y_hi, ids, inv_depth, depth):
+    for y in range(y_lo, y_hi):
+        for x in range(ids.shape[1]):
+            depth[y, x] = 1.0 / inv_depth[y, x] if ids[y, x] >= 0 else np.inf
+
+
 @numba.njit(cache=True, error_model="numpy")
 def raster_core(sx, sy, inv_w, width, height):
-    """Spans, barycentric planes, the 1/w plane and the z-buffer (see :mod:`renderer.raster`)."""
+    """Spans, barycentric planes and the z-buffer (see :mod:`renderer.raster`), one thread."""
     n = sx.shape[0]
     span_start = np.zeros(n + 1, dtype=np.int64)
     for t in range(n):
-        i0, i1, i2 = _sorted_by_y(sx, sy, t)
-        j0, j1 = _row_range(sy[t, i0], sy[t, i2], height)
-        span_start[t + 1] = span_start[t] + max(j1 - j0 + 1, 0)
+        span_start[t + 1] = span_start[t] + _span_count(t, sx, sy, height)
     n_spans = span_start[n]
     span_y = np.empty(n_spans, dtype=np.int64)
     span_x0 = np.empty(n_spans, dtype=np.int64)
     span_x1 = np.empty(n_spans, dtype=np.int64)
     planes = np.empty((n, 3, 3))
+    zplane = np.empty((n, 3))
     ids = np.full((height, width), -1, dtype=np.int32)
     inv_depth = np.zeros((height, width))
     coverage = np.zeros((height, width), dtype=np.int32)
     for t in range(n):
-        # spans (renderer.raster.walk_spans)
-        i0, i1, i2 = _sorted_by_y(sx, sy, t)
-        x0, y0 = sx[t, i0], sy[t, i0]
-        x1, y1 = sx[t, i1], sy[t, i1]
-        x2, y2 = sx[t, i2], sy[t, i2]
-        j0, j1 = _row_range(y0, y2, height)
-        k = span_start[t]
-        for j in range(j0, j1 + 1):
-            yc = j + 0.5
-            xa = edge_x(x0, y0, x2, y2, yc)
-            if yc < y1:
-                xb = edge_x(x0, y0, x1, y1, yc)
-            else:
-                xb = edge_x(x1, y1, x2, y2, yc)
-            xl = min(xa, xb)
-            xr = max(xa, xb)
-            span_y[k] = j
-            span_x0[k] = max(int(np.ceil(xl - 0.5)), 0)
-            span_x1[k] = min(int(np.ceil(xr - 0.5)) - 1, width - 1)
-            k += 1
-        # planes (renderer.raster.barycentric_planes)
-        ax, bx, cx = sx[t, 0], sx[t, 1], sx[t, 2]
-        ay, by, cy = sy[t, 0], sy[t, 1], sy[t, 2]
-        area2 = (bx - ax) * (cy - ay) - (cx - ax) * (by - ay)
-        for i in range(3):
-            if i == 0:
-                xa, ya, xb, yb = bx, by, cx, cy
-            elif i == 1:
-                xa, ya, xb, yb = cx, cy, ax, ay
-            else:
-                xa, ya, xb, yb = ax, ay, bx, by
-            planes[t, i, 0] = (ya - yb) / area2
-            planes[t, i, 1] = (xb - xa) / area2
-            planes[t, i, 2] = (xa * yb - xb * ya) / area2
-        # the 1/w plane (einsum "tik,ti->tk", summed i = 0, 1, 2) and the z-buffer
-        pa = planes[t, 0, 0] * inv_w[t, 0] + planes[t, 1, 0] * inv_w[t, 1] + planes[t, 2, 0] * inv_w[t, 2]
-        pb = planes[t, 0, 1] * inv_w[t, 0] + planes[t, 1, 1] * inv_w[t, 1] + planes[t, 2, 1] * inv_w[t, 2]
-        pc = planes[t, 0, 2] * inv_w[t, 0] + planes[t, 1, 2] * inv_w[t, 1] + planes[t, 2, 2] * inv_w[t, 2]
-        for k in range(span_start[t], span_start[t + 1]):
-            y = span_y[k]
-            yc = y + 0.5
-            for x in range(span_x0[k], span_x1[k] + 1):
-                iw = pa * (x + 0.5) + pb * yc + pc
-                coverage[y, x] += 1
-                if iw > inv_depth[y, x]:
-                    inv_depth[y, x] = iw
-                    ids[y, x] = t
+        _walk_and_planes(t, sx, sy, inv_w, width, height, span_start, span_y, span_x0, span_x1,
+                         planes, zplane)
+        _zbuffer_rows(t, 0, height, span_start, span_y, span_x0, span_x1, zplane, ids,
+                      inv_depth, coverage)
     depth = np.empty((height, width))
-    for y in range(height):
-        for x in range(width):
-            depth[y, x] = 1.0 / inv_depth[y, x] if ids[y, x] >= 0 else np.inf
+    _depth_rows(0, height, ids, inv_depth, depth)
     return span_start, span_y, span_x0, span_x1, planes, ids, depth, coverage
 
 
-def rasterise_fast(positions, normals, material, source, sx, sy, inv_w, width, height) -> Raster:
-    """:func:`renderer.raster.rasterise`, compiled in one pass."""
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def raster_core_parallel(sx, sy, inv_w, width, height, bands):
+    """:func:`raster_core` on Numba's threads: spans and planes in parallel over triangles,
+    the z-buffer in parallel over ``bands`` bands of rows (each band takes every triangle in
+    order, so every pixel sees the same sequence of depth tests: the same buffers)."""
+    n = sx.shape[0]
+    counts = np.empty(n, dtype=np.int64)
+    for t in numba.prange(n):
+        counts[t] = _span_count(t, sx, sy, height)
+    span_start = np.zeros(n + 1, dtype=np.int64)
+    for t in range(n):
+        span_start[t + 1] = span_start[t] + counts[t]
+    n_spans = span_start[n]
+    span_y = np.empty(n_spans, dtype=np.int64)
+    span_x0 = np.empty(n_spans, dtype=np.int64)
+    span_x1 = np.empty(n_spans, dtype=np.int64)
+    planes = np.empty((n, 3, 3))
+    zplane = np.empty((n, 3))
+    ids = np.empty((height, width), dtype=np.int32)
+    inv_depth = np.empty((height, width))
+    coverage = np.empty((height, width), dtype=np.int32)
+    depth = np.empty((height, width))
+    for t in numba.prange(n):
+        _walk_and_planes(t, sx, sy, inv_w, width, height, span_start, span_y, span_x0, span_x1,
+                         planes, zplane)
+    for b in numba.prange(bands):
+        y_lo, y_hi = b * height // bands, (b + 1) * height // bands
+        ids[y_lo:y_hi] = -1
+        inv_depth[y_lo:y_hi] = 0.0
+        coverage[y_lo:y_hi] = 0
+        for t in range(n):
+            _zbuffer_rows(t, y_lo, y_hi, span_start, span_y, span_x0, span_x1, zplane, ids,
+                          inv_depth, coverage)
+        _depth_rows(y_lo, y_hi, ids, inv_depth, depth)
+    return span_start, span_y, span_x0, span_x1, planes, ids, depth, coverage
+
+
+def rasterise_fast(positions, normals, material, source, sx, sy, inv_w, width, height,
+                   threads: int = 1) -> Raster:
+    """:func:`renderer.raster.rasterise`, compiled in one pass (``threads > 1``: on Numba's
+    threads, the same buffers)."""
     sx = np.ascontiguousarray(sx, dtype=np.float64)
     sy = np.ascontiguousarray(sy, dtype=np.float64)
     inv_w = np.ascontiguousarray(inv_w, dtype=np.float64)
-    span_start, span_y, span_x0, span_x1, planes, ids, depth, coverage = raster_core(
-        sx, sy, inv_w, int(width), int(height))
+    if threads > 1:
+        out = raster_core_parallel(sx, sy, inv_w, int(width), int(height), 4 * int(threads))
+    else:
+        out = raster_core(sx, sy, inv_w, int(width), int(height))
+    span_start, span_y, span_x0, span_x1, planes, ids, depth, coverage = out
     return Raster(width, height, positions, normals, material, source, sx, sy, inv_w, planes,
                   span_start, span_y, span_x0, span_x1, ids, depth, coverage)
 
@@ -262,7 +338,7 @@ def prepare_raster_fast(scene, threads: int = 1) -> Raster:
         ksx = np.concatenate([ksx, csx[keep]])
         ksy = np.concatenate([ksy, csy[keep]])
         kiw = np.concatenate([kiw, ciw[keep]])
-    return rasterise_fast(pos, nrm, mat, src, ksx, ksy, kiw, view.width, view.height)
+    return rasterise_fast(pos, nrm, mat, src, ksx, ksy, kiw, view.width, view.height, threads)
 
 
 def prepare_raster_numpy(scene) -> Raster:

@@ -250,6 +250,19 @@ def phong_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
                light_kind, light_vec, light_rgb, ambient, eye, out)
 
 
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def phong_kernel_parallel(parts, ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y,
+                          span_x0, span_x1, perspective, mat_model, mat_ka, mat_kd, mat_ks,
+                          mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out):
+    """:func:`phong_kernel` on Numba's threads: ``parts`` contiguous runs of triangles in
+    parallel (each pixel is written only by the triangle that owns it: the same image)."""
+    n = planes.shape[0]
+    for p in numba.prange(parts):
+        phong_tris(p * n // parts, (p + 1) * n // parts, ids, planes, inv_w, pos, nrm, tri_mat,
+                   span_start, span_y, span_x0, span_x1, perspective, mat_model, mat_ka, mat_kd,
+                   mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out)
+
+
 @numba.njit(cache=True, error_model="numpy")
 def phong_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
                  perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,

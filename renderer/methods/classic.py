@@ -13,13 +13,14 @@ screen-linear) and ``dtype`` (``float64`` or ``float32`` build of the kernel).
 from __future__ import annotations
 
 from shadebench.renderer.registry import register_method
+from shadebench.renderer.threads import phong_call
 from shadebench.renderer.kernels import kernels, raster_args, shading_args
 
 
 @register_method("phong", thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-6,
                  description="Phong shading: per-pixel normalised interpolated normal, exact pow")
 def phong(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
-    kernels("b0", dtype).phong_kernel(*raster_args(raster, dtype), bool(perspective),
+    phong_call(kernels("b0", dtype))(*raster_args(raster, dtype), bool(perspective),
                                       *shading_args(scene, "b0", dtype), out)
 
 

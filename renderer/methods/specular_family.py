@@ -4,6 +4,7 @@ The references keep the exact ``cos^n``, so the NMSE is the approximation's own 
 from __future__ import annotations
 
 from shadebench.renderer.registry import register_method
+from shadebench.renderer.threads import phong_call
 from shadebench.renderer.kernels import kernels, raster_args, shading_args
 from shadebench.renderer.specular import FUNCTIONS
 
@@ -15,7 +16,7 @@ NMSE_GUARD = 5e-2
 
 def _make(key):
     def shade(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
-        kernels(key, dtype).phong_kernel(*raster_args(raster, dtype), bool(perspective),
+        phong_call(kernels(key, dtype))(*raster_args(raster, dtype), bool(perspective),
                                          *shading_args(scene, key, dtype), out)
     shade.__name__ = shade.__qualname__ = f"phong_{key}"
     shade.__doc__ = f"Phong shading with {FUNCTIONS[key].thesis_id} ({FUNCTIONS[key].title})."
