@@ -162,6 +162,8 @@ def scene_meshes(spec) -> list[Mesh]:
     """The world-space meshes of every object of ``spec`` (memoised by the spec's hash)."""
     key = spec.hash
     if key not in _MESH_CACHE:
+        from shadebench.core.memory import check_spec
+        check_spec(spec)  # refuse a scene that cannot fit before building anything
         meshes = []
         for i, obj in enumerate(spec.objects):
             try:

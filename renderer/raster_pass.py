@@ -16,14 +16,15 @@ is bit-identical:
 - spans, planes ``(A_i, B_i, C_i)``, the ``1/w`` plane ``sum_i w_i^-1 (A_i, B_i, C_i)`` and
   the z-buffer as in :mod:`renderer.raster`.
 
-The memory a frame needs is estimated up front (:func:`frame_memory_bytes`): a scene that
-cannot fit is refused with the estimate in the error instead of running out of memory.
+The memory a frame needs is estimated up front (:mod:`core.memory`): a scene that cannot
+fit is refused with the estimate in the error instead of running out of memory.
 """
 from __future__ import annotations
 
 import numba
 import numpy as np
 
+from shadebench.core.memory import check_fits
 from shadebench.renderer.clipping import clip_near, front_facing
 from shadebench.renderer.raster import Raster, _row_range, _sorted_by_y, edge_x
 
@@ -261,61 +262,10 @@ def rasterise_fast(positions, normals, material, source, sx, sy, inv_w, width, h
                   span_start, span_y, span_x0, span_x1, ids, depth, coverage)
 
 
-# ---- memory: refuse what cannot fit --------------------------------------------------------
-BYTES_PER_TRIANGLE = (
-    2 * 9 * 8      # input positions + normals (T, 3, 3) float64
-    + 9 * 8        # camera coordinates
-    + 3 * 3 * 8    # sx, sy, 1/w before culling
-    + 2 * 9 * 8    # kept positions + normals
-    + 4 * 8 + 3 * 3 * 8  # material, source, span_start; kept sx, sy, 1/w
-    + 9 * 8        # barycentric planes
-)
-BYTES_PER_PIXEL = 4 + 8 + 8 + 4 + 3 * 8  # ids, 1/w, depth, coverage, the RGB frame
-
-
-class SceneTooLarge(ValueError):
-    """The frame's estimated memory exceeds what may be used."""
-
-
-def frame_memory_bytes(triangles: int, width: int, height: int, span_rows: int = 0) -> int:
-    """Estimated peak bytes of one frame: per triangle the arrays above, per span row 24
-    bytes (y, x0, x1), per pixel the buffers."""
-    return int(triangles) * BYTES_PER_TRIANGLE + 24 * int(span_rows) \
-        + int(width) * int(height) * BYTES_PER_PIXEL
-
-
-def memory_budget() -> int:
-    """Bytes a frame may use: ``$SHADEBENCH_MAX_FRAME_GB`` GiB if set, else half the
-    memory available now (``/proc/meminfo`` MemAvailable; 8 GiB when unknown)."""
-    import os
-    env = os.environ.get("SHADEBENCH_MAX_FRAME_GB")
-    if env:
-        return int(float(env) * 2 ** 30)
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024 // 2
-    except OSError:
-        pass
-    return 8 * 2 ** 30
-
-
-def check_fits(triangles: int, width: int, height: int, what: str = "scene") -> int:
-    need = frame_memory_bytes(triangles, width, height)
-    budget = memory_budget()
-    if need > budget:
-        raise SceneTooLarge(
-            f"{what}: {triangles:,} triangles at {width}x{height} need an estimated"
-            f" {need / 2 ** 30:.1f} GiB to rasterise, more than the {budget / 2 ** 30:.1f} GiB"
-            " allowed (half the available memory, or $SHADEBENCH_MAX_FRAME_GB)")
-    return need
-
-
 def prepare_raster_fast(scene, threads: int = 1) -> Raster:
     """Project, clip at the near plane, cull back faces, walk spans, resolve visibility."""
     view = scene.view
-    check_fits(len(scene.positions), view.width, view.height)
+    check_fits(len(scene.positions), view.width, view.height, "scene arrays")
     positions = np.ascontiguousarray(scene.positions, dtype=np.float64)
     normals = np.ascontiguousarray(scene.normals, dtype=np.float64)
     status, cam, sx, sy, inv_w = project_and_cull(
