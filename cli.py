@@ -211,10 +211,21 @@ def cmd_bench(args):
     return 0
 
 
+def _peak_memory() -> str:
+    """Peak resident memory of this process and of its (waited-for) children."""
+    import resource
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    return f"{own:.0f} MiB (largest child process {kids:.0f} MiB)"
+
+
 def cmd_report(args):
+    import time
     from shadebench.reports.build import build_report
+    t0 = time.perf_counter()
     build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
                  use_cache=not args.no_cache, log=_log)
+    _log(f"[report] wall time {time.perf_counter() - t0:.1f} s, peak memory {_peak_memory()}")
     return 0
 
 

@@ -153,3 +153,63 @@ def frame_benchmark_subprocess(scene_name: str, threads: int, quick: bool = Fals
     if res.returncode != 0:
         raise RuntimeError(f"bench frame --threads {threads} failed: {res.stderr.strip()[-500:]}")
     return json.loads(res.stdout)
+
+
+GLSL_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")
+
+
+def glsl_specular_benchmark(quick: bool = False, repeats: int = 9, scenes=GLSL_SCENES,
+                            log=print):
+    """llvmpipe frame time of every GLSL specular function (and the diffuse-only baseline
+    ``none``) on the chapter-2 scenes, one thread (``LP_NUM_THREADS=1``), all functions
+    interleaved per round. Returns ``{scene: {function: [ms per round]}}`` and the GL renderer
+    name; raises :class:`renderer.glsl.GLUnavailable` without moderngl / EGL."""
+    from shadebench.core.corpus import get_scene
+    from shadebench.core.geometry import scene_meshes
+    from shadebench.renderer.glsl import GLSL_BASELINE, GLSL_SPECULAR, GLRenderer
+    from shadebench.renderer.scene_arrays import SceneArrays
+    funcs = [GLSL_BASELINE] + list(GLSL_SPECULAR)
+    out, name = {}, None
+    for sc in scenes:
+        spec = get_scene(sc, quick)
+        gl = GLRenderer(SceneArrays.from_spec(spec, scene_meshes(spec)), threads=1)
+        name = gl.renderer_name
+        for f in funcs:  # compile, warm up
+            gl.draw(f)
+            gl.draw(f)
+        times = {f: [] for f in funcs}
+        for _ in range(repeats):
+            for f in funcs:
+                times[f].append(1e3 * gl.time_draw(f))
+        out[sc] = times
+        gl.release()
+        log(f"[glsl] {sc}: " + ", ".join(f"{f} {np.median(t):.2f}" for f, t in times.items()) + " ms")
+    return out, name
+
+
+_GLSL_CACHE: dict = {}
+
+
+def glsl_specular_benchmark_cached(quick: bool = False):
+    """One :func:`glsl_specular_benchmark` run per process (the claim and the report share it)."""
+    if quick not in _GLSL_CACHE:
+        _GLSL_CACHE[quick] = glsl_specular_benchmark(quick, log=lambda *_: None)
+    return _GLSL_CACHE[quick]
+
+
+def glsl_ratio(times: dict, slow: str, fast: str, baseline: str | None = None) -> dict:
+    """Per scene and round ``t(slow) / t(fast)`` (``baseline`` given: of the times above the
+    diffuse-only frame, i.e. the specular function's own cost); median over all scenes and
+    rounds, IQR, and per-scene medians."""
+    per_scene, allr = {}, []
+    for sc, t in times.items():
+        a, b = np.asarray(t[slow]), np.asarray(t[fast])
+        if baseline is not None:
+            z = np.asarray(t[baseline])
+            a, b = a - z, b - z
+        r = a / b
+        per_scene[sc] = float(np.median(r))
+        allr.extend(r.tolist())
+    allr = np.asarray(allr)
+    return {"median": float(np.median(allr)),
+            "iqr": float(np.percentile(allr, 75) - np.percentile(allr, 25)), "per_scene": per_scene}

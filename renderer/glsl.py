@@ -11,7 +11,7 @@ Numba rasteriser (world positions, vertex normals, materials, lights, the pinhol
 with ``spec`` one of the ``B*`` functions of :mod:`renderer.specular` written in GLSL
 (:data:`GLSL_SPECULAR`, the same formulas and the same coefficient vectors ``c`` from
 ``setup(n)``), or ``pow`` (``b0``: GLSL's ``pow``, which llvmpipe computes as
-``exp2(n log2 x)`` in float32).
+``exp2(n log2 x)`` in float32; ``b0-exp2`` writes that form out).
 
 Projection (clip space, ``w_clip`` = camera depth): ``x_clip = x_c / tan_x``,
 ``y_clip = y_c / tan_y``, ``z_clip = A w + B`` (near plane of the view, far plane past the
@@ -119,6 +119,7 @@ _SPEC_HEAD = "float spec(float x, vec4 c0, vec4 c1) {\n    if (x <= 0.0) return 
 _CUBIC = "    float u = x - 1.0;\n    float cub = 1.0 + u * (c0.x + u * (c0.y + u * c0.z));\n"
 GLSL_SPECULAR = {
     "b0": "    return pow(x, c0.x);",
+    "b0-exp2": "    return exp2(c0.x * log2(x));",
     "b1": "    return x / (c0.x - c0.y * x);",
     "b2": "    return max(x * (c0.x * x + c0.y), 0.0);",
     "b3": "    if (x < c0.w) return 0.0;\n" + _CUBIC + "    return clamp(cub, 0.0, 1.0);",
@@ -134,7 +135,15 @@ GLSL_SPECULAR = {
 }
 
 
+# the diffuse-only baseline of the GLSL specular timings: what a frame costs without the
+# specular function (the compiler drops the unused specular arithmetic)
+GLSL_BASELINE = "none"
+
+
 def fragment_source(spec: str = "b0") -> str:
+    if spec == GLSL_BASELINE:
+        return FRAGMENT_SHADER % {"nm": MAX_MATERIALS, "nl": MAX_LIGHTS,
+                                  "spec": "float spec(float x, vec4 c0, vec4 c1) { return 0.0; }\n"}
     if spec not in GLSL_SPECULAR:
         raise ValueError(f"no GLSL version of specular function {spec!r};"
                          f" known: {', '.join(GLSL_SPECULAR)}")
@@ -219,7 +228,8 @@ class GLRenderer:
                 "mat_ka": [float(k) for k in s.mat_ka],
                 "mat_kd": [tuple(map(float, x)) for x in s.mat_kd],
                 "mat_ks": [float(k) for k in s.mat_ks]}
-            coef = np.stack([FUNCTIONS[spec].setup(n) for n in s.mat_n])
+            key = "b0" if spec in (GLSL_BASELINE, "b0-exp2") else spec
+            coef = np.stack([FUNCTIONS[key].setup(n) for n in s.mat_n])
             arrays["mat_c0"] = [tuple(map(float, c[:4])) for c in coef]
             arrays["mat_c1"] = [tuple(map(float, c[4:8])) for c in coef]
             for k, vals_ in arrays.items():

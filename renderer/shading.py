@@ -124,7 +124,10 @@ def shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, 
     """:func:`shade_point` for ``count`` pixels of material ``m`` at once: interpolated
     positions ``sc[_P*]`` and (not yet unit) normals ``sc[_N*]``, written to ``out`` at the
     flat pixel indices ``pix``. Each stage is a loop over the batch (the branch-free ones
-    compile to SIMD), with the arithmetic of :func:`shade_point` in the same order."""
+    compile to SIMD), with the arithmetic of :func:`shade_point` in the same order. Work a
+    scene has no use for is skipped: the specular function where ``ks = 0`` (its term is
+    exactly 0 then), the distance, its square root and the attenuation for directional
+    lights."""
     C = CHUNK
     ka = mat_ka[m]
     kr, kg, kb = mat_kd[m, 0], mat_kd[m, 1], mat_kd[m, 2]
@@ -167,9 +170,13 @@ def shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, 
             sc[_NDL * C + i] = ndl
             sc[_S * C + i] = s if ndl > F(0.0) else F(0.0)
             sc[_ATT * C + i] = att
-        for i in range(count):  # the specular function where N.L > 0 and s > 0
-            s = sc[_S * C + i]
-            sc[_SPEC * C + i] = ks * spec_fn(s, coef) if s > F(0.0) else F(0.0)
+        if ks == F(0.0):  # no specular term (ks * f = 0 exactly): skip the function
+            for i in range(count):
+                sc[_SPEC * C + i] = F(0.0)
+        else:
+            for i in range(count):  # the specular function where N.L > 0 and s > 0
+                s = sc[_S * C + i]
+                sc[_SPEC * C + i] = ks * spec_fn(s, coef) if s > F(0.0) else F(0.0)
         for i in range(count):  # accumulate where N.L > 0
             ndl, att, spec = sc[_NDL * C + i], sc[_ATT * C + i], sc[_SPEC * C + i]
             lit = ndl > F(0.0)

@@ -195,6 +195,8 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     ch2_md, ch2_html = chapter2.build(img_dir, quick, claim_results, log)
     ch3_md, ch3_html = chapter3.build(img_dir, quick, df, claim_results, log)
     ch6_md, ch6_html = chapter6.build(img_dir, quick, claim_results, log)
+    from shadebench.reports import performance
+    pf_md, pf_html = performance.build(img_dir, quick, claim_results, log)
 
     phong_ok = df[df.method == "phong"]
     wall = time.perf_counter() - t_start
@@ -236,7 +238,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         md += ["## Thesis claims", "", "Each claim's definition and details are in its"
                " chapter's section; `shadebench claim ID` measures one.", "",
                _md_table(claims_tab), ""]
-    md += ch2_md + ch3_md + ch6_md
+    md += ch2_md + ch3_md + ch6_md + pf_md
     md += ["## Images", "", "The image gallery (per scene: the reference, each method and its"
            " error heat map) is written to `gallery/` beside this file and shown in `index.html`;"
            " it is generated locally by `make report` and not committed (its NMSE values are the"
@@ -259,7 +261,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
              "<h3>First call, ms (Numba compile or cache load)</h3>", table_html(first_call, "{:.1f}")]
     if claims_tab is not None:
         body += ["<h2>Thesis claims</h2>", claims_tab.to_html(border=0, classes="t")]
-    body += ch2_html + ch3_html + ch6_html
+    body += ch2_html + ch3_html + ch6_html + pf_html
     body += ["<h2>Images</h2><img src='img/error-scale.png'>"]
     for spec in specs:
         body.append(f"<h3>{spec.name}</h3><div class='row'><figure><img src='gallery/{spec.name}-reference.png'>"

@@ -256,6 +256,21 @@ def claim_b7d(quick=False, log=print):
         measured[key] = round(float(per_scene.median()), 3)
         spread[key] = round(float(per_scene.max() - per_scene.min()), 3)
         flags[key] = per_scene.median() >= 1.65
+    glsl_note = ""
+    try:  # the real shader pipeline: GLSL fragment shaders on Mesa's llvmpipe, one thread
+        from shadebench.evaluation.frame_bench import glsl_ratio, glsl_specular_benchmark_cached
+        times, gl_name = glsl_specular_benchmark_cached(quick)
+        for key, base in (("glsl_frame", None), ("glsl_specular_only", "none")):
+            r = glsl_ratio(times, "b1", "b7", base)
+            measured[key], spread[key] = round(r["median"], 3), round(r["iqr"], 3)
+            flags[key] = r["median"] >= 1.65
+        glsl_note = (f". glsl: {gl_name}, LP_NUM_THREADS=1, frame = clear + draw + glFinish on"
+                     " the chapter-2 scenes, b1 and b7 in the fragment shader (float32);"
+                     " glsl_frame = t(b1)/t(b7) per round; glsl_specular_only = the same of the"
+                     " times above the diffuse-only shader's; median over scenes and rounds,"
+                     " spread = IQR")
+    except Exception as e:  # noqa: BLE001 - the venue is optional; say why it is missing
+        glsl_note = f". glsl venue unavailable ({type(e).__name__}: {e})"
     verdicts = {k: ("holds" if v else "fails") for k, v in flags.items()}
     return ClaimResult(
         measured=measured, spread=spread, unit="time(Schlick) / time(B7)",
@@ -263,9 +278,10 @@ def claim_b7d(quick=False, log=print):
                    " vectorises; kernel_latency: dependent chain a = f(x + eps a); inputs over the"
                    " epicentre at n = 30; spread = IQR of per-round ratios. render: shading pass of"
                    " phong-b1 / phong-b7 (median over the chapter-2 scenes; spread = range over"
-                   " scenes). 'holds' if >= 1.65 (1.7 rounded)",
+                   " scenes). glsl_*: the same functions as GLSL fragment shaders on llvmpipe (see detail)."
+                   " Every timing single-threaded. 'holds' if >= 1.65 (1.7 rounded)",
         verdict=_verdict(flags),
-        detail="per venue: " + ", ".join(f"{k} {v}" for k, v in verdicts.items()))
+        detail="per venue: " + ", ".join(f"{k} {v}" for k, v in verdicts.items()) + glsl_note)
 
 
 @register_claim("C-B8a", thesis="B8 cos^k(eta gamma): max relative error in the epicentre"

@@ -28,5 +28,5 @@ for _key, _fn in FUNCTIONS.items():
         continue
     globals()[f"phong_{_key}"] = register_method(
         f"phong-{_key}", thesis_ids=(_fn.thesis_id, "V0"), family="specular",
-        nmse_bound=NMSE_GUARD,
+        nmse_bound=NMSE_GUARD, needs=("specular",),  # an approximation of x^n needs a ks > 0
         description=f"Phong shading with {_fn.thesis_id}: {_fn.title}")(_make(_key))

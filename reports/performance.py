@@ -1,0 +1,307 @@
+"""Report section "Performance": a whole frame against Mesa's llvmpipe (one thread), frame
+time against thread count for both renderers, the GLSL venue of the chapter-2 speed claims,
+big scenes (raster cost per triangle, the up-front refusal), and the work skipped for what a
+scene does not need.
+
+Every timing is interleaved rounds in one process, median and IQR, ratios per round (the
+machine may be shared: absolute times move with its load, ratios much less). Measurements
+are cached under ``$SHADEBENCH_CACHE/performance`` keyed by the renderer's source and the
+GL driver, so a warm report re-measures this section only when the renderer changed.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+import time
+
+import numpy as np
+
+FRAME_SCENES = ("sphere-med", "sphere-high")
+BIG_SUBDIVISIONS = (5, 6, 7, 8)
+
+
+def _key(quick: bool) -> str:
+    from shadebench.renderer.registry import _renderer_source_hash
+    raw = f"{_renderer_source_hash()}|{quick}|{os.cpu_count()}|v1"
+    return hashlib.sha256(raw.encode()).hexdigest()[:16]
+
+
+def _cached(name: str, quick: bool, make, log):
+    from shadebench.core.cache import cache_dir, read_json, write_json
+    path = cache_dir("performance") / f"{name}-{_key(quick)}.json"
+    rec = read_json(path)
+    if rec is not None:
+        log(f"[report] performance: {name} from cache")
+        return rec
+    rec = make()
+    write_json(path, rec)
+    return rec
+
+
+def frame_comparison(quick: bool, log=print) -> dict:
+    from shadebench.evaluation.frame_bench import frame_benchmark
+    return {s: frame_benchmark(s, threads=1, quick=quick, repeats=15, log=log) for s in FRAME_SCENES}
+
+
+def thread_scaling(quick: bool, log=print) -> list:
+    """Both venues at 1 .. cpu_count threads, each thread count in its own process."""
+    from shadebench.evaluation.frame_bench import frame_benchmark_subprocess
+    rows = []
+    for n in range(1, (os.cpu_count() or 1) + 1):
+        log(f"[report] performance: frame at {n} thread(s)")
+        res = frame_benchmark_subprocess("sphere-high", n, quick=quick, repeats=11)
+        for r in res["rows"]:
+            rows.append({"threads": n, "venue": r["label"], "median_ms": r["median_ms"],
+                         "iqr_ms": r["iqr_ms"], "nmse": r["nmse"]})
+    return rows
+
+
+def big_scenes(quick: bool, log=print) -> dict:
+    """Raster pass of icospheres of growing size; the refusal of one that cannot fit."""
+    from shadebench.core.corpus import get_scene
+    from shadebench.core.geometry import scene_meshes
+    from shadebench.core.memory import SceneTooLarge, check_spec, frame_bytes
+    from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
+    base = get_scene("sphere-high", quick)
+
+    def sphere(s):
+        return dataclasses.replace(base, name=f"icosphere-{s}", objects=(dataclasses.replace(
+            base.objects[0], geometry={"kind": "icosphere", "subdivisions": s}),))
+    rows = []
+    for s in BIG_SUBDIVISIONS[:-1] if quick else BIG_SUBDIVISIONS:
+        spec = sphere(s)
+        t0 = time.perf_counter()
+        scene = SceneArrays.from_spec(spec, scene_meshes(spec))
+        build_s = time.perf_counter() - t0
+        prepare_raster(scene)
+        times = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            r = prepare_raster(scene)
+            times.append(time.perf_counter() - t0)
+        med = float(np.median(times))
+        rows.append({"subdivisions": s, "triangles": len(scene.positions),
+                     "kept after culling": len(r.positions), "mesh + arrays s": round(build_s, 2),
+                     "raster ms": 1e3 * med, "raster IQR ms": 1e3 * float(np.subtract(*np.percentile(times, [75, 25]))),
+                     "ns per triangle": 1e9 * med / len(scene.positions),
+                     "estimated GiB": frame_bytes(len(scene.positions), *spec.resolution) / 2 ** 30})
+        del scene, r
+        from shadebench.core import geometry
+        geometry._MESH_CACHE.pop(spec.hash, None)
+    try:
+        check_spec(sphere(12))
+        refusal = "not refused (this machine has the memory)"
+    except SceneTooLarge as e:
+        refusal = str(e)
+    return {"rows": rows, "refusal": refusal}
+
+
+def skip_savings(quick: bool, repeats: int = 15) -> dict:
+    """Shading-pass time of phong where the scene needs less: ``ks = 0`` (the specular
+    function is skipped) against the same scene with ``ks`` as in the corpus, and a
+    directional light (no distance, square root or attenuation) against the point light;
+    interleaved rounds, ratio per round."""
+    from shadebench.core.corpus import get_scene
+    from shadebench.core.scenes import Light
+    from shadebench.evaluation.runner import prepare, time_interleaved
+    from shadebench.renderer.registry import get_method
+    base = get_scene("sphere-med", quick)
+    ob = base.objects[0]
+    variants = {
+        "corpus (ks 0.5, point light)": base,
+        "ks = 0": dataclasses.replace(base, name="sphere-med-ks0", objects=(dataclasses.replace(
+            ob, material=dataclasses.replace(ob.material, ks=0.0)),)),
+        "directional light": dataclasses.replace(base, name="sphere-med-dir", lights=(
+            Light("directional", (-2.5, -3.0, -3.5), (1.4, 1.4, 1.4)),)),
+    }
+    m = get_method("phong")
+    preps = {k: prepare(v) for k, v in variants.items()}
+    times = {k: [] for k in variants}
+    for k, p in preps.items():  # warm-up
+        time_interleaved([m], p, 1)
+    for _ in range(repeats):
+        for k, p in preps.items():
+            times[k].append(time_interleaved([m], p, 1)[m.label]["times"][0])
+    base_t = np.asarray(times["corpus (ks 0.5, point light)"])
+    rows = []
+    for k, t in times.items():
+        r = np.asarray(t) / base_t
+        rows.append({"scene": k, "phong shading ms": float(np.median(t)),
+                     "IQR ms": float(np.percentile(t, 75) - np.percentile(t, 25)),
+                     "time / corpus": float(np.median(r)),
+                     "ratio IQR": float(np.percentile(r, 75) - np.percentile(r, 25))})
+    return {"rows": rows}
+
+
+def skipped_pairs(quick: bool) -> list:
+    from shadebench.core.corpus import get_scene, scene_names
+    from shadebench.renderer.registry import methods
+    rows = []
+    for name in scene_names():
+        spec = get_scene(name, quick)
+        for m in methods().values():
+            why = m.applicable(spec)
+            if why:
+                rows.append({"scene": name, "method": m.name, "reason": why})
+    return rows
+
+
+def _table(rows, cols, fmts=None):
+    fmts = fmts or {}
+    head = "| " + " | ".join(cols) + " |"
+    out = [head, "|" + "---|" * len(cols)]
+    for r in rows:
+        cells = []
+        for c in cols:
+            v = r.get(c, "")
+            f = fmts.get(c)
+            cells.append(format(v, f) if f and isinstance(v, (int, float)) else str(v))
+        out.append("| " + " | ".join(cells) + " |")
+    return out
+
+
+def _html(md_lines):
+    import html
+    out, in_table = [], False
+    for line in md_lines:
+        if line.startswith("|"):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            if set(line) <= {"|", "-"}:
+                continue
+            if not in_table:
+                out.append("<table class='t'>")
+                in_table = True
+                out.append("<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in cells) + "</tr>")
+            else:
+                out.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>")
+            continue
+        if in_table:
+            out.append("</table>")
+            in_table = False
+        if line.startswith("## "):
+            out.append(f"<h2>{html.escape(line[3:])}</h2>")
+        elif line.startswith("### "):
+            out.append(f"<h3>{html.escape(line[4:])}</h3>")
+        elif line.startswith("!["):
+            src = line[line.index("(") + 1:-1]
+            out.append(f"<img src='{html.escape(src)}'>")
+        elif line:
+            out.append(f"<p>{html.escape(line)}</p>")
+    if in_table:
+        out.append("</table>")
+    return out
+
+
+def build(img_dir, quick: bool, claim_results: dict, log=print):
+    log("[report] performance: frame vs llvmpipe, threads, GLSL venue, big scenes, skips")
+    from shadebench.renderer.glsl import GLUnavailable
+    md = ["## Performance", "",
+          "Timings on this machine, which may be shared with other work: interleaved rounds in"
+          " one process, median and IQR; ratios are per round (robust to the load, unlike the"
+          " absolute times). Every thesis-claim timing elsewhere in this report is"
+          " single-threaded; only the thread-scaling table below uses more threads.", ""]
+    try:
+        frames = _cached("frames", quick, lambda: frame_comparison(quick, log), log)
+        scaling = _cached("threads", quick, lambda: thread_scaling(quick, log), log)
+        from shadebench.evaluation.frame_bench import glsl_specular_benchmark_cached
+        glsl_times, gl_name = _cached("glsl", quick, lambda: list(glsl_specular_benchmark_cached(quick)), log)
+        gl_ok = True
+    except (GLUnavailable, RuntimeError) as e:
+        md += [f"The llvmpipe venue is unavailable here ({e}); its tables are omitted.", ""]
+        gl_ok = False
+    if gl_ok:
+        any_frame = next(iter(frames.values()))
+        md += ["### A frame: shadebench against Mesa's llvmpipe, one thread", "",
+               f"shadebench frame = raster pass + `phong` shading pass into a new frame;"
+               f" llvmpipe ({any_frame['gl_renderer']}, `LP_NUM_THREADS=1`) frame = clear +"
+               " draw (GLSL vertex + fragment shaders of the same local model, float32,"
+               " indexed mesh) + glFinish, readback not included. `phong` keeps the exact"
+               " `pow` (libm); GLSL's `pow` is llvmpipe's float32 exp2(n log2 x). Ratio <= 1:"
+               " shadebench at least as fast. NMSE against the Mitsuba reference shows that"
+               " both render the same image.", ""]
+        rows = []
+        for sc, res in frames.items():
+            for r in res["rows"]:
+                ratio = res["ratios"].get(r["label"])
+                rows.append({"scene": sc, "venue": r["label"], "median ms": r["median_ms"],
+                             "IQR ms": r["iqr_ms"], "raster ms": r.get("raster_median_ms", ""),
+                             "ratio to llvmpipe": ratio["median"] if ratio else "",
+                             "ratio IQR": ratio["iqr"] if ratio else "", "NMSE": r["nmse"],
+                             "mismatch px": r["coverage_mismatch"]})
+        md += _table(rows, list(rows[0]), {"median ms": ".2f", "IQR ms": ".2f", "raster ms": ".2f",
+                                           "ratio to llvmpipe": ".3f", "ratio IQR": ".3f",
+                                           "NMSE": ".2e"}) + [""]
+        md += ["### Frame time against thread count (sphere-high)", "",
+               "Each thread count in its own process (llvmpipe reads `LP_NUM_THREADS` once);"
+               " shadebench's raster pass in bands of rows, its shading pass in runs of"
+               " triangles (the same image at every count).", ""]
+        md += _table(scaling, ["threads", "venue", "median_ms", "iqr_ms", "nmse"],
+                     {"median_ms": ".2f", "iqr_ms": ".2f", "nmse": ".2e"}) + [""]
+        _scaling_plot(scaling, img_dir / "perf-threads.png")
+        md += ["![frame time vs threads](img/perf-threads.png)", ""]
+        from shadebench.evaluation.frame_bench import glsl_ratio
+        md += ["### The chapter-2 speed claims in GLSL (llvmpipe, one thread)", "",
+               f"{gl_name}: each B* function in the fragment shader; median frame ms over the"
+               " chapter-2 scenes' rounds; `none` is the diffuse-only shader (the frame"
+               " without a specular function); `b0-exp2` writes pow as exp2(n log2 x).", ""]
+        funcs = list(next(iter(glsl_times.values())))
+        grows = []
+        for f in funcs:
+            row = {"function": f}
+            for sc, t in glsl_times.items():
+                row[sc] = float(np.median(t[f]))
+            if f != "none":
+                rf = glsl_ratio(glsl_times, f, "b7")
+                row["t / t(b7), frame"] = rf["median"]
+                row["IQR"] = rf["iqr"]
+            grows.append(row)
+        md += _table(grows, list(grows[1]), {k: ".2f" for k in list(grows[1])[1:]}) + [""]
+        b7d = claim_results.get("C-B7d")
+        if b7d is not None:
+            md += [f"C-B7d (Schlick / B7): {b7d.measured} (spread {b7d.spread}); verdict"
+                   f" {b7d.verdict}.", ""]
+    big = _cached("big", quick, lambda: big_scenes(quick, log), log)
+    md += ["### Big scenes", "",
+           "Icospheres at the report's resolution: the raster pass (projection, culling,"
+           " spans, z-buffer; one thread) per input triangle. A scene whose estimated memory"
+           " exceeds half the available memory is refused before any mesh is built:", "",
+           f"`shadebench: error: {big['refusal']}`", ""]
+    md += _table(big["rows"], list(big["rows"][0]),
+                 {"raster ms": ".1f", "raster IQR ms": ".1f", "ns per triangle": ".0f",
+                  "estimated GiB": ".2f"}) + [""]
+    skips = skipped_pairs(quick)
+    md += ["### Work skipped for what a scene does not need", "",
+           "Methods declare what a scene must provide (`needs`); pairs without it are not run"
+           " and are listed here."]
+    if skips:
+        md += [""] + _table(skips, ["scene", "method", "reason"]) + [""]
+    else:
+        md += [" None in this corpus: every scene provides what every method needs (the"
+               " `phong-b*` methods need a specular term, which every corpus scene has).", ""]
+    sv = _cached("skips", quick, lambda: skip_savings(quick), log)
+    md += ["Inside the kernels: the specular function is skipped where `ks = 0`, the distance,"
+           " its square root and the attenuation for directional lights (sphere-med, `phong`"
+           " shading pass, interleaved):", ""]
+    md += _table(sv["rows"], list(sv["rows"][0]), {"phong shading ms": ".2f", "IQR ms": ".2f",
+                                                   "time / corpus": ".3f", "ratio IQR": ".3f"}) + [""]
+    return md, _html(md)
+
+
+def _scaling_plot(rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5, 3.2))
+    for venue in sorted({r["venue"] for r in rows}):
+        sel = sorted((r for r in rows if r["venue"] == venue), key=lambda r: r["threads"])
+        ax.errorbar([r["threads"] for r in sel], [r["median_ms"] for r in sel],
+                    yerr=[r["iqr_ms"] / 2 for r in sel], marker="o", capsize=3, label=venue)
+    ax.set_xlabel("threads")
+    ax.set_ylabel("frame ms (sphere-high)")
+    ax.set_xticks(sorted({r["threads"] for r in rows}))
+    ax.legend(fontsize=7)
+    ax.grid(lw=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
