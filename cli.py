@@ -211,6 +211,64 @@ def cmd_bench(args):
     return 0
 
 
+def _list_values(items, what, cast=json.loads) -> dict:
+    out = {}
+    for item in items or []:
+        key, sep, values = item.partition("=")
+        if not sep or not key or not values:
+            raise UsageError(f"{what} {item!r}: expected KEY=V1,V2,...")
+        vals = []
+        for v in values.split(","):
+            low = v.lower()
+            if low in ("true", "false"):
+                vals.append(low == "true")
+                continue
+            try:
+                vals.append(cast(v))
+            except ValueError:
+                vals.append(v)
+        out[key] = vals
+    return out
+
+
+def _numbers(text, what, cast):
+    if not text:
+        return None
+    try:
+        vals = [cast(v) for v in text.split(",")]
+    except ValueError:
+        raise UsageError(f"{what} {text!r}: expected comma-separated numbers") from None
+    if any(v <= 0 for v in vals):
+        raise UsageError(f"{what} {text!r}: values must be positive")
+    return vals
+
+
+def cmd_sweep(args):
+    from shadebench.evaluation.runner import default_repeats
+    from shadebench.evaluation.sweep import grid, run_sweep, speedups
+    tasks = grid(args.methods, _specs(args.scene, args.quick),
+                 _list_values(args.param, "--param"),
+                 _numbers(args.exponent, "--exponent", float),
+                 _numbers(args.resolution, "--resolution", int),
+                 repeats=args.repeats or default_repeats(args.quick))
+    try:
+        records = run_sweep(tasks, scheduler=args.scheduler, workers=args.workers, log=_log)
+    except RuntimeError as e:
+        raise UsageError(str(e)) from None
+    ups = speedups(records, args.methods[0])
+    if args.json:
+        print(json.dumps(_jsonable({"records": records, "speedups": ups,
+                                    "speedups_against": args.methods[0]}), indent=1))
+        return 0
+    import pandas as pd
+    cols = ["task", "method", "nmse", "coverage_mismatch", "time_ms", "time_ms_spread", "host", "cached"]
+    print(pd.DataFrame(records)[cols].to_string(index=False))
+    if ups:
+        print(f"\nspeed-up against {args.methods[0]} (same host, run and task only):")
+        print(pd.DataFrame(ups).to_string(index=False))
+    return 0
+
+
 def _peak_memory() -> str:
     """Peak resident memory of this process and of its (waited-for) children."""
     import resource
@@ -307,6 +365,23 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true")
     common(sp)
     sp.set_defaults(func=cmd_bench)
+
+    sp = sub.add_parser("sweep", help="evaluate a grid of methods x scenes x parameters on Dask",
+                        description="Every grid point (scene, exponent, resolution, method"
+                        " parameters) is one task, all METHODs timed interleaved on one worker;"
+                        " records go to the results cache, each naming the host that timed it;"
+                        " speed-ups only within one host, run and task.")
+    sp.add_argument("methods", nargs="+", metavar="METHOD")
+    sp.add_argument("--scene", action="append", help="scene name or .json (repeatable; default: the corpus)")
+    sp.add_argument("--param", action="append", metavar="KEY=V1,V2", help="method parameter values (grid)")
+    sp.add_argument("--exponent", metavar="N1,N2", help="replace every material's exponent n (grid)")
+    sp.add_argument("--resolution", metavar="R1,R2", help="square resolutions (grid)")
+    sp.add_argument("--repeats", type=int, default=None, help="timed repeats (default 9, --quick 5)")
+    sp.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (default: a LocalCluster)")
+    sp.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
+    sp.add_argument("--json", action="store_true")
+    common(sp)
+    sp.set_defaults(func=cmd_sweep)
 
     sp = sub.add_parser("claim", help="measure one thesis claim")
     sp.add_argument("id")

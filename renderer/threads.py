@@ -11,9 +11,15 @@ _THREADS = 1
 
 
 def set_render_threads(n: int) -> int:
-    """Use ``n`` threads (clamped to Numba's pool); returns the number set."""
+    """Use ``n`` threads (clamped to Numba's pool); returns the number set. Numba's
+    ``workqueue`` threading layer unless ``$NUMBA_THREADING_LAYER`` names one: on a machine
+    shared with other work, OpenMP's spinning barriers measured 5-40x slower frames at 2
+    threads than at 1, ``workqueue`` faster ones."""
+    import os
     import numba
     global _THREADS
+    if "NUMBA_THREADING_LAYER" not in os.environ:
+        numba.config.THREADING_LAYER = "workqueue"
     n = max(1, min(int(n), numba.config.NUMBA_NUM_THREADS))
     numba.set_num_threads(n)
     _THREADS = n

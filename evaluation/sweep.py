@@ -1,0 +1,162 @@
+"""Sweeps: a grid of (scene, scene parameters, method parameters) x methods evaluated on
+``dask.distributed`` (a ``LocalCluster`` by default, or the scheduler at an address).
+
+One task is one grid point: a scene (with its exponent ``n`` or resolution replaced, when
+the grid names them) and one assignment of method parameters, with every method of the
+sweep. A worker runs :func:`evaluation.runner.score` on it, so the methods of a task are
+timed interleaved in one process, and the records are the runner's records, in its cache
+(``$SHADEBENCH_CACHE/results``, keyed as always by method fingerprint, scene hash,
+reference and repeats) — on a cluster whose workers do not share that directory the client
+writes each returned record and image into its own cache too. Each record computed by a
+sweep names the ``host`` (and worker address) that timed it and the sweep's ``run`` id;
+:func:`speedups` divides times only between records of the same host, run and task
+(records from the cache keep the host and run that measured them).
+"""
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import socket
+import uuid
+
+import numpy as np
+
+
+@dataclasses.dataclass(frozen=True)
+class Task:
+    scene: object          # SceneSpec
+    methods: tuple         # method names
+    params: tuple          # ((key, value), ...) method parameters
+    repeats: int
+    run: str
+    label: str
+
+
+def _scene_variant(spec, exponent=None, resolution=None):
+    name = spec.name
+    if exponent is not None:
+        objs = tuple(dataclasses.replace(o, material=dataclasses.replace(o.material, n=float(exponent)))
+                     for o in spec.objects)
+        spec = dataclasses.replace(spec, objects=objs)
+        name += f"@n={exponent:g}"
+    if resolution is not None:
+        spec = spec.with_resolution(int(resolution))
+        name += f"@{int(resolution)}px"
+    return dataclasses.replace(spec, name=name)
+
+
+def grid(methods, scenes, params: dict | None = None, exponents=None, resolutions=None,
+         repeats: int = 5, run: str | None = None) -> list[Task]:
+    """Tasks of the cartesian product scenes x exponents x resolutions x method params."""
+    from shadebench.renderer.registry import get_method
+    run = run or uuid.uuid4().hex[:12]
+    for m in methods:  # unknown methods / parameters fail here, before any cluster starts
+        info = get_method(m)
+        if params:
+            info.with_params(**{k: v[0] for k, v in params.items()})
+    keys = sorted(params or {})
+    combos = list(itertools.product(*[params[k] for k in keys])) if keys else [()]
+    tasks = []
+    for spec in scenes:
+        for n in (exponents or [None]):
+            for res in (resolutions or [None]):
+                variant = _scene_variant(spec, n, res)
+                for values in combos:
+                    p = tuple(zip(keys, values))
+                    label = variant.name + ("[" + ",".join(f"{k}={v}" for k, v in p) + "]" if p else "")
+                    tasks.append(Task(variant, tuple(methods), p, int(repeats), run, label))
+    return tasks
+
+
+def run_task(task: Task) -> list[dict]:
+    """On a worker: score the task's methods on its scene; records plus their images."""
+    from shadebench.core.cache import cache_dir, write_json
+    from shadebench.evaluation.runner import _record_key, score
+    from shadebench.references.render import render_reference
+    from shadebench.renderer.registry import get_method
+    try:
+        from distributed import get_worker
+        worker = get_worker().address
+    except (ImportError, ValueError):
+        worker = "local"
+    host = socket.gethostname()
+    methods = [get_method(m).with_params(**dict(task.params)) for m in task.methods]
+    recs = score(methods, [task.scene], repeats=task.repeats, keep_images=True, log=lambda *_: None)
+    ref = render_reference(task.scene, log=lambda *_: None)
+    out = []
+    for m, rec in zip([m for m in methods if m.applicable(task.scene) is None], recs):
+        key = _record_key(m, task.scene, ref, task.repeats)
+        img = rec.pop("image")
+        cached = rec.pop("cached")
+        if not cached or "host" not in rec:
+            rec.update({"host": host, "worker": worker, "run": task.run} if not cached else
+                       {"host": rec.get("host", "unknown"), "run": rec.get("run", "unknown")})
+            write_json(cache_dir("results") / f"{key}.json", rec)
+        out.append({**rec, "task": task.label, "record_key": key, "cached": cached,
+                    "image": img.astype(np.float32)})
+    return out
+
+
+def _store_locally(rec: dict) -> None:
+    """The client's cache gets every record (a no-op when workers share it)."""
+    from shadebench.core.cache import cache_dir, read_json, write_json
+    from shadebench.core.image_io import write_exr
+    path = cache_dir("results") / f"{rec['record_key']}.json"
+    img_path = path.with_suffix(".exr")
+    if not img_path.exists():
+        write_exr(img_path, rec["image"])
+    if read_json(path) is None:
+        write_json(path, {k: v for k, v in rec.items()
+                          if k not in ("image", "task", "record_key", "cached")})
+
+
+def run_sweep(tasks: list[Task], scheduler: str | None = None, workers: int = 2,
+              threads_per_worker: int = 1, log=print) -> list[dict]:
+    """Evaluate ``tasks`` on a dask.distributed cluster; records in task order."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError as e:
+        raise RuntimeError(f"dask.distributed is not installed ({e}); pip install shadebench[sweep]") from None
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker,
+                               processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        log(f"[sweep] {len(tasks)} tasks on {scheduler or f'a LocalCluster of {workers} workers'}")
+        futures = client.map(run_task, tasks, pure=False)
+        records = []
+        for task, fut in zip(tasks, futures):
+            recs = fut.result()
+            for rec in recs:
+                _store_locally(rec)
+                rec.pop("image")
+                log(f"[sweep] {task.label}: {rec['method']} nmse={rec['nmse']:.3e}"
+                    f" {rec['time_ms']:.2f} ms on {rec.get('host')}{' (cached)' if rec['cached'] else ''}")
+            records.extend(recs)
+        return records
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def speedups(records: list[dict], baseline: str) -> list[dict]:
+    """``time(baseline) / time(method)`` for every record that shares host, run and task
+    with a record of the ``baseline`` method; never across hosts or runs."""
+    groups: dict = {}
+    for r in records:
+        groups.setdefault((r.get("host"), r.get("run"), r["task"]), []).append(r)
+    rows = []
+    for (host, run, task), recs in groups.items():
+        base = [r for r in recs if r["method_name"] == baseline]
+        if not base:
+            continue
+        for r in recs:
+            if r is base[0]:
+                continue
+            rows.append({"task": task, "method": r["method"], "host": host, "run": run,
+                         "speedup": base[0]["time_ms"] / r["time_ms"]})
+    return rows

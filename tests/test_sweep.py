@@ -1,0 +1,40 @@
+"""shadebench sweep on a 2-worker dask LocalCluster: records in the runner's cache and
+format, each naming the host that timed it; speed-ups only within one host, run and task."""
+import pytest
+
+pytest.importorskip("distributed")
+
+
+def test_small_sweep_on_a_two_worker_local_cluster(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
+    from shadebench.core.cache import cache_dir, read_json
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.sweep import grid, run_sweep, speedups
+    tasks = grid(["phong", "phong-b7"], [get_scene("sphere-low", quick=True)],
+                 exponents=[5.0, 30.0], repeats=2)
+    assert [t.label for t in tasks] == ["sphere-low@n=5", "sphere-low@n=30"]
+    records = run_sweep(tasks, workers=2, log=lambda *_: None)
+    assert len(records) == 4
+    for rec in records:
+        assert rec["host"] and rec["run"] == tasks[0].run and not rec["cached"]
+        assert rec["nmse"] >= 0 and rec["time_ms"] > 0 and rec["coverage_mismatch"] == 0
+        stored = read_json(cache_dir("results") / f"{rec['record_key']}.json")
+        assert stored["host"] == rec["host"] and stored["nmse"] == rec["nmse"]
+        assert (cache_dir("results") / f"{rec['record_key']}.exr").exists()
+    phong = {r["task"]: r for r in records if r["method"] == "phong"}
+    assert phong["sphere-low@n=5"]["nmse"] < 1e-10 and phong["sphere-low@n=30"]["nmse"] < 1e-10
+    b7 = {r["task"]: r for r in records if r["method"] == "phong-b7"}
+    assert b7["sphere-low@n=5"]["nmse"] > 1e-6  # the approximation's own error shows
+    ups = speedups(records, "phong")
+    assert len(ups) == 2 and all(u["speedup"] > 0 for u in ups)
+    # a record from another host is never compared
+    moved = [dict(r, host="elsewhere") if r["method"] == "phong-b7" else r for r in records]
+    assert speedups(moved, "phong") == []
+
+
+def test_sweep_rejects_unknown_parameters_before_starting_a_cluster():
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.sweep import grid
+    from shadebench.renderer.registry import RegistryError
+    with pytest.raises(RegistryError):
+        grid(["phong"], [get_scene("sphere-low", quick=True)], params={"nope": [1, 2]})
