@@ -191,9 +191,23 @@ _GLSL_CACHE: dict = {}
 
 
 def glsl_specular_benchmark_cached(quick: bool = False):
-    """One :func:`glsl_specular_benchmark` run per process (the claim and the report share it)."""
+    """:func:`glsl_specular_benchmark` once per renderer source: memoised in the process
+    (the claim and the report share it) and on disk under ``$SHADEBENCH_CACHE/performance``
+    keyed by the renderer's source hash, the host and the CPU count, so a warm report does
+    not re-measure it."""
     if quick not in _GLSL_CACHE:
-        _GLSL_CACHE[quick] = glsl_specular_benchmark(quick, log=lambda *_: None)
+        import hashlib
+        from shadebench.core.cache import cache_dir, read_json, write_json
+        from shadebench.renderer.registry import _renderer_source_hash
+        raw = f"{_renderer_source_hash()}|{quick}|{platform.node()}|{os.cpu_count()}|glsl-v1"
+        path = cache_dir("performance") / f"glsl-claim-{hashlib.sha256(raw.encode()).hexdigest()[:16]}.json"
+        rec = read_json(path)
+        if rec is None:
+            times, name = glsl_specular_benchmark(quick, repeats=5 if quick else 9,
+                                                  log=lambda *_: None)
+            rec = {"times": times, "gl_renderer": name, "host": platform.node()}
+            write_json(path, rec)
+        _GLSL_CACHE[quick] = (rec["times"], rec["gl_renderer"])
     return _GLSL_CACHE[quick]
 
 

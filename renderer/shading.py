@@ -13,7 +13,10 @@ of :mod:`renderer.specular` with the material's coefficients ``c`` (default ``B0
 Kernels (every one shades only the pixels whose visible triangle it is walking):
 
 - ``phong_kernel``: per pixel the interpolated normal, normalised (sqrt + division): thesis
-  "classic" / ``V0``.
+  "classic" / ``V0``; pixels are gathered into batches of ``CHUNK`` and shaded stage by
+  stage (:func:`shade_batch`, SIMD where LLVM vectorises), with exactly the arithmetic of
+  the pixel-at-a-time ``phong_kernel_scalar`` (the same image bit for bit);
+  ``phong_kernel_parallel`` runs it on several threads.
 - ``gouraud_kernel``: the model at the vertices; along a span the constant per-triangle
   increments of ``I`` (screen-linear) or of ``I/w`` and ``1/w`` (perspective-correct):
   ``C-G1``.

@@ -41,7 +41,8 @@ def _cached(name: str, quick: bool, make, log):
 
 def frame_comparison(quick: bool, log=print) -> dict:
     from shadebench.evaluation.frame_bench import frame_benchmark
-    return {s: frame_benchmark(s, threads=1, quick=quick, repeats=15, log=log) for s in FRAME_SCENES}
+    return {s: frame_benchmark(s, threads=1, quick=quick, repeats=7 if quick else 15, log=log)
+            for s in FRAME_SCENES}
 
 
 def thread_scaling(quick: bool, log=print) -> list:
@@ -69,7 +70,7 @@ def big_scenes(quick: bool, log=print) -> dict:
         return dataclasses.replace(base, name=f"icosphere-{s}", objects=(dataclasses.replace(
             base.objects[0], geometry={"kind": "icosphere", "subdivisions": s}),))
     rows = []
-    for s in BIG_SUBDIVISIONS[:-1] if quick else BIG_SUBDIVISIONS:
+    for s in BIG_SUBDIVISIONS[:2] if quick else BIG_SUBDIVISIONS:
         spec = sphere(s)
         t0 = time.perf_counter()
         scene = SceneArrays.from_spec(spec, scene_meshes(spec))
@@ -97,7 +98,7 @@ def big_scenes(quick: bool, log=print) -> dict:
     return {"rows": rows, "refusal": refusal}
 
 
-def skip_savings(quick: bool, repeats: int = 15) -> dict:
+def skip_savings(quick: bool, repeats: int = 11) -> dict:
     """Shading-pass time of phong where the scene needs less: ``ks = 0`` (the specular
     function is skipped) against the same scene with ``ks`` as in the corpus, and a
     directional light (no distance, square root or attenuation) against the point light;
@@ -203,9 +204,10 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
           " single-threaded; only the thread-scaling table below uses more threads.", ""]
     try:
         frames = _cached("frames", quick, lambda: frame_comparison(quick, log), log)
-        scaling = _cached("threads", quick, lambda: thread_scaling(quick, log), log)
+        # a process per thread count: the full report only (the quick one stays quick)
+        scaling = None if quick else _cached("threads", quick, lambda: thread_scaling(quick, log), log)
         from shadebench.evaluation.frame_bench import glsl_specular_benchmark_cached
-        glsl_times, gl_name = _cached("glsl", quick, lambda: list(glsl_specular_benchmark_cached(quick)), log)
+        glsl_times, gl_name = glsl_specular_benchmark_cached(quick)  # cached on disk itself
         gl_ok = True
     except (GLUnavailable, RuntimeError) as e:
         md += [f"The llvmpipe venue is unavailable here ({e}); its tables are omitted.", ""]
@@ -221,7 +223,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                " shadebench at least as fast. NMSE against the Mitsuba reference shows that"
                " both render the same image.", ""]
         rows = []
-        for sc, res in frames.items():
+        for sc in FRAME_SCENES:
+            res = frames[sc]
             for r in res["rows"]:
                 ratio = res["ratios"].get(r["label"])
                 rows.append({"scene": sc, "venue": r["label"], "median ms": r["median_ms"],
@@ -236,21 +239,27 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                "Each thread count in its own process (llvmpipe reads `LP_NUM_THREADS` once);"
                " shadebench's raster pass in bands of rows, its shading pass in runs of"
                " triangles (the same image at every count).", ""]
-        md += _table(scaling, ["threads", "venue", "median_ms", "iqr_ms", "nmse"],
-                     {"median_ms": ".2f", "iqr_ms": ".2f", "nmse": ".2e"}) + [""]
-        _scaling_plot(scaling, img_dir / "perf-threads.png")
-        md += ["![frame time vs threads](img/perf-threads.png)", ""]
+        if scaling:
+            md += _table(scaling, ["threads", "venue", "median_ms", "iqr_ms", "nmse"],
+                         {"median_ms": ".2f", "iqr_ms": ".2f", "nmse": ".2e"}) + [""]
+            _scaling_plot(scaling, img_dir / "perf-threads.png")
+            md += ["![frame time vs threads](img/perf-threads.png)", ""]
+        else:
+            md += ["(measured in the full report only: `shadebench report`, or `shadebench"
+                   " bench frame --threads N`)", ""]
         from shadebench.evaluation.frame_bench import glsl_ratio
         md += ["### The chapter-2 speed claims in GLSL (llvmpipe, one thread)", "",
                f"{gl_name}: each B* function in the fragment shader; median frame ms over the"
                " chapter-2 scenes' rounds; `none` is the diffuse-only shader (the frame"
                " without a specular function); `b0-exp2` writes pow as exp2(n log2 x).", ""]
-        funcs = list(next(iter(glsl_times.values())))
+        from shadebench.evaluation.frame_bench import GLSL_SCENES
+        from shadebench.renderer.glsl import GLSL_BASELINE, GLSL_SPECULAR
+        funcs = [GLSL_BASELINE] + list(GLSL_SPECULAR)
         grows = []
         for f in funcs:
             row = {"function": f}
-            for sc, t in glsl_times.items():
-                row[sc] = float(np.median(t[f]))
+            for sc in GLSL_SCENES:
+                row[sc] = float(np.median(glsl_times[sc][f]))
             if f != "none":
                 rf = glsl_ratio(glsl_times, f, "b7")
                 row["t / t(b7), frame"] = rf["median"]

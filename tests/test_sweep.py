@@ -5,12 +5,12 @@ import pytest
 pytest.importorskip("distributed")
 
 
-def test_small_sweep_on_a_two_worker_local_cluster(tmp_path, monkeypatch):
-    monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
+def test_small_sweep_on_a_two_worker_local_cluster():
     from shadebench.core.cache import cache_dir, read_json
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.sweep import grid, run_sweep, speedups
-    tasks = grid(["phong", "phong-b7"], [get_scene("sphere-low", quick=True)],
+    # phong and gouraud: kernels of renderer/shading.py, compiled once into Numba's cache
+    tasks = grid(["phong", "gouraud"], [get_scene("sphere-low", quick=True)],
                  exponents=[5.0, 30.0], repeats=2)
     assert [t.label for t in tasks] == ["sphere-low@n=5", "sphere-low@n=30"]
     records = run_sweep(tasks, workers=2, log=lambda *_: None)
@@ -23,12 +23,12 @@ def test_small_sweep_on_a_two_worker_local_cluster(tmp_path, monkeypatch):
         assert (cache_dir("results") / f"{rec['record_key']}.exr").exists()
     phong = {r["task"]: r for r in records if r["method"] == "phong"}
     assert phong["sphere-low@n=5"]["nmse"] < 1e-10 and phong["sphere-low@n=30"]["nmse"] < 1e-10
-    b7 = {r["task"]: r for r in records if r["method"] == "phong-b7"}
-    assert b7["sphere-low@n=5"]["nmse"] > 1e-6  # the approximation's own error shows
+    gouraud = {r["task"]: r for r in records if r["method"] == "gouraud"}
+    assert gouraud["sphere-low@n=30"]["nmse"] > 1e-4  # 80 triangles: Gouraud's error shows
     ups = speedups(records, "phong")
     assert len(ups) == 2 and all(u["speedup"] > 0 for u in ups)
     # a record from another host is never compared
-    moved = [dict(r, host="elsewhere") if r["method"] == "phong-b7" else r for r in records]
+    moved = [dict(r, host="elsewhere") if r["method"] == "gouraud" else r for r in records]
     assert speedups(moved, "phong") == []
 
 
