@@ -63,12 +63,10 @@ def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, quick: 
                     repeats: int = 15, gl_specs: tuple = ("b0",), log=print) -> dict:
     """Frame times of shadebench (phong, float64 and float32) and llvmpipe (GLSL, each
     specular function of ``gl_specs``) on one scene, interleaved; images scored."""
-    import numba
     from shadebench.core.corpus import get_scene
     from shadebench.core.geometry import scene_meshes
     from shadebench.references.render import render_reference
     from shadebench.renderer.glsl import GLRenderer
-    from shadebench.renderer.registry import get_method
     from shadebench.renderer.scene_arrays import SceneArrays
     from shadebench.renderer.threads import set_render_threads
     spec = get_scene(scene_name, quick)
