@@ -24,6 +24,7 @@ from shadebench.core.scenes import SceneError
 
 BYTES_PER_TRIANGLE = 800
 BYTES_PER_PIXEL = 48
+SMALL_FRAME = 256 * 2 ** 20  # below this only $SHADEBENCH_MAX_FRAME_GB is checked
 
 
 class SceneTooLarge(SceneError):
@@ -81,6 +82,9 @@ def memory_budget() -> int:
 def check_fits(triangles: int, width: int, height: int, what: str) -> int:
     """The estimate in bytes; :class:`SceneTooLarge` if it exceeds :func:`memory_budget`."""
     need = frame_bytes(triangles, width, height)
+    if need <= SMALL_FRAME and "SHADEBENCH_MAX_FRAME_GB" not in os.environ:
+        # surely fits: skip reading /proc/meminfo on every frame
+        return need
     budget = memory_budget()
     if need > budget:
         raise SceneTooLarge(

@@ -31,7 +31,7 @@ import numpy as np
 
 from shadebench.renderer.specular import F, b0_pow as spec_fn  # codegen: specular
 
-CHUNK = 256  # pixels of a span staged at a time (phong_kernel)
+CHUNK = 256  # pixels per batch of the Phong kernel (shade_batch)
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -113,12 +113,24 @@ _ROWS = 16
 @numba.njit(cache=True, error_model="numpy")
 def interpolate_batch(sc, lo, hi, t, w0, w1, w2, pos, nrm):
     """Batch entries ``lo .. hi - 1`` (pixels of triangle ``t``): the perspective-correct
-    weights from the screen-linear ones, then position and normal (:func:`interpolate3`)."""
+    weights from the screen-linear ones, then position and normal (the sums of
+    :func:`interpolate3`, in its order). The vertex attributes are read into scalars
+    first, so that the loop touches only the batch and compiles to SIMD."""
     C = CHUNK
+    p00, p01, p02 = pos[t, 0, 0], pos[t, 0, 1], pos[t, 0, 2]
+    p10, p11, p12 = pos[t, 1, 0], pos[t, 1, 1], pos[t, 1, 2]
+    p20, p21, p22 = pos[t, 2, 0], pos[t, 2, 1], pos[t, 2, 2]
+    n00, n01, n02 = nrm[t, 0, 0], nrm[t, 0, 1], nrm[t, 0, 2]
+    n10, n11, n12 = nrm[t, 1, 0], nrm[t, 1, 1], nrm[t, 1, 2]
+    n20, n21, n22 = nrm[t, 2, 0], nrm[t, 2, 1], nrm[t, 2, 2]
     for i in range(lo, hi):
         b0, b1, b2 = perspective_weights(sc[_L0 * C + i], sc[_L1 * C + i], sc[_L2 * C + i], w0, w1, w2)
-        sc[_PX * C + i], sc[_PY * C + i], sc[_PZ * C + i] = interpolate3(pos, t, b0, b1, b2)
-        sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i] = interpolate3(nrm, t, b0, b1, b2)
+        sc[_PX * C + i] = b0 * p00 + b1 * p10 + b2 * p20
+        sc[_PY * C + i] = b0 * p01 + b1 * p11 + b2 * p21
+        sc[_PZ * C + i] = b0 * p02 + b1 * p12 + b2 * p22
+        sc[_NX * C + i] = b0 * n00 + b1 * n10 + b2 * n20
+        sc[_NY * C + i] = b0 * n01 + b1 * n11 + b2 * n21
+        sc[_NZ * C + i] = b0 * n02 + b1 * n12 + b2 * n22
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -239,7 +251,8 @@ def phong_tris(t_lo, t_hi, ids, planes, inv_w, pos, nrm, tri_mat, span_start, sp
                 l0 += a0
                 l1 += a1
                 l2 += a2
-        interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
+        if count > start:
+            interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
     if count:
         shade_batch(sc, pix, count, cur, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                     light_kind, light_vec, light_rgb, ambient, eye, out)
