@@ -177,10 +177,11 @@ def _span_count(t, sx, sy, height):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def _depth_rows(y_lo, y_hi, ids, inv_depth, depth):
+def _depth_rows(y_lo, y_hi, ids, inv_depth):
+    """``1/w`` to camera depth in place (inf where no triangle is visible)."""
     for y in range(y_lo, y_hi):
         for x in range(ids.shape[1]):
-            depth[y, x] = 1.0 / inv_depth[y, x] if ids[y, x] >= 0 else np.inf
+            inv_depth[y, x] = 1.0 / inv_depth[y, x] if ids[y, x] >= 0 else np.inf
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -204,9 +205,8 @@ def raster_core(sx, sy, inv_w, width, height):
                          planes, zplane)
         _zbuffer_rows(t, 0, height, span_start, span_y, span_x0, span_x1, zplane, ids,
                       inv_depth, coverage)
-    depth = np.empty((height, width))
-    _depth_rows(0, height, ids, inv_depth, depth)
-    return span_start, span_y, span_x0, span_x1, planes, ids, depth, coverage
+    _depth_rows(0, height, ids, inv_depth)
+    return span_start, span_y, span_x0, span_x1, planes, ids, inv_depth, coverage
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
@@ -230,7 +230,6 @@ def raster_core_parallel(sx, sy, inv_w, width, height, bands):
     ids = np.empty((height, width), dtype=np.int32)
     inv_depth = np.empty((height, width))
     coverage = np.empty((height, width), dtype=np.int32)
-    depth = np.empty((height, width))
     for t in numba.prange(n):
         _walk_and_planes(t, sx, sy, inv_w, width, height, span_start, span_y, span_x0, span_x1,
                          planes, zplane)
@@ -242,8 +241,8 @@ def raster_core_parallel(sx, sy, inv_w, width, height, bands):
         for t in range(n):
             _zbuffer_rows(t, y_lo, y_hi, span_start, span_y, span_x0, span_x1, zplane, ids,
                           inv_depth, coverage)
-        _depth_rows(y_lo, y_hi, ids, inv_depth, depth)
-    return span_start, span_y, span_x0, span_x1, planes, ids, depth, coverage
+        _depth_rows(y_lo, y_hi, ids, inv_depth)
+    return span_start, span_y, span_x0, span_x1, planes, ids, inv_depth, coverage
 
 
 def rasterise_fast(positions, normals, material, source, sx, sy, inv_w, width, height,
