@@ -8,7 +8,9 @@ framebuffer (its readback is timed separately and not included: shadebench's fra
 already in host memory, llvmpipe's in its tiled render target).
 
 Timing rule (as :mod:`evaluation.runner`): warm-up first, then ``repeats`` rounds, each
-round one frame of every venue in turn (A B C A B C ...); per venue the median and IQR in
+round one frame of every venue in turn, the order rotated from round to round (A B C, B C
+A, C A B, ...: a venue's frame is not always the one after llvmpipe's, whose caches it
+would find cold); per venue the median and IQR in
 ms, and per pair the median and IQR of the per-round ratios, which a machine shared with
 other work disturbs much less than the absolute times. Every image is scored against the
 Mitsuba reference (NMSE, coverage mismatch), so both venues are seen to render the same
@@ -98,8 +100,10 @@ def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
         run()
     times = {label: [] for label in venues}
     raster_times = {label: [] for label in venues if label.startswith("shadebench")}
-    for _ in range(repeats):
-        for label, run in venues.items():
+    order = list(venues)
+    for k in range(repeats):  # rotated each round: every venue follows every other equally
+        for label in order[k % len(order):] + order[:k % len(order)]:
+            run = venues[label]
             if label.startswith("shadebench"):
                 _, _, tr, tt = run()
                 times[label].append(1e3 * tt)
