@@ -88,10 +88,17 @@ def cmd_score(args):
 def cmd_render(args):
     from shadebench.core.image_io import write_exr
     from shadebench.evaluation.runner import prepare, render
+    from shadebench.renderer.threads import set_render_threads
+    if args.threads < 1:
+        raise UsageError(f"--threads {args.threads}: must be >= 1")
     method = _method(args)
     spec = _specs([args.scene], args.quick)[0]
     prep = prepare(spec)
-    img = render(method, prep)
+    set_render_threads(args.threads)  # the shading pass of phong / phong-b* (same image)
+    try:
+        img = render(method, prep)
+    finally:
+        set_render_threads(1)
     write_exr(args.output, img, (prep.raster.ids >= 0).astype(float),
               {"method": method.label, "scene": spec.name, "scene_hash": spec.hash})
     _log(f"wrote {args.output} ({spec.resolution[0]}x{spec.resolution[1]}, {method.label})")
@@ -328,6 +335,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("scene")
     sp.add_argument("-o", "--output", required=True, help="output .exr (RGB + coverage alpha)")
     sp.add_argument("--param", action="append", metavar="KEY=VALUE", help="method parameter")
+    sp.add_argument("--threads", type=int, default=1, help="shading threads (phong, phong-b*;"
+                    " the same image; default 1)")
     common(sp)
     sp.set_defaults(func=cmd_render)
 
