@@ -281,7 +281,8 @@ def _peak_memory() -> str:
     import resource
     own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    return f"{own:.0f} MiB (largest child process {kids:.0f} MiB)"
+    return (f"{own:.0f} MiB (this process; child processes peaked at {kids:.0f} MiB, a"
+            " forked child counting the pages it shares with this one)")
 
 
 def cmd_report(args):

@@ -11,15 +11,14 @@ _THREADS = 1
 
 
 def set_render_threads(n: int) -> int:
-    """Use ``n`` threads (clamped to Numba's pool); returns the number set. Numba's
-    ``workqueue`` threading layer unless ``$NUMBA_THREADING_LAYER`` names one: on a machine
-    shared with other work, OpenMP's spinning barriers measured 5-40x slower frames at 2
-    threads than at 1, ``workqueue`` faster ones."""
-    import os
+    """Use ``n`` threads (clamped to Numba's pool); returns the number set. The threading
+    layer is Numba's default (OpenMP here) unless ``$NUMBA_THREADING_LAYER`` names one.
+    Measured on this 2-vCPU machine: quiet, OpenMP at 2 threads halves the sphere-high
+    shading and raster passes while ``workqueue`` gains nothing; under a load of 6-8
+    runnable processes OpenMP's spinning barriers made the raster pass 5x slower than one
+    thread (``workqueue`` did not)."""
     import numba
     global _THREADS
-    if "NUMBA_THREADING_LAYER" not in os.environ:
-        numba.config.THREADING_LAYER = "workqueue"
     n = max(1, min(int(n), numba.config.NUMBA_NUM_THREADS))
     numba.set_num_threads(n)
     _THREADS = n
