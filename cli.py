@@ -8,6 +8,8 @@
     shadebench scene NAME --json                a scene's full spec (--export-mesh F.ply)
     shadebench claim ID                         measure one thesis claim (--json)
     shadebench animate METHOD SCENE --frames N  turntable / orbit sequence, temporal metrics
+    shadebench bench frame [--scene S]          a frame: shadebench vs llvmpipe (--json)
+    shadebench sweep METHOD... [--grid K=V,..]  a grid of (method, scene, params) on Dask
 
 Progress goes to stderr; results to stdout. Errors name the problem and exit with 2; a
 (method, scene) result that failed (the method raised, timed out, wrote NaN/inf or outside
@@ -124,11 +126,18 @@ def _report_failures(records) -> int:
 def cmd_render(args):
     from shadebench.core.image_io import write_exr
     from shadebench.evaluation.runner import prepare, render
+    from shadebench.renderer.threads import set_render_threads
+    if args.threads < 1:
+        raise UsageError(f"--threads {args.threads}: must be >= 1")
     method = _method(args)
     spec = _specs([args.scene], args.quick)[0]
     from shadebench.evaluation.runner import render_checked
     prep = prepare(spec)
-    img, failure = render_checked(method, prep)
+    set_render_threads(args.threads)  # the shading pass of phong / phong-b* (same image)
+    try:
+        img, failure = render_checked(method, prep)
+    finally:
+        set_render_threads(1)
     if img is None:
         _log(f"shadebench: warning: {method.label} on {spec.name} failed: {failure}")
         return EXIT_FAILED
@@ -258,12 +267,112 @@ def cmd_animate(args):
     return 0
 
 
+def cmd_bench(args):
+    from shadebench.evaluation.frame_bench import frame_benchmark
+    from shadebench.renderer.glsl import GLSL_SPECULAR, GLUnavailable
+    specs = list(GLSL_SPECULAR) if args.glsl == "all" else [s for s in args.glsl.split(",") if s]
+    unknown = [s for s in specs if s not in GLSL_SPECULAR]
+    if unknown or not specs:
+        raise UsageError(f"--glsl {args.glsl!r}: unknown specular function(s) {unknown};"
+                         f" known: {', '.join(GLSL_SPECULAR)} or 'all'")
+    if args.threads < 1:
+        raise UsageError(f"--threads {args.threads}: must be >= 1")
+    try:
+        res = frame_benchmark(args.scene, threads=args.threads, quick=args.quick,
+                              repeats=args.repeats, gl_specs=tuple(specs), log=_log)
+    except GLUnavailable as e:
+        raise UsageError(f"the llvmpipe venue is unavailable: {e}") from None
+    if args.json:
+        print(json.dumps(_jsonable(res), indent=1))
+        return 0
+    print(f"{res['scene']} {res['resolution'][0]}x{res['resolution'][1]}, {res['triangles']}"
+          f" triangles, {res['threads']} thread(s), {res['repeats']} interleaved rounds on"
+          f" {res['host']} ({res['gl_renderer']})")
+    for r in res["rows"]:
+        ratio = res["ratios"].get(r["label"])
+        extra = f"  ratio {ratio['median']:.3f} (IQR {ratio['iqr']:.3f})" if ratio else ""
+        print(f"  {r['label']:<32} {r['median_ms']:8.3f} ms (IQR {r['iqr_ms']:.3f})"
+              f"  nmse {r['nmse']:.3e}  mismatch {r['coverage_mismatch']}{extra}")
+    print(f"  ratio = shadebench / {res['ratio_vs']} per round (< 1: shadebench faster)")
+    return 0
+
+
+def _list_values(items, what, cast=json.loads) -> dict:
+    out = {}
+    for item in items or []:
+        key, sep, values = item.partition("=")
+        if not sep or not key or not values:
+            raise UsageError(f"{what} {item!r}: expected KEY=V1,V2,...")
+        vals = []
+        for v in values.split(","):
+            low = v.lower()
+            if low in ("true", "false"):
+                vals.append(low == "true")
+                continue
+            try:
+                vals.append(cast(v))
+            except ValueError:
+                vals.append(v)
+        out[key] = vals
+    return out
+
+
+def _numbers(text, what, cast):
+    if not text:
+        return None
+    try:
+        vals = [cast(v) for v in text.split(",")]
+    except ValueError:
+        raise UsageError(f"{what} {text!r}: expected comma-separated numbers") from None
+    if any(v <= 0 for v in vals):
+        raise UsageError(f"{what} {text!r}: values must be positive")
+    return vals
+
+
+def cmd_sweep(args):
+    from shadebench.evaluation.runner import default_repeats
+    from shadebench.evaluation.sweep import grid, run_sweep, speedups
+    tasks = grid(args.methods, _specs(args.scene, args.quick),
+                 _list_values(args.param, "--param"),
+                 _numbers(args.exponent, "--exponent", float),
+                 _numbers(args.resolution, "--resolution", int),
+                 repeats=args.repeats or default_repeats(args.quick))
+    try:
+        records = run_sweep(tasks, scheduler=args.scheduler, workers=args.workers, log=_log)
+    except RuntimeError as e:
+        raise UsageError(str(e)) from None
+    ups = speedups(records, args.methods[0])
+    if args.json:
+        print(json.dumps(_jsonable({"records": records, "speedups": ups,
+                                    "speedups_against": args.methods[0]}), indent=1))
+        return 0
+    import pandas as pd
+    cols = ["task", "method", "nmse", "coverage_mismatch", "time_ms", "time_ms_spread", "host", "cached"]
+    print(pd.DataFrame(records)[cols].to_string(index=False))
+    if ups:
+        print(f"\nspeed-up against {args.methods[0]} (same host, run and task only):")
+        print(pd.DataFrame(ups).to_string(index=False))
+    return 0
+
+
+def _peak_memory() -> str:
+    """Peak resident memory of this process and of its (waited-for) children."""
+    import resource
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    return (f"{own:.0f} MiB (this process; child processes peaked at {kids:.0f} MiB, a"
+            " forked child counting the pages it shares with this one)")
+
+
 def cmd_report(args):
+    import time
     from shadebench.reports.build import build_report
+    t0 = time.perf_counter()
     out = build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
                        use_cache=not args.no_cache, log=_log, only_methods=args.method,
                        only_scenes=args.scene, chapters=not args.no_chapters,
                        reference=args.reference)
+    _log(f"[report] wall time {time.perf_counter() - t0:.1f} s, peak memory {_peak_memory()}")
     import pandas as pd
     results = pd.read_csv(out / "results.csv")
     return _report_failures(results.to_dict("records") if "status" in results else [])
@@ -330,6 +439,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("scene")
     sp.add_argument("-o", "--output", required=True, help="output .exr (RGB + coverage alpha)")
     sp.add_argument("--param", action="append", metavar="KEY=VALUE", help="method parameter")
+    sp.add_argument("--threads", type=int, default=1, help="shading threads (phong, phong-b*;"
+                    " the same image; default 1)")
     common(sp)
     sp.set_defaults(func=cmd_render)
 
@@ -372,6 +483,38 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--export-mesh", metavar="FILE.ply", help="write the world-space mesh")
     common(sp)
     sp.set_defaults(func=cmd_scene)
+
+    sp = sub.add_parser("bench", help="benchmarks: a whole frame against Mesa's llvmpipe",
+                        description="bench frame: the raster + shading pass of phong (float64"
+                        " and float32) and the same scene through llvmpipe (GLSL shaders,"
+                        " moderngl EGL), interleaved; median, IQR, per-round ratio; every image"
+                        " scored against the Mitsuba reference.")
+    sp.add_argument("what", choices=["frame"])
+    sp.add_argument("--scene", default="sphere-med", help="scene name or .json (default sphere-med)")
+    sp.add_argument("--threads", type=int, default=1, help="threads for both renderers (default 1)")
+    sp.add_argument("--repeats", type=int, default=15, help="interleaved rounds (default 15)")
+    sp.add_argument("--glsl", default="b0", help="GLSL specular functions, comma-separated"
+                    " (b0 = pow, b1 ... b8k3) or 'all' (default b0)")
+    sp.add_argument("--json", action="store_true")
+    common(sp)
+    sp.set_defaults(func=cmd_bench)
+
+    sp = sub.add_parser("sweep", help="evaluate a grid of methods x scenes x parameters on Dask",
+                        description="Every grid point (scene, exponent, resolution, method"
+                        " parameters) is one task, all METHODs timed interleaved on one worker;"
+                        " records go to the results cache, each naming the host that timed it;"
+                        " speed-ups only within one host, run and task.")
+    sp.add_argument("methods", nargs="+", metavar="METHOD")
+    sp.add_argument("--scene", action="append", help="scene name or .json (repeatable; default: the corpus)")
+    sp.add_argument("--param", action="append", metavar="KEY=V1,V2", help="method parameter values (grid)")
+    sp.add_argument("--exponent", metavar="N1,N2", help="replace every material's exponent n (grid)")
+    sp.add_argument("--resolution", metavar="R1,R2", help="square resolutions (grid)")
+    sp.add_argument("--repeats", type=int, default=None, help="timed repeats (default 9, --quick 5)")
+    sp.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (default: a LocalCluster)")
+    sp.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
+    sp.add_argument("--json", action="store_true")
+    common(sp)
+    sp.set_defaults(func=cmd_sweep)
 
     sp = sub.add_parser("claim", help="measure one thesis claim")
     sp.add_argument("id")

@@ -48,6 +48,7 @@ SECTIONS = (
     "chapter5",
     "chapter6",
     "references_section",
+    "performance",
 )
 
 FAMILY_ORDER = ("classic", "specular", "normals", "accelerated", "adaptive")

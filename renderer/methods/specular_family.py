@@ -4,6 +4,7 @@ The references keep the exact ``cos^n``, so the NMSE is the approximation's own 
 from __future__ import annotations
 
 from shadebench.renderer.registry import register_method
+from shadebench.renderer.threads import phong_call
 from shadebench.renderer.kernels import kernels, raster_args, shading_args
 from shadebench.renderer.specular import FUNCTIONS
 
@@ -18,7 +19,7 @@ NMSE_BOUNDS = {"b1": 0.05, "b2": 0.01, "b3": 0.005, "b4": 0.002, "b5": 0.01, "b6
 
 def _make(key):
     def shade(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
-        kernels(key, dtype).phong_kernel(*raster_args(raster, dtype), bool(perspective),
+        phong_call(kernels(key, dtype))(*raster_args(raster, dtype), bool(perspective),
                                          *shading_args(scene, key, dtype), out)
     shade.__name__ = shade.__qualname__ = f"phong_{key}"
     shade.__doc__ = f"Phong shading with {FUNCTIONS[key].thesis_id} ({FUNCTIONS[key].title})."
@@ -30,5 +31,5 @@ for _key, _fn in FUNCTIONS.items():
         continue
     globals()[f"phong_{_key}"] = register_method(
         f"phong-{_key}", thesis_ids=(_fn.thesis_id, "V0"), family="specular",
-        nmse_bound=NMSE_BOUNDS[_key],
+        nmse_bound=NMSE_BOUNDS[_key], needs=("specular",),  # an approximation of x^n needs a ks > 0
         description=f"Phong shading with {_fn.thesis_id}: {_fn.title}")(_make(_key))
