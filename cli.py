@@ -264,6 +264,10 @@ def cmd_animate(args):
     else:
         for k, v in result["summary"].items():
             print(f"{k:>20}: {v}")
+    if result["summary"].get("failed_frames"):
+        _log(f"shadebench: warning: {result['summary']['failed_frames']} of {args.frames} frames"
+             " failed (NaN in the metrics; see metrics.json)")
+        return EXIT_FAILED
     return 0
 
 

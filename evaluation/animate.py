@@ -112,7 +112,10 @@ def animate(method, spec, frames: int, mode: str = "turntable", reference: str =
             raise SceneError(f"scene {spec.name!r}: method {method.label} does not apply"
                              f" ({method.applicable(s)})")
         rec = rec[0]
-        images.append(rec.pop("image"))
+        img = rec.pop("image")
+        # a failed frame (the method raised, wrote NaN, ...) stays in the sequence as NaN:
+        # its NMSE is NaN, its frame pairs are not compared, and the summary counts it
+        images.append(np.full((s.resolution[1], s.resolution[0], 3), np.nan) if img is None else img)
         ref = render_kind(s, reference, log=log)
         refs.append(ref)
         prep = prepare(s)
@@ -129,6 +132,8 @@ def animate(method, spec, frames: int, mode: str = "turntable", reference: str =
         err = float(((d_img - d_ref)[cov] ** 2).sum())
         den = float((refs[f].rgb[cov] ** 2).sum())
         dden = float((d_ref[cov] ** 2).sum())
+        if not (np.isfinite(images[f]).all() and np.isfinite(images[g]).all()):
+            cov = np.zeros_like(cov)
         row = {"from": f, "to": g, "pixels": int(cov.sum()),
                "flicker": err / den if den > 0 else math.nan,
                "flicker_rel": err / dden if dden > 0 else math.nan}
@@ -142,6 +147,8 @@ def animate(method, spec, frames: int, mode: str = "turntable", reference: str =
     fl = np.array([t["flicker"] for t in temporal])
     summary = {"method": method.label, "scene": spec.name, "mode": mode, "frames": frames,
                "reference_kind": reference, "resolution": list(spec.resolution),
+               "failed_frames": int(sum(r.get("status") == "failed" for r in records)),
+               "pairs_not_compared": int(sum(t["pixels"] == 0 for t in temporal)),
                "nmse_median": float(np.median(nm)), "nmse_max": float(nm.max()),
                "flicker_median": float(np.nanmedian(fl)), "flicker_max": float(np.nanmax(fl)),
                "flicker_rel_median": float(np.nanmedian([t["flicker_rel"] for t in temporal])),

@@ -51,6 +51,8 @@ def energy_table(cos_views=(1.0, 0.7, 0.4, 0.1), res: int = 96) -> pd.DataFrame:
         return pd.DataFrame(stored)
     rows, seen = [], {}
     for spec in CORPUS.values():
+        if "texture" in spec.provides:  # textured scenes have no gi reference
+            continue
         for ob in spec.objects:
             m = ob.material
             key = (m.model, m.ka, tuple(m.kd), m.ks, m.n)

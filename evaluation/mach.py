@@ -93,11 +93,12 @@ def band_map(img, ref, ppd: float = 60.0, space: str = "lab", sigma_deg: float =
 
 
 def region_score(bmap, ids, covered, ppd: float = 60.0, sigma_deg: float = 0.04, select=None):
-    """99th percentile of ``bmap`` over the scored region (``select`` restricts it further)."""
+    """99th percentile of ``bmap`` over the scored region (``select`` restricts it further);
+    NaN over an empty region (nothing to score is not "no visible bands")."""
     sel = region(ids, covered, sigma_deg * ppd)
     if select is not None:
         sel &= select
-    return float(np.percentile(bmap[sel], 99)) if sel.any() else 0.0
+    return float(np.percentile(bmap[sel], 99)) if sel.any() else float("nan")
 
 
 def visibility(img, ref, ids, covered, ppd: float = 60.0, space: str = "lab",

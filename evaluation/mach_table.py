@@ -51,7 +51,10 @@ def mach_images(quick: bool, methods: tuple | None = None, reference: str = "loc
         ref = render_kind(spec, reference, log=lambda *_: None)
         recs = score([get_method(n) for n in names], [spec], repeats=default_repeats(quick),
                      keep_images=True, log=lambda *_: None)
-        out.append((spec, ref, prepare(spec), {r["method"]: r["image"].astype(np.float32) for r in recs}))
+        # a failed (method, scene) has no image: it is left out here and listed, with its
+        # reason, in the report's reliability section
+        out.append((spec, ref, prepare(spec), {r["method"]: r["image"].astype(np.float32)
+                                                for r in recs if r.get("image") is not None}))
     return tuple(out)
 
 

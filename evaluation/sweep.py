@@ -93,7 +93,7 @@ def run_task(task: Task) -> list[dict]:
                        {"host": rec.get("host", "unknown"), "run": rec.get("run", "unknown")})
             write_json(cache_dir("results") / f"{key}.json", rec)
         out.append({**rec, "task": task.label, "record_key": key, "cached": cached,
-                    "image": img.astype(np.float32)})
+                    "image": None if img is None else img.astype(np.float32)})  # None: failed
     return out
 
 
@@ -103,7 +103,7 @@ def _store_locally(rec: dict) -> None:
     from shadebench.core.image_io import write_exr
     path = cache_dir("results") / f"{rec['record_key']}.json"
     img_path = path.with_suffix(".exr")
-    if not img_path.exists():
+    if not img_path.exists() and rec["image"] is not None:  # a failed record has no image
         write_exr(img_path, rec["image"])
     if read_json(path) is None:
         write_json(path, {k: v for k, v in rec.items()

@@ -175,5 +175,5 @@ def surface_scene_dict(mi, spec, base: dict, level=None, bsdf_suffix: str = "") 
                 d[f"object_{i}_{j}"] = shape
         else:
             dense = dense_mesh(obj, level)
-            d[f"object_{i}"] = _mesh(mi, f"object_{i}", dense, obj.material, bsdf_suffix)
+            d[f"object_{i}"] = _mesh(mi, f"object_{i}", dense, obj.material, bsdf_suffix=bsdf_suffix)
     return d

@@ -81,6 +81,10 @@ def check_kind(spec, kind: str, spp: int | None = None) -> int:
         raise ReferenceKindError(f"{where}: spp must be a square (1, 4, 9, ..., 256), got {spp!r}")
     if kind == "gi" and not (isinstance(spp, int) and spp >= 1):
         raise ReferenceKindError(f"{where}: spp must be a positive integer, got {spp!r}")
+    if kind in ("surface", "gi") and "texture" in spec.provides:
+        raise ReferenceKindError(f"{where}: not available for a textured scene (the analytic"
+                                 " shapes have no texture parametrisation of the mesh, the gi"
+                                 " lobes no texture); use local or aa")
     if kind == "surface":
         try:
             check_surface(spec)

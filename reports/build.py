@@ -51,6 +51,10 @@ SECTIONS = (
     "performance",
 )
 
+SPEEDUP_NOTE = ("The methods of a scene that are computed in one report are timed in one"
+                " interleaved run; a record taken from the results cache keeps the run that made"
+                " it (column `cached` of results.csv), so on a warm report a ratio may join two runs.")
+
 FAMILY_ORDER = ("classic", "specular", "normals", "accelerated", "adaptive")
 NMSE_FLOOR = 1e-12  # plots: Phong's ~1e-13 (float rounding) is drawn at this floor
 
@@ -330,8 +334,11 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
                    " jitter, `box` filter, 1 sample at each pixel centre. Rasteriser: scanline, top-left"
                    " fill rule, z-buffer, perspective-correct attributes. Metrics over the pixels"
                    " covered in both images; NMSE = Σ(I−I_ref)²/ΣI_ref² (the thesis's metric).")
-    phong_line = (f"Phong against Mitsuba: max NMSE {phong_ok.nmse.max():.2e} over the corpus"
-                  + (" (float rounding only: same geometry, camera and sampling points)."
+    phong_max = phong_ok.nmse.max() if len(phong_ok) else float("nan")
+    phong_line = (f"Phong against Mitsuba: max NMSE {phong_max:.2e} over the corpus"
+                  + ((" (float rounding only: same geometry, camera and sampling points)."
+                      if phong_max < 1e-9 else " (more than float rounding: see the failures"
+                      " and the reliability section).")
                      if reference == "local" else
                      f" against the {reference!r} reference (not float rounding: that reference"
                      " differs from the local model on the mesh by construction)."))
@@ -353,7 +360,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
            "### NMSE against the Mitsuba reference", "",
            "The thesis calls NMSE ≤ 0.00025 acceptable for realistic graphics.", "",
            tables.md_table(nmse, fmt=nmse_fmt), "",
-           "### Speed-up against phong (time(phong) / time(method), same run)", "",
+           "### Speed-up against phong (time(phong) / time(method))", "", SPEEDUP_NOTE, "",
            tables.md_table(speed), "",
            "### Shading time, ms (median ± IQR)", "", tables.md_table(times, spread=times_iqr, max_columns=5), "",
            "### NMSE against mesh density (icospheres)", "", "![NMSE vs density](img/nmse-vs-density.png)", "",
@@ -386,8 +393,10 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
               " smaller); speed-up"
               f" <span class='swatch' style='background:linear-gradient(90deg,{tables.speedup_colour(0.25)},"
               f"{tables.speedup_colour(1)},{tables.speedup_colour(4)})'></span> ¼× … 4× (blue = faster"
-              " than phong). Click a column header to sort; <b>-</b> = not run (the scene lacks what"
-              " the method needs), <b>n/a</b> on grey = a non-finite result.</p>")
+              " than phong). Click a column header to sort; <b>-</b> = no value: not run (the scene lacks what"
+              " the method needs), failed (listed with its reason in the reliability section) or"
+              " undefined (e.g. no phong time to compare with); <b>n/a</b> on grey = a non-finite"
+              " result.</p>")
     sections = []
     sections.append(("overview", "Overview", "".join([
         "<h1>shadebench comparison report</h1>",
@@ -408,7 +417,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         f"<p class='legend'>Families (row edge): {tables.group_legend()}</p>",
         "<h3>NMSE against the Mitsuba reference</h3><p>The thesis calls NMSE ≤ 0.00025 acceptable.</p>",
         tables.html_table(nmse, fmt=nmse_fmt, colour=tables.nmse_colour, groups=fam_s),
-        "<h3>Speed-up against phong</h3><p>time(phong) / time(method), shading pass, same interleaved run.</p>",
+        f"<h3>Speed-up against phong</h3><p>time(phong) / time(method), shading pass. {h(SPEEDUP_NOTE)}</p>",
         tables.html_table(speed, colour=tables.speedup_colour, groups=fam_s),
         "<h3>Shading time, ms (median ± IQR)</h3>",
         tables.html_table(times, spread=times_iqr, groups=fam_s),

@@ -155,6 +155,9 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
             recs = score([_method_from_label(label)], [spec], repeats=default_repeats(quick),
                          keep_images=True, log=log)
             img = recs[0]["image"]
+        if img is None:  # the method failed on this scene (reliability section)
+            log(f"[chapter4] {label} on {spec.name} failed: no error map")
+            continue
         step = 2 if img.shape[0] > 256 else 1
         plt.imsave(img_dir / f"{stem}.png", _srgb(img[::step, ::step]))
         err = np.abs(img - ref.rgb).max(axis=-1)

@@ -23,7 +23,10 @@ BIG_SUBDIVISIONS = (5, 6, 7, 8)
 
 def _key(quick: bool) -> str:
     from shadebench.renderer.registry import _renderer_source_hash
-    raw = f"{_renderer_source_hash()}|{quick}|{os.cpu_count()}|v1"
+    import platform
+    # the host, its core count and the renderer source; the GL driver is part of the host's
+    # installed packages, so a changed driver on the same host needs --no-cache
+    raw = f"{_renderer_source_hash()}|{quick}|{os.cpu_count()}|{platform.node()}|{platform.processor()}|v2"
     return hashlib.sha256(raw.encode()).hexdigest()[:16]
 
 

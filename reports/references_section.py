@@ -30,7 +30,7 @@ def _direct_term_check(specs):
     for spec in specs:
         loc = render_kind(spec, "local", log=lambda *_: None)
         img = np.array(mi.render(mi.load_dict(gi_direct_dict(mi, spec)), spp=1), dtype=np.float64)
-        worst = max(worst, nmse(img[..., :3], loc.rgb, loc.alpha > 0.5))
+        worst = float(np.maximum(worst, nmse(img[..., :3], loc.rgb, loc.alpha > 0.5)))  # NaN stays NaN
     return worst
 
 

@@ -5,7 +5,7 @@ outside its pixels, or the comparison had no common pixel) is listed here with i
 and taken out of every table, plot and ranking of the report (``split``); ``results.csv``
 keeps it with ``status = failed``. The robustness tests (``tests/test_robustness.py``:
 property-based scene and mesh fuzzing, SIGKILL-and-resume, two concurrent reports on one
-cache) write their counts to ``ROBUSTNESS_LOG``; this section quotes the latest run, with its
+cache) write their counts to a log (see ``_log_path``); this section quotes the latest run, with its
 time and commit, rather than re-running minutes of tests inside the report.
 """
 from __future__ import annotations
@@ -17,8 +17,22 @@ from pathlib import Path
 
 import pandas as pd
 
-ROBUSTNESS_LOG = Path(os.environ.get("SHADEBENCH_ROBUSTNESS_LOG",
-                                     Path(__file__).resolve().parent / "robustness.json"))
+COMMITTED_LOG = Path(__file__).resolve().parent / "robustness.json"
+
+
+def _log_path(for_writing: bool = False) -> Path:
+    """``$SHADEBENCH_ROBUSTNESS_LOG`` if set; else the cache's log (the tests write there, so
+    ``make test`` never rewrites a tracked file); for reading, the committed log when the
+    cache has none. Refresh the committed one with
+    ``SHADEBENCH_ROBUSTNESS_LOG=reports/robustness.json pytest tests/test_robustness.py``."""
+    env = os.environ.get("SHADEBENCH_ROBUSTNESS_LOG")
+    if env:
+        return Path(env)
+    from shadebench.core.cache import cache_dir
+    cached = cache_dir() / "robustness.json"
+    return cached if for_writing or cached.exists() else COMMITTED_LOG
+
+
 
 
 def split(records: list[dict], df: pd.DataFrame):
@@ -29,15 +43,17 @@ def split(records: list[dict], df: pd.DataFrame):
     return ok, rows.reset_index(drop=True), failed
 
 
-def load_robustness(path: Path = ROBUSTNESS_LOG) -> dict:
+def load_robustness(path: Path | None = None) -> dict:
+    path = path or _log_path()
     try:
         return json.loads(Path(path).read_text())
     except (OSError, json.JSONDecodeError):
         return {}
 
 
-def record_robustness(test: str, summary: dict, path: Path = ROBUSTNESS_LOG) -> None:
+def record_robustness(test: str, summary: dict, path: Path | None = None) -> None:
     """Merge one robustness test's counts into the log (called by the tests)."""
+    path = path or _log_path(for_writing=True)
     from shadebench.core.cache import write_json
     import datetime as dt
     import subprocess
@@ -78,7 +94,7 @@ def build(img_dir, quick, claim_results, log, failed=()):
         md += ["### Robustness tests (latest `pytest tests/test_robustness.py` run)", "",
                pd.DataFrame(rows).to_markdown(index=False), ""]
     else:
-        md += [f"No robustness-test log at `{ROBUSTNESS_LOG.name}`: run"
+        md += [f"No robustness-test log at `{_log_path()}`: run"
                " `pytest tests/test_robustness.py`.", ""]
     body = ["<h2>Reliability</h2>", f"<p>{html.escape(md[2])}</p>",
             "<h3>A limit of the references: rays slipping through shared edges</h3>",
@@ -114,11 +130,14 @@ def _dense_case(quick: bool, log) -> str:
     log("[report] reliability: dense icosphere (1.3 M triangles)")
     rec = score([get_method("phong")], [spec], repeats=1, keep_images=True, log=log)[0]
     ref = render_reference(spec, log=log)
-    bad = int((np.abs(rec["image"] - ref.rgb).max(axis=-1) > 0.1).sum()) if rec["image"] is not None else -1
+    if rec["image"] is None:
+        return (f"an icosphere of 8 subdivisions: `phong` FAILED in this run ({rec.get('failure')});"
+                " the case investigated in issue 14 had one pixel off")
+    bad = int((np.abs(rec["image"] - ref.rgb).max(axis=-1) > 0.1).sum())
     return (f"an icosphere of 8 subdivisions ({rec['triangles']:,} triangles, 512 px, measured"
             f" now) `phong` has NMSE {rec['nmse']:.2e} and max_abs {rec['max_abs']:.2f}, from"
             f" {bad} of {rec['pixels']:,} pixels off by more than 0.1; in the case investigated"
-            " (issue 14) one such pixel")
+            " (issue 14, measured then) had one such pixel")
 
 
 def _reference_gap(quick: bool, log) -> list:

@@ -18,8 +18,11 @@ compgen -G "/usr/lib/*/dri/swrast_dri.so" >/dev/null || need+=(libgl1-mesa-dri)
 if [ ${#need[@]} -gt 0 ]; then
   if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
     echo "[install] apt-get install ${need[*]}"
-    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}" >/dev/null \
-      || echo "[install] warning: apt-get install ${need[*]} failed; see the list above for what is then missing"
+    apt-get update -qq || echo "[install] warning: apt-get update failed"
+    for pkg in "${need[@]}"; do  # one at a time: a package the archive lacks does not block the others
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$pkg" >/dev/null \
+        || echo "[install] warning: apt-get install $pkg failed; see the list above for what is then missing"
+    done
   else
     echo "[install] warning: missing ${need[*]} and no root apt-get; see the list above for what is then missing"
   fi

@@ -53,6 +53,7 @@ def test_masks():
 
 
 def test_score_image_record(pair):
+    pytest.importorskip("flip_evaluator", reason="the flip extra (pip install -e .[flip]) is not installed")
     img, ref = pair
     ids = np.zeros(ref.shape[:2], int)
     rec = metrics.score_image(img, ref, np.ones(ref.shape[:2]), ids, with_flip=True)

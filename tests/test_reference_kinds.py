@@ -57,10 +57,11 @@ def test_pb_bsdf_sampling_matches_its_pdf_chi_square(mi, model, n, theta):
     assert test.run(), test.messages
 
 
-def test_chi_square_catches_a_wrong_pdf(mi):
+def test_chi_square_catches_a_wrong_pdf(mi, tmp_path, monkeypatch):
     """The test can fail: a pdf that claims the wrong lobe exponent is rejected."""
     if not _jit(mi):
         pytest.skip("needs a JIT variant")
+    monkeypatch.chdir(tmp_path)  # a failed ChiSquareTest writes chi2_data.py into the cwd
     from mitsuba.chi2 import BSDFAdapter, ChiSquareTest, SphericalDomain
     good = {"type": "shadebench_phong_pb", "ka": 0.1, "ks": 0.8, "n": 30.0,
             "kd_r": 0.1, "kd_g": 0.1, "kd_b": 0.1}
@@ -74,6 +75,8 @@ def test_chi_square_catches_a_wrong_pdf(mi):
 def _corpus_materials():
     seen = {}
     for spec in CORPUS.values():
+        if "texture" in spec.provides:  # no gi reference for textured scenes
+            continue
         for ob in spec.objects:
             m = ob.material
             seen[(m.model, m.ka, tuple(m.kd), m.ks, m.n)] = m

@@ -369,11 +369,12 @@ def test_sigkill_at_random_moments_then_resume(baseline, tmp_path):
     expect = _results(baseline / "out")
     got = _results(tmp_path / "out")
     pd.testing.assert_frame_equal(got, expect)
+    assert survived >= 1, "no kill landed while the report was running: the test tested nothing"
     record_robustness("SIGKILL and resume", {
         "what": "`shadebench report --quick` (5 methods x 4 scenes, --no-chapters) killed with"
                 " SIGKILL at random moments (1-7 s), then run to completion",
-        "cases": kills, "passed": kills,
-        "detail": f"{survived} kills landed mid-run; {len(got)} results identical to an"
+        "cases": survived, "passed": survived,
+        "detail": f"{survived} of {kills} kills landed mid-run (the others after the run ended); {len(got)} results identical to an"
                   f" uninterrupted run on {len(COMPARED)} columns; {entries} cache entries all"
                   f" complete; {temps} orphaned temporary files (never read)"})
 

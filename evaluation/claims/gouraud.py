@@ -62,7 +62,7 @@ def measure_g1(quick: bool = True, log=print) -> ClaimResult:
     worst, spans = 0.0, 0
     for name in scene_names():
         dev, n = span_increment_deviation(prepare(get_scene(name, quick)))
-        worst, spans = max(worst, dev), spans + n
+        worst, spans = float(np.maximum(worst, dev)), spans + n  # NaN stays NaN
     verdict = "holds" if worst <= 1e-9 else "fails"
     res = ClaimResult(
         measured=worst, spread=None, unit="max |dI_span - dI_triangle| / max I_vertex per pixel",

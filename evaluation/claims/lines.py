@@ -69,10 +69,10 @@ def measure_l2(quick: bool = True, log=print) -> ClaimResult:
         x, y = f.x[sel], f.y[sel]
         if abs(y1 - y0) > abs(x1 - x0):
             ideal = x0 + (x1 - x0) * (y - y0) / (y1 - y0)
-            worst = max(worst, float(np.abs(x - ideal).max()))
+            worst = float(np.maximum(worst, np.abs(x - ideal).max()))
         elif x1 != x0:
             ideal = y0 + (y1 - y0) * (x - x0) / (x1 - x0)
-            worst = max(worst, float(np.abs(y - ideal).max()))
+            worst = float(np.maximum(worst, np.abs(y - ideal).max()))
     verdict = "holds" if r >= 1.8 and worst <= 0.5 + 1e-9 else ("depends" if r >= 1.1 else "fails")
     return headline(ClaimResult(
         measured=r, spread=s, unit="x (Bresenham time / L2 time)",
@@ -165,7 +165,7 @@ def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
         definition="unit-volume cone of base radius 1; V(h) = volume between the axis plane and a"
                    " parallel plane at distance h (the reading under which the least-squares quadratic"
                    f" is the printed one: {lsq[0]:.4f} h^2 + {lsq[1]:.4f} h {lsq[2]:+.5f}); exact V by"
-                   f" integrating the cone's marginal; holds if <= {limit:.5f} (the bound at its printed precision)",
+                   f" integrating the cone's marginal; holds if <= 0.0025, depends if only <= {limit:.5f} (the bound at its printed precision)",
         verdict=verdict, detail=f"worst at h = {at:.3f} (the constant term: V_fit(0) = -0.0068);"
                                 f" {inner:.4f} on 0.05 <= h <= 1. The printed fit is the least-squares"
                                 " one, whose max error cannot be below its constant term.",
@@ -179,10 +179,11 @@ def measure_l6b(quick: bool = True, log=print) -> ClaimResult:
     worst, at, inner, limit, verdict = _l6(fit, 0.015, "0.015")
     return headline(ClaimResult(
         measured=worst, spread=None, unit="max |V_exact(h) - h(1 - h/2)|, 0 <= h <= 1",
-        definition="as C-L6a; holds if <= 0.0155 (0.015 at its printed two significant digits)",
+        definition=f"as C-L6a; holds if <= 0.015, depends if only <= {limit:.4f} (0.015 at its printed two significant digits)",
         verdict=verdict, detail=f"worst at h = {at:.3f}; exceeds 0.015 by {worst - 0.015:.5f}",
     ), what="max abs. error of h(1 - h/2)", value=worst, thesis="<= 0.015",
-        note="at the printed precision")
+        note=f"the strict bound 0.015 {'holds' if worst <= 0.015 else 'is exceeded'}; within {limit:.4f}"
+             f" (the printed precision): {'yes' if worst <= limit else 'no'}")
 
 
 def edge_gaps(tri) -> dict:

@@ -159,5 +159,8 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
     )
     return headline(res, what="fraction of the P - U divisions removed", value=frac, unit="",
                     thesis="all P - U removed",
-                    note=f"no holes with the fix; texturing {sig3(sp)}x (uv pass {sig3(uv)}x)"
-                         " against the exact per-pixel method")
+                    note=f"with the fix {sum(v['holes_fixed'] for v in per.values())} holes and"
+                         f" {sum(v['doubles_fixed'] for v in per.values())} doubled pixels"
+                         f" (without: {sum(v['holes_unfixed'] for v in per.values())} and"
+                         f" {sum(v['doubles_unfixed'] for v in per.values())}); texturing"
+                         f" {sig3(sp)}x (uv pass {sig3(uv)}x) against the exact per-pixel method")
