@@ -43,7 +43,11 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     from shadebench.renderer.registry import get_method, methods
 
     log("[report] reference kinds: references, budget, convergence, animation")
-    specs = [get_scene(n, quick) for n in scene_names()]
+    # the textured scenes (chapter 4) have only the local and aa kinds: the error budget
+    # needs all four, so this section covers the untextured corpus and says so
+    all_specs = [get_scene(n, quick) for n in scene_names()]
+    specs = [s for s in all_specs if "texture" not in s.provides]
+    textured = [s.name for s in all_specs if "texture" in s.provides]
     refs = budget.reference_records(specs, log=log)
     times = refs.dropna(subset=["render_s"]).groupby("kind").render_s.agg(["median", "sum", "count"])
     gi_rows = refs[refs.kind == "gi"].set_index("scene")
@@ -112,7 +116,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     gi_noise_max = float(gi_rows.noise_nmse.max()) if len(gi_rows) else math.nan
     md = ["## Reference kinds and the error budget", "",
           "Every score says which reference it used (`--reference local|surface|gi|aa`; the"
-          " tables above use `local`). `local`: the same local model on the same mesh, one sample"
+          " tables above use `local`). This section covers the untextured corpus; the textured"
+          f" scenes ({', '.join(textured) or 'none'}) have only the `local` and `aa` kinds. `local`: the same local model on the same mesh, one sample"
           " at each pixel centre (the method's own approximation error). `surface`: the smooth"
           " object the mesh approximates: Mitsuba's analytic sphere, analytic cylinder plus two"
           " disks, and for the torus and the bumpy sphere a dense mesh of the same recipe (its"
