@@ -203,6 +203,21 @@ def _call_section(mod, img_dir, quick, claim_results, log, df):
     return mod.build(img_dir, quick, claim_results, log)
 
 
+def compact_figures(img_dir: Path) -> None:
+    """The committed summary figures as 256-colour palette PNGs (plots and maps lose nothing
+    visible; about a third of the bytes), so the committed reports/ stays small. Animated
+    PNGs are left as written."""
+    from PIL import Image
+    for path in sorted(Path(img_dir).glob("*.png")):
+        with Image.open(path) as im:
+            if getattr(im, "n_frames", 1) > 1 or im.mode == "P":
+                continue
+            q = im.convert("RGBA").quantize(colors=256, method=Image.Quantize.FASTOCTREE)
+        tmp = path.with_name(f".{path.name}.tmp")
+        q.save(tmp, format="PNG", optimize=True)
+        tmp.replace(path)
+
+
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
                  log=print, only_methods=None, only_scenes=None, chapters: bool = True,
                  reference: str = "local") -> Path:
@@ -442,6 +457,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     sections.append(("run", "This run", "<h2>This run</h2><ul>" + "".join(
         f"<li><b>{h(k)}</b>: {h(v)}</li>" for k, v in stamp.items()) + "</ul>"))
     (out / "index.html").write_text(page.page("shadebench report", sections, [view_js]))
+    compact_figures(img_dir)
     log(f"[report] wrote {out / 'REPORT.md'} and {out / 'index.html'} in {wall:.1f} s")
     return out
 
