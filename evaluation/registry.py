@@ -6,11 +6,10 @@ imported, and :func:`claims` imports them all.
 """
 from __future__ import annotations
 
-import importlib
-import pkgutil
 from dataclasses import dataclass
 from typing import Callable
 
+from shadebench.core.modules import import_submodules
 from shadebench.renderer.registry import RegistryError
 
 _CLAIMS: dict[str, "ClaimInfo"] = {}
@@ -58,8 +57,7 @@ def _load_all():
         return
     _loaded = True
     from shadebench.evaluation import claims as pkg
-    for mod in pkgutil.iter_modules(pkg.__path__):
-        importlib.import_module(f"{pkg.__name__}.{mod.name}")
+    import_submodules(pkg)
 
 
 # (prefix, rank), longest prefixes first so that C-SA is not taken for C-S

@@ -17,11 +17,12 @@ import importlib
 import importlib.metadata
 import importlib.util
 import inspect
-import pkgutil
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
+
+from shadebench.core.modules import import_submodules
 
 ENTRY_POINT_GROUP = "shadebench.methods"
 
@@ -113,8 +114,7 @@ def _load_all():
         return
     _loaded = True
     from shadebench.renderer import methods as pkg
-    for mod in pkgutil.iter_modules(pkg.__path__):
-        importlib.import_module(f"{pkg.__name__}.{mod.name}")
+    import_submodules(pkg)
     for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
         try:
             obj = ep.load()
