@@ -145,9 +145,10 @@ def _l6(fit, thesis_bound: float, printed: str):
     e = np.abs(cone_slab_volume(h) - fit(h))
     worst = float(e.max())
     at = float(h[np.argmax(e)])
-    # the printed bound has two significant digits: it holds if the measured value rounds to it
+    # strictly within the printed bound: holds; within it only at its printed precision (two
+    # significant digits, the measured value rounding to it): depends; beyond: fails
     limit = float(f"{thesis_bound:.1e}") * 1.0 + 0.5 * 10 ** (np.floor(np.log10(thesis_bound)) - 1)
-    verdict = "holds" if worst <= limit else "fails"
+    verdict = "holds" if worst <= thesis_bound else ("depends" if worst <= limit else "fails")
     inner = float(e[h >= 0.05].max())
     return worst, at, inner, limit, verdict
 
