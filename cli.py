@@ -90,7 +90,10 @@ def cmd_score(args):
             print(pd.DataFrame(records)[["scene", "status", "rms_coverage_error", "max_abs_coverage_error",
                                          "intensity_error", "endpoint_error", "time_ms",
                                          "ns_per_pixel"]].to_string(index=False))
-        return 0
+        failed = [r for r in records if str(r.get("status", "")).startswith("failed")]
+        for r in failed:
+            _log(f"shadebench: warning: {r.get('method')} on {r.get('scene')}: {r['status']}")
+        return EXIT_FAILED if failed else 0
     from shadebench.evaluation.runner import score
     method = _method(args)
     from shadebench.evaluation.runner import default_repeats
@@ -349,14 +352,14 @@ def cmd_sweep(args):
     if args.json:
         print(json.dumps(_jsonable({"records": records, "speedups": ups,
                                     "speedups_against": args.methods[0]}), indent=1))
-        return 0
+        return _report_failures(records)
     import pandas as pd
     cols = ["task", "method", "nmse", "coverage_mismatch", "time_ms", "time_ms_spread", "host", "cached"]
     print(pd.DataFrame(records)[cols].to_string(index=False))
     if ups:
         print(f"\nspeed-up against {args.methods[0]} (same host, run and task only):")
         print(pd.DataFrame(ups).to_string(index=False))
-    return 0
+    return _report_failures(records)
 
 
 def _peak_memory() -> str:

@@ -75,11 +75,19 @@ def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, quick: 
     scene = SceneArrays.from_spec(spec, scene_meshes(spec))
     ref = render_reference(spec, log=log)
     gl = GLRenderer(scene, threads=threads)
-    set_render_threads(threads)
+    actual = set_render_threads(threads)  # clamped to Numba's pool: say so, never the request
+    if actual != threads:
+        log(f"[bench] shadebench runs {actual} thread(s), not the {threads} asked for"
+            " (Numba's pool size); llvmpipe gets LP_NUM_THREADS={threads}")
     try:
-        return _interleave(spec, scene, ref, gl, threads, repeats, gl_specs)
+        res = _interleave(spec, scene, ref, gl, threads, repeats, gl_specs)
     finally:
         set_render_threads(1)
+    res["shadebench_threads"] = actual
+    for row in res.get("rows", []):
+        if row.get("venue") == "shadebench":
+            row["threads"] = actual
+    return res
 
 
 def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):

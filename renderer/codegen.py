@@ -14,23 +14,12 @@ import importlib.util
 import inspect
 import os
 import sys
-from pathlib import Path
 from types import ModuleType
 
 from shadebench.core.cache import cache_dir
+from shadebench.renderer.registry import _renderer_source_hash
 
 _MODULES: dict[str, ModuleType] = {}
-_SOURCES: str | None = None
-
-
-def _renderer_sources() -> str:
-    global _SOURCES
-    if _SOURCES is None:
-        h = hashlib.sha256()
-        for p in sorted(Path(__file__).resolve().parent.rglob("*.py")):
-            h.update(p.read_bytes())
-        _SOURCES = h.hexdigest()[:16]
-    return _SOURCES
 
 
 def instantiate(template: ModuleType, replacements: dict[str, str]) -> ModuleType:
@@ -47,7 +36,7 @@ def instantiate(template: ModuleType, replacements: dict[str, str]) -> ModuleTyp
     # its code inlines (normals, specular, ...): the renderer's source hash in the text gives
     # a new module, hence a fresh compile, whenever any of them changes (issue 14: a change
     # to renderer/normals.py was served stale compiled code)
-    text = "\n".join(lines) + f"\n# renderer sources {_renderer_sources()}\n"
+    text = "\n".join(lines) + f"\n# renderer sources {_renderer_source_hash()}\n"
     digest = hashlib.sha256(text.encode()).hexdigest()[:12]
     name = f"_sbgen_{template.__name__.rsplit('.', 1)[-1]}_{digest}"
     if name in _MODULES:
