@@ -230,16 +230,18 @@ def cmd_scene(args):
 
 
 def cmd_claim(args):
+    from shadebench.evaluation import claim_cache
     from shadebench.evaluation.registry import get_claim
     from shadebench.core.progress import stage
     claim = get_claim(args.id)
-    with stage(f"claim {claim.id}"):
-        res = claim.measure(quick=args.quick, log=_log)
+    with stage(f"claim {claim.id}"):  # measured now (and stored for the next report)
+        res = claim_cache.measure(claim, quick=args.quick, log=_log, use_cache=args.cached)
     rec = {"id": claim.id, "thesis": claim.thesis, "summary": res.summary,
            "headline": res.headline, "headline_unit": res.headline_unit,
            "headline_spread": res.headline_spread, "thesis_figure": res.thesis_figure,
            "measured": res.measured, "spread": res.spread, "unit": res.unit,
-           "definition": res.definition, "verdict": res.verdict, "detail": res.detail}
+           "definition": res.definition, "verdict": res.verdict, "detail": res.detail,
+           "provenance": res.provenance}
     if args.json:
         print(json.dumps(_jsonable(rec), indent=1, ensure_ascii=False))
     else:
@@ -362,15 +364,6 @@ def cmd_sweep(args):
     return _report_failures(records)
 
 
-def _peak_memory() -> str:
-    """Peak resident memory of this process and of its (waited-for) children."""
-    import resource
-    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    return (f"{own:.0f} MiB (this process; child processes peaked at {kids:.0f} MiB, a"
-            " forked child counting the pages it shares with this one)")
-
-
 def cmd_report(args):
     import time
     from shadebench.reports.build import build_report
@@ -379,7 +372,8 @@ def cmd_report(args):
                        use_cache=not args.no_cache, log=_log, only_methods=args.method,
                        only_scenes=args.scene, chapters=not args.no_chapters,
                        reference=args.reference)
-    _log(f"[report] wall time {time.perf_counter() - t0:.1f} s, peak memory {_peak_memory()}")
+    from shadebench.core.memory import peak_memory_text
+    _log(f"[report] wall time {time.perf_counter() - t0:.1f} s, peak memory {peak_memory_text()}")
     import pandas as pd
     results = pd.read_csv(out / "results.csv")
     return _report_failures(results.to_dict("records") if "status" in results else [])
@@ -526,6 +520,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("claim", help="measure one thesis claim")
     sp.add_argument("id")
     sp.add_argument("--json", action="store_true")
+    sp.add_argument("--cached", action="store_true", help="take the result from the claim cache"
+                    " when the same code, libraries and machine measured it before (the report"
+                    " does); default: measure now")
     common(sp)
     sp.set_defaults(func=cmd_claim)
     return p

@@ -9,8 +9,14 @@ from pathlib import Path
 
 
 def cache_dir(sub: str = "") -> Path:
+    """``$SHADEBENCH_CACHE/sub``; the generated kernels (``kernels``, named by the hash of
+    their source, so any code version may share them) go to ``$SHADEBENCH_KERNELS`` when it
+    is set (the tests keep one across sessions, their results cache is fresh each time)."""
     root = Path(os.environ.get("SHADEBENCH_CACHE", Path.home() / ".cache" / "shadebench"))
-    path = root / sub if sub else root
+    if sub == "kernels" and os.environ.get("SHADEBENCH_KERNELS"):
+        path = Path(os.environ["SHADEBENCH_KERNELS"])
+    else:
+        path = root / sub if sub else root
     path.mkdir(parents=True, exist_ok=True)
     return path
 

@@ -99,3 +99,12 @@ def check_spec(spec) -> int:
     """Refuse ``spec`` before building its meshes if its recipes' triangles cannot fit."""
     total = sum(recipe_triangles(o.geometry) or 0 for o in spec.objects)
     return check_fits(total, *spec.resolution, what=f"scene {spec.name!r}")
+
+
+def peak_memory_text() -> str:
+    """Peak resident memory so far of this process and of its (waited-for) children."""
+    import resource
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    return (f"{own:.0f} MiB (this process; child processes peaked at {kids:.0f} MiB, a"
+            " forked child counting the pages it shares with this one)")

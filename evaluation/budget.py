@@ -133,16 +133,18 @@ def reference_records(specs, kinds=KINDS, log=print) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def error_budget(methods, specs, log=print, repeats: int = 1) -> pd.DataFrame:
-    """One row per (scene, method): the columns of the module docstring. Scores against
-    ``surface`` and ``aa`` use ``repeats`` timed runs (their timings are not reported)."""
+def error_budget(methods, specs, repeats: int, log=print) -> pd.DataFrame:
+    """One row per (scene, method): the columns of the module docstring. The ``local``
+    scores are the report's own records (give the report's ``repeats``, so that they come
+    from its cache); the scores against ``surface`` and ``aa`` are not timed
+    (their timings would not be reported)."""
     from shadebench.evaluation.runner import score
     local = {(r["scene"], r["method"]): r for r in score(methods, specs, repeats=repeats, log=log)}
     by_kind = {}
     for kind in ("surface", "aa"):
         ok = [s for s in specs if _has(s, kind)]
         by_kind[kind] = {(r["scene"], r["method"]): r
-                         for r in score(methods, ok, repeats=repeats, log=log, reference=kind)}
+                         for r in score(methods, ok, repeats=0, log=log, reference=kind)}
     per_scene = {}
     for spec in specs:
         row = {}

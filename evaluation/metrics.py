@@ -75,11 +75,21 @@ def ssim(img, ref, mask) -> float:
     if not mask.any() or not np.isfinite(img).all() or min(mask.shape) < 2 * _SSIM_PAD + 1:
         return math.nan  # (an image smaller than the 7x7 window has no SSIM)
     peak = float(ref[mask].max()) or 1.0
-    _, smap = structural_similarity(ref, img, channel_axis=-1, data_range=peak, full=True)
     inner = np.zeros_like(mask)
     inner[_SSIM_PAD:-_SSIM_PAD, _SSIM_PAD:-_SSIM_PAD] = True  # skimage's mean crops this border
     sel = mask & inner
-    return float(smap.mean(axis=-1)[sel].mean()) if sel.any() else math.nan
+    if not sel.any():
+        return math.nan
+    # the SSIM map at a pixel reads the 7x7 window around it only: computing it on the bounding
+    # box of the selected pixels grown by the window's half-width gives the same values there
+    rows, cols = np.flatnonzero(sel.any(axis=1)), np.flatnonzero(sel.any(axis=0))
+    r0, r1 = max(rows[0] - _SSIM_PAD, 0), min(rows[-1] + _SSIM_PAD + 1, mask.shape[0])
+    c0, c1 = max(cols[0] - _SSIM_PAD, 0), min(cols[-1] + _SSIM_PAD + 1, mask.shape[1])
+    if min(r1 - r0, c1 - c0) < 2 * _SSIM_PAD + 1:  # too small a box for the window: whole image
+        r0, r1, c0, c1 = 0, mask.shape[0], 0, mask.shape[1]
+    _, smap = structural_similarity(ref[r0:r1, c0:c1], img[r0:r1, c0:c1], channel_axis=-1,
+                                    data_range=peak, full=True)
+    return float(smap.mean(axis=-1)[sel[r0:r1, c0:c1]].mean())
 
 
 def flip(img, ref, mask) -> float:
@@ -106,21 +116,46 @@ def comparison_failure(rec: dict) -> str | None:
     return None
 
 
+def _ratio(num: float, den: float) -> float:
+    """NMSE from its sums, as :func:`nmse`: NaN for 0/0, infinity for a black reference."""
+    if den > 0:
+        return num / den
+    return math.nan if num == 0 else math.inf
+
+
 def score_image(img, ref_rgb, ref_alpha, ids, with_flip: bool = False) -> dict:
     """The metric record of one image against its reference; ``failure`` is
-    :func:`comparison_failure` (None for a valid score)."""
+    :func:`comparison_failure` (None for a valid score). The per-pixel squared error and
+    reference energy are computed once and summed over each mask (the same sums as
+    :func:`nmse`, :func:`max_abs` and :func:`psnr`, in another order)."""
     m = masks(ids, ref_alpha)
-    both, interior = m["both"], m["interior"]
-    rec = {"nmse": nmse(img, ref_rgb, both),
-           "nmse_interior": nmse(img, ref_rgb, interior),
-           "nmse_silhouette": nmse(img, ref_rgb, m["silhouette"]),
+    both, interior, sil = m["both"], m["interior"], m["silhouette"]
+    diff = img - ref_rgb
+    d2 = np.einsum("ijk,ijk->ij", diff, diff)
+    r2 = np.einsum("ijk,ijk->ij", ref_rgb, ref_rgb)
+
+    def nm(mask):
+        return math.nan if not mask.any() else _ratio(float(d2[mask].sum()), float(r2[mask].sum()))
+    n = int(both.sum())
+    if n:
+        mse = float(d2[both].sum()) / (3 * n)
+        peak = float(ref_rgb.max(axis=-1)[both].max())
+        p = math.nan if not (math.isfinite(mse) and peak > 0) else \
+            (math.inf if mse == 0 else 10.0 * math.log10(peak * peak / mse))
+        mabs = float(np.abs(diff).max(axis=-1)[both].max())
+    else:
+        p = mabs = math.nan
+    bad = ~np.isfinite(img).all(axis=-1)
+    rec = {"nmse": nm(both),
+           "nmse_interior": nm(interior),
+           "nmse_silhouette": nm(sil),
            "coverage_mismatch": int(m["mismatch"].sum()),
-           "pixels": int(both.sum()),
-           "max_abs": max_abs(img, ref_rgb, both),
-           "psnr": psnr(img, ref_rgb, both),
+           "pixels": n,
+           "max_abs": mabs,
+           "psnr": p,
            "ssim": ssim(img, ref_rgb, both),
-           "finite": bool(np.isfinite(img).all()),
-           "nonfinite_pixels": int((~np.isfinite(img)).any(axis=-1).sum())}
+           "finite": not bool(bad.any()),
+           "nonfinite_pixels": int(bad.sum())}
     if with_flip:
         rec["flip"] = flip(img, ref_rgb, both)
     rec["failure"] = comparison_failure(rec)

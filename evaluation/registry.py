@@ -31,6 +31,7 @@ class ClaimResult:
     headline_spread: float | None = None
     thesis_figure: str = ""
     summary: str = ""  # e.g. "max relative error 3.16 % (thesis <= 3.14 %): fails; holds for n <= 275"
+    provenance: str = ""  # measured in this run, or from the claim cache (evaluation/claim_cache.py)
 
 
 @dataclass(frozen=True)

@@ -191,10 +191,14 @@ _SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim"
 
 def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache: bool = True,
           with_flip: bool = False, keep_images: bool = False, log=print,
-          reference: str = "local") -> list[dict]:
+          reference: str = "local", on_image=None) -> list[dict]:
     """One record per (method, scene). ``keep_images`` adds ``image`` (the rendered frame,
     None for a method that produced none). ``reference``: the reference kind
-    (``references/kinds.py``; ``spp`` None: its default).
+    (``references/kinds.py``; ``spp`` None: its default). ``repeats=0`` scores without
+    timing (the time fields are NaN). ``on_image(spec, label, image,
+    key)`` is handed each frame instead (the report's gallery, so that frames are not kept);
+    its ``wants(spec, label, key)`` says whether a cached frame must be read for it, and its
+    ``drain()`` is called before a scene is timed, so the timed work runs alone.
 
     Every record has ``status`` (``ok`` or ``failed``) and ``failure`` (the reason, or None):
     a method that raises, overruns its time limit, writes NaN/inf or pixels outside its
@@ -225,12 +229,12 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
             rec = read_json(rec_path) if (use_cache or key in timed_out) else None
             complete = rec is not None and (img_path.exists() or rec.get("status") == "failed")
             if complete and (not with_flip or "flip" in rec or rec.get("status") == "failed"):
-                cached[m.label] = (rec, img_path)
+                cached[m.label] = (rec, img_path, key)
             else:
-                todo.append((m, rec_path, img_path))
+                todo.append((m, rec_path, img_path, key))
         prep = prepare(spec) if todo or keep_images else None
         base = {}
-        for m, rec_path, _ in todo:
+        for m, rec_path, _, _ in todo:
             base[m.label] = {"scene": spec.name, "scene_hash": spec.hash, "method": m.label,
                              "method_name": m.name, "params": dict(m.params),
                              "thesis_ids": list(m.thesis_ids), "family": m.family,
@@ -240,16 +244,22 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                              "reference_variant": ref.meta.get("variant"),
                              "spp": int(ref.meta.get("spp", spp or 1)), **reference_fields(ref)}
         guards = {m.label: (lambda p=rec_path, b=base[m.label]: guard(p, {**b, **_NO_METRICS, **_NO_TIMES}))
-                  for m, rec_path, _ in todo}
-        timing = time_interleaved([m for m, _, _ in todo], prep, repeats, guards) if todo else {}
+                  for m, rec_path, _, _ in todo}
+        if todo and repeats > 0 and hasattr(on_image, "drain"):
+            on_image.drain()
+        if todo and repeats > 0:
+            timing = time_interleaved([m for m, *_ in todo], prep, repeats, guards)
+        else:  # repeats=0: scored, not timed (times NaN), e.g. against a second reference kind
+            timing = {m.label: {} for m, *_ in todo}
         for m in methods:
             done += 1
             if m.label in cached:
-                rec, img_path = cached[m.label]
-                img = read_exr(img_path)[0] if keep_images and img_path.exists() else None
+                rec, img_path, key = cached[m.label]
+                wanted = keep_images or (on_image is not None and on_image.wants(spec, m.label, key))
+                img = read_exr(img_path)[0] if wanted and img_path.exists() else None
                 note = "cached"
             else:
-                _, rec_path, img_path = next(t for t in todo if t[0] is m)
+                _, rec_path, img_path, key = next(t for t in todo if t[0] is m)
                 t = timing[m.label]
                 img, failure = (None, t["failure"]) if "failure" in t else \
                     render_checked(m, prep, guards[m.label]())
@@ -267,13 +277,15 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                     write_exr(img_path, np.nan_to_num(img, nan=0.0, posinf=0.0,
                                                       neginf=0.0).astype(np.float32))
                 write_json(rec_path, rec)
-                note = f"{rec['time_ms']:.2f} ms"
+                note = f"{rec['time_ms']:.2f} ms" if repeats > 0 else "untimed"
             if rec.get("status") == "failed":
                 log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} FAILED: {rec['failure']}")
             else:
                 log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} nmse={rec['nmse']:.3e}"
                     f"  mismatch={rec['coverage_mismatch']}  ({note})")
             rec = dict(rec, cached=m.label in cached)
+            if on_image is not None and img is not None:
+                on_image(spec, m.label, img, key)
             if keep_images:
                 rec["image"] = img
             records.append(rec)

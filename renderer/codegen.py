@@ -17,7 +17,7 @@ import sys
 from types import ModuleType
 
 from shadebench.core.cache import cache_dir
-from shadebench.renderer.registry import _renderer_source_hash
+from shadebench.core.fingerprint import source_hash
 
 _MODULES: dict[str, ModuleType] = {}
 
@@ -33,10 +33,10 @@ def instantiate(template: ModuleType, replacements: dict[str, str]) -> ModuleTyp
         indent = lines[hits[0]][: len(lines[hits[0]]) - len(lines[hits[0]].lstrip())]
         lines[hits[0]] = indent + new + f"  # {marker}"
     # Numba's on-disk cache checks only the generated file's own time stamp, not the modules
-    # its code inlines (normals, specular, ...): the renderer's source hash in the text gives
-    # a new module, hence a fresh compile, whenever any of them changes (issue 14: a change
-    # to renderer/normals.py was served stale compiled code)
-    text = "\n".join(lines) + f"\n# renderer sources {_renderer_source_hash()}\n"
+    # its code inlines (normals, specular, ...): the source hash of every module the template
+    # imports, in the text, gives a new module, hence a fresh compile, whenever any of them
+    # changes (issue 14: a change to renderer/normals.py was served stale compiled code)
+    text = "\n".join(lines) + f"\n# sources {source_hash([template.__name__], dynamic=False)}\n"
     digest = hashlib.sha256(text.encode()).hexdigest()[:12]
     name = f"_sbgen_{template.__name__.rsplit('.', 1)[-1]}_{digest}"
     if name in _MODULES:

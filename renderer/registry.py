@@ -66,9 +66,13 @@ class MethodInfo:
         return f"{self.name}[{extra}]" if extra else self.name
 
     def fingerprint(self) -> str:
-        """Changes whenever the method's parameters or any renderer source changes."""
+        """Changes whenever the method's parameters change, or the source of any shadebench
+        module its shading function can run (:func:`shadebench.core.fingerprint.closure` of
+        its module) or the raster pass can run (its frame depends on both)."""
+        from shadebench.core.fingerprint import module_of, source_hash
         h = hashlib.sha256(repr((self.name, sorted(self.params.items()))).encode())
-        h.update(_renderer_source_hash().encode())
+        mods = list(RASTER_PASS) + ([module_of(self.shade)] if module_of(self.shade) else [])
+        h.update(source_hash(mods, dynamic=False).encode())
         try:
             h.update(inspect.getsource(self.shade).encode())
         except (OSError, TypeError):
@@ -87,6 +91,9 @@ def _defaults(fn) -> dict:
             if p.default is not inspect.Parameter.empty}
 
 
+# every frame's input: the meshes (core.geometry) and the raster pass (scene_arrays: projection,
+# clipping, span walk, z-buffer)
+RASTER_PASS = ("shadebench.core.geometry", "shadebench.renderer.scene_arrays")
 _METHODS: dict[str, MethodInfo] = {}
 _loaded = False
 

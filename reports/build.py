@@ -225,11 +225,11 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     takes them); ``chapters=False``: no claims and chapter sections (tables only);
     ``reference``: the reference kind of the main tables (references/kinds.py)."""
     from shadebench.core.corpus import get_scene, scene_names
-    from shadebench.evaluation.metrics import masks
+    from shadebench.core.memory import peak_memory_text
+    from shadebench.evaluation import claim_cache
     from shadebench.evaluation.registry import claims
-    from shadebench.evaluation.runner import default_repeats, prepare, score
+    from shadebench.evaluation.runner import default_repeats, score
     from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
-    from shadebench.references.render import render_reference
     from shadebench.renderer.registry import methods
 
     t_start = time.perf_counter()
@@ -249,9 +249,19 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     from shadebench.references.kinds import render_kind
     refs = {s.name: render_kind(s, reference, log=log)
             for s in progress(specs, desc="references", unit="scenes")}
-    records = score(method_list, specs, repeats=repeats, use_cache=use_cache, reference=reference,
-                    keep_images=True, log=log)
-    df = pd.DataFrame([{k: v for k, v in r.items() if k != "image"} for r in records])
+    from shadebench.evaluation.precompile import precompile
+    precompile(method_list, specs, log=log)  # not timed: compile on every core first
+    from shadebench.reports.gallery import GalleryWriter
+    gallery = GalleryWriter(gallery_dir, refs)  # frames go to PNG as they are scored, not kept
+    try:
+        records = score(method_list, specs, repeats=repeats, use_cache=use_cache,
+                        reference=reference, on_image=gallery, log=log)
+        for spec in specs:
+            gallery.reference(spec, refs[spec.name].path.name)
+    finally:
+        gallery.close()
+    log(f"[report] gallery: {gallery.written} frames written, {gallery.kept} unchanged")
+    df = pd.DataFrame(records)
     df.to_csv(out / "results.csv", index=False)
     from shadebench.reports import reliability  # failed pairs: listed there, out of every table
     df_all = df
@@ -262,24 +272,15 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     families = df.drop_duplicates("method").set_index("method").family
     tables.set_groups(sorted(set(families), key=_family_rank))
 
-    # images: the viewer's gallery (full resolution) and the summary figures
+    # the viewer's entries (its files were written by the gallery writer above)
     viewer.colourbar(img_dir / "error-scale.png")
     entries = []
-    for spec in progress(specs, desc="gallery images", unit="scenes"):
+    for spec in specs:
         ref = refs[spec.name]
-        mask = masks(prepare(spec).raster.ids, ref.alpha)["both"]
-        viewer.save_image(gallery_dir / f"{spec.name}-reference.png", ref.rgb)
         recs = {r["method"]: r for r in records if r["scene"] == spec.name}
-        ms = []
-        for name in method_names:
-            rec = recs.get(name)
-            if rec is None:
-                continue
-            stem = f"{spec.name}-{name}"
-            viewer.save_image(gallery_dir / f"{stem}.png", rec["image"])
-            viewer.save_error(gallery_dir / f"{stem}-error.png", rec["image"], ref.rgb, mask)
-            ms.append({"name": name, "image": f"gallery/{stem}.png",
-                       "error": f"gallery/{stem}-error.png", "nmse": f"{rec['nmse']:.2e}"})
+        ms = [{"name": name, "image": f"gallery/{spec.name}-{name}.png",
+               "error": f"gallery/{spec.name}-{name}-error.png", "nmse": f"{recs[name]['nmse']:.2e}"}
+              for name in method_names if name in recs]
         entries.append({"name": spec.name, "width": int(ref.rgb.shape[1]), "height": int(ref.rgb.shape[0]),
                         "reference": f"gallery/{spec.name}-reference.png", "methods": ms})
     with stage("summary plots"):
@@ -315,7 +316,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         for c in claim_infos.values():
             bar.update(0, note=c.id)
             log(f"[report] claim {c.id}")
-            claim_results[c.id] = c.measure(quick=quick, log=log)
+            claim_results[c.id] = claim_cache.measure(c, quick=quick, log=log, use_cache=use_cache)
             bar.update()
     chapter_parts = []
     for name in (SECTIONS if chapters else ()):
@@ -343,7 +344,10 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         "timing": f"median ± IQR of {repeats} interleaved repeats, single-threaded Numba kernels;"
                   " shading pass only (raster pass separate)",
         "report wall time": f"{wall:.1f} s (results cache: {cache_note(records)})",
+        "peak memory": peak_memory_text() + "; until the page was written",
     }
+    if claim_results:
+        stamp["claims"] = claims_section.provenance_note(claim_results)
     method_text = ("Reference images: Mitsuba 3 with the shadebench Phong/Blinn BSDF plugins and the"
                    " local direct-lighting integrator (no shadow rays), `stratified` sampler without"
                    " jitter, `box` filter, 1 sample at each pixel centre. Rasteriser: scanline, top-left"
@@ -369,7 +373,8 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
           "Every method on every scene; the dashed line joins the Pareto front (no other method is"
           " both faster and more accurate).", "", "![time against error](img/time-vs-error.png)", "",
           "## Thesis claims", "", "One line each: the measured figure (unit, spread), the thesis's"
-          " figure, the verdict. `shadebench claim ID` measures one.", ""]
+          " figure, the verdict. `shadebench claim ID` measures one."
+          + (f" Of these, {claims_section.provenance_note(claim_results)}." if claim_results else ""), ""]
     md += claims_section.claims_md(claim_infos, claim_results)
     md += ["## Results", "", method_text, "", phong_line, "",
            "### NMSE against the Mitsuba reference", "",
@@ -425,7 +430,9 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     sections.append(("claims", "Thesis claims", "".join([
         "<h2>Thesis claims</h2><p>One line each: the measured figure with its unit and spread, the"
         " thesis's figure in brackets, the verdict. Click a line for the thesis's statement, the"
-        " definition used and every measured figure; <code>shadebench claim ID</code> measures one.</p>",
+        " definition used and every measured figure; <code>shadebench claim ID</code> measures one."
+        + (f" Of these, {h(claims_section.provenance_note(claim_results))}." if claim_results else "")
+        + "</p>",
         claims_section.claims_html(claim_infos, claim_results, anchors=True)])))
     sections.append(("results", "Results tables", "".join([
         "<h2>Results: methods × scenes</h2>", f"<p>{h(method_text)} {h(phong_line)}</p>", legend,

@@ -60,6 +60,8 @@ def claims_html(claim_infos: dict, claim_results: dict, ids=None, anchors: bool 
             body.append(f"<dt>spread</dt><dd>{_figures_html(res.spread)}</dd>")
         if res.detail:
             body.append(f"<dt>detail</dt><dd>{html.escape(res.detail)}</dd>")
+        if res.provenance:
+            body.append(f"<dt>measured</dt><dd>{html.escape(res.provenance)}</dd>")
         body.append(f"<dt>measure it</dt><dd><code>shadebench claim {cid} --json</code></dd>")
         anchor = f" id='claim-{cid}'" if anchors else ""
         items.append(f"<li{anchor}><details><summary><span class='v {verdict}'>"
@@ -86,9 +88,19 @@ def claims_md(claim_infos: dict, claim_results: dict, ids=None, details: bool = 
                 out.append(f"- spread: {_figures_md(res.spread)}")
             if res.detail:
                 out.append(f"- detail: {res.detail}")
+            if res.provenance:
+                out.append(f"- measured: {res.provenance}")
             out.append("")
         out += ["</details>", ""]
     return out
+
+
+def provenance_note(claim_results: dict) -> str:
+    """How many of the claims were measured in this run and how many came from the cache."""
+    cached = sum(1 for r in claim_results.values() if r.provenance.startswith("from the cache"))
+    return (f"{len(claim_results) - cached} measured in this run, {cached} from the claim cache"
+            " (an earlier run of the same code, libraries and machine; each claim's details"
+            " say when)")
 
 
 def counts(claim_results: dict) -> str:

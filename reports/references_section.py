@@ -56,7 +56,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     violators = energy[~energy.conserves]
 
     all_methods = list(methods().values())
-    table = budget.error_budget(all_methods, specs, log=log)
+    from shadebench.evaluation.runner import default_repeats
+    table = budget.error_budget(all_methods, specs, default_repeats(quick), log=log)
     vs_surface = table.pivot(index="scene", columns="method", values="vs_surface").loc[[s.name for s in specs]]
     surf_mismatch = table.pivot(index="scene", columns="method", values="surface_mismatch").loc[vs_surface.index]
     per_scene = table.drop_duplicates("scene").set_index("scene")[

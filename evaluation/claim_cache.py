@@ -1,0 +1,81 @@
+"""Cached claim measurements, so that a warm report re-measures only the claims whose code
+changed.
+
+A claim's result is stored (pickled, written atomically) under a key made of: the claim ID,
+the quick flag, the source hash of every shadebench module the claim's function can run
+(:func:`shadebench.core.fingerprint.source_hash` of its module, following the method
+registry, since a claim may score any method), the versions of the libraries that compute
+or time it, and the machine (host name, CPU, core count), because its timings are only
+valid there. Any change to one of those measures the claim again. The result returned
+carries ``provenance``: measured in this run, or when and in how long it was measured by the
+earlier run the cache holds, which the report prints beside the claim.
+"""
+from __future__ import annotations
+
+import dataclasses
+import datetime as dt
+import hashlib
+import os
+import pickle
+import platform
+import time
+from importlib.metadata import PackageNotFoundError, version
+
+from shadebench.core.cache import cache_dir
+from shadebench.core.fingerprint import source_hash
+
+CACHE_VERSION = 1
+LIBRARIES = ("numpy", "numba", "llvmlite", "mitsuba", "drjit", "scikit-image", "scipy",
+             "shapely", "moderngl", "pandas")
+FOLLOW = ("shadebench.renderer.registry",)  # a claim may run any registered method
+
+
+def _versions() -> str:
+    out = []
+    for pkg in LIBRARIES:
+        try:
+            out.append(f"{pkg}={version(pkg)}")
+        except PackageNotFoundError:
+            out.append(f"{pkg}=none")
+    return ",".join(out)
+
+
+def _machine() -> str:
+    return f"{platform.node()}|{platform.processor()}|{platform.machine()}|{os.cpu_count()}"
+
+
+def claim_key(claim, quick: bool) -> str:
+    raw = "|".join([claim.id, str(bool(quick)), source_hash([claim.measure.__module__], FOLLOW),
+                    _versions(), _machine(), f"v{CACHE_VERSION}"])
+    return hashlib.sha256(raw.encode()).hexdigest()[:20]
+
+
+def _path(claim, quick: bool):
+    return cache_dir("claims") / f"{claim.id}-{claim_key(claim, quick)}.pkl"
+
+
+def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
+    """``claim``'s :class:`ClaimResult`, from the cache when its key is unchanged (and
+    ``use_cache``), else measured now and stored."""
+    path = _path(claim, quick)
+    if use_cache and path.exists():
+        try:
+            with open(path, "rb") as f:
+                stored = pickle.load(f)
+            res = stored["result"]
+            return dataclasses.replace(
+                res, provenance=f"from the cache: measured {stored['measured_at']} by an earlier"
+                                f" run of the same code on this machine, in {stored['seconds']:.1f} s")
+        except Exception as e:  # an unreadable entry is measured again, never trusted
+            log(f"[claim] {claim.id}: cached result unreadable ({type(e).__name__}: {e}); measuring")
+    t0 = time.perf_counter()
+    res = claim.measure(quick=quick, log=log)
+    seconds = time.perf_counter() - t0
+    when = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    res = dataclasses.replace(res, provenance=f"measured in this run, in {seconds:.1f} s")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as f:
+        pickle.dump({"result": dataclasses.replace(res, provenance=""), "measured_at": when,
+                     "seconds": seconds}, f)
+    os.replace(tmp, path)
+    return res

@@ -1,0 +1,79 @@
+"""Compile the methods' kernels on every core before anything is timed.
+
+Compiling is not timed work, and on a fresh clone it is most of the report's first minutes
+(Numba compiles each method's kernels at its first call, a few seconds each, on one core).
+:func:`precompile` splits the registered methods over ``workers`` processes; each calls
+each of its methods once on a small (quick, 128 px) scene of every kind it needs (an
+untextured and a textured one), which writes the compiled code to Numba's on-disk cache.
+The runner's first call then loads it from there, and that first call is still what the
+report's "first call" table shows. Methods that are not registered by name (a file or a
+``module:function`` given on the command line) compile in the main process as before.
+
+A worker's failure only costs time: the method compiles (or fails, with its reason) in the
+main process when it is scored.
+"""
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+from concurrent.futures import ProcessPoolExecutor
+
+
+def _compile(jobs) -> list[str]:
+    """In a worker: one call of each (method name, params, scene name); the errors seen."""
+    import dataclasses
+
+    import numpy as np
+
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner import prepare
+    from shadebench.renderer.registry import get_method
+    errors = []
+    for name, params, scene in jobs:
+        try:
+            m = dataclasses.replace(get_method(name), params=dict(params))
+            prep = prepare(get_scene(scene, quick=True))
+            out = np.zeros((prep.raster.height, prep.raster.width, 3))
+            m.shade(prep.scene, prep.raster, out, **m.params)
+        except Exception as e:  # noqa: BLE001 - reported, then compiled again in the main process
+            errors.append(f"{name} on {scene}: {type(e).__name__}: {e}")
+    return errors
+
+
+def jobs_for(methods, specs) -> list[tuple]:
+    """(method name, params, scene) for each registered method: the first scene of ``specs``
+    it applies to that provides a texture, and the first that does not (each is its own
+    compiled code)."""
+    from shadebench.renderer.registry import methods as registered
+    names = registered()
+    out = []
+    for m in methods:
+        if names.get(m.name) is None or names[m.name].shade is not m.shade:
+            continue  # not registered by this name: compiled where it is scored
+        seen = set()
+        for spec in specs:
+            kind = "texture" in spec.provides
+            if kind in seen or m.applicable(spec) is not None:
+                continue
+            seen.add(kind)
+            out.append((m.name, tuple(sorted(m.params.items())), spec.name))
+    return out
+
+
+def precompile(methods, specs, workers: int | None = None, log=print) -> int:
+    """Populate Numba's cache for ``methods`` on the kinds of scene in ``specs``; the number
+    of (method, scene) calls made. ``workers`` defaults to the core count."""
+    jobs = jobs_for(methods, specs)
+    workers = min(workers or os.cpu_count() or 1, len(jobs))
+    if workers < 2:
+        return 0  # one core: the runner's own first calls compile, nothing to gain
+    # longest first is unknown; interleave so both workers get a mix of method families
+    chunks = [jobs[i::workers] for i in range(workers)]
+    from shadebench.core.progress import stage
+    with stage(f"compiling {len(jobs)} kernels on {workers} processes"):
+        ctx = mp.get_context("spawn")  # not fork: Mitsuba's and Numba's threads may be running
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            for errors in pool.map(_compile, chunks):
+                for e in errors:
+                    log(f"[precompile] {e} (it is compiled, or fails, again when scored)")
+    return len(jobs)

@@ -1,0 +1,221 @@
+"""What makes a warm report cheap and a report's memory flat, checked for correctness: source
+fingerprints that follow imports, the claim cache, the gallery writer that skips unchanged
+files, untimed scoring, the cropped SSIM and the vectorised metric record, and the parallel
+precompile."""
+import math
+import pickle
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from shadebench.core import fingerprint as fp
+
+
+# ---------------------------------------------------------------- source fingerprints
+
+def test_closure_follows_imports_also_inside_functions():
+    mods = fp.closure(["shadebench.renderer.methods.classic"], dynamic=False)
+    assert "shadebench.renderer.methods.classic" in mods
+    assert "shadebench.renderer.kernels" in mods  # imported by the methods module
+    assert "shadebench.renderer.methods.texture" not in mods  # another method family
+    assert "shadebench.reports.build" not in mods  # layers point down
+    # a registry followed dynamically counts the modules it registers at run time
+    everything = fp.closure(["shadebench.renderer.registry"], dynamic=True)
+    assert "shadebench.renderer.methods.texture" in everything
+    assert "shadebench.renderer.methods.texture" not in fp.closure(
+        ["shadebench.renderer.registry"], dynamic=False)
+
+
+def test_method_fingerprint_changes_only_with_its_own_code(monkeypatch):
+    from shadebench.renderer.registry import get_method
+    phong, tex = get_method("phong"), get_method("tex-perspective")
+    before = {m.name: m.fingerprint() for m in (phong, tex)}
+    assert get_method("phong").fingerprint() == before["phong"]  # deterministic
+    assert phong.with_params().fingerprint() == before["phong"]
+    # pretend the texture-shading module changed: only the texture method's fingerprint moves
+    target = fp.module_path("shadebench.renderer.methods.texture")
+    real = fp._file_hash.__wrapped__
+
+    def fake(path):
+        return "changed" if path == target else real(path)
+    monkeypatch.setattr(fp, "_file_hash", fake)
+    assert tex.fingerprint() != before["tex-perspective"]
+    assert phong.fingerprint() == before["phong"]
+    # a change to the raster pass moves every frame's fingerprint
+    raster = fp.module_path("shadebench.renderer.raster")
+    monkeypatch.setattr(fp, "_file_hash", lambda p: "changed" if p == raster else real(p))
+    assert phong.fingerprint() != before["phong"] and tex.fingerprint() != before["tex-perspective"]
+
+
+# ---------------------------------------------------------------- claim cache
+
+def _fake_claim(calls, claim_id="C-TEST-CACHE"):
+    from shadebench.evaluation.registry import ClaimInfo, ClaimResult
+
+    def measure(quick=False, log=print):
+        calls.append(quick)
+        return ClaimResult(measured={"x": np.float64(len(calls))}, spread=None, unit="u",
+                           definition="d", verdict="holds", headline=float(len(calls)))
+    measure.__module__ = "shadebench.evaluation.claims.specular"  # a real module: its closure
+    return ClaimInfo(claim_id, "thesis", "a test claim", measure)
+
+
+def test_claim_cache_measures_once_then_serves_with_provenance():
+    from shadebench.evaluation import claim_cache
+    calls = []
+    claim = _fake_claim(calls)
+    first = claim_cache.measure(claim, quick=True, log=lambda *_: None)
+    assert calls == [True] and first.provenance.startswith("measured in this run")
+    again = claim_cache.measure(claim, quick=True, log=lambda *_: None)
+    assert calls == [True], "an unchanged claim is not measured again"
+    assert again.provenance.startswith("from the cache") and again.headline == first.headline
+    assert again.measured == first.measured
+    fresh = claim_cache.measure(claim, quick=True, log=lambda *_: None, use_cache=False)
+    assert calls == [True, True] and fresh.headline == 2.0
+    claim_cache.measure(claim, quick=False, log=lambda *_: None)  # another key: measured
+    assert calls == [True, True, False]
+
+
+def test_claim_cache_remeasures_an_unreadable_entry():
+    from shadebench.evaluation import claim_cache
+    calls, lines = [], []
+    claim = _fake_claim(calls, "C-TEST-BROKEN")
+    claim_cache.measure(claim, quick=True, log=lines.append)
+    claim_cache._path(claim, True).write_bytes(b"not a pickle")
+    res = claim_cache.measure(claim, quick=True, log=lines.append)
+    assert calls == [True, True] and res.provenance.startswith("measured in this run")
+    assert any("unreadable" in line for line in lines)
+    with open(claim_cache._path(claim, True), "rb") as f:  # and it was rewritten whole
+        assert pickle.load(f)["result"].headline == 2.0
+
+
+def test_claim_key_follows_the_claims_code(monkeypatch):
+    from shadebench.evaluation import claim_cache
+    claim = _fake_claim([])
+    key = claim_cache.claim_key(claim, True)
+    target = fp.module_path("shadebench.renderer.methods.classic")  # the claim may run phong
+    real = fp._file_hash.__wrapped__
+    monkeypatch.setattr(fp, "_file_hash", lambda p: "changed" if p == target else real(p))
+    assert claim_cache.claim_key(claim, True) != key
+
+
+# ---------------------------------------------------------------- gallery writer
+
+def test_gallery_writer_skips_unchanged_files(tmp_path, quick_specs):
+    from shadebench.references.render import render_reference
+    from shadebench.reports.gallery import GalleryWriter
+    spec = quick_specs["sphere-low"]
+    ref = render_reference(spec, log=lambda *_: None)
+    img = np.full(ref.rgb.shape, 0.25)
+    w = GalleryWriter(tmp_path, {spec.name: ref})
+    assert w.wants(spec, "m", "k1")
+    w(spec, "m", img, "k1")
+    w.reference(spec, "r1")
+    w.close()
+    files = {p.name for p in tmp_path.iterdir()}
+    assert {"sphere-low-m.png", "sphere-low-m-error.png", "sphere-low-reference.png"} <= files
+    stamp = (tmp_path / "sphere-low-m.png").stat().st_mtime_ns
+    w = GalleryWriter(tmp_path, {spec.name: ref})
+    assert not w.wants(spec, "m", "k1"), "the same record is not written again"
+    assert w.wants(spec, "m", "k2"), "another record is"
+    w(spec, "m", img, "k1")
+    assert w.written == 0 and w.kept == 1
+    w.close()
+    assert (tmp_path / "sphere-low-m.png").stat().st_mtime_ns == stamp
+    (tmp_path / "sphere-low-m-error.png").unlink()  # a file gone is written again
+    w = GalleryWriter(tmp_path, {spec.name: ref})
+    assert w.wants(spec, "m", "k1")
+    w.close()
+
+
+# ---------------------------------------------------------------- untimed scoring
+
+def test_untimed_scoring_gives_the_same_scores(quick_specs):
+    from shadebench.evaluation.runner import score
+    from shadebench.renderer.registry import get_method
+    m, spec = [get_method("gouraud")], [quick_specs["torus"]]
+    timed = score(m, spec, repeats=3, log=lambda *_: None)[0]
+    untimed = score(m, spec, repeats=0, log=lambda *_: None)[0]
+    assert untimed["nmse"] == timed["nmse"] and untimed["ssim"] == timed["ssim"]
+    assert math.isfinite(timed["time_ms"]) and math.isnan(untimed["time_ms"])
+    assert untimed["status"] == "ok"
+
+
+# ---------------------------------------------------------------- metrics
+
+def _ssim_whole_image(img, ref, mask):
+    from skimage.metrics import structural_similarity
+    peak = float(ref[mask].max()) or 1.0
+    _, smap = structural_similarity(ref, img, channel_axis=-1, data_range=peak, full=True)
+    inner = np.zeros_like(mask)
+    inner[3:-3, 3:-3] = True
+    sel = mask & inner
+    return float(smap.mean(axis=-1)[sel].mean()) if sel.any() else math.nan
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(7, 70), st.integers(7, 70), st.integers(0, 2**31 - 1))
+def test_cropped_ssim_equals_whole_image_ssim(h, w, seed):
+    from shadebench.evaluation.metrics import ssim
+    rng = np.random.default_rng(seed)
+    ref = rng.random((h, w, 3))
+    img = ref + 0.2 * rng.random((h, w, 3))
+    mask = np.zeros((h, w), bool)
+    r0, r1 = sorted(rng.integers(0, h, 2))
+    c0, c1 = sorted(rng.integers(0, w, 2))
+    mask[r0:r1 + 1, c0:c1 + 1] = rng.random((r1 + 1 - r0, c1 + 1 - c0)) > 0.3
+    if not mask.any():
+        return
+    want, got = _ssim_whole_image(img, ref, mask), ssim(img, ref, mask)
+    assert (math.isnan(want) and math.isnan(got)) or abs(want - got) < 1e-12
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 40), st.integers(1, 40), st.integers(0, 2**31 - 1),
+       st.sampled_from(["plain", "nan", "inf", "equal", "black"]))
+def test_score_image_matches_the_single_metrics(h, w, seed, case):
+    from shadebench.evaluation import metrics as M
+    rng = np.random.default_rng(seed)
+    img, ref = rng.random((h, w, 3)), rng.random((h, w, 3))
+    if case == "nan":
+        img[rng.integers(h), rng.integers(w), rng.integers(3)] = np.nan
+    elif case == "inf":
+        img[rng.integers(h), rng.integers(w), rng.integers(3)] = np.inf
+    elif case == "equal":
+        img = ref.copy()
+    elif case == "black":
+        ref[:] = 0.0
+    ids = np.where(rng.random((h, w)) > 0.3, 0, -1)
+    alpha = (rng.random((h, w)) > 0.2).astype(float)
+    rec = M.score_image(img, ref, alpha, ids)
+    m = M.masks(ids, alpha)
+    want = {"nmse": M.nmse(img, ref, m["both"]), "nmse_interior": M.nmse(img, ref, m["interior"]),
+            "nmse_silhouette": M.nmse(img, ref, m["silhouette"]),
+            "max_abs": M.max_abs(img, ref, m["both"]), "psnr": M.psnr(img, ref, m["both"])}
+    for k, v in want.items():
+        if math.isnan(v):
+            assert math.isnan(rec[k]), k
+        elif math.isinf(v):
+            assert rec[k] == v, k
+        else:
+            assert rec[k] == pytest.approx(v, rel=1e-12, abs=0), k
+    assert rec["finite"] == bool(np.isfinite(img).all())
+
+
+# ---------------------------------------------------------------- precompile
+
+def test_precompile_jobs_and_workers(quick_specs):
+    from shadebench.evaluation.precompile import jobs_for, precompile
+    from shadebench.renderer.registry import get_method
+    specs = [quick_specs["sphere-low"], quick_specs["torus"], quick_specs["checker-plane"]]
+    ms = [get_method("gouraud"), get_method("tex-perspective"), get_method("phong+tex")]
+    jobs = jobs_for(ms, specs)
+    # one untextured scene for gouraud; one textured scene for each texture method
+    gouraud = [j for j in jobs if j[0] == "gouraud"]
+    assert len(gouraud) == 1 and gouraud[0][2] == "sphere-low" and dict(gouraud[0][1]) == ms[0].params
+    assert any(j[0] == "tex-perspective" and j[2] == "checker-plane" for j in jobs)
+    assert not any(j[0] == "tex-perspective" and j[2] == "sphere-low" for j in jobs)
+    lines = []
+    n = precompile(ms[:2], specs, workers=2, log=lines.append)
+    assert n == 2 and not any("precompile]" in line for line in lines), lines
