@@ -1,5 +1,5 @@
-"""Cached claim measurements, so that a warm report re-measures only the claims whose code
-changed.
+"""Cached claim measurements (and other analyses of the report), so that a warm report
+re-measures only what its code changed.
 
 A claim's result is stored (pickled, written atomically) under a key made of: the claim ID,
 the quick flag, the source hash of every shadebench module the claim's function can run
@@ -9,6 +9,10 @@ or time it, and the machine (host name, CPU, core count), because its timings ar
 valid there. Any change to one of those measures the claim again. The result returned
 carries ``provenance``: measured in this run, or when and in how long it was measured by the
 earlier run the cache holds, which the report prints beside the claim.
+
+:func:`memo` is the same for any other deterministic analysis the report repeats (the Mach
+tables): keyed by the name, the parameters, the source hash of the module that computes it
+and the same libraries and machine.
 """
 from __future__ import annotations
 
@@ -44,10 +48,36 @@ def _machine() -> str:
     return f"{platform.node()}|{platform.processor()}|{platform.machine()}|{os.cpu_count()}"
 
 
-def claim_key(claim, quick: bool) -> str:
-    raw = "|".join([claim.id, str(bool(quick)), source_hash([claim.measure.__module__], FOLLOW),
-                    _versions(), _machine(), f"v{CACHE_VERSION}"])
+def _key(parts, module: str) -> str:
+    raw = "|".join([*map(str, parts), source_hash([module], FOLLOW), _versions(), _machine(),
+                    f"v{CACHE_VERSION}"])
     return hashlib.sha256(raw.encode()).hexdigest()[:20]
+
+
+def claim_key(claim, quick: bool) -> str:
+    return _key([claim.id, bool(quick)], claim.measure.__module__)
+
+
+def _dump(path, obj) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as f:
+        pickle.dump(obj, f)
+    os.replace(tmp, path)
+
+
+def memo(name: str, module: str, params: tuple, make, log=print, use_cache: bool = True):
+    """``make()``, or its stored value when ``name``, ``params`` and the code of ``module``
+    (with everything it imports) are unchanged since it was stored."""
+    path = cache_dir("analyses") / f"{name}-{_key([name, *params], module)}.pkl"
+    if use_cache and path.exists():
+        try:
+            with open(path, "rb") as f:
+                return pickle.load(f)
+        except Exception as e:  # unreadable: computed again
+            log(f"[cache] {name}: stored value unreadable ({type(e).__name__}: {e}); computing")
+    value = make()
+    _dump(path, value)
+    return value
 
 
 def _path(claim, quick: bool):
@@ -73,9 +103,6 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
     seconds = time.perf_counter() - t0
     when = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     res = dataclasses.replace(res, provenance=f"measured in this run, in {seconds:.1f} s")
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        pickle.dump({"result": dataclasses.replace(res, provenance=""), "measured_at": when,
-                     "seconds": seconds}, f)
-    os.replace(tmp, path)
+    _dump(path, {"result": dataclasses.replace(res, provenance=""), "measured_at": when,
+                 "seconds": seconds})
     return res

@@ -7,7 +7,6 @@ every registered method and several tessellation densities of the ``colours`` sc
 from __future__ import annotations
 
 import dataclasses
-import functools
 
 import numpy as np
 import pandas as pd
@@ -33,19 +32,19 @@ def _ppd(ppd: float, spec) -> float:
     return ppd * spec.resolution[0] / DEFAULT_RESOLUTION
 
 
-@functools.lru_cache(maxsize=8)
 def mach_images(quick: bool, methods: tuple | None = None, reference: str = "local"):
-    """Per density: (spec, reference, prepared raster, {method: image}). ``reference``: the
-    kind the bands are measured against (``surface``: the smooth spheres, so Phong's own
-    slope breaks at the mesh edges count; ``local``: the same model on the same mesh, the
-    original definition, under which Phong scores ~0 by construction)."""
+    """Per density, one at a time: (spec, reference, prepared raster, {method: image}).
+    ``reference``: the kind the bands are measured against (``surface``: the smooth spheres,
+    so Phong's own slope breaks at the mesh edges count; ``local``: the same model on the
+    same mesh, the original definition, under which Phong scores ~0 by construction). A
+    generator: one density's frames are in memory at a time (they come from the results
+    cache)."""
     from shadebench.references.kinds import render_kind
 
     from shadebench.renderer.registry import get_method
     from shadebench.renderer.registry import methods as all_methods
     from shadebench.evaluation.runner import default_repeats, prepare, score
     names = methods or tuple(all_methods())
-    out = []
     for s in SUBDIVISIONS:
         spec = colours_scene(s, quick)
         ref = render_kind(spec, reference, log=lambda *_: None)
@@ -53,14 +52,21 @@ def mach_images(quick: bool, methods: tuple | None = None, reference: str = "loc
                      keep_images=True, log=lambda *_: None)
         # a failed (method, scene) has no image: it is left out here and listed, with its
         # reason, in the report's reliability section
-        out.append((spec, ref, prepare(spec), {r["method"]: r["image"].astype(np.float32)
-                                                for r in recs if r.get("image") is not None}))
-    return tuple(out)
+        yield (spec, ref, prepare(spec), {r["method"]: r["image"].astype(np.float32)
+                                          for r in recs if r.get("image") is not None})
 
 
 def mach_table(quick: bool = False, ppd: float = 60.0, space: str = "lab",
                methods: tuple | None = None, reference: str = "local") -> pd.DataFrame:
-    """Rows: colour, triangles (per sphere), method, score (JND)."""
+    """Rows: colour, triangles (per sphere), method, score (JND). Stored by the code that
+    computes it (``evaluation/claim_cache.memo``): the report, its claims and sections ask for
+    the same tables, and a warm report computes them again only when that code changed."""
+    from shadebench.evaluation.claim_cache import memo
+    return memo("mach-table", __name__, (quick, ppd, space, methods, reference),
+                lambda: _mach_table(quick, ppd, space, methods, reference), log=lambda *_: None)
+
+
+def _mach_table(quick, ppd, space, methods, reference) -> pd.DataFrame:
     rows = []
     for spec, ref, prep, images in mach_images(quick, methods, reference):
         ids = prep.raster.ids
@@ -95,7 +101,13 @@ def density_threshold(table: pd.DataFrame, method: str = "gouraud") -> dict:
 
 def flip_agreement(quick: bool = False, methods=("flat", "gouraud", "phong")) -> dict:
     """Spearman correlation between the Mach score and the mean FLIP error (LDR) of each
-    (colour, density, method) sphere region."""
+    (colour, density, method) sphere region (stored like :func:`mach_table`)."""
+    from shadebench.evaluation.claim_cache import memo
+    return memo("mach-flip", __name__, (quick, tuple(methods)),
+                lambda: _flip_agreement(quick, methods), log=lambda *_: None)
+
+
+def _flip_agreement(quick, methods) -> dict:
     from scipy.stats import spearmanr
     try:
         import flip_evaluator
@@ -103,7 +115,7 @@ def flip_agreement(quick: bool = False, methods=("flat", "gouraud", "phong")) ->
         return {"spearman": None, "points": 0, "note": "flip-evaluator not installed"}
     table = mach_table(quick)
     mach, flipv = [], []
-    for spec, ref, prep, images in mach_images(quick):
+    for spec, ref, prep, images in mach_images(quick, tuple(methods)):
         ids = prep.raster.ids
         mat = np.where(ids >= 0, prep.raster.material[np.maximum(ids, 0)], -1)
         tris = prep.triangles // len(spec.objects)

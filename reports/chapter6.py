@@ -41,7 +41,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     plt.close(fig)
 
     # images and score maps of the 80-triangle colours scene
-    for spec, ref, prep, images in mach_images(quick, None, "surface"):
+    for spec, ref, prep, images in mach_images(quick, ("flat", "gouraud", "phong"), "surface"):
         if prep.triangles // len(spec.objects) != 80:
             continue
         covered = (prep.raster.ids >= 0) & (ref.alpha > 0.5)

@@ -219,3 +219,17 @@ def test_precompile_jobs_and_workers(quick_specs):
     lines = []
     n = precompile(ms[:2], specs, workers=2, log=lines.append)
     assert n == 2 and not any("precompile]" in line for line in lines), lines
+
+
+def test_memo_recomputes_only_when_its_key_changes():
+    from shadebench.evaluation.claim_cache import memo
+    calls = []
+
+    def make():
+        calls.append(1)
+        return {"n": len(calls)}
+    mod = "shadebench.evaluation.mach_table"
+    assert memo("test-memo", mod, (1, "a"), make) == {"n": 1}
+    assert memo("test-memo", mod, (1, "a"), make) == {"n": 1} and len(calls) == 1
+    assert memo("test-memo", mod, (2, "a"), make) == {"n": 2}  # other parameters
+    assert memo("test-memo", mod, (1, "a"), make, use_cache=False) == {"n": 3}

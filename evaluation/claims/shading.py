@@ -217,36 +217,58 @@ def claim_v4b(quick=False, log=print):
     return _normals_claim("V4 cos approx", 1.15)
 
 
-def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="phong"):
+def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="phong",
+                   up_to: bool = False):
+    """Speed decides on the median over the scenes (the thesis speaks of an average triangle
+    or scene): it holds if the median reaches the figure (less 3 %), holds in part if only
+    some scenes do, fails if none does; with ``nmse_limit`` the error must hold on every
+    scene as well. The best scene is printed beside the median, never in its place.
+    ``up_to``: the thesis's figure is a best case ("up to 12 times"): the best scene decides,
+    and the headline says so."""
     ratio, nmse = _speedup(method, scenes, quick, baseline)
     med = float(np.median(list(ratio.values())))
     best = max(ratio.values())
-    ok_speed = _holds(best, figure) if figure else True
+    n_ok = sum(_holds(v, figure) for v in ratio.values()) if figure else len(ratio)
+    decider = best if up_to else med
+    speed = "holds" if (not figure or _holds(decider, figure)) else ("some" if n_ok else "fails")
     ok_err = all(v <= nmse_limit for v in nmse.values()) if nmse_limit else True
     extra = {}
     if method.startswith(("v", "s3")) and baseline == "phong":
         r2, _ = _speedup(method, scenes, quick, "v0-span")
         extra = {"vs_v0_span": {k: round(v, 3) for k, v in r2.items()}}
+    if speed == "holds" and ok_err:
+        verdict = "holds"
+    elif speed == "fails" and (not ok_err or not nmse_limit):
+        verdict = "fails"
+    else:
+        verdict = "depends"
+    speed_words = {"holds": "holds (best scene: the thesis says 'up to')" if up_to else "holds (median)",
+                   "some": f"holds on {n_ok} of {len(ratio)} scenes only",
+                   "fails": "fails on every scene"}[speed]
     res = ClaimResult(
         measured={"speedup": {k: round(v, 3) for k, v in ratio.items()}, "median": round(med, 3),
+                  "scenes_reaching_figure": n_ok,
                   "nmse": {k: float(f"{v:.3g}") for k, v in nmse.items()}, **extra},
         spread=round(float(max(ratio.values()) - min(ratio.values())), 3),
         unit=f"time({baseline}) / time({method}) per scene; NMSE vs Mitsuba",
-        definition=f"shading pass, scenes {', '.join(ratio)}; speed holds if the best scene"
-                   f" reaches {figure}x less 3 %" + (f"; error holds if NMSE <= {nmse_limit:g} on"
-                                                    " every scene" if nmse_limit else "")
+        definition=f"shading pass, scenes {', '.join(ratio)}; speed holds if the "
+                   + ("best scene (the thesis's figure is an 'up to')" if up_to else "median over the scenes")
+                   + f" reaches {figure}x less 3 %" + ("" if up_to else " (in part if only some scenes do)")
+                   + (f"; error holds if NMSE <= {nmse_limit:g} on every scene" if nmse_limit else "")
                    + "; spread = range over scenes",
-        verdict=("holds" if ok_speed and ok_err else "fails" if not (ok_speed or ok_err) or not nmse_limit
-                 else "depends"),  # without an error criterion the speed alone decides
-        detail=f"speed {'holds' if ok_speed else 'fails'}, error {'holds' if ok_err else 'fails'}")
+        verdict=verdict,
+        detail=f"speed {speed_words}, error {'holds' if ok_err else 'fails'}")
     best_scene = max(ratio, key=ratio.get)
     worst_scene = max(nmse, key=nmse.get)
-    return headline(res, what=f"best-scene speed-up over {baseline} ({best_scene})", value=best,
-                    unit="x", spread=res.spread,
-                    thesis=f"{figure:g}×" + (f" at NMSE <= {nmse_limit:g}" if nmse_limit else ""),
-                    note=f"median {sig3(med)}× over {len(ratio)} scenes; worst NMSE {sig3(nmse[worst_scene])}"
-                         f" ({worst_scene})" + (f"; speed {'holds' if ok_speed else 'fails'},"
-                                                f" error {'holds' if ok_err else 'fails'}" if nmse_limit else ""))
+    what = (f"best-scene speed-up over {baseline} ({best_scene})" if up_to
+            else f"median speed-up over {baseline} ({len(ratio)} scenes)")
+    other = f"median {sig3(med)}×" if up_to else f"best scene {sig3(best)}× ({best_scene})"
+    return headline(res, what=what, value=decider, unit="x", spread=res.spread,
+                    thesis=("up to " if up_to else "") + f"{figure:g}×"
+                    + (f" at NMSE <= {nmse_limit:g}" if nmse_limit else ""),
+                    note=f"{other}; speed {speed_words};"
+                         f" worst NMSE {sig3(nmse[worst_scene])} ({worst_scene})"
+                         + (f", error {'holds' if ok_err else 'fails'}" if nmse_limit else ""))
 
 
 @register_claim("C-V4c", thesis="V4: shading 1.5 times faster (chapter 6)",
@@ -265,7 +287,7 @@ def claim_s1(quick=False, log=print):
                 " for medium-detail objects; visual identity for dense meshes",
                 description="second-order intensity surface vs Phong")
 def claim_s2(quick=False, log=print):
-    res = _shading_claim("s2-surface", 12.0, MEDIUM, quick, nmse_limit=VISUAL)
+    res = _shading_claim("s2-surface", 12.0, MEDIUM, quick, nmse_limit=VISUAL, up_to=True)
     dense = _speedup("s2-surface", ("sphere-high",), quick)[1]["sphere-high"]
     return dataclasses.replace(res, detail=res.detail + f"; sphere-high (dense) NMSE {dense:.2e}",
                                summary=res.summary + f"; dense sphere-high NMSE {sig3(dense)}")
