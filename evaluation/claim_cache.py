@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as dt
+import functools
 import hashlib
+import inspect
 import os
 import pickle
 import platform
@@ -65,14 +67,24 @@ def _dump(path, obj) -> None:
     os.replace(tmp, path)
 
 
+HITS: list[str] = []  # names of the analyses this process took from the cache (the report says)
+_DISABLED = [False]  # `report --no-cache`: compute every analysis again
+
+
+def disable(flag: bool = True) -> None:
+    _DISABLED[0] = flag
+
+
 def memo(name: str, module: str, params: tuple, make, log=print, use_cache: bool = True):
     """``make()``, or its stored value when ``name``, ``params`` and the code of ``module``
     (with everything it imports) are unchanged since it was stored."""
     path = cache_dir("analyses") / f"{name}-{_key([name, *params], module)}.pkl"
-    if use_cache and path.exists():
+    if use_cache and not _DISABLED[0] and path.exists():
         try:
             with open(path, "rb") as f:
-                return pickle.load(f)
+                value = pickle.load(f)
+            HITS.append(name)
+            return value
         except Exception as e:  # unreadable: computed again
             log(f"[cache] {name}: stored value unreadable ({type(e).__name__}: {e}); computing")
     value = make()
@@ -106,3 +118,19 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
     _dump(path, {"result": dataclasses.replace(res, provenance=""), "measured_at": when,
                  "seconds": seconds})
     return res
+
+
+def stored(name: str):
+    """Decorator: the function's value is :func:`memo`'d under ``name`` and its bound
+    arguments (defaults filled in), keyed by the code of the function's module."""
+    def deco(fn):
+        sig = inspect.signature(fn)
+
+        @functools.wraps(fn)
+        def wrapper(*args, **kwargs):
+            bound = sig.bind(*args, **kwargs)
+            bound.apply_defaults()
+            return memo(name, fn.__module__, tuple(bound.arguments.items()),
+                        lambda: fn(*bound.args, **bound.kwargs), log=lambda *_: None)
+        return wrapper
+    return deco

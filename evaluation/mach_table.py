@@ -13,6 +13,7 @@ import pandas as pd
 
 from shadebench.core.corpus import COLOURS, CORPUS, DEFAULT_RESOLUTION, QUICK_RESOLUTION
 from shadebench.evaluation.mach import band_map, region_score
+from shadebench.evaluation.claim_cache import stored
 
 SUBDIVISIONS = (0, 1, 2, 3)  # icospheres of 20, 80, 320, 1280 triangles
 THRESHOLD_JND = 1.0
@@ -56,17 +57,12 @@ def mach_images(quick: bool, methods: tuple | None = None, reference: str = "loc
                                           for r in recs if r.get("image") is not None})
 
 
+@stored("mach-table")
 def mach_table(quick: bool = False, ppd: float = 60.0, space: str = "lab",
                methods: tuple | None = None, reference: str = "local") -> pd.DataFrame:
     """Rows: colour, triangles (per sphere), method, score (JND). Stored by the code that
     computes it (``evaluation/claim_cache.memo``): the report, its claims and sections ask for
     the same tables, and a warm report computes them again only when that code changed."""
-    from shadebench.evaluation.claim_cache import memo
-    return memo("mach-table", __name__, (quick, ppd, space, methods, reference),
-                lambda: _mach_table(quick, ppd, space, methods, reference), log=lambda *_: None)
-
-
-def _mach_table(quick, ppd, space, methods, reference) -> pd.DataFrame:
     rows = []
     for spec, ref, prep, images in mach_images(quick, methods, reference):
         ids = prep.raster.ids
@@ -99,15 +95,10 @@ def density_threshold(table: pd.DataFrame, method: str = "gouraud") -> dict:
     return out
 
 
+@stored("mach-flip")
 def flip_agreement(quick: bool = False, methods=("flat", "gouraud", "phong")) -> dict:
     """Spearman correlation between the Mach score and the mean FLIP error (LDR) of each
     (colour, density, method) sphere region (stored like :func:`mach_table`)."""
-    from shadebench.evaluation.claim_cache import memo
-    return memo("mach-flip", __name__, (quick, tuple(methods)),
-                lambda: _flip_agreement(quick, methods), log=lambda *_: None)
-
-
-def _flip_agreement(quick, methods) -> dict:
     from scipy.stats import spearmanr
     try:
         import flip_evaluator

@@ -202,7 +202,9 @@ def _key(method, spec, repeats) -> str:
 def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True,
                      keep_fragments: bool = False, log=print) -> list[dict]:
     """One record per applicable (method, primitive set); pairs whose ``needs`` the set
-    lacks are skipped and logged."""
+    lacks are skipped and logged. ``keep_fragments`` adds ``fragments_data``: for a cached
+    record the method draws its fragments again (a draw is deterministic and untimed; the
+    record's scores and times stay those of the cache)."""
     records = []
     for spec in specs:
         todo = []
@@ -220,7 +222,7 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
         for m in todo:
             path = cache_dir("primitive-results") / f"{_key(m, spec, repeats)}.json"
             rec = read_json(path) if use_cache else None
-            if rec is not None and not keep_fragments:
+            if rec is not None:
                 cached[m.label] = rec
             else:
                 fresh.append((m, path))
@@ -228,6 +230,9 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
         for m in todo:
             if m.label in cached:
                 rec = dict(cached[m.label], cached=True)
+                if keep_fragments:
+                    failed = str(rec.get("status", "ok")).startswith("failed")
+                    rec["fragments_data"] = None if failed else draw(m, prims)
                 records.append(rec)
                 log(f"[score] {m.label:>18} on {spec.name:<12} rms={rec['rms_coverage_error']}  (cached)")
                 continue

@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from shadebench.core.primitives import get_primitive_set
+from shadebench.evaluation.claim_cache import stored
 from shadebench.renderer import circles as C
 from shadebench.renderer import lines as L
 from shadebench.renderer.pixel_models import OFFSET_17_32, strip_table
@@ -145,13 +146,15 @@ def benchmark(jobs: dict, repeats: int = 7) -> pd.DataFrame:
 
 
 @functools.lru_cache(maxsize=16)
+@stored("line-benchmark")
 def line_benchmark(scene: str = "lines-random", quick: bool = False, repeats: int = 7,
                    names: tuple = LINE_KERNELS, venues: tuple = ("kernel", "compute", "latency", "set")
                    ) -> pd.DataFrame:
     """Line kernels ``names`` in the kernel, compute and latency venues and every
     registered line method (thesis, Gupta-Sproull, scikit-image) in the set venue,
     interleaved in one run (a claim benchmarks only the jobs it compares, so that they are
-    measured close together in time)."""
+    measured close together in time). Stored by its code, libraries and machine
+    (``evaluation/claim_cache.stored``): a warm report times it again only when that changed."""
     from shadebench.renderer.primitive_registry import primitive_methods
     prims = get_primitive_set(scene, quick).build()
     lines = prims.lines
@@ -181,7 +184,10 @@ def line_benchmark(scene: str = "lines-random", quick: bool = False, repeats: in
 
 
 @functools.lru_cache(maxsize=4)
+@stored("circle-benchmark")
 def circle_benchmark(scene: str = "circles", quick: bool = False, repeats: int = 7) -> pd.DataFrame:
+    """The circle kernels (kernel venue) and every circle or curve method (set venue),
+    interleaved; stored like :func:`line_benchmark`."""
     from shadebench.renderer.primitive_registry import primitive_methods
     prims = get_primitive_set(scene, quick).build()
     jobs = {}

@@ -27,6 +27,7 @@ import time
 import numpy as np
 import pandas as pd
 
+from shadebench.evaluation.claim_cache import stored
 from shadebench.renderer.kernels import DTYPES, specular_loops
 from shadebench.renderer.specular import FUNCTIONS
 
@@ -80,6 +81,7 @@ def _calibrate(run, target_s: float = 0.01) -> int:
 
 
 @functools.lru_cache(maxsize=8)
+@stored("kernel-benchmark")
 def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64", "float32"),
                      repeats: int = 7) -> pd.DataFrame:
     """Rows: function, dtype, venue, ns (median per value), ns_iqr, simd_ops, and
@@ -121,6 +123,7 @@ RENDER_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sp
 
 
 @functools.lru_cache(maxsize=4)
+@stored("render-benchmark")
 def render_benchmark(quick: bool = False, dtypes: tuple = ("float64", "float32")):
     """Shading-pass time and NMSE of phong (B0) and phong-bX on the chapter-2 scenes, for
     each dtype, interleaved per scene (results cached by the runner)."""
@@ -160,6 +163,7 @@ def span_end_normals(prep):
 
 
 @functools.lru_cache(maxsize=4)
+@stored("normals-benchmark")
 def normals_benchmark(scene: str = "sphere-med", quick: bool = False, repeats: int = 7) -> pd.DataFrame:
     """ns per normal of each strategy over the real spans of ``scene`` (normals only, no
     shading: the thesis's "vector computation" venue), float64 and float32, interleaved."""

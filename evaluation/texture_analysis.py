@@ -22,6 +22,7 @@ import time
 import numpy as np
 import pandas as pd
 
+from shadebench.evaluation.claim_cache import stored
 from shadebench.renderer.methods.texture import counting_module, run_kernel
 
 TEXTURED_SCENES = ("checker-plane", "textured-cube", "textured-sphere")
@@ -43,6 +44,7 @@ def _prep(name, quick):
     return prepare(get_scene(name, quick))
 
 
+@stored("texture-operation-counts")
 def operation_table(quick: bool = True, scenes=TEXTURED_SCENES) -> pd.DataFrame:
     mod = counting_module()
     rows = []
@@ -73,6 +75,7 @@ def operation_table(quick: bool = True, scenes=TEXTURED_SCENES) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+@stored("texturing-benchmark")
 def texturing_benchmark(quick: bool = True, repeats: int = 9, scenes=TEXTURED_SCENES,
                         configs=CONFIGS, venues=("uv", "texturing", "render"),
                         target_ms: float | None = None) -> pd.DataFrame:

@@ -233,6 +233,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     from shadebench.renderer.registry import methods
 
     t_start = time.perf_counter()
+    claim_cache.disable(not use_cache)
     out = Path(out_dir) if out_dir else (REPORT_DIR / "quick" if quick else REPORT_DIR)
     img_dir = out / "img"
     img_dir.mkdir(parents=True, exist_ok=True)
@@ -348,6 +349,12 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     }
     if claim_results:
         stamp["claims"] = claims_section.provenance_note(claim_results)
+    if claim_cache.HITS:
+        from collections import Counter
+        stamp["analyses from the cache"] = (
+            ", ".join(f"{k} ×{v}" for k, v in sorted(Counter(claim_cache.HITS).items()))
+            + " (stored by an earlier run of the same code, libraries and machine; timings in"
+              " them are that run's)")
     method_text = ("Reference images: Mitsuba 3 with the shadebench Phong/Blinn BSDF plugins and the"
                    " local direct-lighting integrator (no shadow rays), `stratified` sampler without"
                    " jitter, `box` filter, 1 sample at each pixel centre. Rasteriser: scanline, top-left"

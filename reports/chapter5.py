@@ -46,38 +46,43 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
             table[c] = df[c]
     table = table.set_index(["scene", "method"])
 
-    # accuracy vs speed: lines (kernel venue for own kernels, set venue for peers), circles
+    # accuracy vs speed, every method in one venue (the set venue: one draw call per
+    # primitive, as the peers can only be called) so that the Pareto front compares like with
+    # like; the own kernels' kernel-venue times are drawn hollow beside it, outside the front
     lb = line_benchmark("lines-random", quick, 7)
     cb = circle_benchmark("circles", quick, 7)
-    acc = df[df.scene == "lines-random"].set_index("method").rms_coverage_error
     kernel_name = {"l5-circular": "l5-circular", "l6-conical": "l6-quadratic", "gupta-sproull": "gupta-sproull",
                    "bresenham": "bresenham", "l1-statistical": "l1-statistical", "l2-counter": "l2-counter",
                    "l3-area": "l3-area", "l4-levels": "l4-levels", "square-model": "square-model"}
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for ax, title, rows in ((axes[0], "lines-random", []), (axes[1], "circles", [])):
-        if title == "lines-random":
-            for m, e in acc.items():
-                k = kernel_name.get(m)
-                sel = lb[(lb.method == (k or m)) & (lb.venue == ("kernel" if k else "set"))]
-                if len(sel) and np.isfinite(e):
-                    rows.append((m + ("" if k else " (set venue)"), float(sel.ns_per_primitive.iloc[0]), float(e)))
-        else:
-            ca = df[df.scene == "circles"].set_index("method").rms_coverage_error
-            for m, e in ca.items():
-                sel = cb[(cb.method == m) & (cb.venue == "set")]
-                if len(sel) and np.isfinite(e):
-                    rows.append((m + " (set venue)", float(sel.ns_per_primitive.iloc[0]), float(e)))
+    for ax, scene, bench in ((axes[0], "lines-random", lb), (axes[1], "circles", cb)):
+        acc = df[df.scene == scene].set_index("method").rms_coverage_error
+        rows, hollow = [], []
+        for m, e in acc.items():
+            if not np.isfinite(e):
+                continue
+            sel = bench[(bench.method == m) & (bench.venue == "set")]
+            if len(sel):
+                rows.append((m, float(sel.ns_per_primitive.iloc[0]), float(e)))
+            k = kernel_name.get(m) if scene == "lines-random" else None
+            ker = bench[(bench.method == k) & (bench.venue == "kernel")] if k else bench.iloc[:0]
+            if len(ker):
+                hollow.append((m, float(ker.ns_per_primitive.iloc[0]), float(e)))
         front = set(_pareto([(t, e) for _, t, e in rows]))
         for i, (m, t, e) in enumerate(rows):
             ax.scatter(t, e, c="C3" if i in front else "C0", s=28)
             ax.annotate(m, (t, e), fontsize=6.5, xytext=(3, 2), textcoords="offset points")
+        if hollow:
+            ax.scatter([t for _, t, _ in hollow], [e for _, _, e in hollow], facecolors="none",
+                       edgecolors="C2", s=28, label="own kernel, kernel venue (not in the front)")
+            ax.legend(fontsize=7, loc="upper right")
         fr = sorted((rows[i][1], rows[i][2]) for i in front)
         if fr:
             ax.plot(*zip(*fr), "C3--", lw=0.8)
         ax.set_xscale("log")
-        ax.set_xlabel("ns per primitive (median, interleaved)")
+        ax.set_xlabel("ns per primitive (median, interleaved; set venue)")
         ax.set_ylabel("RMS coverage error vs exact")
-        ax.set_title(f"{title}: accuracy vs speed (red: Pareto front)", fontsize=9)
+        ax.set_title(f"{scene}: accuracy vs speed, set venue (red: Pareto front)", fontsize=9)
         ax.grid(lw=0.3)
     fig.tight_layout()
     fig.savefig(img_dir / "ch5-pareto.png", dpi=90)
@@ -205,9 +210,11 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
           "### Scores against the exact coverage", "",
           table.to_markdown(floatfmt=".3g"), "",
           "![accuracy vs speed](img/ch5-pareto.png)", "",
-          "Own kernels are timed in the kernel venue (the compiled kernel drawing the whole set);"
-          " scikit-image's functions in the set venue (one Python call per primitive), so the"
-          " horizontal gap to them includes Python call overhead.", "",
+          "Every method is placed by its time in the set venue (one draw call per primitive, the"
+          " only way scikit-image's functions can be called), so the Pareto front compares like"
+          " with like; the hollow points are the own kernels in the kernel venue (the compiled"
+          " kernel drawing the whole set), which the peers have no counterpart for and which"
+          " are left out of the front.", "",
           "### Zoomed crops", "", "![crops](img/ch5-crops.png)", "",
           "### Intensity profile across a line", "", "![profiles](img/ch5-profiles.png)", "",
           "The square and circular models and Wu's line give the two pixels of a step values"
