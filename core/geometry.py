@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from shadebench.core.lru import BoundedMemo
 from shadebench.core.scenes import SceneError, SceneObject
 from shadebench.core.textures import TextureError, check_uvs
 from shadebench.core.uv_meshes import RECIPES as UV_RECIPES
@@ -201,11 +202,12 @@ def export_ply(mesh: Mesh, path: str | Path) -> None:
     Path(path).write_bytes(trimesh.exchange.ply.export_ply(tm, vertex_normal=True))
 
 
-_MESH_CACHE: dict = {}
+_MESH_CACHE = BoundedMemo(max_items=24, max_bytes=400 * 2**20)
 
 
 def scene_meshes(spec) -> list[Mesh]:
-    """The world-space meshes of every object of ``spec`` (memoised by the spec's hash)."""
+    """The world-space meshes of every object of ``spec`` (memoised by the spec's hash, the
+    most recent scenes up to about 400 MB)."""
     key = spec.hash
     if key not in _MESH_CACHE:
         from shadebench.core.memory import check_spec
@@ -216,5 +218,6 @@ def scene_meshes(spec) -> list[Mesh]:
                 meshes.append(build_mesh(obj))
             except SceneError as e:
                 raise SceneError(f"scene {spec.name!r}.objects[{i}]: {e}") from None
-        _MESH_CACHE[key] = meshes
-    return _MESH_CACHE[key]
+        _MESH_CACHE.put(key, meshes)
+        return meshes
+    return _MESH_CACHE.get(key)

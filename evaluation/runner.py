@@ -27,6 +27,7 @@ from shadebench.references.render import Reference
 from shadebench.core.cache import cache_dir, read_json, write_json
 from shadebench.core.geometry import scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
+from shadebench.core.lru import BoundedMemo
 from shadebench.core.progress import progress
 from shadebench.evaluation.metrics import score_image
 from shadebench.evaluation.watchdog import failed_keys, guard, method_timeout
@@ -42,11 +43,12 @@ class Prepared:
     triangles: int
 
 
-_PREPARED: dict = {}
+_PREPARED = BoundedMemo(max_items=12, max_bytes=500 * 2**20)
 
 
 def prepare(spec) -> Prepared:
-    """Meshes, scene arrays and the raster pass of ``spec`` (memoised per process)."""
+    """Meshes, scene arrays and the raster pass of ``spec`` (memoised per process: the most
+    recent scenes, up to about 500 MB)."""
     key = spec.hash
     if key not in _PREPARED:
         meshes = scene_meshes(spec)
@@ -57,9 +59,11 @@ def prepare(spec) -> Prepared:
             t0 = time.perf_counter()
             raster = prepare_raster(scene)
             times.append(time.perf_counter() - t0)
-        _PREPARED[key] = Prepared(spec, scene, raster, 1e3 * float(np.median(times)),
-                                  sum(m.triangle_count for m in meshes))
-    return _PREPARED[key]
+        prep = Prepared(spec, scene, raster, 1e3 * float(np.median(times)),
+                        sum(m.triangle_count for m in meshes))
+        _PREPARED.put(key, prep)
+        return prep
+    return _PREPARED.get(key)
 
 
 def render(method, prep: Prepared) -> np.ndarray:

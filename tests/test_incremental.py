@@ -233,3 +233,17 @@ def test_memo_recomputes_only_when_its_key_changes():
     assert memo("test-memo", mod, (1, "a"), make) == {"n": 1} and len(calls) == 1
     assert memo("test-memo", mod, (2, "a"), make) == {"n": 2}  # other parameters
     assert memo("test-memo", mod, (1, "a"), make, use_cache=False) == {"n": 3}
+
+
+def test_bounded_memo_drops_the_oldest_by_count_and_bytes():
+    from shadebench.core.lru import BoundedMemo, nbytes
+    m = BoundedMemo(max_items=3, max_bytes=10_000)
+    for i in range(5):
+        m.put(i, np.zeros(100))  # 800 bytes each
+    assert len(m) == 3 and 0 not in m and 4 in m
+    m.get(2)  # used: kept over 3
+    m.put(5, np.zeros(100))
+    assert 2 in m and 3 not in m
+    m.put("big", {"a": np.zeros(2000)})  # 16 000 bytes: alone over the budget, kept alone
+    assert list(m._data) == ["big"] and nbytes({"a": np.zeros(2000)}) == 16_000
+    assert m.pop("big") is not None and len(m) == 0
