@@ -202,12 +202,12 @@ def export_ply(mesh: Mesh, path: str | Path) -> None:
     Path(path).write_bytes(trimesh.exchange.ply.export_ply(tm, vertex_normal=True))
 
 
-_MESH_CACHE = BoundedMemo(max_items=24, max_bytes=400 * 2**20)
+_MESH_CACHE = BoundedMemo(max_items=12, max_bytes=150 * 2**20)
 
 
 def scene_meshes(spec) -> list[Mesh]:
     """The world-space meshes of every object of ``spec`` (memoised by the spec's hash, the
-    most recent scenes up to about 400 MB)."""
+    most recent scenes up to about 150 MB)."""
     key = spec.hash
     if key not in _MESH_CACHE:
         from shadebench.core.memory import check_spec

@@ -29,6 +29,9 @@ def colours_scene(subdivisions: int, quick: bool):
     return spec.with_resolution(QUICK_RESOLUTION) if quick else spec
 
 
+MACH_CHUNK = 8  # methods whose frames mach_table holds at once
+
+
 def _ppd(ppd: float, spec) -> float:
     return ppd * spec.resolution[0] / DEFAULT_RESOLUTION
 
@@ -63,19 +66,23 @@ def mach_table(quick: bool = False, ppd: float = 60.0, space: str = "lab",
     """Rows: colour, triangles (per sphere), method, score (JND). Stored by the code that
     computes it (``evaluation/claim_cache.memo``): the report, its claims and sections ask for
     the same tables, and a warm report computes them again only when that code changed."""
+    from shadebench.renderer.registry import methods as all_methods
+    names = tuple(methods or all_methods())
     rows = []
-    for spec, ref, prep, images in mach_images(quick, methods, reference):
-        ids = prep.raster.ids
-        covered = (ids >= 0) & (ref.alpha > 0.5)
-        mat = np.where(ids >= 0, prep.raster.material[np.maximum(ids, 0)], -1)
-        tris = prep.triangles // len(spec.objects)
-        p = _ppd(ppd, spec)
-        for method, img in images.items():
-            bmap = band_map(img.astype(np.float64), ref.rgb, p, space)
-            for ci, colour in enumerate(COLOURS):
-                rows.append({"colour": colour, "triangles": tris, "method": method,
-                             "score": region_score(bmap, ids, covered, p, select=mat == ci)})
-    return pd.DataFrame(rows)
+    for i in range(0, len(names), MACH_CHUNK):  # a few methods' frames in memory at a time
+        for spec, ref, prep, images in mach_images(quick, names[i:i + MACH_CHUNK], reference):
+            ids = prep.raster.ids
+            covered = (ids >= 0) & (ref.alpha > 0.5)
+            mat = np.where(ids >= 0, prep.raster.material[np.maximum(ids, 0)], -1)
+            tris = prep.triangles // len(spec.objects)
+            p = _ppd(ppd, spec)
+            for method, img in images.items():
+                bmap = band_map(img.astype(np.float64), ref.rgb, p, space)
+                for ci, colour in enumerate(COLOURS):
+                    rows.append({"colour": colour, "triangles": tris, "method": method,
+                                 "score": region_score(bmap, ids, covered, p, select=mat == ci)})
+    return pd.DataFrame(rows).sort_values(["method", "triangles", "colour"], kind="stable",
+                                          ignore_index=True)
 
 
 def ranking(table: pd.DataFrame, method: str = "gouraud", triangles: int | None = 80) -> list:

@@ -43,12 +43,12 @@ class Prepared:
     triangles: int
 
 
-_PREPARED = BoundedMemo(max_items=12, max_bytes=500 * 2**20)
+_PREPARED = BoundedMemo(max_items=6, max_bytes=200 * 2**20)
 
 
 def prepare(spec) -> Prepared:
     """Meshes, scene arrays and the raster pass of ``spec`` (memoised per process: the most
-    recent scenes, up to about 500 MB)."""
+    recent scenes, up to about 200 MB)."""
     key = spec.hash
     if key not in _PREPARED:
         meshes = scene_meshes(spec)
@@ -64,6 +64,13 @@ def prepare(spec) -> Prepared:
         _PREPARED.put(key, prep)
         return prep
     return _PREPARED.get(key)
+
+
+def forget(spec) -> None:
+    """Drop ``spec``'s meshes and raster pass from the memos (a very large scene used once)."""
+    from shadebench.core import geometry
+    _PREPARED.pop(spec.hash)
+    geometry._MESH_CACHE.pop(spec.hash)
 
 
 def render(method, prep: Prepared) -> np.ndarray:
@@ -236,7 +243,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 cached[m.label] = (rec, img_path, key)
             else:
                 todo.append((m, rec_path, img_path, key))
-        prep = prepare(spec) if todo or keep_images else None
+        prep = prepare(spec) if todo else None  # cached records need no raster pass
         base = {}
         for m, rec_path, _, _ in todo:
             base[m.label] = {"scene": spec.name, "scene_hash": spec.hash, "method": m.label,

@@ -120,7 +120,7 @@ def _dense_case(quick: bool, log) -> str:
     import dataclasses
     import numpy as np
     from shadebench.core.corpus import get_scene
-    from shadebench.evaluation.runner import score
+    from shadebench.evaluation.runner import forget, score
     from shadebench.references.render import render_reference
     from shadebench.renderer.registry import get_method
     base = get_scene("sphere-low")
@@ -129,6 +129,7 @@ def _dense_case(quick: bool, log) -> str:
         ob, geometry={**ob.geometry, "subdivisions": 8}),))
     log("[report] reliability: dense icosphere (1.3 M triangles)")
     rec = score([get_method("phong")], [spec], repeats=1, keep_images=True, log=log)[0]
+    forget(spec)  # 1.3 M triangles: not kept in the memos for the rest of the run
     ref = render_reference(spec, log=log)
     if rec["image"] is None:
         return (f"an icosphere of 8 subdivisions: `phong` FAILED in this run ({rec.get('failure')});"
