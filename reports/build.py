@@ -241,6 +241,9 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     gallery_dir.mkdir(parents=True, exist_ok=True)
     load_mitsuba(log)
     vinfo = variant_info()
+    from shadebench.reports import reliability  # failed pairs: listed there, out of every table
+    # the one 1.3 M-triangle case first, while the run holds little else in memory
+    dense = reliability.dense_case(quick, log) if chapters else None
     specs = [get_scene(n, quick) for n in (only_scenes or scene_names())]
     from shadebench.renderer.registry import get_method
     method_list = [get_method(n) for n in only_methods] if only_methods else list(methods().values())
@@ -264,7 +267,6 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     log(f"[report] gallery: {gallery.written} frames written, {gallery.kept} unchanged")
     df = pd.DataFrame(records)
     df.to_csv(out / "results.csv", index=False)
-    from shadebench.reports import reliability  # failed pairs: listed there, out of every table
     df_all = df
     records, df, failed = reliability.split(records, df)
     scenes = [s.name for s in specs]
@@ -331,7 +333,8 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         with stage(f"section {name}"):
             md_lines, html_lines = _call_section(mod, img_dir, quick, claim_results, log, df)
         chapter_parts.append((name, md_lines, html_lines))
-    rel_md, rel_html = reliability.build(img_dir, quick, claim_results, log, failed=failed)
+    rel_md, rel_html = reliability.build(img_dir, quick, claim_results, log, failed=failed,
+                                         dense_case=dense)
     chapter_parts.append(("reliability", rel_md, rel_html))
 
     phong_ok = df[df.method == "phong"]

@@ -68,7 +68,9 @@ def record_robustness(test: str, summary: dict, path: Path | None = None) -> Non
     write_json(Path(path), data)
 
 
-def build(img_dir, quick, claim_results, log, failed=()):
+def build(img_dir, quick, claim_results, log, failed=(), dense_case: str | None = None):
+    """``dense_case``: the dense-icosphere sentence, measured earlier in the run by
+    :func:`dense_case` (the report does it first, while its memory is low); None: now."""
     md = ["## Reliability", ""]
     md += ["A result that cannot be a score is a failure shown as such, never a number: a"
            " method that raises, overruns `$SHADEBENCH_METHOD_TIMEOUT`, crashes the process,"
@@ -83,7 +85,7 @@ def build(img_dir, quick, claim_results, log, failed=()):
                tab.to_markdown(index=False), ""]
     else:
         md += ["No (method, scene) result of this run failed.", ""]
-    md += _reference_gap(quick, log)
+    md += _reference_gap(quick, log, dense_case)
     rob = load_robustness()
     rows = []
     for test, s in sorted(rob.items()):
@@ -112,7 +114,7 @@ def build(img_dir, quick, claim_results, log, failed=()):
 _GAP_TEXT: list = []
 
 
-def _dense_case(quick: bool, log) -> str:
+def dense_case(quick: bool, log) -> str:
     """The full report measures the dense icosphere (sphere-low at 8 subdivisions) now."""
     if quick:
         return ("an icosphere of 8 subdivisions (1 310 720 triangles; measured in the full"
@@ -141,12 +143,12 @@ def _dense_case(quick: bool, log) -> str:
             " (issue 14, measured then) had one such pixel")
 
 
-def _reference_gap(quick: bool, log) -> list:
+def _reference_gap(quick: bool, log, dense: str | None = None) -> list:
     """Measured now: how many rays through a shared edge Mitsuba's intersection misses."""
     from shadebench.evaluation.watertight import shared_edge_misses
     rows = [shared_edge_misses(edge=e, log=log) for e in (0.0043, 0.017, 0.27)]
     r = rows[0]
-    text = (f"Dense meshes: on {_dense_case(quick, log)}"
+    text = (f"Dense meshes: on {dense if dense is not None else dense_case(quick, log)}"
             " (`evaluation/watertight.py`): the rasteriser shades the front triangle its"
             " centre lies in (1e-5 inside a shared edge), Mitsuba's ray misses both triangles of"
             " that edge and hits the inside of the far side (ambient only). The reference is"
