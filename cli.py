@@ -234,6 +234,7 @@ def cmd_claim(args):
     from shadebench.evaluation.registry import get_claim
     from shadebench.core.progress import stage
     claim = get_claim(args.id)
+    claim_cache.disable(not args.cached)  # "now": its benchmarks too, not the analysis cache
     with stage(f"claim {claim.id}"):  # measured now (and stored for the next report)
         res = claim_cache.measure(claim, quick=args.quick, log=_log, use_cache=args.cached)
     rec = {"id": claim.id, "thesis": claim.thesis, "summary": res.summary,
@@ -364,6 +365,18 @@ def cmd_sweep(args):
     return _report_failures(records)
 
 
+def _repeats(text: str) -> int:
+    """``--repeats``: a whole number of timed repeats, at least 1."""
+    import argparse
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--repeats: {text!r} is not a whole number") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"--repeats: {n} timed repeats; give 1 or more")
+    return n
+
+
 def cmd_report(args):
     import time
     from shadebench.reports.build import build_report
@@ -409,7 +422,7 @@ def build_parser() -> argparse.ArgumentParser:
     common(sp)
     sp.add_argument("--out", default=None, help="output directory (default: reports/ of the"
                     " checkout)")
-    sp.add_argument("--repeats", type=int, default=None, help="timed repeats per method and scene")
+    sp.add_argument("--repeats", type=_repeats, default=None, help="timed repeats per method and scene")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
     sp.add_argument("--method", action="append", help="only this method (repeatable; a name,"
                     " module:function or file.py:function)")
@@ -427,7 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
                     " default: the whole corpus)")
     sp.add_argument("--param", action="append", metavar="KEY=VALUE", help="method parameter")
     sp.add_argument("--json", action="store_true", help="print the records as JSON")
-    sp.add_argument("--repeats", type=int, default=None,
+    sp.add_argument("--repeats", type=_repeats, default=None,
                     help="timed repeats (default 9, --quick 5)")
     sp.add_argument("--flip", action="store_true", help="also compute mean FLIP")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
@@ -493,7 +506,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("what", choices=["frame"])
     sp.add_argument("--scene", default="sphere-med", help="scene name or .json (default sphere-med)")
     sp.add_argument("--threads", type=int, default=1, help="threads for both renderers (default 1)")
-    sp.add_argument("--repeats", type=int, default=15, help="interleaved rounds (default 15)")
+    sp.add_argument("--repeats", type=_repeats, default=15, help="interleaved rounds (default 15)")
     sp.add_argument("--glsl", default="b0", help="GLSL specular functions, comma-separated"
                     " (b0 = pow, b1 ... b8k3) or 'all' (default b0)")
     sp.add_argument("--json", action="store_true")
@@ -510,7 +523,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--param", action="append", metavar="KEY=V1,V2", help="method parameter values (grid)")
     sp.add_argument("--exponent", metavar="N1,N2", help="replace every material's exponent n (grid)")
     sp.add_argument("--resolution", metavar="R1,R2", help="square resolutions (grid)")
-    sp.add_argument("--repeats", type=int, default=None, help="timed repeats (default 9, --quick 5)")
+    sp.add_argument("--repeats", type=_repeats, default=None, help="timed repeats (default 9, --quick 5)")
     sp.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (default: a LocalCluster)")
     sp.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
     sp.add_argument("--json", action="store_true")

@@ -10,8 +10,8 @@ valid there. Any change to one of those measures the claim again. The result ret
 carries ``provenance``: measured in this run, or when and in how long it was measured by the
 earlier run the cache holds, which the report prints beside the claim.
 
-:func:`memo` is the same for any other deterministic analysis the report repeats (the Mach
-tables): keyed by the name, the parameters, the source hash of the module that computes it
+:func:`memo` is the same for any other analysis the report repeats (benchmarks, the Mach
+tables), stored with the time it was measured: keyed by the name, the parameters, the source hash of the module that computes it
 and the same libraries and machine.
 """
 from __future__ import annotations
@@ -32,7 +32,8 @@ from shadebench.core.fingerprint import source_hash
 
 CACHE_VERSION = 1
 LIBRARIES = ("numpy", "numba", "llvmlite", "mitsuba", "drjit", "scikit-image", "scipy",
-             "shapely", "moderngl", "pandas")
+             "shapely", "moderngl", "pandas", "trimesh", "flip-evaluator", "pillow",
+             "matplotlib", "OpenImageIO")
 FOLLOW = ("shadebench.renderer.registry",)  # a claim may run any registered method
 
 
@@ -47,7 +48,16 @@ def _versions() -> str:
 
 
 def _machine() -> str:
-    return f"{platform.node()}|{platform.processor()}|{platform.machine()}|{os.cpu_count()}"
+    """Host, CPU model, core count and the Mitsuba variant asked for (timings and the
+    references differ between them)."""
+    cpu = platform.processor()
+    try:
+        cpu = next((line.split(":", 1)[1].strip() for line in
+                    open("/proc/cpuinfo", encoding="utf-8") if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    return (f"{platform.node()}|{cpu}|{platform.machine()}|{os.cpu_count()}"
+            f"|{os.environ.get('SHADEBENCH_MITSUBA_VARIANT', '')}")
 
 
 def _key(parts, module: str) -> str:
@@ -67,7 +77,7 @@ def _dump(path, obj) -> None:
     os.replace(tmp, path)
 
 
-HITS: list[str] = []  # names of the analyses this process took from the cache (the report says)
+HITS: list = []  # (name, measured at) of the analyses this process took from the cache
 _DISABLED = [False]  # `report --no-cache`: compute every analysis again
 
 
@@ -82,14 +92,18 @@ def memo(name: str, module: str, params: tuple, make, log=print, use_cache: bool
     if use_cache and not _DISABLED[0] and path.exists():
         try:
             with open(path, "rb") as f:
-                value = pickle.load(f)
-            HITS.append(name)
-            return value
+                entry = pickle.load(f)
+            HITS.append((name, entry["measured_at"]))
+            return entry["value"]
         except Exception as e:  # unreadable: computed again
             log(f"[cache] {name}: stored value unreadable ({type(e).__name__}: {e}); computing")
     value = make()
-    _dump(path, value)
+    _dump(path, {"value": value, "measured_at": _now()})
     return value
+
+
+def _now() -> str:
+    return dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
 
 
 def _path(claim, quick: bool):
@@ -103,17 +117,17 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
     if use_cache and path.exists():
         try:
             with open(path, "rb") as f:
-                stored = pickle.load(f)
-            res = stored["result"]
+                entry = pickle.load(f)
+            res = entry["result"]
             return dataclasses.replace(
-                res, provenance=f"from the cache: measured {stored['measured_at']} by an earlier"
-                                f" run of the same code on this machine, in {stored['seconds']:.1f} s")
+                res, provenance=f"from the cache: measured {entry['measured_at']} by an earlier"
+                                f" run of the same code on this machine, in {entry['seconds']:.1f} s")
         except Exception as e:  # an unreadable entry is measured again, never trusted
             log(f"[claim] {claim.id}: cached result unreadable ({type(e).__name__}: {e}); measuring")
     t0 = time.perf_counter()
     res = claim.measure(quick=quick, log=log)
     seconds = time.perf_counter() - t0
-    when = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    when = _now()
     res = dataclasses.replace(res, provenance=f"measured in this run, in {seconds:.1f} s")
     _dump(path, {"result": dataclasses.replace(res, provenance=""), "measured_at": when,
                  "seconds": seconds})

@@ -5,18 +5,21 @@ Compiling is not timed work, and on a fresh clone it is most of the report's fir
 :func:`precompile` splits the registered methods over ``workers`` processes; each calls
 each of its methods once on a small (quick, 128 px) scene of every kind it needs (an
 untextured and a textured one), which writes the compiled code to Numba's on-disk cache.
-The runner's first call then loads it from there, and that first call is still what the
-report's "first call" table shows. Methods that are not registered by name (a file or a
+The runner's first call then loads it from there, so on a cold run the report's "first
+call" table shows cache loads, not compiles. Methods that are not registered by name (a file or a
 ``module:function`` given on the command line) compile in the main process as before.
 
-A worker's failure only costs time: the method compiles (or fails, with its reason) in the
-main process when it is scored.
+A worker's failure only costs time: a method that raises, a worker that crashes or hangs
+(:data:`PRECOMPILE_TIMEOUT`) stops the precompile, and the method compiles (or fails, with
+its reason, under the runner's watchdog) in the main process when it is scored.
 """
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
 from concurrent.futures import ProcessPoolExecutor
+
+PRECOMPILE_TIMEOUT = 900.0  # s for all of a worker's kernels; a hung method is then scored as usual
 
 
 def _compile(jobs) -> list[str]:
@@ -72,8 +75,16 @@ def precompile(methods, specs, workers: int | None = None, log=print) -> int:
     from shadebench.core.progress import stage
     with stage(f"compiling {len(jobs)} kernels on {workers} processes"):
         ctx = mp.get_context("spawn")  # not fork: Mitsuba's and Numba's threads may be running
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            for errors in pool.map(_compile, chunks):
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+        try:
+            for errors in pool.map(_compile, chunks, timeout=PRECOMPILE_TIMEOUT):
                 for e in errors:
                     log(f"[precompile] {e} (it is compiled, or fails, again when scored)")
+        except Exception as e:  # noqa: BLE001 - a crashed or hung worker only costs time
+            log(f"[precompile] stopped: {type(e).__name__}: {e}; the remaining kernels compile"
+                " (or fail, with their reason, under the watchdog) when they are scored")
+            for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                proc.kill()  # a hung worker: not waited for
+        finally:
+            pool.shutdown(wait=False, cancel_futures=True)
     return len(jobs)

@@ -232,7 +232,12 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                 rec = dict(cached[m.label], cached=True)
                 if keep_fragments:
                     failed = str(rec.get("status", "ok")).startswith("failed")
-                    rec["fragments_data"] = None if failed else draw(m, prims)
+                    try:
+                        rec["fragments_data"] = None if failed else draw(m, prims)
+                    except Exception as e:  # noqa: BLE001 - the cached scores stand; no crops
+                        log(f"[score] {m.label} on {spec.name}: drawing again raised"
+                            f" {type(e).__name__}: {e}; no fragments for the figures")
+                        rec["fragments_data"] = None
                 records.append(rec)
                 log(f"[score] {m.label:>18} on {spec.name:<12} rms={rec['rms_coverage_error']}  (cached)")
                 continue

@@ -7,7 +7,9 @@ separately. Only the method's shading pass is timed; the shared raster pass (pro
 clipping, span walking, z-buffer) is timed once per scene as ``raster_ms``.
 
 Each (method fingerprint, scene hash, reference key, repeats) record is cached as JSON with
-its image as EXR, so an unchanged pair is never recomputed.
+its image as EXR, so an unchanged pair is never recomputed; when any pair of a scene is
+computed, the scene's cached pairs are timed again in the same interleaved run (their scores
+stay), so the times of one scene's records come from one run.
 """
 from __future__ import annotations
 
@@ -142,7 +144,8 @@ def time_interleaved(methods, prep: Prepared, repeats: int, guards=None) -> dict
 
     def run(m):
         try:
-            return _call(m, prep, outs[m.label], guards[m.label]() if guards else None)
+            g = guards.get(m.label) if guards else None
+            return _call(m, prep, outs[m.label], g() if g else None)
         except Exception as e:
             stats[m.label] = {"failure": _raised(e)}
             live.remove(m)
@@ -243,6 +246,8 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 cached[m.label] = (rec, img_path, key)
             else:
                 todo.append((m, rec_path, img_path, key))
+        if todo and hasattr(on_image, "drain"):
+            on_image.drain()  # the raster pass below is timed: nothing else runs
         prep = prepare(spec) if todo else None  # cached records need no raster pass
         base = {}
         for m, rec_path, _, _ in todo:
@@ -256,10 +261,12 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                              "spp": int(ref.meta.get("spp", spp or 1)), **reference_fields(ref)}
         guards = {m.label: (lambda p=rec_path, b=base[m.label]: guard(p, {**b, **_NO_METRICS, **_NO_TIMES}))
                   for m, rec_path, _, _ in todo}
-        if todo and repeats > 0 and hasattr(on_image, "drain"):
-            on_image.drain()
+        # a scene's times always come from one interleaved run: when any of its pairs is
+        # computed now, the cached ones are timed again with it (their scores stay cached)
+        retime = [m for m in methods if m.label in cached
+                  and cached[m.label][0].get("status") != "failed"] if todo and repeats > 0 else []
         if todo and repeats > 0:
-            timing = time_interleaved([m for m, *_ in todo], prep, repeats, guards)
+            timing = time_interleaved([m for m, *_ in todo] + retime, prep, repeats, guards)
         else:  # repeats=0: scored, not timed (times NaN), e.g. against a second reference kind
             timing = {m.label: {} for m, *_ in todo}
         for m in methods:
@@ -269,6 +276,12 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 wanted = keep_images or (on_image is not None and on_image.wants(spec, m.label, key))
                 img = read_exr(img_path)[0] if wanted and img_path.exists() else None
                 note = "cached"
+                t = timing.get(m.label) if m in retime else None
+                if t is not None and "failure" not in t:  # timed again with the fresh pairs
+                    rec = {**rec, **{k: t[k] for k in ("time_ms", "time_ms_spread", "first_call_ms")},
+                           "raster_ms": prep.raster_ms}
+                    write_json(cache_dir("results") / f"{key}.json", rec)
+                    note = f"scores cached, timed again: {rec['time_ms']:.2f} ms"
             else:
                 _, rec_path, img_path, key = next(t for t in todo if t[0] is m)
                 t = timing[m.label]

@@ -51,9 +51,10 @@ SECTIONS = (
     "performance",
 )
 
-SPEEDUP_NOTE = ("The methods of a scene that are computed in one report are timed in one"
-                " interleaved run; a record taken from the results cache keeps the run that made"
-                " it (column `cached` of results.csv), so on a warm report a ratio may join two runs.")
+SPEEDUP_NOTE = ("The methods of a scene are timed in one interleaved run: when a report computes"
+                " any pair of a scene, it times that scene's cached pairs again with it. A fully"
+                " cached scene keeps the run that timed it (column `cached` of results.csv); a"
+                " pair scored alone (`shadebench score`) keeps its own run.")
 
 FAMILY_ORDER = ("classic", "specular", "normals", "accelerated", "adaptive")
 NMSE_FLOOR = 1e-12  # plots: Phong's ~1e-13 (float rounding) is drawn at this floor
@@ -353,11 +354,13 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     if claim_results:
         stamp["claims"] = claims_section.provenance_note(claim_results)
     if claim_cache.HITS:
-        from collections import Counter
+        when = {}
+        for name, at in claim_cache.HITS:
+            when.setdefault(name, set()).add(at)
         stamp["analyses from the cache"] = (
-            ", ".join(f"{k} ×{v}" for k, v in sorted(Counter(claim_cache.HITS).items()))
-            + " (stored by an earlier run of the same code, libraries and machine; timings in"
-              " them are that run's)")
+            ", ".join(f"{k} (measured {', '.join(sorted(v))})" for k, v in sorted(when.items()))
+            + "; stored by an earlier run of the same code, libraries and machine, and timings"
+              " in them are that run's")
     method_text = ("Reference images: Mitsuba 3 with the shadebench Phong/Blinn BSDF plugins and the"
                    " local direct-lighting integrator (no shadow rays), `stratified` sampler without"
                    " jitter, `box` filter, 1 sample at each pixel centre. Rasteriser: scanline, top-left"

@@ -7,7 +7,9 @@ is written: the report's peak memory does not grow with methods × scenes. The P
 encoded on two threads (zlib and NumPy release the GIL); the runner calls :meth:`drain`
 before it times a scene, so the timed work runs alone. A file whose record (method
 fingerprint, scene, reference) is unchanged since it was written is not written again:
-``gallery/.written.json`` maps each file stem to the record key it shows.
+``gallery/.written.json`` maps each file stem to the record key it shows (with the source
+hash of :mod:`shadebench.reports.viewer`, which draws them), entered only once the file is
+written. At most :data:`MAX_PENDING` frames wait for the encoder, so memory stays bounded.
 """
 from __future__ import annotations
 
@@ -21,6 +23,7 @@ import numpy as np
 from shadebench.reports import viewer
 
 STAMPS = ".written.json"
+MAX_PENDING = 16  # frames queued for encoding before the scorer waits
 
 
 class GalleryWriter:
@@ -40,6 +43,8 @@ class GalleryWriter:
         self._pool = ThreadPoolExecutor(max_workers=max(1, threads), thread_name_prefix="gallery")
         self._pending: list = []
         self.written = self.kept = 0
+        from shadebench.core.fingerprint import source_hash
+        self._code = source_hash(["shadebench.reports.viewer"], dynamic=False)
 
     def _mask(self, spec) -> np.ndarray:
         if spec.name not in self._masks:
@@ -49,39 +54,50 @@ class GalleryWriter:
         return self._masks[spec.name]
 
     def _current(self, stem: str, key: str) -> bool:
+        key = f"{key}|{self._code}"
         return (self._old.get(stem) == key and (self.dir / f"{stem}.png").exists()
                 and (self.dir / f"{stem}-error.png").exists())
 
     def wants(self, spec, label: str, key: str) -> bool:
         stem = f"{spec.name}-{label}"
         if self._current(stem, key):
-            self._new[stem] = key
+            self._new[stem] = f"{key}|{self._code}"
             return False
         return True
 
+    def _submit(self, stem: str, key: str, fn) -> None:
+        """Run ``fn`` on the encoder threads; ``stem`` is stamped with ``key`` once it ran."""
+        def job():
+            fn()
+            self._new[stem] = key
+        self._pending.append(self._pool.submit(job))
+        if len(self._pending) > MAX_PENDING:
+            self.drain()
+
     def reference(self, spec, key: str) -> None:
         stem = f"{spec.name}-reference"
+        key = f"{key}|{self._code}"
         if self._old.get(stem) == key and (self.dir / f"{stem}.png").exists():
             self._new[stem] = key
             return
+        self._old.pop(stem, None)  # being rewritten: not current until written
         rgb = self.refs[spec.name].rgb
-        self._pending.append(self._pool.submit(viewer.save_image, self.dir / f"{stem}.png", rgb))
-        self._new[stem] = key
+        self._submit(stem, key, lambda: viewer.save_image(self.dir / f"{stem}.png", rgb))
 
     def __call__(self, spec, label: str, image, key: str) -> None:
         stem = f"{spec.name}-{label}"
         if image is None or self._current(stem, key):
             if image is not None:
-                self._new[stem] = key
+                self._new[stem] = f"{key}|{self._code}"
                 self.kept += 1
             return
         ref, mask = self.refs[spec.name].rgb, self._mask(spec)
+        self._old.pop(stem, None)  # being rewritten: not current until written
 
         def write():
             viewer.save_image(self.dir / f"{stem}.png", image)
             viewer.save_error(self.dir / f"{stem}-error.png", image, ref, mask)
-        self._pending.append(self._pool.submit(write))
-        self._new[stem] = key
+        self._submit(stem, f"{key}|{self._code}", write)
         self.written += 1
 
     def drain(self) -> None:
@@ -91,8 +107,15 @@ class GalleryWriter:
             f.result()
 
     def close(self) -> None:
-        self.drain()
-        self._pool.shutdown()
+        """Wait for the encoder, then save the stamps of the files written (also when a write
+        failed: the failed file is not stamped, so the next run writes it again)."""
+        try:
+            self.drain()
+        finally:
+            self._pool.shutdown()
+            self._save()
+
+    def _save(self) -> None:
         tmp = self.dir / f".{STAMPS}.{os.getpid()}.tmp"
         tmp.write_text(json.dumps({**self._old, **self._new}, indent=0, sort_keys=True))
         os.replace(tmp, self.dir / STAMPS)

@@ -34,7 +34,7 @@ def _direct_term_check(specs):
     return worst
 
 
-def build(img_dir, quick: bool, claim_results: dict, log=print):
+def build(img_dir, quick: bool, claim_results: dict, log=print, records_df=None):
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.evaluation import budget
     from shadebench.evaluation.animate import animate, comparison_frames
@@ -57,7 +57,10 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
 
     all_methods = list(methods().values())
     from shadebench.evaluation.runner import default_repeats
-    table = budget.error_budget(all_methods, specs, default_repeats(quick), log=log)
+    # the report's own repeats (also a --repeats N), so the local scores are its records
+    repeats = (int(records_df.repeats.iloc[0]) if records_df is not None and len(records_df)
+               and "repeats" in records_df else default_repeats(quick))
+    table = budget.error_budget(all_methods, specs, repeats, log=log)
     vs_surface = table.pivot(index="scene", columns="method", values="vs_surface").loc[[s.name for s in specs]]
     surf_mismatch = table.pivot(index="scene", columns="method", values="surface_mismatch").loc[vs_surface.index]
     per_scene = table.drop_duplicates("scene").set_index("scene")[

@@ -247,3 +247,55 @@ def test_bounded_memo_drops_the_oldest_by_count_and_bytes():
     m.put("big", {"a": np.zeros(2000)})  # 16 000 bytes: alone over the budget, kept alone
     assert list(m._data) == ["big"] and nbytes({"a": np.zeros(2000)}) == 16_000
     assert m.pop("big") is not None and len(m) == 0
+
+
+def test_a_scene_is_timed_in_one_run_when_any_pair_is_new(quick_specs):
+    from shadebench.evaluation.runner import score
+    from shadebench.renderer.registry import get_method
+    spec = [quick_specs["cylinder"]]
+    flat = get_method("flat")
+    first = score([flat], spec, repeats=3, log=lambda *_: None)[0]
+    lines = []
+    both = score([flat, get_method("gouraud")], spec, repeats=3, log=lines.append)
+    again = {r["method"]: r for r in both}["flat"]
+    assert again["cached"] and again["nmse"] == first["nmse"]  # scores from the cache ...
+    assert any("flat" in line and "timed again" in line for line in lines)  # ... timed anew
+    assert math.isfinite(again["time_ms"])
+    # the re-timed record is what the cache now holds
+    assert score([flat], spec, repeats=3, log=lambda *_: None)[0]["time_ms"] == again["time_ms"]
+
+
+def test_gallery_does_not_stamp_a_file_whose_write_failed(tmp_path, quick_specs, monkeypatch):
+    from shadebench.references.render import render_reference
+    from shadebench.reports import gallery, viewer
+    spec = quick_specs["sphere-low"]
+    ref = render_reference(spec, log=lambda *_: None)
+    img = np.full(ref.rgb.shape, 0.5)
+
+    def broken(*a, **k):
+        raise OSError("disk full")
+    monkeypatch.setattr(viewer, "save_error", broken)
+    w = gallery.GalleryWriter(tmp_path, {spec.name: ref})
+    w(spec, "m", img, "k1")
+    with pytest.raises(OSError):
+        w.close()
+    monkeypatch.undo()
+    assert gallery.GalleryWriter(tmp_path, {spec.name: ref}).wants(spec, "m", "k1")
+
+
+def test_repeats_option_rejects_non_positive_values():
+    import argparse
+    from shadebench.cli import _repeats
+    assert _repeats("3") == 3
+    for bad in ("0", "-1", "x"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            _repeats(bad)
+
+
+def test_memo_hits_carry_when_they_were_measured():
+    from shadebench.evaluation import claim_cache
+    claim_cache.memo("test-when", "shadebench.evaluation.speed", (7,), lambda: 1)
+    claim_cache.HITS.clear()
+    assert claim_cache.memo("test-when", "shadebench.evaluation.speed", (7,), lambda: 2) == 1
+    name, when = claim_cache.HITS[-1]
+    assert name == "test-when" and when.endswith("UTC")

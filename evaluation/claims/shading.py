@@ -223,11 +223,15 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
     or scene): it holds if the median reaches the figure (less 3 %), holds in part if only
     some scenes do, fails if none does; with ``nmse_limit`` the error must hold on every
     scene as well. The best scene is printed beside the median, never in its place.
-    ``up_to``: the thesis's figure is a best case ("up to 12 times"): the best scene decides,
-    and the headline says so."""
+    ``up_to``: the thesis's figure is a best case ("up to 12 times"): the best scene that
+    meets the error limit decides, and the headline says so. Speed failing on every scene is
+    a failed claim whatever the error."""
     ratio, nmse = _speedup(method, scenes, quick, baseline)
     med = float(np.median(list(ratio.values())))
-    best = max(ratio.values())
+    # "up to N times at NMSE <= L": the best scene among those that meet the error limit
+    eligible = {k: v for k, v in ratio.items() if not (up_to and nmse_limit) or nmse[k] <= nmse_limit}
+    best_scene = max(eligible or ratio, key=(eligible or ratio).get)
+    best = ratio[best_scene]
     n_ok = sum(_holds(v, figure) for v in ratio.values()) if figure else len(ratio)
     decider = best if up_to else med
     speed = "holds" if (not figure or _holds(decider, figure)) else ("some" if n_ok else "fails")
@@ -238,7 +242,7 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
         extra = {"vs_v0_span": {k: round(v, 3) for k, v in r2.items()}}
     if speed == "holds" and ok_err:
         verdict = "holds"
-    elif speed == "fails" and (not ok_err or not nmse_limit):
+    elif speed == "fails":  # "N times faster (at visual identity)": not faster on any scene
         verdict = "fails"
     else:
         verdict = "depends"
@@ -258,7 +262,6 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                    + "; spread = range over scenes",
         verdict=verdict,
         detail=f"speed {speed_words}, error {'holds' if ok_err else 'fails'}")
-    best_scene = max(ratio, key=ratio.get)
     worst_scene = max(nmse, key=nmse.get)
     what = (f"best-scene speed-up over {baseline} ({best_scene})" if up_to
             else f"median speed-up over {baseline} ({len(ratio)} scenes)")
