@@ -2,7 +2,7 @@
 of their text, so that a cache entry is recomputed when, and only when, code it depends on
 changes (a warm report re-measures only what changed).
 
-``closure(["shadebench.renderer.methods.vectors"])`` is the set of shadebench modules that
+``closure(["shadebench.renderer.methods.classic"])`` is the set of shadebench modules that
 module imports, directly or through others, counting every ``import`` statement in the file
 (also those inside functions: the package imports lazily to keep start-up quick). A registry
 that imports a package's submodules at run time (:func:`shadebench.core.modules.

@@ -209,15 +209,16 @@ def scene_meshes(spec) -> list[Mesh]:
     """The world-space meshes of every object of ``spec`` (memoised by the spec's hash, the
     most recent scenes up to about 150 MB)."""
     key = spec.hash
-    if key not in _MESH_CACHE:
-        from shadebench.core.memory import check_spec
-        check_spec(spec)  # refuse a scene that cannot fit before building anything
-        meshes = []
-        for i, obj in enumerate(spec.objects):
-            try:
-                meshes.append(build_mesh(obj))
-            except SceneError as e:
-                raise SceneError(f"scene {spec.name!r}.objects[{i}]: {e}") from None
-        _MESH_CACHE.put(key, meshes)
-        return meshes
-    return _MESH_CACHE.get(key)
+    hit = _MESH_CACHE.get(key)
+    if hit is not None:
+        return hit
+    from shadebench.core.memory import check_spec
+    check_spec(spec)  # refuse a scene that cannot fit before building anything
+    meshes = []
+    for i, obj in enumerate(spec.objects):
+        try:
+            meshes.append(build_mesh(obj))
+        except SceneError as e:
+            raise SceneError(f"scene {spec.name!r}.objects[{i}]: {e}") from None
+    _MESH_CACHE.put(key, meshes)
+    return meshes

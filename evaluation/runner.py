@@ -52,20 +52,21 @@ def prepare(spec) -> Prepared:
     """Meshes, scene arrays and the raster pass of ``spec`` (memoised per process: the most
     recent scenes, up to about 200 MB)."""
     key = spec.hash
-    if key not in _PREPARED:
-        meshes = scene_meshes(spec)
-        scene = SceneArrays.from_spec(spec, meshes)
-        prepare_raster(scene)  # compile / load the raster kernels before timing
-        times = []
-        for _ in range(3):
-            t0 = time.perf_counter()
-            raster = prepare_raster(scene)
-            times.append(time.perf_counter() - t0)
-        prep = Prepared(spec, scene, raster, 1e3 * float(np.median(times)),
-                        sum(m.triangle_count for m in meshes))
-        _PREPARED.put(key, prep)
-        return prep
-    return _PREPARED.get(key)
+    hit = _PREPARED.get(key)
+    if hit is not None:
+        return hit
+    meshes = scene_meshes(spec)
+    scene = SceneArrays.from_spec(spec, meshes)
+    prepare_raster(scene)  # compile / load the raster kernels before timing
+    times = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        raster = prepare_raster(scene)
+        times.append(time.perf_counter() - t0)
+    prep = Prepared(spec, scene, raster, 1e3 * float(np.median(times)),
+                    sum(m.triangle_count for m in meshes))
+    _PREPARED.put(key, prep)
+    return prep
 
 
 def forget(spec) -> None:
@@ -185,8 +186,10 @@ RECORD_VERSION = 2  # 2: failures recorded (status, failure); NaN, never 0, over
 
 
 def _record_key(method, spec, ref: Reference, repeats: int) -> str:
-    metrics_src = hashlib.sha256(Path(sys.modules[score_image.__module__].__file__)
-                                 .read_bytes()).hexdigest()[:12]
+    """The method's fingerprint, the scene, the reference, the repeats, and the code that
+    checks and scores a frame (this module's render checks, the metrics)."""
+    metrics_src = hashlib.sha256(Path(sys.modules[score_image.__module__].__file__).read_bytes()
+                                 + Path(__file__).read_bytes()).hexdigest()[:12]
     raw = (f"{method.fingerprint()}|{spec.hash}|{ref.path.name}|{repeats}|v{RECORD_VERSION}"
            f"|{metrics_src}")
     return hashlib.sha256(raw.encode()).hexdigest()[:20]

@@ -48,6 +48,7 @@ class GalleryWriter:
 
     def _mask(self, spec) -> np.ndarray:
         if spec.name not in self._masks:
+            self.drain()  # prepare() may time a raster pass: the encoder threads wait
             from shadebench.evaluation.metrics import masks
             from shadebench.evaluation.runner import prepare
             self._masks[spec.name] = masks(prepare(spec).raster.ids, self.refs[spec.name].alpha)["both"]
