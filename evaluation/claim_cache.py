@@ -25,10 +25,10 @@ import os
 import pickle
 import platform
 import time
-from importlib.metadata import PackageNotFoundError, version
 
 from shadebench.core.cache import cache_dir
 from shadebench.core.fingerprint import source_hash
+from shadebench.core.machine import cpu_model, package_versions
 
 CACHE_VERSION = 1
 LIBRARIES = ("numpy", "numba", "llvmlite", "mitsuba", "drjit", "scikit-image", "scipy",
@@ -38,25 +38,13 @@ FOLLOW = ("shadebench.renderer.registry",)  # a claim may run any registered met
 
 
 def _versions() -> str:
-    out = []
-    for pkg in LIBRARIES:
-        try:
-            out.append(f"{pkg}={version(pkg)}")
-        except PackageNotFoundError:
-            out.append(f"{pkg}=none")
-    return ",".join(out)
+    return ",".join(f"{k}={v}" for k, v in package_versions(LIBRARIES).items())
 
 
 def _machine() -> str:
     """Host, CPU model, core count and the Mitsuba variant asked for (timings and the
     references differ between them)."""
-    cpu = platform.processor()
-    try:
-        cpu = next((line.split(":", 1)[1].strip() for line in
-                    open("/proc/cpuinfo", encoding="utf-8") if line.startswith("model name")), cpu)
-    except OSError:
-        pass
-    return (f"{platform.node()}|{cpu}|{platform.machine()}|{os.cpu_count()}"
+    return (f"{platform.node()}|{cpu_model()}|{platform.machine()}|{os.cpu_count()}"
             f"|{os.environ.get('SHADEBENCH_MITSUBA_VARIANT', '')}")
 
 
@@ -125,10 +113,13 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
         except Exception as e:  # an unreadable entry is measured again, never trusted
             log(f"[claim] {claim.id}: cached result unreadable ({type(e).__name__}: {e}); measuring")
     t0 = time.perf_counter()
+    hits_before = len(HITS)
     res = claim.measure(quick=quick, log=log)
     seconds = time.perf_counter() - t0
     when = _now()
-    res = dataclasses.replace(res, provenance=f"measured in this run, in {seconds:.1f} s")
+    served = sorted({f"{n} (measured {at})" for n, at in HITS[hits_before:]})
+    res = dataclasses.replace(res, provenance=f"measured in this run, in {seconds:.1f} s" + (
+        f"; the analyses it read came from the analysis cache: {', '.join(served)}" if served else ""))
     _dump(path, {"result": dataclasses.replace(res, provenance=""), "measured_at": when,
                  "seconds": seconds})
     return res

@@ -282,7 +282,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 t = timing.get(m.label) if m in retime else None
                 if t is not None and "failure" not in t:  # timed again with the fresh pairs
                     rec = {**rec, **{k: t[k] for k in ("time_ms", "time_ms_spread", "first_call_ms")},
-                           "raster_ms": prep.raster_ms}
+                           "raster_ms": prep.raster_ms, "retimed": True}
                     write_json(cache_dir("results") / f"{key}.json", rec)
                     note = f"scores cached, timed again: {rec['time_ms']:.2f} ms"
             else:

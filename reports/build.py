@@ -25,7 +25,6 @@ import os
 import platform
 import subprocess
 import time
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import matplotlib
@@ -52,34 +51,24 @@ SECTIONS = (
 )
 
 SPEEDUP_NOTE = ("The methods of a scene are timed in one interleaved run: when a report computes"
-                " any pair of a scene, it times that scene's cached pairs again with it. A fully"
-                " cached scene keeps the run that timed it (column `cached` of results.csv); a"
-                " pair scored alone (`shadebench score`) keeps its own run.")
+                " any pair of a scene, it times that scene's cached pairs again with it (column"
+                " `retimed` of results.csv). A fully cached scene keeps the run that timed it"
+                " (column `cached`); a pair scored alone (`shadebench score`) keeps its own run.")
 
 FAMILY_ORDER = ("classic", "specular", "normals", "accelerated", "adaptive")
 NMSE_FLOOR = 1e-12  # plots: Phong's ~1e-13 (float rounding) is drawn at this floor
 
 
 def _versions() -> dict:
-    out = {"python": platform.python_version()}
-    for pkg in ("numpy", "numba", "mitsuba", "drjit", "trimesh", "OpenImageIO", "scikit-image",
-                "pandas", "matplotlib"):
-        try:
-            out[pkg] = version(pkg)
-        except PackageNotFoundError:
-            out[pkg] = "not installed"
-    return out
+    from shadebench.core.machine import package_versions
+    return {"python": platform.python_version(),
+            **package_versions(("numpy", "numba", "mitsuba", "drjit", "trimesh", "OpenImageIO",
+                                "scikit-image", "pandas", "matplotlib"))}
 
 
 def _machine() -> str:
-    cpu = platform.processor() or "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from shadebench.core.machine import cpu_model
+    cpu = cpu_model()
     mem = ""
     try:
         kb = int(Path("/proc/meminfo").read_text().split()[1])

@@ -14,7 +14,6 @@ written. At most :data:`MAX_PENDING` frames wait for the encoder, so memory stay
 from __future__ import annotations
 
 import json
-import os
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -117,6 +116,5 @@ class GalleryWriter:
             self._save()
 
     def _save(self) -> None:
-        tmp = self.dir / f".{STAMPS}.{os.getpid()}.tmp"
-        tmp.write_text(json.dumps({**self._old, **self._new}, indent=0, sort_keys=True))
-        os.replace(tmp, self.dir / STAMPS)
+        from shadebench.core.cache import write_json  # atomic
+        write_json(self.dir / STAMPS, {**self._old, **self._new})

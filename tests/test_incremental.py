@@ -299,3 +299,25 @@ def test_memo_hits_carry_when_they_were_measured():
     assert claim_cache.memo("test-when", "shadebench.evaluation.speed", (7,), lambda: 2) == 1
     name, when = claim_cache.HITS[-1]
     assert name == "test-when" and when.endswith("UTC")
+
+
+def test_a_claim_measured_now_names_the_cached_analyses_it_read():
+    from shadebench.evaluation import claim_cache
+    from shadebench.evaluation.registry import ClaimInfo, ClaimResult
+    claim_cache.memo("test-prov", "shadebench.evaluation.speed", (1,), lambda: 5)
+
+    def measure(quick=False, log=print):
+        v = claim_cache.memo("test-prov", "shadebench.evaluation.speed", (1,), lambda: 6)
+        return ClaimResult(measured=v, spread=None, unit="u", definition="d", verdict="holds")
+    measure.__module__ = "shadebench.evaluation.claims.specular"
+    res = claim_cache.measure(ClaimInfo("C-TEST-PROV", "t", "d", measure), quick=True,
+                              log=lambda *_: None, use_cache=False)
+    assert res.measured == 5
+    assert "analysis cache: test-prov (measured" in res.provenance
+
+
+def test_machine_facts():
+    from shadebench.core.machine import cpu_model, package_versions
+    assert cpu_model()
+    v = package_versions(("numpy", "surely-not-a-package-xyz"))
+    assert v["numpy"][0].isdigit() and v["surely-not-a-package-xyz"] == "not installed"
