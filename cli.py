@@ -52,8 +52,8 @@ def _parse_params(items) -> dict:
 
 
 def _method(args):
-    from shadebench.renderer.registry import get_method
-    m = get_method(args.method)
+    from shadebench.renderer.registry import FRAME, get_method
+    m = get_method(args.method, FRAME)
     return m.with_params(**_parse_params(getattr(args, "param", None)))
 
 
@@ -74,13 +74,13 @@ def _jsonable(obj):
 
 def _is_primitive(args) -> bool:
     from shadebench.core.primitives import is_primitive_scene
-    from shadebench.renderer.primitive_registry import primitive_methods
-    return args.method in primitive_methods() or any(is_primitive_scene(s) for s in args.scene or ())
+    from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
+    return args.method in registered_methods(PRIMITIVE) or any(is_primitive_scene(s) for s in args.scene or ())
 
 
 def cmd_score(args):
     if _is_primitive(args):  # chapter 5: 2-D primitives against the exact coverage
-        from shadebench.evaluation.primitive_runner import score_command
+        from shadebench.evaluation.runner.primitives import score_command
         records = score_command(args.method, args.scene, args.quick, _parse_params(args.param),
                                 args.repeats, not args.no_cache, log=_log)
         if args.json:
@@ -94,9 +94,9 @@ def cmd_score(args):
         for r in failed:
             _log(f"shadebench: warning: {r.get('method')} on {r.get('scene')}: {r['status']}")
         return EXIT_FAILED if failed else 0
-    from shadebench.evaluation.runner import score
+    from shadebench.evaluation.runner.frames import score
     method = _method(args)
-    from shadebench.evaluation.runner import default_repeats
+    from shadebench.evaluation.runner.frames import default_repeats
     records = score([method], _specs(args.scene, args.quick),
                     repeats=args.repeats or default_repeats(args.quick),
                     use_cache=not args.no_cache, with_flip=args.flip, log=_log,
@@ -116,7 +116,7 @@ EXIT_FAILED = 1
 
 
 def _report_failures(records) -> int:
-    from shadebench.evaluation.runner import failures
+    from shadebench.evaluation.runner.frames import failures
     failed = failures(records)
     for r in failed:
         _log(f"shadebench: warning: {r['method']} on {r['scene']} failed: {r['failure']}")
@@ -128,13 +128,13 @@ def _report_failures(records) -> int:
 
 def cmd_render(args):
     from shadebench.core.image_io import write_exr
-    from shadebench.evaluation.runner import prepare, render
+    from shadebench.evaluation.runner.frames import prepare, render
     from shadebench.renderer.threads import set_render_threads
     if args.threads < 1:
         raise UsageError(f"--threads {args.threads}: must be >= 1")
     method = _method(args)
     spec = _specs([args.scene], args.quick)[0]
-    from shadebench.evaluation.runner import render_checked
+    from shadebench.evaluation.runner.frames import render_checked
     prep = prepare(spec)
     set_render_threads(args.threads)  # the shading pass of phong / phong-b* (same image)
     try:
@@ -171,13 +171,13 @@ def cmd_reference(args):
 def cmd_list(args):
     from shadebench.core.corpus import CORPUS
     from shadebench.renderer.registry import methods
-    from shadebench.evaluation.registry import claims
+    from shadebench.evaluation.claims.registry import claims
     if args.what == "methods":
         rows = [{k: v for k, v in m.as_record().items()} for m in methods().values()]
     elif args.what == "primitives":  # chapter-5 methods and the 2-D corpus
         from shadebench.core.primitives import PRIMITIVE_CORPUS
-        from shadebench.renderer.primitive_registry import primitive_methods
-        rows = [m.as_record() for m in primitive_methods().values()] + [
+        from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
+        rows = [m.as_record() for m in registered_methods(PRIMITIVE).values()] + [
             {"set": s.name, "kind": s.kind, "hash": s.hash, "description": s.description,
              "resolution": list(s.resolution)} for s in PRIMITIVE_CORPUS.values()]
     elif args.what == "scenes":
@@ -230,8 +230,8 @@ def cmd_scene(args):
 
 
 def cmd_claim(args):
-    from shadebench.evaluation import claim_cache
-    from shadebench.evaluation.registry import get_claim
+    from shadebench.evaluation import stored as claim_cache
+    from shadebench.evaluation.claims.registry import get_claim
     from shadebench.core.progress import stage
     claim = get_claim(args.id)
     claim_cache.disable(not args.cached)  # "now": its benchmarks too, not the analysis cache
@@ -278,7 +278,7 @@ def cmd_animate(args):
 
 
 def cmd_bench(args):
-    from shadebench.evaluation.frame_bench import frame_benchmark
+    from shadebench.evaluation.benchmarks.frame import frame_benchmark
     from shadebench.renderer.glsl import GLSL_SPECULAR, GLUnavailable
     specs = list(GLSL_SPECULAR) if args.glsl == "all" else [s for s in args.glsl.split(",") if s]
     unknown = [s for s in specs if s not in GLSL_SPECULAR]
@@ -340,7 +340,7 @@ def _numbers(text, what, cast):
 
 
 def cmd_sweep(args):
-    from shadebench.evaluation.runner import default_repeats
+    from shadebench.evaluation.runner.frames import default_repeats
     from shadebench.evaluation.sweep import grid, run_sweep, speedups
     tasks = grid(args.methods, _specs(args.scene, args.quick),
                  _list_values(args.param, "--param"),

@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parent.parent
 # modules that import a package's submodules at run time: (module, package whose modules count)
 DYNAMIC = {
     "shadebench.renderer.registry": "shadebench.renderer.methods",
-    "shadebench.evaluation.registry": "shadebench.evaluation.claims",
+    "shadebench.evaluation.claims.registry": "shadebench.evaluation.claims",
 }
 
 

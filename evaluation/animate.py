@@ -100,7 +100,7 @@ def _sa_modes(method, prep):
 def animate(method, spec, frames: int, mode: str = "turntable", reference: str = "local",
             repeats: int = 3, log=print) -> dict:
     """Per-frame records, temporal metrics, and the frames (``images``, ``references``)."""
-    from shadebench.evaluation.runner import prepare, score
+    from shadebench.evaluation.runner.frames import prepare, score
     from shadebench.references.kinds import check_kind, render_kind
     specs = frame_specs(spec, frames, mode)
     for s in specs:

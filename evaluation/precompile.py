@@ -29,7 +29,7 @@ def _compile(jobs) -> list[str]:
     import numpy as np
 
     from shadebench.core.corpus import get_scene
-    from shadebench.evaluation.runner import prepare
+    from shadebench.evaluation.runner.frames import prepare
     from shadebench.renderer.registry import get_method
     errors = []
     for name, params, scene in jobs:

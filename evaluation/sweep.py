@@ -3,7 +3,7 @@
 
 One task is one grid point: a scene (with its exponent ``n`` or resolution replaced, when
 the grid names them) and one assignment of method parameters, with every method of the
-sweep. A worker runs :func:`evaluation.runner.score` on it, so the methods of a task are
+sweep. A worker runs :func:`evaluation.runner.frames.score` on it, so the methods of a task are
 timed interleaved in one process, and the records are the runner's records, in its cache
 (``$SHADEBENCH_CACHE/results``, keyed as always by method fingerprint, scene hash,
 reference and repeats) — on a cluster whose workers do not share that directory the client
@@ -48,10 +48,10 @@ def _scene_variant(spec, exponent=None, resolution=None):
 def grid(methods, scenes, params: dict | None = None, exponents=None, resolutions=None,
          repeats: int = 5, run: str | None = None) -> list[Task]:
     """Tasks of the cartesian product scenes x exponents x resolutions x method params."""
-    from shadebench.renderer.registry import get_method
+    from shadebench.renderer.registry import FRAME, get_method
     run = run or uuid.uuid4().hex[:12]
     for m in methods:  # unknown methods / parameters fail here, before any cluster starts
-        info = get_method(m)
+        info = get_method(m, FRAME)
         if params:
             info.with_params(**{k: v[0] for k, v in params.items()})
     keys = sorted(params or {})
@@ -71,7 +71,7 @@ def grid(methods, scenes, params: dict | None = None, exponents=None, resolution
 def run_task(task: Task) -> list[dict]:
     """On a worker: score the task's methods on its scene; records plus their images."""
     from shadebench.core.cache import cache_dir, write_json
-    from shadebench.evaluation.runner import _record_key, score
+    from shadebench.evaluation.runner.frames import _record_key, score
     from shadebench.references.render import render_reference
     from shadebench.renderer.registry import get_method
     try:

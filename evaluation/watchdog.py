@@ -11,7 +11,7 @@ out, or the signal / exit status that ended the process), and runs the command a
 resumes from the result cache, with that pair recorded as failed and every other result kept.
 
 Without a supervisor (library use, tests) :func:`guard` only records an overrun after the
-call returns (see ``evaluation.runner``).
+call returns (see ``evaluation.runner.frames``).
 """
 from __future__ import annotations
 

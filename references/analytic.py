@@ -10,7 +10,7 @@ Per scene object, with the object's own transform ``p' = R (s p) + t`` (``core/g
   the same recipe at a much higher density (:data:`DENSE`; the torus recipe has exact
   normals, the dense bumpy sphere gets its exact normals here), whose own error is shown by a
   convergence series (:func:`dense_geometry` at each level of :data:`SERIES`, scored in
-  ``evaluation/budget.py``);
+  ``evaluation/analysis/error_budget.py``);
 - ``mesh`` files have no smooth counterpart: :class:`SurfaceUnavailable`.
 
 Camera, lights, materials, integrator and sampling points are the ``local`` reference's.

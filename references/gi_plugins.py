@@ -15,7 +15,7 @@ Then ``kd`` is a Lambertian albedo and the directional albedo is
 (for Phong the lobe integral is at most that of a full cosine-power lobe, ``2 pi / (n + 1)``;
 Blinn's half-vector Jacobian ``4 V.H`` can raise it at grazing viewing angles), so energy
 conservation is a condition on the material: :func:`directional_albedo` integrates ``a(V)``
-numerically and ``evaluation/budget.py`` checks every corpus material with it.
+numerically and ``evaluation/analysis/error_budget.py`` checks every corpus material with it.
 
 Importance sampling (``sample`` / ``pdf``): a mixture of the cosine-weighted hemisphere
 (probability ``1 - p``) and the specular lobe (probability ``p``, ``p = a_s / (a_s + kd_mean)``

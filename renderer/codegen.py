@@ -35,7 +35,7 @@ def instantiate(template: ModuleType, replacements: dict[str, str]) -> ModuleTyp
     # Numba's on-disk cache checks only the generated file's own time stamp, not the modules
     # its code inlines (normals, specular, ...): the source hash of every module the template
     # imports, in the text, gives a new module, hence a fresh compile, whenever any of them
-    # changes (issue 14: a change to renderer/normals.py was served stale compiled code)
+    # changes (issue 14: a change to renderer/shading/normals.py was served stale compiled code)
     text = "\n".join(lines) + f"\n# sources {source_hash([template.__name__], dynamic=False)}\n"
     digest = hashlib.sha256(text.encode()).hexdigest()[:12]
     name = f"_sbgen_{template.__name__.rsplit('.', 1)[-1]}_{digest}"

@@ -3,12 +3,12 @@
 
 This is the "real shader pipeline" venue of the speed claims: the same scene arrays as the
 Numba rasteriser (world positions, vertex normals, materials, lights, the pinhole view of
-:mod:`renderer.camera`), a GL projection built from that view, and per fragment the model of
-:mod:`renderer.shading` in float32::
+:mod:`renderer.raster.camera`), a GL projection built from that view, and per fragment the model of
+:mod:`renderer.shading.classic_kernels` in float32::
 
     I = ka kd A + sum_l E_l (kd max(N.L, 0) + ks spec(s, c) [N.L > 0])
 
-with ``spec`` one of the ``B*`` functions of :mod:`renderer.specular` written in GLSL
+with ``spec`` one of the ``B*`` functions of :mod:`renderer.shading.specular` written in GLSL
 (:data:`GLSL_SPECULAR`, the same formulas and the same coefficient vectors ``c`` from
 ``setup(n)``), or ``pow`` (``b0``: GLSL's ``pow``, which llvmpipe computes as
 ``exp2(n log2 x)`` in float32; ``b0-exp2`` writes that form out).
@@ -114,7 +114,7 @@ void main() {
 }
 """
 
-# The B* functions of renderer.specular in GLSL; c = (c0.xyzw, c1.xyzw) = setup(n)[:8].
+# The B* functions of renderer.shading.specular in GLSL; c = (c0.xyzw, c1.xyzw) = setup(n)[:8].
 _SPEC_HEAD = "float spec(float x, vec4 c0, vec4 c1) {\n    if (x <= 0.0) return 0.0;\n    x = min(x, 1.0);\n"
 _CUBIC = "    float u = x - 1.0;\n    float cub = 1.0 + u * (c0.x + u * (c0.y + u * c0.z));\n"
 GLSL_SPECULAR = {
@@ -209,7 +209,7 @@ class GLRenderer:
 
     def program(self, spec: str = "b0"):
         if spec not in self._programs:
-            from shadebench.renderer.specular import FUNCTIONS
+            from shadebench.renderer.shading.specular import FUNCTIONS
             ctx, s, v = self.ctx, self.scene, self.scene.view
             prog = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=fragment_source(spec))
             vals = {"origin": v.origin, "right_": v.right, "up_": v.up, "forward": v.forward,

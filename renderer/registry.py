@@ -1,8 +1,20 @@
-"""The method registry: the report, the CLI and the conformance tests iterate it.
+"""The method registry, one for every kind of method: the report, the CLI and the
+conformance suite iterate it.
 
-A method is a function ``shade(scene, raster, out, **params)`` that writes RGB radiance into
-``out[y, x]`` for every pixel whose visible triangle (``raster.ids``) it shades, registered
-with its name, thesis IDs, family, description, declared NMSE bound and parameters.
+A method is registered with its name, kind, thesis IDs, family, description, declared bound,
+parameters, what a scene must provide (``needs``) and the chapter of the report it belongs
+to. Each kind has its own call signature (:data:`KINDS`):
+
+- ``frame`` (chapters 2-4): ``shade(scene, raster, out, **params)`` writes RGB radiance into
+  ``out[y, x]`` for every pixel whose visible triangle (``raster.ids``) it shades; ``scene``
+  is a :class:`~shadebench.renderer.scene_arrays.SceneArrays`, ``raster`` a
+  :class:`~shadebench.renderer.raster.spans.Raster`;
+- ``primitive`` (chapter 5): ``draw(prims, **params) -> Fragments`` returns the pixels of
+  every primitive of a built :class:`~shadebench.core.primitives.Primitives` set
+  (``pid, x, y, v``); its ``needs`` name the set's kind (``line``, ``circle``, ``conic``,
+  ``curve``, ``triangles``), and ``kernel`` (optional) gives the compiled kernel the speed
+  tables time: ``kernel(width, **params) -> (compiled function, extra arguments, fragments
+  per step)``, under the labels of ``speed_labels`` (label -> parameters).
 
 Methods come from three places: the modules of :mod:`shadebench.renderer.methods` (imported
 on first use), the entry-point group ``shadebench.methods`` of any installed distribution
@@ -12,6 +24,7 @@ on first use), the entry-point group ``shadebench.methods`` of any installed dis
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import importlib
 import importlib.metadata
@@ -26,6 +39,12 @@ from shadebench.core.modules import import_submodules
 
 ENTRY_POINT_GROUP = "shadebench.methods"
 
+FRAME = "frame"
+PRIMITIVE = "primitive"
+# kind -> its call signature (the number of positional arguments before the parameters)
+KINDS = {FRAME: ("shade(scene, raster, out, **params) -> None", 3),
+         PRIMITIVE: ("draw(prims, **params) -> Fragments", 1)}
+
 
 class RegistryError(LookupError):
     pass
@@ -33,6 +52,35 @@ class RegistryError(LookupError):
 
 @dataclass(frozen=True)
 class MethodInfo:
+    """One registered method.
+
+    Attributes
+    ----------
+    name : str
+        The name every command and table uses.
+    shade : callable
+        The method itself, called as its kind says (:data:`KINDS`).
+    thesis_ids : tuple of str
+        The thesis's method IDs it implements (``THESIS.md``), e.g. ``("B7", "V0")``.
+    family : str
+        Its family in the tables (``classic``, ``specular``, ``normals``, ``line``, ...).
+    description : str
+        One line for the tables.
+    nmse_bound : float or None
+        The NMSE it promises against the reference on every corpus scene (None: no promise).
+    params : dict
+        Keyword parameters with their defaults (``--param K=V``).
+    needs : tuple of str
+        What a scene must provide (``SceneSpec.provides`` / ``PrimitiveSet.provides``).
+    kind : str
+        ``frame`` or ``primitive``.
+    chapter : int or None
+        The thesis chapter whose section of the report shows it.
+    kernel : callable or None
+        ``primitive`` methods: the compiled kernel of the speed tables (module docstring).
+    speed_labels : dict
+        ``primitive`` methods: label -> parameters of each speed-table row of ``kernel``.
+    """
     name: str
     shade: Callable
     thesis_ids: tuple
@@ -43,14 +91,18 @@ class MethodInfo:
     # what a scene must provide for the method to mean anything (see
     # shadebench.core.scenes.SceneSpec.provides), e.g. ("texture",) or ("specular",)
     needs: tuple = ()
+    kind: str = FRAME
+    chapter: int | None = None
+    kernel: Callable | None = None
+    speed_labels: dict = field(default_factory=dict)
 
     def with_params(self, **params) -> "MethodInfo":
+        """The same method with some parameters changed (unknown names are an error)."""
         unknown = set(params) - set(self.params)
         if unknown:
             raise RegistryError(f"method {self.name!r}: unknown parameter(s) {sorted(unknown)};"
                                 f" it takes {sorted(self.params) or 'none'}")
-        return MethodInfo(self.name, self.shade, self.thesis_ids, self.family, self.description,
-                          self.nmse_bound, {**self.params, **params}, self.needs)
+        return dataclasses.replace(self, params={**self.params, **params})
 
     def applicable(self, spec) -> str | None:
         """None if ``spec`` provides what the method needs, else the reason to skip the pair."""
@@ -61,8 +113,9 @@ class MethodInfo:
 
     @property
     def label(self) -> str:
+        """``name`` with the parameters that differ from the defaults, e.g. ``tex-subdivide[k=4]``."""
         extra = ",".join(f"{k}={v}" for k, v in sorted(self.params.items())
-                         if v != _defaults(self.shade).get(k))
+                         if v != _defaults(self.shade, self.kind).get(k))
         return f"{self.name}[{extra}]" if extra else self.name
 
     def fingerprint(self) -> str:
@@ -80,14 +133,17 @@ class MethodInfo:
         return h.hexdigest()[:16]
 
     def as_record(self) -> dict:
-        return {"name": self.name, "thesis_ids": list(self.thesis_ids), "family": self.family,
+        """The JSON form ``shadebench list methods --json`` prints."""
+        return {"name": self.name, "kind": self.kind, "thesis_ids": list(self.thesis_ids),
+                "family": self.family, "chapter": self.chapter,
                 "description": self.description, "nmse_bound": self.nmse_bound,
                 "params": dict(self.params), "needs": list(self.needs)}
 
 
-def _defaults(fn) -> dict:
+def _defaults(fn, kind: str = FRAME) -> dict:
+    """The keyword parameters of ``fn`` (those after its kind's positional arguments)."""
     sig = inspect.signature(fn)
-    return {k: p.default for k, p in list(sig.parameters.items())[3:]
+    return {k: p.default for k, p in list(sig.parameters.items())[KINDS[kind][1]:]
             if p.default is not inspect.Parameter.empty}
 
 
@@ -98,21 +154,66 @@ _METHODS: dict[str, MethodInfo] = {}
 _loaded = False
 
 
+# the chapter of a frame method's section, by family, where the registration names none
+_CHAPTER_OF_FAMILY = {"classic": 3, "specular": 2, "normals": 3, "accelerated": 3, "adaptive": 3,
+                      "perspective": 4, "texture": 4, "texture-lighting": 4}
+
+
 def register_method(name: str, *, thesis_ids=(), family: str, description: str,
-                    nmse_bound: float | None, needs=()):
-    """Decorator: register ``shade(scene, raster, out, **params)`` under ``name``.
-    ``nmse_bound``: the NMSE the method promises on every corpus scene (None: no promise,
-    as for flat and Gouraud shading, which are not approximations of Phong shading).
-    ``needs``: capabilities a scene must provide (``SceneSpec.provides``); pairs without
-    them are skipped, and listed as skipped, by the runner and the report."""
+                    nmse_bound: float | None = None, needs=(), kind: str = FRAME,
+                    chapter: int | None = None, kernel: Callable | None = None,
+                    speed_labels: dict | None = None):
+    """Decorator: register a method under ``name``.
+
+    Parameters
+    ----------
+    name : str
+        The method's name.
+    thesis_ids : tuple of str
+        The thesis's IDs of what it implements.
+    family, description : str
+        Its family and one-line description in the tables.
+    nmse_bound : float or None
+        The NMSE the method promises on every corpus scene (None: no promise, as for flat
+        and Gouraud shading, which are not approximations of Phong shading).
+    needs : tuple of str
+        Capabilities a scene must provide (``SceneSpec.provides``); pairs without them are
+        skipped, and listed as skipped, by the runner and the report.
+    kind : {"frame", "primitive"}
+        Its call signature (:data:`KINDS`).
+    chapter : int, optional
+        The report chapter showing it (default: from the family; 5 for primitives).
+    kernel, speed_labels
+        ``primitive`` methods: the compiled kernel the speed tables time (module docstring).
+
+    Examples
+    --------
+    >>> from shadebench.renderer.registry import register_method
+    >>> @register_method("doc-black", family="demo", description="writes black")
+    ... def doc_black(scene, raster, out):
+    ...     out[raster.ids >= 0] = 0.0
+    >>> get_method("doc-black").kind
+    'frame'
+    >>> unregister("doc-black")
+    """
+    if kind not in KINDS:
+        raise RegistryError(f"method {name!r}: unknown kind {kind!r}; known: {', '.join(KINDS)}")
+
     def deco(fn):
         if name in _METHODS and _METHODS[name].shade.__qualname__ != fn.__qualname__:
             raise RegistryError(f"method {name!r} registered twice")
-        _METHODS[name] = MethodInfo(name, fn, tuple(thesis_ids), family, description,
-                                    None if nmse_bound is None else float(nmse_bound),
-                                    _defaults(fn), tuple(needs))
+        _METHODS[name] = MethodInfo(
+            name, fn, tuple(thesis_ids), family, description,
+            None if nmse_bound is None else float(nmse_bound), _defaults(fn, kind), tuple(needs),
+            kind, chapter if chapter is not None else (5 if kind == PRIMITIVE else _CHAPTER_OF_FAMILY.get(family)),
+            kernel, dict(speed_labels) if speed_labels else ({name: {}} if kernel else {}))
         return fn
     return deco
+
+
+def unregister(name: str) -> None:
+    """Remove a registered method (for tests and notebooks that register throw-away ones)."""
+    _METHODS.pop(name, None)
 
 
 def _load_all():
@@ -134,9 +235,11 @@ def _load_all():
             _METHODS[ep.name] = _external(ep.name, obj, family="plug-in")
 
 
-def methods() -> dict[str, MethodInfo]:
+def methods(kind: str | None = FRAME) -> dict[str, MethodInfo]:
+    """The registered methods of ``kind`` (``frame`` by default, ``primitive``, or None:
+    all), by name."""
     _load_all()
-    return dict(_METHODS)
+    return {k: m for k, m in _METHODS.items() if kind is None or m.kind == kind}
 
 
 def _external(name: str, obj, family: str = "external") -> MethodInfo:
@@ -180,9 +283,17 @@ def _import_target(spec: str, target: str):
             sys.path.remove(cwd)
 
 
-def get_method(spec: str) -> MethodInfo:
+def get_method(spec: str, kind: str | None = None) -> MethodInfo:
     """A registered name, or ``module:object`` / ``path/to/file.py:object`` naming a
-    registered or plain shade function."""
+    registered or plain shade function; ``kind``: the method must be of that kind."""
+    info = _get_method(spec)
+    if kind is not None and info.kind != kind:
+        raise RegistryError(f"method {spec!r} is a {info.kind} method, not a {kind} method"
+                            f" ({KINDS[info.kind][0]})")
+    return info
+
+
+def _get_method(spec: str) -> MethodInfo:
     _load_all()
     if spec in _METHODS:
         return _METHODS[spec]

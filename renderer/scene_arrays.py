@@ -12,10 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shadebench.renderer.camera import View
-from shadebench.renderer.raster import Raster
-from shadebench.renderer.raster_pass import prepare_raster_fast
-from shadebench.renderer.texture_sampling import TextureTable, mesh_uvs
+from shadebench.renderer.raster.camera import View
+from shadebench.renderer.raster.spans import Raster
+from shadebench.renderer.raster.compiled import prepare_raster_fast
+from shadebench.renderer.texture.sampling import TextureTable, mesh_uvs
 
 MODEL_CODES = {"phong": 0, "blinn": 1}
 LIGHT_CODES = {"point": 0, "directional": 1}
@@ -37,7 +37,7 @@ class SceneArrays:
     ambient: np.ndarray     # (3,)
     view: View
     uvs: np.ndarray | None = None  # (T, 3, 2) per-corner texture coordinates (chapter 4)
-    textures: object = None        # renderer.texture_sampling.TextureTable or None
+    textures: object = None        # renderer.texture.sampling.TextureTable or None
 
     @property
     def eye(self) -> np.ndarray:
@@ -69,6 +69,6 @@ class SceneArrays:
 
 def prepare_raster(scene: SceneArrays, threads: int = 1) -> Raster:
     """Project, clip at the near plane, cull back faces, walk spans, resolve visibility
-    (compiled: :func:`renderer.raster_pass.prepare_raster_fast`; its NumPy oracle is
-    :func:`renderer.raster_pass.prepare_raster_numpy`)."""
+    (compiled: :func:`renderer.raster.compiled.prepare_raster_fast`; its NumPy oracle is
+    :func:`renderer.raster.compiled.prepare_raster_numpy`)."""
     return prepare_raster_fast(scene, threads)

@@ -1,8 +1,8 @@
 """How many threads rendering uses (``--threads N``): 1 by default, and always 1 for the
-timings behind thesis claims (single-threaded kernels, see :mod:`evaluation.runner`).
+timings behind thesis claims (single-threaded kernels, see :mod:`evaluation.runner.frames`).
 
-With ``N > 1`` the raster pass (:func:`renderer.raster_pass.raster_core_parallel`) and the
-``phong`` / ``phong-b*`` shading pass (:func:`renderer.shading.phong_kernel_parallel`) run
+With ``N > 1`` the raster pass (:func:`renderer.raster.compiled.raster_core_parallel`) and the
+``phong`` / ``phong-b*`` shading pass (:func:`renderer.shading.classic_kernels.phong_kernel_parallel`) run
 on ``N`` of Numba's threads; both produce exactly the single-threaded buffers and image.
 """
 from __future__ import annotations

@@ -216,9 +216,9 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     ``reference``: the reference kind of the main tables (references/kinds.py)."""
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.core.memory import peak_memory_text
-    from shadebench.evaluation import claim_cache
-    from shadebench.evaluation.registry import claims
-    from shadebench.evaluation.runner import default_repeats, score
+    from shadebench.evaluation import stored as claim_cache
+    from shadebench.evaluation.claims.registry import claims
+    from shadebench.evaluation.runner.frames import default_repeats, score
     from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
     from shadebench.renderer.registry import methods
 
@@ -235,8 +235,8 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     # the one 1.3 M-triangle case first, while the run holds little else in memory
     dense = reliability.dense_case(quick, log) if chapters else None
     specs = [get_scene(n, quick) for n in (only_scenes or scene_names())]
-    from shadebench.renderer.registry import get_method
-    method_list = [get_method(n) for n in only_methods] if only_methods else list(methods().values())
+    from shadebench.renderer.registry import FRAME, get_method
+    method_list = [get_method(n, FRAME) for n in only_methods] if only_methods else list(methods().values())
     repeats = repeats or default_repeats(quick)
     log(f"[report] {len(method_list)} methods x {len(specs)} scenes"
         f" ({'quick' if quick else 'full'}), references with {vinfo['variant']}")

@@ -19,10 +19,10 @@ CLAIMS = ("C-B2", "C-B3", "C-B4", "C-B5", "C-B6", "C-B7a", "C-B7b", "C-B7c", "C-
 
 def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, list]:
     """(markdown lines, html fragments) of the section; images written into ``img_dir``."""
-    from shadebench.evaluation.specular_analysis import (error_table, plot_curves, plot_max_error,
+    from shadebench.evaluation.analysis.specular import (error_table, plot_curves, plot_max_error,
                                               summary, worst)
-    from shadebench.evaluation.speed import kernel_benchmark, render_benchmark
-    from shadebench.renderer.specular import FUNCTIONS
+    from shadebench.evaluation.benchmarks.shading import kernel_benchmark, render_benchmark
+    from shadebench.renderer.shading.specular import FUNCTIONS
 
     log("[report] chapter 2: error analysis")
     df = error_table()
@@ -41,7 +41,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
     plot_max_error(df, img_dir / "ch2-max-error-half.png", "rel_half")
     plot_max_error(df, img_dir / "ch2-max-error-inflection.png", "rel_inflection")
 
-    from shadebench.evaluation.speed import operation_counts
+    from shadebench.evaluation.benchmarks.shading import operation_counts
     ops = pd.DataFrame({k: operation_counts(k) for k in FUNCTIONS}).T
     ops.insert(0, "ID", [f.thesis_id for f in FUNCTIONS.values()])
 
@@ -77,10 +77,10 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
     claims_tab = pd.DataFrame(claims_rows).set_index("claim") if claims_rows else None
 
     md = ["## Chapter 2: approximations of the specular term cos^n (B1-B8)", "",
-          "Coefficients derived from the conditions the thesis states (`renderer/specular.py`);"
+          "Coefficients derived from the conditions the thesis states (`renderer/shading/specular.py`);"
           " each function is compiled into the same Phong kernel in place of `pow`"
           " (methods `phong-bX`). Errors: worst case over n in [1, 1000] (B8: [2, 1000]),"
-          " γ sampled densely per zone (`evaluation/specular_analysis.py`).", "",
+          " γ sampled densely per zone (`evaluation/analysis/specular.py`).", "",
           "### Error against cos^n", "", err_tab.to_markdown(floatfmt=".4g"), "",
           "![curves](img/ch2-curves.png)", "",
           "![max error, half](img/ch2-max-error-half.png) ![max error, inflection](img/ch2-max-error-inflection.png)", "",
@@ -91,7 +91,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
           " hardware form.", "",
           ops.to_markdown(), "",
           "### Kernel speed (ns per value; median of interleaved rounds)", "",
-          f"Inputs over the epicentre at n = 30 (`evaluation/speed.py`). Copy-only floor:"
+          f"Inputs over the epicentre at n = 30 (`evaluation/benchmarks/shading.py`). Copy-only floor:"
           f" {copy_ns['float64']:.3f} ns (float64), {copy_ns['float32']:.3f} ns (float32)."
           " SIMD ops: packed arithmetic instructions in the throughput loop's assembly (0 ="
           " not vectorised: the transcendental functions have no vector form here).", "",
@@ -101,7 +101,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
           "Speed-up ratios (same runs):", "", render_ratio.to_markdown(floatfmt=".3g"), "",
           "Image grid of the `exponents` scene for every function: see the `exponents` entry of"
           " the image gallery below (each `phong-bX` beside its error heat map).", ""]
-    from shadebench.evaluation.registry import claims
+    from shadebench.evaluation.claims.registry import claims
     from shadebench.reports.claims_section import claims_html, claims_md
     if claims_tab is not None:
         md += ["### Chapter 2 claims", ""] + claims_md(claims(), claim_results, CLAIMS, details=False) + [""]

@@ -50,9 +50,9 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     import matplotlib.pyplot as plt
 
     from shadebench.core.corpus import get_scene
-    from shadebench.evaluation.runner import prepare
-    from shadebench.evaluation.speed import normals_benchmark
-    from shadebench.evaluation.stability import error_growth, extreme_cases
+    from shadebench.evaluation.runner.frames import prepare
+    from shadebench.evaluation.benchmarks.shading import normals_benchmark
+    from shadebench.evaluation.analysis.stability import error_growth, extreme_cases
     from shadebench.renderer.methods.accelerated import sa_modes
 
     df = records_df[records_df.family.isin(FAMILIES)].copy()
@@ -105,8 +105,8 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
 
     md = ["## Chapters 2-3: normals, accelerated and structure-adaptive shading", "",
           "Methods of the `normals`, `accelerated` and `adaptive` families (`shadebench list"
-          " methods`), each a compiled span kernel (`renderer/span_shading.py`,"
-          " `renderer/intensity_shading.py`, `renderer/adaptive.py`). Speed-ups are ratios of"
+          " methods`), each a compiled span kernel (`renderer/shading/span_kernels.py`,"
+          " `renderer/shading/intensity_kernels.py`, `renderer/shading/adaptive.py`). Speed-ups are ratios of"
           " shading-pass medians measured in the same interleaved run as `phong`; `v0-span` is"
           " the classic normal computation through the V-methods' span kernel: the span"
           " formulation normalises the two end normals of every span (spans average ~10"
@@ -133,7 +133,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
           "### SA decisions (triangles, and share of covered pixels): red full, yellow diffuse"
           " per pixel, blue Gouraud, grey flat", "", maps_tab.to_markdown(), "",
           " ".join(f"![SA {s}](img/ch3-sa-{s}.png)" for s in maps_tab.index), "", sa_text, ""]
-    from shadebench.evaluation.registry import claims
+    from shadebench.evaluation.claims.registry import claims
     from shadebench.reports.claims_section import claims_html, claims_md
     if claims_tab is not None:
         md += ["### Chapters 2-3 claims", ""] + claims_md(claims(), claim_results, CLAIMS, details=False) + [""]
@@ -168,7 +168,7 @@ V1_FITS = {  # method: (fit label, coefficients, highest power first)
 def _v1_fits(nm: pd.DataFrame):
     """The four fits of V1's normalising factor: error at z = 2, max error on [1.4, 2], and
     the measured NMSE (issue 14: why the printed quadratic is 1 000x worse than the linear)."""
-    from shadebench.renderer import normals
+    from shadebench.renderer.shading import normals
     coefs = {"v1-dichotomy-minimax": normals.MINIMAX_QUADRATIC,
              "v1-dichotomy-minimax-linear": normals.MINIMAX_LINEAR}
     z = np.linspace(*normals.MINIMAX_RANGE, 20001)
@@ -218,5 +218,5 @@ def _sa_local_light(nm: pd.DataFrame) -> str:
             " (1.9e-3, likewise). The classification now bounds"
             " N.H over the triangle by the angle the vertices' H span around the centroid's,"
             " and takes the diffuse range with L and 1/d^2 at every vertex"
-            f" (`renderer/adaptive.py`); measured now: {got or 'not in this run'}. The cost is"
+            f" (`renderer/shading/adaptive.py`); measured now: {got or 'not in this run'}. The cost is"
             " more triangles in full mode on such scenes (the decision table above).")

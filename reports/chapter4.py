@@ -54,7 +54,7 @@ def _scatter(sel, scene, path):
 def _p1_plot(path):
     import matplotlib.pyplot as plt
 
-    from shadebench.renderer import perspective_math as pm
+    from shadebench.renderer.texture import perspective_math as pm
     mu = np.geomspace(1 / 50, 50, 200)
     num = np.array([pm.p1_numerical_max(m, 20001)[0] for m in mu])
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
@@ -77,7 +77,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     import matplotlib.pyplot as plt
 
     from shadebench.core.corpus import get_scene
-    from shadebench.evaluation.runner import default_repeats, score
+    from shadebench.evaluation.runner.frames import default_repeats, score
     from shadebench.evaluation.claims.perspective import counts, times
     from shadebench.references.render import render_reference
     from shadebench.renderer.registry import get_method
@@ -124,7 +124,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
                                "div_per_span"]].mean()
     holes = c.dropna(subset=["holes"]).set_index(["method", "scene"])[["lines", "holes", "doubles"]]
     md += ["### Operations per pixel, counted by the running kernels", "",
-           "Counting build of `renderer/texture_shading.py`: every division, multiplication and"
+           "Counting build of `renderer/texture/uv_kernels.py`: every division, multiplication and"
            " addition on texture coordinates increments a counter as it executes (per pixel,"
            " per span, per triangle; totals divided by the pixels of the spans).", "",
            "Divisions per pixel (all phases):", "", ops.to_markdown(floatfmt=".3f"), "",

@@ -27,13 +27,13 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     import pandas as pd
 
     from shadebench.core.primitives import get_primitive_set, primitive_set_names
-    from shadebench.evaluation.primitive_runner import crack_map, score_primitives
-    from shadebench.evaluation.primitive_speed import circle_benchmark, line_benchmark
+    from shadebench.evaluation.runner.primitives import crack_map, score_primitives
+    from shadebench.evaluation.benchmarks.primitives import circle_benchmark, line_benchmark
     from shadebench.references.coverage import reference_coverage
-    from shadebench.renderer.primitive_registry import primitive_methods
+    from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
 
     log("[report] chapter 5: lines, circles, curves")
-    methods = list(primitive_methods().values())
+    methods = list(registered_methods(PRIMITIVE).values())
     specs = [get_primitive_set(n, quick) for n in primitive_set_names()]
     recs = score_primitives(methods, specs, repeats=3 if quick else 5, log=lambda *a: None,
                             keep_fragments=True)
@@ -51,9 +51,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     # like; the own kernels' kernel-venue times are drawn hollow beside it, outside the front
     lb = line_benchmark("lines-random", quick, 7)
     cb = circle_benchmark("circles", quick, 7)
-    kernel_name = {"l5-circular": "l5-circular", "l6-conical": "l6-quadratic", "gupta-sproull": "gupta-sproull",
-                   "bresenham": "bresenham", "l1-statistical": "l1-statistical", "l2-counter": "l2-counter",
-                   "l3-area": "l3-area", "l4-levels": "l4-levels", "square-model": "square-model"}
+    # a method's own kernel in the kernel venue: the first speed-table label it declares
+    kernel_name = {m.name: next(iter(m.speed_labels)) for m in methods if m.kernel}
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for ax, scene, bench in ((axes[0], "lines-random", lb), (axes[1], "circles", cb)):
         acc = df[df.scene == scene].set_index("method").rms_coverage_error
@@ -200,7 +199,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
           "Reference: the exact area of each pixel square covered by the primitive (a width-1"
           " line is its rectangle, a circle the annulus r ± 1/2, a conic arc the width-1 band),"
           " computed with shapely in float64 (`references/coverage.py`). Every method and peer"
-          " is scored by the same code (`evaluation/primitive_runner.py`) over the union of the"
+          " is scored by the same code (`evaluation/runner/primitives.py`) over the union of the"
           " pixels it draws and the pixels the primitive covers; `shadebench score METHOD"
           " --scene lines-star --json` gives one record. Integer methods (Bresenham family,"
           " L4-L7, Gupta-Sproull, scikit-image) get rounded end points, centres and radii: that"
@@ -222,7 +221,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
           " over three pixels with a peak below one, which the box-filter reference counts as"
           " error; L3 reproduces the box-filter coverage away from the caps.", "",
           "### L10: pixels missed between adjacent triangles", "", "![cracks](img/ch5-cracks.png)", "",
-          "The trajectory rasteriser (`renderer/edges.py`) fills each row between the first"
+          "The trajectory rasteriser (`renderer/primitives/edges.py`) fills each row between the first"
           " trajectory points of a triangle's edges, both ends included, so shared-edge pixels are"
           " usually filled twice (blue); red pixels are holes in a row between two triangles."
           " L10 fills them while rasterising, once each.", "",

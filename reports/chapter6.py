@@ -9,9 +9,9 @@ import numpy as np
 def build(img_dir, quick: bool, claim_results: dict, log=print):
     import matplotlib.pyplot as plt
 
-    from shadebench.evaluation import mach
+    from shadebench.evaluation.analysis import mach
     from shadebench.core.corpus import COLOURS
-    from shadebench.evaluation.mach_table import (THRESHOLD_JND, density_threshold, flip_agreement,
+    from shadebench.evaluation.analysis.mach_table import (THRESHOLD_JND, density_threshold, flip_agreement,
                                        mach_images, mach_table, ranking, _ppd)
 
     log("[report] chapter 6: Mach bands")
@@ -53,7 +53,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
 
     res = claim_results.get("C-MACH")
     md = ["## Chapter 6: Mach bands by surface colour (C-MACH)", "",
-          "Metric (`evaluation/mach.py`, full formula and literature in its docstring): the"
+          "Metric (`evaluation/analysis/mach.py`, full formula and literature in its docstring): the"
           " method's image minus the smooth Mitsuba reference (the `surface` kind: analytic"
           " spheres, so Phong's own bands count; the original definition against `local` is"
           " the stated variant in the reference-kinds section), in CIELAB L*; a difference of"
@@ -94,7 +94,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
              "</figcaption></figure>" for m in ("flat", "gouraud", "phong")]
     html.append("</div>")
     if res is not None:
-        from shadebench.evaluation.registry import claims
+        from shadebench.evaluation.claims.registry import claims
         from shadebench.reports.claims_section import claims_html
         html.append(claims_html(claims(), claim_results, ("C-MACH",)))
     return md, html

@@ -1,5 +1,5 @@
 """The claims in one line each, built from the claim records' headline fields
-(:class:`shadebench.evaluation.registry.ClaimResult`: ``summary`` = measured figure with unit
+(:class:`shadebench.evaluation.claims.registry.ClaimResult`: ``summary`` = measured figure with unit
 and spread, the thesis's figure, the verdict in words); the thesis's statement, the
 definition and the detailed figures are one click away (``<details>``).
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import html
 
-from shadebench.evaluation.claim_line import sig3
+from shadebench.evaluation.claims.headline import sig3
 
 MARK = {"holds": "✅", "fails": "❌", "depends": "◐"}
 WORD = {"holds": "holds", "fails": "fails", "depends": "in part"}

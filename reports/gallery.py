@@ -49,7 +49,7 @@ class GalleryWriter:
         if spec.name not in self._masks:
             self.drain()  # prepare() may time a raster pass: the encoder threads wait
             from shadebench.evaluation.metrics import masks
-            from shadebench.evaluation.runner import prepare
+            from shadebench.evaluation.runner.frames import prepare
             self._masks[spec.name] = masks(prepare(spec).raster.ids, self.refs[spec.name].alpha)["both"]
         return self._masks[spec.name]
 

@@ -43,14 +43,14 @@ def _cached(name: str, quick: bool, make, log):
 
 
 def frame_comparison(quick: bool, log=print) -> dict:
-    from shadebench.evaluation.frame_bench import frame_benchmark
+    from shadebench.evaluation.benchmarks.frame import frame_benchmark
     return {s: frame_benchmark(s, threads=1, quick=quick, repeats=7 if quick else 15, log=log)
             for s in FRAME_SCENES}
 
 
 def thread_scaling(quick: bool, log=print) -> list:
     """Both venues at 1 .. cpu_count threads, each thread count in its own process."""
-    from shadebench.evaluation.frame_bench import frame_benchmark_subprocess
+    from shadebench.evaluation.benchmarks.frame import frame_benchmark_subprocess
     rows = []
     for n in range(1, (os.cpu_count() or 1) + 1):
         log(f"[report] performance: frame at {n} thread(s)")
@@ -108,7 +108,7 @@ def skip_savings(quick: bool, repeats: int = 11) -> dict:
     interleaved rounds, ratio per round."""
     from shadebench.core.corpus import get_scene
     from shadebench.core.scenes import Light
-    from shadebench.evaluation.runner import prepare, time_interleaved
+    from shadebench.evaluation.runner.frames import prepare, time_interleaved
     from shadebench.renderer.registry import get_method
     base = get_scene("sphere-med", quick)
     ob = base.objects[0]
@@ -209,7 +209,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
         frames = _cached("frames", quick, lambda: frame_comparison(quick, log), log)
         # a process per thread count: the full report only (the quick one stays quick)
         scaling = None if quick else _cached("threads", quick, lambda: thread_scaling(quick, log), log)
-        from shadebench.evaluation.frame_bench import glsl_specular_benchmark_cached
+        from shadebench.evaluation.benchmarks.frame import glsl_specular_benchmark_cached
         glsl_times, gl_name = glsl_specular_benchmark_cached(quick)  # cached on disk itself
         gl_ok = True
     except (GLUnavailable, RuntimeError) as e:
@@ -250,12 +250,12 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
         else:
             md += ["(measured in the full report only: `shadebench report`, or `shadebench"
                    " bench frame --threads N`)", ""]
-        from shadebench.evaluation.frame_bench import glsl_ratio
+        from shadebench.evaluation.benchmarks.frame import glsl_ratio
         md += ["### The chapter-2 speed claims in GLSL (llvmpipe, one thread)", "",
                f"{gl_name}: each B* function in the fragment shader; median frame ms over the"
                " chapter-2 scenes' rounds; `none` is the diffuse-only shader (the frame"
                " without a specular function); `b0-exp2` writes pow as exp2(n log2 x).", ""]
-        from shadebench.evaluation.frame_bench import GLSL_SCENES
+        from shadebench.evaluation.benchmarks.frame import GLSL_SCENES
         from shadebench.renderer.glsl import GLSL_BASELINE, GLSL_SPECULAR
         funcs = [GLSL_BASELINE] + list(GLSL_SPECULAR)
         grows = []

@@ -36,9 +36,9 @@ def _direct_term_check(specs):
 
 def build(img_dir, quick: bool, claim_results: dict, log=print, records_df=None):
     from shadebench.core.corpus import get_scene, scene_names
-    from shadebench.evaluation import budget
+    from shadebench.evaluation.analysis import error_budget as budget
     from shadebench.evaluation.animate import animate, comparison_frames
-    from shadebench.evaluation.mach_table import mach_table
+    from shadebench.evaluation.analysis.mach_table import mach_table
     from shadebench.references.kinds import DEFAULT_SPP, GI_MAX_DEPTH
     from shadebench.renderer.registry import get_method, methods
 
@@ -56,7 +56,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print, records_df=None)
     violators = energy[~energy.conserves]
 
     all_methods = list(methods().values())
-    from shadebench.evaluation.runner import default_repeats
+    from shadebench.evaluation.runner.frames import default_repeats
     # the report's own repeats (also a --repeats N), so the local scores are its records
     repeats = (int(records_df.repeats.iloc[0]) if records_df is not None and len(records_df)
                and "repeats" in records_df else default_repeats(quick))

@@ -122,7 +122,7 @@ def dense_case(quick: bool, log) -> str:
     import dataclasses
     import numpy as np
     from shadebench.core.corpus import get_scene
-    from shadebench.evaluation.runner import forget, score
+    from shadebench.evaluation.runner.frames import forget, score
     from shadebench.references.render import render_reference
     from shadebench.renderer.registry import get_method
     base = get_scene("sphere-low")
@@ -145,11 +145,11 @@ def dense_case(quick: bool, log) -> str:
 
 def _reference_gap(quick: bool, log, dense: str | None = None) -> list:
     """Measured now: how many rays through a shared edge Mitsuba's intersection misses."""
-    from shadebench.evaluation.watertight import shared_edge_misses
+    from shadebench.references.watertight import shared_edge_misses
     rows = [shared_edge_misses(edge=e, log=log) for e in (0.0043, 0.017, 0.27)]
     r = rows[0]
     text = (f"Dense meshes: on {dense if dense is not None else dense_case(quick, log)}"
-            " (`evaluation/watertight.py`): the rasteriser shades the front triangle its"
+            " (`references/watertight.py`): the rasteriser shades the front triangle its"
             " centre lies in (1e-5 inside a shared edge), Mitsuba's ray misses both triangles of"
             " that edge and hits the inside of the far side (ambient only). The reference is"
             " the wrong one: its single-precision ray-triangle test is not watertight, the"

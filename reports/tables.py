@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from shadebench.evaluation.claim_line import sig3
+from shadebench.evaluation.claims.headline import sig3
 
 NMSE_SCALE = (2.5e-7, 0.25)  # log colour range of NMSE cells, centred on the thesis's 2.5e-4
 SPEEDUP_SCALE = (1 / 4, 4)  # log2 colour range of speed-up cells, centred on 1

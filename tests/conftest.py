@@ -20,7 +20,7 @@ def quick_specs():
 
 @pytest.fixture(scope="session")
 def prepared(quick_specs):
-    from shadebench.evaluation.runner import prepare
+    from shadebench.evaluation.runner.frames import prepare
     return {n: prepare(s) for n, s in quick_specs.items()}
 
 

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from shadebench.evaluation.registry import claims
+from shadebench.evaluation.claims.registry import claims
 
 
 @pytest.mark.parametrize("claim_id", sorted(claims()))
@@ -15,7 +15,7 @@ def test_claim_record_shape(claim_id):
     assert res.definition and res.unit
     assert res.measured is not None
     # the one-line form is built from a measured headline figure
-    from shadebench.evaluation.claim_line import VERDICT_WORDS, sig3
+    from shadebench.evaluation.claims.headline import VERDICT_WORDS, sig3
     assert res.headline is not None and math.isfinite(res.headline), res.headline
     assert res.thesis_figure and res.summary
     assert sig3(res.headline) in res.summary and VERDICT_WORDS[res.verdict] in res.summary
@@ -23,7 +23,7 @@ def test_claim_record_shape(claim_id):
 
 
 def test_sig3_prints_three_significant_digits_and_never_hides_a_missing_value():
-    from shadebench.evaluation.claim_line import figure, sig3
+    from shadebench.evaluation.claims.headline import figure, sig3
     assert [sig3(v) for v in (3.14159, 0.0070123, 123456.0, 1.5e-13, 0.0)] == \
         ["3.14", "0.00701", "1.23e+05", "1.50e-13", "0"]
     assert sig3(None) == sig3(float("nan")) == "n/a"

@@ -10,8 +10,8 @@ import pytest
 
 from shadebench.core.corpus import get_scene, scene_names
 from shadebench.core.geometry import scene_meshes
-from shadebench.renderer.kernels import kernels, raster_args, shading_args
-from shadebench.renderer.raster_pass import prepare_raster_fast, prepare_raster_numpy
+from shadebench.renderer.shading.kernels import kernels, raster_args, shading_args
+from shadebench.renderer.raster.compiled import prepare_raster_fast, prepare_raster_numpy
 from shadebench.renderer.scene_arrays import SceneArrays
 from shadebench.renderer.threads import set_render_threads
 

@@ -17,7 +17,7 @@ from shadebench.core import fingerprint as fp
 def test_closure_follows_imports_also_inside_functions():
     mods = fp.closure(["shadebench.renderer.methods.classic"], dynamic=False)
     assert "shadebench.renderer.methods.classic" in mods
-    assert "shadebench.renderer.kernels" in mods  # imported by the methods module
+    assert "shadebench.renderer.shading.kernels" in mods  # imported by the methods module
     assert "shadebench.renderer.methods.texture" not in mods  # another method family
     assert "shadebench.reports.build" not in mods  # layers point down
     # a registry followed dynamically counts the modules it registers at run time
@@ -43,7 +43,7 @@ def test_method_fingerprint_changes_only_with_its_own_code(monkeypatch):
     assert tex.fingerprint() != before["tex-perspective"]
     assert phong.fingerprint() == before["phong"]
     # a change to the raster pass moves every frame's fingerprint
-    raster = fp.module_path("shadebench.renderer.raster")
+    raster = fp.module_path("shadebench.renderer.raster.spans")
     monkeypatch.setattr(fp, "_file_hash", lambda p: "changed" if p == raster else real(p))
     assert phong.fingerprint() != before["phong"] and tex.fingerprint() != before["tex-perspective"]
 
@@ -51,7 +51,7 @@ def test_method_fingerprint_changes_only_with_its_own_code(monkeypatch):
 # ---------------------------------------------------------------- claim cache
 
 def _fake_claim(calls, claim_id="C-TEST-CACHE"):
-    from shadebench.evaluation.registry import ClaimInfo, ClaimResult
+    from shadebench.evaluation.claims.registry import ClaimInfo, ClaimResult
 
     def measure(quick=False, log=print):
         calls.append(quick)
@@ -62,7 +62,7 @@ def _fake_claim(calls, claim_id="C-TEST-CACHE"):
 
 
 def test_claim_cache_measures_once_then_serves_with_provenance():
-    from shadebench.evaluation import claim_cache
+    from shadebench.evaluation import stored as claim_cache
     calls = []
     claim = _fake_claim(calls)
     first = claim_cache.measure(claim, quick=True, log=lambda *_: None)
@@ -78,7 +78,7 @@ def test_claim_cache_measures_once_then_serves_with_provenance():
 
 
 def test_claim_cache_remeasures_an_unreadable_entry():
-    from shadebench.evaluation import claim_cache
+    from shadebench.evaluation import stored as claim_cache
     calls, lines = [], []
     claim = _fake_claim(calls, "C-TEST-BROKEN")
     claim_cache.measure(claim, quick=True, log=lines.append)
@@ -91,7 +91,7 @@ def test_claim_cache_remeasures_an_unreadable_entry():
 
 
 def test_claim_key_follows_the_claims_code(monkeypatch):
-    from shadebench.evaluation import claim_cache
+    from shadebench.evaluation import stored as claim_cache
     claim = _fake_claim([])
     key = claim_cache.claim_key(claim, True)
     target = fp.module_path("shadebench.renderer.methods.classic")  # the claim may run phong
@@ -132,7 +132,7 @@ def test_gallery_writer_skips_unchanged_files(tmp_path, quick_specs):
 # ---------------------------------------------------------------- untimed scoring
 
 def test_untimed_scoring_gives_the_same_scores(quick_specs):
-    from shadebench.evaluation.runner import score
+    from shadebench.evaluation.runner.frames import score
     from shadebench.renderer.registry import get_method
     m, spec = [get_method("gouraud")], [quick_specs["torus"]]
     timed = score(m, spec, repeats=3, log=lambda *_: None)[0]
@@ -222,13 +222,13 @@ def test_precompile_jobs_and_workers(quick_specs):
 
 
 def test_memo_recomputes_only_when_its_key_changes():
-    from shadebench.evaluation.claim_cache import memo
+    from shadebench.evaluation.stored import memo
     calls = []
 
     def make():
         calls.append(1)
         return {"n": len(calls)}
-    mod = "shadebench.evaluation.mach_table"
+    mod = "shadebench.evaluation.analysis.mach_table"
     assert memo("test-memo", mod, (1, "a"), make) == {"n": 1}
     assert memo("test-memo", mod, (1, "a"), make) == {"n": 1} and len(calls) == 1
     assert memo("test-memo", mod, (2, "a"), make) == {"n": 2}  # other parameters
@@ -250,7 +250,7 @@ def test_bounded_memo_drops_the_oldest_by_count_and_bytes():
 
 
 def test_a_scene_is_timed_in_one_run_when_any_pair_is_new(quick_specs):
-    from shadebench.evaluation.runner import score
+    from shadebench.evaluation.runner.frames import score
     from shadebench.renderer.registry import get_method
     spec = [quick_specs["cylinder"]]
     flat = get_method("flat")
@@ -293,21 +293,21 @@ def test_repeats_option_rejects_non_positive_values():
 
 
 def test_memo_hits_carry_when_they_were_measured():
-    from shadebench.evaluation import claim_cache
-    claim_cache.memo("test-when", "shadebench.evaluation.speed", (7,), lambda: 1)
+    from shadebench.evaluation import stored as claim_cache
+    claim_cache.memo("test-when", "shadebench.evaluation.benchmarks.shading", (7,), lambda: 1)
     claim_cache.HITS.clear()
-    assert claim_cache.memo("test-when", "shadebench.evaluation.speed", (7,), lambda: 2) == 1
+    assert claim_cache.memo("test-when", "shadebench.evaluation.benchmarks.shading", (7,), lambda: 2) == 1
     name, when = claim_cache.HITS[-1]
     assert name == "test-when" and when.endswith("UTC")
 
 
 def test_a_claim_measured_now_names_the_cached_analyses_it_read():
-    from shadebench.evaluation import claim_cache
-    from shadebench.evaluation.registry import ClaimInfo, ClaimResult
-    claim_cache.memo("test-prov", "shadebench.evaluation.speed", (1,), lambda: 5)
+    from shadebench.evaluation import stored as claim_cache
+    from shadebench.evaluation.claims.registry import ClaimInfo, ClaimResult
+    claim_cache.memo("test-prov", "shadebench.evaluation.benchmarks.shading", (1,), lambda: 5)
 
     def measure(quick=False, log=print):
-        v = claim_cache.memo("test-prov", "shadebench.evaluation.speed", (1,), lambda: 6)
+        v = claim_cache.memo("test-prov", "shadebench.evaluation.benchmarks.shading", (1,), lambda: 6)
         return ClaimResult(measured=v, spread=None, unit="u", definition="d", verdict="holds")
     measure.__module__ = "shadebench.evaluation.claims.specular"
     res = claim_cache.measure(ClaimInfo("C-TEST-PROV", "t", "d", measure), quick=True,

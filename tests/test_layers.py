@@ -27,6 +27,27 @@ ALLOWED = {
     "__main__": {"cli"},
 }
 BARE = {"core", "renderer", "references", "evaluation", "reports"}
+# inside a package: sub-package (or top-level module) -> the siblings it may import. A name
+# missing here may import no sibling (renderer.raster, renderer.primitives, evaluation.metrics).
+INTERNAL = {
+    "renderer": {
+        "shading": {"codegen"},
+        "texture": {"codegen", "shading"},
+        "scene_arrays": {"raster", "texture"},
+        "glsl": {"shading"},
+        "registry": {"methods"},  # imports the registrations at run time (import_submodules)
+        "methods": {"registry", "codegen", "threads", "raster", "shading", "texture", "primitives"},
+    },
+    "evaluation": {
+        "runner": {"metrics", "watchdog", "stored"},
+        "benchmarks": {"metrics", "runner", "stored"},
+        "analysis": {"metrics", "runner", "stored", "benchmarks"},
+        "claims": {"metrics", "runner", "stored", "benchmarks", "analysis"},
+        "animate": {"metrics", "runner"},
+        "sweep": {"runner"},
+        "precompile": {"runner"},
+    },
+}
 
 
 def _modules():
@@ -129,7 +150,7 @@ def test_no_import_circles():
 def test_layer_checker_catches_a_violation(tmp_path):
     """The checker itself can fail: a renderer module importing evaluation is reported."""
     f = tmp_path / "bad.py"
-    f.write_text("from shadebench.evaluation.metrics import nmse\nimport renderer.raster\n")
+    f.write_text("from shadebench.evaluation.metrics import nmse\nimport renderer.raster.spans\n")
     found = [(m, _layer(m)) for m, _ in _imports("shadebench.renderer.bad", f)]
     assert ("shadebench.evaluation.metrics", "evaluation") in found
     assert "evaluation" not in ALLOWED["renderer"]
@@ -144,3 +165,43 @@ def test_no_generic_top_level_names_outside_the_checkout(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
                          text=True, check=True, env={"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)})
     assert out.stdout.strip() == "[]", out.stdout + out.stderr
+
+
+def _sibling(mod: str, package: str) -> str | None:
+    parts = mod.split(".")
+    if len(parts) >= 3 and parts[0] == "shadebench" and parts[1] == package:
+        return parts[2]
+    return None
+
+
+def _internal_violations(name: str, path: Path) -> list[str]:
+    parts = name.split(".")
+    if len(parts) < 3 or parts[1] not in INTERNAL:
+        return []
+    package, own = parts[1], parts[2]
+    allowed = INTERNAL[package].get(own, set())
+    bad = []
+    for mod, line in _imports(name, path):
+        other = _sibling(mod, package)
+        if other and other != own and other not in allowed:
+            bad.append(f"{path.name}:{line}: {package}.{own} imports {mod}")
+    return bad
+
+
+def test_sub_packages_import_down_only():
+    """renderer/ and evaluation/ by concept: e.g. the 2-D primitives know nothing of shading,
+    the raster pass nothing of the methods, the runner nothing of the claims."""
+    bad = []
+    for name, path in _modules():
+        bad += [f"{path.relative_to(ROOT)}: {b}" for b in _internal_violations(name, path)]
+    assert not bad, "sub-package violations:\n" + "\n".join(bad)
+
+
+def test_sub_package_checker_catches_a_violation(tmp_path):
+    f = tmp_path / "bad.py"
+    f.write_text("from shadebench.renderer.shading.specular import FUNCTIONS\n"
+                 "from shadebench.renderer.primitives import pixel_models\n")
+    bad = _internal_violations("shadebench.renderer.primitives.bad", f)
+    assert bad and all("renderer.shading" in b for b in bad)
+    f.write_text("from shadebench.evaluation.claims.registry import claims\n")
+    assert _internal_violations("shadebench.evaluation.runner.bad", f)

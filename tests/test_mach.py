@@ -1,10 +1,10 @@
-"""The Mach-band metric on synthetic stimuli (evaluation/mach.py), and that these tests can
+"""The Mach-band metric on synthetic stimuli (evaluation/analysis/mach.py), and that these tests can
 fail: a deliberately broken metric (no edge/band distinction) fails the step test."""
 import numpy as np
 import pytest
 from scipy import ndimage
 
-import shadebench.evaluation.mach as mach
+import shadebench.evaluation.analysis.mach as mach
 
 W, H = 256, 64
 COVERED = np.ones((H, W), bool)
@@ -79,7 +79,7 @@ def test_colour_spaces_and_bad_space():
 
 
 def test_gouraud_shows_bands_phong_none(quick_specs):
-    from shadebench.evaluation.mach_table import mach_table
+    from shadebench.evaluation.analysis.mach_table import mach_table
     t = mach_table(True, methods=("gouraud", "phong"))
     assert (t[t.method == "phong"].score < 1e-3).all()
     g = t[t.method == "gouraud"].groupby("triangles").score.mean()

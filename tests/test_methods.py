@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from shadebench.renderer.lighting import shade_numpy
+from shadebench.renderer.shading.numpy_model import shade_numpy
 from tests.conftest import render_method
 
 SCENES = ["sphere-low", "cylinder", "exponents", "near", "torus"]

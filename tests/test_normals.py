@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from shadebench.renderer.adaptive import edge_t_star, extremes_over_triangle
-from shadebench.renderer.kernels import trace_span
-from shadebench.renderer.normals import STRATEGIES
+from shadebench.renderer.shading.adaptive import edge_t_star, extremes_over_triangle
+from shadebench.renderer.shading.kernels import trace_span
+from shadebench.renderer.shading.normals import STRATEGIES
 
 
 def unit(v):
@@ -109,7 +109,7 @@ def test_interior_highlight_is_detected():
 
 
 def test_s2_closed_form_matches_the_linear_system_and_the_midpoint_formulas():
-    from shadebench.renderer.intensity_shading import s2_fit
+    from shadebench.renderer.shading.intensity_kernels import s2_fit
     rng = np.random.default_rng(2)
     for _ in range(20):
         vals = rng.uniform(0, 1, 6)
@@ -129,7 +129,7 @@ def test_v1_minimax_fits_are_the_thesis_error_figures_and_the_printed_ones_round
     linear programming, are the kernel's constants; their errors are the thesis's stated
     0.12 % and 0.004 %; the printed quadratic gives 0.499 at z = 2, the printed linear 0.5."""
     from scipy.optimize import linprog
-    from shadebench.renderer import normals
+    from shadebench.renderer.shading import normals
     a, b = normals.MINIMAX_RANGE
     z = np.linspace(a, b, 4001)
     f = 1 / np.sqrt(2 + z)

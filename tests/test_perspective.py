@@ -3,7 +3,7 @@ approximations, P3's unit length and limits."""
 import numpy as np
 import pytest
 
-from shadebench.renderer import perspective_math as pm
+from shadebench.renderer.texture import perspective_math as pm
 
 MUS = [0.02, 0.1, 0.5, 0.9, 1.1, 2.0, 7.0, 20.0, 100.0]
 

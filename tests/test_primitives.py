@@ -10,7 +10,7 @@ from hypothesis import given, settings, strategies as st
 from shadebench.core.primitives import (PRIMITIVE_CORPUS, PRIMITIVE_CORPUS_QUICK, ConicArc,
                                         PrimitiveError, PrimitiveSet, get_primitive_set)
 from shadebench.references.coverage import exact_coverage
-from shadebench.renderer.primitive_registry import get_primitive_method, primitive_methods
+from shadebench.renderer.registry import PRIMITIVE, get_method, methods
 
 
 def lines_set(rows, res=(64, 64), width=1.0, name="t"):
@@ -18,8 +18,8 @@ def lines_set(rows, res=(64, 64), width=1.0, name="t"):
 
 
 def draw(name, prims, **params):
-    m = get_primitive_method(name).with_params(**params)
-    return m.shade(prims, None, None, **m.params)
+    m = get_method(name, PRIMITIVE).with_params(**params)
+    return m.shade(prims, **m.params)
 
 
 def pixels(f, pid=None):
@@ -79,7 +79,7 @@ def test_out_of_frame_lines_are_clipped_and_zero_length_lines_are_empty():
     p = lines_set([[-50, 10, 100, 10], [5, 5, 5, 5], [-9, -9, -3, -3], [1e5, 3, 2e5, 3]]).build()
     assert p.dropped == 3 and len(p.lines) == 1
     assert np.allclose(p.lines[0], [-0.5, 10, 63.5, 10])
-    for name, m in primitive_methods().items():
+    for name, m in methods(PRIMITIVE).items():
         if "line" in m.needs:
             f = draw(name, p)
             assert np.isfinite(f.v).all() and f.x.min() >= -1 and f.x.max() <= 64
@@ -135,7 +135,7 @@ def test_l3_is_exact_away_from_the_ends():
 
 
 def test_17_32_is_the_minimax_offset_rounded_to_32nds():
-    from shadebench.renderer.pixel_models import disk_fraction, minimax_offset
+    from shadebench.renderer.primitives.pixel_models import disk_fraction, minimax_offset
     c = minimax_offset()
     assert abs(c - 0.5289) < 1e-3 and round(c * 32) == 17
     h = np.linspace(0, 0.5, 1001)
@@ -145,7 +145,7 @@ def test_17_32_is_the_minimax_offset_rounded_to_32nds():
 
 
 def test_l6_fits_are_least_squares_fits_of_the_slab_volume():
-    from shadebench.renderer.pixel_models import L6A, cone_slab_volume, cone_strip
+    from shadebench.renderer.primitives.pixel_models import L6A, cone_slab_volume, cone_strip
     h = np.linspace(0, 1, 20001)
     V = cone_slab_volume(h)
     assert abs(V[-1] - 0.5) < 1e-9 and abs(V[0]) < 1e-12
@@ -172,7 +172,7 @@ coord = st.floats(-20, 84, allow_nan=False)
 @given(st.lists(st.tuples(coord, coord, coord, coord), min_size=1, max_size=4))
 def test_line_methods_in_range_and_inside_the_bounding_box(rows):
     p = lines_set([list(r) for r in rows]).build()
-    for name, m in primitive_methods().items():
+    for name, m in methods(PRIMITIVE).items():
         if "line" not in m.needs:
             continue
         f = draw(name, p)
@@ -220,7 +220,7 @@ def test_reflection_symmetry(x0, y0, x1, y1):
 @given(st.floats(0, 63), st.floats(0, 63), st.floats(0, 30))
 def test_circle_methods_in_range_and_inside_the_bounding_box(cx, cy, r):
     p = PrimitiveSet("c", "circle", "", (64, 64), {"circles": [[cx, cy, r]]}).build()
-    for name, m in primitive_methods().items():
+    for name, m in methods(PRIMITIVE).items():
         if "circle" not in m.needs and "curve" not in m.needs:
             continue
         f = draw(name, p)
@@ -230,11 +230,11 @@ def test_circle_methods_in_range_and_inside_the_bounding_box(cx, cy, r):
 
 
 # -------------------------------------------------------------------------- conformance
-@pytest.mark.parametrize("method", sorted(primitive_methods()))
+@pytest.mark.parametrize("method", sorted(methods(PRIMITIVE)))
 def test_every_primitive_method_conforms(method):
     """On every quick set it applies to: deterministic, finite, in [0, 1], scored ok."""
-    from shadebench.evaluation.primitive_runner import compare
-    m = get_primitive_method(method)
+    from shadebench.evaluation.runner.primitives import compare
+    m = get_method(method, PRIMITIVE)
     sets = [s for s in PRIMITIVE_CORPUS_QUICK.values() if m.applicable(s) is None]
     assert sets, f"{method} applies to no corpus set"
     for spec in sets:
@@ -251,9 +251,9 @@ def test_every_primitive_method_conforms(method):
 # ----------------------------------------------------------------------------- scoring
 def test_score_records_and_failures_are_not_zero(tmp_path):
     from shadebench.core.primitives import Fragments
-    from shadebench.evaluation.primitive_runner import compare, score_primitives
+    from shadebench.evaluation.runner.primitives import compare, score_primitives
     spec = PRIMITIVE_CORPUS_QUICK["lines-star"]
-    recs = score_primitives([get_primitive_method("l3-area"), get_primitive_method("bresenham")], [spec],
+    recs = score_primitives([get_method("l3-area", PRIMITIVE), get_method("bresenham", PRIMITIVE)], [spec],
                             repeats=2, use_cache=False, log=lambda *a: None)
     by = {r["method"]: r for r in recs}
     assert by["l3-area"]["status"] == "ok" and by["l3-area"]["rms_coverage_error"] < 0.03
@@ -268,9 +268,9 @@ def test_score_records_and_failures_are_not_zero(tmp_path):
 
 
 def test_l10_fix_removes_the_missed_pixels():
-    from shadebench.evaluation.primitive_runner import score_primitives
+    from shadebench.evaluation.runner.primitives import score_primitives
     spec = PRIMITIVE_CORPUS_QUICK["mesh-edges"]
-    recs = score_primitives([get_primitive_method("trajectory-raster"), get_primitive_method("l10-crack-fill")],
+    recs = score_primitives([get_method("trajectory-raster", PRIMITIVE), get_method("l10-crack-fill", PRIMITIVE)],
                             [spec], repeats=1, use_cache=False, log=lambda *a: None)
     by = {r["method"]: r for r in recs}
     assert by["trajectory-raster"]["missed_pixels"] > 0
@@ -307,7 +307,7 @@ def test_l5_decision_function_is_the_distance_and_gs_is_the_cone_filter():
     BP/(2L) - d (d: the pixel centre's distance from the line; the distance to the edge of a
     strip of minor-axis thickness 1), and Gupta-Sproull's table
     reproduces the cone-filtered strip to its quantisation; the cone has unit volume."""
-    from shadebench.renderer.pixel_models import OFFSET_17_32, cone_marginal, cone_strip
+    from shadebench.renderer.primitives.pixel_models import OFFSET_17_32, cone_marginal, cone_strip
     u = np.linspace(-1, 1, 200001)
     assert abs(np.trapezoid(cone_marginal(u), u) - 1) < 1e-6
     p = lines_set([[2, 3, 57, 21], [60, 2, 41, 58], [5, 50, 50, 50]]).build()
@@ -325,8 +325,8 @@ def test_l5_decision_function_is_the_distance_and_gs_is_the_cone_filter():
 
 
 def test_l9_shades_and_antialiases_edges_within_its_sampling_bound():
-    from shadebench.evaluation.primitive_runner import score_primitives
-    rec = score_primitives([get_primitive_method("l9-abuffer")], [PRIMITIVE_CORPUS_QUICK["mesh-edges"]],
+    from shadebench.evaluation.runner.primitives import score_primitives
+    rec = score_primitives([get_method("l9-abuffer", PRIMITIVE)], [PRIMITIVE_CORPUS_QUICK["mesh-edges"]],
                            repeats=1, use_cache=False, log=lambda *a: None)[0]
     # 16 samples per pixel: coverage error per edge pixel <~ 1/16; the RMS over all pixels less
     assert rec["rms_coverage_error"] < 0.01 and rec["max_abs_coverage_error"] < 0.1
@@ -337,7 +337,7 @@ def test_l9_shades_and_antialiases_edges_within_its_sampling_bound():
 @given(st.floats(10, 54), st.floats(10, 54), st.floats(0.5, 30), st.floats(0.5, 30), st.floats(-180, 180))
 def test_conic_methods_in_range_and_inside_the_bounding_box(cx, cy, a, b, th):
     p = PrimitiveSet("e", "conic", "", (64, 64), {"conics": [{"type": "ellipse", "params": [cx, cy, a, b, th]}]}).build()
-    for name, m in primitive_methods().items():
+    for name, m in methods(PRIMITIVE).items():
         if "conic" not in m.needs and "curve" not in m.needs:
             continue
         f = draw(name, p)
@@ -348,7 +348,7 @@ def test_conic_methods_in_range_and_inside_the_bounding_box(cx, cy, a, b, th):
 
 
 def test_a_crashing_method_is_a_failure_not_a_zero():
-    from shadebench.evaluation.primitive_runner import score_primitives
+    from shadebench.evaluation.runner.primitives import score_primitives
     from shadebench.renderer.registry import MethodInfo
 
     def boom(prims, raster=None, out=None):

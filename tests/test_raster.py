@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from shadebench.renderer.camera import View
-from shadebench.renderer.clipping import clip_near, front_facing
-from shadebench.renderer.raster import barycentric_planes, rasterise
+from shadebench.renderer.raster.camera import View
+from shadebench.renderer.raster.clipping import clip_near, front_facing
+from shadebench.renderer.raster.spans import barycentric_planes, rasterise
 
 
 def _raster_2d(sx, sy, inv_w=None, w=64, h=64):

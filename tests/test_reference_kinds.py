@@ -101,7 +101,7 @@ def test_white_furnace_and_energy_bound_of_corpus_materials(mi):
 
 
 def test_energy_table_flags_exactly_the_materials_above_one(mi):
-    from shadebench.evaluation.budget import energy_table
+    from shadebench.evaluation.analysis.error_budget import energy_table
     table = energy_table(cos_views=(1.0, 0.3), res=48)
     assert set(table.columns) >= {"scene", "model", "n", "max_albedo", "conserves"}
     assert (table.conserves == (table.max_albedo <= 1.0)).all()
@@ -169,7 +169,7 @@ def test_aa_at_one_sample_is_local_and_converges_at_edges(mi):
 
 
 def test_surface_error_of_phong_falls_with_density(mi):
-    from shadebench.evaluation.runner import prepare, render
+    from shadebench.evaluation.runner.frames import prepare, render
     from shadebench.renderer.registry import get_method
     from shadebench.references.kinds import render_kind
     errs = []

@@ -74,7 +74,7 @@ def test_phong_agrees_with_mitsuba_on_every_quick_scene(prepared, quick_specs):
 def test_orientation_matches_on_an_asymmetric_scene():
     """A sphere up and to the right, a smaller one down and left, light from the left:
     the two renderers must agree pixel for pixel, so neither image is flipped."""
-    from shadebench.evaluation.runner import prepare
+    from shadebench.evaluation.runner.frames import prepare
     from shadebench.references.render import render_reference
     spec = SceneSpec(
         name="asymmetric", description="orientation test",

@@ -123,7 +123,7 @@ def test_nanshade_from_the_current_directory_warns_and_exits_1(workdir):
 
 def test_each_broken_method_is_failed_with_its_reason_and_the_rest_kept(workdir):
     from shadebench.core.corpus import get_scene
-    from shadebench.evaluation.runner import failures, score
+    from shadebench.evaluation.runner.frames import failures, score
     from shadebench.renderer.registry import get_method
     names = ["nanshade", "infshade", "boom", "spill", "holes"]
     ms = [get_method("phong")] + [get_method(f"{workdir / 'mymod.py'}:{n}") for n in names]
@@ -256,10 +256,10 @@ def test_perturbed_kernel_fails_its_declared_bound(method, scene, what, change, 
 # -- case 5: which renderer is wrong on the dense icosphere ----------------------------------
 
 def test_reference_rays_slip_through_shared_edges_of_tiny_triangles():
-    """The documented limit (evaluation/watertight.py): Mitsuba's float32 ray-triangle test
+    """The documented limit (references/watertight.py): Mitsuba's float32 ray-triangle test
     misses some rays through a shared edge of ico8-sized triangles, within ~2e-5 edge
     lengths of the edge, and the gap shrinks with the triangle (fixed float32 ulps)."""
-    from shadebench.evaluation.watertight import shared_edge_misses
+    from shadebench.references.watertight import shared_edge_misses
     dense = shared_edge_misses(edge=0.0043, rays=50_000, log=lambda *_: None)
     coarse = shared_edge_misses(edge=0.27, rays=50_000, log=lambda *_: None)
     assert dense["misses"] > 0 and dense["gap"] < 1e-4

@@ -8,7 +8,7 @@ import pytest
 from shadebench.core.corpus import CORPUS, get_scene
 from shadebench.core.geometry import build_mesh, scene_meshes
 from shadebench.core.scenes import Light, Material, SceneError, SceneObject, load_spec_file, spec_from_dict
-from shadebench.renderer.camera import View
+from shadebench.renderer.raster.camera import View
 
 
 def test_hash_is_stable_and_content_based():

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from shadebench.renderer import specular as sp
-from shadebench.renderer.kernels import specular_module
+from shadebench.renderer.shading import specular as sp
+from shadebench.renderer.shading.kernels import specular_module
 
 NS = [1.0, 1.5, 2.0, 5.0, 10.0, 30.0, 100.0, 300.0, 1000.0]
 NS_GT1 = [n for n in NS if n > 1.5]

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from shadebench.evaluation.speed import inputs, packed_ops
-from shadebench.renderer.kernels import evaluate_specular, specular_loops
-from shadebench.renderer.specular import FUNCTIONS
+from shadebench.evaluation.benchmarks.shading import inputs, packed_ops
+from shadebench.renderer.shading.kernels import evaluate_specular, specular_loops
+from shadebench.renderer.shading.specular import FUNCTIONS
 
 
 @pytest.mark.parametrize("key", list(FUNCTIONS))
@@ -32,7 +32,7 @@ def test_simd_detection_sees_vectorised_and_scalar_loops():
 
 
 def test_operation_counts_from_the_compiled_code():
-    from shadebench.evaluation.speed import operation_counts
+    from shadebench.evaluation.benchmarks.shading import operation_counts
     b0, b1, b7, b8 = (operation_counts(k) for k in ("b0", "b1", "b7", "b8k2"))
     assert b0["transcendental calls"] == 1 and b0["mul"] == 0      # one pow
     assert b1["div"] == 1 and b1["transcendental calls"] == 0     # Schlick's division

@@ -16,7 +16,7 @@ def _unit(v):
 
 @pytest.fixture(scope="module")
 def hostile(tmp_path_factory):
-    from shadebench.evaluation.runner import prepare
+    from shadebench.evaluation.runner.frames import prepare
     d = tmp_path_factory.mktemp("hostile")
     v = [[-2, -0.5, 0], [2, -0.5, 0], [2, 0.5, 0], [-2, 0.5, 0]]          # the wide quad
     n = [[-0.85, 0, 0.5], [0.85, 0, 0.5], [0.6, 0.6, 0.5], [-0.2, -0.1, -1.0]]  # last back-facing
@@ -42,7 +42,7 @@ def hostile(tmp_path_factory):
 @pytest.fixture(scope="module")
 def hostile_textured(hostile):
     """The same triangles with texture coordinates and a repeating checker texture."""
-    from shadebench.evaluation.runner import prepare
+    from shadebench.evaluation.runner.frames import prepare
     from shadebench.core.geometry import scene_meshes
     mesh = scene_meshes(hostile.spec)[0]
     uvs = (mesh.vertices[:, :2] * [3.0, 7.0]).tolist()

@@ -9,7 +9,7 @@ def test_small_sweep_on_a_two_worker_local_cluster():
     from shadebench.core.cache import cache_dir, read_json
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.sweep import grid, run_sweep, speedups
-    # phong and gouraud: kernels of renderer/shading.py, compiled once into Numba's cache
+    # phong and gouraud: kernels of renderer/shading/classic_kernels.py, compiled once into Numba's cache
     tasks = grid(["phong", "gouraud"], [get_scene("sphere-low", quick=True)],
                  exponents=[5.0, 30.0], repeats=2)
     assert [t.label for t in tasks] == ["sphere-low@n=5", "sphere-low@n=30"]

@@ -17,7 +17,7 @@ TEXTURED = ["checker-plane", "checker-plane-bilinear", "textured-cube", "texture
 @pytest.mark.parametrize("filt", ["nearest", "bilinear"])
 @pytest.mark.parametrize("wrap", ["repeat", "clamp", "mirror"])
 def test_compiled_lookup_matches_numpy(filt, wrap):
-    from shadebench.renderer.texture_sampling import FILTER_CODES, WRAP_CODES, sample_texture
+    from shadebench.renderer.texture.sampling import FILTER_CODES, WRAP_CODES, sample_texture
     tex = texture_array(validate_texture({"source": "pattern", "size": 16}, "t"))
     rng = np.random.default_rng(0)
     uv = rng.uniform(-2.5, 2.5, size=(500, 2))
@@ -58,7 +58,7 @@ def test_uv_orientation_matches_mitsuba_with_an_asymmetric_texture(filt):
     """tex-perspective agrees with Mitsuba; with the texture flipped in u or v (a wrong
     convention) it would not."""
     from shadebench.evaluation.metrics import score_image
-    from shadebench.evaluation.runner import prepare
+    from shadebench.evaluation.runner.frames import prepare
     from shadebench.references.render import render_reference
     from tests.conftest import render_method
     spec = _arrow_scene(filt)
@@ -107,7 +107,7 @@ def test_cross_ratio_recurrence_against_direct_evaluation():
 
 
 def _counts(scene_name, kernel, prepared, **extra):
-    from shadebench.renderer.methods.texture import counting_module, run_kernel
+    from shadebench.renderer.texture.uv_pass import counting_module, run_kernel
     prep = prepared[scene_name]
     out = np.zeros((prep.raster.height, prep.raster.width, 3))
     ops, visits, _ = run_kernel(kernel, prep.scene, prep.raster, out, "none",
@@ -210,7 +210,7 @@ def test_texture_file_is_read_bottom_row_first(tmp_path):
 def test_textured_corpus():
     from shadebench.core.corpus import CORPUS
     from shadebench.core.geometry import scene_meshes
-    from shadebench.evaluation.runner import prepare
+    from shadebench.evaluation.runner.frames import prepare
     for name in TEXTURED:
         spec = CORPUS[name]
         assert "texture" in spec.provides and scene_meshes(spec)[0].uvs is not None

@@ -12,14 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from shadebench.evaluation.claim_line import headline
-from shadebench.evaluation.registry import ClaimResult, register_claim
+from shadebench.evaluation.claims.headline import headline
+from shadebench.evaluation.claims.registry import ClaimResult, register_claim
 
 
 def span_increment_deviation(prep) -> tuple[float, int]:
     """(max relative deviation of edge-walked span increments from the triangle constant,
     number of spans checked) for one prepared scene."""
-    from shadebench.renderer.lighting import shade_numpy
+    from shadebench.renderer.shading.numpy_model import shade_numpy
     r = prep.raster
     T = len(r.positions)
     if T == 0:
@@ -58,7 +58,7 @@ def span_increment_deviation(prep) -> tuple[float, int]:
                 description="Gouraud shading: constant per-triangle span increments")
 def measure_g1(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.core.corpus import get_scene, scene_names
-    from shadebench.evaluation.runner import prepare
+    from shadebench.evaluation.runner.frames import prepare
     worst, spans = 0.0, 0
     for name in scene_names():
         dev, n = span_increment_deviation(prepare(get_scene(name, quick)))

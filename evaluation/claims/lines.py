@@ -1,6 +1,6 @@
 """Chapter-5 claims: C-L2, C-L5a, C-L5b, C-L6a, C-L6b, C-L10, C-L-AA.
 
-Speed claims are measured in the ``compute`` venue of :mod:`evaluation.primitive_speed`
+Speed claims are measured in the ``compute`` venue of :mod:`evaluation.benchmarks.primitives`
 (the compiled kernel computing every coordinate and intensity of the ``lines-random`` set
 into a cache-resident ring instead of a fragment list: the thesis's claims are about the cost of
 interpolation; single-threaded, interleaved repeats; ratio = median of per-round time
@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from shadebench.evaluation.claim_line import headline, sig3
-from shadebench.evaluation.registry import ClaimResult, register_claim
+from shadebench.evaluation.claims.headline import headline, sig3
+from shadebench.evaluation.claims.registry import ClaimResult, register_claim
 
 REPEATS = 15
 PRIMARY = "compute"  # the thesis's speed claims are about computing trajectories and intensities
@@ -22,19 +22,19 @@ PRIMARY = "compute"  # the thesis's speed claims are about computing trajectorie
 def _speed(quick: bool, names: tuple):
     """The benchmark of only the kernels a claim compares (plus a control: the first kernel
     twice), so they are measured close together in time."""
-    from shadebench.evaluation.primitive_speed import line_benchmark
+    from shadebench.evaluation.benchmarks.primitives import line_benchmark
     return line_benchmark("lines-random", quick, REPEATS, tuple(names) + (names[0] + "#2",),
                           ("compute", "kernel", "latency"))
 
 
 def _control(df, name):
-    from shadebench.evaluation.primitive_speed import ratio
+    from shadebench.evaluation.benchmarks.primitives import ratio
     r, s = ratio(df, name, name + "#2", PRIMARY)
     return f"control ({name} against itself, {PRIMARY} venue): {r:.2f}x (IQR {s:.2f}), the timing noise"
 
 
 def _venue_ratios(df, slow, fast):
-    from shadebench.evaluation.primitive_speed import ratio
+    from shadebench.evaluation.benchmarks.primitives import ratio
     out = []
     for venue in ("compute", "kernel", "latency", "set"):
         if ((df.method == slow) & (df.venue == venue)).any() and ((df.method == fast) & (df.venue == venue)).any():
@@ -45,9 +45,9 @@ def _venue_ratios(df, slow, fast):
 
 def _scores(methods, sets, quick):
     from shadebench.core.primitives import get_primitive_set
-    from shadebench.evaluation.primitive_runner import score_primitives
-    from shadebench.renderer.primitive_registry import get_primitive_method
-    ms = [get_primitive_method(m) if isinstance(m, str) else m for m in methods]
+    from shadebench.evaluation.runner.primitives import score_primitives
+    from shadebench.renderer.registry import PRIMITIVE, get_method
+    ms = [get_method(m, PRIMITIVE) if isinstance(m, str) else m for m in methods]
     recs = score_primitives(ms, [get_primitive_set(s, quick) for s in sets], repeats=3, log=lambda *a: None)
     return {(r["method"], r["scene"]): r for r in recs}
 
@@ -57,12 +57,12 @@ def _scores(methods, sets, quick):
                 description="L2 counter-directional lines vs one-directional Bresenham")
 def measure_l2(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.core.primitives import get_primitive_set
-    from shadebench.renderer.primitive_registry import get_primitive_method
+    from shadebench.renderer.registry import PRIMITIVE, get_method
     df = _speed(quick, ("bresenham", "l2-counter", "l1-statistical"))
-    from shadebench.evaluation.primitive_speed import ratio
+    from shadebench.evaluation.benchmarks.primitives import ratio
     r, s = ratio(df, "bresenham", "l2-counter", PRIMARY)
     prims = get_primitive_set("lines-random", quick).build()
-    f = get_primitive_method("l2-counter").shade(prims, None, None)
+    f = get_method("l2-counter", PRIMITIVE).shade(prims)
     worst = 0.0
     for i, (x0, y0, x1, y1) in enumerate(np.floor(prims.lines + 0.5)):
         sel = f.pid == i
@@ -91,7 +91,7 @@ def measure_l2(quick: bool = True, log=print) -> ClaimResult:
 @register_claim("C-L5a", thesis="circular pixel model: intensities 1.27x more accurate than the square model",
                 description="L5 (h + 17/32) vs the square model (h + 1/2)")
 def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
-    from shadebench.renderer.pixel_models import OFFSET_17_32, disk_fraction
+    from shadebench.renderer.primitives.pixel_models import OFFSET_17_32, disk_fraction
     sc = _scores(["l5-circular", "square-model"], ["lines-random", "lines-star"], quick)
     rr = {s: sc[("square-model", s)]["rms_coverage_error"] / sc[("l5-circular", s)]["rms_coverage_error"]
           for s in ("lines-random", "lines-star")}
@@ -124,7 +124,7 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
 @register_claim("C-L5b", thesis="symmetry I(BP - x, MP - y) = I(x, y) nearly doubles antialiasing speed",
                 description="L5 with mirrored half vs the full loop")
 def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
-    from shadebench.evaluation.primitive_speed import ratio
+    from shadebench.evaluation.benchmarks.primitives import ratio
     df = _speed(quick, ("l5-circular", "l5-symmetric"))
     r, s = ratio(df, "l5-circular", "l5-symmetric", PRIMARY)
     verdict = "holds" if r >= 1.7 else ("depends" if r >= 1.2 else "fails")
@@ -140,7 +140,7 @@ def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
 
 
 def _l6(fit, thesis_bound: float, printed: str):
-    from shadebench.renderer.pixel_models import cone_slab_volume
+    from shadebench.renderer.primitives.pixel_models import cone_slab_volume
     h = np.linspace(0, 1, 200001)
     e = np.abs(cone_slab_volume(h) - fit(h))
     worst = float(e.max())
@@ -156,7 +156,7 @@ def _l6(fit, thesis_bound: float, printed: str):
 @register_claim("C-L6a", thesis="conical pixel: V ~ -0.571 h^2 + 1.076 h - 6.774e-3 with abs. error <= 0.0025",
                 description="L6 quadratic fit of the cone volume")
 def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
-    from shadebench.renderer.pixel_models import L6A, cone_slab_volume
+    from shadebench.renderer.primitives.pixel_models import L6A, cone_slab_volume
     fit = lambda t: L6A[0] * t * t + L6A[1] * t + L6A[2]  # noqa: E731
     worst, at, inner, limit, verdict = _l6(fit, 0.0025, "0.0025")
     h = np.linspace(0, 1, 20001)
@@ -191,7 +191,7 @@ def edge_gaps(tri) -> dict:
     """{(row, x): True} for every pixel strictly between the first points, on a row, of an
     edge's two walks (each direction, as two adjacent triangles walk a shared edge) when
     those points are >= 2 steps apart: where C-L10 says missed pixels are possible."""
-    from shadebench.renderer.edges import _trace
+    from shadebench.renderer.primitives.edges import _trace
     out = set()
     for t in tri:
         v = np.floor(t + 0.5).astype(np.int64)
@@ -218,12 +218,12 @@ def edge_gaps(tri) -> dict:
                 description="L10 crack detection and filling on mesh edges")
 def measure_l10(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.core.primitives import get_primitive_set
-    from shadebench.evaluation.primitive_runner import crack_map
-    from shadebench.renderer.primitive_registry import get_primitive_method
+    from shadebench.evaluation.runner.primitives import crack_map
+    from shadebench.renderer.registry import PRIMITIVE, get_method
     spec = get_primitive_set("mesh-edges", quick)
     prims = spec.build()
-    base = crack_map(get_primitive_method("trajectory-raster").shade(prims, None, None), prims)
-    fixed = crack_map(get_primitive_method("l10-crack-fill").shade(prims, None, None), prims)
+    base = crack_map(get_method("trajectory-raster", PRIMITIVE).shade(prims), prims)
+    fixed = crack_map(get_method("l10-crack-fill", PRIMITIVE).shade(prims), prims)
     missed = np.argwhere(base == 3)
     gaps = edge_gaps(prims.triangles)
     explained = sum((int(y), int(x)) in gaps for y, x in missed)
@@ -233,7 +233,7 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
     return headline(ClaimResult(
         measured=n_missed, spread=None, unit="missed pixels without the fix",
         definition=f"mesh-edges ({len(prims.triangles)} triangles, vertices rounded to pixel centres),"
-                   " trajectory rasteriser of renderer/edges.py (each triangle walks its edges in its"
+                   " trajectory rasteriser of renderer/primitives/edges.py (each triangle walks its edges in its"
                    " own winding order; spans between the first trajectory points per row); missed ="
                    " centre inside the union, filled by no triangle, filled pixels on both sides in"
                    " its row (a crack, not a silhouette pixel); condition = the pixel lies between"
@@ -252,7 +252,7 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
 @register_claim("C-L-AA", thesis="line antialiasing 2.2-4.4x faster than Gupta-Sproull",
                 description="thesis antialiasing methods (L4, L5, L6) vs Gupta-Sproull")
 def measure_laa(quick: bool = True, log=print) -> ClaimResult:
-    from shadebench.evaluation.primitive_speed import ratio
+    from shadebench.evaluation.benchmarks.primitives import ratio
     names = ("l3-area", "l4-levels", "l5-circular", "l5-symmetric", "l6-simple", "l6-quadratic")
     df = _speed(quick, ("gupta-sproull",) + names)
     rs = {n: ratio(df, "gupta-sproull", n, PRIMARY) for n in names}

@@ -3,15 +3,15 @@ from __future__ import annotations
 
 import itertools
 
-from shadebench.evaluation.claim_line import headline
-from shadebench.evaluation.registry import ClaimResult, register_claim
+from shadebench.evaluation.claims.headline import headline
+from shadebench.evaluation.claims.registry import ClaimResult, register_claim
 
 THESIS_TOP = ("white", "yellow", "violet")
 
 
 def _measure(quick, reference):
-    from shadebench.evaluation.mach import SPACES
-    from shadebench.evaluation.mach_table import density_threshold, mach_table, ranking
+    from shadebench.evaluation.analysis.mach import SPACES
+    from shadebench.evaluation.analysis.mach_table import density_threshold, mach_table, ranking
     classic = ("flat", "gouraud", "phong")
     base = mach_table(quick, methods=classic, reference=reference)
     tops = {}
@@ -32,7 +32,7 @@ def _measure(quick, reference):
                 " which therefore deserve denser triangulation",
                 description="Mach-band visibility by surface colour (Gouraud, colours scene)")
 def claim_mach(quick=False, log=print):
-    from shadebench.evaluation.mach import SPACES
+    from shadebench.evaluation.analysis.mach import SPACES
     new, old = _measure(quick, "surface"), _measure(quick, "local")
     match = new["match"]
     default = match["ppd=60,lab"]
@@ -47,7 +47,7 @@ def claim_mach(quick=False, log=print):
                                                                   "gouraud_density_below_1_jnd",
                                                                   "phong_80_max_jnd")}},
         spread=None, unit="colours by decreasing Mach-band visibility (JND)",
-        definition="evaluation/mach.py: DoG lateral inhibition (sigma_c = 0.04 deg, surround 3x)"
+        definition="evaluation/analysis/mach.py: DoG lateral inhibition (sigma_c = 0.04 deg, surround 3x)"
                    " on CIELAB L* of Gouraud minus the *surface* reference (Mitsuba's analytic"
                    " spheres: every method, Phong included, is scored for its own bands),"
                    " edge-centred, 99th percentile per sphere; 80-triangle spheres of linear RGB"

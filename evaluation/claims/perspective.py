@@ -1,16 +1,16 @@
 """Chapter 4 claims: C-P1 (closed form of the screen-linear intensity error), C-P4 (cross-ratio
 texturing: half of Heckbert's divisions, 20 % faster), C-P5 (constant-depth lines remove
 ``P - U`` divisions). Counts from the counting kernels, times from interleaved repeats
-(:mod:`evaluation.texture_analysis`)."""
+(:mod:`evaluation.analysis.texture`)."""
 from __future__ import annotations
 
 import functools
 
 import numpy as np
 
-from shadebench.evaluation.claim_line import headline, sig3
-from shadebench.evaluation.registry import ClaimResult, register_claim
-from shadebench.renderer import perspective_math as pm
+from shadebench.evaluation.claims.headline import headline, sig3
+from shadebench.evaluation.claims.registry import ClaimResult, register_claim
+from shadebench.renderer.texture import perspective_math as pm
 
 MU_GRID = np.geomspace(1 / 50, 50, 81)
 
@@ -48,13 +48,13 @@ def claim_p1(quick=True, log=print) -> ClaimResult:
 
 @functools.lru_cache(maxsize=4)
 def _counts(quick):
-    from shadebench.evaluation.texture_analysis import operation_table
+    from shadebench.evaluation.analysis.texture import operation_table
     return operation_table(quick)
 
 
 @functools.lru_cache(maxsize=4)
 def _times(quick):
-    from shadebench.evaluation.texture_analysis import texturing_benchmark
+    from shadebench.evaluation.analysis.texture import texturing_benchmark
     return texturing_benchmark(quick, repeats=7 if quick else 11)
 
 
@@ -70,7 +70,7 @@ def times(quick=True):
                 " and textures an average triangle 20% faster",
                 description="P4: cross-ratio recurrences vs Heckbert's incremental rational form")
 def claim_p4(quick=True, log=print) -> ClaimResult:
-    from shadebench.evaluation.texture_analysis import time_ratio
+    from shadebench.evaluation.analysis.texture import time_ratio
     c = counts(quick)
     t = times(quick)
     div = c.groupby("method").div_total.sum()
@@ -116,7 +116,7 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
                 " for a triangle of P pixels and U lines",
                 description="P5: non-orthogonal rasterisation along lines of constant depth")
 def claim_p5(quick=True, log=print) -> ClaimResult:
-    from shadebench.evaluation.texture_analysis import time_ratio
+    from shadebench.evaluation.analysis.texture import time_ratio
     c = counts(quick).set_index(["scene", "method"])
     t = times(quick)
     per = {}

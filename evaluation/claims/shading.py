@@ -2,8 +2,8 @@
 structure-adaptive shading (SA) and the combination (C-COMB).
 
 Venues: "vector computation" claims are measured on the normals alone over the real spans
-of ``sphere-med`` (:func:`evaluation.speed.normals_benchmark`); shading claims on the
-renderer's shading pass (:mod:`evaluation.runner`, median over scenes of per-scene time
+of ``sphere-med`` (:func:`evaluation.benchmarks.shading.normals_benchmark`); shading claims on the
+renderer's shading pass (:mod:`evaluation.runner.frames`, median over scenes of per-scene time
 ratios against ``phong``; the span-kernel baseline ``v0-span`` is reported beside it, since
 the V methods share its kernel structure). Thesis figures are quoted; a speed figure
 "holds" when the measured ratio reaches it less 3 % (rounding and noise).
@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
-from shadebench.evaluation.claim_line import headline, sig3
-from shadebench.evaluation.registry import ClaimResult, register_claim
+from shadebench.evaluation.claims.headline import headline, sig3
+from shadebench.evaluation.claims.registry import ClaimResult, register_claim
 
 MEDIUM = ("sphere-med", "bumpy", "torus")  # the corpus's medium-detail objects
 VISUAL = 2.5e-4  # the thesis's NMSE for realistic graphics
@@ -29,7 +29,7 @@ def _holds(measured, figure):
 def _render(methods, scenes, quick):
     from shadebench.core.corpus import get_scene
     from shadebench.renderer.registry import get_method
-    from shadebench.evaluation.runner import default_repeats, score
+    from shadebench.evaluation.runner.frames import default_repeats, score
     specs = [s if not isinstance(s, str) else get_scene(s, quick) for s in scenes]
     recs = score([get_method(m) for m in methods], specs, repeats=default_repeats(quick),
                  log=lambda *_: None)
@@ -45,7 +45,7 @@ def _speedup(method, scenes, quick, baseline="phong"):
 
 
 def _normals_ratio(label, base="V0"):
-    from shadebench.evaluation.speed import normals_benchmark
+    from shadebench.evaluation.benchmarks.shading import normals_benchmark
     df = normals_benchmark()
     out, spread = {}, {}
     for dtype in ("float64", "float32"):
@@ -61,7 +61,7 @@ NORMALS_DEF = ("normals only (no shading) over the {n} spans of sphere-med, time
 
 
 def _normals_claim(label, figure, base="V0", invert=False):
-    from shadebench.evaluation.speed import normals_benchmark
+    from shadebench.evaluation.benchmarks.shading import normals_benchmark
     ratio, spread = _normals_ratio(label, base)
     flags = {d: _holds(r, figure) for d, r in ratio.items()}
     verdict = "holds" if all(flags.values()) else ("fails" if not any(flags.values()) else "depends")
@@ -325,7 +325,7 @@ def claim_s3b(quick=False, log=print):
 
 
 def _highlight_fraction(prep):
-    from shadebench.renderer.kernels import kernels, raster_args, shading_args
+    from shadebench.renderer.shading.kernels import kernels, raster_args, shading_args
     r = prep.raster
     full = np.zeros((r.height, r.width, 3))
     kernels().phong_kernel(*raster_args(r), True, *shading_args(prep.scene), full)
@@ -340,7 +340,7 @@ def _highlight_fraction(prep):
                 description="fraction of covered pixels with a visible specular term")
 def claim_sa1(quick=False, log=print):
     from shadebench.core.corpus import get_scene, scene_names
-    from shadebench.evaluation.runner import prepare
+    from shadebench.evaluation.runner.frames import prepare
     frac = {n: round(_highlight_fraction(prepare(get_scene(n, quick))), 4) for n in scene_names()}
     mean = float(np.mean(list(frac.values())))
     res = ClaimResult(

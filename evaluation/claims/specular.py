@@ -1,6 +1,6 @@
 """Claims of chapter 2 about the specular approximations B2-B8 (thesis figures quoted as
-such; everything else measured by :mod:`evaluation.specular_analysis` and
-:mod:`evaluation.speed`).
+such; everything else measured by :mod:`evaluation.analysis.specular` and
+:mod:`evaluation.benchmarks.shading`).
 
 A printed figure "holds" when the measured value does not exceed it by more than half a unit
 of its last printed digit (3.14 % holds up to 3.145 %). Errors are checked under both
@@ -13,8 +13,8 @@ import math
 
 import numpy as np
 
-from shadebench.evaluation.claim_line import headline, sig3
-from shadebench.evaluation.registry import ClaimResult, register_claim
+from shadebench.evaluation.claims.headline import headline, sig3
+from shadebench.evaluation.claims.registry import ClaimResult, register_claim
 
 DEFS = {"half": "epicentre cos^n >= 1/2", "inflection": "epicentre up to the inflection point"}
 ZONE = {"half": "for cos^n >= 1/2", "inflection": "up to the inflection point"}  # short, in lines
@@ -34,7 +34,7 @@ def _pct(v):
 
 
 def _table():
-    from shadebench.evaluation.specular_analysis import error_table
+    from shadebench.evaluation.analysis.specular import error_table
     return error_table()
 
 
@@ -64,7 +64,7 @@ def _best_zone(measured: dict) -> tuple[str, str]:
 
 
 def _error_claim(key, figure_pct, decimals, n_min=1.0, n_max=1000.0, extra="") -> ClaimResult:
-    from shadebench.evaluation.specular_analysis import worst
+    from shadebench.evaluation.analysis.specular import worst
     df = _table()
     measured, flags, where = {}, {}, {}
     for zone in DEFS:
@@ -91,7 +91,7 @@ def _error_claim(key, figure_pct, decimals, n_min=1.0, n_max=1000.0, extra="") -
                 " a visible highlight border for high n",
                 description="quadratic approximation a x^2 + (1-a) x matched at the inflection level")
 def claim_b2(quick=False, log=print):
-    from shadebench.renderer.specular import inflection, printed_b2_a, setup_b2
+    from shadebench.renderer.shading.specular import inflection, printed_b2_a, setup_b2
     misses = []
     for n in (5, 30, 100, 1000):
         _, q = inflection(n)
@@ -113,7 +113,7 @@ def claim_b2(quick=False, log=print):
                 " epicentre <= 0.67 %, 17 times less than Schlick's",
                 description="cubic matched in value at 1 and in value and slope at cos^n = 1/2")
 def claim_b3(quick=False, log=print):
-    from shadebench.evaluation.specular_analysis import worst
+    from shadebench.evaluation.analysis.specular import worst
     base = _error_claim("b3", 0.67, 2)
     df = _table()
     ratios = {z: round(worst(df, "b1", f"rel_{z}")[0] / worst(df, "b3", f"rel_{z}")[0], 2) for z in DEFS}
@@ -137,8 +137,8 @@ def claim_b3(quick=False, log=print):
                 " epicentre; positive and monotonically decreasing to G in the blooming zone",
                 description="cubic through 1, Q and G")
 def claim_b4(quick=False, log=print):
-    from shadebench.evaluation.specular_analysis import N_GRID
-    from shadebench.renderer.specular import setup_b4
+    from shadebench.evaluation.analysis.specular import N_GRID
+    from shadebench.renderer.shading.specular import setup_b4
     base = _error_claim("b4", 3.0, 0)
     non_mono = []
     for n in N_GRID[N_GRID > 1]:
@@ -183,7 +183,7 @@ def claim_b5(quick=False, log=print):
                 " at gamma = arccos(e^kappa), kappa = (1 + ln2 W(-1/(4 ln2))) / (n W(-1/(4 ln2)))",
                 description="1 - log2(1 - n log2 cos gamma)/2")
 def claim_b6(quick=False, log=print):
-    from shadebench.renderer.specular import printed_b6_kappa
+    from shadebench.renderer.shading.specular import printed_b6_kappa
     df = _table()
     base = _error_claim("b6", 0.29, 2)
     sel = df[df.function == "b6"]
@@ -205,7 +205,7 @@ def claim_b6(quick=False, log=print):
                 " <= 2 % for 25 <= n <= 1000, <= 3 % otherwise; about 5 times less than Schlick's",
                 description="(zeta (cos gamma - 1) + 1)^2, zeta = 7n/16")
 def claim_b7a(quick=False, log=print):
-    from shadebench.evaluation.specular_analysis import worst
+    from shadebench.evaluation.analysis.specular import worst
     df = _table()
     measured, flags = {}, {}
     for z in DEFS:
@@ -235,7 +235,7 @@ def claim_b7a(quick=False, log=print):
                 " curvature there 4/(7n - 8)",
                 description="root and curvature of the cosine-quadratic, measured on the function")
 def claim_b7b(quick=False, log=print):
-    from shadebench.renderer.kernels import evaluate_specular
+    from shadebench.renderer.shading.kernels import evaluate_specular
     worst_root = worst_radius = 0.0
     for n in (3, 5, 10, 30, 100, 300, 1000):
         lo, hi = 0.0, math.pi / 2  # bisection on the compiled function's first zero
@@ -272,7 +272,7 @@ def claim_b7b(quick=False, log=print):
 @register_claim("C-B7c", thesis="B7: no unnatural lighting in the blooming zone, unlike Schlick",
                 description="excess light of the blooming zone: B7 vs Schlick")
 def claim_b7c(quick=False, log=print):
-    from shadebench.evaluation.specular_analysis import worst
+    from shadebench.evaluation.analysis.specular import worst
     df = _table()
     b7, n7 = worst(df, "b7", "excess_bloom", 5, 1000)
     b7_all, _ = worst(df, "b7", "excess_bloom", 1, 1000)
@@ -296,7 +296,7 @@ def claim_b7c(quick=False, log=print):
 @register_claim("C-B7d", thesis="B7 is computed 1.7 times faster than Schlick's function (software)",
                 description="speed ratio Schlick / B7 in each venue")
 def claim_b7d(quick=False, log=print):
-    from shadebench.evaluation.speed import kernel_benchmark, ratio, render_benchmark
+    from shadebench.evaluation.benchmarks.shading import kernel_benchmark, ratio, render_benchmark
     kb = kernel_benchmark()  # the same (cached) run as the report's chapter-2 kernel table
     measured, spread, flags = {}, {}, {}
     for dtype in ("float64", "float32"):
@@ -316,7 +316,7 @@ def claim_b7d(quick=False, log=print):
         flags[key] = per_scene.median() >= 1.65
     glsl_note = ""
     try:  # the real shader pipeline: GLSL fragment shaders on Mesa's llvmpipe, one thread
-        from shadebench.evaluation.frame_bench import glsl_ratio, glsl_specular_benchmark_cached
+        from shadebench.evaluation.benchmarks.frame import glsl_ratio, glsl_specular_benchmark_cached
         times, gl_name = glsl_specular_benchmark_cached(quick)
         for key, base in (("glsl_frame", None), ("glsl_specular_only", "none")):
             r = glsl_ratio(times, "b1", "b7", base)
@@ -398,7 +398,7 @@ def claim_b8b(quick=False, log=print):
                 " one, except B2, whose NMSE lies in [0.00025, 0.001]",
                 description="in-render NMSE of phong-bX against the Mitsuba reference")
 def claim_b9(quick=False, log=print):
-    from shadebench.evaluation.speed import render_benchmark
+    from shadebench.evaluation.benchmarks.shading import render_benchmark
     rb = render_benchmark(quick)
     sel = rb[(rb.dtype == "float64") & (rb.function != "b0")]
     worst_nmse = sel.groupby("function").nmse.max()

@@ -1,5 +1,5 @@
-"""Accelerated shading methods of chapter 3 (kernels in :mod:`renderer.intensity_shading`,
-:mod:`renderer.span_shading`, set-up in :mod:`renderer.adaptive`): ``S1``, ``S2`` (midpoint
+"""Accelerated shading methods of chapter 3 (kernels in :mod:`renderer.shading.intensity_kernels`,
+:mod:`renderer.shading.span_kernels`, set-up in :mod:`renderer.shading.adaptive`): ``S1``, ``S2`` (midpoint
 and edge-maximum variants), ``S5`` (segment size as a parameter), ``SA`` and the combination
 ``C-COMB`` (``B7`` + ``V4`` + ``SA``). Each takes ``spec`` (a ``B*`` key), ``perspective`` and
 ``dtype``; set-up work done per frame (``SA``'s classification, ``S2``'s edge maxima) is part
@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from shadebench.renderer.registry import register_method
-from shadebench.renderer import adaptive
-from shadebench.renderer.kernels import intensity_kernels, raster_args, shading_args, span_kernels
+from shadebench.renderer.shading import adaptive
+from shadebench.renderer.shading.kernels import intensity_kernels, raster_args, shading_args, span_kernels
 
 # Declared bounds are regression bounds, one per method: what the method is designed to
 # meet on every corpus scene, 3x the largest NMSE measured on the quick corpus (128 px) when
@@ -19,7 +19,7 @@ from shadebench.renderer.kernels import intensity_kernels, raster_args, shading_
 # show it). Whether a method meets the thesis's own figure (visual identity, NMSE <= 2.5e-4)
 # is judged by the claims (C-B9, C-V*, C-S*, C-SA*), which may fail.
 # SA and its combination declare the thesis's visual-identity NMSE 2.5e-4: keeping visual
-# identity while skipping work is what SA is for (thesis, SA); renderer/adaptive.py says how
+# identity while skipping work is what SA is for (thesis, SA); renderer/shading/adaptive.py says how
 # the classification keeps it with a local light and viewer.
 VISUAL_IDENTITY = 2.5e-4
 

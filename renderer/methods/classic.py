@@ -1,5 +1,5 @@
 """The classic shading methods the thesis compares against (kernels in
-:mod:`renderer.shading`):
+:mod:`renderer.shading.classic_kernels`):
 
 - ``flat``: one colour per triangle, the model at the centroid with the face normal;
 - ``gouraud``: the model at the vertices, intensities interpolated with per-triangle
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from shadebench.renderer.registry import register_method
 from shadebench.renderer.threads import phong_call
-from shadebench.renderer.kernels import kernels, raster_args, shading_args
+from shadebench.renderer.shading.kernels import kernels, raster_args, shading_args
 
 
 @register_method("phong", thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-10,  # float rounding (max 4.9e-13)

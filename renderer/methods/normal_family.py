@@ -1,11 +1,11 @@
 """Phong shading with the normal vectors along each span computed by a thesis method
-(``V0``-``V5``, ``S3``; :mod:`renderer.normals`), the span's end normals perspective-correct.
-Every method takes ``spec`` (a ``B*`` key of :mod:`renderer.specular`, default exact ``pow``),
+(``V0``-``V5``, ``S3``; :mod:`renderer.shading.normals`), the span's end normals perspective-correct.
+Every method takes ``spec`` (a ``B*`` key of :mod:`renderer.shading.specular`, default exact ``pow``),
 ``perspective`` and ``dtype``."""
 from __future__ import annotations
 
 from shadebench.renderer.registry import register_method
-from shadebench.renderer.kernels import raster_args, shading_args, span_kernels
+from shadebench.renderer.shading.kernels import raster_args, shading_args, span_kernels
 
 # (name, strategy, parameter, thesis IDs, description)
 VARIANTS = (

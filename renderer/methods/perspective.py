@@ -9,13 +9,13 @@
 - ``p3-spherical``: the spherical-angular form with the printed ``sigma`` (``sigma=exact``:
   the exact perspective-correct slerp).
 
-Kernels: :mod:`renderer.perspective_shading` (``P2``, ``P3``), :mod:`renderer.shading`
+Kernels: :mod:`renderer.texture.perspective_normals` (``P2``, ``P3``), :mod:`renderer.shading.classic_kernels`
 (``P1``).
 """
 from __future__ import annotations
 
-from shadebench.renderer.kernels import kernels, raster_args, shading_args
-from shadebench.renderer.perspective_shading import corrected_normals_kernel
+from shadebench.renderer.shading.kernels import kernels, raster_args, shading_args
+from shadebench.renderer.texture.perspective_normals import corrected_normals_kernel
 from shadebench.renderer.registry import register_method
 
 

@@ -1,12 +1,12 @@
 """Phong shading (per-pixel normalised normals, ``V0``) with each approximation of the
-specular term in place of ``pow`` (thesis chapter 2, ``B1``-``B8``; :mod:`renderer.specular`).
+specular term in place of ``pow`` (thesis chapter 2, ``B1``-``B8``; :mod:`renderer.shading.specular`).
 The references keep the exact ``cos^n``, so the NMSE is the approximation's own error."""
 from __future__ import annotations
 
 from shadebench.renderer.registry import register_method
 from shadebench.renderer.threads import phong_call
-from shadebench.renderer.kernels import kernels, raster_args, shading_args
-from shadebench.renderer.specular import FUNCTIONS
+from shadebench.renderer.shading.kernels import kernels, raster_args, shading_args
+from shadebench.renderer.shading.specular import FUNCTIONS
 
 # Declared bounds are regression bounds, one per method: what the method is designed to
 # meet on every corpus scene, 3x the largest NMSE measured on the quick corpus (128 px) when

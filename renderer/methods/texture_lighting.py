@@ -1,5 +1,5 @@
 """Texture x lighting (chapter 4 with chapters 2-3): existing shading methods on textured
-scenes, ``<method>+tex`` (:mod:`renderer.texture_lighting`: the method's diffuse and specular
+scenes, ``<method>+tex`` (:mod:`renderer.texture.lighting`: the method's diffuse and specular
 parts, the texture at the exact perspective-correct uv). Their error against the textured
 reference is the lighting method's; their times (three passes) are not comparable with the
 ``tex-*`` methods'."""
@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from shadebench.renderer.methods import accelerated, classic, normal_family, specular_family  # noqa: F401  (the bases register first)
 from shadebench.renderer.registry import get_method, register_method
-from shadebench.renderer.texture_lighting import shade_textured
+from shadebench.renderer.texture.lighting import shade_textured
 
 # the bases; each keeps its declared NMSE bound, but no tighter than the exact texture
 # lookup's own (tex-perspective: Mitsuba interpolates uv in float32, so a few pixels fall on

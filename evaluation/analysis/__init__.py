@@ -1,0 +1,1 @@
+"""Untimed analyses: error tables, operation counts, stability, Mach bands, the error budget."""

@@ -1,0 +1,1 @@
+"""Timed benchmarks in their venues: kernels, frames, normals, lines and circles."""

@@ -1,0 +1,214 @@
+"""Speed of the chapter-5 line and circle methods, in the venues of chapter 2
+(:mod:`evaluation.benchmarks.shading`): a ratio depends on how it is measured, so each row says where.
+
+- ``kernel``: the compiled kernel alone drawing the whole set into preallocated fragment
+  buffers (single-threaded throughput: independent primitives, no Python in the loop);
+- ``latency``: one call per primitive of median length (Numba dispatch included: the cost
+  of drawing one primitive from Python);
+- ``set``: the registered method's ``draw`` on the whole set (buffers allocated, peers'
+  per-primitive Python calls included): what ``shadebench score`` times;
+- ``compute``: the same kernel source compiled with its fragment output going to a ring of
+  1 024 fragments (32 KiB, resident in the L1/L2 cache) instead of the whole list, so every
+  coordinate and intensity is still computed and stored, without the memory traffic of a
+  list of hundreds of thousands of fragments: the cost of the interpolation itself, the
+  thesis's venue for "faster linear interpolation".
+
+Each measurement (one job in one round) is the fastest of ``SUB`` sub-batches of calls of
+about 1 ms each (the machine is shared: another process preempting a sub-batch only ever
+adds time, so the fastest sub-batch rejects it), repeated ``repeats`` times with all jobs
+interleaved (A B C A B C ...); reported per job: median and IQR over the rounds of ns per
+pixel written and per primitive, and per-round ratios for speed-ups. A control (a kernel
+timed against itself, ``name#2``) shows the remaining noise.
+"""
+from __future__ import annotations
+
+import functools
+import time
+import types
+
+import numba
+import numpy as np
+import pandas as pd
+
+from shadebench.core.primitives import get_primitive_set
+from shadebench.evaluation.stored import stored
+
+def kernel_jobs(need: str) -> dict:
+    """Speed-table label -> (method, its parameters) of every registered primitive method
+    that declares a compiled kernel and draws ``need`` (``line``, ``circle``), in
+    registration order (``register_method(..., kernel=, speed_labels=)``)."""
+    from shadebench.renderer.registry import PRIMITIVE, methods
+    return {label: (m, params) for m in methods(PRIMITIVE).values() if m.kernel and need in m.needs
+            for label, params in m.speed_labels.items()}
+
+
+def line_kernels() -> tuple:
+    """The labels of the line kernels (e.g. ``l5-symmetric``: ``l5-circular`` with
+    ``symmetric=True``)."""
+    return tuple(kernel_jobs("line"))
+
+RING = 1024
+
+
+@numba.njit(cache=False, inline="always")
+def _put_ring(P, X, Y, V, n, pid, a, b, v, steep):
+    i = n & (RING - 1)
+    P[i] = pid
+    if steep:
+        X[i] = b
+        Y[i] = a
+    else:
+        X[i] = a
+        Y[i] = b
+    V[i] = v
+    return n + 1
+
+
+@functools.lru_cache(maxsize=None)
+def compute_only(kernel):
+    """``kernel`` recompiled with ``_put`` writing into a ring of RING fragments (see
+    ``compute``)."""
+    fn = kernel.py_func
+    g = dict(fn.__globals__, _put=_put_ring)
+    clone = types.FunctionType(fn.__code__, g, fn.__name__ + "_compute", fn.__defaults__, fn.__closure__)
+    return numba.njit(cache=False)(clone)
+
+
+def _buffers(cap):
+    return (np.empty(cap, np.int64), np.empty(cap, np.int64), np.empty(cap, np.int64), np.empty(cap))
+
+
+def line_kernel_job(name: str, lines: np.ndarray, width: float = 1.0, compute: bool = False):
+    """(callable drawing ``lines`` once, returning the fragment count) for the line kernel
+    labelled ``name`` (``name#2``: the same kernel again, a control); ``compute``: the
+    ring-buffer build of the kernel (``compute`` venue)."""
+    method, params = kernel_jobs("line")[name.split("#")[0]]
+    kernel, args, capacity = method.kernel(np.ascontiguousarray(lines, np.float64), width, **params)
+    if compute:
+        kernel = compute_only(kernel)
+        bufs = _buffers(RING)
+        return lambda: kernel(*args, *bufs)
+    bufs = _buffers(capacity)
+    return lambda: kernel(*args, *bufs)
+
+def circle_kernel_job(label: str, circles: np.ndarray):
+    """(callable drawing ``circles`` once, returning the fragment count) for the circle
+    kernel labelled ``label`` (``l7-circular``, ``l7-conical``)."""
+    method, params = kernel_jobs("circle")[label]
+    kernel, args, capacity = method.kernel(circles, 1.0, **params)
+    bufs = _buffers(capacity)
+    return lambda: kernel(*args, *bufs)
+
+SUB = 5
+
+
+def _calibrate(run, target_s: float = 0.001) -> int:
+    run()
+    reps = 1
+    while True:
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            run()
+        dt = time.perf_counter() - t0
+        if dt > target_s / 4 or reps > 1 << 20:
+            return max(1, int(reps * target_s / max(dt, 1e-9)))
+        reps *= 4
+
+
+def benchmark(jobs: dict, repeats: int = 7) -> pd.DataFrame:
+    """``jobs``: label -> (run, pixels per run, primitives per run, venue). Rows: label,
+    venue, ns_per_pixel, ns_per_pixel_iqr, ns_per_primitive, ns_per_primitive_iqr, runs."""
+    reps = {k: _calibrate(j[0]) for k, j in jobs.items()}
+    times = {k: [] for k in jobs}
+    for _ in range(repeats):
+        for k, (run, _, _, _) in jobs.items():  # interleaved: every job once per round
+            n = reps[k]
+            best = float("inf")
+            for _ in range(SUB):
+                t0 = time.perf_counter()
+                for _ in range(n):
+                    run()
+                best = min(best, time.perf_counter() - t0)
+            times[k].append(best / n * 1e9)
+    rows = []
+    for k, (run, pixels, prims, venue) in jobs.items():
+        t = np.array(times[k])
+        iqr = float(np.percentile(t, 75) - np.percentile(t, 25))
+        rows.append({"method": k, "venue": venue, "ns_per_call": float(np.median(t)),
+                     "ns_per_pixel": float(np.median(t)) / max(pixels, 1), "ns_per_pixel_iqr": iqr / max(pixels, 1),
+                     "ns_per_primitive": float(np.median(t)) / max(prims, 1),
+                     "ns_per_primitive_iqr": iqr / max(prims, 1), "pixels": pixels, "primitives": prims,
+                     "runs": t.tolist()})
+    return pd.DataFrame(rows)
+
+
+@functools.lru_cache(maxsize=16)
+@stored("line-benchmark")
+def line_benchmark(scene: str = "lines-random", quick: bool = False, repeats: int = 7,
+                   names: tuple | None = None, venues: tuple = ("kernel", "compute", "latency", "set")
+                   ) -> pd.DataFrame:
+    """Line kernels ``names`` in the kernel, compute and latency venues and every
+    registered line method (thesis, Gupta-Sproull, scikit-image) in the set venue,
+    interleaved in one run (a claim benchmarks only the jobs it compares, so that they are
+    measured close together in time). Stored by its code, libraries and machine
+    (``evaluation/claim_cache.stored``): a warm report times it again only when that changed."""
+    from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
+    every = names is None
+    names = line_kernels() if every else names
+    prims = get_primitive_set(scene, quick).build()
+    lines = prims.lines
+    major = np.maximum(np.abs(lines[:, 2] - lines[:, 0]), np.abs(lines[:, 3] - lines[:, 1]))
+    one = lines[np.argsort(major)[len(major) // 2]][None, :]
+    jobs = {}
+    for name in names:
+        run = line_kernel_job(name, lines, prims.width)
+        count = run()
+        if "kernel" in venues:
+            jobs[(name, "kernel")] = (run, count, len(lines), "kernel")
+        if "compute" in venues:
+            jobs[(name, "compute")] = (line_kernel_job(name, lines, prims.width, True), count, len(lines), "compute")
+        if "latency" in venues:
+            run1 = line_kernel_job(name, one, prims.width)
+            jobs[(name, "latency")] = (run1, run1(), 1, "latency")
+    if "set" in venues:
+        for name, m in registered_methods(PRIMITIVE).items():
+            if "line" in m.needs and (every or name in names):
+                f = m.shade(prims, **m.params)
+                jobs[(name, "set")] = (lambda m=m: m.shade(prims, **m.params), len(f.v),
+                                       len(lines), "set")
+    df = benchmark({f"{k[0]}|{k[1]}": v for k, v in jobs.items()}, repeats)
+    df["method"], df["venue"] = zip(*(s.split("|") for s in df.method))
+    df.attrs["scene"], df.attrs["lines"] = scene, len(lines)
+    return df
+
+
+@functools.lru_cache(maxsize=4)
+@stored("circle-benchmark")
+def circle_benchmark(scene: str = "circles", quick: bool = False, repeats: int = 7) -> pd.DataFrame:
+    """The circle kernels (kernel venue) and every circle or curve method (set venue),
+    interleaved; stored like :func:`line_benchmark`."""
+    from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
+    prims = get_primitive_set(scene, quick).build()
+    jobs = {}
+    for label in kernel_jobs("circle"):
+        run = circle_kernel_job(label, prims.circles)
+        jobs[f"{label}|kernel"] = (run, run(), len(prims.circles), "kernel")
+    for name, m in registered_methods(PRIMITIVE).items():
+        if "circle" in m.needs or "curve" in m.needs:
+            f = m.shade(prims, **m.params)
+            jobs[f"{name}|set"] = (lambda m=m: m.shade(prims, **m.params), len(f.v),
+                                   len(prims.circles), "set")
+    df = benchmark(jobs, repeats)
+    df["method"], df["venue"] = zip(*(s.split("|") for s in df.method))
+    return df
+
+
+def ratio(df: pd.DataFrame, slow: str, fast: str, venue: str = "kernel", per: str = "call") -> tuple[float, float]:
+    """(median of per-round time ratios slow/fast, IQR of those ratios); ``per='pixel'``
+    divides each by its pixels written first."""
+    a = df[(df.method == slow) & (df.venue == venue)].iloc[0]
+    b = df[(df.method == fast) & (df.venue == venue)].iloc[0]
+    r = np.array(a.runs) / np.array(b.runs)
+    if per == "pixel":
+        r = r * b.pixels / a.pixels
+    return float(np.median(r)), float(np.percentile(r, 75) - np.percentile(r, 25))

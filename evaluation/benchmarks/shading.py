@@ -1,0 +1,221 @@
+"""Speed of the specular functions in several venues (a ratio depends on how it is measured).
+
+Kernel venues (:mod:`renderer.shading.specular_loops`, compiled per function and dtype):
+
+- ``throughput``: ``out[i] = f(x[i])`` over an in-cache array (4 096 values, 32/64 KiB for
+  in + out), no loop-carried dependency, SIMD where LLVM can vectorise ``f`` (checked in
+  the assembly: packed arithmetic on xmm/ymm/zmm registers); ``copy`` is its memory floor;
+- ``latency``: the dependent chain ``a = f(x[i] + eps a)``, as a scalar shader runs.
+
+Inputs ``x = cos gamma`` with ``gamma`` uniform over the epicentre ``cos^n gamma >= 1/2``
+(``n = 30``: ``gamma <= 12.4 deg``), shuffled: there every function computes its main
+branch. Where a function returns a constant 0 through a branch (B2, B3, B7 past their roots)
+the CPU's branch prediction breaks the dependency chain, and the "latency" would then time
+the branch, not the function; those inputs are cheap for every function alike. Each measurement is a call of ``reps`` passes sized to
+about 10 ms, repeated ``repeats`` times with all (function, dtype, venue) triples
+interleaved; reported per value: median and IQR of ns, and ratios of medians.
+
+The render venue is the runner's shading-pass timing of ``phong-bX`` methods (see
+:mod:`evaluation.runner.frames`).
+"""
+from __future__ import annotations
+
+import functools
+import re
+import time
+
+import numpy as np
+import pandas as pd
+
+from shadebench.evaluation.stored import stored
+from shadebench.renderer.shading.kernels import DTYPES, specular_loops
+from shadebench.renderer.shading.specular import FUNCTIONS
+
+SIZE = 4096
+N_EXPONENT = 30.0
+_PACKED = re.compile(r"\bv?(add|sub|mul|div|max|min|sqrt|fmadd\w*|fmsub\w*|fnmadd\w*|cmp\w*|blendv)p[sd]\b"
+                     r"[^\n]*%[xyz]mm")
+
+
+def inputs(dtype: str, size: int = SIZE, seed: int = 1, n: float = N_EXPONENT) -> np.ndarray:
+    top = np.arccos(0.5 ** (1 / n))
+    g = np.random.default_rng(seed).permutation(np.linspace(0, top, size))
+    return np.cos(g).astype(DTYPES[dtype])
+
+
+def packed_ops(spec: str, dtype: str) -> int:
+    """Packed (SIMD) arithmetic instructions in the throughput loop's assembly."""
+    import numba
+    mod = specular_loops(spec, dtype)
+    fresh = numba.njit(error_model="numpy")(mod.throughput.py_func)  # cached code cannot be inspected
+    f = DTYPES[dtype]
+    fresh(np.zeros(8, f), FUNCTIONS[spec].setup(N_EXPONENT).astype(f), np.zeros(8, f), 1)
+    asm = "\n".join(fresh.inspect_asm().values())
+    return len(_PACKED.findall(asm))
+
+
+def _runner(spec, dtype, venue):
+    mod = specular_loops(spec, dtype)
+    f = DTYPES[dtype]
+    xs = inputs(dtype)
+    c = FUNCTIONS[spec].setup(N_EXPONENT).astype(f)
+    out = np.empty_like(xs)
+    eps = f(1e-30)
+    if venue == "throughput":
+        return lambda reps: mod.throughput(xs, c, out, reps)
+    if venue == "copy":
+        return lambda reps: mod.copy(xs, c, out, reps)
+    return lambda reps: mod.latency(xs, c, eps, reps)
+
+
+def _calibrate(run, target_s: float = 0.01) -> int:
+    run(1)
+    reps = 4
+    while True:
+        t0 = time.perf_counter()
+        run(reps)
+        dt = time.perf_counter() - t0
+        if dt > target_s / 4 or reps > 1 << 22:
+            return max(1, int(reps * target_s / dt))
+        reps *= 4
+
+
+@functools.lru_cache(maxsize=8)
+@stored("kernel-benchmark")
+def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64", "float32"),
+                     repeats: int = 7) -> pd.DataFrame:
+    """Rows: function, dtype, venue, ns (median per value), ns_iqr, simd_ops, and
+    ``runs`` (the per-repeat ns list, for ratio spreads)."""
+    jobs = []
+    for dtype in dtypes:
+        for spec in specs:
+            for venue in ("throughput", "latency"):
+                jobs.append((spec, dtype, venue))
+        jobs.append(("b0", dtype, "copy"))
+    runners = {j: _runner(*j) for j in jobs}
+    reps = {j: _calibrate(r) for j, r in runners.items()}
+    times = {j: [] for j in jobs}
+    for _ in range(repeats):
+        for j in jobs:  # interleaved: every job once per round
+            t0 = time.perf_counter()
+            runners[j](reps[j])
+            times[j].append((time.perf_counter() - t0) / (reps[j] * SIZE) * 1e9)
+    rows = []
+    for (spec, dtype, venue), t in times.items():
+        t = np.array(t)
+        rows.append({"function": "copy" if venue == "copy" else spec, "dtype": dtype,
+                     "venue": venue, "ns": float(np.median(t)),
+                     "ns_iqr": float(np.percentile(t, 75) - np.percentile(t, 25)),
+                     "simd_ops": packed_ops(spec, dtype) if venue != "latency" else None,
+                     "runs": t.tolist()})
+    return pd.DataFrame(rows)
+
+
+def ratio(df: pd.DataFrame, slow: str, fast: str, dtype: str, venue: str) -> tuple[float, float]:
+    """(median of per-round time ratios slow/fast, IQR of those ratios)."""
+    a = np.array(df[(df.function == slow) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0])
+    b = np.array(df[(df.function == fast) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0])
+    r = a / b
+    return float(np.median(r)), float(np.percentile(r, 75) - np.percentile(r, 25))
+
+
+RENDER_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")
+
+
+@functools.lru_cache(maxsize=4)
+@stored("render-benchmark")
+def render_benchmark(quick: bool = False, dtypes: tuple = ("float64", "float32")):
+    """Shading-pass time and NMSE of phong (B0) and phong-bX on the chapter-2 scenes, for
+    each dtype, interleaved per scene (results cached by the runner)."""
+    from shadebench.core.corpus import get_scene
+    from shadebench.renderer.registry import get_method
+    from shadebench.evaluation.runner.frames import default_repeats, score
+    names = ["phong"] + [f"phong-{k}" for k in FUNCTIONS if k != "b0"]
+    methods = [get_method(n).with_params(dtype=d) for d in dtypes for n in names]
+    recs = score(methods, [get_scene(s, quick) for s in RENDER_SCENES],
+                 repeats=default_repeats(quick), log=lambda *_: None)
+    df = pd.DataFrame(recs)
+    df["function"] = df.method_name.str.replace("phong-", "").replace({"phong": "b0"})
+    df["dtype"] = df.params.map(lambda p: p.get("dtype", "float64"))
+    return df
+
+
+NORMAL_VARIANTS = (("V0", "v0", 0.0), ("V1 quadratic fit", "v1", 2.0), ("V1 linear fit", "v1", 1.0),
+                   ("V2 tol 1e-3", "v2", 1e-3), ("V3 direct", "v3", 0.0), ("V3 forward diff.", "v3", 1.0),
+                   ("V4 exact", "v4", 0.0), ("V4 recurrence", "v4", 1.0), ("V4 cos approx", "v4", 2.0),
+                   ("V5 finite diff.", "v5", 0.0), ("S3 symmetric", "s3", 0.0), ("S3 Chebyshev", "s3", 1.0))
+
+
+def span_end_normals(prep):
+    """(nl, nr, m) of every non-empty span of a prepared scene, perspective-correct ends."""
+    r = prep.raster
+    tri = np.repeat(np.arange(len(r.positions)), np.diff(r.span_start))
+    ok = r.span_x1 >= r.span_x0
+    tri, y, x0, x1 = tri[ok], r.span_y[ok] + 0.5, r.span_x0[ok] + 0.5, r.span_x1[ok] + 0.5
+
+    def normal(x):
+        lam = r.planes[tri, :, 0] * x[:, None] + r.planes[tri, :, 1] * y[:, None] + r.planes[tri, :, 2]
+        lam = lam * r.inv_w[tri]
+        n = np.einsum("ki,kij->kj", lam, r.normals[tri])
+        return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+    return normal(x0), normal(x1), (r.span_x1[ok] - r.span_x0[ok]).astype(np.int64)
+
+
+@functools.lru_cache(maxsize=4)
+@stored("normals-benchmark")
+def normals_benchmark(scene: str = "sphere-med", quick: bool = False, repeats: int = 7) -> pd.DataFrame:
+    """ns per normal of each strategy over the real spans of ``scene`` (normals only, no
+    shading: the thesis's "vector computation" venue), float64 and float32, interleaved."""
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner.frames import prepare
+    from shadebench.renderer.shading.kernels import normals_module
+    from shadebench.renderer.shading.normals import STRATEGIES
+    nl, nr, ms = span_end_normals(prepare(get_scene(scene, quick)))
+    total = int((ms + 1).sum())
+    jobs = {}
+    for dtype in ("float64", "float32"):
+        f = DTYPES[dtype]
+        mod = normals_module(dtype)
+        a, b = nl.astype(f), nr.astype(f)
+        buf = np.zeros((2 * int(ms.max()) + 8, 3), f)
+        out = np.zeros((int(ms.max()) + 2, 3), f)
+        for label, s, p in NORMAL_VARIANTS:
+            kind = STRATEGIES.index(s)
+            jobs[(label, dtype)] = (lambda mod=mod, kind=kind, a=a, b=b, p=f(p), buf=buf, out=out:
+                                    mod.bench_spans(kind, a, b, ms, p, buf, out))
+    for job in jobs.values():
+        job()
+    times = {k: [] for k in jobs}
+    for _ in range(repeats):
+        for k, job in jobs.items():
+            t0 = time.perf_counter()
+            job()
+            times[k].append((time.perf_counter() - t0) / total * 1e9)
+    rows = []
+    for (label, dtype), t in times.items():
+        t = np.array(t)
+        rows.append({"method": label, "dtype": dtype, "ns": float(np.median(t)),
+                     "ns_iqr": float(np.percentile(t, 75) - np.percentile(t, 25)), "runs": t.tolist()})
+    df = pd.DataFrame(rows)
+    df.attrs["spans"], df.attrs["normals"] = len(ms), total
+    return df
+
+
+_TRANSCENDENTAL = re.compile(r"call [^\n]*@(llvm\.(?:pow|log2?|exp2?|cos|sin)\.f\d+|acos\w*|asin\w*|atan\w*|pow\w*|log2\w*)\(")
+
+
+def operation_counts(spec: str, dtype: str = "float64") -> dict:
+    """Floating-point operations of one specular function as compiled (its LLVM IR, every
+    branch counted once): the machine-independent half of the speed story."""
+    import numba
+    fn = FUNCTIONS[spec].scalar.py_func
+    fresh = numba.njit(error_model="numpy")(fn)  # cached code cannot be inspected
+    f = DTYPES[dtype]
+    fresh(f(0.9), FUNCTIONS[spec].setup(N_EXPONENT).astype(f))
+    ir = next(iter(fresh.inspect_llvm().values()))
+    body = ir.split("define ", 2)[1]  # the function itself, not the Python wrapper
+    count = lambda op: len(re.findall(rf"= {op} ", body))  # noqa: E731
+    return {"mul": count("fmul"), "add/sub": count("fadd") + count("fsub"), "div": count("fdiv"),
+            "compare": count("fcmp"), "select": count("select"),
+            "transcendental calls": len(_TRANSCENDENTAL.findall(body))}
