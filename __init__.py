@@ -1,10 +1,32 @@
 """shadebench: the real-time shading methods of Romanyuk (2009) against Mitsuba 3 references.
 
+The Python API (:mod:`shadebench.api`), for notebooks and scripts::
+
+    import shadebench
+    shadebench.methods()                        # the registered methods (a DataFrame)
+    shadebench.scenes()                         # the scene corpus
+    shadebench.score("phong", scenes=["sphere-low"])   # records, as `score --json`
+    shadebench.render("phong", "sphere-low")    # one frame, (H, W, 3)
+    shadebench.claim("C-B7d")                   # one thesis claim, as `claim --json`
+    shadebench.conformance.check(method)        # the conformance suite on your method
+
 Sub-packages (the repository's top-level folders), imports pointing down only::
 
     shadebench.cli, shadebench.reports     commands; tables, plots, HTML
+    shadebench.api, .conformance           the Python API
     shadebench.evaluation                  metrics, runner, claims
     shadebench.renderer | .references      methods + method registry | Mitsuba
     shadebench.core                        scene specs, corpus, geometry, image I/O, caches
 """
 __version__ = "0.1.0"
+__all__ = ["score", "claim", "methods", "scenes", "render", "conformance"]
+
+
+def __getattr__(name):  # the API imports numpy, pandas, numba... only when first used
+    if name in ("score", "claim", "methods", "scenes", "render"):
+        from shadebench import api
+        return getattr(api, name)
+    if name == "conformance":
+        import importlib
+        return importlib.import_module("shadebench.conformance")
+    raise AttributeError(f"module 'shadebench' has no attribute {name!r}")

@@ -90,9 +90,9 @@ def cmd_score(args):
             print(pd.DataFrame(records)[["scene", "status", "rms_coverage_error", "max_abs_coverage_error",
                                          "intensity_error", "endpoint_error", "time_ms",
                                          "ns_per_pixel"]].to_string(index=False))
-        failed = [r for r in records if str(r.get("status", "")).startswith("failed")]
+        failed = [r for r in records if r.get("status") == "failed"]
         for r in failed:
-            _log(f"shadebench: warning: {r.get('method')} on {r.get('scene')}: {r['status']}")
+            _log(f"shadebench: warning: {r.get('method')} on {r.get('scene')}: failed: {r.get('failure')}")
         return EXIT_FAILED if failed else 0
     from shadebench.evaluation.runner.frames import score
     method = _method(args)
@@ -237,12 +237,8 @@ def cmd_claim(args):
     claim_cache.disable(not args.cached)  # "now": its benchmarks too, not the analysis cache
     with stage(f"claim {claim.id}"):  # measured now (and stored for the next report)
         res = claim_cache.measure(claim, quick=args.quick, log=_log, use_cache=args.cached)
-    rec = {"id": claim.id, "thesis": claim.thesis, "summary": res.summary,
-           "headline": res.headline, "headline_unit": res.headline_unit,
-           "headline_spread": res.headline_spread, "thesis_figure": res.thesis_figure,
-           "measured": res.measured, "spread": res.spread, "unit": res.unit,
-           "definition": res.definition, "verdict": res.verdict, "detail": res.detail,
-           "provenance": res.provenance}
+    from shadebench.api import claim_record
+    rec = claim_record(claim, res)
     if args.json:
         print(json.dumps(_jsonable(rec), indent=1, ensure_ascii=False))
     else:

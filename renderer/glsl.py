@@ -31,6 +31,8 @@ import time
 
 import numpy as np
 
+from shadebench.renderer.shading.specular import FUNCTIONS
+
 MAX_MATERIALS = 16
 MAX_LIGHTS = 4
 
@@ -116,23 +118,10 @@ void main() {
 
 # The B* functions of renderer.shading.specular in GLSL; c = (c0.xyzw, c1.xyzw) = setup(n)[:8].
 _SPEC_HEAD = "float spec(float x, vec4 c0, vec4 c1) {\n    if (x <= 0.0) return 0.0;\n    x = min(x, 1.0);\n"
-_CUBIC = "    float u = x - 1.0;\n    float cub = 1.0 + u * (c0.x + u * (c0.y + u * c0.z));\n"
-GLSL_SPECULAR = {
-    "b0": "    return pow(x, c0.x);",
-    "b0-exp2": "    return exp2(c0.x * log2(x));",
-    "b1": "    return x / (c0.x - c0.y * x);",
-    "b2": "    return max(x * (c0.x * x + c0.y), 0.0);",
-    "b3": "    if (x < c0.w) return 0.0;\n" + _CUBIC + "    return clamp(cub, 0.0, 1.0);",
-    "b4": "    if (x < c0.w) return 0.0;\n" + _CUBIC + "    return clamp(cub, 0.0, 1.0);",
-    "b5": "    if (x >= c0.w) {\n" + _CUBIC + "        return clamp(cub, 0.0, 1.0);\n    }\n"
-          "    return x / (c1.x - c1.y * x);",
-    "b6": "    float u = -c0.x * log2(x);\n    return max(1.0 - 0.5 * log2(1.0 + u), 0.0);",
-    "b7": "    float t = c0.x * x + c0.y;\n    return t > 0.0 ? t * t : 0.0;",
-    "b8k2": "    float a = c0.x * acos(x);\n    float v = a < 1.5707963267948966 ? cos(a) : 0.0;\n"
-            "    return v * v;",
-    "b8k3": "    float a = c0.x * acos(x);\n    float v = a < 1.5707963267948966 ? cos(a) : 0.0;\n"
-            "    return v * v * v;",
-}
+# each function's GLSL body is declared with it (SpecularFunction.glsl); b0-exp2 writes out
+# the exp2(n log2 x) form llvmpipe compiles pow into
+GLSL_SPECULAR = {**{k: f.glsl for k, f in FUNCTIONS.items() if f.glsl is not None},
+                 "b0-exp2": "    return exp2(c0.x * log2(x));"}
 
 
 # the diffuse-only baseline of the GLSL specular timings: what a frame costs without the

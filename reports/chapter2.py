@@ -13,9 +13,13 @@ THESIS_ERROR = {"b1": "(baseline)", "b2": "<= 3.14 % (C-B2)", "b3": "<= 0.67 % (
                 "b4": "<= 3 % (C-B4)", "b5": "<= 4 % (C-B5)", "b6": "<= 0.29 % (C-B6)",
                 "b7": "<= 2 % for n >= 25, 3 % else (C-B7a)", "b8k2": "<= 1.1 % (C-B8a)",
                 "b8k3": "<= 0.7 % (C-B8a)"}
-CLAIMS = ("C-B2", "C-B3", "C-B4", "C-B5", "C-B6", "C-B7a", "C-B7b", "C-B7c", "C-B7d", "C-B8a",
-          "C-B8b", "C-B9")
 
+
+
+def chapter_claims() -> tuple:
+    """This chapter's claims, from their registrations (``register_claim(..., chapter=2)``)."""
+    from shadebench.evaluation.claims.registry import claims
+    return tuple(claims(chapter=2))
 
 def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, list]:
     """(markdown lines, html fragments) of the section; images written into ``img_dir``."""
@@ -69,7 +73,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
     render_ratio["float32 pow/f (median)"] = (r32.loc["b0"] / r32).median(axis=1)
 
     claims_rows = []
-    for cid in CLAIMS:
+    for cid in chapter_claims():
         res = claim_results.get(cid)
         if res is not None:
             claims_rows.append({"claim": cid, "verdict": res.verdict, "measured": res.measured,
@@ -104,7 +108,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
     from shadebench.evaluation.claims.registry import claims
     from shadebench.reports.claims_section import claims_html, claims_md
     if claims_tab is not None:
-        md += ["### Chapter 2 claims", ""] + claims_md(claims(), claim_results, CLAIMS, details=False) + [""]
+        md += ["### Chapter 2 claims", ""] + claims_md(claims(), claim_results, chapter_claims(), details=False) + [""]
     html = ["<h2>Chapter 2: approximations of the specular term</h2>",
             "<h3>Error against cos^n</h3>", err_tab.to_html(float_format=lambda v: f"{v:.4g}", border=0, classes="t"),
             "<img src='img/ch2-curves.png' style='max-width:100%'><br>",
@@ -116,5 +120,5 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
             rn.to_html(float_format=lambda v: f"{v:.3e}", border=0, classes="t"),
             render_ratio.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t")]
     if claims_tab is not None:
-        html += ["<h3>Chapter 2 claims</h3>", claims_html(claims(), claim_results, CLAIMS)]
+        html += ["<h3>Chapter 2 claims</h3>", claims_html(claims(), claim_results, chapter_claims())]
     return md, html

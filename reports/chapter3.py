@@ -9,11 +9,14 @@ import numpy as np
 import pandas as pd
 
 FAMILIES = ("classic", "normals", "accelerated", "adaptive")
-CLAIMS = ("C-G1", "C-V1a", "C-V1b", "C-V1c", "C-V2a", "C-V2b", "C-V3a", "C-V3b", "C-V3c",
-          "C-V4a", "C-V4b", "C-V4c", "C-S1", "C-S2", "C-S3a", "C-S3b", "C-SA1", "C-SA2",
-          "C-SA3", "C-COMB")
 MODE_COLOURS = np.array([[0.85, 0.2, 0.15], [0.95, 0.75, 0.2], [0.3, 0.6, 0.9], [0.5, 0.5, 0.5]])
 
+
+
+def chapter_claims() -> tuple:
+    """This chapter's claims, from their registrations (``register_claim(..., chapter=3)``)."""
+    from shadebench.evaluation.claims.registry import claims
+    return tuple(claims(chapter=3))
 
 def pareto(points: pd.DataFrame, x: str, y: str) -> pd.Series:
     """True for rows no other row beats in both ``x`` and ``y`` (smaller is better)."""
@@ -100,7 +103,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
 
     rows = [{"claim": c, "verdict": claim_results[c].verdict, "measured": claim_results[c].measured,
              "definition": claim_results[c].definition, "detail": claim_results[c].detail}
-            for c in CLAIMS if c in claim_results]
+            for c in chapter_claims() if c in claim_results]
     claims_tab = pd.DataFrame(rows).set_index("claim") if rows else None
 
     md = ["## Chapters 2-3: normals, accelerated and structure-adaptive shading", "",
@@ -136,7 +139,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     from shadebench.evaluation.claims.registry import claims
     from shadebench.reports.claims_section import claims_html, claims_md
     if claims_tab is not None:
-        md += ["### Chapters 2-3 claims", ""] + claims_md(claims(), claim_results, CLAIMS, details=False) + [""]
+        md += ["### Chapters 2-3 claims", ""] + claims_md(claims(), claim_results, chapter_claims(), details=False) + [""]
     fmt = lambda v: f"{v:.3g}"  # noqa: E731
     html = ["<h2>Chapters 2-3: normals, accelerated and structure-adaptive shading</h2>",
             "<h3>Time against error, sphere-med</h3>", med_tab.to_html(float_format=fmt, border=0, classes="t"),
@@ -153,7 +156,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
             "".join(f"<img src='img/ch3-sa-{s}.png' width=256>" for s in maps_tab.index),
             f"<p>{sa_text}</p>"]
     if claims_tab is not None:
-        html += ["<h3>Chapters 2-3 claims</h3>", claims_html(claims(), claim_results, CLAIMS)]
+        html += ["<h3>Chapters 2-3 claims</h3>", claims_html(claims(), claim_results, chapter_claims())]
     return md, html
 
 

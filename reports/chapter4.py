@@ -9,7 +9,6 @@ import pandas as pd
 
 from shadebench.reports.chapter3 import pareto
 
-CLAIMS = ("C-P1", "C-P4", "C-P5")
 TEXTURED = ("checker-plane", "checker-plane-bilinear", "textured-cube", "textured-cube-nearest",
             "textured-sphere", "textured-sphere-nearest")
 VARIANTS = (("tex-subdivide", {"k": 4}), ("tex-subdivide", {"k": 8}),
@@ -23,6 +22,12 @@ MAPS = (("ch4-affine", "checker-plane", "tex-affine", "affine mapping swims: che
          "constant-depth lines without the fix: holes and doubled pixels"),
         ("ch4-constz", "textured-cube", "tex-constant-z", "constant-depth lines, phased (the fix)"))
 
+
+
+def chapter_claims() -> tuple:
+    """This chapter's claims, from their registrations (``register_claim(..., chapter=4)``)."""
+    from shadebench.evaluation.claims.registry import claims
+    return tuple(claims(chapter=4))
 
 def _srgb(rgb):
     c = np.clip(rgb, 0, 1)
@@ -209,7 +214,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
            " depth, so `tex-subdivide` and `tex-constant-z` are exact on `checker-plane`; elsewhere"
            " the texture is sampled on the line, up to half a pixel from the pixel centre.", ""]
     rows = []
-    for cid in CLAIMS:
+    for cid in chapter_claims():
         res = claim_results.get(cid)
         if res is None:
             continue

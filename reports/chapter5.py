@@ -7,9 +7,14 @@ from __future__ import annotations
 
 import numpy as np
 
-CLAIMS = ("C-L2", "C-L5a", "C-L5b", "C-L6a", "C-L6b", "C-L10", "C-L-AA")
 CROP = (slice(None), slice(None))
 
+
+
+def chapter_claims() -> tuple:
+    """This chapter's claims, from their registrations (``register_claim(..., chapter=5)``)."""
+    from shadebench.evaluation.claims.registry import claims
+    return tuple(claims(chapter=5))
 
 def _pareto(points):
     """Indices of the points not dominated in (time, error), both lower-better."""
@@ -38,7 +43,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     recs = score_primitives(methods, specs, repeats=3 if quick else 5, log=lambda *a: None,
                             keep_fragments=True)
     df = pd.DataFrame([{k: v for k, v in r.items() if k != "fragments_data"} for r in recs])
-    cols = ["scene", "method", "status", "rms_coverage_error", "max_abs_coverage_error", "intensity_error",
+    cols = ["scene", "method", "status", "failure", "rms_coverage_error", "max_abs_coverage_error", "intensity_error",
             "endpoint_error", "ns_per_pixel", "unsupported"]  # ns_per_pixel: the draw call (set venue)
     table = df[cols].copy()
     for c in ("missed_pixels", "doubled_pixels", "rms_intensity_error"):
@@ -191,7 +196,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
 
     fmt = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)  # noqa: E731
     claim_rows = []
-    for cid in CLAIMS:
+    for cid in chapter_claims():
         res = claim_results.get(cid)
         if res is not None:
             claim_rows.append(f"| {cid} | {res.thesis_figure} | {res.summary} | **{res.verdict}** |")
@@ -241,7 +246,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
           "- **L7**: the printed `17 I_M/32 - I_M OF/(2R)` is L5's formula with h = -OF/(2R);"
           " for a ring of width 1 the implementation uses h = 1/2 - |OF|/(2R).", "",
           "### Claims", "", "| claim | thesis | measured | verdict |", "|---|---|---|---|"] + claim_rows + [""]
-    for cid in CLAIMS:
+    for cid in chapter_claims():
         res = claim_results.get(cid)
         if res is not None:
             md += [f"- **{cid}** ({res.verdict}): {res.definition}. {res.detail}"]
@@ -250,7 +255,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
             f"<p>{xc_line}</p>", table.to_html(float_format=fmt, border=0, classes="t"),
             "<img src='img/ch5-pareto.png'><img src='img/ch5-crops.png'>",
             "<img src='img/ch5-profiles.png'><img src='img/ch5-cracks.png'>", "<ul>"]
-    for cid in CLAIMS:
+    for cid in chapter_claims():
         res = claim_results.get(cid)
         if res is not None:
             html.append(f"<li><b>{cid}</b>: {res.summary}</li>")

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from shadebench.core.corpus import get_scene, scene_names
+from shadebench import conformance
 from shadebench.renderer.registry import methods
 from tests.conftest import render_method
 
@@ -14,25 +15,14 @@ METHODS = sorted(methods())
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("scene", scene_names())
 def test_method_conforms(method, scene, prepared):
-    from shadebench.evaluation.metrics import score_image
-    from shadebench.references.render import render_reference
-    prep = prepared[scene]
-    skip = methods()[method].applicable(prep.spec)
-    if skip:
-        pytest.skip(skip)
-    a = render_method(method, prep, fill=-1.0)  # -1: a sentinel no method writes
-    b = render_method(method, prep, fill=-1.0)
-    covered = prep.raster.ids >= 0
-    assert (a[~covered] == -1).all(), "wrote outside the covered pixels"
-    assert (a[covered] != -1).all(axis=-1).all(), "left a covered pixel unshaded"
-    a[~covered] = 0
-    assert np.isfinite(a).all(), "NaN or infinity reached a pixel"
-    assert (a >= 0).all(), "negative radiance"
-    assert np.array_equal(a[covered], b[covered]), "not deterministic"
-    bound = methods()[method].nmse_bound
-    if bound is not None:
-        ref = render_reference(get_scene(scene, quick=True))
-        assert score_image(a, ref.rgb, ref.alpha, prep.raster.ids)["nmse"] <= bound
+    """shadebench.conformance.check_frame: the checks a plug-in author runs on their own."""
+    findings = conformance.check_frame(methods()[method], prepared[scene])
+    if findings and findings[0].check == "applicable":
+        pytest.skip(findings[0].message)
+    failed = [f"{f.check}: {f.message}" for f in findings if f.passed is False]
+    assert not failed, failed
+    assert {f.check for f in findings} == {"covered-only", "all-covered", "finite", "non-negative",
+                                           "deterministic", "within-bound"}
 
 
 def test_gouraud_is_worse_than_phong_and_improves_with_density(prepared):

@@ -23,8 +23,11 @@ ALLOWED = {
     "references": {"core"},
     "evaluation": {"core", "renderer", "references"},
     "reports": {"core", "renderer", "references", "evaluation"},
-    "cli": {"core", "renderer", "references", "evaluation", "reports"},
+    "api": {"core", "renderer", "references", "evaluation"},
+    "conformance": {"core", "renderer", "references", "evaluation"},
+    "cli": {"core", "renderer", "references", "evaluation", "reports", "api"},
     "__main__": {"cli"},
+    "shadebench": {"api", "conformance"},  # the package's __init__: the public API, lazily
 }
 BARE = {"core", "renderer", "references", "evaluation", "reports"}
 # inside a package: sub-package (or top-level module) -> the siblings it may import. A name

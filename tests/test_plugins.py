@@ -69,3 +69,46 @@ def test_module_in_current_directory_and_file_path(tmp_path):
         assert json.loads(proc.stdout)[0]["nmse"] < 1e-9
     proc = _shadebench(dict(os.environ), "score", str(tmp_path / "nofile.py") + ":shade", "--quick")
     assert proc.returncode == 2 and "no such file" in proc.stderr
+
+
+def test_conformance_check_runs_on_a_plug_in_method(tmp_path):
+    """shadebench.conformance.check, as a plug-in author runs it: a good method passes every
+    check; one that writes NaN, one that leaves pixels unshaded and one whose image is off
+    its declared bound fail, each named."""
+    import shadebench
+    from shadebench.renderer.registry import register_method, unregister
+    (tmp_path / "plug.py").write_text(
+        "import numpy as np\n"
+        "from shadebench.renderer.registry import get_method\n"
+        "def good(scene, raster, out):\n"
+        "    get_method('phong').shade(scene, raster, out)\n"
+        "def nan(scene, raster, out):\n"
+        "    get_method('phong').shade(scene, raster, out)\n"
+        "    out[raster.ids >= 0] = np.nan\n"
+        "def holes(scene, raster, out):\n"
+        "    tmp = out.copy()\n"
+        "    get_method('phong').shade(scene, raster, tmp)\n"
+        "    keep = (raster.ids >= 0) & (np.arange(raster.width)[None, :] % 2 == 0)\n"
+        "    out[keep] = tmp[keep]\n")
+    path = tmp_path / "plug.py"
+    df = shadebench.conformance.check(f"{path}:good", scenes=["sphere-low", "torus"])
+    assert len(df) == 12 and (df.passed.dropna() == True).all()  # noqa: E712
+    assert df[df.check == "within-bound"].passed.isna().all()  # an unregistered function declares none
+    for name, check in (("nan", "finite"), ("holes", "all-covered")):
+        with pytest.raises(shadebench.conformance.ConformanceError) as e:
+            shadebench.conformance.check(f"{path}:{name}", scenes=["sphere-low"])
+        assert {f.check for f in e.value.findings if f.passed is False} == {check}, name
+    # a registered bound is enforced: half of phong is NMSE 0.25
+    from shadebench.renderer.registry import get_method
+
+    @register_method("test-half-phong", family="test", description="half of phong", nmse_bound=0.01)
+    def half(scene, raster, out):
+        get_method("phong").shade(scene, raster, out)
+        out *= 0.5
+    try:
+        df = shadebench.conformance.check("test-half-phong", scenes=["sphere-low"], raise_on_failure=False)
+        row = df[df.check == "within-bound"].iloc[0]
+        assert row.passed is False or row.passed == False  # noqa: E712
+        assert "> declared bound" in row.message
+    finally:
+        unregister("test-half-phong")

@@ -261,9 +261,9 @@ def test_score_records_and_failures_are_not_zero(tmp_path):
     prims = spec.build()
     ref = exact_coverage(prims)
     empty = compare(Fragments.empty(), ref, prims)
-    assert empty["status"].startswith("failed") and math.isnan(empty["rms_coverage_error"])
+    assert empty["status"] == "failed" and empty["failure"] and math.isnan(empty["rms_coverage_error"])
     nan = Fragments(ref.pid, ref.x, ref.y, np.where(np.arange(len(ref.v)) == 3, np.nan, ref.v))
-    assert compare(nan, ref, prims)["status"].startswith("failed")
+    assert compare(nan, ref, prims)["status"] == "failed"
     assert compare(ref, ref, prims)["rms_coverage_error"] == 0.0
 
 
@@ -356,4 +356,4 @@ def test_a_crashing_method_is_a_failure_not_a_zero():
     m = MethodInfo("boom", boom, (), "line", "crashes", None, {}, ("primitives", "line"))
     rec = score_primitives([m], [PRIMITIVE_CORPUS_QUICK["lines-star"]], repeats=1, use_cache=False,
                            log=lambda *a: None)[0]
-    assert rec["status"].startswith("failed: RuntimeError") and rec["rms_coverage_error"] is None
+    assert rec["status"] == "failed" and rec["failure"].startswith("RuntimeError") and rec["rms_coverage_error"] is None

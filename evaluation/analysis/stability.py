@@ -19,16 +19,18 @@ import numpy as np
 import pandas as pd
 
 from shadebench.renderer.shading.kernels import trace_span
+from shadebench.renderer.shading import normals as N
 from shadebench.renderer.shading.normals import STRATEGIES
 
 LENGTHS = (16, 64, 256, 1024, 4096)
 # (label, strategy, parameter, reference)
 CASES = (("V0 classic", "v0", 0.0, "nlerp"), ("V5 finite differences", "v5", 0.0, "nlerp"),
-         ("V3 forward differences", "v3", 1.0, "v3-direct"),
-         ("V4 recurrence", "v4", 1.0, "slerp"), ("V4 recurrence, cos approx", "v4", 2.0, "slerp"),
-         ("V1 dichotomy (quadratic fit)", "v1", 2.0, "v1-exact"),
-         ("V2 adaptive (tol 1e-3)", "v2", 1e-3, "nlerp"), ("S3 symmetric root", "s3", 0.0, "nlerp"),
-         ("S3 Chebyshev root", "s3", 1.0, "nlerp"))
+         ("V3 forward differences", "v3", N.V3_FORWARD_DIFFERENCES, "v3-direct"),
+         ("V4 recurrence", "v4", N.V4_RECURRENCE, "slerp"),
+         ("V4 recurrence, cos approx", "v4", N.V4_COS_APPROX, "slerp"),
+         ("V1 dichotomy (quadratic fit)", "v1", N.V1_CHEBYSHEV_QUADRATIC, "v1-exact"),
+         ("V2 adaptive (tol 1e-3)", "v2", 1e-3, "nlerp"), ("S3 symmetric root", "s3", N.S3_EXACT, "nlerp"),
+         ("S3 Chebyshev root", "s3", N.S3_CHEBYSHEV, "nlerp"))
 
 
 def _unit(v):

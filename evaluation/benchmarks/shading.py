@@ -30,6 +30,7 @@ import pandas as pd
 from shadebench.evaluation.stored import stored
 from shadebench.renderer.shading.kernels import DTYPES, specular_loops
 from shadebench.renderer.shading.specular import FUNCTIONS
+from shadebench.renderer.shading import normals as N
 
 SIZE = 4096
 N_EXPONENT = 30.0
@@ -140,10 +141,12 @@ def render_benchmark(quick: bool = False, dtypes: tuple = ("float64", "float32")
     return df
 
 
-NORMAL_VARIANTS = (("V0", "v0", 0.0), ("V1 quadratic fit", "v1", 2.0), ("V1 linear fit", "v1", 1.0),
-                   ("V2 tol 1e-3", "v2", 1e-3), ("V3 direct", "v3", 0.0), ("V3 forward diff.", "v3", 1.0),
-                   ("V4 exact", "v4", 0.0), ("V4 recurrence", "v4", 1.0), ("V4 cos approx", "v4", 2.0),
-                   ("V5 finite diff.", "v5", 0.0), ("S3 symmetric", "s3", 0.0), ("S3 Chebyshev", "s3", 1.0))
+NORMAL_VARIANTS = (("V0", "v0", 0.0), ("V1 quadratic fit", "v1", N.V1_CHEBYSHEV_QUADRATIC),
+                   ("V1 linear fit", "v1", N.V1_CHEBYSHEV_LINEAR), ("V2 tol 1e-3", "v2", 1e-3),
+                   ("V3 direct", "v3", N.V3_DIRECT), ("V3 forward diff.", "v3", N.V3_FORWARD_DIFFERENCES),
+                   ("V4 exact", "v4", N.V4_EXACT), ("V4 recurrence", "v4", N.V4_RECURRENCE),
+                   ("V4 cos approx", "v4", N.V4_COS_APPROX), ("V5 finite diff.", "v5", 0.0),
+                   ("S3 symmetric", "s3", N.S3_EXACT), ("S3 Chebyshev", "s3", N.S3_CHEBYSHEV))
 
 
 def span_end_normals(prep):

@@ -53,7 +53,7 @@ def span_increment_deviation(prep) -> tuple[float, int]:
     return (float(dev.max()) if dev.size else 0.0), int(ok.sum())
 
 
-@register_claim("C-G1", thesis="the intensity increment along every scanline of a triangle is"
+@register_claim("C-G1", chapter=3, thesis="the intensity increment along every scanline of a triangle is"
                 " the same constant (computed once per triangle)",
                 description="Gouraud shading: constant per-triangle span increments")
 def measure_g1(quick: bool = True, log=print) -> ClaimResult:

@@ -52,7 +52,7 @@ def _scores(methods, sets, quick):
     return {(r["method"], r["scene"]): r for r in recs}
 
 
-@register_claim("C-L2", thesis="counter-directional generation (L2): up to 2x faster linear interpolation"
+@register_claim("C-L2", chapter=5, thesis="counter-directional generation (L2): up to 2x faster linear interpolation"
                 " at maximum accuracy, floor(BP/2) iterations",
                 description="L2 counter-directional lines vs one-directional Bresenham")
 def measure_l2(quick: bool = True, log=print) -> ClaimResult:
@@ -88,7 +88,7 @@ def measure_l2(quick: bool = True, log=print) -> ClaimResult:
     ), what="L2 speed-up over Bresenham", value=r, unit="x", spread=s, thesis="up to 2x")
 
 
-@register_claim("C-L5a", thesis="circular pixel model: intensities 1.27x more accurate than the square model",
+@register_claim("C-L5a", chapter=5, thesis="circular pixel model: intensities 1.27x more accurate than the square model",
                 description="L5 (h + 17/32) vs the square model (h + 1/2)")
 def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.renderer.primitives.pixel_models import OFFSET_17_32, disk_fraction
@@ -121,7 +121,7 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
         note=f"{sig3(ratios_model['rms, nearest pixel (h >= 0)'])}x against the disk model's own coverage")
 
 
-@register_claim("C-L5b", thesis="symmetry I(BP - x, MP - y) = I(x, y) nearly doubles antialiasing speed",
+@register_claim("C-L5b", chapter=5, thesis="symmetry I(BP - x, MP - y) = I(x, y) nearly doubles antialiasing speed",
                 description="L5 with mirrored half vs the full loop")
 def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.evaluation.benchmarks.primitives import ratio
@@ -153,7 +153,7 @@ def _l6(fit, thesis_bound: float, printed: str):
     return worst, at, inner, limit, verdict
 
 
-@register_claim("C-L6a", thesis="conical pixel: V ~ -0.571 h^2 + 1.076 h - 6.774e-3 with abs. error <= 0.0025",
+@register_claim("C-L6a", chapter=5, thesis="conical pixel: V ~ -0.571 h^2 + 1.076 h - 6.774e-3 with abs. error <= 0.0025",
                 description="L6 quadratic fit of the cone volume")
 def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.renderer.primitives.pixel_models import L6A, cone_slab_volume
@@ -173,7 +173,7 @@ def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
     ), what="max abs. error of the quadratic volume fit", value=worst, thesis="<= 0.0025")
 
 
-@register_claim("C-L6b", thesis="conical pixel: V ~ h (1 - 0.5 h) with abs. error <= 0.015",
+@register_claim("C-L6b", chapter=5, thesis="conical pixel: V ~ h (1 - 0.5 h) with abs. error <= 0.015",
                 description="L6 simple fit of the cone volume")
 def measure_l6b(quick: bool = True, log=print) -> ClaimResult:
     fit = lambda t: t * (1 - 0.5 * t)  # noqa: E731
@@ -213,7 +213,7 @@ def edge_gaps(tri) -> dict:
     return out
 
 
-@register_claim("C-L10", thesis="missed pixels between adjacent polygons are possible when trajectory"
+@register_claim("C-L10", chapter=5, thesis="missed pixels between adjacent polygons are possible when trajectory"
                 " points are >= 2 steps apart; L10 detects and fills them during rasterisation",
                 description="L10 crack detection and filling on mesh edges")
 def measure_l10(quick: bool = True, log=print) -> ClaimResult:
@@ -249,7 +249,7 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
         note=f"{n_missed} missed without it, {explained} of them meeting the >= 2-step condition")
 
 
-@register_claim("C-L-AA", thesis="line antialiasing 2.2-4.4x faster than Gupta-Sproull",
+@register_claim("C-L-AA", chapter=5, thesis="line antialiasing 2.2-4.4x faster than Gupta-Sproull",
                 description="thesis antialiasing methods (L4, L5, L6) vs Gupta-Sproull")
 def measure_laa(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.evaluation.benchmarks.primitives import ratio

@@ -28,7 +28,7 @@ def _measure(quick, reference):
             "phong_80_median_jnd": float(phong80.median()), "phong_80_max_jnd": float(phong80.max())}
 
 
-@register_claim("C-MACH", thesis="Mach bands are most visible on white, yellow and violet surfaces,"
+@register_claim("C-MACH", chapter=6, thesis="Mach bands are most visible on white, yellow and violet surfaces,"
                 " which therefore deserve denser triangulation",
                 description="Mach-band visibility by surface colour (Gouraud, colours scene)")
 def claim_mach(quick=False, log=print):

@@ -15,7 +15,7 @@ from shadebench.renderer.texture import perspective_math as pm
 MU_GRID = np.geomspace(1 / 50, 50, 81)
 
 
-@register_claim("C-P1", thesis="max difference between screen-linear and perspective-correct"
+@register_claim("C-P1", chapter=4, thesis="max difference between screen-linear and perspective-correct"
                 " intensity along a span: (I_B - I_A) sqrt(mu)(sqrt(mu) - 1)^2/(sqrt(mu) - 1),"
                 " mu = z_B/z_A", description="P1: closed form of the linear-interpolation error")
 def claim_p1(quick=True, log=print) -> ClaimResult:
@@ -66,7 +66,7 @@ def times(quick=True):
     return _times(bool(quick))
 
 
-@register_claim("C-P4", thesis="cross-ratio texturing halves the divisions of Heckbert's method"
+@register_claim("C-P4", chapter=4, thesis="cross-ratio texturing halves the divisions of Heckbert's method"
                 " and textures an average triangle 20% faster",
                 description="P4: cross-ratio recurrences vs Heckbert's incremental rational form")
 def claim_p4(quick=True, log=print) -> ClaimResult:
@@ -112,7 +112,7 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
                          f" lit render {sig3(ren)}x")
 
 
-@register_claim("C-P5", thesis="rasterising along lines of constant depth removes P - U divisions"
+@register_claim("C-P5", chapter=4, thesis="rasterising along lines of constant depth removes P - U divisions"
                 " for a triangle of P pixels and U lines",
                 description="P5: non-orthogonal rasterisation along lines of constant depth")
 def claim_p5(quick=True, log=print) -> ClaimResult:

@@ -36,18 +36,31 @@ class ClaimResult:
 
 @dataclass(frozen=True)
 class ClaimInfo:
+    """A registered claim: its thesis ID, the thesis's words, a description, the chapter
+    whose section of the report shows it, and the function that measures it."""
     id: str
     thesis: str
     description: str
     measure: Callable  # (context) -> ClaimResult
+    chapter: int = 0
 
     def as_record(self) -> dict:
-        return {"id": self.id, "thesis": self.thesis, "description": self.description}
+        """The JSON form ``shadebench list claims --json`` prints."""
+        return {"id": self.id, "thesis": self.thesis, "description": self.description,
+                "chapter": self.chapter}
 
 
-def register_claim(claim_id: str, *, thesis: str, description: str):
+def register_claim(claim_id: str, *, thesis: str, description: str, chapter: int):
+    """Decorator: register ``measure(quick=...) -> ClaimResult`` as claim ``claim_id``.
+
+    ``chapter`` is the thesis chapter (2-6) whose report section lists the claim; claims are
+    listed by chapter, then in the order they are defined in their modules.
+    """
+    if not isinstance(chapter, int) or not 1 <= chapter <= 9:
+        raise RegistryError(f"claim {claim_id!r}: chapter must be an integer 1-9, got {chapter!r}")
+
     def deco(fn):
-        _CLAIMS[claim_id] = ClaimInfo(claim_id, thesis, description, fn)
+        _CLAIMS[claim_id] = ClaimInfo(claim_id, thesis, description, fn, chapter)
         return fn
     return deco
 
@@ -61,21 +74,17 @@ def _load_all():
     import_submodules(pkg)
 
 
-# (prefix, rank), longest prefixes first so that C-SA is not taken for C-S
-_CLAIM_ORDER = (("C-G1", 0), ("C-B", 1), ("C-V", 2), ("C-SA", 4), ("C-S", 3), ("C-COMB", 5),
-                ("C-P", 6), ("C-L", 7), ("C-MACH", 8))
+def _claim_key(info: ClaimInfo):
+    """Chapter, then the module and line where the claim is defined (thesis order)."""
+    code = getattr(info.measure, "__code__", None)
+    return info.chapter, info.measure.__module__, code.co_firstlineno if code else 0, info.id
 
 
-def _claim_key(claim_id: str):
-    """Thesis order: Gouraud, specular terms, normals, accelerated, adaptive, combination,
-    chapters 4-5, Mach bands; unknown prefixes last."""
-    rank = next((r for p, r in _CLAIM_ORDER if claim_id.startswith(p)), len(_CLAIM_ORDER))
-    return rank, claim_id
-
-
-def claims() -> dict[str, ClaimInfo]:
+def claims(chapter: int | None = None) -> dict[str, ClaimInfo]:
+    """The registered claims in report order; ``chapter``: only that chapter's."""
     _load_all()
-    return {k: _CLAIMS[k] for k in sorted(_CLAIMS, key=_claim_key)}
+    return {k: _CLAIMS[k] for k in sorted(_CLAIMS, key=lambda k: _claim_key(_CLAIMS[k]))
+            if chapter is None or _CLAIMS[k].chapter == chapter}
 
 
 def get_claim(claim_id: str) -> ClaimInfo:

@@ -81,13 +81,13 @@ def _fit_error(fit, z_lo, z_hi):
     return float(np.abs(approx / exact - 1).max())
 
 
-@register_claim("C-V1a", thesis="V1: 1/sqrt(2+z) ~ -0.07 z + 0.64, max relative error 0.12 %",
+@register_claim("C-V1a", chapter=3, thesis="V1: 1/sqrt(2+z) ~ -0.07 z + 0.64, max relative error 0.12 %",
                 description="linear Chebyshev fit of the dichotomy's normalising factor")
 def claim_v1a(quick=False, log=print):
     return _fit_claim(1, 0.12)
 
 
-@register_claim("C-V1b", thesis="V1: 1/sqrt(2+z) ~ 0.014 z^2 - 0.119 z + 0.681, max relative error 0.004 %",
+@register_claim("C-V1b", chapter=3, thesis="V1: 1/sqrt(2+z) ~ 0.014 z^2 - 0.119 z + 0.681, max relative error 0.004 %",
                 description="quadratic Chebyshev fit of the dichotomy's normalising factor")
 def claim_v1b(quick=False, log=print):
     return _fit_claim(2, 0.004)
@@ -111,13 +111,13 @@ def _fit_claim(fit, figure_pct):
                     note=f"{sig3(measured[wide])} % for z in [0, 2] (psi <= pi)")
 
 
-@register_claim("C-V1c", thesis="V1 with the quadratic fit: vector computation 1.83 times faster than classic",
+@register_claim("C-V1c", chapter=3, thesis="V1 with the quadratic fit: vector computation 1.83 times faster than classic",
                 description="dichotomy normals vs classic normals, normals-only venue")
 def claim_v1c(quick=False, log=print):
     return _normals_claim("V1 quadratic fit", 1.83)
 
 
-@register_claim("C-V2a", thesis="V2: the deviation from unit length shrinks ~4 times per halving;"
+@register_claim("C-V2a", chapter=3, thesis="V2: the deviation from unit length shrinks ~4 times per halving;"
                 " d_(j+1) = 1 - sqrt(1 - d_j)/2 (as printed)",
                 description="unit-length deviation of the midpoint at successive halvings")
 def claim_v2a(quick=False, log=print):
@@ -146,13 +146,13 @@ def claim_v2a(quick=False, log=print):
                     note=f"the printed recurrence misses by up to {sig3(printed_miss)}")
 
 
-@register_claim("C-V2b", thesis="V2: 20-30 % faster vector computation for objects of medium detail",
+@register_claim("C-V2b", chapter=3, thesis="V2: 20-30 % faster vector computation for objects of medium detail",
                 description="adaptive normalisation vs classic normals, normals-only venue")
 def claim_v2b(quick=False, log=print):
     return _normals_claim("V2 tol 1e-3", 1.2)
 
 
-@register_claim("C-V3a", thesis="V3 by forward differences: vector computation 2.56 times faster than classic (chapter 2)",
+@register_claim("C-V3a", chapter=3, thesis="V3 by forward differences: vector computation 2.56 times faster than classic (chapter 2)",
                 description="quadratic normal interpolation with forward differences, normals-only venue")
 def claim_v3a(quick=False, log=print):
     res = _normals_claim("V3 forward diff.", 2.56)
@@ -165,13 +165,13 @@ def claim_v3a(quick=False, log=print):
                                f" quadratic by {printed:.3f}, N + W by {derived:.1e}: the suite uses N + W")
 
 
-@register_claim("C-V3b", thesis="V3 quadratic interpolation: 1.7 times faster normal computation (chapter 6)",
+@register_claim("C-V3b", chapter=3, thesis="V3 quadratic interpolation: 1.7 times faster normal computation (chapter 6)",
                 description="quadratic normal interpolation evaluated directly, normals-only venue")
 def claim_v3b(quick=False, log=print):
     return _normals_claim("V3 direct", 1.7)
 
 
-@register_claim("C-V3c", thesis="finite differences: 2.6 times faster normal computation (chapter 6)",
+@register_claim("C-V3c", chapter=3, thesis="finite differences: 2.6 times faster normal computation (chapter 6)",
                 description="V3 by forward differences (and V5 finite differences), normals-only venue")
 def claim_v3c(quick=False, log=print):
     res = _normals_claim("V3 forward diff.", 2.6)
@@ -180,7 +180,7 @@ def claim_v3c(quick=False, log=print):
                                summary=res.summary + f"; V5 finite differences {sig3(v5['float64'])}×")
 
 
-@register_claim("C-V4a", thesis="V4: cos(psi/m) ~ (cos psi - 1)/m^2 + 1, max relative error < 1 % for m >= 4, 0 <= psi <= pi/2",
+@register_claim("C-V4a", chapter=3, thesis="V4: cos(psi/m) ~ (cos psi - 1)/m^2 + 1, max relative error < 1 % for m >= 4, 0 <= psi <= pi/2",
                 description="the angle-free approximation of cos(psi/m)")
 def claim_v4a(quick=False, log=print):
     psi = np.linspace(0, math.pi / 2, 20001)
@@ -211,7 +211,7 @@ def claim_v4a(quick=False, log=print):
                     note=f"the implied angle is off by up to {sig3(math.degrees(phi_err))} deg at m = 4")
 
 
-@register_claim("C-V4b", thesis="V4: about 15 % less computation on average",
+@register_claim("C-V4b", chapter=3, thesis="V4: about 15 % less computation on average",
                 description="spherical-angular recurrence (cos approx) vs classic normals, normals-only venue")
 def claim_v4b(quick=False, log=print):
     return _normals_claim("V4 cos approx", 1.15)
@@ -274,19 +274,19 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                          + (f", error {'holds' if ok_err else 'fails'}" if nmse_limit else ""))
 
 
-@register_claim("C-V4c", thesis="V4: shading 1.5 times faster (chapter 6)",
+@register_claim("C-V4c", chapter=3, thesis="V4: shading 1.5 times faster (chapter 6)",
                 description="Phong with spherical-angular normals (recurrence + cos approx) vs classic Phong")
 def claim_v4c(quick=False, log=print):
     return _shading_claim("v4-approx", 1.5, MEDIUM, quick)
 
 
-@register_claim("C-S1", thesis="S1 quadratic intensity along the span: shading of an average triangle 6 times faster than Phong",
+@register_claim("C-S1", chapter=3, thesis="S1 quadratic intensity along the span: shading of an average triangle 6 times faster than Phong",
                 description="quadratic intensity interpolation vs Phong")
 def claim_s1(quick=False, log=print):
     return _shading_claim("s1-quadratic", 6.0, MEDIUM, quick)
 
 
-@register_claim("C-S2", thesis="S2 second-order surface: up to 12 times faster than classic Phong at NMSE <= 0.00025"
+@register_claim("C-S2", chapter=3, thesis="S2 second-order surface: up to 12 times faster than classic Phong at NMSE <= 0.00025"
                 " for medium-detail objects; visual identity for dense meshes",
                 description="second-order intensity surface vs Phong")
 def claim_s2(quick=False, log=print):
@@ -296,7 +296,7 @@ def claim_s2(quick=False, log=print):
                                summary=res.summary + f"; dense sphere-high NMSE {sig3(dense)}")
 
 
-@register_claim("C-S3a", thesis="S3: 1/sqrt(M+1) ~ 1 - (1/4+1/8+1/32) M + (1/2+1/4+1/16) M^2, max relative error 0.51 %",
+@register_claim("C-S3a", chapter=3, thesis="S3: 1/sqrt(M+1) ~ 1 - (1/4+1/8+1/32) M + (1/2+1/4+1/16) M^2, max relative error 0.51 %",
                 description="Chebyshev fit of the inverse root, by range of M")
 def claim_s3a(quick=False, log=print):
     out = {}
@@ -316,7 +316,7 @@ def claim_s3a(quick=False, log=print):
                     note=("0.51 % holds for " + ", ".join(holds_for)) if holds_for else "")
 
 
-@register_claim("C-S3b", thesis="S3: diffuse and specular terms computed 1.83 and 1.71 times faster",
+@register_claim("C-S3b", chapter=3, thesis="S3: diffuse and specular terms computed 1.83 and 1.71 times faster",
                 description="two points at once with the symmetric root (full model) vs Phong")
 def claim_s3b(quick=False, log=print):
     res = _shading_claim("s3-chebyshev", 1.71, MEDIUM, quick)
@@ -336,7 +336,7 @@ def _highlight_fraction(prep):
     return float(((full - diffuse).max(-1)[covered] >= 1 / 255).mean())
 
 
-@register_claim("C-SA1", thesis="highlights cover about 10 % of an object's area on average",
+@register_claim("C-SA1", chapter=3, thesis="highlights cover about 10 % of an object's area on average",
                 description="fraction of covered pixels with a visible specular term")
 def claim_sa1(quick=False, log=print):
     from shadebench.core.corpus import get_scene, scene_names
@@ -355,7 +355,7 @@ def claim_sa1(quick=False, log=print):
                          f" {len(frac)} scenes (spread: std)")
 
 
-@register_claim("C-SA2", thesis="structure-adaptive shading: 1.5-2 times faster than classic at visual identity (up to 2x)",
+@register_claim("C-SA2", chapter=3, thesis="structure-adaptive shading: 1.5-2 times faster than classic at visual identity (up to 2x)",
                 description="SA vs Phong, time and NMSE")
 def claim_sa2(quick=False, log=print):
     return _shading_claim("sa-adaptive", 1.5, MEDIUM + ("sphere-low", "sphere-high"), quick, nmse_limit=VISUAL)
@@ -367,7 +367,7 @@ def _with_exponent(spec, n):
     return dataclasses.replace(spec, name=f"{spec.name}-n{n}", objects=objs)
 
 
-@register_claim("C-SA3", thesis="the structure-adaptive gain vanishes for n < 30 (large highlights)",
+@register_claim("C-SA3", chapter=3, thesis="the structure-adaptive gain vanishes for n < 30 (large highlights)",
                 description="SA speed-up on sphere-med as a function of n")
 def claim_sa3(quick=False, log=print):
     from shadebench.core.corpus import get_scene
@@ -389,7 +389,7 @@ def claim_sa3(quick=False, log=print):
                     note=f"{sig3(min(large))}-{sig3(max(large))}× for n >= 30")
 
 
-@register_claim("C-COMB", thesis="B7 + V4 + SA together shade 3-5 times faster than Phong at visual identity",
+@register_claim("C-COMB", chapter=3, thesis="B7 + V4 + SA together shade 3-5 times faster than Phong at visual identity",
                 description="the combination vs Phong")
 def claim_comb(quick=False, log=print):
     return _shading_claim("comb-b7-v4-sa", 3.0, MEDIUM + ("sphere-low", "sphere-high"), quick,

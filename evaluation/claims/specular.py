@@ -87,7 +87,7 @@ def _error_claim(key, figure_pct, decimals, n_min=1.0, n_max=1000.0, extra="") -
                     note=", ".join(x for x in (where_ok, f"{sig3(measured[other])} % {ZONE[other]}") if x))
 
 
-@register_claim("C-B2", thesis="B2 quadratic: max relative error in the epicentre <= 3.14 %;"
+@register_claim("C-B2", chapter=2, thesis="B2 quadratic: max relative error in the epicentre <= 3.14 %;"
                 " a visible highlight border for high n",
                 description="quadratic approximation a x^2 + (1-a) x matched at the inflection level")
 def claim_b2(quick=False, log=print):
@@ -109,7 +109,7 @@ def claim_b2(quick=False, log=print):
         " a = (x_q - q)/(x_q (1 - x_q)) is used. Border: " + "; ".join(borders)))
 
 
-@register_claim("C-B3", thesis="B3 cubic (approach 1, Q = 1/2): max relative error in the"
+@register_claim("C-B3", chapter=2, thesis="B3 cubic (approach 1, Q = 1/2): max relative error in the"
                 " epicentre <= 0.67 %, 17 times less than Schlick's",
                 description="cubic matched in value at 1 and in value and slope at cos^n = 1/2")
 def claim_b3(quick=False, log=print):
@@ -133,7 +133,7 @@ def claim_b3(quick=False, log=print):
                     note=f"Schlick's error is {sig3(ratios[best])}× B3's; {_note(base)}")
 
 
-@register_claim("C-B4", thesis="B4 cubic (approach 2, Q = 1/2, G = 1/18): <= 3 % in the"
+@register_claim("C-B4", chapter=2, thesis="B4 cubic (approach 2, Q = 1/2, G = 1/18): <= 3 % in the"
                 " epicentre; positive and monotonically decreasing to G in the blooming zone",
                 description="cubic through 1, Q and G")
 def claim_b4(quick=False, log=print):
@@ -170,7 +170,7 @@ def claim_b4(quick=False, log=print):
                                         f"; not monotone for n >= {sig3(min(non_mono))}"))
 
 
-@register_claim("C-B5", thesis="B5 piecewise cubic + x/(alpha - beta x): max relative error <= 4 %",
+@register_claim("C-B5", chapter=2, thesis="B5 piecewise cubic + x/(alpha - beta x): max relative error <= 4 %",
                 description="piecewise approximation, C1 at cos^n = 1/2")
 def claim_b5(quick=False, log=print):
     return _error_claim("b5", 4.0, 0, extra="alpha = 2 n 0.5^(1/n), beta = 2 (n - 1) as printed"
@@ -179,7 +179,7 @@ def claim_b5(quick=False, log=print):
                         " zones are meaningful")
 
 
-@register_claim("C-B6", thesis="B6 logarithmic: max relative error in the epicentre <= 0.29 %,"
+@register_claim("C-B6", chapter=2, thesis="B6 logarithmic: max relative error in the epicentre <= 0.29 %,"
                 " at gamma = arccos(e^kappa), kappa = (1 + ln2 W(-1/(4 ln2))) / (n W(-1/(4 ln2)))",
                 description="1 - log2(1 - n log2 cos gamma)/2")
 def claim_b6(quick=False, log=print):
@@ -201,7 +201,7 @@ def claim_b6(quick=False, log=print):
                     note=f"location of the maximum off the printed gamma by {sig3(100 * dev)} %")
 
 
-@register_claim("C-B7a", thesis="B7 cosine-quadratic: max relative error in the epicentre"
+@register_claim("C-B7a", chapter=2, thesis="B7 cosine-quadratic: max relative error in the epicentre"
                 " <= 2 % for 25 <= n <= 1000, <= 3 % otherwise; about 5 times less than Schlick's",
                 description="(zeta (cos gamma - 1) + 1)^2, zeta = 7n/16")
 def claim_b7a(quick=False, log=print):
@@ -231,7 +231,7 @@ def claim_b7a(quick=False, log=print):
                          f" {sig3(m['schlick_over_b7'])}× B7's")
 
 
-@register_claim("C-B7b", thesis="B7 reaches zero at gamma = arccos(1 - 16/(7n)); radius of"
+@register_claim("C-B7b", chapter=2, thesis="B7 reaches zero at gamma = arccos(1 - 16/(7n)); radius of"
                 " curvature there 4/(7n - 8)",
                 description="root and curvature of the cosine-quadratic, measured on the function")
 def claim_b7b(quick=False, log=print):
@@ -269,7 +269,7 @@ def claim_b7b(quick=False, log=print):
                     note=f"root off the printed angle by {sig3(worst_root)} (relative)")
 
 
-@register_claim("C-B7c", thesis="B7: no unnatural lighting in the blooming zone, unlike Schlick",
+@register_claim("C-B7c", chapter=2, thesis="B7: no unnatural lighting in the blooming zone, unlike Schlick",
                 description="excess light of the blooming zone: B7 vs Schlick")
 def claim_b7c(quick=False, log=print):
     from shadebench.evaluation.analysis.specular import worst
@@ -293,7 +293,7 @@ def claim_b7c(quick=False, log=print):
                     note=f"Schlick's {sig3(_pct(b1))} % (worst at n = {sig3(n1)})")
 
 
-@register_claim("C-B7d", thesis="B7 is computed 1.7 times faster than Schlick's function (software)",
+@register_claim("C-B7d", chapter=2, thesis="B7 is computed 1.7 times faster than Schlick's function (software)",
                 description="speed ratio Schlick / B7 in each venue")
 def claim_b7d(quick=False, log=print):
     from shadebench.evaluation.benchmarks.shading import kernel_benchmark, ratio, render_benchmark
@@ -347,7 +347,7 @@ def claim_b7d(quick=False, log=print):
                                                      for k, v in measured.items() if k != key))
 
 
-@register_claim("C-B8a", thesis="B8 cos^k(eta gamma): max relative error in the epicentre"
+@register_claim("C-B8a", chapter=2, thesis="B8 cos^k(eta gamma): max relative error in the epicentre"
                 " <= 1.1 % for k = 2, <= 0.7 % for k = 3",
                 description="cos^k(eta gamma) matched at the inflection point")
 def claim_b8a(quick=False, log=print):
@@ -372,7 +372,7 @@ def claim_b8a(quick=False, log=print):
                          f" {sig3(k2.measured[other])} %, k = 3 {sig3(k3.measured[other])} %")
 
 
-@register_claim("C-B8b", thesis="B8 needs a table for one power instead of all n: three orders"
+@register_claim("C-B8b", chapter=2, thesis="B8 needs a table for one power instead of all n: three orders"
                 " of magnitude less table data",
                 description="table sizes: cos^n for every n vs cos^k once plus eta per n")
 def claim_b8b(quick=False, log=print):
@@ -394,7 +394,7 @@ def claim_b8b(quick=False, log=print):
                     note="; ".join(f"{k}: {sig3(v)}" for k, v in orders.items() if k != "T=4096"))
 
 
-@register_claim("C-B9", thesis="all approximations give images visually identical to the classic"
+@register_claim("C-B9", chapter=2, thesis="all approximations give images visually identical to the classic"
                 " one, except B2, whose NMSE lies in [0.00025, 0.001]",
                 description="in-render NMSE of phong-bX against the Mitsuba reference")
 def claim_b9(quick=False, log=print):

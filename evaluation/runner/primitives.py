@@ -36,6 +36,7 @@ import numpy as np
 from shadebench.core.cache import cache_dir, read_json, write_json
 from shadebench.core.primitives import Fragments
 from shadebench.references.coverage import coverage_key, reference_coverage
+from shadebench.evaluation.runner.records import NO_TIMES, failed_status, is_failed, ok_status
 
 NAN = float("nan")
 
@@ -48,7 +49,7 @@ def _nan_metrics() -> dict:
 def compare(frags: Fragments, ref: Fragments, prims, unsupported=()) -> dict:
     """The coverage metrics of one method's fragments against the exact coverage."""
     res = prims.resolution
-    out = {"repeats_written": 0, "unsupported": len(unsupported), "status": "ok"}
+    out = {"repeats_written": 0, "unsupported": len(unsupported), **ok_status()}
     if prims.kind == "triangles":
         if len(frags.pid):
             out.update(triangle_counts(frags, prims))
@@ -59,17 +60,17 @@ def compare(frags: Fragments, ref: Fragments, prims, unsupported=()) -> dict:
         keep = ~np.isin(ref.pid, unsupported)
         ref = Fragments(ref.pid[keep], ref.x[keep], ref.y[keep], ref.v[keep])
     if not np.all(np.isfinite(frags.v)):
-        return {**out, **_nan_metrics(), "status": f"failed: {int((~np.isfinite(frags.v)).sum())} non-finite values"}
+        return {**out, **_nan_metrics(), **failed_status(f"{int((~np.isfinite(frags.v)).sum())} non-finite values")}
     bad = (frags.v < -1e-9) | (frags.v > 1 + 1e-9)
     if bad.any():
-        return {**out, **_nan_metrics(), "status": f"failed: {int(bad.sum())} values outside [0, 1]"}
+        return {**out, **_nan_metrics(), **failed_status(f"{int(bad.sum())} values outside [0, 1]")}
     m, rep = frags.merged(res)
     out["repeats_written"] = rep
     W, H = res
     km, kr = m.keys(res), ref.keys(res)
     keys = np.union1d(km, kr)
     if len(keys) == 0 or len(m.v) == 0:
-        return {**out, **_nan_metrics(), "status": "failed: no pixels drawn" if len(m.v) == 0 else "failed: no pixels"}
+        return {**out, **_nan_metrics(), **failed_status("no pixels drawn" if len(m.v) == 0 else "no pixels")}
     v = np.zeros(len(keys))
     c = np.zeros(len(keys))
     v[np.searchsorted(keys, km)] = m.v
@@ -176,8 +177,8 @@ def time_interleaved(methods, prims, repeats: int) -> dict:
         except ValueError:  # a bad parameter or primitive: the user's input, exit status 2
             raise
         except Exception as e:  # a crashed method is a failure, shown
-            stats[m.label] = {"error": f"{type(e).__name__}: {e}"}
-    live = [m for m in methods if "error" not in stats[m.label]]
+            stats[m.label] = {"failure": f"{type(e).__name__}: {e}"}
+    live = [m for m in methods if "failure" not in stats[m.label]]
     for m in live:
         draw(m, prims)  # warm-up
     for _ in range(repeats):
@@ -231,7 +232,7 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
             if m.label in cached:
                 rec = dict(cached[m.label], cached=True)
                 if keep_fragments:
-                    failed = str(rec.get("status", "ok")).startswith("failed")
+                    failed = is_failed(rec)
                     try:
                         rec["fragments_data"] = None if failed else draw(m, prims)
                     except Exception as e:  # noqa: BLE001 - the cached scores stand; no crops
@@ -249,9 +250,8 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                     "nmse_bound": m.nmse_bound, "resolution": list(spec.resolution),
                     "primitives": prims.count, "dropped_primitives": prims.dropped,
                     "repeats": repeats, "reference": f"exact-coverage:{coverage_key(spec)}"}
-            if "error" in t:
-                rec = {**base, **_nan_metrics(), "status": f"failed: {t['error']}", "time_ms": NAN,
-                       "time_ms_spread": NAN, "first_call_ms": NAN, "fragments": 0,
+            if "failure" in t:
+                rec = {**base, **_nan_metrics(), **failed_status(t["failure"]), **NO_TIMES, "fragments": 0,
                        "ns_per_pixel": NAN, "ns_per_primitive": NAN}
                 frags = None
             else:

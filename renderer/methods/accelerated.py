@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from shadebench.renderer.registry import register_method
+from shadebench.renderer.shading import normals as N
 from shadebench.renderer.shading import adaptive
 from shadebench.renderer.shading.kernels import intensity_kernels, raster_args, shading_args, span_kernels
 
@@ -66,7 +67,8 @@ def s5_segments(scene, raster, out, seg: int = 8, spec: str = "b0", perspective:
 
 
 def sa_modes(scene, raster, threshold, gouraud_delta, flat_delta):
-    """SA's per-triangle mode (0 full, 1 diffuse per pixel, 2 Gouraud, 3 flat)."""
+    """SA's per-triangle mode (:data:`renderer.shading.adaptive.MODES`: ``MODE_FULL``,
+    ``MODE_DIFFUSE`` per pixel, ``MODE_GOURAUD``, ``MODE_FLAT``)."""
     return adaptive.classify(raster.positions, raster.normals, raster.material, scene.mat_model,
                              scene.mat_kd, scene.mat_ks, scene.mat_n, scene.light_kind,
                              scene.light_vec, scene.light_rgb, scene.eye, float(threshold),
@@ -95,5 +97,5 @@ def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: floa
                  description="the thesis's combination: cosine-quadratic B7 + spherical-angular V4 + SA")
 def comb_b7_v4_sa(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
                   flat_delta: float = 0.004, perspective: bool = True, dtype: str = "float64"):
-    _sa(scene, raster, out, "v4", 2.0, "b7", perspective, dtype, threshold, gouraud_delta,
+    _sa(scene, raster, out, "v4", N.V4_COS_APPROX, "b7", perspective, dtype, threshold, gouraud_delta,
         flat_delta)

@@ -15,7 +15,8 @@ highest specular value
 maximum) decides whether the specular term can be visible (``>= threshold``); the range of
 the diffuse term ``E kd (max N.L - min N.L)`` over vertices and edge maxima decides between
 per-pixel diffuse, Gouraud (``< gouraud_delta``) and flat (``< flat_delta``).
-Modes: 0 full, 1 diffuse per pixel, 2 Gouraud, 3 flat.
+Modes (:data:`MODES`): ``MODE_FULL`` (0), ``MODE_DIFFUSE`` per pixel (1), ``MODE_GOURAUD`` (2),
+``MODE_FLAT`` (3).
 
 The thesis's rule takes ``H`` and ``L`` constant over a triangle (distant light and viewer).
 With a local light and viewer both move over a triangle, and over a long or large one (the
@@ -31,6 +32,13 @@ import math
 
 import numba
 import numpy as np
+
+# SA's per-triangle modes, cheapest last (a triangle takes the cheapest mode no light rules out)
+MODE_FULL = 0  # the whole model per pixel
+MODE_DIFFUSE = 1  # diffuse + ambient per pixel (no visible highlight)
+MODE_GOURAUD = 2  # diffuse + ambient at the vertices, interpolated
+MODE_FLAT = 3  # one diffuse + ambient colour
+MODES = {MODE_FULL: "full", MODE_DIFFUSE: "diffuse", MODE_GOURAUD: "Gouraud", MODE_FLAT: "flat"}
 
 
 @numba.njit(cache=True, inline="always")
@@ -119,7 +127,7 @@ def classify(pos, nrm, tri_mat, mat_model, mat_kd, mat_ks, mat_n, light_kind, li
         c, v = _centre_and_view(pos, nrm, t, eye, n)
         m = tri_mat[t]
         kd = max(mat_kd[m, 0], max(mat_kd[m, 1], mat_kd[m, 2]))
-        best = 3
+        best = MODE_FLAT
         for li in range(light_kind.shape[0]):
             l, e = _light_dir(light_kind, light_vec, light_rgb, li, c)
             s_max = -1.0
@@ -156,7 +164,7 @@ def classify(pos, nrm, tri_mat, mat_model, mat_kd, mat_ks, mat_n, light_kind, li
                 s_max = max(s_max, math.cos(max(0.0, theta - delta)))
             s = s_max if mat_model[m] == 1 else 2.0 * s_max * s_max - 1.0
             if s > 0 and mat_ks[m] * e * s ** mat_n[m] >= threshold:
-                best = 0
+                best = MODE_FULL
                 break
             # the diffuse term's range over the triangle: the normals' spread under L and E at
             # the centroid and at each vertex (a point light's L and 1/d^2 move over a large
@@ -172,7 +180,7 @@ def classify(pos, nrm, tri_mat, mat_model, mat_kd, mat_ks, mat_n, light_kind, li
                 top = max(top, ej * max(d_hi, 0.0))
                 bottom = min(bottom, ej * max(d_lo, 0.0))
             spread = kd * (top - bottom)
-            want = 1 if spread >= gouraud_delta else (2 if spread >= flat_delta else 3)
+            want = MODE_DIFFUSE if spread >= gouraud_delta else (MODE_GOURAUD if spread >= flat_delta else MODE_FLAT)
             best = min(best, want)
         mode[t] = best
     return mode

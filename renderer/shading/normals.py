@@ -286,6 +286,21 @@ def s3_step(s, i, buf):
 
 STRATEGIES = ("v0", "v1", "v2", "v3", "v4", "v5", "s3")
 
+# The strategy parameter ``p`` of ``init(nl, nr, m, p, buf)``, one name per meaning (V2's is
+# its tolerance on the unit-length deviation, V0's and V5's is unused):
+V1_EXACT = 0.0  # V1: 1/sqrt(2 + z) exactly
+V1_CHEBYSHEV_LINEAR = 1.0  # V1: the thesis's linear Chebyshev fit of 1/sqrt(2 + z)
+V1_CHEBYSHEV_QUADRATIC = 2.0  # V1: the thesis's quadratic Chebyshev fit
+V1_MINIMAX_LINEAR = 3.0  # V1: the minimax linear fit on [1.4, 2] (the thesis's stated error)
+V1_MINIMAX_QUADRATIC = 4.0  # V1: the minimax quadratic fit on [1.4, 2]
+V3_DIRECT = 0.0  # V3: the quadratic evaluated directly
+V3_FORWARD_DIFFERENCES = 1.0  # V3: by forward differences
+V4_EXACT = 0.0  # V4: exact cos/sin of the angle
+V4_RECURRENCE = 1.0  # V4: N(t+1) = 2 cos(phi) N(t) - N(t-1)
+V4_COS_APPROX = 2.0  # V4: the recurrence with cos(psi/m) ~ (cos psi - 1)/m^2 + 1
+S3_EXACT = 0.0  # S3: the symmetric 1/|N| exactly
+S3_CHEBYSHEV = 1.0  # S3: by the Chebyshev fit of 1/sqrt(M + 1)
+
 
 @numba.njit(cache=True, error_model="numpy")
 def _trace(kind, nl, nr, m, p, buf, out):

@@ -5,13 +5,15 @@ function (``B*``) inlined, and structure-adaptive shading (``SA``); a kernel tem
 ``sa_kernel``: for every span the perspective-correct unit normals at its two end pixels,
 then the strategy's normals along it, the position perspective-correct per pixel, and the
 model at each visible pixel, in the mode of its triangle, chosen in set-up (:mod:`renderer.shading.adaptive`):
-0 = full model per pixel, 1 = diffuse + ambient per pixel, 2 = Gouraud (diffuse + ambient
-at the vertices), 3 = flat (one diffuse + ambient colour).
+``MODE_FULL`` = full model per pixel, ``MODE_DIFFUSE`` = diffuse + ambient per pixel,
+``MODE_GOURAUD`` (diffuse + ambient at the vertices), ``MODE_FLAT`` (one diffuse + ambient colour).
 """
 import math
 
 import numba
 import numpy as np
+
+from shadebench.renderer.shading.adaptive import MODE_DIFFUSE, MODE_FLAT, MODE_FULL, MODE_GOURAUD
 
 from shadebench.renderer.shading.normals import v0_init as n_init, v0_step as n_step  # codegen: normals
 from shadebench.renderer.shading.classic_kernels import F, interpolate3, perspective_weights, plane_at, shade_point  # codegen: shading
@@ -37,9 +39,9 @@ def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
     faster code than a shared inline helper.)"""
     buf = np.zeros((2 * out.shape[1] + 4, 3), dtype=F)
     for t in range(planes.shape[0]):
-        if mode[t] > 1:
+        if mode[t] > MODE_DIFFUSE:
             continue
-        spec_on = mode[t] == 0
+        spec_on = mode[t] == MODE_FULL
         m_idx = tri_mat[t]
         a0, a1, a2 = planes[t, 0, 0], planes[t, 1, 0], planes[t, 2, 0]
         if perspective:
@@ -101,9 +103,9 @@ def sa_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
     for t in range(planes.shape[0]):
         m_idx = tri_mat[t]
         md = mode[t]
-        if md <= 1:
+        if md <= MODE_DIFFUSE:
             continue
-        if md >= 2:  # Gouraud or flat: diffuse + ambient only
+        if md >= MODE_GOURAUD:  # Gouraud or flat: diffuse + ambient only
             for i in range(3):
                 nx, ny, nz = nrm[t, i, 0], nrm[t, i, 1], nrm[t, i, 2]
                 inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)
@@ -113,7 +115,7 @@ def sa_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
                                       ambient, eye, False)
                 w = inv_w[t, i] if perspective else F(1.0)
                 wgt[i, 0], wgt[i, 1], wgt[i, 2], wgt[i, 3] = w * r, w * g, w * b, w
-            if md == 3:
+            if md == MODE_FLAT:
                 third = F(1.0) / F(3.0)
                 fr = (wgt[0, 0] / wgt[0, 3] + wgt[1, 0] / wgt[1, 3] + wgt[2, 0] / wgt[2, 3]) * third
                 fg = (wgt[0, 1] / wgt[0, 3] + wgt[1, 1] / wgt[1, 3] + wgt[2, 1] / wgt[2, 3]) * third
@@ -122,9 +124,9 @@ def sa_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
             if x1 < x0:
                 continue
-            if md <= 1:
+            if md <= MODE_DIFFUSE:
                 continue  # shaded by pixel_kernel
-            elif md == 3:
+            elif md == MODE_FLAT:
                 for x in range(x0, x1 + 1):
                     if ids[y, x] == t:
                         out[y, x, 0], out[y, x, 1], out[y, x, 2] = fr, fg, fb
