@@ -145,8 +145,8 @@ def methods(kind: str | None = None) -> pd.DataFrame:
     --------
     >>> import shadebench
     >>> m = shadebench.methods()
-    >>> m.loc["phong-b7", ["kind", "chapter"]].tolist()
-    ['frame', 2]
+    >>> m.loc["phong-b7", "kind"], int(m.loc["phong-b7", "chapter"])
+    ('frame', 2)
     >>> m.loc["l2-counter", "kind"]
     'primitive'
     """
