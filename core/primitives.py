@@ -3,7 +3,7 @@
 A :class:`PrimitiveSet` is pure data (a name, a kind, a frame, a recipe); :meth:`build`
 turns it into validated float64 arrays, the same arrays for the exact-coverage reference
 (:mod:`shadebench.references.coverage`) and for every rasteriser
-(:mod:`shadebench.renderer.methods.primitives`). ``spec.hash`` keys the caches.
+(:mod:`shadebench.renderer.methods.line_family` and its siblings). ``spec.hash`` keys the caches.
 
 Conventions (shared by reference and methods):
 

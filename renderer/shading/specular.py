@@ -7,7 +7,8 @@ Constants are written ``F(...)``: this module is instantiated for float32 by
 :mod:`renderer.codegen`, which rewrites the ``F = np.float64`` line.
 
 Coefficients are derived from the conditions the thesis states (the printed formulas of the
-abstract are partly garbled; :data:`PRINTED` holds them as printed, for the findings):
+abstract are partly garbled; ``printed_b2_a``, ``printed_b8_eta`` and ``printed_b6_kappa`` evaluate
+them as printed, for the findings):
 
 - ``B0`` exact ``x^n``.
 - ``B1`` Schlick (Graphics Gems IV, 1994): ``x / (n - n x + x)``.
