@@ -3,7 +3,7 @@
 A textured object's diffuse reflectance at a surface point with texture coordinates
 ``(u, v)`` is ``kd * T(u, v)`` (per RGB channel; ``ka kd`` likewise for the ambient term),
 where ``T`` is a linear float32 RGB image of ``H x W`` texels. Convention (the one Mitsuba 3's
-``bitmap`` texture uses, checked with an asymmetric texture in ``tests/test_textures.py``):
+``bitmap`` texture uses, checked with an asymmetric texture in ``tests/renderer/test_textures.py``):
 texel row ``r`` and column ``c`` cover ``v in [r/H, (r+1)/H)`` and ``u in [c/W, (c+1)/W)``
 (row 0 at ``v = 0``).
 

@@ -84,7 +84,7 @@ def _sa_modes(method, prep):
     """Per source triangle: SA's mode (-1: not drawn), or None for a method without SA."""
     if "SA" not in method.thesis_ids:
         return None
-    from shadebench.renderer.methods.accelerated import sa_modes
+    from shadebench.renderer.shading.adaptive import sa_modes
     p = method.params
     mode = sa_modes(prep.scene, prep.raster, p.get("threshold", 2e-3), p.get("gouraud_delta", 0.05),
                     p.get("flat_delta", 0.004))

@@ -7,7 +7,7 @@ The lobes are the local model's, divided by pi (``references/plugins.py`` has no
 
 and ``references/kinds.py`` multiplies every light's intensity by pi, so that for a delta
 light the direct term *without visibility* ``E_l pi f cos`` is the local model's
-``E_l (kd cos + ks s^n)`` exactly (``tests/test_reference_kinds.py`` renders both).
+``E_l (kd cos + ks s^n)`` exactly (``tests/references/test_reference_kinds.py`` renders both).
 Then ``kd`` is a Lambertian albedo and the directional albedo is
 
     a(V) = int f cos dw = kd + (ks / pi) int s^n [L.z > 0] cos dw  <=  kd + 2 ks / (n + 1)
@@ -151,7 +151,7 @@ def register(mi):
         integrator picks one light at random per vertex, which adds noise to the scenes with
         two lights), continuation by the BSDF's importance sampling, Russian roulette from
         depth ``rr_depth``; plus the local model's ``ka kd A`` at the first hit. Converges to
-        Mitsuba's ``path`` (same lights, no ambient): ``tests/test_reference_kinds.py``.
+        Mitsuba's ``path`` (same lights, no ambient): ``tests/references/test_reference_kinds.py``.
         Beyond the first hit, hits on the back of a face end the path (one-sided surfaces:
         without this, rays leaving below a coarse mesh's geometric face reach the inside of
         the closed mesh, whose faces toward the light then "see" it: light leaks).

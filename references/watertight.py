@@ -8,7 +8,7 @@ the rasteriser shades the front triangle the pixel centre lies in (float64 baryc
 3.2372), Mitsuba's ray misses both triangles of that edge and hits the inside of the far
 side at t = 4.609, whose outward normal faces away from the light: ambient only. The
 rasteriser is the correct one: its edge functions with the top-left rule give every pixel
-centre of a closed mesh to exactly one triangle (``tests/test_raster.py``); Mitsuba's
+centre of a closed mesh to exactly one triangle (``tests/renderer/test_raster.py``); Mitsuba's
 single-precision ray-triangle test leaves a gap along shared edges, a fixed fraction of the
 edge length in float32 units of the coordinates, so it matters only for triangles a few
 thousand float32 ulps across.

@@ -56,7 +56,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     from shadebench.evaluation.runner.frames import prepare
     from shadebench.evaluation.benchmarks.shading import normals_benchmark
     from shadebench.evaluation.analysis.stability import error_growth, extreme_cases
-    from shadebench.renderer.methods.accelerated import sa_modes
+    from shadebench.renderer.shading.adaptive import sa_modes
 
     df = records_df[records_df.family.isin(FAMILIES)].copy()
     df["nmse_plot"] = df.nmse.clip(lower=1e-12)
@@ -188,7 +188,7 @@ def _v1_fits(nm: pd.DataFrame):
     get = lambda m: tab.loc[m, "NMSE sphere-med"]  # noqa: E731
     text = ("The thesis's error figures (0.12 %, 0.004 %) are those of the minimax fits of"
             " 1/sqrt(2+z) on z in [1.4, 2] (pairs of normals up to ~91 degrees apart;"
-            " recomputed by linear programming in tests/test_normals.py), and its printed"
+            " recomputed by linear programming in tests/renderer/test_normals.py), and its printed"
             " coefficients are them rounded to 2-3 digits. What decides the image is the error"
             " at z = 2, where nearly parallel normals put most dichotomy levels, because every"
             " level multiplies the previous level's (already scaled) normals by the fit and the"

@@ -99,7 +99,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     md = ["## Chapter 4: perspective-correct colour, normals and textures (P1-P5)", "",
           "Textured scenes: the diffuse reflectance is `kd T(u, v)`; Mitsuba renders the same"
           " texels through its `bitmap` texture (`raw`, same filter and wrap, row 0 at v = 0,"
-          " checked with an asymmetric texture in `tests/test_textures.py`), sampled at the"
+          " checked with an asymmetric texture in `tests/renderer/test_textures.py`), sampled at the"
           " same pixel centres. Texture methods light per pixel (exact normals) and differ only"
           " in how `(u, v)` is found; untextured methods skip textured scenes.", "",
           "### Time against error (texture methods, Pareto front dashed)", ""]
@@ -190,7 +190,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
            " quadratic and cubic approximations interpolate `s` at `u = 0, 1/2, 1` and"
            " `u = 0, 1/3, 2/3, 1`. P3 with the printed `sigma` is unit length by construction;"
            " it equals the perspective map of the *chord* parameter applied to the spherical"
-           " angle (`tests/test_perspective.py`). NMSE against Mitsuba:", "",
+           " angle (`tests/renderer/test_perspective.py`). NMSE against Mitsuba:", "",
            pn_tab.to_markdown(floatfmt=".2e"), ""]
     html += ["<img src='img/ch4-p1.png'>",
              pn_tab.to_html(float_format=lambda v: f"{v:.2e}", border=0, classes="t")]

@@ -61,7 +61,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
           " for the 512-px images) gives the band response, suppressed where the error is an"
           " edge (a step) rather than a ridge (a slope break); sampled on the pixels adjacent to"
           " triangle edges, away from the silhouette; score = 99th percentile per sphere, in"
-          " JND (1 ΔE76). Validated on synthetic stimuli (`tests/test_mach.py`): it grows with"
+          " JND (1 ΔE76). Validated on synthetic stimuli (`tests/evaluation/test_mach.py`): it grows with"
           " the slope break, is 0 for smooth ramps and the reference, rates a step of the same"
           " contrast below 5 % of the break, is translation invariant; a plain DoG fails that"
           " step test.", "",

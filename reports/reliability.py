@@ -153,7 +153,7 @@ def _reference_gap(quick: bool, log, dense: str | None = None) -> list:
             " centre lies in (1e-5 inside a shared edge), Mitsuba's ray misses both triangles of"
             " that edge and hits the inside of the far side (ambient only). The reference is"
             " the wrong one: its single-precision ray-triangle test is not watertight, the"
-            " rasteriser's top-left rule is (tests/test_raster.py). Measured now"
+            " rasteriser's top-left rule is (tests/renderer/test_raster.py). Measured now"
             f" ({r['variant']}), rays from 4 units away through points within"
             f" {r['band']:g} edge lengths of the shared edge of two triangles on the unit"
             " sphere: " + "; ".join(f"edge {x['edge']:g}: {x['misses']} of {x['rays']} miss"

@@ -66,18 +66,9 @@ def s5_segments(scene, raster, out, seg: int = 8, spec: str = "b0", perspective:
                                              int(seg), *shading_args(scene, spec, dtype), out)
 
 
-def sa_modes(scene, raster, threshold, gouraud_delta, flat_delta):
-    """SA's per-triangle mode (:data:`renderer.shading.adaptive.MODES`: ``MODE_FULL``,
-    ``MODE_DIFFUSE`` per pixel, ``MODE_GOURAUD``, ``MODE_FLAT``)."""
-    return adaptive.classify(raster.positions, raster.normals, raster.material, scene.mat_model,
-                             scene.mat_kd, scene.mat_ks, scene.mat_n, scene.light_kind,
-                             scene.light_vec, scene.light_rgb, scene.eye, float(threshold),
-                             float(gouraud_delta), float(flat_delta))
-
-
 def _sa(scene, raster, out, normals, param, spec, perspective, dtype, threshold, gouraud_delta,
         flat_delta):
-    mode = sa_modes(scene, raster, threshold, gouraud_delta, flat_delta)
+    mode = adaptive.sa_modes(scene, raster, threshold, gouraud_delta, flat_delta)
     span_kernels(normals, spec, dtype).sa_kernel(*raster_args(raster, dtype), bool(perspective),
                                                  float(param), mode,
                                                  *shading_args(scene, spec, dtype), out)

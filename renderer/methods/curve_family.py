@@ -57,7 +57,7 @@ def draw_skimage_ellipse(prims):
             return None
         cx, cy, ra, rb, th = a.params
         # r_radius along rows (y), c_radius along columns (x); orientation = our rotation
-        # from x towards y (checked against the parametric ellipse in tests/test_primitives.py)
+        # from x towards y (checked against the parametric ellipse in tests/renderer/test_primitives.py)
         rr, cc = ellipse_perimeter(r(cy), r(cx), r(rb), r(ra), orientation=math.radians(th))
         return rr, cc, np.ones(len(rr))
     return per_primitive(prims.conics, one)

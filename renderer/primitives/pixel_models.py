@@ -9,7 +9,7 @@ the radius); the covered fraction is
 
     F(h) = 1/2 + (h sqrt(r^2 - h^2) + r^2 asin(h / r)) / (pi r^2),   r = 1/2, |h| <= r.
 
-The thesis approximates ``F(h) ~ h + 17/32``. Derivation (tested in tests/test_lines.py):
+The thesis approximates ``F(h) ~ h + 17/32``. Derivation (tested in tests/renderer/test_primitives.py):
 the straight line of slope 1 closest to ``F`` in the max norm over ``0 <= h <= 1/2`` (the
 nearest pixel of a step) has the offset ``c* = (1/2 + max_h (F(h) - h)) / 2 = 0.5289``;
 ``17/32 = 0.53125`` is ``c*`` rounded to 1/32 (shift arithmetic). For the far pixel

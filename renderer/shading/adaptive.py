@@ -206,3 +206,12 @@ def edge_maxima(pos, nrm, eye, light_kind, light_vec):
             if 0.02 < ts < 0.98:
                 out[t, e] = ts
     return out
+
+
+def sa_modes(scene, raster, threshold, gouraud_delta, flat_delta):
+    """SA's per-triangle mode (:data:`renderer.shading.adaptive.MODES`: ``MODE_FULL``,
+    ``MODE_DIFFUSE`` per pixel, ``MODE_GOURAUD``, ``MODE_FLAT``)."""
+    return classify(raster.positions, raster.normals, raster.material, scene.mat_model,
+                             scene.mat_kd, scene.mat_ks, scene.mat_n, scene.light_kind,
+                             scene.light_vec, scene.light_rgb, scene.eye, float(threshold),
+                             float(gouraud_delta), float(flat_delta))

@@ -164,7 +164,7 @@ def v4_step(s, i, buf):
 # are them rounded. Rounded, the quadratic gives 0.499 at z = 2 (-0.2 %: where nearly
 # parallel normals put most dichotomy levels) and the bias compounds over the levels; the
 # printed linear fit happens to give exactly 0.5 there. Recomputed by linear programming in
-# tests/test_normals.py.
+# tests/renderer/test_normals.py.
 MINIMAX_RANGE = (1.4, 2.0)
 MINIMAX_LINEAR = (-0.07045629161700845, 0.6402939398754464)
 MINIMAX_QUADRATIC = (0.014306726872273273, -0.11911370653457991, 0.681021441179523)
