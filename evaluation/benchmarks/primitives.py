@@ -32,6 +32,7 @@ import pandas as pd
 
 from shadebench.core.primitives import get_primitive_set
 from shadebench.evaluation.stored import stored
+from shadebench.renderer.primitives.fragments import fragment_buffers
 
 def kernel_jobs(need: str) -> dict:
     """Speed-table label -> (method, its parameters) of every registered primitive method
@@ -74,8 +75,7 @@ def compute_only(kernel):
     return numba.njit(cache=False)(clone)
 
 
-def _buffers(cap):
-    return (np.empty(cap, np.int64), np.empty(cap, np.int64), np.empty(cap, np.int64), np.empty(cap))
+_buffers = fragment_buffers
 
 
 def line_kernel_job(name: str, lines: np.ndarray, width: float = 1.0, compute: bool = False):
