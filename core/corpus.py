@@ -187,4 +187,5 @@ def get_scene(name_or_path: str, quick: bool = False) -> SceneSpec:
 
 
 def scene_names() -> list[str]:
+    """The names of the corpus scenes, in corpus order."""
     return list(CORPUS)

@@ -47,7 +47,8 @@ KINDS = {FRAME: ("shade(scene, raster, out, **params) -> None", 3),
 
 
 class RegistryError(LookupError):
-    pass
+    """An unknown method or claim, a bad parameter name, a method of the wrong kind: the
+    commands print it as ``shadebench: error: ...`` and exit with status 2."""
 
 
 @dataclass(frozen=True)

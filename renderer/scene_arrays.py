@@ -23,6 +23,17 @@ LIGHT_CODES = {"point": 0, "directional": 1}
 
 @dataclass
 class SceneArrays:
+    """A scene as the kernels read it: what a ``frame`` method's ``shade(scene, raster,
+    out)`` gets as ``scene``.
+
+    Per triangle ``T``: world ``positions`` and unit vertex ``normals`` ``(T, 3, 3)``, the
+    ``material`` index. Per material ``M``: ``mat_model`` (0 Phong ``V.R``, 1 Blinn ``N.H``:
+    :data:`MODEL_CODES`), ``mat_ka``, ``mat_kd`` (RGB), ``mat_ks``, ``mat_n``. Per light
+    ``L``: ``light_kind`` (0 point, 1 directional: :data:`LIGHT_CODES`), ``light_vec``
+    (position, or unit direction towards the light), ``light_rgb``. ``ambient`` RGB, the
+    camera ``view`` (``eye`` its origin), and for textured scenes ``uvs`` ``(T, 3, 2)`` and
+    ``textures`` (:class:`~shadebench.renderer.texture.sampling.TextureTable`).
+    """
     positions: np.ndarray  # (T, 3, 3)
     normals: np.ndarray    # (T, 3, 3)
     material: np.ndarray   # (T,) int64

@@ -18,6 +18,10 @@ _loaded = False
 
 @dataclass(frozen=True)
 class ClaimResult:
+    """What a claim's measurement returns: the measured value(s) with their spread and unit,
+    the definition used, the verdict (``holds``, ``fails``, ``depends``) and its detail, and
+    the one-line form (``headline`` and ``summary``, filled by
+    :func:`shadebench.evaluation.claims.headline.headline`)."""
     measured: object
     spread: object
     unit: str
@@ -88,6 +92,7 @@ def claims(chapter: int | None = None) -> dict[str, ClaimInfo]:
 
 
 def get_claim(claim_id: str) -> ClaimInfo:
+    """The registered claim ``claim_id`` (:class:`RegistryError` naming the known ones if none)."""
     _load_all()
     if claim_id not in _CLAIMS:
         raise RegistryError(f"unknown claim {claim_id!r}; registered: {', '.join(sorted(_CLAIMS)) or 'none'}")

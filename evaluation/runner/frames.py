@@ -38,6 +38,10 @@ from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
 
 @dataclass
 class Prepared:
+    """A scene ready for any method: its ``spec``, the kernels' arrays (``scene``:
+    :class:`~shadebench.renderer.scene_arrays.SceneArrays`), the shared ``raster`` pass
+    (:class:`~shadebench.renderer.raster.spans.Raster`), the raster pass's time and the
+    triangle count. :func:`prepare` memoises it per scene."""
     spec: object
     scene: SceneArrays
     raster: object
@@ -77,6 +81,8 @@ def forget(spec) -> None:
 
 
 def render(method, prep: Prepared) -> np.ndarray:
+    """``method``'s frame on a prepared scene, unchecked: ``(H, W, 3)``, 0 where no triangle
+    is visible (:func:`render_checked` also checks coverage and finiteness)."""
     out = np.zeros((prep.raster.height, prep.raster.width, 3))
     method.shade(prep.scene, prep.raster, out, **method.params)
     return out
