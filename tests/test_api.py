@@ -6,7 +6,7 @@ import importlib
 import pytest
 
 DOCUMENTED = ("shadebench.api", "shadebench.conformance", "shadebench.renderer.registry",
-              "shadebench.evaluation.runner.records")
+              "shadebench.evaluation.runner.records", "shadebench.evaluation.timing")
 
 
 @pytest.mark.parametrize("name", DOCUMENTED)

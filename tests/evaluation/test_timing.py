@@ -1,0 +1,72 @@
+"""The timing estimator (evaluation/timing.py) on synthetic workloads with a known answer:
+a fake clock, so the tests assert the estimator's logic, not this machine's speed."""
+import numpy as np
+import pytest
+
+from shadebench.evaluation.timing import bootstrap_interval, interleaved
+
+
+class FakeClock:
+    def __init__(self):
+        self.now = 0.0
+
+    def __call__(self):
+        return self.now
+
+
+def _jobs(clock, costs, noise, seed=1, log=None):
+    """Jobs that advance ``clock`` by cost x (a slow spell common to the round) x (own noise)."""
+    rng = np.random.default_rng(seed)
+    state = {"spell": 1.0, "calls": 0}
+
+    def make(name):
+        def run():
+            if state["calls"] % len(costs) == 0:  # a new round: the machine's speed drifts
+                state["spell"] = float(rng.uniform(0.6, 1.8))
+            state["calls"] += 1
+            clock.now += costs[name] * state["spell"] * float(rng.lognormal(0, noise))
+            if log is not None:
+                log.append(name)
+        return run
+    return {n: make(n) for n in costs}
+
+
+def test_ratio_and_interval_cover_the_truth_under_common_slow_spells():
+    clock = FakeClock()
+    t = interleaved(_jobs(clock, {"base": 2.0, "fast": 1.0}, noise=0.02), [("base", "fast")],
+                    warmup=0, timer=clock, min_rounds=9, max_rounds=61, precision=0.02)
+    r = t.ratios["base", "fast"]
+    assert r.low <= 2.0 <= r.high and abs(r.median - 2.0) < 0.05
+    # absolute times swing with the spells (0.6x-1.8x): the ratio does not
+    assert np.ptp(t.times["base"]) > 0.5
+    assert t.converged and r.rounds < 61
+
+
+def test_stops_unconverged_when_the_noise_is_too_large():
+    clock = FakeClock()
+    t = interleaved(_jobs(clock, {"base": 2.0, "fast": 1.0}, noise=0.5), [("base", "fast")],
+                    warmup=0, timer=clock, min_rounds=5, max_rounds=9, precision=0.01)
+    assert not t.converged and t.ratios["base", "fast"].rounds == 9
+    assert t.ratios["base", "fast"].half_width > 0.01
+
+
+def test_rounds_rotate_the_order():
+    clock, log = FakeClock(), []
+    interleaved(_jobs(clock, {"a": 1.0, "b": 1.0, "c": 1.0}, 0.0, log=log), [("a", "b")],
+                warmup=0, timer=clock, min_rounds=3, max_rounds=3)
+    assert [log[0], log[3], log[6]] == ["a", "b", "c"]
+
+
+def test_bad_input_is_named():
+    with pytest.raises(KeyError, match="no job named 'x'"):
+        interleaved({"a": lambda: None}, [("a", "x")])
+    with pytest.raises(ValueError, match="min_rounds"):
+        interleaved({"a": lambda: None}, min_rounds=5, max_rounds=2)
+
+
+def test_bootstrap_is_deterministic_and_nan_is_not_a_number():
+    v = [1.0, 1.2, 0.9, 1.1, 1.0, 1.3]
+    assert bootstrap_interval(v) == bootstrap_interval(v)
+    m, lo, hi = bootstrap_interval(v)
+    assert lo <= m <= hi and m == float(np.median(v))
+    assert all(np.isnan(x) for x in bootstrap_interval([1.0, float("nan")]))
