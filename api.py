@@ -109,11 +109,12 @@ def claim(claim_id: str, *, quick: bool = False, cached: bool = False) -> dict:
     from shadebench.evaluation import stored
     from shadebench.evaluation.claims.registry import get_claim
     info = get_claim(claim_id)
+    before = stored.disabled()
     stored.disable(not cached)
     try:
         res = stored.measure(info, quick=quick, log=lambda *a: None, use_cache=cached)
     finally:
-        stored.disable(False)
+        stored.disable(before)
     return claim_record(info, res)
 
 

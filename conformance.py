@@ -25,9 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shadebench.evaluation.runner.frames import SENTINEL  # a value no method writes
+
 __all__ = ["Finding", "ConformanceError", "check", "check_frame", "check_primitive"]
 
-SENTINEL = -1.0  # the fill of the output buffer: a value no method writes
 
 
 @dataclass(frozen=True)

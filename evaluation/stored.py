@@ -73,6 +73,12 @@ def disable(flag: bool = True) -> None:
     _DISABLED[0] = flag
 
 
+def disabled() -> bool:
+    """Whether stored analyses are computed again (``report --no-cache``, ``claim`` without
+    ``--cached``)."""
+    return _DISABLED[0]
+
+
 def memo(name: str, module: str, params: tuple, make, log=print, use_cache: bool = True):
     """``make()``, or its stored value when ``name``, ``params`` and the code of ``module``
     (with everything it imports) are unchanged since it was stored."""

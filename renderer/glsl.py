@@ -198,7 +198,6 @@ class GLRenderer:
 
     def program(self, spec: str = "b0"):
         if spec not in self._programs:
-            from shadebench.renderer.shading.specular import FUNCTIONS
             ctx, s, v = self.ctx, self.scene, self.scene.view
             prog = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=fragment_source(spec))
             vals = {"origin": v.origin, "right_": v.right, "up_": v.up, "forward": v.forward,

@@ -13,8 +13,10 @@ to. Each kind has its own call signature (:data:`KINDS`):
   every primitive of a built :class:`~shadebench.core.primitives.Primitives` set
   (``pid, x, y, v``); its ``needs`` name the set's kind (``line``, ``circle``, ``conic``,
   ``curve``, ``triangles``), and ``kernel`` (optional) gives the compiled kernel the speed
-  tables time: ``kernel(width, **params) -> (compiled function, extra arguments, fragments
-  per step)``, under the labels of ``speed_labels`` (label -> parameters).
+  tables time: ``kernel(data, width, **params) -> (compiled function, its arguments,
+  fragment capacity)`` (``data``: the set's lines or circles; called as
+  :func:`shadebench.renderer.primitives.fragments.run_kernel` calls it), under the labels of
+  ``speed_labels`` (label -> parameters).
 
 Methods come from three places: the modules of :mod:`shadebench.renderer.methods` (imported
 on first use), the entry-point group ``shadebench.methods`` of any installed distribution
@@ -155,11 +157,6 @@ _METHODS: dict[str, MethodInfo] = {}
 _loaded = False
 
 
-# the chapter of a frame method's section, by family, where the registration names none
-_CHAPTER_OF_FAMILY = {"classic": 3, "specular": 2, "normals": 3, "accelerated": 3, "adaptive": 3,
-                      "perspective": 4, "texture": 4, "texture-lighting": 4}
-
-
 def register_method(name: str, *, thesis_ids=(), family: str, description: str,
                     nmse_bound: float | None = None, needs=(), kind: str = FRAME,
                     chapter: int | None = None, kernel: Callable | None = None,
@@ -183,7 +180,8 @@ def register_method(name: str, *, thesis_ids=(), family: str, description: str,
     kind : {"frame", "primitive"}
         Its call signature (:data:`KINDS`).
     chapter : int, optional
-        The report chapter showing it (default: from the family; 5 for primitives).
+        The thesis chapter whose report section shows it (default: 5 for primitives, none
+        for frame methods from outside the package).
     kernel, speed_labels
         ``primitive`` methods: the compiled kernel the speed tables time (module docstring).
 
@@ -206,7 +204,7 @@ def register_method(name: str, *, thesis_ids=(), family: str, description: str,
         _METHODS[name] = MethodInfo(
             name, fn, tuple(thesis_ids), family, description,
             None if nmse_bound is None else float(nmse_bound), _defaults(fn, kind), tuple(needs),
-            kind, chapter if chapter is not None else (5 if kind == PRIMITIVE else _CHAPTER_OF_FAMILY.get(family)),
+            kind, chapter if chapter is not None else (5 if kind == PRIMITIVE else None),
             kernel, dict(speed_labels) if speed_labels else ({name: {}} if kernel else {}))
         return fn
     return deco

@@ -1,7 +1,6 @@
 """One conformance suite for every registered method (scikit-learn's
 ``parametrize_with_checks`` model): finite, non-negative, deterministic, background
 untouched, and within the method's declared NMSE bound against the references."""
-import numpy as np
 import pytest
 
 from shadebench.core.corpus import get_scene, scene_names

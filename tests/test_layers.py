@@ -153,7 +153,7 @@ def test_no_import_circles():
 def test_layer_checker_catches_a_violation(tmp_path):
     """The checker itself can fail: a renderer module importing evaluation is reported."""
     f = tmp_path / "bad.py"
-    f.write_text("from shadebench.evaluation.metrics import nmse\nimport renderer.raster.spans\n")
+    f.write_text("from shadebench.evaluation.metrics import nmse\nimport renderer.raster\n")
     found = [(m, _layer(m)) for m, _ in _imports("shadebench.renderer.bad", f)]
     assert ("shadebench.evaluation.metrics", "evaluation") in found
     assert "evaluation" not in ALLOWED["renderer"]

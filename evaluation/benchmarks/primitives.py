@@ -75,9 +75,6 @@ def compute_only(kernel):
     return numba.njit(cache=False)(clone)
 
 
-_buffers = fragment_buffers
-
-
 def line_kernel_job(name: str, lines: np.ndarray, width: float = 1.0, compute: bool = False):
     """(callable drawing ``lines`` once, returning the fragment count) for the line kernel
     labelled ``name`` (``name#2``: the same kernel again, a control); ``compute``: the
@@ -86,9 +83,9 @@ def line_kernel_job(name: str, lines: np.ndarray, width: float = 1.0, compute: b
     kernel, args, capacity = method.kernel(np.ascontiguousarray(lines, np.float64), width, **params)
     if compute:
         kernel = compute_only(kernel)
-        bufs = _buffers(RING)
+        bufs = fragment_buffers(RING)
         return lambda: kernel(*args, *bufs)
-    bufs = _buffers(capacity)
+    bufs = fragment_buffers(capacity)
     return lambda: kernel(*args, *bufs)
 
 def circle_kernel_job(label: str, circles: np.ndarray):
@@ -96,7 +93,7 @@ def circle_kernel_job(label: str, circles: np.ndarray):
     kernel labelled ``label`` (``l7-circular``, ``l7-conical``)."""
     method, params = kernel_jobs("circle")[label]
     kernel, args, capacity = method.kernel(circles, 1.0, **params)
-    bufs = _buffers(capacity)
+    bufs = fragment_buffers(capacity)
     return lambda: kernel(*args, *bufs)
 
 SUB = 5

@@ -31,6 +31,7 @@ def score(methods, specs, *, repeats: int | None = None, use_cache: bool = True,
         Passed to the runner of the kind: ``reference``, ``spp``, ``with_flip``,
         ``keep_images`` for frames; ``keep_fragments`` for primitives.
     """
+    from shadebench.core.corpus import QUICK_RESOLUTION
     from shadebench.core.primitives import PrimitiveSet
     from shadebench.renderer.registry import FRAME, PRIMITIVE
     frame_m = [m for m in methods if m.kind == FRAME]
@@ -40,14 +41,14 @@ def score(methods, specs, *, repeats: int | None = None, use_cache: bool = True,
     records = []
     if frame_m and frame_s:
         from shadebench.evaluation.runner.frames import default_repeats, score as score_frames
-        quick = all(s.resolution[0] <= 128 for s in frame_s)
+        quick = all(s.resolution[0] <= QUICK_RESOLUTION for s in frame_s)
         records += score_frames(frame_m, frame_s, repeats=default_repeats(quick) if repeats is None else repeats,
                                 use_cache=use_cache, log=log,
                                 **{k: v for k, v in options.items() if k != "keep_fragments"})
     if prim_m and prim_s:
-        from shadebench.evaluation.runner.primitives import score_primitives
-        quick = all(s.resolution[0] <= 128 for s in prim_s)
-        records += score_primitives(prim_m, prim_s, repeats=(3 if quick else 7) if repeats is None else repeats,
+        from shadebench.evaluation.runner.primitives import default_repeats as prim_repeats, score_primitives
+        quick = all(s.resolution[0] <= QUICK_RESOLUTION for s in prim_s)
+        records += score_primitives(prim_m, prim_s, repeats=prim_repeats(quick) if repeats is None else repeats,
                                     use_cache=use_cache, log=log,
                                     keep_fragments=options.get("keep_fragments", False))
     return records

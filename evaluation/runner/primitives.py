@@ -200,6 +200,11 @@ def _key(method, spec, repeats) -> str:
     return hashlib.sha256(raw.encode()).hexdigest()[:20]
 
 
+def default_repeats(quick: bool) -> int:
+    """Timed repeats per (primitive method, set) when none are asked for."""
+    return 3 if quick else 7
+
+
 def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True,
                      keep_fragments: bool = False, log=print) -> list[dict]:
     """One record per applicable (method, primitive set); pairs whose ``needs`` the set
@@ -297,5 +302,5 @@ def score_command(method_spec: str, scenes, quick: bool, params: dict, repeats, 
                 raise RegistryError(f"method {method.name!r} cannot draw {s.name!r}: {why}")
     else:
         specs = [s for s in specs if method.applicable(s) is None]
-    return score_primitives([method], specs, repeats=repeats or (3 if quick else 7),
+    return score_primitives([method], specs, repeats=repeats or default_repeats(quick),
                             use_cache=use_cache, log=log)

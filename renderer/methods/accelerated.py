@@ -25,7 +25,7 @@ from shadebench.renderer.shading.kernels import intensity_kernels, raster_args, 
 VISUAL_IDENTITY = 2.5e-4
 
 
-@register_method("s1-quadratic", thesis_ids=("S1",), family="accelerated", nmse_bound=2e-2,
+@register_method("s1-quadratic", chapter=3, thesis_ids=("S1",), family="accelerated", nmse_bound=2e-2,
                  description="model at span ends and middle, quadratic intensity by forward differences")
 def s1_quadratic(scene, raster, out, spec: str = "b0", perspective: bool = True, dtype: str = "float64"):
     intensity_kernels(spec, dtype).s1_kernel(*raster_args(raster, dtype), bool(perspective),
@@ -39,14 +39,14 @@ def _s2(scene, raster, out, spec, perspective, dtype, edge_t):
 
 # S2 declares no bound: a quadratic in screen space cannot follow the intensity over the
 # `near` scene's huge perspective triangles (NMSE ~0.06 there, 1e-4 on sphere-med).
-@register_method("s2-surface", thesis_ids=("S2", "C-S2"), family="accelerated",
+@register_method("s2-surface", chapter=3, thesis_ids=("S2", "C-S2"), family="accelerated",
                  nmse_bound=None,
                  description="second-order intensity surface through vertices and edge midpoints")
 def s2_surface(scene, raster, out, spec: str = "b0", perspective: bool = True, dtype: str = "float64"):
     _s2(scene, raster, out, spec, perspective, dtype, np.full((len(raster.positions), 3), 0.5))
 
 
-@register_method("s2-surface-edgemax", thesis_ids=("S2", "SA"), family="accelerated",
+@register_method("s2-surface-edgemax", chapter=3, thesis_ids=("S2", "SA"), family="accelerated",
                  nmse_bound=None,
                  description="second-order intensity surface through vertices and the edge maxima t*")
 def s2_surface_edgemax(scene, raster, out, spec: str = "b0", perspective: bool = True,
@@ -56,7 +56,7 @@ def s2_surface_edgemax(scene, raster, out, spec: str = "b0", perspective: bool =
     _s2(scene, raster, out, spec, perspective, dtype, edge_t)
 
 
-@register_method("s5-segments", thesis_ids=("S5",), family="accelerated", nmse_bound=5e-3,
+@register_method("s5-segments", chapter=3, thesis_ids=("S5",), family="accelerated", nmse_bound=5e-3,
                  description="model at the borders of power-of-two segments, linear inside")
 def s5_segments(scene, raster, out, seg: int = 8, spec: str = "b0", perspective: bool = True,
                 dtype: str = "float64"):
@@ -74,7 +74,7 @@ def _sa(scene, raster, out, normals, param, spec, perspective, dtype, threshold,
                                                  *shading_args(scene, spec, dtype), out)
 
 
-@register_method("sa-adaptive", thesis_ids=("SA",), family="adaptive", nmse_bound=VISUAL_IDENTITY,
+@register_method("sa-adaptive", chapter=3, thesis_ids=("SA",), family="adaptive", nmse_bound=VISUAL_IDENTITY,
                  description="structure-adaptive: full / diffuse / Gouraud / flat per triangle")
 def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
                 flat_delta: float = 0.004, spec: str = "b0", perspective: bool = True,
@@ -83,7 +83,7 @@ def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: floa
         flat_delta)
 
 
-@register_method("comb-b7-v4-sa", thesis_ids=("C-COMB", "B7", "V4", "SA"), family="adaptive",
+@register_method("comb-b7-v4-sa", chapter=3, thesis_ids=("C-COMB", "B7", "V4", "SA"), family="adaptive",
                  nmse_bound=5e-3,  # B7's own error (phong-b7's bound): SA adds none by design
                  description="the thesis's combination: cosine-quadratic B7 + spherical-angular V4 + SA")
 def comb_b7_v4_sa(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,

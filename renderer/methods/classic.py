@@ -17,21 +17,21 @@ from shadebench.renderer.threads import phong_call
 from shadebench.renderer.shading.kernels import kernels, raster_args, shading_args
 
 
-@register_method("phong", thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-10,  # float rounding (max 4.9e-13)
+@register_method("phong", chapter=3, thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-10,  # float rounding (max 4.9e-13)
                  description="Phong shading: per-pixel normalised interpolated normal, exact pow")
 def phong(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
     phong_call(kernels("b0", dtype))(*raster_args(raster, dtype), bool(perspective),
                                       *shading_args(scene, "b0", dtype), out)
 
 
-@register_method("gouraud", thesis_ids=("C-G1",), family="classic", nmse_bound=None,
+@register_method("gouraud", chapter=3, thesis_ids=("C-G1",), family="classic", nmse_bound=None,
                  description="Gouraud shading: model at vertices, constant per-triangle increments")
 def gouraud(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
     kernels("b0", dtype).gouraud_kernel(*raster_args(raster, dtype), bool(perspective),
                                         *shading_args(scene, "b0", dtype), out)
 
 
-@register_method("flat", thesis_ids=(), family="classic", nmse_bound=None,
+@register_method("flat", chapter=3, thesis_ids=(), family="classic", nmse_bound=None,
                  description="flat shading: one colour per triangle (face normal at the centroid)")
 def flat(scene, raster, out, dtype: str = "float64"):
     r = raster_args(raster, dtype)

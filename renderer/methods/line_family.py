@@ -9,8 +9,6 @@ parameter variants the tables time. scikit-image's functions get integer end poi
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from shadebench.renderer.registry import PRIMITIVE, register_method

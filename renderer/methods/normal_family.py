@@ -44,5 +44,5 @@ def _make(strategy, param, name):
 
 for _name, _strategy, _param, _ids, _bound, _desc in VARIANTS:
     globals()[_name.replace("-", "_")] = register_method(
-        _name, thesis_ids=_ids, family="normals", nmse_bound=_bound,
+        _name, chapter=3, thesis_ids=_ids, family="normals", nmse_bound=_bound,
         description=_desc)(_make(_strategy, _param, _name))

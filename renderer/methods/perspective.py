@@ -23,7 +23,7 @@ def _run(scene, raster, out, mode):
     corrected_normals_kernel(*raster_args(raster), mode, *shading_args(scene), out)
 
 
-@register_method("p1-gouraud", thesis_ids=("P1",), family="perspective", nmse_bound=None,
+@register_method("p1-gouraud", chapter=4, thesis_ids=("P1",), family="perspective", nmse_bound=None,
                  description="Gouraud with the P1 perspective correction of intensities"
                              " (perspective=false: screen-linear)")
 def p1_gouraud(scene, raster, out, perspective: bool = True):
@@ -31,28 +31,28 @@ def p1_gouraud(scene, raster, out, perspective: bool = True):
                                  out)
 
 
-@register_method("p2-linear", thesis_ids=("P2",), family="perspective", nmse_bound=1e-6,
+@register_method("p2-linear", chapter=4, thesis_ids=("P2",), family="perspective", nmse_bound=1e-6,
                  description="P2: linear normal interpolation along the span with the"
                              " corrected rational factor s(u) = u/(mu - u(mu - 1))")
 def p2_linear(scene, raster, out):
     _run(scene, raster, out, 0)
 
 
-@register_method("p2-quadratic", thesis_ids=("P2",), family="perspective", nmse_bound=None,
+@register_method("p2-quadratic", chapter=4, thesis_ids=("P2",), family="perspective", nmse_bound=None,
                  description="P2 with the quadratic approximation of the factor (exact at"
                              " u = 0, 1/2, 1)")
 def p2_quadratic(scene, raster, out):
     _run(scene, raster, out, 1)
 
 
-@register_method("p2-cubic", thesis_ids=("P2",), family="perspective", nmse_bound=None,
+@register_method("p2-cubic", chapter=4, thesis_ids=("P2",), family="perspective", nmse_bound=None,
                  description="P2 with the cubic approximation of the factor (exact at"
                              " u = 0, 1/3, 2/3, 1)")
 def p2_cubic(scene, raster, out):
     _run(scene, raster, out, 2)
 
 
-@register_method("p3-spherical", thesis_ids=("P3",), family="perspective", nmse_bound=None,
+@register_method("p3-spherical", chapter=4, thesis_ids=("P3",), family="perspective", nmse_bound=None,
                  description="P3: perspective-corrected spherical-angular interpolation"
                              " (N_A sigma + N_k)/sqrt(1 + sigma^2), printed sigma"
                              " (sigma=exact: exact perspective-correct slerp)")

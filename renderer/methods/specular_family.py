@@ -25,6 +25,6 @@ for _key, _fn in FUNCTIONS.items():
     if _key == "b0":
         continue
     globals()[f"phong_{_key}"] = register_method(
-        f"phong-{_key}", thesis_ids=(_fn.thesis_id, "V0"), family="specular",
+        f"phong-{_key}", chapter=2, thesis_ids=(_fn.thesis_id, "V0"), family="specular",
         nmse_bound=_fn.nmse_bound, needs=("specular",),  # an approximation of x^n needs a ks > 0
         description=f"Phong shading with {_fn.thesis_id}: {_fn.title}")(_make(_key))

@@ -18,7 +18,7 @@ from __future__ import annotations
 from shadebench.renderer.registry import register_method
 from shadebench.renderer.texture.uv_pass import run_kernel
 
-@register_method("tex-perspective", thesis_ids=("P4",), family="texture", nmse_bound=1e-6,
+@register_method("tex-perspective", chapter=4, thesis_ids=("P4",), family="texture", nmse_bound=1e-6,
                  needs=("texture",),
                  description="exact perspective-correct texture coordinates: q = 1/W, u = U q,"
                              " v = V q (one division per pixel)")
@@ -26,7 +26,7 @@ def tex_perspective(scene, raster, out, lighting: str = "phong"):
     run_kernel("perspective_kernel", scene, raster, out, lighting)
 
 
-@register_method("tex-affine", thesis_ids=("P4",), family="texture", nmse_bound=None,
+@register_method("tex-affine", chapter=4, thesis_ids=("P4",), family="texture", nmse_bound=None,
                  needs=("texture",),
                  description="affine (screen-linear) texture coordinates: no division, swims"
                              " under perspective")
@@ -34,7 +34,7 @@ def tex_affine(scene, raster, out, lighting: str = "phong"):
     run_kernel("affine_kernel", scene, raster, out, lighting)
 
 
-@register_method("tex-subdivide", thesis_ids=("P4",), family="texture", nmse_bound=None,
+@register_method("tex-subdivide", chapter=4, thesis_ids=("P4",), family="texture", nmse_bound=None,
                  needs=("texture",),
                  description="exact every k pixels, linear between (software-renderer"
                              " compromise; --param k=)")
@@ -44,7 +44,7 @@ def tex_subdivide(scene, raster, out, k: int = 16, lighting: str = "phong"):
     run_kernel("subdivide_kernel", scene, raster, out, lighting, extra=(k,))
 
 
-@register_method("tex-heckbert", thesis_ids=("P4",), family="texture", nmse_bound=1e-6,
+@register_method("tex-heckbert", chapter=4, thesis_ids=("P4",), family="texture", nmse_bound=1e-6,
                  needs=("texture",),
                  description="Heckbert's incremental rational form u = U/W, v = V/W (two"
                              " divisions per pixel; the thesis's baseline)")
@@ -52,7 +52,7 @@ def tex_heckbert(scene, raster, out, lighting: str = "phong"):
     run_kernel("heckbert_kernel", scene, raster, out, lighting)
 
 
-@register_method("tex-cross-ratio", thesis_ids=("P4",), family="texture", nmse_bound=1e-6,
+@register_method("tex-cross-ratio", chapter=4, thesis_ids=("P4",), family="texture", nmse_bound=1e-6,
                  needs=("texture",),
                  description="P4: cross-ratio recurrences s = n/d along the span, u = u_A + s"
                              " (u_B - u_A) (one division per pixel)")
@@ -60,7 +60,7 @@ def tex_cross_ratio(scene, raster, out, lighting: str = "phong"):
     run_kernel("cross_ratio_kernel", scene, raster, out, lighting)
 
 
-@register_method("tex-constant-z", thesis_ids=("P5",), family="texture", nmse_bound=None,
+@register_method("tex-constant-z", chapter=4, thesis_ids=("P5",), family="texture", nmse_bound=None,
                  needs=("texture",),
                  description="P5: rasterisation along lines of constant depth, R = 1/W once"
                              " per line (fixed=false: unphased lines, holes and doubles)")

@@ -26,7 +26,7 @@ def _make(info):
 def _register():
     for base in BASES:
         info = get_method(base)
-        register_method(f"{base}+tex", thesis_ids=info.thesis_ids, family="texture-lighting",
+        register_method(f"{base}+tex", chapter=4, thesis_ids=info.thesis_ids, family="texture-lighting",
                         nmse_bound=None if info.nmse_bound is None else max(info.nmse_bound, TEXTURE_BOUND), needs=("texture",),
                         description=f"{base} on a textured scene: kd T(u, v) times its diffuse"
                                     " part plus its specular part (T at the exact uv)")(_make(info))
