@@ -57,7 +57,7 @@ def score(method: str, scenes=None, reference: str = "local", *, quick: bool = F
     pandas.DataFrame
         One row per (method, scene) in the record schema of
         :mod:`shadebench.evaluation.runner.records` (``status``, ``failure``, ``nmse``,
-        ``time_ms``, ``time_ms_spread``, ...). Skipped pairs (a scene without what the
+        ``time_ms``, ``time_ms_low``, ``time_ms_high``, ...). Skipped pairs (a scene without what the
         method needs) have no row.
 
     Examples

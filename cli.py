@@ -105,7 +105,7 @@ def cmd_score(args):
         print(json.dumps(_jsonable(records), indent=1))
     else:
         cols = ["scene", "status", "nmse", "nmse_interior", "coverage_mismatch", "psnr", "ssim",
-                "max_abs", "time_ms", "time_ms_spread"]
+                "max_abs", "time_ms", "time_ms_low", "time_ms_high", "rounds"]
         import pandas as pd
         print(pd.DataFrame(records).reindex(columns=cols).to_string(index=False))
     return _report_failures(records)
@@ -353,7 +353,7 @@ def cmd_sweep(args):
                                     "speedups_against": args.methods[0]}), indent=1))
         return _report_failures(records)
     import pandas as pd
-    cols = ["task", "method", "nmse", "coverage_mismatch", "time_ms", "time_ms_spread", "host", "cached"]
+    cols = ["task", "method", "nmse", "coverage_mismatch", "time_ms", "time_ms_low", "time_ms_high", "host", "cached"]
     print(pd.DataFrame(records)[cols].to_string(index=False))
     if ups:
         print(f"\nspeed-up against {args.methods[0]} (same host, run and task only):")

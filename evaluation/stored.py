@@ -113,9 +113,15 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
             with open(path, "rb") as f:
                 entry = pickle.load(f)
             res = entry["result"]
+            stale = _stale_records(res)
+            if stale:
+                raise _Stale(f"{stale} of the runner records it read were timed or"
+                                  " computed again since")
             return dataclasses.replace(
                 res, provenance=f"from the cache: measured {entry['measured_at']} by an earlier"
                                 f" run of the same code on this machine, in {entry['seconds']:.1f} s")
+        except _Stale as e:  # the records it read changed: measured again
+            log(f"[claim] {claim.id}: cached result out of date ({e}); measuring")
         except Exception as e:  # an unreadable entry is measured again, never trusted
             log(f"[claim] {claim.id}: cached result unreadable ({type(e).__name__}: {e}); measuring")
     t0 = time.perf_counter()
@@ -129,6 +135,20 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
     _dump(path, {"result": dataclasses.replace(res, provenance=""), "measured_at": when,
                  "seconds": seconds})
     return res
+
+
+class _Stale(Exception):
+    """A cached claim whose runner records have changed since."""
+
+
+def _stale_records(res) -> int:
+    """How many of the runner records a cached claim read have changed (or gone) since."""
+    from shadebench.core.cache import read_json
+    n = 0
+    for key, run in getattr(res, "records", ()) or ():
+        rec = read_json(cache_dir("results") / f"{key}.json")
+        n += rec is None or rec.get("timing_run") != run
+    return n
 
 
 def stored(name: str):

@@ -12,8 +12,13 @@ of the rounds (fixed seed: the same rounds give the same interval). Rounds go on
 interval's half-width is at most ``precision`` times the median for every ratio asked for,
 or ``budget_s`` seconds have passed (then :attr:`Timing.converged` is False and says so).
 
-This module is the estimator only; wiring every speed figure of the report through it is
-the rest of issue 18.
+The ratio of two jobs is the ratio of their median times (so that it equals the ratio of
+the two ``time_ms`` a table shows), its interval a *paired* bootstrap: the same resampled
+rounds for both jobs, so a slow spell that hits a round moves both and cancels.
+:func:`median_ratio` is a claim's figure over several scenes (the median of per-scene
+ratios, the rounds of every scene resampled together). A ``calibration`` job (fixed work)
+timed in every round measures the machine itself: its spread (:attr:`Timing.noise`) above
+:data:`DISTURBED` flags a disturbed run.
 """
 from __future__ import annotations
 
@@ -23,7 +28,11 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["Ratio", "Timing", "bootstrap_interval", "interleaved"]
+__all__ = ["DISTURBED", "Ratio", "Timing", "bootstrap_interval", "calibration_job", "interleaved",
+           "median_ratio", "ratio_of_medians"]
+
+DISTURBED = 0.10  # calibration IQR / median above this: the machine was disturbed
+CALIBRATION = "calibration"
 
 
 @dataclass(frozen=True)
@@ -49,6 +58,13 @@ class Timing:
     ratios: dict = field(default_factory=dict)
     converged: bool = False
     elapsed_s: float = 0.0
+    failures: dict = field(default_factory=dict)  # job -> the exception that removed it
+    noise: float = float("nan")  # the calibration job's IQR / median (NaN: none timed)
+
+    @property
+    def disturbed(self) -> bool:
+        """The calibration job's times spread more than :data:`DISTURBED` (False if none)."""
+        return bool(self.noise > DISTURBED)
 
     def median_s(self, job: str) -> float:
         """The median time of one call of ``job``, in seconds."""
@@ -70,15 +86,91 @@ def bootstrap_interval(values, resamples: int = 2000, seed: int = 0) -> tuple[fl
     return float(np.median(v)), float(np.percentile(meds, 2.5)), float(np.percentile(meds, 97.5))
 
 
+def _resampled_ratios(pairs, resamples: int, seed: int) -> np.ndarray:
+    """(resamples, len(pairs)): median(a)/median(b) of each pair over resampled rounds (one
+    draw of round indices per pair and resample, used for both of its jobs)."""
+    rng = np.random.default_rng(seed)
+    out = np.empty((resamples, len(pairs)))
+    for j, (a, b) in enumerate(pairs):
+        idx = rng.integers(0, a.size, size=(resamples, a.size))
+        out[:, j] = np.median(a[idx], axis=1) / np.median(b[idx], axis=1)
+    return out
+
+
+def _clean_pairs(pairs):
+    out = []
+    for a, b in pairs:
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        if a.size == 0 or a.size != b.size or not (np.isfinite(a).all() and np.isfinite(b).all()):
+            return None
+        out.append((a, b))
+    return out or None
+
+
+def ratio_of_medians(baseline_times, method_times, resamples: int = 2000,
+                     seed: int = 0) -> tuple[float, float, float]:
+    """(median(baseline)/median(method), 2.5 %, 97.5 %): the ratio of two jobs timed in the
+    same rounds, its interval by a paired bootstrap of the rounds. NaN for no rounds, rounds
+    of different runs (unequal counts) or non-finite times.
+
+    >>> m, lo, hi = ratio_of_medians([2.0, 2.2, 1.8, 2.0], [1.0, 1.1, 0.9, 1.0])
+    >>> m, lo <= m <= hi
+    (2.0, True)
+    """
+    pairs = _clean_pairs([(baseline_times, method_times)])
+    if pairs is None:
+        return float("nan"), float("nan"), float("nan")
+    a, b = pairs[0]
+    r = _resampled_ratios(pairs, resamples, seed)[:, 0]
+    return (float(np.median(a) / np.median(b)), float(np.percentile(r, 2.5)),
+            float(np.percentile(r, 97.5)))
+
+
+def median_ratio(pairs, resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """The median over several (baseline times, method times) pairs (e.g. one per scene) of
+    their ratios of medians, and its 95 % interval: every resample redraws the rounds of
+    every pair, then takes the median over the pairs. NaN if any pair is unusable.
+
+    >>> m, lo, hi = median_ratio([([2.0, 2.1, 1.9], [1.0] * 3), ([3.0] * 3, [1.0] * 3),
+    ...                           ([4.0] * 3, [1.0, 1.1, 0.9])])
+    >>> m, lo <= m <= hi
+    (3.0, True)
+    """
+    clean = _clean_pairs(pairs)
+    if clean is None:
+        return float("nan"), float("nan"), float("nan")
+    point = float(np.median([np.median(a) / np.median(b) for a, b in clean]))
+    r = np.median(_resampled_ratios(clean, resamples, seed), axis=1)
+    return point, float(np.percentile(r, 2.5)), float(np.percentile(r, 97.5))
+
+
 def _ratio(times: dict, baseline: str, method: str, resamples: int) -> Ratio:
-    r = np.asarray(times[baseline]) / np.asarray(times[method])
-    med, lo, hi = bootstrap_interval(r, resamples)
-    return Ratio(baseline, method, med, lo, hi, len(r))
+    med, lo, hi = ratio_of_medians(times[baseline], times[method], resamples)
+    return Ratio(baseline, method, med, lo, hi, len(times[method]))
+
+
+def _half_width(times, resamples: int) -> float:
+    m, lo, hi = bootstrap_interval(times, resamples)
+    return (hi - lo) / 2 / m if m else float("inf")
+
+
+def calibration_job(size: int = 20_000) -> Callable:
+    """Fixed work (a dot product of ``size`` float64s, repeated 16 times) whose time says
+    how steady the machine is during a run; it does not depend on any shadebench code."""
+    x = np.linspace(0.0, 1.0, size)
+
+    def run():
+        acc = 0.0
+        for _ in range(16):
+            acc += float(x @ x)
+        return acc
+    return run
 
 
 def interleaved(jobs: dict[str, Callable], pairs=(), *, min_rounds: int = 7, max_rounds: int = 101,
                 precision: float = 0.05, budget_s: float = 30.0, warmup: int = 1,
-                resamples: int = 2000, timer=time.perf_counter) -> Timing:
+                resamples: int = 2000, timer=time.perf_counter, calibration: Callable | None = None,
+                on_round=None) -> Timing:
     """Time ``jobs`` (name -> callable) in interleaved rounds; ``pairs``: (baseline, method)
     names whose ratio is estimated (rounds continue until each is within ``precision``).
 
@@ -87,7 +179,8 @@ def interleaved(jobs: dict[str, Callable], pairs=(), *, min_rounds: int = 7, max
     jobs : dict
         Name -> a callable doing one unit of work (e.g. one frame).
     pairs : sequence of (str, str)
-        The ratios to estimate, ``baseline / method``.
+        The ratios to estimate, ``baseline / method``; none: the precision applies to
+        every job's own median time.
     min_rounds, max_rounds : int
         Bounds on the number of rounds.
     precision : float
@@ -98,6 +191,14 @@ def interleaved(jobs: dict[str, Callable], pairs=(), *, min_rounds: int = 7, max
         Untimed calls of every job before the first round (compilation, caches).
     timer : callable
         The clock (seconds); a test passes a synthetic one.
+    calibration : callable, optional
+        Fixed work timed in every round as job ``"calibration"`` (:func:`calibration_job`);
+        its spread is :attr:`Timing.noise`.
+    on_round : callable, optional
+        Called after every round with the number of rounds done (progress).
+
+    A job that raises is dropped from the following rounds, its exception kept in
+    :attr:`Timing.failures`, and the ratios involving it are not estimated.
 
     Examples
     --------
@@ -113,24 +214,59 @@ def interleaved(jobs: dict[str, Callable], pairs=(), *, min_rounds: int = 7, max
         for name in (a, b):
             if name not in jobs:
                 raise KeyError(f"pair ({a!r}, {b!r}): no job named {name!r}; jobs: {', '.join(jobs)}")
-    names = list(jobs)
-    for _ in range(warmup):
-        for n in names:
-            jobs[n]()
-    times = {n: [] for n in names}
-    start = time.perf_counter()
-    converged = False
-    for k in range(max_rounds):
-        order = names[k % len(names):] + names[:k % len(names)]  # rotated each round
-        for n in order:
+    jobs = dict(jobs)
+    if calibration is not None:
+        jobs[CALIBRATION] = calibration
+    failures: dict = {}
+    live = list(jobs)
+
+    def call(n):
+        try:
             t0 = timer()
             jobs[n]()
-            times[n].append(timer() - t0)
+            return timer() - t0
+        except Exception as e:  # the job leaves the rotation; the others go on
+            failures[n] = e
+            live.remove(n)
+            return None
+
+    for _ in range(warmup):
+        for n in list(live):
+            call(n)
+    times = {n: [] for n in jobs}
+    start = time.perf_counter()
+
+    def estimate():
+        ok = [(a, b) for a, b in pairs if a not in failures and b not in failures]
+        ratios = {(a, b): _ratio(times, a, b, resamples) for a, b in ok}
+        if pairs:
+            widths = [r.half_width for r in ratios.values()]
+        else:
+            widths = [_half_width(times[n], resamples) for n in live if n != CALIBRATION]
+        return ratios, bool(widths) and all(w <= precision for w in widths)
+
+    ratios, converged = {}, False
+    for k in range(max_rounds):
+        if not live:
+            break
+        names = list(live)
+        order = names[k % len(names):] + names[:k % len(names)]  # rotated each round
+        for n in order:
+            if n in live:
+                dt = call(n)
+                if dt is not None:
+                    times[n].append(dt)
+        for n in failures:  # a dropped job's partial rounds are not used
+            times[n] = []
+        if on_round is not None:
+            on_round(k + 1)
         if k + 1 >= min_rounds:
-            ratios = {(a, b): _ratio(times, a, b, resamples) for a, b in pairs}
-            converged = all(r.half_width <= precision for r in ratios.values())
+            ratios, converged = estimate()
             if converged or time.perf_counter() - start > budget_s:
                 break
-    ratios = {(a, b): _ratio(times, a, b, resamples) for a, b in pairs}
-    converged = bool(pairs) and all(r.half_width <= precision for r in ratios.values())
-    return Timing(times, ratios, converged, time.perf_counter() - start)
+    ratios, converged = estimate()
+    cal = np.asarray(times.get(CALIBRATION, []), float)
+    noise = float((np.percentile(cal, 75) - np.percentile(cal, 25)) / np.median(cal)) \
+        if cal.size >= 3 and np.median(cal) > 0 else float("nan")
+    times.pop(CALIBRATION, None)
+    return Timing(times, ratios, converged, time.perf_counter() - start, failures, noise)

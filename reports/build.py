@@ -50,10 +50,15 @@ SECTIONS = (
     "performance",
 )
 
-SPEEDUP_NOTE = ("The methods of a scene are timed in one interleaved run: when a report computes"
-                " any pair of a scene, it times that scene's cached pairs again with it (column"
-                " `retimed` of results.csv). A fully cached scene keeps the run that timed it"
-                " (column `cached`); a pair scored alone (`shadebench score`) keeps its own run.")
+SPEEDUP_NOTE = ("The methods of a scene are timed in one interleaved run (column `timing_run` of"
+                " results.csv): rounds in a rotated order, at least the stated repeats and more"
+                " until each ratio against phong is known to ±3 % at 95 % or the scene's time"
+                " budget is spent (`rounds`, `timing_converged`); a calibration job in every"
+                " round measures the machine (`timing_noise`). A speed-up is"
+                " time_ms(phong) / time_ms(method) of one run, ± half its 95 % interval (a paired"
+                " bootstrap of the rounds); the claims read these same records. When a report"
+                " computes any pair of a scene, every cached pair of the scene is timed again"
+                " with it (`retimed`).")
 
 FAMILY_ORDER = ("classic", "specular", "normals", "accelerated", "adaptive")
 NMSE_FLOOR = 1e-12  # plots: Phong's ~1e-13 (float rounding) is drawn at this floor
@@ -255,8 +260,10 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     finally:
         gallery.close()
     log(f"[report] gallery: {gallery.written} frames written, {gallery.kept} unchanged")
+    from shadebench.evaluation.runner.records import with_speedups
+    records = with_speedups(records)  # against phong, same timing run only
     df = pd.DataFrame(records)
-    df.to_csv(out / "results.csv", index=False)
+    df.drop(columns=["key"], errors="ignore").to_csv(out / "results.csv", index=False)
     df_all = df
     records, df, failed = reliability.split(records, df)
     scenes = [s.name for s in specs]
@@ -282,11 +289,12 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
 
     # tables: methods as rows, scenes as columns
     nmse = _pivot(df, "nmse", method_names, scenes)
-    phong_t = df[df.method == "phong"].set_index("scene").time_ms
-    df["speedup"] = [phong_t.get(s, np.nan) / t for s, t in zip(df.scene, df.time_ms)]
     speed = _pivot(df, "speedup", method_names, scenes)
+    df["speedup_half"] = (df.speedup_high - df.speedup_low) / 2
+    speed_half = _pivot(df, "speedup_half", method_names, scenes)
     times = _pivot(df, "time_ms", method_names, scenes)
-    times_iqr = _pivot(df, "time_ms_spread", method_names, scenes)
+    df["time_ms_half"] = (df.time_ms_high - df.time_ms_low) / 2
+    times_iqr = _pivot(df, "time_ms_half", method_names, scenes)
     mismatch = _pivot(df, "coverage_mismatch", method_names, scenes)
     first_call = _pivot(df, "first_call_ms", method_names, scenes)
     psnr_tab = _pivot(df, "psnr", method_names, scenes)
@@ -383,8 +391,8 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
            "The thesis calls NMSE ≤ 0.00025 acceptable for realistic graphics.", "",
            tables.md_table(nmse, fmt=nmse_fmt), "",
            "### Speed-up against phong (time(phong) / time(method))", "", SPEEDUP_NOTE, "",
-           tables.md_table(speed), "",
-           "### Shading time, ms (median ± IQR)", "", tables.md_table(times, spread=times_iqr, max_columns=5), "",
+           tables.md_table(speed, spread=speed_half, max_columns=5), "",
+           "### Shading time, ms (median ± half its 95 % interval)", "", tables.md_table(times, spread=times_iqr, max_columns=5), "",
            "### NMSE against mesh density (icospheres)", "", "![NMSE vs density](img/nmse-vs-density.png)", "",
            "### PSNR (dB)", "", tables.md_table(psnr_tab), "",
            "### SSIM (averaged over the covered pixels)", "", tables.md_table(ssim_tab, fmt=lambda v: f"{v:.5f}"), "",

@@ -60,15 +60,15 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
 
     df = records_df[records_df.family.isin(FAMILIES)].copy()
     df["nmse_plot"] = df.nmse.clip(lower=1e-12)
-    phong_t = df[df.method == "phong"].set_index("scene").time_ms
-    df["speedup_vs_phong"] = df.apply(lambda r: phong_t[r.scene] / r.time_ms, axis=1)
+    df["speedup_vs_phong"] = df.speedup  # same timing run (evaluation/runner/records.py)
 
     log("[report] chapters 2-3: time against error")
     fronts = {}
     for scene in ("sphere-med", "sphere-low", "exponents"):
         fronts[scene] = _scatter(df, scene, img_dir / f"ch3-pareto-{scene}.png")
     med = df[df.scene == "sphere-med"].set_index("method")
-    med_tab = pd.DataFrame({"family": med.family, "time ms": med.time_ms, "IQR": med.time_ms_spread,
+    med_tab = pd.DataFrame({"family": med.family, "time ms": med.time_ms,
+                            "95 % interval ms": [f"{lo:.3g}-{hi:.3g}" for lo, hi in zip(med.time_ms_low, med.time_ms_high)],
                             "speed-up vs phong": med.speedup_vs_phong, "NMSE": med.nmse,
                             "on Pareto front": fronts["sphere-med"]}).sort_values("time ms")
     speed = df.pivot(index="method", columns="scene", values="speedup_vs_phong")

@@ -37,29 +37,40 @@ def sig3(v) -> str:
     return f"{x:.2e}"
 
 
-def figure(value, unit: str = "", spread=None) -> str:
-    """``1.52× ± 0.04`` / ``3.16 %`` / ``2.1e-05``: a value with its unit and spread."""
+def figure(value, unit: str = "", spread=None, interval=None) -> str:
+    """``1.52× ± 0.04`` / ``1.52× (95 % 1.48-1.56)`` / ``3.16 %`` / ``2.1e-05``: a value with
+    its unit and spread or 95 % interval.
+
+    >>> figure(1.523, "x", interval=(1.48, 1.561))
+    '1.52× (95 % 1.48-1.56)'
+    """
     u = "×" if unit.strip() == "x" else unit.strip()
     sep = "" if u == "×" or not u else " "
     s = f"{sig3(value)}{sep}{u}"
-    if spread is not None:
+    if interval is not None:
+        s += f" (95 % {sig3(interval[0])}-{sig3(interval[1])})"
+    elif spread is not None:
         s += f" ± {sig3(spread)}"
     return s
 
 
 def headline(res, *, what: str, value, unit: str = "", spread=None, thesis: str,
-             note: str = ""):
-    """``res`` with headline, headline_unit, headline_spread, thesis_figure and summary set.
+             note: str = "", interval=None, verdict_words: str | None = None):
+    """``res`` with headline, headline_unit, headline_spread (or headline_interval),
+    thesis_figure and summary set.
 
     ``what`` names the figure ("max relative error"), ``value``/``unit``/``spread`` are the
-    measured figure, ``thesis`` the thesis's figure in words ("<= 3.14 %"), ``note`` what a
-    reader needs beside the verdict (the other definition, the other venues)."""
+    measured figure, ``interval`` its 95 % interval (speed figures; then the spread is half
+    its width), ``thesis`` the thesis's figure in words ("<= 3.14 %"), ``note`` what a reader
+    needs beside the verdict (the other definition, the other venues), ``verdict_words`` the
+    verdict in other words than the usual ("fails: unreachable in this venue")."""
     v = None if value is None else (int(value) if isinstance(value, int) else float(value))
-    sp = None if spread is None else float(spread)
-    line = (f"{what} {figure(v, unit, sp)} (thesis {thesis}):"
-            f" {VERDICT_WORDS.get(res.verdict, res.verdict)}")
+    iv = None if interval is None else (float(interval[0]), float(interval[1]))
+    sp = (iv[1] - iv[0]) / 2 if iv is not None else (None if spread is None else float(spread))
+    line = (f"{what} {figure(v, unit, None if iv else sp, iv)} (thesis {thesis}):"
+            f" {verdict_words or VERDICT_WORDS.get(res.verdict, res.verdict)}")
     if note:
         line += f"; {note}"
     line = line.replace("<=", "≤").replace(">=", "≥")
     return dataclasses.replace(res, headline=v, headline_unit=unit, headline_spread=sp,
-                               thesis_figure=thesis, summary=line)
+                               headline_interval=iv, thesis_figure=thesis, summary=line)

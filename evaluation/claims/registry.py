@@ -36,6 +36,10 @@ class ClaimResult:
     thesis_figure: str = ""
     summary: str = ""  # e.g. "max relative error 3.16 % (thesis <= 3.14 %): fails; holds for n <= 275"
     provenance: str = ""  # measured in this run, or from the claim cache (evaluation/stored.py)
+    headline_interval: tuple | None = None  # speed figures: the headline's 95 % interval
+    # (result key, timing run) of every runner record the claim read: a cached claim is
+    # measured again when any of them has been re-timed or recomputed since
+    records: tuple = ()
 
 
 @dataclass(frozen=True)

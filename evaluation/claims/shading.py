@@ -31,17 +31,73 @@ def _render(methods, scenes, quick):
     from shadebench.renderer.registry import get_method
     from shadebench.evaluation.runner.frames import default_repeats, score
     specs = [s if not isinstance(s, str) else get_scene(s, quick) for s in scenes]
-    recs = score([get_method(m) for m in methods], specs, repeats=default_repeats(quick),
-                 log=lambda *_: None)
+    recs = score([get_method(m) for m in dict.fromkeys(methods)], specs,
+                 repeats=default_repeats(quick), log=lambda *_: None)
     return {(r["method"], r["scene"]): r for r in recs}
 
 
-def _speedup(method, scenes, quick, baseline="phong"):
-    recs = _render([baseline, method], scenes, quick)
+FLOOR = "flat"  # walks the spans, tests the id, writes three floats: what no method avoids
+SAME_KERNEL = {"v": "v0-span", "sa": "v0-span", "comb": "v0-span"}  # phong through the method's kernel
+
+
+def same_kernel_baseline(method: str) -> str | None:
+    """The baseline run through ``method``'s own kernel structure (``v0-span``: phong's
+    arithmetic in the span kernel of the V*, SA and COMB methods), or None."""
+    for prefix, base in SAME_KERNEL.items():
+        if method.startswith(prefix) and method != base:
+            return base
+    return None
+
+
+@dataclasses.dataclass
+class Speed:
+    """One method against a baseline over scenes, every figure from the same timing run of
+    each scene (the records of results.csv): per-scene ratios with 95 % intervals, their
+    median with its interval, the venue's ceiling (baseline / floor) and the speed-up above
+    the floor, and NMSE."""
+    ratio: dict
+    interval: dict
+    median: tuple
+    ceiling: dict
+    above_floor: dict
+    nmse: dict
+    records: tuple  # (result key, timing run) of every record read
+
+    def as_measured(self, digits: int = 3) -> dict:
+        r = lambda v: round(float(v), digits)  # noqa: E731
+        return {"speedup": {k: r(v) for k, v in self.ratio.items()},
+                "interval_95": {k: [r(lo), r(hi)] for k, (lo, hi) in self.interval.items()},
+                "median": r(self.median[0]), "median_interval_95": [r(self.median[1]), r(self.median[2])],
+                "ceiling": {k: r(v) for k, v in self.ceiling.items()},
+                "ceiling_median": r(np.median(list(self.ceiling.values()))),
+                "speedup_above_floor": {k: r(v) for k, v in self.above_floor.items()},
+                "nmse": {k: float(f"{v:.3g}") for k, v in self.nmse.items()}}
+
+
+def measure_speed(method, scenes, quick, baseline="phong") -> Speed:
+    """:class:`Speed` of ``method`` over ``baseline`` on ``scenes`` (with the floor ``flat``
+    timed in the same runs)."""
+    from shadebench.evaluation.runner.records import speedup
+    from shadebench.evaluation.timing import median_ratio
+    recs = _render([baseline, method, FLOOR], scenes, quick)
     names = sorted({s if isinstance(s, str) else s.name for s in scenes}, key=str)
-    ratio = {s: recs[(baseline, s)]["time_ms"] / recs[(method, s)]["time_ms"] for s in names}
-    nmse = {s: recs[(method, s)]["nmse"] for s in names}
-    return ratio, nmse
+    ratio, interval, ceiling, above, nmse, pairs = {}, {}, {}, {}, {}, []
+    for s in names:
+        b, m, f = recs[(baseline, s)], recs[(method, s)], recs[(FLOOR, s)]
+        ratio[s], lo, hi = speedup(b, m)
+        interval[s] = (lo, hi)
+        ceiling[s] = speedup(b, f)[0]
+        above[s] = (b["time_ms"] - f["time_ms"]) / (m["time_ms"] - f["time_ms"]) \
+            if m["time_ms"] > f["time_ms"] else float("inf")
+        nmse[s] = m["nmse"]
+        pairs.append((b.get("times_ms") or [], m.get("times_ms") or []))
+    keys = tuple((r["key"], r.get("timing_run")) for r in recs.values())
+    return Speed(ratio, interval, median_ratio(pairs), ceiling, above, nmse, keys)
+
+
+def _speedup(method, scenes, quick, baseline="phong"):
+    sp = measure_speed(method, scenes, quick, baseline)
+    return sp.ratio, sp.nmse
 
 
 def _normals_ratio(label, base="V0"):
@@ -225,21 +281,38 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
     scene as well. The best scene is printed beside the median, never in its place.
     ``up_to``: the thesis's figure is a best case ("up to 12 times"): the best scene that
     meets the error limit decides, and the headline says so. Speed failing on every scene is
-    a failed claim whatever the error."""
-    ratio, nmse = _speedup(method, scenes, quick, baseline)
-    med = float(np.median(list(ratio.values())))
+    a failed claim whatever the error; where the figure is above the venue's ceiling
+    (``phong`` / ``flat`` on every scene) it is "unreachable in this venue".
+
+    Every ratio is ``time_ms`` over ``time_ms`` of two records of one timing run (the
+    records results.csv holds), with its 95 % interval; the headline (median or best scene)
+    carries its interval. Beside the best-effort ratio against ``baseline`` the same-kernel
+    ratio (against phong's arithmetic through the method's own kernel structure, where one
+    is registered), the ceiling and the speed-up above the floor."""
+    sp = measure_speed(method, scenes, quick, baseline)
+    ratio, nmse = sp.ratio, sp.nmse
+    med = sp.median[0]
     # "up to N times at NMSE <= L": the best scene among those that meet the error limit
     eligible = {k: v for k, v in ratio.items() if not (up_to and nmse_limit) or nmse[k] <= nmse_limit}
     best_scene = max(eligible or ratio, key=(eligible or ratio).get)
     best = ratio[best_scene]
     n_ok = sum(_holds(v, figure) for v in ratio.values()) if figure else len(ratio)
     decider = best if up_to else med
+    decider_iv = sp.interval[best_scene] if up_to else sp.median[1:]
     speed = "holds" if (not figure or _holds(decider, figure)) else ("some" if n_ok else "fails")
     ok_err = all(v <= nmse_limit for v in nmse.values()) if nmse_limit else True
-    extra = {}
-    if method.startswith(("v", "s3")) and baseline == "phong":
-        r2, _ = _speedup(method, scenes, quick, "v0-span")
-        extra = {"vs_v0_span": {k: round(v, 3) for k, v in r2.items()}}
+    measured = sp.as_measured()
+    measured["scenes_reaching_figure"] = n_ok
+    records = sp.records
+    same = same_kernel_baseline(method) if baseline == "phong" else None
+    if same:
+        sk = measure_speed(method, scenes, quick, same)
+        measured["same_kernel"] = {"baseline": same, "speedup": sk.as_measured()["speedup"],
+                                   "median": round(sk.median[0], 3),
+                                   "median_interval_95": [round(sk.median[1], 3), round(sk.median[2], 3)]}
+        records += sk.records
+    ceiling = max(sp.ceiling.values())
+    unreachable = bool(figure) and figure * 0.97 > ceiling
     if speed == "holds" and ok_err:
         verdict = "holds"
     elif speed == "fails":  # "N times faster (at visual identity)": not faster on any scene
@@ -250,28 +323,46 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                    "some": f"holds on {n_ok} of {len(ratio)} scenes only",
                    "fails": "fails on every scene"}[speed]
     res = ClaimResult(
-        measured={"speedup": {k: round(v, 3) for k, v in ratio.items()}, "median": round(med, 3),
-                  "scenes_reaching_figure": n_ok,
-                  "nmse": {k: float(f"{v:.3g}") for k, v in nmse.items()}, **extra},
-        spread=round(float(max(ratio.values()) - min(ratio.values())), 3),
+        measured=measured,
+        spread={"median_interval_95": measured["median_interval_95"],
+                "interval_95": measured["interval_95"]},
         unit=f"time({baseline}) / time({method}) per scene; NMSE vs Mitsuba",
-        definition=f"shading pass, scenes {', '.join(ratio)}; speed holds if the "
+        definition=f"shading pass, scenes {', '.join(ratio)}; every ratio is time_ms / time_ms of"
+                   " two records of one interleaved timing run (results.csv), 95 % interval by a"
+                   " paired bootstrap of the rounds; speed holds if the "
                    + ("best scene (the thesis's figure is an 'up to')" if up_to else "median over the scenes")
                    + f" reaches {figure}x less 3 %" + ("" if up_to else " (in part if only some scenes do)")
                    + (f"; error holds if NMSE <= {nmse_limit:g} on every scene" if nmse_limit else "")
-                   + "; spread = range over scenes",
+                   + f"; ceiling = time({baseline}) / time({FLOOR}) (the floor walks the spans, tests"
+                   " the id and writes the pixel); speed-up above the floor ="
+                   f" (t_{baseline} - t_floor) / (t_method - t_floor)",
         verdict=verdict,
-        detail=f"speed {speed_words}, error {'holds' if ok_err else 'fails'}")
+        detail=f"speed {speed_words}, error {'holds' if ok_err else 'fails'}; venue ceiling"
+               f" {sig3(min(sp.ceiling.values()))}-{sig3(ceiling)}×"
+               + (f" < the thesis's {figure:g}×: unreachable in this venue" if unreachable else "")
+               + (f"; same-kernel ratio (against {same}, phong's arithmetic in the method's own"
+                  f" kernel) median {sig3(measured['same_kernel']['median'])}×" if same else ""),
+        records=records)
     worst_scene = max(nmse, key=nmse.get)
     what = (f"best-scene speed-up over {baseline} ({best_scene})" if up_to
             else f"median speed-up over {baseline} ({len(ratio)} scenes)")
     other = f"median {sig3(med)}×" if up_to else f"best scene {sig3(best)}× ({best_scene})"
-    return headline(res, what=what, value=decider, unit="x", spread=res.spread,
+    words = None
+    if unreachable and verdict != "holds":
+        words = (f"{VERDICT_WORDS_FAIL[verdict]}: unreachable in this venue (ceiling"
+                 f" {sig3(ceiling)}×)")
+    return headline(res, what=what, value=decider, unit="x", interval=decider_iv,
                     thesis=("up to " if up_to else "") + f"{figure:g}×"
-                    + (f" at NMSE <= {nmse_limit:g}" if nmse_limit else ""),
+                    + (f" at NMSE <= {nmse_limit:g}" if nmse_limit else ""), verdict_words=words,
                     note=f"{other}; speed {speed_words};"
-                         f" worst NMSE {sig3(nmse[worst_scene])} ({worst_scene})"
+                         f" ceiling {sig3(np.median(list(sp.ceiling.values())))}×, above the floor"
+                         f" {sig3(np.median(list(sp.above_floor.values())))}×"
+                         + (f"; same kernel (vs {same}) {sig3(measured['same_kernel']['median'])}×" if same else "")
+                         + f"; worst NMSE {sig3(nmse[worst_scene])} ({worst_scene})"
                          + (f", error {'holds' if ok_err else 'fails'}" if nmse_limit else ""))
+
+
+VERDICT_WORDS_FAIL = {"fails": "fails", "depends": "holds in part"}
 
 
 @register_claim("C-V4c", chapter=3, thesis="V4: shading 1.5 times faster (chapter 6)",
@@ -373,19 +464,28 @@ def claim_sa3(quick=False, log=print):
     from shadebench.core.corpus import get_scene
     base = get_scene("sphere-med", quick)
     specs = [_with_exponent(base, n) for n in (5, 10, 30, 100, 300)]
-    ratio, nmse = _speedup("sa-adaptive", specs, quick)
+    sp = measure_speed("sa-adaptive", specs, quick)
+    ratio, nmse = sp.ratio, sp.nmse
     small = [v for k, v in ratio.items() if int(k.rsplit("-n", 1)[1]) < 30]
     large = [v for k, v in ratio.items() if int(k.rsplit("-n", 1)[1]) >= 30]
-    ok = max(small) <= 1.1 and min(large) > max(small)
+    shape = max(small) <= 1.1 and min(large) > max(small)
+    gain = max(large) > 1.0  # a gain that can vanish: SA faster than phong somewhere at n >= 30
+    verdict = ("holds" if gain else "depends") if shape else "fails"
+    measured = sp.as_measured()
     res = ClaimResult(
-        measured={"speedup": {k: round(v, 3) for k, v in ratio.items()},
-                  "nmse": {k: float(f"{v:.3g}") for k, v in nmse.items()}}, spread=None,
+        measured=measured, spread={"interval_95": measured["interval_95"]},
         unit="time(phong) / time(sa-adaptive)",
-        definition="sphere-med with the material's n replaced; holds if the speed-up is <= 1.1"
-                   " for n < 30 and larger for every n >= 30",
-        verdict="holds" if ok else "fails", detail="")
+        definition="sphere-med with the material's n replaced; ratios of one timing run per scene"
+                   " (95 % intervals); holds if the speed-up is <= 1.1 for n < 30, larger for"
+                   " every n >= 30, and SA is faster than phong (> 1) at some n >= 30; with no"
+                   " gain at any n the pattern holds only vacuously: depends",
+        verdict=verdict,
+        detail=("" if gain else "SA is slower than phong at every n: there is no gain to vanish,"
+                " the claim holds only vacuously") + (f"; the pattern fails" if not shape else ""),
+        records=sp.records)
     return headline(res, what="largest SA speed-up for n < 30", value=max(small), unit="x",
                     thesis="no gain (<= 1.1×) for n < 30",
+                    verdict_words=None if gain or not shape else "holds only vacuously (no gain at any n)",
                     note=f"{sig3(min(large))}-{sig3(max(large))}× for n >= 30")
 
 

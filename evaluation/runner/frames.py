@@ -141,46 +141,78 @@ def _raised(e: Exception) -> str:
     return f"raised {type(e).__name__}: {e}{_where(e)}"
 
 
+def timing_budget_s() -> float:
+    """Seconds of timed rounds per scene at most ($SHADEBENCH_TIMING_BUDGET, default 12)."""
+    import os
+    raw = os.environ.get("SHADEBENCH_TIMING_BUDGET", "12")
+    try:
+        v = float(raw)
+    except ValueError:
+        v = -1.0
+    if not v > 0:
+        raise ValueError(f"SHADEBENCH_TIMING_BUDGET: expected seconds > 0, got {raw!r}")
+    return v
+
+
+PRECISION = 0.03  # target half-width of each ratio's 95 % interval against phong (+-3 %)
+BASELINE = "phong"  # the ratios whose precision decides the number of rounds
+
+
 def time_interleaved(methods, prep: Prepared, repeats: int, guards=None) -> dict:
-    """Per method label: first-call ms, median ms and IQR of ``repeats`` interleaved runs.
-    A method that raises or overruns gets ``{"failure": reason}`` and leaves the rotation;
-    the others are timed as before. ``guards[label]()`` makes the watchdog's guard."""
+    """Per method label: first-call ms, and the rounds of one interleaved run
+    (:func:`shadebench.evaluation.timing.interleaved`: rotated order, at least ``repeats``
+    rounds, more until every ratio against ``phong`` (or, without it, every median) is
+    known to +-3 % at 95 %, within :func:`timing_budget_s`). The fields: ``time_ms`` (the
+    median), ``time_ms_low`` / ``time_ms_high`` (its 95 % interval), ``times_ms`` (the
+    rounds, for ratios between records), ``rounds``, ``timing_run`` (the run's id: only
+    records of one run are compared), ``timing_noise`` (the calibration job's IQR / median)
+    and ``timing_converged``. A method that raises or overruns gets ``{"failure": reason}``
+    and leaves the rotation; the others are timed as before. ``guards[label]()`` makes the
+    watchdog's guard."""
+    import uuid
+    from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved
     outs = {m.label: np.zeros((prep.raster.height, prep.raster.width, 3)) for m in methods}
-    stats = {m.label: {"times": []} for m in methods}
-    live = list(methods)
+    stats = {m.label: {} for m in methods}
+    live = []
 
-    def run(m):
-        try:
-            g = guards.get(m.label) if guards else None
-            return _call(m, prep, outs[m.label], g() if g else None)
-        except Exception as e:
-            stats[m.label] = {"failure": _raised(e)}
-            live.remove(m)
-            return None
+    def job(m):
+        g = guards.get(m.label) if guards else None
+        return lambda: _call(m, prep, outs[m.label], g() if g else None)
 
-    with progress(total=len(live), desc=f"kernels for {prep.spec.name} (compile or load)",
+    with progress(total=len(methods), desc=f"kernels for {prep.spec.name} (compile or load)",
                   unit="methods") as bar:
-        for m in list(live):  # first call: compile or cache load
+        for m in methods:  # first call: compile or cache load
             bar.update(0, note=m.label)
-            ms = run(m)
-            if ms is not None:
-                stats[m.label]["first_call_ms"] = ms
+            try:
+                stats[m.label]["first_call_ms"] = job(m)()
+                live.append(m)
+            except Exception as e:
+                stats[m.label] = {"failure": _raised(e)}
             bar.update()
-    for m in list(live):  # warm-up
-        run(m)
-    for _ in progress(range(repeats), desc=f"timing {len(live)} methods on {prep.spec.name}",
-                      unit="rounds"):
-        for m in list(live):
-            ms = run(m)
-            if ms is not None:
-                stats[m.label]["times"].append(ms)
-    for s in stats.values():
-        if "failure" in s:
+    labels = [m.label for m in live]
+    pairs = [(BASELINE, n) for n in labels if n != BASELINE] if BASELINE in labels else []
+    max_rounds = max(repeats, 8 * repeats + 1)
+    with progress(total=max_rounds, desc=f"timing {len(live)} methods on {prep.spec.name}",
+                  unit="rounds") as bar:
+        t = interleaved({m.label: job(m) for m in live}, pairs, min_rounds=max(repeats, 1),
+                        max_rounds=max_rounds, precision=PRECISION, budget_s=timing_budget_s(),
+                        warmup=1, calibration=calibration_job(), on_round=lambda k: bar.update())
+    run_id = f"{prep.spec.hash[:8]}-{uuid.uuid4().hex[:8]}"
+    for label, e in t.failures.items():
+        stats[label] = {"failure": _raised(e)}
+    for label in labels:
+        if label in t.failures:
             continue
-        t = np.array(s["times"])
-        s["time_ms"] = float(np.median(t))
-        s["time_ms_spread"] = float(np.percentile(t, 75) - np.percentile(t, 25))
+        ms = [1e3 * x for x in t.times[label]]
+        med, lo, hi = bootstrap_interval(ms)
+        stats[label].update({"time_ms": med, "time_ms_low": lo, "time_ms_high": hi,
+                             "times_ms": ms, "rounds": len(ms), "timing_run": run_id,
+                             "timing_noise": t.noise, "timing_converged": t.converged})
     return stats
+
+
+TIME_FIELDS = ("time_ms", "time_ms_low", "time_ms_high", "times_ms", "rounds", "timing_run",
+               "timing_noise", "timing_converged", "first_call_ms")
 
 
 def default_repeats(quick: bool) -> int:
@@ -188,7 +220,8 @@ def default_repeats(quick: bool) -> int:
     return 5 if quick else 9
 
 
-RECORD_VERSION = 2  # 2: failures recorded (status, failure); NaN, never 0, over no pixels
+RECORD_VERSION = 3  # 2: failures recorded (status, failure); NaN, never 0, over no pixels;
+#                     3: one timing estimator (rounds, interval, run id)
 
 
 def _record_key(method, spec, ref: Reference, repeats: int) -> str:
@@ -207,8 +240,9 @@ _NO_METRICS = {"nmse": float("nan"), "nmse_interior": float("nan"),
                "finite": False, "nonfinite_pixels": -1}
 
 
-_NO_TIMES = {"time_ms": float("nan"), "time_ms_spread": float("nan"),
-             "first_call_ms": float("nan")}
+_NO_TIMES = {"time_ms": float("nan"), "time_ms_low": float("nan"), "time_ms_high": float("nan"),
+             "times_ms": [], "rounds": 0, "timing_run": None, "timing_noise": float("nan"),
+             "timing_converged": False, "first_call_ms": float("nan")}
 _SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim", "flip")
 
 
@@ -271,9 +305,17 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
         guards = {m.label: (lambda p=rec_path, b=base[m.label]: guard(p, {**b, **_NO_METRICS, **_NO_TIMES}))
                   for m, rec_path, _, _ in todo}
         # a scene's times always come from one interleaved run: when any of its pairs is
-        # computed now, the cached ones are timed again with it (their scores stay cached)
-        retime = [m for m in methods if m.label in cached
-                  and cached[m.label][0].get("status") != "failed"] if todo and repeats > 0 else []
+        # computed now, every cached pair of the scene (of this call, and of every registered
+        # method with a record for this reference) is timed again with it; scores stay cached
+        retime = []
+        if todo and repeats > 0:
+            retime = [m for m in methods if m.label in cached
+                      and cached[m.label][0].get("status") != "failed"]
+            others = _other_cached(spec, ref, repeats, {m.label for m in methods}, use_cache)
+            retime += [m for m, _ in others]
+            extra_cached = {m.label: (rec, key) for m, (rec, key) in others}
+        else:
+            extra_cached = {}
         if todo and repeats > 0:
             timing = time_interleaved([m for m, *_ in todo] + retime, prep, repeats, guards)
         else:  # repeats=0: scored, not timed (times NaN), e.g. against a second reference kind
@@ -286,11 +328,11 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 img = read_exr(img_path)[0] if wanted and img_path.exists() else None
                 note = "cached"
                 t = timing.get(m.label) if m in retime else None
-                if t is not None and "failure" not in t:  # timed again with the fresh pairs
-                    rec = {**rec, **{k: t[k] for k in ("time_ms", "time_ms_spread", "first_call_ms")},
-                           "raster_ms": prep.raster_ms, "retimed": True}
+                if t is not None:  # timed again with the fresh pairs
+                    rec = _retimed(rec, t, prep)
                     write_json(cache_dir("results") / f"{key}.json", rec)
-                    note = f"scores cached, timed again: {rec['time_ms']:.2f} ms"
+                    note = (f"scores cached, timed again: {rec['time_ms']:.2f} ms"
+                            if rec.get("status") != "failed" else "timed again: failed")
             else:
                 _, rec_path, img_path, key = next(t for t in todo if t[0] is m)
                 t = timing[m.label]
@@ -300,9 +342,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                     score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip)
                 failure = failure or (metrics.get("failure") if img is not None else None)
                 rec = {**base[m.label], **{k: v for k, v in metrics.items() if k != "failure"},
-                       "time_ms": t.get("time_ms", float("nan")),
-                       "time_ms_spread": t.get("time_ms_spread", float("nan")),
-                       "first_call_ms": t.get("first_call_ms", float("nan")),
+                       **{k: t.get(k, _NO_TIMES[k]) for k in TIME_FIELDS},
                        "status": "failed" if failure else "ok", "failure": failure}
                 if failure:  # a failed record's numbers are not scores
                     rec.update({k: float("nan") for k in _SCORES if k in rec})
@@ -316,13 +356,41 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
             else:
                 log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} nmse={rec['nmse']:.3e}"
                     f"  mismatch={rec['coverage_mismatch']}  ({note})")
-            rec = dict(rec, cached=m.label in cached)
+            rec = dict(rec, cached=m.label in cached, key=key)
             if on_image is not None and img is not None:
                 on_image(spec, m.label, img, key)
             if keep_images:
                 rec["image"] = img
             records.append(rec)
+        for label, (rec, key) in extra_cached.items():  # not asked for: their times only
+            if label in timing:
+                write_json(cache_dir("results") / f"{key}.json", _retimed(rec, timing[label], prep))
     return records
+
+
+def _retimed(rec: dict, t: dict, prep: Prepared) -> dict:
+    """A cached record with the times of this run (a failure in this run is the record's)."""
+    if "failure" in t:
+        return {**rec, **_NO_TIMES, "status": "failed", "failure": t["failure"], "retimed": True,
+                **{k: float("nan") for k in _SCORES if k in rec}}
+    return {**rec, **{k: t[k] for k in TIME_FIELDS}, "raster_ms": prep.raster_ms, "retimed": True}
+
+
+def _other_cached(spec, ref: Reference, repeats: int, asked: set, use_cache: bool) -> list:
+    """(method, (record, key)) of every registered frame method not in ``asked`` that has a
+    cached, scored record of ``spec`` against ``ref`` (they are timed again with the scene)."""
+    if not use_cache:
+        return []
+    from shadebench.renderer.registry import FRAME, methods as registered
+    out = []
+    for m in registered(kind=FRAME).values():
+        if m.label in asked or m.applicable(spec) is not None:
+            continue
+        key = _record_key(m, spec, ref, repeats)
+        rec = read_json(cache_dir("results") / f"{key}.json")
+        if rec is not None and rec.get("status") == "ok":
+            out.append((m, (rec, key)))
+    return out
 
 
 def failures(records) -> list[dict]:

@@ -168,28 +168,33 @@ def draw(method, prims) -> Fragments:
 
 
 def time_interleaved(methods, prims, repeats: int) -> dict:
+    """First-call ms and the interleaved rounds of every method
+    (:func:`shadebench.evaluation.timing.interleaved`, at least ``repeats`` rounds, until
+    each median is known to +-5 % or 5 s have passed): ``time_ms``, ``time_ms_low`` /
+    ``time_ms_high`` (its 95 % interval), ``rounds``. A crashed method is ``{"failure"}``."""
+    from shadebench.evaluation.timing import bootstrap_interval, interleaved
     stats = {}
     for m in methods:
         t0 = time.perf_counter()
         try:
             draw(m, prims)
-            stats[m.label] = {"first_call_ms": 1e3 * (time.perf_counter() - t0), "times": []}
+            stats[m.label] = {"first_call_ms": 1e3 * (time.perf_counter() - t0)}
         except ValueError:  # a bad parameter or primitive: the user's input, exit status 2
             raise
         except Exception as e:  # a crashed method is a failure, shown
             stats[m.label] = {"failure": f"{type(e).__name__}: {e}"}
     live = [m for m in methods if "failure" not in stats[m.label]]
+    t = interleaved({m.label: (lambda m=m: draw(m, prims)) for m in live}, (),
+                    min_rounds=max(repeats, 1), max_rounds=max(repeats, 4 * repeats + 1),
+                    precision=0.05, budget_s=5.0, warmup=1)
+    for label, e in t.failures.items():
+        stats[label] = {"failure": f"{type(e).__name__}: {e}"}
     for m in live:
-        draw(m, prims)  # warm-up
-    for _ in range(repeats):
-        for m in live:
-            t0 = time.perf_counter()
-            draw(m, prims)
-            stats[m.label]["times"].append(1e3 * (time.perf_counter() - t0))
-    for m in live:
-        t = np.array(stats[m.label]["times"])
-        stats[m.label]["time_ms"] = float(np.median(t))
-        stats[m.label]["time_ms_spread"] = float(np.percentile(t, 75) - np.percentile(t, 25))
+        if m.label in t.failures:
+            continue
+        med, lo, hi = bootstrap_interval([1e3 * x for x in t.times[m.label]])
+        stats[m.label].update({"time_ms": med, "time_ms_low": lo, "time_ms_high": hi,
+                               "rounds": len(t.times[m.label])})
     return stats
 
 
@@ -266,7 +271,7 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                 if getattr(frags, "intensity", None) is not None:  # L9: shading + edge AA
                     metrics.update(intensity_metrics(frags.intensity, prims))
                 n = len(frags.v)
-                rec = {**base, **metrics, "time_ms": t["time_ms"], "time_ms_spread": t["time_ms_spread"],
+                rec = {**base, **metrics, **{k: t[k] for k in ("time_ms", "time_ms_low", "time_ms_high", "rounds")},
                        "first_call_ms": t["first_call_ms"], "fragments": n,
                        "ns_per_pixel": 1e6 * t["time_ms"] / n if n else NAN,
                        "ns_per_primitive": 1e6 * t["time_ms"] / max(prims.count - len(unsup), 1)}

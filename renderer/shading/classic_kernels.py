@@ -108,6 +108,8 @@ def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, ma
 _PX, _PY, _PZ, _NX, _NY, _NZ, _VX, _VY, _VZ, _R, _G, _B, _NDL, _S, _ATT, _SPEC = range(16)
 _L0, _L1, _L2 = _VX, _VY, _VZ  # the screen-linear weights, until interpolate_batch
 _ROWS = 16
+# the rows a kernel that gathers its own batches writes (span_kernels)
+ROWS, L0, L1, L2, NX, NY, NZ = _ROWS, _L0, _L1, _L2, _NX, _NY, _NZ
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -134,15 +136,31 @@ def interpolate_batch(sc, lo, hi, t, w0, w1, w2, pos, nrm):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
-                light_vec, light_rgb, ambient, eye, out):
+def interpolate_positions(sc, lo, hi, t, w0, w1, w2, pos):
+    """:func:`interpolate_batch` for the positions only (the normals of batch entries
+    ``lo .. hi - 1`` are already in ``sc[_N*]``: a V* strategy computed them)."""
+    C = CHUNK
+    p00, p01, p02 = pos[t, 0, 0], pos[t, 0, 1], pos[t, 0, 2]
+    p10, p11, p12 = pos[t, 1, 0], pos[t, 1, 1], pos[t, 1, 2]
+    p20, p21, p22 = pos[t, 2, 0], pos[t, 2, 1], pos[t, 2, 2]
+    for i in range(lo, hi):
+        b0, b1, b2 = perspective_weights(sc[_L0 * C + i], sc[_L1 * C + i], sc[_L2 * C + i], w0, w1, w2)
+        sc[_PX * C + i] = b0 * p00 + b1 * p10 + b2 * p20
+        sc[_PY * C + i] = b0 * p01 + b1 * p11 + b2 * p21
+        sc[_PZ * C + i] = b0 * p02 + b1 * p12 + b2 * p22
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
+                 light_vec, light_rgb, ambient, eye, out, normalise, specular):
     """:func:`shade_point` for ``count`` pixels of material ``m`` at once: interpolated
-    positions ``sc[_P*]`` and (not yet unit) normals ``sc[_N*]``, written to ``out`` at the
-    flat pixel indices ``pix``. Each stage is a loop over the batch (the branch-free ones
-    compile to SIMD), with the arithmetic of :func:`shade_point` in the same order. Work a
-    scene has no use for is skipped: the specular function where ``ks = 0`` (its term is
-    exactly 0 then), the distance, its square root and the attenuation for directional
-    lights."""
+    positions ``sc[_P*]`` and normals ``sc[_N*]`` (made unit first when ``normalise``; a V*
+    strategy's normals are used as they are), written to ``out`` at the flat pixel indices
+    ``pix``. Each stage is a loop over the batch (the branch-free ones compile to SIMD),
+    with the arithmetic of :func:`shade_point` in the same order (``specular`` False: its
+    diffuse + ambient model). Work a scene has no use for is skipped: the specular function
+    where ``ks = 0`` (its term is exactly 0 then), the distance, its square root and the
+    attenuation for directional lights."""
     C = CHUNK
     ka = mat_ka[m]
     kr, kg, kb = mat_kd[m, 0], mat_kd[m, 1], mat_kd[m, 2]
@@ -151,10 +169,11 @@ def shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, 
     ar, ag, ab = ka * kr * ambient[0], ka * kg * ambient[1], ka * kb * ambient[2]
     ex, ey, ez = eye[0], eye[1], eye[2]
     for i in range(count):  # unit N, unit V, the ambient term
-        nx, ny, nz = sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i]
-        q = nx * nx + ny * ny + nz * nz
-        inv = F(1.0) / math.sqrt(q if q > F(1e-30) else F(1e-30))
-        sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i] = nx * inv, ny * inv, nz * inv
+        if normalise:
+            nx, ny, nz = sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i]
+            q = nx * nx + ny * ny + nz * nz
+            inv = F(1.0) / math.sqrt(q if q > F(1e-30) else F(1e-30))
+            sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i] = nx * inv, ny * inv, nz * inv
         vx, vy, vz = ex - sc[_PX * C + i], ey - sc[_PY * C + i], ez - sc[_PZ * C + i]
         inv = F(1.0) / math.sqrt(vx * vx + vy * vy + vz * vz)
         sc[_VX * C + i], sc[_VY * C + i], sc[_VZ * C + i] = vx * inv, vy * inv, vz * inv
@@ -176,7 +195,9 @@ def shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, 
                 lx, ly, lz = qx, qy, qz
                 att = F(1.0)
             ndl = nx * lx + ny * ly + nz * lz
-            if blinn:
+            if not specular:  # diffuse + ambient: no s
+                s = F(0.0)
+            elif blinn:
                 hx, hy, hz = lx + vx, ly + vy, lz + vz
                 hn = math.sqrt(hx * hx + hy * hy + hz * hz)
                 s = (nx * hx + ny * hy + nz * hz) / hn if hn > F(0.0) else F(0.0)
@@ -185,6 +206,17 @@ def shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, 
             sc[_NDL * C + i] = ndl
             sc[_S * C + i] = s if ndl > F(0.0) else F(0.0)
             sc[_ATT * C + i] = att
+        if not specular:
+            for i in range(count):  # diffuse + ambient, shade_point's spec_on=False sums
+                ndl, att = sc[_NDL * C + i], sc[_ATT * C + i]
+                lit = ndl > F(0.0)
+                r = sc[_R * C + i] + att * er * kr * ndl
+                g = sc[_G * C + i] + att * eg * kg * ndl
+                b = sc[_B * C + i] + att * eb * kb * ndl
+                sc[_R * C + i] = r if lit else sc[_R * C + i]
+                sc[_G * C + i] = g if lit else sc[_G * C + i]
+                sc[_B * C + i] = b if lit else sc[_B * C + i]
+            continue
         if ks == F(0.0):  # no specular term (ks * f = 0 exactly): skip the function
             for i in range(count):
                 sc[_SPEC * C + i] = F(0.0)
@@ -206,6 +238,27 @@ def shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, 
         flat[pix[i], 0] = sc[_R * C + i]
         flat[pix[i], 1] = sc[_G * C + i]
         flat[pix[i], 2] = sc[_B * C + i]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
+                light_vec, light_rgb, ambient, eye, out):
+    """:func:`shade_stages` for Phong: normals made unit, the full model."""
+    shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
+                 light_vec, light_rgb, ambient, eye, out, True, True)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def shade_batch_given_normals(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                              light_kind, light_vec, light_rgb, ambient, eye, out, specular):
+    """:func:`shade_stages` with a strategy's normals as they are; the full model, or
+    diffuse + ambient (``specular`` False, structure-adaptive shading's second mode)."""
+    if specular:
+        shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
+                     light_vec, light_rgb, ambient, eye, out, False, True)
+    else:
+        shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
+                     light_vec, light_rgb, ambient, eye, out, False, False)
 
 
 @numba.njit(cache=True, error_model="numpy")

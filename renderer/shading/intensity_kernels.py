@@ -20,7 +20,7 @@ import math
 import numba
 import numpy as np
 
-from shadebench.renderer.shading.classic_kernels import F, interpolate3, perspective_weights, plane_at, shade_point  # codegen: shading
+from shadebench.renderer.shading.classic_kernels import F, CHUNK, ROWS, L0, L1, L2, interpolate3, interpolate_batch, perspective_weights, plane_at, shade_batch, shade_point  # codegen: shading
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -51,10 +51,95 @@ def _samples(t, y, xs, count, planes, inv_w, pos, nrm, perspective, m_idx, mat_m
         res[j, 0], res[j, 1], res[j, 2] = r, g, b
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _s1_span(out, ids, t, y, x0, x1, res, j):
+    """One span of S1 from its samples ``res[j:j+3]`` (``res[j]`` alone for one pixel)."""
+    m = x1 - x0
+    if m == 0:
+        if ids[y, x0] == t:
+            out[y, x0, 0], out[y, x0, 1], out[y, x0, 2] = res[j, 0], res[j, 1], res[j, 2]
+        return
+    dt = F(1.0) / F(m)
+    ar = F(2.0) * (res[j + 2, 0] - F(2.0) * res[j + 1, 0] + res[j, 0])
+    ag = F(2.0) * (res[j + 2, 1] - F(2.0) * res[j + 1, 1] + res[j, 1])
+    ab = F(2.0) * (res[j + 2, 2] - F(2.0) * res[j + 1, 2] + res[j, 2])
+    br = F(4.0) * res[j + 1, 0] - res[j + 2, 0] - F(3.0) * res[j, 0]
+    bg = F(4.0) * res[j + 1, 1] - res[j + 2, 1] - F(3.0) * res[j, 1]
+    bb = F(4.0) * res[j + 1, 2] - res[j + 2, 2] - F(3.0) * res[j, 2]
+    cr, cg, cb = res[j, 0], res[j, 1], res[j, 2]
+    dr, dg, db = (ar * dt + br) * dt, (ag * dt + bg) * dt, (ab * dt + bb) * dt  # I(dt) - I(0)
+    dt2 = F(2.0) * dt * dt
+    er, eg, eb = ar * dt2, ag * dt2, ab * dt2
+    for x in range(x0, x1 + 1):
+        if ids[y, x] == t:
+            out[y, x, 0], out[y, x, 1], out[y, x, 2] = _pos(cr), _pos(cg), _pos(cb)
+        cr += dr
+        cg += dg
+        cb += db
+        dr += er
+        dg += eg
+        db += eb
+
+
 @numba.njit(cache=True, error_model="numpy")
 def s1_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
               perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
               light_rgb, ambient, eye, out):
+    """S1 with its samples shaded in batches, as ``phong_kernel`` shades its pixels: the
+    left, middle and right points of a triangle's spans (up to ``CHUNK`` samples) go into
+    one batch, which ``shade_batch`` shades stage by stage; then each span's forward
+    differences. The image equals :func:`s1_kernel_scalar`'s bit for bit (the same
+    implementation effort as the ``phong`` baseline)."""
+    C = CHUNK
+    sc = np.empty(ROWS * C, dtype=F)
+    pix = np.arange(C).astype(np.int64)  # the batch's results go to res[0 .. count - 1]
+    res = np.empty((C, 3), dtype=F)
+    for t in range(planes.shape[0]):
+        m_idx = tri_mat[t]
+        if perspective:
+            w0, w1, w2 = inv_w[t, 0], inv_w[t, 1], inv_w[t, 2]
+        else:
+            w0, w1, w2 = F(1.0), F(1.0), F(1.0)
+        k, end = span_start[t], span_start[t + 1]
+        while k < end:
+            count = 0
+            kk = k
+            while kk < end and count + 3 <= C:  # the samples of spans k .. kk - 1
+                y, x0, x1 = span_y[kk], span_x0[kk], span_x1[kk]
+                kk += 1
+                if x1 < x0:
+                    continue
+                yc = F(y) + F(0.5)
+                xa, xb = F(x0) + F(0.5), F(x1) + F(0.5)
+                xm = F(0.5) * F(x0 + x1) + F(0.5)
+                l0, l1, l2 = plane_at(planes, t, xa, yc)
+                sc[L0 * C + count], sc[L1 * C + count], sc[L2 * C + count] = l0, l1, l2
+                count += 1
+                if x1 > x0:
+                    l0, l1, l2 = plane_at(planes, t, xm, yc)
+                    sc[L0 * C + count], sc[L1 * C + count], sc[L2 * C + count] = l0, l1, l2
+                    l0, l1, l2 = plane_at(planes, t, xb, yc)
+                    sc[L0 * C + count + 1], sc[L1 * C + count + 1], sc[L2 * C + count + 1] = l0, l1, l2
+                    count += 2
+            if count:
+                interpolate_batch(sc, 0, count, t, w0, w1, w2, pos, nrm)
+                shade_batch(sc, pix, count, m_idx, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                            light_kind, light_vec, light_rgb, ambient, eye, res)
+            j = 0
+            for k2 in range(k, kk):
+                y, x0, x1 = span_y[k2], span_x0[k2], span_x1[k2]
+                if x1 < x0:
+                    continue
+                _s1_span(out, ids, t, y, x0, x1, res, j)
+                j += 1 if x1 == x0 else 3
+            k = kk
+
+
+@numba.njit(cache=True, error_model="numpy")
+def s1_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
+              perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
+              light_rgb, ambient, eye, out):
+    """The pixel-at-a-time form of :func:`s1_kernel` (its oracle: the same image)."""
     xs = np.empty(3, dtype=F)
     res = np.empty((3, 3), dtype=F)
     for t in range(planes.shape[0]):

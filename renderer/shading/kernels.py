@@ -47,7 +47,9 @@ def span_kernels(normals: str = "v0", spec: str = "b0", dtype: str = "float64"):
     return instantiate(span_shading, {
         "# codegen: normals": f"from {normals_module(dtype).__name__} import {normals}_init as n_init,"
                               f" {normals}_step as n_step",
-        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, interpolate3, perspective_weights, plane_at, shade_point"})
+        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, CHUNK, ROWS, L0, L1, L2,"
+                              " NX, NY, NZ, interpolate3, interpolate_positions, perspective_weights,"
+                              " plane_at, shade_batch_given_normals, shade_point"})
 
 
 def intensity_kernels(spec: str = "b0", dtype: str = "float64"):
@@ -55,7 +57,9 @@ def intensity_kernels(spec: str = "b0", dtype: str = "float64"):
     from shadebench.renderer.shading import intensity_kernels as intensity_shading
     _check(spec, dtype)
     return instantiate(intensity_shading, {
-        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, interpolate3, perspective_weights, plane_at, shade_point"})
+        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, CHUNK, ROWS, L0, L1, L2,"
+                              " interpolate3, interpolate_batch, perspective_weights, plane_at,"
+                              " shade_batch, shade_point"})
 
 
 def kernels(spec: str = "b0", dtype: str = "float64"):

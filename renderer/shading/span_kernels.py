@@ -16,7 +16,7 @@ import numpy as np
 from shadebench.renderer.shading.adaptive import MODE_DIFFUSE, MODE_FLAT, MODE_FULL, MODE_GOURAUD
 
 from shadebench.renderer.shading.normals import v0_init as n_init, v0_step as n_step  # codegen: normals
-from shadebench.renderer.shading.classic_kernels import F, interpolate3, perspective_weights, plane_at, shade_point  # codegen: shading
+from shadebench.renderer.shading.classic_kernels import F, CHUNK, ROWS, L0, L1, L2, NX, NY, NZ, interpolate3, interpolate_positions, perspective_weights, plane_at, shade_batch_given_normals, shade_point  # codegen: shading
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -34,9 +34,83 @@ def _normal_at(t, planes, inv_w, nrm, xc, yc, perspective):
 def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
                  perspective, param, mode, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                  light_kind, light_vec, light_rgb, ambient, eye, out):
-    """Per pixel with the strategy's normals, for the triangles in mode 0 (full model) or 1
-    (diffuse + ambient); others are skipped. (One flat loop nest: it compiles to markedly
-    faster code than a shared inline helper.)"""
+    """The strategy's normals for the triangles in mode 0 (full model) or 1 (diffuse +
+    ambient; others are skipped), shaded in batches as ``phong_kernel`` shades: per span the
+    strategy's normals at every pixel in one branch-free loop (its recurrence runs along the
+    whole span), then each pixel the triangle owns goes into the batch with its normal and
+    screen-linear weights; every ``CHUNK`` pixels, or at a change of material or mode, the
+    batch's positions are interpolated and it is shaded stage by stage
+    (``shade_batch_given_normals``). The image equals :func:`pixel_kernel_scalar`'s bit for
+    bit: the same implementation effort as the ``phong`` baseline."""
+    C = CHUNK
+    width = ids.shape[1]
+    buf = np.zeros((2 * out.shape[1] + 4, 3), dtype=F)
+    sc = np.empty(ROWS * C, dtype=F)  # classic_kernels' batch layout
+    nb = np.empty((out.shape[1] + 1, 3), dtype=F)  # one span's normals
+    pix = np.empty(C, dtype=np.int64)
+    count = 0
+    cur_m, cur_spec = -1, True
+    for t in range(planes.shape[0]):
+        if mode[t] > MODE_DIFFUSE:
+            continue
+        spec_on = mode[t] == MODE_FULL
+        m_idx = tri_mat[t]
+        if count and (m_idx != cur_m or spec_on != cur_spec):
+            shade_batch_given_normals(sc, pix, count, cur_m, mat_model, mat_ka, mat_kd, mat_ks,
+                                      mat_coef, light_kind, light_vec, light_rgb, ambient, eye,
+                                      out, cur_spec)
+            count = 0
+        cur_m, cur_spec = m_idx, spec_on
+        a0, a1, a2 = planes[t, 0, 0], planes[t, 1, 0], planes[t, 2, 0]
+        if perspective:
+            w0, w1, w2 = inv_w[t, 0], inv_w[t, 1], inv_w[t, 2]
+        else:
+            w0, w1, w2 = F(1.0), F(1.0), F(1.0)
+        start = count
+        for k in range(span_start[t], span_start[t + 1]):
+            y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            if x1 < x0:
+                continue
+            yc = F(y) + F(0.5)
+            nl = _normal_at(t, planes, inv_w, nrm, F(x0) + F(0.5), yc, perspective)
+            nr = _normal_at(t, planes, inv_w, nrm, F(x1) + F(0.5), yc, perspective)
+            state = n_init(nl, nr, x1 - x0, param, buf)
+            for i in range(x1 - x0 + 1):  # the strategy along the whole span, no branch
+                nx, ny, nz, state = n_step(state, i, buf)
+                nb[i, 0], nb[i, 1], nb[i, 2] = nx, ny, nz
+            xc = F(x0) + F(0.5)
+            l0, l1, l2 = plane_at(planes, t, xc, yc)
+            for x in range(x0, x1 + 1):
+                if ids[y, x] == t:
+                    i = x - x0
+                    sc[L0 * C + count], sc[L1 * C + count], sc[L2 * C + count] = l0, l1, l2
+                    sc[NX * C + count], sc[NY * C + count], sc[NZ * C + count] = nb[i, 0], nb[i, 1], nb[i, 2]
+                    pix[count] = y * width + x
+                    count += 1
+                    if count == C:
+                        interpolate_positions(sc, start, count, t, w0, w1, w2, pos)
+                        shade_batch_given_normals(sc, pix, count, m_idx, mat_model, mat_ka,
+                                                  mat_kd, mat_ks, mat_coef, light_kind,
+                                                  light_vec, light_rgb, ambient, eye, out,
+                                                  spec_on)
+                        count = start = 0
+                l0 += a0
+                l1 += a1
+                l2 += a2
+        if count > start:
+            interpolate_positions(sc, start, count, t, w0, w1, w2, pos)
+    if count:
+        shade_batch_given_normals(sc, pix, count, cur_m, mat_model, mat_ka, mat_kd, mat_ks,
+                                  mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out,
+                                  cur_spec)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def pixel_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
+                 perspective, param, mode, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                 light_kind, light_vec, light_rgb, ambient, eye, out):
+    """The pixel-at-a-time form of :func:`pixel_kernel` (same arithmetic, same image): its
+    oracle, and the venue of the same-kernel comparison before the batching."""
     buf = np.zeros((2 * out.shape[1] + 4, 3), dtype=F)
     for t in range(planes.shape[0]):
         if mode[t] > MODE_DIFFUSE:

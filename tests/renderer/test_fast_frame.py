@@ -122,3 +122,44 @@ def test_glsl_venue_renders_the_rasterisers_pixels():
         if spec_fn == "b0":  # float32 GLSL against the float64 kernel
             assert np.abs(img[both] - ours[both]).max() < 1e-3
     gl.release()
+
+
+@pytest.mark.parametrize("strategy,param,spec_fn,dtype", [
+    ("v0", 0.0, "b0", "float64"), ("v1", 2.0, "b0", "float64"), ("v3", 1.0, "b7", "float64"),
+    ("v4", 2.0, "b7", "float32"), ("v5", 0.0, "b0", "float64"), ("s3", 1.0, "b0", "float32")])
+@pytest.mark.parametrize("name", ["exponents", "near", "sphere-med"])
+def test_batched_span_kernel_equals_its_scalar_oracle(name, strategy, param, spec_fn, dtype):
+    """The V*/SA/COMB span kernel, batched as phong is, against its pixel-at-a-time form:
+    every mode (full, diffuse, skipped) mixed over the triangles, bit for bit."""
+    from shadebench.renderer.shading.kernels import span_kernels
+    s = _scene(name)
+    r = prepare_raster_fast(s)
+    mod = span_kernels(strategy, spec_fn, dtype)
+    f = mod.F
+    mode = (np.arange(len(r.positions)) % 3).astype(np.int64)  # full, diffuse, Gouraud
+    args = (*raster_args(r, dtype), True, f(param), mode, *shading_args(s, spec_fn, dtype))
+    a = np.zeros((r.height, r.width, 3), f)
+    b = a.copy()
+    mod.pixel_kernel_scalar(*args, a)
+    mod.pixel_kernel(*args, b)
+    shaded = mode[r.ids[r.ids >= 0]] <= 1
+    assert shaded.any() and (~shaded).any()
+    assert (a > 0).any()
+    assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("spec_fn,dtype,perspective", [
+    ("b0", "float64", True), ("b7", "float32", True), ("b0", "float64", False)])
+@pytest.mark.parametrize("name", ["exponents", "near", "sphere-med"])
+def test_batched_s1_kernel_equals_its_scalar_oracle(name, spec_fn, dtype, perspective):
+    from shadebench.renderer.shading.kernels import intensity_kernels
+    s = _scene(name)
+    r = prepare_raster_fast(s)
+    mod = intensity_kernels(spec_fn, dtype)
+    args = (*raster_args(r, dtype), perspective, *shading_args(s, spec_fn, dtype))
+    a = np.zeros((r.height, r.width, 3), mod.F)
+    b = a.copy()
+    mod.s1_kernel_scalar(*args, a)
+    mod.s1_kernel(*args, b)
+    assert (a > 0).any()
+    assert np.array_equal(a, b)
