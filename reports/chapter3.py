@@ -99,6 +99,11 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     maps_tab = pd.DataFrame(maps).set_index("scene")
 
     v1_tab, v1_text = _v1_fits(nm)
+    v0 = df[df.method == "v0-span"].speedup.dropna()
+    v0_text = (f"{v0.min():.2f}-{v0.max():.2f}x (median {v0.median():.2f}x over {len(v0)} scenes)"
+               if len(v0) else "n/a (not timed)")
+    log("[report] chapters 2-3: speed-up against triangle size")
+    size_md, size_html = _size_section(img_dir, quick, log)
     sa_text = _sa_local_light(nm)
 
     rows = [{"claim": c, "verdict": claim_results[c].verdict, "measured": claim_results[c].measured,
@@ -109,12 +114,15 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     md = ["## Chapters 2-3: normals, accelerated and structure-adaptive shading", "",
           "Methods of the `normals`, `accelerated` and `adaptive` families (`shadebench list"
           " methods`), each a compiled span kernel (`renderer/shading/span_kernels.py`,"
-          " `renderer/shading/intensity_kernels.py`, `renderer/shading/adaptive.py`). Speed-ups are ratios of"
-          " shading-pass medians measured in the same interleaved run as `phong`; `v0-span` is"
-          " the classic normal computation through the V-methods' span kernel: the span"
-          " formulation normalises the two end normals of every span (spans average ~10"
-          " pixels on sphere-med), which is why it trails the per-pixel `phong` kernel by"
-          " ~10-15 %; compare V methods with it for the strategy's own effect.", "",
+          " `renderer/shading/intensity_kernels.py`, `renderer/shading/adaptive.py`), shaded in"
+          " batches by the same staged code as `phong` (equal implementation effort; each"
+          " batched kernel equals its pixel-at-a-time oracle bit for bit, tested). Speed-ups are"
+          " ratios of shading-pass medians measured in the same interleaved run as `phong`"
+          " (95 % intervals in the claims and the main table); `v0-span` is the classic"
+          " normal computation through the V-methods' span kernel: the span formulation"
+          " computes and normalises the two end normals of every span and steps the strategy"
+          f" along it; measured here it runs at {v0_text} of `phong`'s speed; compare V"
+          " methods with it (the claims' same-kernel ratio) for the strategy's own effect.", "",
           "### Time against error on sphere-med (1 280 triangles, the medium-detail object)", "",
           med_tab.to_markdown(floatfmt=".3g"), "",
           "![pareto sphere-med](img/ch3-pareto-sphere-med.png)", "",
@@ -135,7 +143,8 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
           extremes.to_markdown(floatfmt=".3g"), "",
           "### SA decisions (triangles, and share of covered pixels): red full, yellow diffuse"
           " per pixel, blue Gouraud, grey flat", "", maps_tab.to_markdown(), "",
-          " ".join(f"![SA {s}](img/ch3-sa-{s}.png)" for s in maps_tab.index), "", sa_text, ""]
+          " ".join(f"![SA {s}](img/ch3-sa-{s}.png)" for s in maps_tab.index), "", sa_text, "",
+          *size_md]
     from shadebench.evaluation.claims.registry import claims
     from shadebench.reports.claims_section import claims_html, claims_md
     if claims_tab is not None:
@@ -154,7 +163,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
             extremes.to_html(float_format=fmt, border=0, classes="t"),
             "<h3>SA decisions</h3>", maps_tab.to_html(border=0, classes="t"),
             "".join(f"<img src='img/ch3-sa-{s}.png' width=256>" for s in maps_tab.index),
-            f"<p>{sa_text}</p>"]
+            f"<p>{sa_text}</p>", *size_html]
     if claims_tab is not None:
         html += ["<h3>Chapters 2-3 claims</h3>", claims_html(claims(), claim_results, chapter_claims())]
     return md, html
@@ -223,3 +232,33 @@ def _sa_local_light(nm: pd.DataFrame) -> str:
             " and takes the diffuse range with L and 1/d^2 at every vertex"
             f" (`renderer/shading/adaptive.py`); measured now: {got or 'not in this run'}. The cost is"
             " more triangles in full mode on such scenes (the decision table above).")
+
+
+SIZE_TEXT = ("The thesis's speed figures are for \"an average triangle\". The span methods pay a"
+             " set-up per span and save per pixel, so their speed-up depends on the span length:"
+             " icospheres of three densities at several resolutions, every point one interleaved"
+             " timing run (`shadebench sweep`, one worker so the timed work runs alone), speed-up"
+             " against `phong` with its 95 % interval, the dashed line the venue's ceiling"
+             " (`phong` / `flat`, the floor that only walks the spans and writes the pixels).")
+
+
+def _size_section(img_dir, quick: bool, log=print):
+    """The speed-up-against-span-length figure and table, or why it is missing."""
+    from shadebench.evaluation.analysis import size_curve as sc
+    try:
+        curve = sc.size_curve(quick)
+    except Exception as e:  # noqa: BLE001 - dask missing or a worker died: shown, not hidden
+        msg = f"Speed-up against triangle size: not measured ({type(e).__name__}: {e})."
+        return [f"### Speed-up against triangle size", "", msg, ""], [f"<p>{msg}</p>"]
+    methods = [m for m in sc.METHODS if m != "phong"]
+    sc.plot(curve, methods, img_dir / "ch3-speedup-vs-span.png", "speed-up against mean span length")
+    tab = curve[curve.method != "phong"].pivot_table(index="method", columns="task", values="speedup")
+    spans = curve.drop_duplicates("task").set_index("task").pixels_per_span
+    tab = tab[sorted(tab.columns, key=lambda t: spans[t])]
+    tab.columns = [f"{t} ({spans[t]:.1f} px/span)" for t in tab.columns]
+    md = ["### Speed-up against triangle size (mean pixels per span)", "", SIZE_TEXT, "",
+          "![speed-up vs span](img/ch3-speedup-vs-span.png)", "", tab.to_markdown(floatfmt=".3g"), ""]
+    html = ["<h3>Speed-up against triangle size</h3>", f"<p>{SIZE_TEXT}</p>",
+            "<img src='img/ch3-speedup-vs-span.png'>",
+            tab.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t")]
+    return md, html

@@ -6,6 +6,8 @@ import pytest
 
 # Each test session gets its own cache, so tests never read results of another code version.
 os.environ.setdefault("SHADEBENCH_CACHE", tempfile.mkdtemp(prefix="shadebench-test-cache-"))
+# Tests assert correctness, not timing precision: a short timing budget per scene
+os.environ.setdefault("SHADEBENCH_TIMING_BUDGET", "0.5")
 # ... but compiled kernels are shared across sessions: a generated kernel module is named by
 # the hash of its source, and Numba checks its own cache against that file
 os.environ.setdefault("SHADEBENCH_KERNELS", os.path.join(os.path.expanduser("~"), ".cache",

@@ -30,7 +30,7 @@ def test_score_of_a_primitive_method_has_the_same_schema():
     frame = shadebench.score("phong", scenes=["sphere-low"], quick=True, repeats=1)
     prim = shadebench.score("l2-counter", scenes=["lines-star"], quick=True, repeats=1)
     for df in (frame, prim):
-        assert {"scene", "method", "status", "failure", "time_ms", "time_ms_spread"} <= set(df.columns)
+        assert {"scene", "method", "status", "failure", "time_ms", "time_ms_low", "time_ms_high"} <= set(df.columns)
         assert (df.status == "ok").all() and df.failure.isna().all()
     assert prim.rms_coverage_error.iloc[0] < 0.5
 

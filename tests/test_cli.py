@@ -58,7 +58,8 @@ def test_score_json(capsys):
     assert [r["scene"] for r in recs] == ["sphere-low", "torus"]
     for r in recs:
         assert {"scene", "method", "nmse", "coverage_mismatch", "psnr", "ssim", "max_abs",
-                "time_ms", "time_ms_spread"} <= set(r)
+                "time_ms", "time_ms_low", "time_ms_high", "rounds", "timing_run"} <= set(r)
+        assert r["time_ms_low"] <= r["time_ms"] <= r["time_ms_high"] and r["rounds"] >= 3
         assert r["nmse"] <= 1e-6 and r["time_ms"] > 0
     assert "[1/2]" in err and "[2/2]" in err  # progress on stderr
 

@@ -13,7 +13,9 @@ branch. Where a function returns a constant 0 through a branch (B2, B3, B7 past 
 the CPU's branch prediction breaks the dependency chain, and the "latency" would then time
 the branch, not the function; those inputs are cheap for every function alike. Each measurement is a call of ``reps`` passes sized to
 about 10 ms, repeated ``repeats`` times with all (function, dtype, venue) triples
-interleaved; reported per value: median and IQR of ns, and ratios of medians.
+interleaved in rotated rounds (:mod:`evaluation.timing`, until every median is known to
++-2 % or a minute has passed); reported per value: the median ns with its 95 % interval, and
+ratios of medians with their paired-bootstrap intervals.
 
 The render venue is the runner's shading-pass timing of ``phong-bX`` methods (see
 :mod:`evaluation.runner.frames`).
@@ -28,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from shadebench.evaluation.stored import stored
+from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved, ratio_of_medians
 from shadebench.renderer.shading.kernels import DTYPES, specular_loops
 from shadebench.renderer.shading.specular import FUNCTIONS
 from shadebench.renderer.shading import normals as N
@@ -85,8 +88,8 @@ def _calibrate(run, target_s: float = 0.01) -> int:
 @stored("kernel-benchmark")
 def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64", "float32"),
                      repeats: int = 7) -> pd.DataFrame:
-    """Rows: function, dtype, venue, ns (median per value), ns_iqr, simd_ops, and
-    ``runs`` (the per-repeat ns list, for ratio spreads)."""
+    """Rows: function, dtype, venue, ns (median per value), ns_low / ns_high (its 95 %
+    interval), simd_ops, and ``runs`` (the per-round ns list, for ratio intervals)."""
     jobs = []
     for dtype in dtypes:
         for spec in specs:
@@ -95,29 +98,26 @@ def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64"
         jobs.append(("b0", dtype, "copy"))
     runners = {j: _runner(*j) for j in jobs}
     reps = {j: _calibrate(r) for j, r in runners.items()}
-    times = {j: [] for j in jobs}
-    for _ in range(repeats):
-        for j in jobs:  # interleaved: every job once per round
-            t0 = time.perf_counter()
-            runners[j](reps[j])
-            times[j].append((time.perf_counter() - t0) / (reps[j] * SIZE) * 1e9)
+    t = interleaved({j: (lambda r=runners[j], n=reps[j]: r(n)) for j in jobs}, (),
+                    min_rounds=repeats, max_rounds=8 * repeats + 1, precision=0.02,
+                    budget_s=60.0, warmup=0, calibration=calibration_job())
     rows = []
-    for (spec, dtype, venue), t in times.items():
-        t = np.array(t)
+    for (spec, dtype, venue) in jobs:
+        ns = np.array(t.times[(spec, dtype, venue)]) / (reps[(spec, dtype, venue)] * SIZE) * 1e9
+        med, lo, hi = bootstrap_interval(ns)
         rows.append({"function": "copy" if venue == "copy" else spec, "dtype": dtype,
-                     "venue": venue, "ns": float(np.median(t)),
-                     "ns_iqr": float(np.percentile(t, 75) - np.percentile(t, 25)),
+                     "venue": venue, "ns": med, "ns_low": lo, "ns_high": hi,
                      "simd_ops": packed_ops(spec, dtype) if venue != "latency" else None,
-                     "runs": t.tolist()})
+                     "runs": ns.tolist(), "timing_noise": t.noise})
     return pd.DataFrame(rows)
 
 
-def ratio(df: pd.DataFrame, slow: str, fast: str, dtype: str, venue: str) -> tuple[float, float]:
-    """(median of per-round time ratios slow/fast, IQR of those ratios)."""
-    a = np.array(df[(df.function == slow) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0])
-    b = np.array(df[(df.function == fast) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0])
-    r = a / b
-    return float(np.median(r)), float(np.percentile(r, 75) - np.percentile(r, 25))
+def ratio(df: pd.DataFrame, slow: str, fast: str, dtype: str, venue: str) -> tuple[float, float, float]:
+    """(median(slow) / median(fast), 2.5 %, 97.5 %) over the rounds of one run
+    (:func:`shadebench.evaluation.timing.ratio_of_medians`)."""
+    a = df[(df.function == slow) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0]
+    b = df[(df.function == fast) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0]
+    return ratio_of_medians(a, b)
 
 
 RENDER_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")
@@ -147,6 +147,9 @@ NORMAL_VARIANTS = (("V0", "v0", 0.0), ("V1 quadratic fit", "v1", N.V1_CHEBYSHEV_
                    ("V4 exact", "v4", N.V4_EXACT), ("V4 recurrence", "v4", N.V4_RECURRENCE),
                    ("V4 cos approx", "v4", N.V4_COS_APPROX), ("V5 finite diff.", "v5", 0.0),
                    ("S3 symmetric", "s3", N.S3_EXACT), ("S3 Chebyshev", "s3", N.S3_CHEBYSHEV))
+
+
+FLOOR = "floor (store only)"  # the normals venue's floor: the span walk and the stores
 
 
 def span_end_normals(prep):
@@ -183,23 +186,20 @@ def normals_benchmark(scene: str = "sphere-med", quick: bool = False, repeats: i
         a, b = nl.astype(f), nr.astype(f)
         buf = np.zeros((2 * int(ms.max()) + 8, 3), f)
         out = np.zeros((int(ms.max()) + 2, 3), f)
-        for label, s, p in NORMAL_VARIANTS:
-            kind = STRATEGIES.index(s)
+        for label, s, p in NORMAL_VARIANTS + ((FLOOR, None, 0.0),):
+            kind = N.FLOOR_KIND if s is None else STRATEGIES.index(s)
             jobs[(label, dtype)] = (lambda mod=mod, kind=kind, a=a, b=b, p=f(p), buf=buf, out=out:
                                     mod.bench_spans(kind, a, b, ms, p, buf, out))
-    for job in jobs.values():
-        job()
-    times = {k: [] for k in jobs}
-    for _ in range(repeats):
-        for k, job in jobs.items():
-            t0 = time.perf_counter()
-            job()
-            times[k].append((time.perf_counter() - t0) / total * 1e9)
+    t = interleaved(jobs, [(("V0", d), (label, d)) for d in ("float64", "float32")
+                           for label, _, _ in NORMAL_VARIANTS + ((FLOOR, None, 0.0),) if label != "V0"],
+                    min_rounds=repeats, max_rounds=8 * repeats + 1, precision=0.02, budget_s=60.0,
+                    warmup=1, calibration=calibration_job())
     rows = []
-    for (label, dtype), t in times.items():
-        t = np.array(t)
-        rows.append({"method": label, "dtype": dtype, "ns": float(np.median(t)),
-                     "ns_iqr": float(np.percentile(t, 75) - np.percentile(t, 25)), "runs": t.tolist()})
+    for (label, dtype) in jobs:
+        ns = np.array(t.times[(label, dtype)]) / total * 1e9
+        med, lo, hi = bootstrap_interval(ns)
+        rows.append({"method": label, "dtype": dtype, "ns": med, "ns_low": lo, "ns_high": hi,
+                     "runs": ns.tolist(), "timing_noise": t.noise})
     df = pd.DataFrame(rows)
     df.attrs["spans"], df.attrs["normals"] = len(ms), total
     return df

@@ -104,21 +104,39 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
     ratios_model = {"rms, nearest pixel (h >= 0)": np.sqrt(np.mean(e_sq[near] ** 2)) / np.sqrt(np.mean(e_ci[near] ** 2)),
                     "max, nearest pixel": np.abs(e_sq[near]).max() / np.abs(e_ci[near]).max(),
                     "rms, both pixels": np.sqrt(np.mean(e_sq ** 2)) / np.sqrt(np.mean(e_ci ** 2))}
-    r = rr["lines-random"]
-    verdict = "holds" if r >= 1.27 * 0.95 else "fails"
+    own_circular = float(np.sqrt(np.mean(e_ci ** 2)))
+    readings = {
+        "both vs box coverage, lines-random (the square model's own definition)": round(float(rr["lines-random"]), 3),
+        "both vs box coverage, lines-star": round(float(rr["lines-star"]), 3),
+        "both vs disc coverage, rms, nearest pixel (h >= 0)": round(float(ratios_model["rms, nearest pixel (h >= 0)"]), 3),
+        "both vs disc coverage, max, nearest pixel": round(float(ratios_model["max, nearest pixel"]), 3),
+        "both vs disc coverage, rms, both pixels": round(float(ratios_model["rms, both pixels"]), 3),
+        "F'(0) of the disc coverage (4/pi)": round(4 / np.pi, 4),
+    }
+    reaching = [k for k, v in readings.items() if abs(v - 1.27) <= 0.05 * 1.27]
+    verdict = "depends"  # the figure's meaning is not stated: a table of readings, not one number
     return headline(ClaimResult(
-        measured=r, spread=None, unit="x (RMS error of square model / RMS error of circular model)",
-        definition="primary: both models drawn by the same kernel (integer end points, two pixels per"
-                   " step) and scored against the exact box-filter coverage of a width-1 line on"
-                   " lines-random; holds if >= 1.21 (1.27 - 5%)",
+        measured={"readings": readings,
+                  "each vs its own exact coverage": {"square model vs box coverage": 0.0,
+                                                     "circular model vs disc coverage (rms)": round(own_circular, 5)},
+                  "readings_giving_1.27": reaching},
+        spread=None, unit="x (error of the square model / error of the circular model), per reading",
+        definition="the thesis does not say against what the accuracy is measured; every reading is"
+                   " tabled: both models (drawn by the same kernel, integer end points, two pixels per"
+                   " step) against the box-filter coverage of a width-1 line (the square model's own"
+                   " definition, so it cannot lose there); both against the disc pixel's exact"
+                   " coverage F(h) (diameter 1); each against its own exact coverage (each is exact"
+                   " for its own by construction up to the fit); the slope F'(0). A reading gives the"
+                   " figure if within 5 % of 1.27. Verdict: depends (on the reading)",
         verdict=verdict,
-        detail=f"lines-star {rr['lines-star']:.3f}x. Against the circular pixel's own exact coverage"
-               " F(h) (disk of diameter 1): " + ", ".join(f"{k} {v:.2f}x" for k, v in ratios_model.items())
-               + ". The derivative of F at h = 0 is 4/pi = 1.27 (the disk's edge sensitivity relative"
-               " to the square's): a likely origin of the figure.",
-    ), what="accuracy of the circular model over the square model, against exact coverage",
-        value=r, unit="x", thesis="1.27x",
-        note=f"{sig3(ratios_model['rms, nearest pixel (h >= 0)'])}x against the disk model's own coverage")
+        detail="readings within 5 % of 1.27: " + (", ".join(reaching) or "none")
+               + ". F'(0) = 4/pi = 1.273 (the disc's edge sensitivity relative to the square's) is"
+                 " the only reading found that gives the printed figure.",
+    ), what="square/circular error against the disc pixel's coverage (rms, nearest pixel)",
+        value=readings["both vs disc coverage, rms, nearest pixel (h >= 0)"], unit="x", thesis="1.27x",
+        verdict_words="depends on the reading",
+        note=f"box coverage {sig3(rr['lines-random'])}x (the square model's own definition);"
+             f" F'(0) = 4/pi = {4 / np.pi:.3f}, the only reading found that gives 1.27")
 
 
 @register_claim("C-L5b", chapter=5, thesis="symmetry I(BP - x, MP - y) = I(x, y) nearly doubles antialiasing speed",
@@ -161,16 +179,42 @@ def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
     worst, at, inner, limit, verdict = _l6(fit, 0.0025, "0.0025")
     h = np.linspace(0, 1, 20001)
     lsq = np.polyfit(h, cone_slab_volume(h), 2)
+    best = _minimax_quadratic(cone_slab_volume)
     return headline(ClaimResult(
-        measured=worst, spread=None, unit="max |V_exact(h) - V_fit(h)|, 0 <= h <= 1",
+        measured={"max_abs_error": worst, "max_abs_error_h_ge_0.05": inner,
+                  "best_possible_quadratic_max_abs_error": best},
+        spread=None, unit="max |V_exact(h) - V_fit(h)|, 0 <= h <= 1",
         definition="unit-volume cone of base radius 1; V(h) = volume between the axis plane and a"
                    " parallel plane at distance h (the reading under which the least-squares quadratic"
                    f" is the printed one: {lsq[0]:.4f} h^2 + {lsq[1]:.4f} h {lsq[2]:+.5f}); exact V by"
                    f" integrating the cone's marginal; holds if <= 0.0025, depends if only <= {limit:.5f} (the bound at its printed precision)",
         verdict=verdict, detail=f"worst at h = {at:.3f} (the constant term: V_fit(0) = -0.0068);"
-                                f" {inner:.4f} on 0.05 <= h <= 1. The printed fit is the least-squares"
-                                " one, whose max error cannot be below its constant term.",
-    ), what="max abs. error of the quadratic volume fit", value=worst, thesis="<= 0.0025")
+                                f" {inner:.5f} on 0.05 <= h <= 1 (away from the end point). The printed"
+                                " fit is the least-squares one, whose max error cannot be below its"
+                                " constant term; and no quadratic can meet 0.0025 on [0, 1]: the"
+                                f" minimax quadratic's max error is {best:.5f} (linear programme on"
+                                " 4001 points).",
+    ), what="max abs. error of the quadratic volume fit", value=worst, thesis="<= 0.0025",
+        note=f"{sig3(inner)} for h >= 0.05; no quadratic can reach 0.0025 on [0, 1] (the minimax"
+             f" one: {sig3(best)})")
+
+
+def _minimax_quadratic(fn, points: int = 4001) -> float:
+    """The smallest max |fn(h) - q(h)| over quadratics q on [0, 1] (a linear programme in
+    the three coefficients and the bound, on ``points`` samples)."""
+    from scipy.optimize import linprog
+    h = np.linspace(0, 1, points)
+    v = fn(h)
+    A = np.stack([h * h, h, np.ones_like(h)], 1)
+    ones = np.ones((points, 1))
+    # minimise t subject to  A c - v <= t  and  v - A c <= t
+    a_ub = np.vstack([np.hstack([A, -ones]), np.hstack([-A, -ones])])
+    b_ub = np.concatenate([v, -v])
+    res = linprog(np.array([0, 0, 0, 1.0]), A_ub=a_ub, b_ub=b_ub,
+                  bounds=[(None, None)] * 3 + [(0, None)], method="highs")
+    if not res.success:
+        raise RuntimeError(f"minimax quadratic: {res.message}")
+    return float(res.x[3])
 
 
 @register_claim("C-L6b", chapter=5, thesis="conical pixel: V ~ h (1 - 0.5 h) with abs. error <= 0.015",

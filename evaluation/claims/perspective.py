@@ -26,24 +26,31 @@ def claim_p1(quick=True, log=print) -> ClaimResult:
     err_derived = float(np.max(np.abs(derived - numeric)))
     err_printed = float(np.nanmax(np.abs(printed[ok] - numeric[ok])))
     at20 = float(pm.p1_max_difference(20.0))
+    same_form = float(np.max(np.abs((np.sqrt(MU_GRID[ok]) - 1) ** 2 / (MU_GRID[ok] - 1) - derived[ok])))
     verdict = "holds" if err_derived <= 1e-8 else "fails"
     res = ClaimResult(
         measured={"derived_vs_numeric_max_abs": err_derived,
                   "printed_vs_numeric_max_abs": err_printed,
-                  "max_difference_at_mu_20": at20},
+                  "max_difference_at_mu_20": at20,
+                  "derived_equals_(sqrt_mu-1)^2/(mu-1)_max_abs": same_form},
         spread=None, unit="|closed form - dense numerical max| per unit (I_B - I_A)",
         definition=f"max over u in [0, 1] of u - s(u), s = u/(mu - u(mu - 1)), on 200 001"
                    f" samples, for {len(MU_GRID)} mu in [1/50, 50]; derived closed form"
                    " (sqrt(mu) - 1)/(sqrt(mu) + 1) at u* = sqrt(mu)/(sqrt(mu) + 1)",
         verdict=verdict,
-        detail="A closed form in mu exists and is derived here; the printed form (garbled) equals"
-               f" sqrt(mu)(sqrt(mu) - 1) and is off by up to {err_printed:.3g} (it exceeds 1,"
-               " the whole intensity range, for mu > 2.62): recorded as a finding.",
+        detail="A closed form in mu exists and is derived here. How the printed form is garbled:"
+               " the derived (sqrt(mu) - 1)/(sqrt(mu) + 1) equals (sqrt(mu) - 1)^2/(mu - 1)"
+               f" (checked on the grid to {same_form:.1e}); the printed"
+               " sqrt(mu)(sqrt(mu) - 1)^2/(sqrt(mu) - 1) has sqrt(mu) - 1 where mu - 1 belongs"
+               " in the denominator and a spurious factor sqrt(mu) (the numerator of the"
+               " maximiser u* = sqrt(mu)/(sqrt(mu) + 1)). As printed it reduces to"
+               " sqrt(mu)(sqrt(mu) - 1), which exceeds the whole intensity range for mu > 2.62.",
     )
     return headline(res, what="derived closed form (sqrt mu - 1)/(sqrt mu + 1) vs the dense"
                     " numerical max: max abs difference", value=err_derived, unit="",
                     thesis="a closed form in mu (printed form garbled)",
-                    note=f"the printed form is off by {sig3(err_printed)}")
+                    note="printed = the derived (sqrt mu - 1)^2/(mu - 1) with mu - 1 misprinted as"
+                         " sqrt mu - 1 and a stray factor sqrt mu")
 
 
 @functools.lru_cache(maxsize=4)
@@ -125,9 +132,11 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
         z = c.loc[(scene, "tex-constant-z")]
         n = c.loc[(scene, "tex-constant-z[fixed=False]")]
         removed = int(p.div_total - z.div_total)
-        per[scene] = {"P": int(p.pixels), "U_spans": int(p.spans), "lines": int(z.lines),
-                      "removed": removed, "thesis_P_minus_U": int(p.pixels - p.spans),
-                      "fraction_of_P_minus_U": removed / max(int(p.pixels - p.spans), 1),
+        lines = int(z.lines)  # the method's U: its lines of constant depth
+        per[scene] = {"P": int(p.pixels), "U_lines": lines, "U_spans": int(p.spans),
+                      "removed": removed, "P_minus_U": int(p.pixels - lines),
+                      "fraction_of_P_minus_U": removed / max(int(p.pixels - lines), 1),
+                      "fraction_of_P_minus_spans": removed / max(int(p.pixels - p.spans), 1),
                       "holes_fixed": int(z.holes), "doubles_fixed": int(z.doubles),
                       "holes_unfixed": int(n.holes), "doubles_unfixed": int(n.doubles)}
     frac = float(np.median([v["fraction_of_P_minus_U"] for v in per.values()]))
@@ -136,7 +145,8 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
     uv, uv_iqr, _ = time_ratio(t, "tex-perspective", "tex-constant-z", "uv")
     removes = frac >= 0.9 and all(v["holes_fixed"] == 0 and v["doubles_fixed"] == 0
                                   for v in per.values())
-    verdict = "holds" if removes and sp >= 1.0 else ("depends" if removes else "fails")
+    # the thesis states no time condition: the time is a separate finding, not the verdict
+    verdict = "holds" if removes else "fails"
     res = ClaimResult(
         measured={"per_scene": per, "removed_over_P_minus_U": frac,
                   "speedup_uv_pass": uv, "speedup_texturing": sp,
@@ -144,12 +154,14 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
         spread={"speedup_uv_pass_iqr": uv_iqr, "speedup_texturing_iqr": sp_iqr,
                 "speedup_render_iqr": ren_iqr},
         unit="removed divisions / (P - U); time ratio perspective / constant-z",
-        definition="P = pixels of the spans, U = spans; divisions counted by the counting"
+        definition="P = pixels of the spans, U = the method's lines of constant depth (its"
+                   " lines replace the spans: one division each); divisions counted by the counting"
                    " kernels (exact per-pixel method: one per pixel; constant-z: one per"
                    " line of constant depth that meets the triangle, lines phased alike and"
                    " walked over the bounding rectangle: the fix). Holds if >= 90 % of P - U"
-                   " are removed with no holes or doubles and the texturing pass is not"
-                   " slower; depends if the divisions go but the time does not follow.",
+                   " are removed with no holes or doubles; the thesis states no time condition,"
+                   " so the times are reported as a separate finding (fraction_of_P_minus_spans:"
+                   " the same count against P minus the scanline spans).",
         verdict=verdict,
         detail="Without the fix (one line per span with its own phase) the counts of holes and"
                " doubled pixels are in per_scene; the fixed walk over the bounding rectangle"
@@ -162,5 +174,6 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
                     note=f"with the fix {sum(v['holes_fixed'] for v in per.values())} holes and"
                          f" {sum(v['doubles_fixed'] for v in per.values())} doubled pixels"
                          f" (without: {sum(v['holes_unfixed'] for v in per.values())} and"
-                         f" {sum(v['doubles_unfixed'] for v in per.values())}); texturing"
-                         f" {sig3(sp)}x (uv pass {sig3(uv)}x) against the exact per-pixel method")
+                         f" {sum(v['doubles_unfixed'] for v in per.values())}); a separate"
+                         f" finding on time: texturing {sig3(sp)}x (uv pass {sig3(uv)}x) against"
+                         " the exact per-pixel method")

@@ -74,12 +74,13 @@ class Speed:
                 "nmse": {k: float(f"{v:.3g}") for k, v in self.nmse.items()}}
 
 
-def measure_speed(method, scenes, quick, baseline="phong") -> Speed:
+def measure_speed(method, scenes, quick, baseline="phong", also=()) -> Speed:
     """:class:`Speed` of ``method`` over ``baseline`` on ``scenes`` (with the floor ``flat``
-    timed in the same runs)."""
+    timed in the same runs). ``also``: other methods the claim reads, scored in the same call
+    so that a later call finds them cached and does not time the scenes again."""
     from shadebench.evaluation.runner.records import speedup
     from shadebench.evaluation.timing import median_ratio
-    recs = _render([baseline, method, FLOOR], scenes, quick)
+    recs = _render([baseline, method, FLOOR, *also], scenes, quick)
     names = sorted({s if isinstance(s, str) else s.name for s in scenes}, key=str)
     ratio, interval, ceiling, above, nmse, pairs = {}, {}, {}, {}, {}, []
     for s in names:
@@ -101,33 +102,51 @@ def _speedup(method, scenes, quick, baseline="phong"):
 
 
 def _normals_ratio(label, base="V0"):
+    """Per dtype: time(base) / time(label) of the normals benchmark's one run, and its 95 %
+    interval (paired bootstrap of the rounds)."""
     from shadebench.evaluation.benchmarks.shading import normals_benchmark
+    from shadebench.evaluation.timing import ratio_of_medians
     df = normals_benchmark()
-    out, spread = {}, {}
+    out, interval = {}, {}
     for dtype in ("float64", "float32"):
-        a = np.array(df[(df.method == base) & (df.dtype == dtype)].runs.iloc[0])
-        b = np.array(df[(df.method == label) & (df.dtype == dtype)].runs.iloc[0])
-        r = a / b
-        out[dtype], spread[dtype] = round(float(np.median(r)), 3), round(float(np.percentile(r, 75) - np.percentile(r, 25)), 3)
-    return out, spread
+        a = df[(df.method == base) & (df.dtype == dtype)].runs.iloc[0]
+        b = df[(df.method == label) & (df.dtype == dtype)].runs.iloc[0]
+        r, lo, hi = ratio_of_medians(a, b)
+        out[dtype], interval[dtype] = round(r, 3), [round(lo, 3), round(hi, 3)]
+    return out, interval
 
 
 NORMALS_DEF = ("normals only (no shading) over the {n} spans of sphere-med, time(V0 classic) /"
-               " time(method), median of interleaved rounds (spread: IQR)")
+               " time(method) of one interleaved run (95 % interval: paired bootstrap of the"
+               " rounds); the venue's floor (the span walk and one store per normal, no"
+               " arithmetic) is {floor:.2f} ns a normal against V0's {v0:.2f}: no strategy can"
+               " beat V0 by more than the ceiling {ceiling:.2f}x here")
 
 
 def _normals_claim(label, figure, base="V0", invert=False):
     from shadebench.evaluation.benchmarks.shading import normals_benchmark
-    ratio, spread = _normals_ratio(label, base)
+    ratio, interval = _normals_ratio(label, base)
     flags = {d: _holds(r, figure) for d, r in ratio.items()}
     verdict = "holds" if all(flags.values()) else ("fails" if not any(flags.values()) else "depends")
-    res = ClaimResult(measured=ratio, spread=spread, unit=f"time({base}) / time({label})",
-                      definition=NORMALS_DEF.format(n=normals_benchmark().attrs["spans"])
+    from shadebench.evaluation.benchmarks.shading import FLOOR
+    nb = normals_benchmark()
+    ns = nb[nb.dtype == "float64"].set_index("method").ns
+    ceiling = _normals_ratio(FLOOR, base)[0]
+    unreachable = figure * 0.97 > ceiling["float64"]
+    res = ClaimResult(measured={**ratio, "ceiling": ceiling["float64"], "ceiling_float32": ceiling["float32"]},
+                      spread=interval, unit=f"time({base}) / time({label})",
+                      definition=NORMALS_DEF.format(n=nb.attrs["spans"], floor=ns[FLOOR], v0=ns[base],
+                                                    ceiling=ceiling["float64"])
                       + f"; holds if >= {0.97 * figure:.3g}",
-                      verdict=verdict, detail=f"float64 {flags['float64']}, float32 {flags['float32']}")
+                      verdict=verdict, detail=f"float64 {flags['float64']}, float32 {flags['float32']}"
+                      + (f"; the thesis's {figure:g}x is above this venue's ceiling"
+                         f" {ceiling['float64']:.2f}x: unreachable here" if unreachable else ""))
     return headline(res, what=f"speed-up of {label} over {base} (normals only, float64)",
-                    value=ratio["float64"], unit="x", spread=spread["float64"], thesis=f"{figure:g}×",
-                    note=f"float32 {sig3(ratio['float32'])}× ± {sig3(spread['float32'])}")
+                    value=ratio["float64"], unit="x", interval=interval["float64"], thesis=f"{figure:g}×",
+                    verdict_words=(f"{VERDICT_WORDS_FAIL[verdict]}: unreachable in this venue (ceiling"
+                                   f" {sig3(ceiling['float64'])}×)") if unreachable and verdict != "holds" else None,
+                    note=f"ceiling {sig3(ceiling['float64'])}×; float32 {sig3(ratio['float32'])}× (95 % {sig3(interval['float32'][0])}-"
+                         f"{sig3(interval['float32'][1])})")
 
 
 def _fit_error(fit, z_lo, z_hi):
@@ -289,7 +308,8 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
     carries its interval. Beside the best-effort ratio against ``baseline`` the same-kernel
     ratio (against phong's arithmetic through the method's own kernel structure, where one
     is registered), the ceiling and the speed-up above the floor."""
-    sp = measure_speed(method, scenes, quick, baseline)
+    same = same_kernel_baseline(method) if baseline == "phong" else None
+    sp = measure_speed(method, scenes, quick, baseline, also=(same,) if same else ())
     ratio, nmse = sp.ratio, sp.nmse
     med = sp.median[0]
     # "up to N times at NMSE <= L": the best scene among those that meet the error limit
@@ -304,7 +324,6 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
     measured = sp.as_measured()
     measured["scenes_reaching_figure"] = n_ok
     records = sp.records
-    same = same_kernel_baseline(method) if baseline == "phong" else None
     if same:
         sk = measure_speed(method, scenes, quick, same)
         measured["same_kernel"] = {"baseline": same, "speedup": sk.as_measured()["speedup"],
@@ -313,6 +332,7 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
         records += sk.records
     ceiling = max(sp.ceiling.values())
     unreachable = bool(figure) and figure * 0.97 > ceiling
+    size_note = _size_curve(method, figure, quick, measured) if baseline == "phong" else ""
     if speed == "holds" and ok_err:
         verdict = "holds"
     elif speed == "fails":  # "N times faster (at visual identity)": not faster on any scene
@@ -358,11 +378,34 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                          f" ceiling {sig3(np.median(list(sp.ceiling.values())))}×, above the floor"
                          f" {sig3(np.median(list(sp.above_floor.values())))}×"
                          + (f"; same kernel (vs {same}) {sig3(measured['same_kernel']['median'])}×" if same else "")
+                         + (f"; {size_note}" if size_note else "")
                          + f"; worst NMSE {sig3(nmse[worst_scene])} ({worst_scene})"
                          + (f", error {'holds' if ok_err else 'fails'}" if nmse_limit else ""))
 
 
 VERDICT_WORDS_FAIL = {"fails": "fails", "depends": "holds in part"}
+
+
+def _size_curve(method, figure, quick, measured) -> str:
+    """The claim's curve of speed-up and NMSE against pixels per span
+    (:mod:`evaluation.analysis.size_curve`) into ``measured["size_curve"]``, and where the
+    figure is reached, in words."""
+    from shadebench.evaluation.analysis.size_curve import METHODS, curve_of, reached_at, size_curve
+    if method not in METHODS:
+        measured["size_curve"] = None
+        return ""
+    try:
+        curve = size_curve(quick)
+    except Exception as e:  # noqa: BLE001 - dask missing or a worker died: say so, go on
+        measured["size_curve"] = {"failure": f"{type(e).__name__}: {e}"}
+        return f"size curve unavailable ({type(e).__name__})"
+    at = reached_at(curve, method, 0.97 * figure)
+    measured["size_curve"] = {"points": curve_of(curve, method), "figure_reached": at}
+    if at["reached"]:
+        return f"{figure:g}× reached from about {sig3(at['pixels_per_span'])} pixels per span"
+    return (f"{figure:g}× not reached from {sig3(curve.pixels_per_span.min())} to"
+            f" {sig3(curve.pixels_per_span.max())} pixels per span (best {sig3(at['best'])}× at"
+            f" {sig3(at['at_pixels_per_span'])})")
 
 
 @register_claim("C-V4c", chapter=3, thesis="V4: shading 1.5 times faster (chapter 6)",

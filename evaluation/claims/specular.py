@@ -301,19 +301,19 @@ def claim_b7d(quick=False, log=print):
     measured, spread, flags = {}, {}, {}
     for dtype in ("float64", "float32"):
         for venue in ("throughput", "latency"):
-            r, s = ratio(kb, "b1", "b7", dtype, venue)
+            r, lo, hi = ratio(kb, "b1", "b7", dtype, venue)
             key = f"kernel_{venue}_{dtype}"
-            measured[key], spread[key] = round(r, 3), round(s, 3)
+            measured[key], spread[key] = round(r, 3), [round(lo, 3), round(hi, 3)]
             flags[key] = r >= 1.65
+    from shadebench.evaluation.timing import median_ratio
     rb = render_benchmark(quick)
     for dtype in ("float64", "float32"):
         sel = rb[rb.dtype == dtype]
-        per_scene = (sel[sel.function == "b1"].set_index("scene").time_ms
-                     / sel[sel.function == "b7"].set_index("scene").time_ms)
+        b1, b7 = sel[sel.function == "b1"].set_index("scene"), sel[sel.function == "b7"].set_index("scene")
+        r, lo, hi = median_ratio([(b1.times_ms[s], b7.times_ms[s]) for s in b1.index])  # same runs
         key = f"render_{dtype}"
-        measured[key] = round(float(per_scene.median()), 3)
-        spread[key] = round(float(per_scene.max() - per_scene.min()), 3)
-        flags[key] = per_scene.median() >= 1.65
+        measured[key], spread[key] = round(r, 3), [round(lo, 3), round(hi, 3)]
+        flags[key] = r >= 1.65
     glsl_note = ""
     try:  # the real shader pipeline: GLSL fragment shaders on Mesa's llvmpipe, one thread
         from shadebench.evaluation.benchmarks.frame import glsl_ratio, glsl_specular_benchmark_cached
@@ -334,15 +334,15 @@ def claim_b7d(quick=False, log=print):
         measured=measured, spread=spread, unit="time(Schlick) / time(B7)",
         definition="kernel_throughput: out[i] = f(x[i]), 4096 in-cache values, SIMD where it"
                    " vectorises; kernel_latency: dependent chain a = f(x + eps a); inputs over the"
-                   " epicentre at n = 30; spread = IQR of per-round ratios. render: shading pass of"
-                   " phong-b1 / phong-b7 (median over the chapter-2 scenes; spread = range over"
-                   " scenes). glsl_*: the same functions as GLSL fragment shaders on llvmpipe (see detail)."
+                   " epicentre at n = 30. render: shading pass of phong-b1 / phong-b7 (median over"
+                   " the chapter-2 scenes of ratios within one timing run per scene). spread: the"
+                   " 95 % interval (paired bootstrap of the rounds; glsl: IQR). glsl_*: the same functions as GLSL fragment shaders on llvmpipe (see detail)."
                    " Every timing single-threaded. 'holds' if >= 1.65 (1.7 rounded)",
         verdict=_verdict(flags),
         detail="per venue: " + ", ".join(f"{k} {v}" for k, v in verdicts.items()) + glsl_note)
     key = "kernel_throughput_float64"
     return headline(res, what="speed-up Schlick/B7, kernel throughput (float64)", value=measured[key],
-                    unit="x", spread=spread[key], thesis="1.7×",
+                    unit="x", interval=spread[key], thesis="1.7×",
                     note="other venues " + ", ".join(f"{k.replace('_', ' ')} {sig3(v)}×"
                                                      for k, v in measured.items() if k != key))
 

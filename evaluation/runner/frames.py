@@ -299,7 +299,8 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                              "thesis_ids": list(m.thesis_ids), "family": m.family,
                              "nmse_bound": m.nmse_bound, "resolution": list(spec.resolution),
                              "triangles": prep.triangles, "repeats": repeats,
-                             "raster_ms": prep.raster_ms, "reference": ref.path.name,
+                             "raster_ms": prep.raster_ms, "pixels_per_span": _pixels_per_span(prep.raster),
+                             "reference": ref.path.name,
                              "reference_variant": ref.meta.get("variant"),
                              "spp": int(ref.meta.get("spp", spp or 1)), **reference_fields(ref)}
         guards = {m.label: (lambda p=rec_path, b=base[m.label]: guard(p, {**b, **_NO_METRICS, **_NO_TIMES}))
@@ -366,6 +367,14 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
             if label in timing:
                 write_json(cache_dir("results") / f"{key}.json", _retimed(rec, timing[label], prep))
     return records
+
+
+def _pixels_per_span(raster) -> float:
+    """The mean length of the scene's non-empty spans, in pixels (the thesis's "average
+    triangle" size as the span methods see it)."""
+    n = raster.span_x1 - raster.span_x0 + 1
+    n = n[n > 0]
+    return float(n.mean()) if n.size else float("nan")
 
 
 def _retimed(rec: dict, t: dict, prep: Prepared) -> dict:

@@ -6,6 +6,8 @@
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from shadebench.renderer.shading import classic_kernels as shading
@@ -23,12 +25,14 @@ def _check(spec: str, dtype: str):
         raise ValueError(f"dtype must be float32 or float64, got {dtype!r}")
 
 
+@functools.lru_cache(maxsize=None)  # a method asks on every frame
 def specular_module(dtype: str = "float64"):
     if dtype == "float64":
         return specular
     return instantiate(specular, {"# codegen: dtype line": f"F = np.{dtype}"})
 
 
+@functools.lru_cache(maxsize=None)  # a method asks on every frame
 def normals_module(dtype: str = "float64"):
     from shadebench.renderer.shading import normals
     if dtype == "float64":
@@ -36,6 +40,7 @@ def normals_module(dtype: str = "float64"):
     return instantiate(normals, {"# codegen: specular": f"from {specular_module(dtype).__name__} import F"})
 
 
+@functools.lru_cache(maxsize=None)  # a method asks on every frame
 def span_kernels(normals: str = "v0", spec: str = "b0", dtype: str = "float64"):
     """:mod:`renderer.shading.span_kernels` with normal strategy ``normals`` (``v0``..``v5``, ``s3``),
     specular function ``spec`` and ``dtype``."""
@@ -52,6 +57,7 @@ def span_kernels(normals: str = "v0", spec: str = "b0", dtype: str = "float64"):
                               " plane_at, shade_batch_given_normals, shade_point"})
 
 
+@functools.lru_cache(maxsize=None)  # a method asks on every frame
 def intensity_kernels(spec: str = "b0", dtype: str = "float64"):
     """:mod:`renderer.shading.intensity_kernels` (S1, S2, S5) with ``spec`` and ``dtype``."""
     from shadebench.renderer.shading import intensity_kernels as intensity_shading
@@ -62,6 +68,7 @@ def intensity_kernels(spec: str = "b0", dtype: str = "float64"):
                               " shade_batch, shade_point"})
 
 
+@functools.lru_cache(maxsize=None)  # a method asks on every frame
 def kernels(spec: str = "b0", dtype: str = "float64"):
     _check(spec, dtype)
     if spec == "b0" and dtype == "float64":
@@ -96,6 +103,7 @@ def shading_args(scene, spec: str = "b0", dtype: str = "float64"):
         scene.eye.astype(f)))
 
 
+@functools.lru_cache(maxsize=None)  # a method asks on every frame
 def specular_loops(spec: str = "b0", dtype: str = "float64"):
     """:mod:`renderer.shading.specular_loops` compiled for one ``B*`` function and dtype."""
     from shadebench.renderer.shading import specular_loops as template

@@ -300,11 +300,15 @@ V4_RECURRENCE = 1.0  # V4: N(t+1) = 2 cos(phi) N(t) - N(t-1)
 V4_COS_APPROX = 2.0  # V4: the recurrence with cos(psi/m) ~ (cos psi - 1)/m^2 + 1
 S3_EXACT = 0.0  # S3: the symmetric 1/|N| exactly
 S3_CHEBYSHEV = 1.0  # S3: by the Chebyshev fit of 1/sqrt(M + 1)
+FLOOR_KIND = -1  # _trace / bench_spans: no strategy, the left normal stored at every pixel
 
 
 @numba.njit(cache=True, error_model="numpy")
 def _trace(kind, nl, nr, m, p, buf, out):
-    if kind == 0:
+    if kind == FLOOR_KIND:  # the venue's floor: the walk and one store per normal
+        for i in range(m + 1):
+            out[i, 0], out[i, 1], out[i, 2] = nl[0], nl[1], nl[2]
+    elif kind == 0:
         s = v0_init(nl, nr, m, p, buf)
         for i in range(m + 1):
             out[i, 0], out[i, 1], out[i, 2], s = v0_step(s, i, buf)

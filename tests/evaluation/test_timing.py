@@ -70,3 +70,54 @@ def test_bootstrap_is_deterministic_and_nan_is_not_a_number():
     m, lo, hi = bootstrap_interval(v)
     assert lo <= m <= hi and m == float(np.median(v))
     assert all(np.isnan(x) for x in bootstrap_interval([1.0, float("nan")]))
+
+
+def test_a_job_that_raises_leaves_the_rotation_and_is_named():
+    from shadebench.evaluation.timing import interleaved
+    calls = {"n": 0}
+
+    def flaky():
+        calls["n"] += 1
+        if calls["n"] > 3:
+            raise RuntimeError("broke")
+    t = interleaved({"ok": lambda: None, "flaky": flaky}, [("ok", "flaky")], min_rounds=5,
+                    max_rounds=5, warmup=1)
+    assert isinstance(t.failures["flaky"], RuntimeError)
+    assert t.times["flaky"] == [] and len(t.times["ok"]) == 5
+    assert ("ok", "flaky") not in t.ratios
+
+
+def test_ratio_of_medians_is_the_ratio_of_the_two_medians_and_pairs_the_rounds():
+    from shadebench.evaluation.timing import ratio_of_medians
+    rng = np.random.default_rng(3)
+    spell = rng.uniform(0.6, 1.8, 40)  # both jobs of a round slowed alike
+    a, b = 2.0 * spell * rng.lognormal(0, 0.01, 40), spell * rng.lognormal(0, 0.01, 40)
+    m, lo, hi = ratio_of_medians(a, b)
+    assert m == float(np.median(a) / np.median(b))
+    assert lo <= m <= hi
+    # the paired interval is narrow although each job's own times swing by 3x
+    assert (hi - lo) / m < 0.25
+    assert all(np.isnan(ratio_of_medians(a, b[:-1])))  # rounds of different runs
+
+
+def test_median_ratio_over_scenes_covers_the_true_median():
+    from shadebench.evaluation.timing import median_ratio
+    rng = np.random.default_rng(4)
+    pairs = [(k * rng.lognormal(0, 0.05, 30), rng.lognormal(0, 0.05, 30)) for k in (1.5, 2.0, 3.0)]
+    m, lo, hi = median_ratio(pairs)
+    assert lo <= 2.0 <= hi and abs(m - 2.0) < 0.1
+    assert all(np.isnan(median_ratio(pairs + [([1.0], [])])))
+
+
+def test_calibration_noise_flags_a_disturbed_machine():
+    clock = FakeClock()
+    rng = np.random.default_rng(5)
+
+    def cal():
+        clock.now += float(rng.choice([1.0, 3.0]))  # the machine's speed jumps
+    steady = interleaved({"a": lambda: None}, min_rounds=9, max_rounds=9, warmup=0, timer=clock,
+                         calibration=lambda: setattr(clock, "now", clock.now + 1.0))
+    noisy = interleaved({"a": lambda: None}, min_rounds=9, max_rounds=9, warmup=0, timer=clock,
+                        calibration=cal)
+    assert steady.noise == 0.0 and not steady.disturbed
+    assert noisy.disturbed and "calibration" not in noisy.times

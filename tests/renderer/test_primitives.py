@@ -288,7 +288,7 @@ def test_cli_score_list_and_bad_input(tmp_path, capsys):
     assert main(["score", "l5-circular", "--scene", str(good), "--json", "--repeats", "1"]) == 0
     rec = json.loads(capsys.readouterr().out)[0]
     for k in ("rms_coverage_error", "max_abs_coverage_error", "intensity_error", "endpoint_error",
-              "time_ms", "time_ms_spread", "ns_per_pixel", "status", "scene", "method"):
+              "time_ms", "time_ms_low", "time_ms_high", "ns_per_pixel", "status", "scene", "method"):
         assert k in rec
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"kind": "circle", "circles": [[1, 1, -2]]}))
