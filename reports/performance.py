@@ -105,7 +105,7 @@ def skip_savings(quick: bool, repeats: int = 11) -> dict:
     """Shading-pass time of phong where the scene needs less: ``ks = 0`` (the specular
     function is skipped) against the same scene with ``ks`` as in the corpus, and a
     directional light (no distance, square root or attenuation) against the point light;
-    interleaved rounds, ratio per round."""
+    interleaved rounds (:mod:`evaluation.timing`), ratios of medians with 95 % intervals."""
     from shadebench.core.corpus import get_scene
     from shadebench.core.scenes import Light
     from shadebench.evaluation.runner.frames import prepare, time_interleaved
@@ -119,22 +119,24 @@ def skip_savings(quick: bool, repeats: int = 11) -> dict:
         "directional light": dataclasses.replace(base, name="sphere-med-dir", lights=(
             Light("directional", (-2.5, -3.0, -3.5), (1.4, 1.4, 1.4)),)),
     }
+    from shadebench.evaluation.runner.frames import _call
+    from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved
     m = get_method("phong")
     preps = {k: prepare(v) for k, v in variants.items()}
-    times = {k: [] for k in variants}
-    for k, p in preps.items():  # warm-up
-        time_interleaved([m], p, 1)
-    for _ in range(repeats):
-        for k, p in preps.items():
-            times[k].append(time_interleaved([m], p, 1)[m.label]["times"][0])
-    base_t = np.asarray(times["corpus (ks 0.5, point light)"])
+    outs = {k: np.zeros((p.raster.height, p.raster.width, 3)) for k, p in preps.items()}
+    base = "corpus (ks 0.5, point light)"
+    t = interleaved({k: (lambda k=k: _call(m, preps[k], outs[k])) for k in preps},
+                    [(k, base) for k in preps if k != base], min_rounds=repeats,
+                    max_rounds=4 * repeats + 1, precision=0.03, budget_s=15.0, warmup=1,
+                    calibration=calibration_job())
     rows = []
-    for k, t in times.items():
-        r = np.asarray(t) / base_t
-        rows.append({"scene": k, "phong shading ms": float(np.median(t)),
-                     "IQR ms": float(np.percentile(t, 75) - np.percentile(t, 25)),
-                     "time / corpus": float(np.median(r)),
-                     "ratio IQR": float(np.percentile(r, 75) - np.percentile(r, 25))})
+    for k in preps:
+        ms = [1e3 * x for x in t.times[k]]
+        med, lo, hi = bootstrap_interval(ms)
+        r = t.ratios.get((k, base))
+        rows.append({"scene": k, "phong shading ms": med, "95 % interval ms": f"{lo:.3g}-{hi:.3g}",
+                     "time / corpus": r.median if r else 1.0,
+                     "95 % interval": f"{r.low:.3g}-{r.high:.3g}" if r else ""})
     return {"rows": rows}
 
 
@@ -295,8 +297,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     md += ["Inside the kernels: the specular function is skipped where `ks = 0`, the distance,"
            " its square root and the attenuation for directional lights (sphere-med, `phong`"
            " shading pass, interleaved):", ""]
-    md += _table(sv["rows"], list(sv["rows"][0]), {"phong shading ms": ".2f", "IQR ms": ".2f",
-                                                   "time / corpus": ".3f", "ratio IQR": ".3f"}) + [""]
+    md += _table(sv["rows"], list(sv["rows"][0]), {"phong shading ms": ".2f", "time / corpus": ".3f"}) + [""]
     return md, _html(md)
 
 

@@ -6,7 +6,8 @@ import importlib
 import pytest
 
 DOCUMENTED = ("shadebench.api", "shadebench.conformance", "shadebench.renderer.registry",
-              "shadebench.evaluation.runner.records", "shadebench.evaluation.timing")
+              "shadebench.evaluation.runner.records", "shadebench.evaluation.timing",
+              "shadebench.evaluation.analysis.size_curve", "shadebench.evaluation.claims.headline")
 
 
 @pytest.mark.parametrize("name", DOCUMENTED)

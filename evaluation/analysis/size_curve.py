@@ -2,8 +2,8 @@
 average triangle"; how a method compares with ``phong`` depends on how many pixels a span
 has, since the span methods pay a set-up per span and save per pixel.
 
-The grid: icospheres of three densities (``sphere-low``, ``sphere-med``, ``sphere-high``) at
-several resolutions, so that the mean span length (``pixels_per_span`` of the runner's
+The grid: icospheres of four densities (20 triangles, then ``sphere-low``, ``sphere-med``,
+``sphere-high``) at several resolutions, so that the mean span length (``pixels_per_span`` of the runner's
 records) runs from about 2 to about 200 pixels. Every grid point is one
 :func:`shadebench.evaluation.sweep.run_task` (on ``dask.distributed``, one worker: the timed
 work runs alone), so its methods are timed interleaved in one run, with ``phong`` and the
@@ -25,19 +25,30 @@ from shadebench.evaluation.stored import stored
 
 METHODS = ("phong", "flat", "s1-quadratic", "s2-surface", "s3-chebyshev", "sa-adaptive",
            "comb-b7-v4-sa", "v4-approx", "v0-span")
-GRID = {"sphere-low": (256, 512, 1024, 2048), "sphere-med": (256, 512, 1024, 2048),
-        "sphere-high": (128, 256, 512, 1024)}
+COARSE = "sphere-coarse"  # sphere-low's icosphere without subdivision (20 triangles)
+GRID = {COARSE: (512, 1024, 2048), "sphere-low": (256, 512, 1024, 2048),
+        "sphere-med": (256, 512, 1024, 2048), "sphere-high": (128, 256, 512, 1024)}
 QUICK_GRID = {"sphere-low": (64, 256), "sphere-med": (64, 256), "sphere-high": (64, 128)}
+
+
+def _scene(name: str, quick: bool):
+    import dataclasses
+    from shadebench.core.corpus import get_scene
+    if name != COARSE:
+        return get_scene(name, quick)
+    low = get_scene("sphere-low", quick)
+    objs = tuple(dataclasses.replace(o, geometry={**o.geometry, "subdivisions": 0}) for o in low.objects)
+    return dataclasses.replace(low, name=COARSE, objects=objs,
+                               description="sphere-low's icosphere, not subdivided (20 triangles)")
 
 
 def tasks(quick: bool = False, methods=METHODS, repeats: int | None = None):
     """The sweep's tasks: one per (scene, resolution), every method in each."""
-    from shadebench.core.corpus import get_scene
     from shadebench.evaluation.runner.frames import default_repeats
     from shadebench.evaluation.sweep import grid
     out = []
     for name, resolutions in (QUICK_GRID if quick else GRID).items():
-        out += grid(list(methods), [get_scene(name, quick)], resolutions=list(resolutions),
+        out += grid(list(methods), [_scene(name, quick)], resolutions=list(resolutions),
                     repeats=repeats or default_repeats(quick), run="size-curve")
     return out
 
@@ -72,7 +83,7 @@ def reached_at(curve: pd.DataFrame, method: str, figure: float) -> dict:
 
     >>> c = pd.DataFrame({"method": ["m"] * 3, "pixels_per_span": [4.0, 16.0, 64.0],
     ...                   "speedup": [1.0, 2.0, 3.0], "status": ["ok"] * 3})
-    >>> reached_at(c, "m", 2.5)["pixels_per_span"]
+    >>> round(reached_at(c, "m", 2.5)["pixels_per_span"], 6)
     32.0
     >>> reached_at(c, "m", 5.0)["reached"]
     False

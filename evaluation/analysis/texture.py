@@ -7,8 +7,8 @@ divisions, multiplications, additions per pixel walked (``P``: pixels of the spa
 span (``U``), per-triangle set-up, lines of constant depth, and for ``tex-constant-z`` the
 holes (visible pixels no line reached) and doubles (extra visits).
 
-Speed venues, both single-threaded compiled kernels, repeats interleaved across the methods
-in one process, median and IQR:
+Speed venues, both single-threaded compiled kernels, rounds interleaved across the methods
+in one process (:mod:`evaluation.timing`), median with its 95 % interval:
 
 - ``uv``: the method's own pass alone, texture coordinates of every visible pixel;
 - ``texturing``: that pass and the texel fetch (``lighting = none``, ``kd T(u, v)`` per
@@ -21,6 +21,8 @@ import time
 
 import numpy as np
 import pandas as pd
+
+from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved, median_ratio
 
 from shadebench.evaluation.stored import stored
 from shadebench.renderer.texture.uv_pass import counting_module, run_kernel
@@ -79,9 +81,11 @@ def operation_table(quick: bool = True, scenes=TEXTURED_SCENES) -> pd.DataFrame:
 def texturing_benchmark(quick: bool = True, repeats: int = 9, scenes=TEXTURED_SCENES,
                         configs=CONFIGS, venues=("uv", "texturing", "render"),
                         target_ms: float | None = None) -> pd.DataFrame:
-    """Median and IQR (ms per pass) per (scene, venue, method); repeats interleaved across
-    methods, each measurement a loop of passes sized to about ``target_ms`` (default 5 ms
-    quick, 20 ms full)."""
+    """Median ms per pass with its 95 % interval per (scene, venue, method); the methods
+    timed in interleaved rotated rounds (:func:`shadebench.evaluation.timing.interleaved`, at
+    least ``repeats``, until every median is known to +-2 % or 20 s have passed), each
+    measurement a loop of passes sized to about ``target_ms`` (default 5 ms quick, 20 ms
+    full)."""
     target_ms = target_ms or (5.0 if quick else 20.0)
     rows = []
     for name in scenes:
@@ -101,30 +105,29 @@ def texturing_benchmark(quick: bool = True, repeats: int = 9, scenes=TEXTURED_SC
                 run_kernel(kernel, prep.scene, r, out, lighting, extra=extra, **kw)
                 one = max(time.perf_counter() - t0, 1e-6)
                 reps[label] = max(1, int(round(target_ms * 1e-3 / one)))
-            times = {label: [] for label, _, _ in runs}
-            for _ in range(repeats):
-                for label, kernel, extra in runs:
-                    t0 = time.perf_counter()
-                    for _ in range(reps[label]):
+            def job(kernel, extra, n):
+                def go():
+                    for _ in range(n):
                         run_kernel(kernel, prep.scene, r, out, lighting, extra=extra, **kw)
-                    times[label].append(1e3 * (time.perf_counter() - t0) / reps[label])
-            for label, t in times.items():
-                t = np.array(t)
-                rows.append({"scene": name, "venue": venue, "method": label,
-                             "time_ms": float(np.median(t)),
-                             "time_ms_spread": float(np.percentile(t, 75) - np.percentile(t, 25)),
-                             "times": t.tolist()})
+                return go
+            t = interleaved({label: job(kernel, extra, reps[label]) for label, kernel, extra in runs},
+                            (), min_rounds=repeats, max_rounds=6 * repeats + 1, precision=0.02,
+                            budget_s=20.0, warmup=0, calibration=calibration_job())
+            for label, _, _ in runs:
+                ms = np.array(t.times[label]) * 1e3 / reps[label]
+                med, lo, hi = bootstrap_interval(ms)
+                rows.append({"scene": name, "venue": venue, "method": label, "time_ms": med,
+                             "time_ms_low": lo, "time_ms_high": hi, "times": ms.tolist(),
+                             "timing_noise": t.noise})
     return pd.DataFrame(rows)
 
 
-def time_ratio(df: pd.DataFrame, slow: str, fast: str, venue: str) -> tuple[float, float, list]:
-    """Median over scenes of per-scene ratios ``median(slow) / median(fast)``; spread: the
-    range of the per-repeat ratios' IQRs over scenes; and the per-scene ratios."""
-    per_scene, spreads = [], []
+def time_ratio(df: pd.DataFrame, slow: str, fast: str, venue: str) -> tuple[float, tuple, list]:
+    """Median over scenes of per-scene ratios ``median(slow) / median(fast)`` (each within
+    one interleaved run), its 95 % interval (:func:`shadebench.evaluation.timing.median_ratio`),
+    and the per-scene ratios."""
+    pairs = []
     for name, g in df[df.venue == venue].groupby("scene"):
-        a = np.array(g[g.method == slow].times.iloc[0])
-        b = np.array(g[g.method == fast].times.iloc[0])
-        per_scene.append(float(np.median(a) / np.median(b)))
-        q = a / b
-        spreads.append(float(np.percentile(q, 75) - np.percentile(q, 25)))
-    return float(np.median(per_scene)), float(max(spreads)), per_scene
+        pairs.append((g[g.method == slow].times.iloc[0], g[g.method == fast].times.iloc[0]))
+    med, lo, hi = median_ratio(pairs)
+    return med, (lo, hi), [float(np.median(a) / np.median(b)) for a, b in pairs]

@@ -30,6 +30,8 @@ import numba
 import numpy as np
 import pandas as pd
 
+from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved, ratio_of_medians
+
 from shadebench.core.primitives import get_primitive_set
 from shadebench.evaluation.stored import stored
 from shadebench.renderer.primitives.fragments import fragment_buffers
@@ -113,29 +115,34 @@ def _calibrate(run, target_s: float = 0.001) -> int:
 
 
 def benchmark(jobs: dict, repeats: int = 7) -> pd.DataFrame:
-    """``jobs``: label -> (run, pixels per run, primitives per run, venue). Rows: label,
-    venue, ns_per_pixel, ns_per_pixel_iqr, ns_per_primitive, ns_per_primitive_iqr, runs."""
+    """``jobs``: label -> (run, pixels per run, primitives per run, venue). Each job is a
+    batch of runs sized to about 1 ms; the batches are timed in interleaved rotated rounds
+    (:func:`shadebench.evaluation.timing.interleaved`: at least ``SUB * repeats`` rounds, more
+    until every median is known to +-2 %, within 60 s). Rows: label, venue, ns_per_call,
+    ns_per_pixel, ns_per_primitive with ``_low`` / ``_high`` (the 95 % interval of the
+    median), runs (ns per call, per round), timing_noise."""
     reps = {k: _calibrate(j[0]) for k, j in jobs.items()}
-    times = {k: [] for k in jobs}
-    for _ in range(repeats):
-        for k, (run, _, _, _) in jobs.items():  # interleaved: every job once per round
-            n = reps[k]
-            best = float("inf")
-            for _ in range(SUB):
-                t0 = time.perf_counter()
-                for _ in range(n):
-                    run()
-                best = min(best, time.perf_counter() - t0)
-            times[k].append(best / n * 1e9)
+
+    def batch(run, n):
+        def go():
+            for _ in range(n):
+                run()
+        return go
+    t = interleaved({k: batch(j[0], reps[k]) for k, j in jobs.items()}, (),
+                    min_rounds=SUB * repeats, max_rounds=8 * SUB * repeats, precision=0.02,
+                    budget_s=60.0, warmup=1, calibration=calibration_job())
     rows = []
     for k, (run, pixels, prims, venue) in jobs.items():
-        t = np.array(times[k])
-        iqr = float(np.percentile(t, 75) - np.percentile(t, 25))
-        rows.append({"method": k, "venue": venue, "ns_per_call": float(np.median(t)),
-                     "ns_per_pixel": float(np.median(t)) / max(pixels, 1), "ns_per_pixel_iqr": iqr / max(pixels, 1),
-                     "ns_per_primitive": float(np.median(t)) / max(prims, 1),
-                     "ns_per_primitive_iqr": iqr / max(prims, 1), "pixels": pixels, "primitives": prims,
-                     "runs": t.tolist()})
+        if k in t.failures:
+            raise RuntimeError(f"benchmark job {k}: {type(t.failures[k]).__name__}: {t.failures[k]}")
+        ns = np.array(t.times[k]) / reps[k] * 1e9
+        med, lo, hi = bootstrap_interval(ns)
+        rows.append({"method": k, "venue": venue, "ns_per_call": med,
+                     "ns_per_pixel": med / max(pixels, 1), "ns_per_pixel_low": lo / max(pixels, 1),
+                     "ns_per_pixel_high": hi / max(pixels, 1),
+                     "ns_per_primitive": med / max(prims, 1), "ns_per_primitive_low": lo / max(prims, 1),
+                     "ns_per_primitive_high": hi / max(prims, 1), "pixels": pixels, "primitives": prims,
+                     "runs": ns.tolist(), "timing_noise": t.noise})
     return pd.DataFrame(rows)
 
 
@@ -200,12 +207,13 @@ def circle_benchmark(scene: str = "circles", quick: bool = False, repeats: int =
     return df
 
 
-def ratio(df: pd.DataFrame, slow: str, fast: str, venue: str = "kernel", per: str = "call") -> tuple[float, float]:
-    """(median of per-round time ratios slow/fast, IQR of those ratios); ``per='pixel'``
-    divides each by its pixels written first."""
+def ratio(df: pd.DataFrame, slow: str, fast: str, venue: str = "kernel",
+          per: str = "call") -> tuple[float, tuple[float, float]]:
+    """(median(slow) / median(fast), its 95 % interval) over the rounds of one run
+    (:func:`shadebench.evaluation.timing.ratio_of_medians`); ``per='pixel'`` divides each by
+    its pixels written first."""
     a = df[(df.method == slow) & (df.venue == venue)].iloc[0]
     b = df[(df.method == fast) & (df.venue == venue)].iloc[0]
-    r = np.array(a.runs) / np.array(b.runs)
-    if per == "pixel":
-        r = r * b.pixels / a.pixels
-    return float(np.median(r)), float(np.percentile(r, 75) - np.percentile(r, 25))
+    r, lo, hi = ratio_of_medians(a.runs, b.runs)
+    k = b.pixels / a.pixels if per == "pixel" else 1.0
+    return r * k, (lo * k, hi * k)

@@ -202,6 +202,9 @@ def normals_benchmark(scene: str = "sphere-med", quick: bool = False, repeats: i
                      "runs": ns.tolist(), "timing_noise": t.noise})
     df = pd.DataFrame(rows)
     df.attrs["spans"], df.attrs["normals"] = len(ms), total
+    # V1's dichotomy fills a power-of-two grid over each span: its computed vectors
+    big = 2 ** np.ceil(np.log2(np.maximum(ms, 1))).astype(np.int64)
+    df.attrs["v1_vectors"] = int((big + 1).sum())
     return df
 
 

@@ -63,12 +63,13 @@ def headline(res, *, what: str, value, unit: str = "", spread=None, thesis: str,
     measured figure, ``interval`` its 95 % interval (speed figures; then the spread is half
     its width), ``thesis`` the thesis's figure in words ("<= 3.14 %"), ``note`` what a reader
     needs beside the verdict (the other definition, the other venues), ``verdict_words`` the
-    verdict in other words than the usual ("fails: unreachable in this venue")."""
+    qualifier of the verdict words ("unreachable in this venue" prints "fails: unreachable in
+    this venue")."""
     v = None if value is None else (int(value) if isinstance(value, int) else float(value))
     iv = None if interval is None else (float(interval[0]), float(interval[1]))
     sp = (iv[1] - iv[0]) / 2 if iv is not None else (None if spread is None else float(spread))
     line = (f"{what} {figure(v, unit, None if iv else sp, iv)} (thesis {thesis}):"
-            f" {verdict_words or VERDICT_WORDS.get(res.verdict, res.verdict)}")
+            f" {VERDICT_WORDS.get(res.verdict, res.verdict)}" + (f": {verdict_words}" if verdict_words else ""))
     if note:
         line += f"; {note}"
     line = line.replace("<=", "≤").replace(">=", "≥")

@@ -30,7 +30,8 @@ def _speed(quick: bool, names: tuple):
 def _control(df, name):
     from shadebench.evaluation.benchmarks.primitives import ratio
     r, s = ratio(df, name, name + "#2", PRIMARY)
-    return f"control ({name} against itself, {PRIMARY} venue): {r:.2f}x (IQR {s:.2f}), the timing noise"
+    return (f"control ({name} against itself, {PRIMARY} venue): {r:.2f}x (95 % {s[0]:.2f}-{s[1]:.2f}),"
+            " the timing noise")
 
 
 def _venue_ratios(df, slow, fast):
@@ -39,7 +40,7 @@ def _venue_ratios(df, slow, fast):
     for venue in ("compute", "kernel", "latency", "set"):
         if ((df.method == slow) & (df.venue == venue)).any() and ((df.method == fast) & (df.venue == venue)).any():
             r, s = ratio(df, slow, fast, venue)
-            out.append(f"{venue} {r:.2f}x (IQR {s:.2f})")
+            out.append(f"{venue} {r:.2f}x (95 % {s[0]:.2f}-{s[1]:.2f})")
     return "; ".join(out)
 
 
@@ -85,7 +86,7 @@ def measure_l2(quick: bool = True, log=print) -> ClaimResult:
                                 f" slices) in {PRIMARY}: {ratio(df, 'bresenham', 'l1-statistical', PRIMARY)[0]:.2f}x;"
                                 f" {_control(df, 'bresenham')}. With the fragment list written (kernel venue)"
                                 " the writes, the same for both, dominate; L2 halves only the decision updates.",
-    ), what="L2 speed-up over Bresenham", value=r, unit="x", spread=s, thesis="up to 2x")
+    ), what="L2 speed-up over Bresenham", value=r, unit="x", interval=s, thesis="up to 2x")
 
 
 @register_claim("C-L5a", chapter=5, thesis="circular pixel model: intensities 1.27x more accurate than the square model",
@@ -134,7 +135,7 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
                  " the only reading found that gives the printed figure.",
     ), what="square/circular error against the disc pixel's coverage (rms, nearest pixel)",
         value=readings["both vs disc coverage, rms, nearest pixel (h >= 0)"], unit="x", thesis="1.27x",
-        verdict_words="depends on the reading",
+        verdict_words="it depends on the reading",
         note=f"box coverage {sig3(rr['lines-random'])}x (the square model's own definition);"
              f" F'(0) = 4/pi = {4 / np.pi:.3f}, the only reading found that gives 1.27")
 
@@ -154,7 +155,7 @@ def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
         verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')};"
                                 f" {_control(df, 'l5-circular')}. The symmetric loop halves the decision and"
                                 " intensity updates, not the pixel writes.",
-    ), what="speed-up of L5 from its symmetry", value=r, unit="x", spread=s, thesis="nearly 2x")
+    ), what="speed-up of L5 from its symmetry", value=r, unit="x", interval=s, thesis="nearly 2x")
 
 
 def _l6(fit, thesis_bound: float, printed: str):
@@ -290,7 +291,8 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
                f" doubled pixels {int((base == 2).sum())} -> {int((fixed == 2).sum())}",
     ), what="missed pixels left with L10", value=int(n_fixed), unit="",
         thesis="possible when >= 2 steps apart; removed by the fix",
-        note=f"{n_missed} missed without it, {explained} of them meeting the >= 2-step condition")
+        note=f"{n_missed} missed without it, {explained} of them meeting the >= 2-step condition"
+             " (the gap measured along the scanline, between the two walks' first points on a row)")
 
 
 @register_claim("C-L-AA", chapter=5, thesis="line antialiasing 2.2-4.4x faster than Gupta-Sproull",
@@ -302,13 +304,15 @@ def measure_laa(quick: bool = True, log=print) -> ClaimResult:
     rs = {n: ratio(df, "gupta-sproull", n, PRIMARY) for n in names}
     acc = _scores(["gupta-sproull", "l3-area", "l4-levels", "l5-circular", "l6-conical"], ["lines-random"], quick)
     vals = np.array([v[0] for v in rs.values()])
-    r = float(np.median(vals))
-    s = float(np.median([v[1] for v in rs.values()]))
+    from shadebench.evaluation.timing import median_ratio
+    gs = df[(df.method == "gupta-sproull") & (df.venue == PRIMARY)].runs.iloc[0]
+    r, *s = median_ratio([(gs, df[(df.method == n) & (df.venue == PRIMARY)].runs.iloc[0]) for n in names])
     lo, hi = float(vals.min()), float(vals.max())
     verdict = "holds" if lo >= 2.2 else ("depends" if hi >= 2.2 else "fails")
     rms = {k[0]: v["rms_coverage_error"] for k, v in acc.items()}
     return headline(ClaimResult(
-        measured={n: round(v[0], 3) for n, v in rs.items()}, spread={n: round(v[1], 3) for n, v in rs.items()},
+        measured={n: round(v[0], 3) for n, v in rs.items()},
+        spread={n: [round(v[1][0], 3), round(v[1][1], 3)] for n, v in rs.items()},
         unit="x (Gupta-Sproull time / method time)",
         definition=f"{PRIMARY} venue (coordinates and intensities computed, fragments into a cache-resident ring),"
                    " lines-random, integer end points, Gupta-Sproull with its cone filter (radius 1), a 24-entry"
@@ -322,4 +326,4 @@ def measure_laa(quick: bool = True, log=print) -> ClaimResult:
                " its ratio is a second control. RMS coverage error vs exact: "
                + ", ".join(f"{k} {v:.3f}" for k, v in rms.items()),
     ), what="speed-up of the thesis's antialiasing over Gupta-Sproull (median)", value=r, unit="x",
-        spread=s, thesis="2.2-4.4x", note=f"range {sig3(lo)}-{sig3(hi)}x")
+        interval=s, thesis="2.2-4.4x", note=f"range {sig3(lo)}-{sig3(hi)}x")

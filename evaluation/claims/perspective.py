@@ -97,12 +97,12 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
                   "speedup_uv_pass": uv, "speedup_texturing": tex, "speedup_render": ren,
                   "speedup_texturing_per_scene": tex_each,
                   "perspective_over_cross_ratio_texturing": vs_persp},
-        spread={"speedup_uv_pass_iqr": uv_sp, "speedup_texturing_iqr": tex_sp,
-                "speedup_render_iqr": ren_sp},
+        spread={"speedup_uv_pass_interval_95": uv_sp, "speedup_texturing_interval_95": tex_sp,
+                "speedup_render_interval_95": ren_sp},
         unit="counted divisions ratio; time ratio heckbert / cross-ratio",
         definition="divisions counted by the counting kernels on the textured scenes"
                    f" ({'128' if quick else '512'} px; per pixel, per span, per triangle);"
-                   " time: median of interleaved repeats per scene, median over"
+                   " time: median of interleaved rotated rounds per scene (95 % interval: bootstrap of the rounds), median over"
                    " checker-plane, textured-cube, textured-sphere; venues: 'uv' = the"
                    " method's texture-coordinate pass alone, 'texturing' = that pass and the"
                    " texel fetch (the headline), 'render' = the lit shading pass. Half holds if"
@@ -114,7 +114,7 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
                f" saves nothing: time ratio perspective/cross-ratio {vs_persp:.2f}.",
     )
     return headline(res, what="texturing speed-up over Heckbert's method", value=tex, unit="x",
-                    spread=tex_sp, thesis="1.2x, with 1/2 the divisions",
+                    interval=tex_sp, thesis="1.2x, with 1/2 the divisions",
                     note=f"divisions {sig3(div_ratio)} of Heckbert's; uv pass {sig3(uv)}x,"
                          f" lit render {sig3(ren)}x")
 
@@ -151,8 +151,8 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
         measured={"per_scene": per, "removed_over_P_minus_U": frac,
                   "speedup_uv_pass": uv, "speedup_texturing": sp,
                   "speedup_texturing_per_scene": sp_each, "speedup_render": ren},
-        spread={"speedup_uv_pass_iqr": uv_iqr, "speedup_texturing_iqr": sp_iqr,
-                "speedup_render_iqr": ren_iqr},
+        spread={"speedup_uv_pass_interval_95": uv_iqr, "speedup_texturing_interval_95": sp_iqr,
+                "speedup_render_interval_95": ren_iqr},
         unit="removed divisions / (P - U); time ratio perspective / constant-z",
         definition="P = pixels of the spans, U = the method's lines of constant depth (its"
                    " lines replace the spans: one division each); divisions counted by the counting"

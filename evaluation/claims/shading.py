@@ -37,7 +37,9 @@ def _render(methods, scenes, quick):
 
 
 FLOOR = "flat"  # walks the spans, tests the id, writes three floats: what no method avoids
-SAME_KERNEL = {"v": "v0-span", "sa": "v0-span", "comb": "v0-span"}  # phong through the method's kernel
+# phong's arithmetic through the method's own kernel structure (the span kernel of the normal
+# strategies V*, S3, of SA and COMB); S1 and S2 have none: their kernels shade samples, not pixels
+SAME_KERNEL = {"v": "v0-span", "s3": "v0-span", "sa": "v0-span", "comb": "v0-span"}
 
 
 def same_kernel_baseline(method: str) -> str | None:
@@ -143,8 +145,8 @@ def _normals_claim(label, figure, base="V0", invert=False):
                          f" {ceiling['float64']:.2f}x: unreachable here" if unreachable else ""))
     return headline(res, what=f"speed-up of {label} over {base} (normals only, float64)",
                     value=ratio["float64"], unit="x", interval=interval["float64"], thesis=f"{figure:g}×",
-                    verdict_words=(f"{VERDICT_WORDS_FAIL[verdict]}: unreachable in this venue (ceiling"
-                                   f" {sig3(ceiling['float64'])}×)") if unreachable and verdict != "holds" else None,
+                    verdict_words=(f"unreachable in this venue (ceiling {sig3(ceiling['float64'])}×)")
+                    if unreachable and verdict != "holds" else None,
                     note=f"ceiling {sig3(ceiling['float64'])}×; float32 {sig3(ratio['float32'])}× (95 % {sig3(interval['float32'][0])}-"
                          f"{sig3(interval['float32'][1])})")
 
@@ -189,7 +191,21 @@ def _fit_claim(fit, figure_pct):
 @register_claim("C-V1c", chapter=3, thesis="V1 with the quadratic fit: vector computation 1.83 times faster than classic",
                 description="dichotomy normals vs classic normals, normals-only venue")
 def claim_v1c(quick=False, log=print):
-    return _normals_claim("V1 quadratic fit", 1.83)
+    """The thesis counts time per computed vector; V1's dichotomy computes more vectors than
+    a span has pixels (a power-of-two grid): both readings are reported."""
+    from shadebench.evaluation.benchmarks.shading import normals_benchmark
+    res = _normals_claim("V1 quadratic fit", 1.83)
+    nb = normals_benchmark()
+    per_vector = nb.attrs["v1_vectors"] / nb.attrs["normals"]
+    r = res.measured["float64"] * per_vector
+    measured = {**res.measured, "vectors_per_pixel_v1": round(per_vector, 3),
+                "speedup_per_computed_vector_float64": round(r, 3)}
+    return dataclasses.replace(
+        res, measured=measured,
+        detail=res.detail + f"; per computed vector (V1 computes {per_vector:.2f}x as many vectors"
+               f" as pixels, its power-of-two grid): {r:.3f}x",
+        summary=res.summary + f"; per computed vector {sig3(r)}× (V1 computes {sig3(per_vector)}×"
+                              " as many vectors as pixels)")
 
 
 @register_claim("C-V2a", chapter=3, thesis="V2: the deviation from unit length shrinks ~4 times per halving;"
@@ -330,6 +346,10 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                                    "median": round(sk.median[0], 3),
                                    "median_interval_95": [round(sk.median[1], 3), round(sk.median[2], 3)]}
         records += sk.records
+    else:
+        measured["same_kernel"] = {"baseline": None, "why": "no baseline runs phong's arithmetic"
+                                   " through this method's kernel structure (it shades samples,"
+                                   " not pixels): the headline is the only ratio"}
     ceiling = max(sp.ceiling.values())
     unreachable = bool(figure) and figure * 0.97 > ceiling
     size_note = _size_curve(method, figure, quick, measured) if baseline == "phong" else ""
@@ -369,8 +389,7 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
     other = f"median {sig3(med)}×" if up_to else f"best scene {sig3(best)}× ({best_scene})"
     words = None
     if unreachable and verdict != "holds":
-        words = (f"{VERDICT_WORDS_FAIL[verdict]}: unreachable in this venue (ceiling"
-                 f" {sig3(ceiling)}×)")
+        words = f"unreachable in this venue (ceiling {sig3(ceiling)}×)"
     return headline(res, what=what, value=decider, unit="x", interval=decider_iv,
                     thesis=("up to " if up_to else "") + f"{figure:g}×"
                     + (f" at NMSE <= {nmse_limit:g}" if nmse_limit else ""), verdict_words=words,
@@ -382,8 +401,6 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                          + f"; worst NMSE {sig3(nmse[worst_scene])} ({worst_scene})"
                          + (f", error {'holds' if ok_err else 'fails'}" if nmse_limit else ""))
 
-
-VERDICT_WORDS_FAIL = {"fails": "fails", "depends": "holds in part"}
 
 
 def _size_curve(method, figure, quick, measured) -> str:
@@ -528,7 +545,7 @@ def claim_sa3(quick=False, log=print):
         records=sp.records)
     return headline(res, what="largest SA speed-up for n < 30", value=max(small), unit="x",
                     thesis="no gain (<= 1.1×) for n < 30",
-                    verdict_words=None if gain or not shape else "holds only vacuously (no gain at any n)",
+                    verdict_words=None if gain or not shape else "only vacuously (no gain at any n)",
                     note=f"{sig3(min(large))}-{sig3(max(large))}× for n >= 30")
 
 

@@ -171,13 +171,15 @@ def time_interleaved(methods, prep: Prepared, repeats: int, guards=None) -> dict
     watchdog's guard."""
     import uuid
     from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved
-    outs = {m.label: np.zeros((prep.raster.height, prep.raster.width, 3)) for m in methods}
+    # one frame buffer for every timed call (the image is rendered apart, by render_checked):
+    # the same destination for every method, and one buffer's memory, not one per method
+    out = np.zeros((prep.raster.height, prep.raster.width, 3))
     stats = {m.label: {} for m in methods}
     live = []
 
     def job(m):
         g = guards.get(m.label) if guards else None
-        return lambda: _call(m, prep, outs[m.label], g() if g else None)
+        return lambda: _call(m, prep, out, g() if g else None)
 
     with progress(total=len(methods), desc=f"kernels for {prep.spec.name} (compile or load)",
                   unit="methods") as bar:
