@@ -42,11 +42,12 @@ INTERNAL = {
         "methods": {"registry", "codegen", "threads", "raster", "shading", "texture", "primitives"},
     },
     "evaluation": {
-        "runner": {"metrics", "watchdog", "stored"},
-        "benchmarks": {"metrics", "runner", "stored"},
-        "analysis": {"metrics", "runner", "stored", "benchmarks"},
-        "claims": {"metrics", "runner", "stored", "benchmarks", "analysis"},
-        "animate": {"metrics", "runner"},
+        # timing: the estimator, no shadebench imports, under every timed layer
+        "runner": {"metrics", "watchdog", "stored", "timing"},
+        "benchmarks": {"metrics", "runner", "stored", "timing"},
+        "analysis": {"metrics", "runner", "stored", "benchmarks", "timing", "sweep"},
+        "claims": {"metrics", "runner", "stored", "benchmarks", "analysis", "timing"},
+        "animate": {"metrics", "runner", "timing"},
         "sweep": {"runner"},
         "precompile": {"runner"},
     },

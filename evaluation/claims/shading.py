@@ -353,6 +353,7 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
     ceiling = max(sp.ceiling.values())
     unreachable = bool(figure) and figure * 0.97 > ceiling
     size_note = _size_curve(method, figure, quick, measured) if baseline == "phong" else ""
+    ops_note = _operations(method, baseline, quick, measured)
     if speed == "holds" and ok_err:
         verdict = "holds"
     elif speed == "fails":  # "N times faster (at visual identity)": not faster on any scene
@@ -397,10 +398,28 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                          f" ceiling {sig3(np.median(list(sp.ceiling.values())))}×, above the floor"
                          f" {sig3(np.median(list(sp.above_floor.values())))}×"
                          + (f"; same kernel (vs {same}) {sig3(measured['same_kernel']['median'])}×" if same else "")
-                         + (f"; {size_note}" if size_note else "")
+                         + (f"; {size_note}" if size_note else "") + (f"; {ops_note}" if ops_note else "")
                          + f"; worst NMSE {sig3(nmse[worst_scene])} ({worst_scene})"
                          + (f", error {'holds' if ok_err else 'fails'}" if nmse_limit else ""))
 
+
+
+def _operations(method, baseline, quick, measured) -> str:
+    """Float operations per covered pixel of baseline and method, counted as their code runs
+    (:mod:`evaluation.analysis.op_counts`), into ``measured["operations_per_pixel"]``."""
+    from shadebench.evaluation.analysis.op_counts import METHODS, SCENE, operation_table
+    if method not in METHODS or baseline not in METHODS:
+        measured["operations_per_pixel"] = None
+        return ""
+    table = operation_table(quick)
+    b, m, f = table[baseline], table[method], table[FLOOR]
+    ratio = b["total"] / m["total"] if m["total"] else float("inf")
+    measured["operations_per_pixel"] = {
+        "scene": SCENE, baseline: {k: round(v, 2) for k, v in b.items()},
+        method: {k: round(v, 2) for k, v in m.items()}, FLOOR: {k: round(v, 2) for k, v in f.items()},
+        "ratio_total": round(ratio, 3)}
+    return (f"{sig3(m['total'])} float operations a pixel against {baseline}'s {sig3(b['total'])}"
+            f" ({SCENE}: {sig3(ratio)}× fewer)")
 
 
 def _size_curve(method, figure, quick, measured) -> str:

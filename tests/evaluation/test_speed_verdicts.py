@@ -60,3 +60,22 @@ def test_a_speed_claim_s_ratios_equal_the_records_of_results_csv(claim_id):
     lo, hi = res.headline_interval
     assert lo <= res.headline <= hi
     assert "ceiling" in res.summary and "95 %" in res.summary
+
+
+@pytest.mark.parametrize("name", ["phong", "s1-quadratic", "sa-adaptive", "v4-approx"])
+def test_operation_counting_runs_the_method_s_own_code(name, prepared):
+    """The counted run (kernels as Python over counted floats) writes the compiled method's
+    image, so the counts are of the code that is timed; phong's count is its arithmetic."""
+    from shadebench.evaluation.analysis import op_counts as oc
+    prep = prepared["sphere-low"]
+    m = get_method(name)
+    r = prep.raster
+    out = oc.counted_array(np.zeros((r.height, r.width, 3)))
+    oc._State().plain(m.shade)(prep.scene, r, out, **m.params)
+    ref = np.zeros((r.height, r.width, 3))
+    m.shade(prep.scene, r, ref, **m.params)
+    assert np.array_equal(out.astype(float), ref)
+    c = oc.per_pixel(m, prep)
+    assert c["total"] == pytest.approx(sum(c[k] for k in oc.KINDS))
+    if name == "phong":  # 3 roots a pixel: the normal, V and L (point light), never more
+        assert c["sqrt"] == pytest.approx(3.0) and c["div"] == pytest.approx(5.0)
