@@ -113,7 +113,7 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
             with open(path, "rb") as f:
                 entry = pickle.load(f)
             res = entry["result"]
-            stale = _stale_records(res)
+            stale = stale_records(res)
             if stale:
                 raise _Stale(f"{stale} of the runner records it read were timed or"
                                   " computed again since")
@@ -141,7 +141,7 @@ class _Stale(Exception):
     """A cached claim whose runner records have changed since."""
 
 
-def _stale_records(res) -> int:
+def stale_records(res) -> int:
     """How many of the runner records a cached claim read have changed (or gone) since."""
     from shadebench.core.cache import read_json
     n = 0

@@ -154,7 +154,7 @@ def _half_width(times, resamples: int) -> float:
     return (hi - lo) / 2 / m if m else float("inf")
 
 
-def calibration_job(size: int = 20_000) -> Callable:
+def calibration_job(size: int = 100_000) -> Callable:
     """Fixed work (a dot product of ``size`` float64s, repeated 16 times) whose time says
     how steady the machine is during a run; it does not depend on any shadebench code."""
     x = np.linspace(0.0, 1.0, size)

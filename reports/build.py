@@ -64,6 +64,64 @@ FAMILY_ORDER = ("classic", "specular", "normals", "accelerated", "adaptive")
 NMSE_FLOOR = 1e-12  # plots: Phong's ~1e-13 (float rounding) is drawn at this floor
 
 
+def _measure_claims(claim_infos: dict, quick: bool, use_cache: bool, log) -> dict:
+    """Every claim's result; a claim whose runner records a later claim timed again (a new
+    pair on its scene) is measured again from the records as they now are (cheap: cached
+    scores), until none is out of date, so every claim and results.csv read one run per
+    scene."""
+    from shadebench.evaluation import stored as claim_cache
+    from shadebench.evaluation.stored import stale_records
+    results = {}
+    bar = progress(total=len(claim_infos), desc="claims", unit="claims")
+    with bar:
+        for c in claim_infos.values():
+            bar.update(0, note=c.id)
+            log(f"[report] claim {c.id}")
+            results[c.id] = claim_cache.measure(c, quick=quick, log=log, use_cache=use_cache)
+            bar.update()
+    for _ in range(3):
+        stale = [cid for cid, r in results.items() if stale_records(r)]
+        if not stale:
+            break
+        log(f"[report] claims whose records were timed again by a later claim: {', '.join(stale)}")
+        for cid in stale:  # the stored result is out of date: measured again from the records
+            results[cid] = claim_cache.measure(claim_infos[cid], quick=quick, log=log, use_cache=True)
+    return results
+
+
+def write_claims_json(path, claim_results: dict) -> None:
+    """Every claim's verdict, headline (with its 95 % interval for speed figures), measured
+    values and definition, written atomically: the machine-readable form of the claims
+    section (``claims.json`` beside ``results.csv``)."""
+    import json
+    import os
+    rows = [{"id": cid, "verdict": r.verdict, "headline": r.headline, "unit": r.headline_unit,
+             "interval_95": list(r.headline_interval) if r.headline_interval else None,
+             "thesis": r.thesis_figure, "summary": r.summary, "measured": r.measured,
+             "definition": r.definition} for cid, r in claim_results.items()]
+
+    def plain(o):
+        try:
+            return float(o)
+        except (TypeError, ValueError):
+            return list(o) if isinstance(o, (tuple, set, frozenset)) else str(o)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(rows, indent=1, default=plain) + "\n")
+    os.replace(tmp, path)
+
+
+def _noise_text(records) -> str:
+    """The calibration job's spread over the scenes' timing runs (a disturbed run says so)."""
+    from shadebench.evaluation.timing import DISTURBED
+    vals = [r.get("timing_noise") for r in records if r.get("timing_noise") is not None]
+    vals = [v for v in vals if v == v]
+    if not vals:
+        return "n/a (no scene timed in this run)"
+    hi = max(vals)
+    return (f"median {np.median(vals):.3f}, worst {hi:.3f}"
+            + (f" (above {DISTURBED}: the machine was disturbed during some scene)" if hi > DISTURBED else ""))
+
+
 def _versions() -> dict:
     from shadebench.core.machine import package_versions
     return {"python": platform.python_version(),
@@ -260,6 +318,15 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     finally:
         gallery.close()
     log(f"[report] gallery: {gallery.written} frames written, {gallery.kept} unchanged")
+    # the claims, before the tables: a claim that times a new pair on a corpus scene times the
+    # scene's cached pairs again with it (one run per scene), so the main table is read again
+    # afterwards and results.csv holds exactly the records the claims read
+    claim_infos = claims() if chapters else {}
+    claim_results = _measure_claims(claim_infos, quick, use_cache, log)
+    if claim_results:
+        write_claims_json(out / "claims.json", claim_results)
+        records = score(method_list, specs, repeats=repeats, use_cache=True,
+                        reference=reference, log=lambda *_: None)
     from shadebench.evaluation.runner.records import with_speedups
     records = with_speedups(records)  # against phong, same timing run only
     df = pd.DataFrame(records)
@@ -309,16 +376,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
                                 "family": m.family, "declared NMSE bound": _fmt_bound(m.nmse_bound),
                                 "description": m.description} for m in method_list]).set_index("method")
 
-    # claims, then the chapter sections
-    claim_infos = claims() if chapters else {}
-    claim_results = {}
-    bar = progress(total=len(claim_infos), desc="claims", unit="claims")
-    with bar:
-        for c in claim_infos.values():
-            bar.update(0, note=c.id)
-            log(f"[report] claim {c.id}")
-            claim_results[c.id] = claim_cache.measure(c, quick=quick, log=log, use_cache=use_cache)
-            bar.update()
+    # the chapter sections (the claims were measured above, before results.csv)
     chapter_parts = []
     for name in (SECTIONS if chapters else ()):
         try:
@@ -343,8 +401,10 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         "machine": _machine(), "git commit": _git_commit(),
         "Mitsuba variant": f"{vinfo['variant']} ({vinfo['reason']})",
         "versions": ", ".join(f"{k} {v}" for k, v in _versions().items()),
-        "timing": f"median ± IQR of {repeats} interleaved repeats, single-threaded Numba kernels;"
-                  " shading pass only (raster pass separate)",
+        "timing": f"at least {repeats} interleaved rotated rounds per scene, more until each ratio"
+                  " against phong is known to ±3 % at 95 % (evaluation/timing.py); median with its"
+                  " 95 % interval; single-threaded Numba kernels; shading pass only (raster pass"
+                  f" separate); machine noise (calibration IQR / median): {_noise_text(records)}",
         "report wall time": f"{wall:.1f} s (results cache: {cache_note(records)})",
         "peak memory": peak_memory_text() + "; until the page was written",
     }

@@ -126,7 +126,8 @@ def test_bad_scene_files_exit_2(tmp_path, capsys):
 
 
 def test_report_quick(tmp_path, capsys):
-    code, _, err = run(capsys, "report", "--quick", "--out", str(tmp_path), "--repeats", "2")
+    # the default repeats: the claims time at them, so that they and results.csv share records
+    code, _, err = run(capsys, "report", "--quick", "--out", str(tmp_path))
     assert code == 0, err
     md = (tmp_path / "REPORT.md").read_text()
     assert "NMSE against the Mitsuba reference" in md
@@ -136,3 +137,15 @@ def test_report_quick(tmp_path, capsys):
         assert img in html and img not in md and (tmp_path / img).exists()  # gallery: HTML only
     for img in ("img/error-scale.png", "img/nmse-vs-density.png"):
         assert img in md and img in html and (tmp_path / img).exists()
+    # the speed claims read exactly the records of results.csv (one timing run per scene)
+    import pandas as pd
+    results = pd.read_csv(tmp_path / "results.csv").set_index(["method", "scene"])
+    claims = {c["id"]: c for c in json.loads((tmp_path / "claims.json").read_text())}
+    for cid, method in (("C-S1", "s1-quadratic"), ("C-SA2", "sa-adaptive"), ("C-COMB", "comb-b7-v4-sa"),
+                        ("C-S2", "s2-surface"), ("C-V4c", "v4-approx")):
+        per_scene = claims[cid]["measured"]["speedup"]
+        assert per_scene
+        for scene, ratio in per_scene.items():
+            assert ratio == round(results.loc[(method, scene), "speedup"], 3), (cid, scene)
+            assert ratio == round(results.loc[("phong", scene), "time_ms"]
+                                  / results.loc[(method, scene), "time_ms"], 3), (cid, scene)

@@ -390,12 +390,13 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
     other = f"median {sig3(med)}×" if up_to else f"best scene {sig3(best)}× ({best_scene})"
     words = None
     if unreachable and verdict != "holds":
-        words = f"unreachable in this venue (ceiling {sig3(ceiling)}×)"
+        words = f"unreachable in this venue (the scenes' ceiling is at most {sig3(ceiling)}×)"
     return headline(res, what=what, value=decider, unit="x", interval=decider_iv,
                     thesis=("up to " if up_to else "") + f"{figure:g}×"
                     + (f" at NMSE <= {nmse_limit:g}" if nmse_limit else ""), verdict_words=words,
                     note=f"{other}; speed {speed_words};"
-                         f" ceiling {sig3(np.median(list(sp.ceiling.values())))}×, above the floor"
+                         f" ceiling {sig3(np.median(list(sp.ceiling.values())))}× (median; up to"
+                         f" {sig3(ceiling)}×), above the floor"
                          f" {sig3(np.median(list(sp.above_floor.values())))}×"
                          + (f"; same kernel (vs {same}) {sig3(measured['same_kernel']['median'])}×" if same else "")
                          + (f"; {size_note}" if size_note else "") + (f"; {ops_note}" if ops_note else "")
