@@ -153,30 +153,7 @@ def s1_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, 
             _samples(t, y, xs, 1 if m == 0 else 3, planes, inv_w, pos, nrm, perspective, m_idx,
                      mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
                      light_rgb, ambient, eye, res)
-            if m == 0:
-                if ids[y, x0] == t:
-                    out[y, x0, 0], out[y, x0, 1], out[y, x0, 2] = res[0, 0], res[0, 1], res[0, 2]
-                continue
-            dt = F(1.0) / F(m)
-            ar = F(2.0) * (res[2, 0] - F(2.0) * res[1, 0] + res[0, 0])
-            ag = F(2.0) * (res[2, 1] - F(2.0) * res[1, 1] + res[0, 1])
-            ab = F(2.0) * (res[2, 2] - F(2.0) * res[1, 2] + res[0, 2])
-            br = F(4.0) * res[1, 0] - res[2, 0] - F(3.0) * res[0, 0]
-            bg = F(4.0) * res[1, 1] - res[2, 1] - F(3.0) * res[0, 1]
-            bb = F(4.0) * res[1, 2] - res[2, 2] - F(3.0) * res[0, 2]
-            cr, cg, cb = res[0, 0], res[0, 1], res[0, 2]
-            dr, dg, db = (ar * dt + br) * dt, (ag * dt + bg) * dt, (ab * dt + bb) * dt  # I(dt) - I(0)
-            dt2 = F(2.0) * dt * dt
-            er, eg, eb = ar * dt2, ag * dt2, ab * dt2
-            for x in range(x0, x1 + 1):
-                if ids[y, x] == t:
-                    out[y, x, 0], out[y, x, 1], out[y, x, 2] = _pos(cr), _pos(cg), _pos(cb)
-                cr += dr
-                cg += dg
-                cb += db
-                dr += er
-                dg += eg
-                db += eb
+            _s1_span(out, ids, t, y, x0, x1, res, 0)
 
 
 @numba.njit(cache=True, error_model="numpy")
