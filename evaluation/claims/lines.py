@@ -115,7 +115,9 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
         "F'(0) of the disc coverage (4/pi)": round(4 / np.pi, 4),
     }
     reaching = [k for k, v in readings.items() if abs(v - 1.27) <= 0.05 * 1.27]
-    verdict = "depends"  # the figure's meaning is not stated: a table of readings, not one number
+    # the thesis does not say which reading it means: holds if every reading gives the figure,
+    # depends if some do, fails if none does
+    verdict = "holds" if len(reaching) == len(readings) else ("depends" if reaching else "fails")
     return headline(ClaimResult(
         measured={"readings": readings,
                   "each vs its own exact coverage": {"square model vs box coverage": 0.0,
@@ -128,14 +130,15 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
                    " definition, so it cannot lose there); both against the disc pixel's exact"
                    " coverage F(h) (diameter 1); each against its own exact coverage (each is exact"
                    " for its own by construction up to the fit); the slope F'(0). A reading gives the"
-                   " figure if within 5 % of 1.27. Verdict: depends (on the reading)",
+                   " figure if within 5 % of 1.27. Holds if every reading does, depends if some do,"
+                   " fails if none does",
         verdict=verdict,
         detail="readings within 5 % of 1.27: " + (", ".join(reaching) or "none")
                + ". F'(0) = 4/pi = 1.273 (the disc's edge sensitivity relative to the square's) is"
                  " the only reading found that gives the printed figure.",
     ), what="square/circular error against the disc pixel's coverage (rms, nearest pixel)",
         value=readings["both vs disc coverage, rms, nearest pixel (h >= 0)"], unit="x", thesis="1.27x",
-        verdict_words="it depends on the reading",
+        verdict_words="it depends on the reading" if verdict == "depends" else None,
         note=f"box coverage {sig3(rr['lines-random'])}x (the square model's own definition);"
              f" F'(0) = 4/pi = {4 / np.pi:.3f}, the only reading found that gives 1.27")
 

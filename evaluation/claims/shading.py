@@ -91,7 +91,7 @@ def measure_speed(method, scenes, quick, baseline="phong", also=()) -> Speed:
         interval[s] = (lo, hi)
         ceiling[s] = speedup(b, f)[0]
         above[s] = (b["time_ms"] - f["time_ms"]) / (m["time_ms"] - f["time_ms"]) \
-            if m["time_ms"] > f["time_ms"] else float("inf")
+            if m["time_ms"] > f["time_ms"] else float("nan")  # at or below the floor: undefined
         nmse[s] = m["nmse"]
         pairs.append((b.get("times_ms") or [], m.get("times_ms") or []))
     keys = tuple((r["key"], r.get("timing_run")) for r in recs.values())

@@ -52,6 +52,22 @@ def _samples(t, y, xs, count, planes, inv_w, pos, nrm, perspective, m_idx, mat_m
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
+def _walk_quadratic(out, ids, t, y, x0, x1, cr, cg, cb, dr, dg, db, er, eg, eb):
+    """A quadratic along pixels ``x0 .. x1`` of row ``y`` by forward differences (value
+    ``c``, first difference ``d``, constant second difference ``e``), written, clamped at 0,
+    where triangle ``t`` is visible: the per-pixel work of S1 and S2 (additions only)."""
+    for x in range(x0, x1 + 1):
+        if ids[y, x] == t:
+            out[y, x, 0], out[y, x, 1], out[y, x, 2] = _pos(cr), _pos(cg), _pos(cb)
+        cr += dr
+        cg += dg
+        cb += db
+        dr += er
+        dg += eg
+        db += eb
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _s1_span(out, ids, t, y, x0, x1, res, j):
     """One span of S1 from its samples ``res[j:j+3]`` (``res[j]`` alone for one pixel)."""
     m = x1 - x0
@@ -70,15 +86,7 @@ def _s1_span(out, ids, t, y, x0, x1, res, j):
     dr, dg, db = (ar * dt + br) * dt, (ag * dt + bg) * dt, (ab * dt + bb) * dt  # I(dt) - I(0)
     dt2 = F(2.0) * dt * dt
     er, eg, eb = ar * dt2, ag * dt2, ab * dt2
-    for x in range(x0, x1 + 1):
-        if ids[y, x] == t:
-            out[y, x, 0], out[y, x, 1], out[y, x, 2] = _pos(cr), _pos(cg), _pos(cb)
-        cr += dr
-        cg += dg
-        cb += db
-        dr += er
-        dg += eg
-        db += eb
+    _walk_quadratic(out, ids, t, y, x0, x1, cr, cg, cb, dr, dg, db, er, eg, eb)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -271,15 +279,7 @@ def s2_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
             i0g, d1g = _surface_start(coef, 1, tu0, ep0, tu1, ep1)
             i0b, d1b = _surface_start(coef, 2, tu0, ep0, tu1, ep1)
             d2r, d2g, d2b = coef[0, 6], coef[1, 6], coef[2, 6]
-            for x in range(x0, x1 + 1):
-                if ids[y, x] == t:
-                    out[y, x, 0], out[y, x, 1], out[y, x, 2] = _pos(i0r), _pos(i0g), _pos(i0b)
-                i0r += d1r
-                i0g += d1g
-                i0b += d1b
-                d1r += d2r
-                d1g += d2g
-                d1b += d2b
+            _walk_quadratic(out, ids, t, y, x0, x1, i0r, i0g, i0b, d1r, d1g, d1b, d2r, d2g, d2b)
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
