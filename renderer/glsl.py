@@ -8,7 +8,7 @@ Numba rasteriser (world positions, vertex normals, materials, lights, the pinhol
 
     I = ka kd A + sum_l E_l (kd max(N.L, 0) + ks spec(s, c) [N.L > 0])
 
-with ``spec`` one of the ``B*`` functions of :mod:`renderer.shading.specular` written in GLSL
+with ``specular`` one of the ``B*`` functions of :mod:`renderer.shading.specular` written in GLSL
 (:data:`GLSL_SPECULAR`, the same formulas and the same coefficient vectors ``c`` from
 ``setup(n)``), or ``pow`` (``b0``: GLSL's ``pow``, which llvmpipe computes as
 ``exp2(n log2 x)`` in float32; ``b0-exp2`` writes that form out).
@@ -129,14 +129,14 @@ GLSL_SPECULAR = {**{k: f.glsl for k, f in FUNCTIONS.items() if f.glsl is not Non
 GLSL_BASELINE = "none"
 
 
-def fragment_source(spec: str = "b0") -> str:
-    if spec == GLSL_BASELINE:
+def fragment_source(specular: str = "b0") -> str:
+    if specular == GLSL_BASELINE:
         return FRAGMENT_SHADER % {"nm": MAX_MATERIALS, "nl": MAX_LIGHTS,
                                   "spec": "float spec(float x, vec4 c0, vec4 c1) { return 0.0; }\n"}
-    if spec not in GLSL_SPECULAR:
-        raise ValueError(f"no GLSL version of specular function {spec!r};"
+    if specular not in GLSL_SPECULAR:
+        raise ValueError(f"no GLSL version of specular function {specular!r};"
                          f" known: {', '.join(GLSL_SPECULAR)}")
-    body = _SPEC_HEAD + GLSL_SPECULAR[spec] + "\n}\n"
+    body = _SPEC_HEAD + GLSL_SPECULAR[specular] + "\n}\n"
     return FRAGMENT_SHADER % {"nm": MAX_MATERIALS, "nl": MAX_LIGHTS, "spec": body}
 
 
@@ -196,10 +196,10 @@ class GLRenderer:
         self.depth_ab = ((far + near) / (far - near), -2 * far * near / (far - near))
         self._programs = {}
 
-    def program(self, spec: str = "b0"):
-        if spec not in self._programs:
+    def program(self, specular: str = "b0"):
+        if specular not in self._programs:
             ctx, s, v = self.ctx, self.scene, self.scene.view
-            prog = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=fragment_source(spec))
+            prog = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=fragment_source(specular))
             vals = {"origin": v.origin, "right_": v.right, "up_": v.up, "forward": v.forward,
                     "inv_tan": (1 / v.tan_x, 1 / v.tan_y), "depth_ab": self.depth_ab,
                     "eye": v.origin, "ambient": s.ambient}
@@ -216,7 +216,7 @@ class GLRenderer:
                 "mat_ka": [float(k) for k in s.mat_ka],
                 "mat_kd": [tuple(map(float, x)) for x in s.mat_kd],
                 "mat_ks": [float(k) for k in s.mat_ks]}
-            key = "b0" if spec in (GLSL_BASELINE, "b0-exp2") else spec
+            key = "b0" if specular in (GLSL_BASELINE, "b0-exp2") else specular
             coef = np.stack([FUNCTIONS[key].setup(n) for n in s.mat_n])
             arrays["mat_c0"] = [tuple(map(float, c[:4])) for c in coef]
             arrays["mat_c1"] = [tuple(map(float, c[4:8])) for c in coef]
@@ -226,12 +226,12 @@ class GLRenderer:
                     prog[k].value = vals_ + [vals_[0]] * (n - len(vals_))
             vao = ctx.vertex_array(prog, [(self.vbo, "3f 3f 1i", "in_pos", "in_nrm", "in_mat")],
                                    index_buffer=self.ibo, index_element_size=4)
-            self._programs[spec] = (prog, vao)
-        return self._programs[spec]
+            self._programs[specular] = (prog, vao)
+        return self._programs[specular]
 
-    def draw(self, spec: str = "b0") -> None:
+    def draw(self, specular: str = "b0") -> None:
         """One frame: clear, draw every triangle (depth test, back faces culled), finish."""
-        _, vao = self.program(spec)
+        _, vao = self.program(specular)
         mgl = self.moderngl
         self.fbo.use()
         self.ctx.enable(mgl.DEPTH_TEST | mgl.CULL_FACE)
@@ -247,13 +247,13 @@ class GLRenderer:
         img = data[::-1].astype(np.float64)
         return img[..., :3].copy(), img[..., 3].copy()
 
-    def render(self, spec: str = "b0"):
-        self.draw(spec)
+    def render(self, specular: str = "b0"):
+        self.draw(specular)
         return self.read()
 
-    def time_draw(self, spec: str = "b0") -> float:
+    def time_draw(self, specular: str = "b0") -> float:
         t0 = time.perf_counter()
-        self.draw(spec)
+        self.draw(specular)
         return time.perf_counter() - t0
 
     def release(self):

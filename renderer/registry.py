@@ -246,13 +246,13 @@ def _external(name: str, obj, family: str = "external") -> MethodInfo:
                       None, _defaults(obj))
 
 
-def _import_target(spec: str, target: str):
+def _import_target(ref: str, target: str):
     """The module named by ``target``: a dotted module name (the current directory is
     searched too) or a path to a ``.py`` file."""
     if target.endswith(".py") or "/" in target or "\\" in target:
         path = Path(target).expanduser().resolve()
         if not path.is_file():
-            raise RegistryError(f"method {spec!r}: no such file {str(path)!r}")
+            raise RegistryError(f"method {ref!r}: no such file {str(path)!r}")
         name = f"_sbext_{hashlib.sha256(str(path).encode()).hexdigest()[:10]}_{path.stem}"
         if name in sys.modules:
             return sys.modules[name]
@@ -263,7 +263,7 @@ def _import_target(spec: str, target: str):
             mspec.loader.exec_module(module)
         except Exception as e:
             del sys.modules[name]
-            raise RegistryError(f"method {spec!r}: importing {str(path)!r} failed:"
+            raise RegistryError(f"method {ref!r}: importing {str(path)!r} failed:"
                                 f" {type(e).__name__}: {e}") from None
         return module
     cwd = str(Path.cwd())
@@ -273,44 +273,44 @@ def _import_target(spec: str, target: str):
     try:
         return importlib.import_module(target)
     except ImportError as e:
-        raise RegistryError(f"method {spec!r}: cannot import module {target!r} ({e})") from None
+        raise RegistryError(f"method {ref!r}: cannot import module {target!r} ({e})") from None
     except Exception as e:
-        raise RegistryError(f"method {spec!r}: importing {target!r} failed:"
+        raise RegistryError(f"method {ref!r}: importing {target!r} failed:"
                             f" {type(e).__name__}: {e}") from None
     finally:
         if added:
             sys.path.remove(cwd)
 
 
-def get_method(spec: str, kind: str | None = None) -> MethodInfo:
+def get_method(ref: str, kind: str | None = None) -> MethodInfo:
     """A registered name, or ``module:object`` / ``path/to/file.py:object`` naming a
     registered or plain shade function; ``kind``: the method must be of that kind."""
-    info = _get_method(spec)
+    info = _get_method(ref)
     if kind is not None and info.kind != kind:
-        raise RegistryError(f"method {spec!r} is a {info.kind} method, not a {kind} method"
+        raise RegistryError(f"method {ref!r} is a {info.kind} method, not a {kind} method"
                             f" ({KINDS[info.kind][0]})")
     return info
 
 
-def _get_method(spec: str) -> MethodInfo:
+def _get_method(ref: str) -> MethodInfo:
     _load_all()
-    if spec in _METHODS:
-        return _METHODS[spec]
-    if ":" in spec:
-        target, _, obj_name = spec.rpartition(":")
-        mod = _import_target(spec, target)
+    if ref in _METHODS:
+        return _METHODS[ref]
+    if ":" in ref:
+        target, _, obj_name = ref.rpartition(":")
+        mod = _import_target(ref, target)
         obj = getattr(mod, obj_name, None)
         if obj is None:
-            raise RegistryError(f"method {spec!r}: module {target!r} has no {obj_name!r}")
+            raise RegistryError(f"method {ref!r}: module {target!r} has no {obj_name!r}")
         for info in _METHODS.values():
             if info.shade is obj:
                 return info
         if isinstance(obj, MethodInfo):
             return obj
         if callable(obj):
-            return _external(spec, obj)
-        raise RegistryError(f"method {spec!r}: {obj_name!r} is not callable")
-    raise RegistryError(f"unknown method {spec!r}; registered: {', '.join(sorted(_METHODS))}"
+            return _external(ref, obj)
+        raise RegistryError(f"method {ref!r}: {obj_name!r} is not callable")
+    raise RegistryError(f"unknown method {ref!r}; registered: {', '.join(sorted(_METHODS))}"
                         " (or give module:function or path/file.py:function)")
 
 

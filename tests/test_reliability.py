@@ -216,7 +216,7 @@ PERTURBED = [  # (method, scene, what is perturbed, scene-arrays change, paramet
     ("v0-span", "exponents", "specular exponent +10 %", _exponent(1.1), {}, None),
     ("v4-spherical", "exponents", "specular exponent +10 %", _exponent(1.1), {}, None),
     ("v3-fd", "exponents", "specular exponent +10 %", _exponent(1.1), {}, None),
-    ("v4-spherical", "sphere-med", "B7 in place of pow", None, {"spec": "b7"}, None),
+    ("v4-spherical", "sphere-med", "B7 in place of pow", None, {"specular": "b7"}, None),
     ("v1-dichotomy-minimax", "sphere-med", "the printed quadratic in place of the minimax one",
      None, {"param_value": 2.0}, None),
     ("v2-adaptive", "sphere-low", "tolerance 1e-3 -> 3e-2", None, {"param_value": 3e-2}, None),

@@ -1,7 +1,7 @@
 """Accelerated shading methods of chapter 3 (kernels in :mod:`renderer.shading.intensity_kernels`,
 :mod:`renderer.shading.span_kernels`, set-up in :mod:`renderer.shading.adaptive`): ``S1``, ``S2`` (midpoint
 and edge-maximum variants), ``S5`` (segment size as a parameter), ``SA`` and the combination
-``C-COMB`` (``B7`` + ``V4`` + ``SA``). Each takes ``spec`` (a ``B*`` key), ``perspective`` and
+``C-COMB`` (``B7`` + ``V4`` + ``SA``). Each takes ``specular`` (a ``B*`` key), ``perspective`` and
 ``dtype``; set-up work done per frame (``SA``'s classification, ``S2``'s edge maxima) is part
 of the timed call."""
 from __future__ import annotations
@@ -27,14 +27,14 @@ VISUAL_IDENTITY = 2.5e-4
 
 @register_method("s1-quadratic", chapter=3, thesis_ids=("S1",), family="accelerated", nmse_bound=2e-2,
                  description="model at span ends and middle, quadratic intensity by forward differences")
-def s1_quadratic(scene, raster, out, spec: str = "b0", perspective: bool = True, dtype: str = "float64"):
-    intensity_kernels(spec, dtype).s1_kernel(*raster_args(raster, dtype), bool(perspective),
-                                             *shading_args(scene, spec, dtype), out)
+def s1_quadratic(scene, raster, out, specular: str = "b0", perspective: bool = True, dtype: str = "float64"):
+    intensity_kernels(specular, dtype).s1_kernel(*raster_args(raster, dtype), bool(perspective),
+                                             *shading_args(scene, specular, dtype), out)
 
 
-def _s2(scene, raster, out, spec, perspective, dtype, edge_t):
-    intensity_kernels(spec, dtype).s2_kernel(*raster_args(raster, dtype), bool(perspective),
-                                             edge_t, *shading_args(scene, spec, dtype), out)
+def _s2(scene, raster, out, specular, perspective, dtype, edge_t):
+    intensity_kernels(specular, dtype).s2_kernel(*raster_args(raster, dtype), bool(perspective),
+                                             edge_t, *shading_args(scene, specular, dtype), out)
 
 
 # S2 declares no bound: a quadratic in screen space cannot follow the intensity over the
@@ -42,44 +42,44 @@ def _s2(scene, raster, out, spec, perspective, dtype, edge_t):
 @register_method("s2-surface", chapter=3, thesis_ids=("S2", "C-S2"), family="accelerated",
                  nmse_bound=None,
                  description="second-order intensity surface through vertices and edge midpoints")
-def s2_surface(scene, raster, out, spec: str = "b0", perspective: bool = True, dtype: str = "float64"):
-    _s2(scene, raster, out, spec, perspective, dtype, np.full((len(raster.positions), 3), 0.5))
+def s2_surface(scene, raster, out, specular: str = "b0", perspective: bool = True, dtype: str = "float64"):
+    _s2(scene, raster, out, specular, perspective, dtype, np.full((len(raster.positions), 3), 0.5))
 
 
 @register_method("s2-surface-edgemax", chapter=3, thesis_ids=("S2", "SA"), family="accelerated",
                  nmse_bound=None,
                  description="second-order intensity surface through vertices and the edge maxima t*")
-def s2_surface_edgemax(scene, raster, out, spec: str = "b0", perspective: bool = True,
+def s2_surface_edgemax(scene, raster, out, specular: str = "b0", perspective: bool = True,
                        dtype: str = "float64"):
     edge_t = adaptive.edge_maxima(raster.positions, raster.normals, scene.eye, scene.light_kind,
                                   scene.light_vec)
-    _s2(scene, raster, out, spec, perspective, dtype, edge_t)
+    _s2(scene, raster, out, specular, perspective, dtype, edge_t)
 
 
 @register_method("s5-segments", chapter=3, thesis_ids=("S5",), family="accelerated", nmse_bound=5e-3,
                  description="model at the borders of power-of-two segments, linear inside")
-def s5_segments(scene, raster, out, seg: int = 8, spec: str = "b0", perspective: bool = True,
+def s5_segments(scene, raster, out, seg: int = 8, specular: str = "b0", perspective: bool = True,
                 dtype: str = "float64"):
     if seg < 1 or seg & (seg - 1):
         raise ValueError(f"s5-segments: seg must be a power of two, got {seg}")
-    intensity_kernels(spec, dtype).s5_kernel(*raster_args(raster, dtype), bool(perspective),
-                                             int(seg), *shading_args(scene, spec, dtype), out)
+    intensity_kernels(specular, dtype).s5_kernel(*raster_args(raster, dtype), bool(perspective),
+                                             int(seg), *shading_args(scene, specular, dtype), out)
 
 
-def _sa(scene, raster, out, normals, param, spec, perspective, dtype, threshold, gouraud_delta,
+def _sa(scene, raster, out, normals, param, specular, perspective, dtype, threshold, gouraud_delta,
         flat_delta):
     mode = adaptive.sa_modes(scene, raster, threshold, gouraud_delta, flat_delta)
-    span_kernels(normals, spec, dtype).sa_kernel(*raster_args(raster, dtype), bool(perspective),
+    span_kernels(normals, specular, dtype).sa_kernel(*raster_args(raster, dtype), bool(perspective),
                                                  float(param), mode,
-                                                 *shading_args(scene, spec, dtype), out)
+                                                 *shading_args(scene, specular, dtype), out)
 
 
 @register_method("sa-adaptive", chapter=3, thesis_ids=("SA",), family="adaptive", nmse_bound=VISUAL_IDENTITY,
                  description="structure-adaptive: full / diffuse / Gouraud / flat per triangle")
 def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
-                flat_delta: float = 0.004, spec: str = "b0", perspective: bool = True,
+                flat_delta: float = 0.004, specular: str = "b0", perspective: bool = True,
                 dtype: str = "float64"):
-    _sa(scene, raster, out, "v0", 0.0, spec, perspective, dtype, threshold, gouraud_delta,
+    _sa(scene, raster, out, "v0", 0.0, specular, perspective, dtype, threshold, gouraud_delta,
         flat_delta)
 
 

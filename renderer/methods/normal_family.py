@@ -1,6 +1,6 @@
 """Phong shading with the normal vectors along each span computed by a thesis method
 (``V0``-``V5``, ``S3``; :mod:`renderer.shading.normals`), the span's end normals perspective-correct.
-Every method takes ``spec`` (a ``B*`` key of :mod:`renderer.shading.specular`, default exact ``pow``),
+Every method takes ``specular`` (a ``B*`` key of :mod:`renderer.shading.specular`, default exact ``pow``),
 ``perspective`` and ``dtype``."""
 from __future__ import annotations
 
@@ -33,11 +33,11 @@ VARIANTS = (
 
 
 def _make(strategy, param, name):
-    def shade(scene, raster, out, spec: str = "b0", perspective: bool = True,
+    def shade(scene, raster, out, specular: str = "b0", perspective: bool = True,
               dtype: str = "float64", param_value: float = param):
-        span_kernels(strategy, spec, dtype).span_kernel(
+        span_kernels(strategy, specular, dtype).span_kernel(
             *raster_args(raster, dtype), bool(perspective), float(param_value),
-            *shading_args(scene, spec, dtype), out)
+            *shading_args(scene, specular, dtype), out)
     shade.__name__ = shade.__qualname__ = name.replace("-", "_")
     return shade
 

@@ -1,8 +1,8 @@
 """Kernel configurations: :mod:`renderer.shading.classic_kernels` compiled with a chosen specular function
 (``B*`` of :mod:`renderer.shading.specular`) and dtype, and the arrays it reads, cast once.
 
-``kernels(spec="b0", dtype="float64")`` returns a module with ``phong_kernel``,
-``gouraud_kernel``, ``flat_kernel``; ``args(scene, raster, spec, dtype)`` the argument tuples.
+``kernels(key="b0", dtype="float64")`` returns a module with ``phong_kernel``,
+``gouraud_kernel``, ``flat_kernel``; ``args(scene, raster, key, dtype)`` the argument tuples.
 """
 from __future__ import annotations
 
@@ -18,9 +18,9 @@ from shadebench.renderer.codegen import instantiate
 DTYPES = {"float64": np.float64, "float32": np.float32}
 
 
-def _check(spec: str, dtype: str):
-    if spec not in specular.FUNCTIONS:
-        raise ValueError(f"unknown specular function {spec!r}; known: {', '.join(specular.FUNCTIONS)}")
+def _check(key: str, dtype: str):
+    if key not in specular.FUNCTIONS:
+        raise ValueError(f"unknown specular function {key!r}; known: {', '.join(specular.FUNCTIONS)}")
     if dtype not in DTYPES:
         raise ValueError(f"dtype must be float32 or float64, got {dtype!r}")
 
@@ -41,39 +41,39 @@ def normals_module(dtype: str = "float64"):
 
 
 @functools.lru_cache(maxsize=None)  # a method asks on every frame
-def span_kernels(normals: str = "v0", spec: str = "b0", dtype: str = "float64"):
+def span_kernels(normals: str = "v0", key: str = "b0", dtype: str = "float64"):
     """:mod:`renderer.shading.span_kernels` with normal strategy ``normals`` (``v0``..``v5``, ``s3``),
-    specular function ``spec`` and ``dtype``."""
+    specular function ``key`` and ``dtype``."""
     from shadebench.renderer.shading import normals as nmod
     from shadebench.renderer.shading import span_kernels as span_shading
-    _check(spec, dtype)
+    _check(key, dtype)
     if normals not in nmod.STRATEGIES:
         raise ValueError(f"unknown normal strategy {normals!r}; known: {', '.join(nmod.STRATEGIES)}")
     return instantiate(span_shading, {
         "# codegen: normals": f"from {normals_module(dtype).__name__} import {normals}_init as n_init,"
                               f" {normals}_step as n_step",
-        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, CHUNK, ROWS, L0, L1, L2,"
+        "# codegen: shading": f"from {kernels(key, dtype).__name__} import F, CHUNK, ROWS, L0, L1, L2,"
                               " NX, NY, NZ, interpolate3, interpolate_positions, perspective_weights,"
                               " plane_at, shade_batch_given_normals, shade_point"})
 
 
 @functools.lru_cache(maxsize=None)  # a method asks on every frame
-def intensity_kernels(spec: str = "b0", dtype: str = "float64"):
-    """:mod:`renderer.shading.intensity_kernels` (S1, S2, S5) with ``spec`` and ``dtype``."""
+def intensity_kernels(key: str = "b0", dtype: str = "float64"):
+    """:mod:`renderer.shading.intensity_kernels` (S1, S2, S5) with ``key`` and ``dtype``."""
     from shadebench.renderer.shading import intensity_kernels as intensity_shading
-    _check(spec, dtype)
+    _check(key, dtype)
     return instantiate(intensity_shading, {
-        "# codegen: shading": f"from {kernels(spec, dtype).__name__} import F, CHUNK, ROWS, L0, L1, L2,"
+        "# codegen: shading": f"from {kernels(key, dtype).__name__} import F, CHUNK, ROWS, L0, L1, L2,"
                               " interpolate3, interpolate_batch, perspective_weights, plane_at,"
                               " shade_batch, shade_point"})
 
 
 @functools.lru_cache(maxsize=None)  # a method asks on every frame
-def kernels(spec: str = "b0", dtype: str = "float64"):
-    _check(spec, dtype)
-    if spec == "b0" and dtype == "float64":
+def kernels(key: str = "b0", dtype: str = "float64"):
+    _check(key, dtype)
+    if key == "b0" and dtype == "float64":
         return shading
-    fn = specular.FUNCTIONS[spec].scalar.py_func.__name__
+    fn = specular.FUNCTIONS[key].scalar.py_func.__name__
     src = specular_module(dtype).__name__ if dtype != "float64" else specular.__name__
     return instantiate(shading, {"# codegen: specular": f"from {src} import F, {fn} as spec_fn"})
 
@@ -93,10 +93,10 @@ def raster_args(raster, dtype: str = "float64"):
         raster.span_x0, raster.span_x1))
 
 
-def shading_args(scene, spec: str = "b0", dtype: str = "float64"):
+def shading_args(scene, key: str = "b0", dtype: str = "float64"):
     f = DTYPES[dtype]
-    setup = specular.FUNCTIONS[spec].setup
-    return _memo(scene, ("shading", spec, dtype), lambda: (
+    setup = specular.FUNCTIONS[key].setup
+    return _memo(scene, ("shading", key, dtype), lambda: (
         scene.mat_model, scene.mat_ka.astype(f), scene.mat_kd.astype(f), scene.mat_ks.astype(f),
         np.stack([setup(n) for n in scene.mat_n]).astype(f), scene.light_kind,
         scene.light_vec.astype(f), scene.light_rgb.astype(f), scene.ambient.astype(f),
@@ -104,21 +104,21 @@ def shading_args(scene, spec: str = "b0", dtype: str = "float64"):
 
 
 @functools.lru_cache(maxsize=None)  # a method asks on every frame
-def specular_loops(spec: str = "b0", dtype: str = "float64"):
+def specular_loops(key: str = "b0", dtype: str = "float64"):
     """:mod:`renderer.shading.specular_loops` compiled for one ``B*`` function and dtype."""
     from shadebench.renderer.shading import specular_loops as template
-    _check(spec, dtype)
-    fn = specular.FUNCTIONS[spec].scalar.py_func.__name__
+    _check(key, dtype)
+    fn = specular.FUNCTIONS[key].scalar.py_func.__name__
     src = specular_module(dtype).__name__ if dtype != "float64" else specular.__name__
     return instantiate(template, {"# codegen: function": f"from {src} import F, {fn} as fn"})
 
 
-def evaluate_specular(spec: str, x, n: float, dtype: str = "float64"):
-    """``f(x)`` of function ``spec`` with exponent ``n`` over an array ``x``."""
+def evaluate_specular(key: str, x, n: float, dtype: str = "float64"):
+    """``f(x)`` of function ``key`` with exponent ``n`` over an array ``x``."""
     f = DTYPES[dtype]
     xs = np.ascontiguousarray(x, dtype=f)
     out = np.empty_like(xs)
-    specular_loops(spec, dtype).apply(xs, specular.FUNCTIONS[spec].setup(n).astype(f), out)
+    specular_loops(key, dtype).apply(xs, specular.FUNCTIONS[key].setup(n).astype(f), out)
     return out
 
 
