@@ -26,6 +26,7 @@ from shadebench.core.scenes import SceneError
 
 
 class UsageError(Exception):
+    """A malformed command line (bad option value); :func:`main` reports it and exits 2."""
     pass
 
 
@@ -79,6 +80,10 @@ def _is_primitive(args) -> bool:
 
 
 def cmd_score(args):
+    """``shadebench score``: score one method on scenes (all corpus scenes by default).
+
+    A chapter-5 primitive method or set is scored against the exact coverage, any other
+    method against the references; prints a table or JSON. Returns 1 if any result failed."""
     if _is_primitive(args):  # chapter 5: 2-D primitives against the exact coverage
         from shadebench.evaluation.runner.primitives import score_command
         records = score_command(args.method, args.scene, args.quick, _parse_params(args.param),
@@ -127,6 +132,8 @@ def _report_failures(records) -> int:
 
 
 def cmd_render(args):
+    """``shadebench render``: render one frame of SCENE with METHOD to an EXR (RGB, coverage
+    as alpha); returns 1 if the method failed or wrote non-finite pixels."""
     from shadebench.core.image_io import write_exr
     from shadebench.evaluation.runner.frames import prepare, render
     from shadebench.renderer.threads import set_render_threads
@@ -157,6 +164,8 @@ def cmd_render(args):
 
 
 def cmd_reference(args):
+    """``shadebench reference``: render (or take from the cache) the reference image of a
+    scene for ``--reference`` KIND and write it to an EXR; ``--json`` prints its record."""
     from shadebench.references.kinds import render_kind
     from shadebench.core.image_io import write_exr
     spec = _specs([args.scene], args.quick)[0]
@@ -169,6 +178,8 @@ def cmd_reference(args):
 
 
 def cmd_list(args):
+    """``shadebench list``: print the registered methods, scenes, claims, or primitive methods
+    and sets, as a table or JSON."""
     from shadebench.core.corpus import CORPUS
     from shadebench.renderer.registry import methods
     from shadebench.evaluation.claims.registry import claims
@@ -197,6 +208,8 @@ def cmd_list(args):
 
 
 def cmd_scene(args):
+    """``shadebench scene``: print a scene's full spec (hash, triangle counts, units), and with
+    ``--export-mesh`` write its world-space mesh (all objects concatenated) as PLY."""
     from shadebench.core.geometry import export_ply, scene_meshes
     spec = _specs([args.name], args.quick)[0]
     meshes = scene_meshes(spec)
@@ -230,6 +243,8 @@ def cmd_scene(args):
 
 
 def cmd_claim(args):
+    """``shadebench claim``: measure one thesis claim by ID (now, or from the claim cache with
+    ``--cached``) and print its measured value, definition and verdict."""
     from shadebench.evaluation import stored as claim_cache
     from shadebench.evaluation.claims.registry import get_claim
     from shadebench.core.progress import stage
@@ -252,6 +267,8 @@ def cmd_claim(args):
 
 
 def cmd_animate(args):
+    """``shadebench animate``: render METHOD on a turntable or orbit sequence of SCENE, write
+    the frames, animation and metrics, print the summary; returns 1 if any frame failed."""
     from pathlib import Path
 
     from shadebench.evaluation.animate import animate, summary_json, write_sequence
@@ -274,6 +291,8 @@ def cmd_animate(args):
 
 
 def cmd_bench(args):
+    """``shadebench bench frame``: time a whole frame of shadebench against llvmpipe with the
+    chosen GLSL specular functions, and print medians, IQRs, ratios and NMSE."""
     from shadebench.evaluation.benchmarks.frame import frame_benchmark
     from shadebench.renderer.glsl import GLSL_SPECULAR, GLUnavailable
     specs = list(GLSL_SPECULAR) if args.glsl == "all" else [s for s in args.glsl.split(",") if s]
@@ -336,6 +355,8 @@ def _numbers(text, what, cast):
 
 
 def cmd_sweep(args):
+    """``shadebench sweep``: run a grid of (methods, scenes, exponents, resolutions, parameters)
+    on Dask and print the records and the speed-ups against the first METHOD."""
     from shadebench.evaluation.runner.frames import default_repeats
     from shadebench.evaluation.sweep import grid, run_sweep, speedups
     tasks = grid(args.methods, _specs(args.scene, args.quick),
@@ -374,6 +395,8 @@ def _repeats(text: str) -> int:
 
 
 def cmd_report(args):
+    """``shadebench report``: rebuild the report, log wall time and peak memory; returns 1
+    if any (method, scene) result in ``results.csv`` failed."""
     import time
     from shadebench.reports.build import build_report
     t0 = time.perf_counter()
@@ -402,6 +425,7 @@ def _reference_option(sp, spp: bool = True):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``argparse`` parser of all subcommands, each with ``func`` set to its ``cmd_*``."""
     p = argparse.ArgumentParser(prog="shadebench", description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
                                 epilog="Run 'shadebench COMMAND --help' for each command.")
@@ -543,6 +567,10 @@ SUPERVISED_COMMANDS = ("score", "report")
 
 
 def main(argv=None) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``) and return the exit status.
+
+    ``score`` and ``report`` from the real command line run under the watchdog in a child
+    process; known errors print ``shadebench: error: ...`` and return 2, Ctrl-C returns 130."""
     args = build_parser().parse_args(argv)
     from shadebench.renderer.registry import RegistryError
     if args.command in SUPERVISED_COMMANDS and argv is None:

@@ -22,6 +22,8 @@ def cache_dir(sub: str = "") -> Path:
 
 
 def write_json(path: Path, data) -> None:
+    """Write ``data`` as JSON to ``path`` atomically (a temp file, then ``os.replace``),
+    creating the parent directory; values JSON cannot encode are written as ``str``."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(json.dumps(data, indent=1, sort_keys=True, default=str))
@@ -37,6 +39,8 @@ def read_json(path: Path):
 
 
 def source_hash(*dirs: Path) -> str:
+    """Hash of the names and bytes of every ``*.py`` file under ``dirs`` (sorted), 16 hex
+    digits."""
     h = hashlib.sha256()
     for d in dirs:
         for p in sorted(Path(d).rglob("*.py")):

@@ -21,6 +21,9 @@ from shadebench.core.uv_meshes import RECIPES as UV_RECIPES
 
 @dataclass(frozen=True)
 class Mesh:
+    """A world-space triangle mesh: float32-representable ``vertices`` (V, 3), ``faces``
+    (F, 3) counter-clockwise seen from outside, unit vertex ``normals`` (V, 3) and optional
+    texture coordinates ``uvs`` (V, 2)."""
     vertices: np.ndarray  # (V, 3) float64 holding float32 values
     faces: np.ndarray     # (F, 3) int64, counter-clockwise seen from outside
     normals: np.ndarray   # (V, 3) unit vertex normals
@@ -198,6 +201,7 @@ def build_mesh(obj: SceneObject) -> Mesh:
 
 
 def export_ply(mesh: Mesh, path: str | Path) -> None:
+    """Write ``mesh`` (positions, faces, vertex normals) to ``path`` as a PLY file."""
     tm = trimesh.Trimesh(mesh.vertices, mesh.faces, vertex_normals=mesh.normals, process=False)
     Path(path).write_bytes(trimesh.exchange.ply.export_ply(tm, vertex_normal=True))
 

@@ -10,6 +10,9 @@ import OpenImageIO as oiio
 
 def write_exr(path: str | Path, rgb: np.ndarray, alpha: np.ndarray | None = None,
               metadata: dict | None = None) -> None:
+    """Write ``rgb`` (H, W, 3), and ``alpha`` (H, W) as a fourth channel if given, to a
+    float32 zip-compressed EXR at ``path``, atomically; ``metadata`` items become
+    ``shadebench:KEY`` string attributes. Raises OSError when the file cannot be written."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     img = rgb if alpha is None else np.concatenate([rgb, alpha[..., None]], axis=-1)

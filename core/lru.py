@@ -13,6 +13,8 @@ import numpy as np
 
 
 def nbytes(value, depth: int = 3) -> int:
+    """Bytes of the NumPy arrays reachable from ``value`` through dicts, lists, tuples and
+    object attributes, at most ``depth`` levels deep."""
     if isinstance(value, np.ndarray):
         return value.nbytes
     if depth <= 0:

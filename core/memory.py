@@ -57,6 +57,8 @@ def recipe_triangles(geometry: dict) -> int | None:
 
 
 def frame_bytes(triangles: int, width: int, height: int) -> int:
+    """Estimated bytes to render a frame of ``triangles`` triangles at ``width`` x
+    ``height``: :data:`BYTES_PER_TRIANGLE` per triangle plus :data:`BYTES_PER_PIXEL` per pixel."""
     return int(triangles) * BYTES_PER_TRIANGLE + int(width) * int(height) * BYTES_PER_PIXEL
 
 

@@ -115,6 +115,11 @@ class ConicArc:
 
 
 def conic_from(d, where: str) -> ConicArc:
+    """Parse ``{'type': ..., 'params': [...]}`` into a validated :class:`ConicArc`.
+
+    ``where`` names the entry in error messages; a wrong type or parameter count, a
+    non-finite value, a non-positive semi-axis or collinear parabola control points raise
+    :class:`PrimitiveError`."""
     if not isinstance(d, dict) or "type" not in d or "params" not in d:
         raise PrimitiveError(f"{where}: expected {{'type': ..., 'params': [...]}}, got {d!r}")
     kind = d["type"]
@@ -290,6 +295,10 @@ def _mesh_triangles(r, W, H):
 
 @dataclass(frozen=True)
 class PrimitiveSet:
+    """A named 2-D test set of chapter 5: ``kind`` (line, circle, conic, triangles), frame
+    ``resolution`` (W, H), primitive ``width`` and a ``recipe`` (explicit data or a generator).
+    ``hash`` (of everything but the description) keys the caches; :meth:`build` validates it
+    into :class:`Primitives` arrays."""
     name: str
     kind: str
     description: str
@@ -409,10 +418,13 @@ PRIMITIVE_CORPUS_QUICK = _build_corpus(True)
 
 
 def primitive_set_names() -> list[str]:
+    """The names of the chapter-5 primitive corpus sets."""
     return list(PRIMITIVE_CORPUS)
 
 
 def is_primitive_scene(name: str) -> bool:
+    """Whether ``name`` is a primitive corpus set, or a ``.json`` file whose ``kind`` is a
+    primitive kind (rather than a 3-D scene)."""
     if name in PRIMITIVE_CORPUS:
         return True
     if name.endswith(".json") and Path(name).is_file():

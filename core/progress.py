@@ -164,6 +164,8 @@ class Progress:
 
 
 def progress(iterable=None, *, total=None, desc: str, unit: str = "items") -> Progress:
+    """A :class:`Progress` display over ``iterable`` (or driven by ``update`` towards
+    ``total``), labelled ``desc`` and counting ``unit``."""
     return Progress(iterable, total=total, desc=desc, unit=unit)
 
 

@@ -118,6 +118,9 @@ class SceneObject:
 
 @dataclass(frozen=True)
 class SceneSpec:
+    """A scene: ``objects``, ``lights``, ``camera``, ``ambient`` and ``resolution``
+    (width, height), validated on construction (:class:`SceneError` names the field).
+    ``hash`` keys the caches (canonical JSON plus the bytes of mesh and texture files)."""
     name: str
     description: str
     objects: tuple
@@ -212,6 +215,9 @@ def spec_from_dict(data: dict, source: str = "<dict>") -> SceneSpec:
 
 
 def load_spec_file(path: str | Path) -> SceneSpec:
+    """Read a scene spec from JSON file ``path``; relative mesh and texture paths are
+    resolved against the file's directory. Raises :class:`SceneError` on unreadable or
+    malformed input."""
     path = Path(path)
     try:
         data = json.loads(path.read_text())

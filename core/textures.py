@@ -183,6 +183,8 @@ def file_bytes(tex: dict, where: str) -> bytes:
 
 
 def wrap_index(i: np.ndarray, n: int, mode: str) -> np.ndarray:
+    """Texel index ``i`` brought into ``[0, n)`` by ``mode``: ``repeat`` (modulo),
+    ``clamp``, or otherwise mirrored repeat."""
     if mode == "repeat":
         return np.mod(i, n)
     if mode == "clamp":

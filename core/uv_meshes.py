@@ -32,6 +32,8 @@ def _scale(g) -> float:
 
 
 def plane(g):
+    """The ``plane`` recipe: ``(vertices, faces, normals, uvs)`` of a ``width`` x ``depth``
+    rectangle at ``y = 0`` in ``cells`` x ``cells`` squares (see the module docstring)."""
     width, depth = float(g.get("width", 2.0)), float(g.get("depth", 10.0))
     n = int(g.get("cells", 1))
     if n < 1 or width <= 0 or depth <= 0:
@@ -57,6 +59,8 @@ _BOX_FACES = [((1, 0, 0), (0, 0, -1), (0, 1, 0)), ((-1, 0, 0), (0, 0, 1), (0, 1,
 
 
 def box(g):
+    """The ``box`` recipe: a cube of edge ``size``, 24 vertices with flat normals, each face
+    mapped to ``[0, 1]^2`` times ``uv_scale``."""
     h = float(g.get("size", 1.0)) / 2
     verts, normals, uvs, faces = [], [], [], []
     for n, r, u in _BOX_FACES:
@@ -71,6 +75,8 @@ def box(g):
 
 
 def uvsphere(g):
+    """The ``uvsphere`` recipe: a latitude-longitude sphere of ``radius`` (``rings`` x
+    ``segments``), radial normals, ``u`` = longitude / 2 pi, ``v`` = (latitude + pi/2) / pi."""
     r = float(g.get("radius", 1.0))
     rings, segs = int(g.get("rings", 16)), int(g.get("segments", 32))
     if rings < 2 or segs < 3:
@@ -96,6 +102,8 @@ def uvsphere(g):
 
 
 def triangles(g):
+    """The ``triangles`` recipe: an inline mesh (``vertices``, ``faces``, optional
+    ``uvs``), validated, with area-weighted vertex normals."""
     try:
         v = np.asarray(g["vertices"], float)
         f = np.asarray(g["faces"], np.int64)

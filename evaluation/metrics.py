@@ -37,6 +37,9 @@ _SSIM_PAD = 3  # (7 - 1) / 2 for the 7x7 window
 
 
 def masks(ids: np.ndarray, ref_alpha: np.ndarray) -> dict:
+    """The boolean (H, W) masks of the module docstring from the method's triangle ``ids``
+    and the reference's ``ref_alpha``: ``both``, ``interior``, ``silhouette``, and
+    ``mismatch`` (covered in exactly one of the two)."""
     ours = ids >= 0
     theirs = ref_alpha > 0.5
     both = ours & theirs
@@ -58,10 +61,13 @@ def nmse(img, ref, mask) -> float:
 
 
 def max_abs(img, ref, mask) -> float:
+    """``max |I - I_ref|`` over ``mask`` and all channels; NaN over an empty mask."""
     return float(np.abs(img[mask] - ref[mask]).max()) if mask.any() else math.nan
 
 
 def psnr(img, ref, mask) -> float:
+    """``10 log10(peak^2 / MSE)`` over ``mask``, ``peak = max I_ref`` there; infinity for
+    MSE 0, NaN over an empty mask, a non-finite MSE or a black reference."""
     if not mask.any():
         return math.nan
     mse = float(((img[mask] - ref[mask]) ** 2).mean())
@@ -72,6 +78,9 @@ def psnr(img, ref, mask) -> float:
 
 
 def ssim(img, ref, mask) -> float:
+    """Mean SSIM (scikit-image, 7x7 window, data range ``max I_ref`` over ``mask``) over
+    ``mask`` less the 3-pixel image border; NaN over an empty selection, a non-finite image
+    or an image smaller than the window."""
     if not mask.any() or not np.isfinite(img).all() or min(mask.shape) < 2 * _SSIM_PAD + 1:
         return math.nan  # (an image smaller than the 7x7 window has no SSIM)
     peak = float(ref[mask].max()) or 1.0

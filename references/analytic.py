@@ -114,6 +114,8 @@ def dense_triangles(obj, level=None) -> int:
 
 
 def is_analytic(obj) -> bool:
+    """Whether scene object ``obj`` has an analytic Mitsuba counterpart: an ``icosphere`` or
+    ``cylinder`` under a uniform scale."""
     _, s = _object_matrix(obj)
     return obj.geometry.get("kind") in ("icosphere", "cylinder") and _uniform(s)
 
@@ -130,6 +132,8 @@ def check_surface(spec) -> None:
 
 
 def surface_description(spec) -> list[str]:
+    """One line per object of ``spec`` naming its ``surface`` reference shape: the analytic
+    sphere or cylinder plus two disks, or the dense mesh and its triangle count."""
     out = []
     for obj in spec.objects:
         kind = obj.geometry["kind"]

@@ -46,6 +46,8 @@ def _frame_pixels(x, y, resolution):
 
 
 def line_rectangle(x0, y0, x1, y1, width) -> shapely.Polygon:
+    """The rectangle of width ``width`` around segment (x0, y0)-(x1, y1), flat caps, as a
+    shapely polygon (the segment must have non-zero length)."""
     dx, dy = x1 - x0, y1 - y0
     L = math.hypot(dx, dy)
     nx, ny = -dy / L * width / 2, dx / L * width / 2
@@ -175,6 +177,7 @@ def polygon_coverage(poly, resolution):
 
 
 def triangle_union(prims: Primitives):
+    """The union of a triangle set's triangles, as one shapely geometry."""
     return shapely.union_all(shapely.polygons(prims.triangles))
 
 
@@ -202,6 +205,8 @@ def exact_coverage(prims: Primitives) -> Fragments:
 
 
 def coverage_key(spec) -> str:
+    """Cache key of a primitive set's exact coverage: its name and hash, a hash of the
+    ``core`` sources and this module, and the shapely version."""
     code = source_hash(Path(__file__).parent.parent / "core")[:8] + hashlib.sha256(
         Path(__file__).read_bytes()).hexdigest()[:8]
     return f"{spec.name}-{spec.hash}-{code}-shapely{shapely.__version__}"

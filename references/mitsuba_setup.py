@@ -107,6 +107,8 @@ def load_mitsuba(log=print):
 
 
 def variant_info() -> dict:
+    """The Mitsuba variant in use, the reason it was chosen, and the Mitsuba and Dr.Jit
+    versions, as a dict."""
     import mitsuba
     import drjit
     return {"variant": _state.get("variant"), "reason": _state.get("reason"),

@@ -20,6 +20,9 @@ from shadebench.references.translate import scene_dict
 
 @dataclass
 class Reference:
+    """A reference image: linear ``rgb`` (H, W, 3), ``alpha`` (H, W) where a ray hit geometry,
+    ``meta`` (scene, code hash, versions, variant, spp, ...), its cache ``path`` and whether it
+    was ``cached``."""
     rgb: np.ndarray    # (H, W, 3) linear radiance
     alpha: np.ndarray  # (H, W), 1 where a ray hit geometry
     meta: dict
@@ -28,6 +31,9 @@ class Reference:
 
 
 def reference_key(spec, spp: int = 1, log=print) -> tuple[str, dict]:
+    """``(key, meta)`` of the reference of ``spec`` at ``spp``: the key hashes the scene
+    hash, the reference code (this package's sources), the Mitsuba and Dr.Jit versions, the
+    variant and ``spp``; loads Mitsuba."""
     load_mitsuba(log)
     info = variant_info()
     code = source_hash(Path(__file__).parent)
@@ -38,6 +44,8 @@ def reference_key(spec, spp: int = 1, log=print) -> tuple[str, dict]:
 
 
 def render_reference(spec, spp: int = 1, log=print, use_cache: bool = True) -> Reference:
+    """The Mitsuba reference of ``spec`` at ``spp`` samples per pixel, read from the cache or
+    rendered and cached; raises FloatingPointError if Mitsuba produces NaN or infinite pixels."""
     key, meta = reference_key(spec, spp, log)
     path = cache_dir("references") / f"{spec.name}-{key}.exr"
     if use_cache and path.exists():

@@ -51,6 +51,9 @@ def bitmap_texture(mi, texture: dict) -> dict:
 
 
 def scene_dict(mi, spec, meshes, spp: int = 1, bsdf_suffix: str = "") -> dict:
+    """The Mitsuba scene dict of ``spec`` with its ``meshes`` (see the module docstring);
+    ``spp`` must be a square, ``bsdf_suffix`` selects the BSDF variant (``'_pb'``: physically
+    based)."""
     k = math.isqrt(spp)
     if spp < 1 or k * k != spp:
         raise ValueError(f"spp must be a square (1, 4, 9, ...), got {spp}")

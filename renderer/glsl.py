@@ -130,6 +130,9 @@ GLSL_BASELINE = "none"
 
 
 def fragment_source(specular: str = "b0") -> str:
+    """The fragment shader's GLSL source with specular function ``specular`` (a key of
+    :data:`GLSL_SPECULAR`, or :data:`GLSL_BASELINE` for no specular term); ValueError for an
+    unknown key."""
     if specular == GLSL_BASELINE:
         return FRAGMENT_SHADER % {"nm": MAX_MATERIALS, "nl": MAX_LIGHTS,
                                   "spec": "float spec(float x, vec4 c0, vec4 c1) { return 0.0; }\n"}

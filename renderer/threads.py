@@ -26,6 +26,7 @@ def set_render_threads(n: int) -> int:
 
 
 def render_threads() -> int:
+    """The number of threads rendering uses now (:func:`set_render_threads`; 1 by default)."""
     return _THREADS
 
 

@@ -28,6 +28,9 @@ VISUAL_IDENTITY = 2.5e-4
 @register_method("s1-quadratic", chapter=3, thesis_ids=("S1",), family="accelerated", nmse_bound=2e-2,
                  description="model at span ends and middle, quadratic intensity by forward differences")
 def s1_quadratic(scene, raster, out, specular: str = "b0", perspective: bool = True, dtype: str = "float64"):
+    """S1: per span the full model at the left, middle and right points, the intensity
+    ``I(t) = 2(I_p - 2I_c + I_l) t^2 + (4I_c - I_p - 3I_l) t + I_l`` between them by forward
+    differences; ``specular`` a ``B*`` key."""
     intensity_kernels(specular, dtype).s1_kernel(*raster_args(raster, dtype), bool(perspective),
                                              *shading_args(scene, specular, dtype), out)
 
@@ -43,6 +46,8 @@ def _s2(scene, raster, out, specular, perspective, dtype, edge_t):
                  nmse_bound=None,
                  description="second-order intensity surface through vertices and edge midpoints")
 def s2_surface(scene, raster, out, specular: str = "b0", perspective: bool = True, dtype: str = "float64"):
+    """S2: the second-order intensity surface per triangle, fitted to the model at the
+    vertices and the edge midpoints, evaluated incrementally along the spans."""
     _s2(scene, raster, out, specular, perspective, dtype, np.full((len(raster.positions), 3), 0.5))
 
 
@@ -51,6 +56,9 @@ def s2_surface(scene, raster, out, specular: str = "b0", perspective: bool = Tru
                  description="second-order intensity surface through vertices and the edge maxima t*")
 def s2_surface_edgemax(scene, raster, out, specular: str = "b0", perspective: bool = True,
                        dtype: str = "float64"):
+    """S2 with SA's edge maxima: the surface fitted to the model at the vertices and at each
+    edge's ``t*`` of the first light (:func:`adaptive.edge_maxima`; ``t = 1/2`` where ``t*``
+    is outside (0.02, 0.98)); the maxima are computed per frame."""
     edge_t = adaptive.edge_maxima(raster.positions, raster.normals, scene.eye, scene.light_kind,
                                   scene.light_vec)
     _s2(scene, raster, out, specular, perspective, dtype, edge_t)
@@ -60,6 +68,8 @@ def s2_surface_edgemax(scene, raster, out, specular: str = "b0", perspective: bo
                  description="model at the borders of power-of-two segments, linear inside")
 def s5_segments(scene, raster, out, seg: int = 8, specular: str = "b0", perspective: bool = True,
                 dtype: str = "float64"):
+    """S5: the full model at the borders of segments of ``seg`` pixels along each span (a
+    power of two, else ValueError), linear intensity interpolation inside."""
     if seg < 1 or seg & (seg - 1):
         raise ValueError(f"s5-segments: seg must be a power of two, got {seg}")
     intensity_kernels(specular, dtype).s5_kernel(*raster_args(raster, dtype), bool(perspective),
@@ -79,6 +89,9 @@ def _sa(scene, raster, out, normals, param, specular, perspective, dtype, thresh
 def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
                 flat_delta: float = 0.004, specular: str = "b0", perspective: bool = True,
                 dtype: str = "float64"):
+    """SA: per triangle the cheapest of full model, diffuse + ambient, Gouraud or flat that
+    the thresholds allow (:func:`adaptive.sa_modes`: ``threshold`` for the specular term,
+    ``gouraud_delta`` and ``flat_delta`` for the diffuse range), classic V0 normals per pixel."""
     _sa(scene, raster, out, "v0", 0.0, specular, perspective, dtype, threshold, gouraud_delta,
         flat_delta)
 
@@ -88,5 +101,7 @@ def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: floa
                  description="the thesis's combination: cosine-quadratic B7 + spherical-angular V4 + SA")
 def comb_b7_v4_sa(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
                   flat_delta: float = 0.004, perspective: bool = True, dtype: str = "float64"):
+    """C-COMB: SA's per-triangle modes with the cosine-quadratic B7 specular function and V4
+    spherical-angular normals (recurrence with the approximated ``cos(psi/m)``)."""
     _sa(scene, raster, out, "v4", N.V4_COS_APPROX, "b7", perspective, dtype, threshold, gouraud_delta,
         flat_delta)

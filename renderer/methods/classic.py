@@ -20,6 +20,9 @@ from shadebench.renderer.shading.kernels import kernels, raster_args, shading_ar
 @register_method("phong", chapter=3, thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-10,  # float rounding (max 4.9e-13)
                  description="Phong shading: per-pixel normalised interpolated normal, exact pow")
 def phong(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
+    """Phong shading (classic, V0 + B0): per pixel the interpolated normal normalised, the full
+    model with exact ``pow``; on the threads set by :func:`threads.set_render_threads` (the
+    same image)."""
     phong_call(kernels("b0", dtype))(*raster_args(raster, dtype), bool(perspective),
                                       *shading_args(scene, "b0", dtype), out)
 
@@ -27,6 +30,8 @@ def phong(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
 @register_method("gouraud", chapter=3, thesis_ids=("C-G1",), family="classic", nmse_bound=None,
                  description="Gouraud shading: model at vertices, constant per-triangle increments")
 def gouraud(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
+    """Gouraud shading (C-G1): the full model at the vertices, intensities interpolated with
+    per-triangle constant increments (``perspective``: perspective-correct)."""
     kernels("b0", dtype).gouraud_kernel(*raster_args(raster, dtype), bool(perspective),
                                         *shading_args(scene, "b0", dtype), out)
 
@@ -34,6 +39,7 @@ def gouraud(scene, raster, out, perspective: bool = True, dtype: str = "float64"
 @register_method("flat", chapter=3, thesis_ids=(), family="classic", nmse_bound=None,
                  description="flat shading: one colour per triangle (face normal at the centroid)")
 def flat(scene, raster, out, dtype: str = "float64"):
+    """Flat shading: one colour per triangle, the model at the centroid with the face normal."""
     r = raster_args(raster, dtype)
     kernels("b0", dtype).flat_kernel(r[0], r[3], r[5], r[6], r[7], r[8], r[9],
                                      *shading_args(scene, "b0", dtype), out)

@@ -36,6 +36,9 @@ def conic_list(prims):
 @register_method("l8-subpixel", kind=PRIMITIVE, thesis_ids=("L8",), family="curve", needs=CURVE,
                  description="L8 second-order curves: decision-function signs at k x k sub-pixel points")
 def draw_l8(prims, k: int = 4):
+    """L8: the fragments of every curve of ``prims`` (circles or conic arcs): per pixel near
+    the curve, the fraction of its ``k x k`` sub-pixel points inside the band of width ``w``
+    (:func:`curves.l8_subpixel`); ``k`` an integer in 1..64, else ValueError."""
     if not isinstance(k, int) or not 1 <= k <= 64:
         raise ValueError(f"l8-subpixel: parameter k must be an integer in 1..64, got {k!r}")
     coeffs, polys = conic_list(prims)
@@ -49,6 +52,8 @@ def draw_l8(prims, k: int = 4):
 @register_method("skimage-ellipse", kind=PRIMITIVE, family="curve", needs=CONIC,
                  description="scikit-image draw.ellipse_perimeter (ellipses only), integer centre and axes")
 def draw_skimage_ellipse(prims):
+    """The fragments of scikit-image's ``draw.ellipse_perimeter`` for the ellipses of ``prims``
+    (integer centre and semi-axes, rotation in radians); other arcs are unsupported."""
     from skimage.draw import ellipse_perimeter
     r = round_half_up
 
@@ -66,6 +71,8 @@ def draw_skimage_ellipse(prims):
 @register_method("skimage-bezier", kind=PRIMITIVE, family="curve", needs=CONIC,
                  description="scikit-image draw.bezier_curve (parabola arcs only, weight 1)")
 def draw_skimage_bezier(prims):
+    """The fragments of scikit-image's ``draw.bezier_curve`` (weight 1, control points rounded)
+    for the parabola arcs of ``prims``; other arcs are unsupported."""
     from skimage.draw import bezier_curve
     r = round_half_up
 

@@ -17,6 +17,9 @@ TRIS = ("primitives", "triangles")
 @register_method("l9-abuffer", kind=PRIMITIVE, thesis_ids=("L9",), family="edges", needs=TRIS,
                  description="L9 Gouraud + edge antialiasing in one pass, 4x4 logical A-buffer")
 def draw_l9(prims):
+    """L9: Gouraud intensity and edge antialiasing of a triangle set in one pass with a 4x4
+    logical A-buffer: fragments (``pid`` 0) of coverage = set bits / 16, and the intensity
+    image as ``.intensity``."""
     W, H = prims.resolution
     abuf = np.zeros((H, W), np.int64)
     ibuf = np.zeros((H, W))
@@ -42,10 +45,13 @@ def _l10(prims, fix):
 @register_method("l10-crack-fill", kind=PRIMITIVE, thesis_ids=("L10",), family="edges", needs=TRIS,
                  description="L10: trajectory rasteriser that detects and fills pixels missed between adjacent polygons")
 def draw_l10(prims, fix: bool = True):
+    """L10: the fragments (``pid`` = triangle) of the trajectory rasteriser with the fill of
+    pixels missed between adjacent polygons (``fix=False``: without it)."""
     return _l10(prims, fix)
 
 
 @register_method("trajectory-raster", kind=PRIMITIVE, family="edges", needs=TRIS,
                  description="the same trajectory rasteriser without L10's fix (shows the missed pixels)")
 def draw_trajectory(prims):
+    """The fragments of the trajectory rasteriser without L10's fix (the missed pixels show)."""
     return _l10(prims, False)

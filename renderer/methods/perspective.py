@@ -27,6 +27,8 @@ def _run(scene, raster, out, mode):
                  description="Gouraud with the P1 perspective correction of intensities"
                              " (perspective=false: screen-linear)")
 def p1_gouraud(scene, raster, out, perspective: bool = True):
+    """P1: Gouraud intensities with the perspective correction (the kernel steps ``I/z`` and
+    ``1/z``); ``perspective=False``: screen-linear intensities."""
     kernels("b0").gouraud_kernel(*raster_args(raster), bool(perspective), *shading_args(scene),
                                  out)
 
@@ -35,6 +37,8 @@ def p1_gouraud(scene, raster, out, perspective: bool = True):
                  description="P2: linear normal interpolation along the span with the"
                              " corrected rational factor s(u) = u/(mu - u(mu - 1))")
 def p2_linear(scene, raster, out):
+    """P2: normals ``N_A + s(u) (N_B - N_A)`` between a span's end points, normalised, with the
+    corrected factor ``s(u) = u / (mu - u (mu - 1))``."""
     _run(scene, raster, out, 0)
 
 
@@ -42,6 +46,7 @@ def p2_linear(scene, raster, out):
                  description="P2 with the quadratic approximation of the factor (exact at"
                              " u = 0, 1/2, 1)")
 def p2_quadratic(scene, raster, out):
+    """P2 with the quadratic approximation of ``s(u)`` (exact at ``u = 0, 1/2, 1``)."""
     _run(scene, raster, out, 1)
 
 
@@ -49,6 +54,7 @@ def p2_quadratic(scene, raster, out):
                  description="P2 with the cubic approximation of the factor (exact at"
                              " u = 0, 1/3, 2/3, 1)")
 def p2_cubic(scene, raster, out):
+    """P2 with the cubic (Lagrange) approximation of ``s(u)`` (exact at ``u = 0, 1/3, 2/3, 1``)."""
     _run(scene, raster, out, 2)
 
 
@@ -57,6 +63,9 @@ def p2_cubic(scene, raster, out):
                              " (N_A sigma + N_k)/sqrt(1 + sigma^2), printed sigma"
                              " (sigma=exact: exact perspective-correct slerp)")
 def p3_spherical(scene, raster, out, sigma: str = "printed"):
+    """P3: normals ``(N_A sigma + N_k) / sqrt(1 + sigma^2)`` along a span, with the printed
+    ``sigma = ctg psi + (ctg(u psi) - ctg psi) mu`` or (``sigma='exact'``) the exact
+    perspective-correct slerp; another ``sigma`` raises ValueError."""
     if sigma not in ("printed", "exact"):
         raise ValueError(f"--param sigma: must be 'printed' or 'exact', got {sigma!r}")
     _run(scene, raster, out, 3 if sigma == "printed" else 4)

@@ -23,6 +23,9 @@ from shadebench.renderer.texture.uv_pass import run_kernel
                  description="exact perspective-correct texture coordinates: q = 1/W, u = U q,"
                              " v = V q (one division per pixel)")
 def tex_perspective(scene, raster, out, lighting: str = "phong"):
+    """Texture coordinates exact per pixel, ``q = 1/W``, ``u = U q``, ``v = V q``; lit by
+    ``lighting`` (``phong``: per-pixel Phong/Blinn with ``kd T(u, v)``; ``none``: the texture
+    alone)."""
     run_kernel("perspective_kernel", scene, raster, out, lighting)
 
 
@@ -31,6 +34,7 @@ def tex_perspective(scene, raster, out, lighting: str = "phong"):
                  description="affine (screen-linear) texture coordinates: no division, swims"
                              " under perspective")
 def tex_affine(scene, raster, out, lighting: str = "phong"):
+    """Texture coordinates interpolated screen-linearly (no division); lit by ``lighting``."""
     run_kernel("affine_kernel", scene, raster, out, lighting)
 
 
@@ -39,6 +43,8 @@ def tex_affine(scene, raster, out, lighting: str = "phong"):
                  description="exact every k pixels, linear between (software-renderer"
                              " compromise; --param k=)")
 def tex_subdivide(scene, raster, out, k: int = 16, lighting: str = "phong"):
+    """Texture coordinates exact every ``k`` pixels (a positive integer, else ValueError),
+    linear between; lit by ``lighting``."""
     if not isinstance(k, int) or isinstance(k, bool) or k < 1:
         raise ValueError(f"--param k: the subdivision step must be a positive integer, got {k!r}")
     run_kernel("subdivide_kernel", scene, raster, out, lighting, extra=(k,))
@@ -49,6 +55,8 @@ def tex_subdivide(scene, raster, out, k: int = 16, lighting: str = "phong"):
                  description="Heckbert's incremental rational form u = U/W, v = V/W (two"
                              " divisions per pixel; the thesis's baseline)")
 def tex_heckbert(scene, raster, out, lighting: str = "phong"):
+    """Texture coordinates by Heckbert's incremental rational form ``u = U/W``, ``v = V/W``;
+    lit by ``lighting``."""
     run_kernel("heckbert_kernel", scene, raster, out, lighting)
 
 
@@ -57,6 +65,8 @@ def tex_heckbert(scene, raster, out, lighting: str = "phong"):
                  description="P4: cross-ratio recurrences s = n/d along the span, u = u_A + s"
                              " (u_B - u_A) (one division per pixel)")
 def tex_cross_ratio(scene, raster, out, lighting: str = "phong"):
+    """P4: texture coordinates by the cross-ratio recurrences along the span,
+    ``u = u_A + s (u_B - u_A)``; lit by ``lighting``."""
     run_kernel("cross_ratio_kernel", scene, raster, out, lighting)
 
 
@@ -65,6 +75,8 @@ def tex_cross_ratio(scene, raster, out, lighting: str = "phong"):
                  description="P5: rasterisation along lines of constant depth, R = 1/W once"
                              " per line (fixed=false: unphased lines, holes and doubles)")
 def tex_constant_z(scene, raster, out, fixed: bool = True, lighting: str = "phong"):
+    """P5: rasterisation along lines of constant depth, ``R = 1/W`` once per line
+    (``fixed=False``: unphased lines, with holes and doubled pixels); lit by ``lighting``."""
     if not isinstance(fixed, bool):
         raise ValueError(f"--param fixed: expected true or false, got {fixed!r}")
     run_kernel("constant_z_kernel", scene, raster, out, lighting, extra=(fixed,))

@@ -35,6 +35,10 @@ def _put8(P, X, Y, V, n, pid, cx, cy, x, y, v):
 
 @numba.njit(cache=True)
 def l7_circles(centres, radii, tables, offsets, P, X, Y, V):
+    """L7: the midpoint circle in the first octant with the integer decision function
+    ``OF = x^2 + y^2 - R^2`` advanced by additions, per column the pixel of least ``|OF|`` and
+    its neighbour across the circle, intensities read from the circle's table ``I[|OF|]``,
+    mirrored into eight octants; returns the number of fragments written."""
     n = 0
     for i in range(radii.shape[0]):
         R = radii[i]
@@ -79,4 +83,5 @@ def circle_tables(radii: np.ndarray, model: str) -> tuple[np.ndarray, np.ndarray
 
 
 def capacity_circles(radii: np.ndarray) -> int:
+    """An upper bound on the fragments :func:`l7_circles` writes for circles of ``radii``."""
     return int(16 * (np.ceil(radii / math.sqrt(2)) + 3).sum()) + 16

@@ -18,6 +18,9 @@ import numpy as np
 
 @numba.njit(cache=True)
 def l8_subpixel(coeffs, pix_pid, pix_x, pix_y, k, width, P, X, Y, V):
+    """L8: per candidate pixel, the count of its ``k x k`` sub-pixel points with
+    ``f^2 <= (w/2)^2 |grad f|^2`` for its curve's coefficients; a fragment of value
+    ``count / k^2`` where the count is non-zero. Returns the number of fragments written."""
     n = 0
     h2 = (0.5 * width) ** 2
     inv = 1.0 / k

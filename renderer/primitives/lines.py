@@ -367,10 +367,14 @@ GS_LEVELS = 24  # table entries over 0 <= d <= 1.5 (Gupta & Sproull index by dis
 
 
 def gs_table(levels: int = GS_LEVELS) -> np.ndarray:
+    """Gupta-Sproull's intensity table: the exact cone-filtered intensity of a width-1 strip
+    at distances ``d = i 1.5 / levels``, ``i = 0..levels``."""
     return strip_table("exact", levels, 1.5)
 
 
 def capacity_lines(lines: np.ndarray, per_step: int) -> int:
+    """An upper bound on the fragments a kernel writes for ``lines`` with at most
+    ``per_step`` pixels per major step (the total rounded-up major extent plus end slack)."""
     if not len(lines):
         return 1
     major = np.maximum(np.abs(lines[:, 2] - lines[:, 0]), np.abs(lines[:, 3] - lines[:, 1]))

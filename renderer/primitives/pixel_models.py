@@ -58,6 +58,9 @@ def minimax_offset(n: int = 20001) -> float:
 
 
 def cone_marginal(u):
+    """The unit cone's marginal across an edge at axis distance ``u``:
+    ``p(u) = (3/pi) (s - u^2 ln((1 + s)/|u|))``, ``s = sqrt(1 - u^2)`` (``3/pi`` at 0, 0 for
+    ``|u| >= 1``)."""
     u = np.abs(np.asarray(u, float))
     out = np.zeros_like(u)
     m = (u < 1) & (u > 0)

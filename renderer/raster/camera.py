@@ -20,6 +20,9 @@ from shadebench.core.scenes import NEAR_CLIP
 
 @dataclass(frozen=True)
 class View:
+    """The pinhole view of a camera at ``width`` x ``height``: origin, unit ``forward``,
+    ``right`` and ``up``, the half-angle tangents ``tan_x``, ``tan_y`` and the near clip;
+    :meth:`from_camera` builds it, :meth:`to_camera` and :meth:`to_screen` project."""
     origin: np.ndarray
     forward: np.ndarray
     right: np.ndarray

@@ -43,6 +43,10 @@ MODES = {MODE_FULL: "full", MODE_DIFFUSE: "diffuse", MODE_GOURAUD: "Gouraud", MO
 
 @numba.njit(cache=True, inline="always")
 def edge_t_star(na, nb, h):
+    """SA's edge maximum on edge AB (unit normals ``na``, ``nb``): the ``t`` where the
+    normalised ``N(t).h`` is largest, ``t* = (q - p c) / ((p + q)(1 - c))``, ``p = na.h``,
+    ``q = nb.h``, ``c = na.nb``; -1 when the denominator vanishes. The caller checks
+    ``t*`` in (0, 1)."""
     p = na[0] * h[0] + na[1] * h[1] + na[2] * h[2]
     q = nb[0] * h[0] + nb[1] * h[1] + nb[2] * h[2]
     c = na[0] * nb[0] + na[1] * nb[1] + na[2] * nb[2]
@@ -120,6 +124,11 @@ def _light_dir(light_kind, light_vec, light_rgb, li, c):
 @numba.njit(cache=True)
 def classify(pos, nrm, tri_mat, mat_model, mat_kd, mat_ks, mat_n, light_kind, light_vec,
              light_rgb, eye, threshold, gouraud_delta, flat_delta):
+    """SA's per-triangle mode (:data:`MODES`), the cheapest that no light rules out:
+    ``MODE_FULL`` when ``ks E s_max^n`` (``s_max`` a bound on the triangle's ``N.H`` or ``V.R``)
+    reaches ``threshold`` for some light; otherwise, by the range of ``kd E N.L`` over the
+    triangle, ``MODE_DIFFUSE`` (``>= gouraud_delta``), ``MODE_GOURAUD`` (``>= flat_delta``) or
+    ``MODE_FLAT``. See the module docstring for the bounds."""
     T = pos.shape[0]
     mode = np.empty(T, dtype=np.int64)
     n = np.empty((3, 3))

@@ -379,6 +379,9 @@ def phong_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_
 def gouraud_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
                    perspective, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
                    light_rgb, ambient, eye, out):
+    """Gouraud shading (``C-G1``): the full model at the three vertices, then along each span
+    the per-triangle constant x-increments of ``I`` (screen-linear) or of ``w I`` and ``w``
+    (perspective-correct, ``w = 1/depth``), written where the triangle is visible."""
     weighted = np.empty((3, 4), dtype=F)  # per vertex: w_i * (I_r, I_g, I_b, 1)
     for t in range(planes.shape[0]):
         m = tri_mat[t]
@@ -421,6 +424,8 @@ def gouraud_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, sp
 @numba.njit(cache=True, error_model="numpy")
 def flat_kernel(ids, pos, tri_mat, span_start, span_y, span_x0, span_x1, mat_model, mat_ka,
                 mat_kd, mat_ks, mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out):
+    """Flat shading: per triangle the model once, at the centroid with the face normal,
+    written to every pixel the triangle owns."""
     third = F(1.0) / F(3.0)
     for t in range(pos.shape[0]):
         ux, uy, uz = pos[t, 1, 0] - pos[t, 0, 0], pos[t, 1, 1] - pos[t, 0, 1], pos[t, 1, 2] - pos[t, 0, 2]

@@ -168,6 +168,10 @@ def s1_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, 
 def s5_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
               perspective, seg, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
               light_vec, light_rgb, ambient, eye, out):
+    """S5: per span the full model at the borders ``x0, x0 + seg, ..., x1`` of segments of
+    ``seg`` pixels (position and normal perspective-correct, or screen-linear without
+    ``perspective``), the RGB intensity linearly interpolated between them by additions;
+    written where the triangle is visible."""
     width = out.shape[1]
     xs = np.empty(width // seg + 3, dtype=F)
     res = np.empty((width // seg + 3, 3), dtype=F)
@@ -230,6 +234,9 @@ def s2_fit(i1, i2, i3, i12, i13, i23, t1, t2, t3):
 def s2_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
               perspective, edge_t, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
               light_vec, light_rgb, ambient, eye, out):
+    """S2: per triangle the model at the vertices and at the edge points ``edge_t[t]`` (edges
+    12, 13, 23), the surface ``A tau^2 + B eps^2 + C tau eps + D tau + E eps + F`` fitted per
+    channel (:func:`s2_fit`), evaluated along each span by forward differences, clamped at 0."""
     vals = np.empty((6, 3), dtype=F)
     coef = np.empty((3, 7), dtype=F)
     for t in range(planes.shape[0]):

@@ -27,6 +27,7 @@ def _check(key: str, dtype: str):
 
 @functools.lru_cache(maxsize=None)  # a method asks on every frame
 def specular_module(dtype: str = "float64"):
+    """:mod:`renderer.shading.specular` built for ``dtype`` (the module itself for float64)."""
     if dtype == "float64":
         return specular
     return instantiate(specular, {"# codegen: dtype line": f"F = np.{dtype}"})
@@ -34,6 +35,7 @@ def specular_module(dtype: str = "float64"):
 
 @functools.lru_cache(maxsize=None)  # a method asks on every frame
 def normals_module(dtype: str = "float64"):
+    """:mod:`renderer.shading.normals` built for ``dtype`` (the module itself for float64)."""
     from shadebench.renderer.shading import normals
     if dtype == "float64":
         return normals
@@ -70,6 +72,9 @@ def intensity_kernels(key: str = "b0", dtype: str = "float64"):
 
 @functools.lru_cache(maxsize=None)  # a method asks on every frame
 def kernels(key: str = "b0", dtype: str = "float64"):
+    """:mod:`renderer.shading.classic_kernels` compiled with specular function ``key``
+    (``b0``..``b8k3``) and ``dtype`` (the module itself for ``b0``, float64); raises ValueError
+    for an unknown key or dtype."""
     _check(key, dtype)
     if key == "b0" and dtype == "float64":
         return shading
@@ -86,6 +91,9 @@ def _memo(obj, key, make):
 
 
 def raster_args(raster, dtype: str = "float64"):
+    """The raster arrays the kernels read, in kernel argument order (ids, planes, 1/w,
+    positions, normals, material, span start, y, x0, x1), floats cast to ``dtype``; memoised
+    on ``raster``."""
     f = DTYPES[dtype]
     return _memo(raster, ("raster", dtype), lambda: (
         raster.ids, raster.planes.astype(f), raster.inv_w.astype(f), raster.positions.astype(f),
@@ -94,6 +102,9 @@ def raster_args(raster, dtype: str = "float64"):
 
 
 def shading_args(scene, key: str = "b0", dtype: str = "float64"):
+    """The scene arrays the kernels read, in kernel argument order (materials, with
+    ``setup(n)`` coefficients of specular function ``key`` per material, lights, ambient, eye),
+    floats cast to ``dtype``; memoised on ``scene``."""
     f = DTYPES[dtype]
     setup = specular.FUNCTIONS[key].setup
     return _memo(scene, ("shading", key, dtype), lambda: (

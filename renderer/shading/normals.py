@@ -57,6 +57,7 @@ def _dot(ax, ay, az, bx, by, bz):
 # --- V0 ---------------------------------------------------------------------------------
 @_jit
 def v0_init(nl, nr, m, p, buf):
+    """V0 (classic) set-up: state ``(nl, d)``, ``d = (nr - nl) / m``."""
     inv_m = F(1.0) / F(max(m, 1))
     return (nl[0], nl[1], nl[2], (nr[0] - nl[0]) * inv_m, (nr[1] - nl[1]) * inv_m,
             (nr[2] - nl[2]) * inv_m)
@@ -64,6 +65,7 @@ def v0_init(nl, nr, m, p, buf):
 
 @_jit
 def v0_step(s, i, buf):
+    """V0 (classic): the normal at pixel ``i``, ``N = nl + i d`` normalised (sqrt + division)."""
     fi = F(i)
     x, y, z = _unit(s[0] + fi * s[3], s[1] + fi * s[4], s[2] + fi * s[5])
     return x, y, z, s
@@ -72,6 +74,8 @@ def v0_step(s, i, buf):
 # --- V5 ---------------------------------------------------------------------------------
 @_jit
 def v5_init(nl, nr, m, p, buf):
+    """V5 (finite differences) set-up: state ``(N_0 = nl, d = (nr - nl) / m, q_0 = |nl|^2,
+    dq_0 = 2 nl.d + |d|^2, 2 |d|^2)``."""
     inv_m = F(1.0) / F(max(m, 1))
     dx, dy, dz = (nr[0] - nl[0]) * inv_m, (nr[1] - nl[1]) * inv_m, (nr[2] - nl[2]) * inv_m
     dd = _dot(dx, dy, dz, dx, dy, dz)
@@ -82,6 +86,9 @@ def v5_init(nl, nr, m, p, buf):
 
 @_jit
 def v5_step(s, i, buf):
+    """V5 (finite differences): ``N_i / sqrt(q_i)``, then ``N_{i+1} = N_i + d`` and
+    ``q_{i+1} = q_i + dq_i``, ``dq_{i+1} = dq_i + 2 |d|^2`` by additions; call for
+    ``i = 0, 1, ...`` in order."""
     q = s[6] if s[6] > F(1e-30) else F(1e-30)
     inv = F(1.0) / math.sqrt(q)
     out = (s[0] * inv, s[1] * inv, s[2] * inv)
@@ -92,6 +99,9 @@ def v5_step(s, i, buf):
 # --- V3 ---------------------------------------------------------------------------------
 @_jit
 def v3_init(nl, nr, m, p, buf):
+    """V3 (quadratic) set-up: the normalised midpoint ``nc``, ``G = 2(nr - 2nc + nl)``,
+    ``P = nr - nl - G``, ``Q = nl``, ``dg = 1/m``, and the forward differences
+    ``W(0) = dg (G dg + P)``, ``2 dg^2``; ``p`` = 0 direct, 1 forward differences."""
     cx, cy, cz = _unit(F(0.5) * (nl[0] + nr[0]), F(0.5) * (nl[1] + nr[1]), F(0.5) * (nl[2] + nr[2]))
     gx = F(2.0) * (nr[0] - F(2.0) * cx + nl[0])
     gy = F(2.0) * (nr[1] - F(2.0) * cy + nl[1])
@@ -106,6 +116,9 @@ def v3_init(nl, nr, m, p, buf):
 
 @_jit
 def v3_step(s, i, buf):
+    """V3 (quadratic): ``N(g) = G g^2 + P g + Q`` at ``g = i/m``, directly (``p = 0``) or by
+    forward differences (``p = 1``: ``N += W``, ``W += 2 G dg^2``, call for ``i = 0, 1, ...`` in
+    order); not renormalised."""
     if s[14] == F(0.0):  # direct evaluation
         g = F(i) * s[9]
         return (s[3] * g * g + s[6] * g + s[0], s[4] * g * g + s[7] * g + s[1],
@@ -119,6 +132,10 @@ def v3_step(s, i, buf):
 # --- V4 ---------------------------------------------------------------------------------
 @_jit
 def v4_init(nl, nr, m, p, buf):
+    """V4 (spherical-angular) set-up: ``psi = acos(nl.nr)``, ``phi = psi/m``,
+    ``nk = (nr - nl (nl.nr)) / sqrt(1 - (nl.nr)^2)``, ``cos phi`` exact or, for ``p = 2``,
+    ``(cos psi - 1)/m^2 + 1``; the state also holds ``N(-1)`` for the recurrence and flags
+    (near-)equal or opposite end normals."""
     c = _dot(nl[0], nl[1], nl[2], nr[0], nr[1], nr[2])
     c = F(1.0) if c > F(1.0) else (F(-1.0) if c < F(-1.0) else c)
     kx, ky, kz = nr[0] - nl[0] * c, nr[1] - nl[1] * c, nr[2] - nl[2] * c
@@ -143,6 +160,9 @@ def v4_init(nl, nr, m, p, buf):
 
 @_jit
 def v4_step(s, i, buf):
+    """V4 (spherical-angular): ``N(i) = nl cos(i phi) + nk sin(i phi)`` exactly (``p = 0``) or
+    by ``N(t+1) = 2 cos(phi) N(t) - N(t-1)`` (``p = 1, 2``; call for ``i = 0, 1, ...`` in
+    order); ``nl`` throughout when the end normals are (nearly) equal or opposite."""
     if s[12] == F(1.0):  # equal (or opposite) end normals: hold nl
         return s[13], s[14], s[15], s
     if s[11] == F(0.0):  # exact trigonometric form
@@ -203,6 +223,10 @@ def _extend(nl, nr, m, buf):
 
 @_jit
 def v1_init(nl, nr, m, p, buf):
+    """V1 (dichotomy): fill ``buf[0..M]`` (``M = 2^k >= m``, ``buf[M]`` the classic normal at
+    ``M``) with midpoints ``(N_a + N_b) / z_j`` level by level, ``z_1 = sqrt(2(1 + cos psi))``
+    exactly, later ``1/sqrt(2 + z)`` exact or fitted by ``p`` (0 exact, 1/2 the printed
+    Chebyshev fits, 3/4 the minimax fits)."""
     big = _extend(nl, nr, m, buf)
     if big == 1:
         return (F(0.0),)
@@ -224,11 +248,15 @@ def v1_init(nl, nr, m, p, buf):
 
 @_jit
 def v1_step(s, i, buf):
+    """V1 (dichotomy): the normal at pixel ``i``, ``buf[i]`` as filled by :func:`v1_init`."""
     return buf[i, 0], buf[i, 1], buf[i, 2], s
 
 
 @_jit
 def v2_init(nl, nr, m, p, buf):
+    """V2 (adaptive normalisation): on the span extended to ``M = 2^k``, halve the segment
+    while the deviation ``1 - z_j/2`` exceeds the tolerance ``p``; classic normals at the
+    segment borders, linear interpolation inside, into ``buf``; state ``(segment length,)``."""
     big = _extend(nl, nr, m, buf)
     c = _dot(buf[0, 0], buf[0, 1], buf[0, 2], buf[big, 0], buf[big, 1], buf[big, 2])
     z = math.sqrt(max(F(2.0) * (F(1.0) + c), F(0.0)))
@@ -254,12 +282,18 @@ def v2_init(nl, nr, m, p, buf):
 
 @_jit
 def v2_step(s, i, buf):
+    """V2 (adaptive normalisation): the normal at pixel ``i``, ``buf[i]`` as filled by
+    :func:`v2_init`."""
     return buf[i, 0], buf[i, 1], buf[i, 2], s
 
 
 # --- S3's symmetric inverse length ----------------------------------------------------------
 @_jit
 def s3_init(nl, nr, m, p, buf):
+    """S3 (symmetric root) set-up: ``1/|N_x|`` for ``x = 0..m/2`` from
+    ``M_{x+1} = M_x + 2 c x + (c + s)`` (``M = |N|^2 - 1``), exactly (``p = 0``) or by the
+    Chebyshev fit ``1 - (1/4 + 1/8 + 1/32) M + (1/2 + 1/4 + 1/16) M^2`` (``p = 1``), mirrored
+    into ``buf[m - x, 0]``; state ``(nl, d)``."""
     inv_m = F(1.0) / F(max(m, 1))
     dx, dy, dz = (nr[0] - nl[0]) * inv_m, (nr[1] - nl[1]) * inv_m, (nr[2] - nl[2]) * inv_m
     cc = _dot(dx, dy, dz, dx, dy, dz)
@@ -279,6 +313,8 @@ def s3_init(nl, nr, m, p, buf):
 
 @_jit
 def s3_step(s, i, buf):
+    """S3 (symmetric root): the normal at pixel ``i``, ``(nl + i d) / |N_i|`` with ``1/|N_i|``
+    from ``buf[i, 0]``."""
     fi = F(i)
     inv = buf[i, 0]
     return (s[0] + fi * s[3]) * inv, (s[1] + fi * s[4]) * inv, (s[2] + fi * s[5]) * inv, s

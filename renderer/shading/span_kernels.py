@@ -170,6 +170,10 @@ def span_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_
 def sa_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
               perspective, param, mode, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
               light_vec, light_rgb, ambient, eye, out):
+    """SA: triangles in ``MODE_FULL`` and ``MODE_DIFFUSE`` are shaded per pixel with the
+    strategy's normals (:func:`pixel_kernel`); ``MODE_GOURAUD`` interpolates the vertices'
+    diffuse + ambient colours (perspective-correct or screen-linear), ``MODE_FLAT`` fills the
+    mean of the vertices' diffuse + ambient colours."""
     pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0, span_x1,
                  perspective, param, mode, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                  light_kind, light_vec, light_rgb, ambient, eye, out)

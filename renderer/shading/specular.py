@@ -64,6 +64,7 @@ def _max(a, b):
 
 @_jit
 def b0_pow(x, c):
+    """B0, exact: ``min(x, 1)^n``, ``c = (n,)``; 0 for ``x <= 0``."""
     if x <= F(0.0):
         return F(0.0)
     return _min(x, F(1.0)) ** c[0]
@@ -71,6 +72,8 @@ def b0_pow(x, c):
 
 @_jit
 def b1_schlick(x, c):
+    """B1, Schlick: ``x / (n - n x + x)`` written ``x / (c0 - c1 x)``, ``c = (n, n - 1)``;
+    0 for ``x <= 0``."""
     if x <= F(0.0):
         return F(0.0)
     x = _min(x, F(1.0))
@@ -79,6 +82,8 @@ def b1_schlick(x, c):
 
 @_jit
 def b2_quadratic(x, c):
+    """B2, quadratic: ``max(a x^2 + (1 - a) x, 0)``, ``c = (a, 1 - a)`` from :func:`setup_b2`;
+    0 for ``x <= 0``."""
     if x <= F(0.0):
         return F(0.0)
     x = _min(x, F(1.0))
@@ -105,6 +110,9 @@ def b3_cubic(x, c):
 
 @_jit
 def b5_piecewise(x, c):
+    """B5, piecewise: the B3 cubic (in ``u = x - 1``, ``c[0:3]``) for ``x >= x_Q = c[3]``
+    (clamped to [0, 1]), else ``x / (alpha - beta x)`` with ``alpha = c[4]``, ``beta = c[5]``;
+    0 for ``x <= 0``."""
     if x <= F(0.0):
         return F(0.0)
     x = _min(x, F(1.0))
@@ -115,6 +123,8 @@ def b5_piecewise(x, c):
 
 @_jit
 def b6_log(x, c):
+    """B6, logarithmic: ``max(1 - log2(1 + u) / 2, 0)``, ``u = -n log2 x``, ``c = (n,)``;
+    0 for ``x <= 0``."""
     if x <= F(0.0):
         return F(0.0)
     u = -c[0] * math.log2(_min(x, F(1.0)))
@@ -123,6 +133,8 @@ def b6_log(x, c):
 
 @_jit
 def b7_cosquad(x, c):
+    """B7, cosine-quadratic: ``(zeta (x - 1) + 1)^2`` written ``(c0 x + c1)^2``,
+    ``c = (zeta, 1 - zeta)``, zero past its root; 0 for ``x <= 0``."""
     if x <= F(0.0):
         return F(0.0)
     t = c[0] * _min(x, F(1.0)) + c[1]
@@ -138,6 +150,8 @@ def _cos_eta_gamma(x, c):
 
 @_jit
 def b8_k2(x, c):
+    """B8 with k = 2: ``cos^2(eta acos x)``, ``c = (eta,)``, zero once ``eta gamma >= pi/2``;
+    0 for ``x <= 0``."""
     if x <= F(0.0):
         return F(0.0)
     v = _cos_eta_gamma(x, c)
@@ -146,6 +160,8 @@ def b8_k2(x, c):
 
 @_jit
 def b8_k3(x, c):
+    """B8 with k = 3: ``cos^3(eta acos x)``, ``c = (eta,)``, zero once ``eta gamma >= pi/2``;
+    0 for ``x <= 0``."""
     if x <= F(0.0):
         return F(0.0)
     v = _cos_eta_gamma(x, c)
@@ -168,14 +184,19 @@ def inflection(n: float) -> tuple[float, float]:
 
 
 def setup_b0(n):
+    """B0's coefficients for exponent ``n``: ``(n,)`` (padded to :data:`NCOEF`)."""
     return _coef(n)
 
 
 def setup_b1(n):
+    """B1's coefficients for exponent ``n``: ``(n, n - 1)`` (padded to :data:`NCOEF`)."""
     return _coef(n, n - 1)
 
 
 def setup_b2(n):
+    """B2's coefficients ``(a, 1 - a)``: ``a = (x_q - q) / (x_q (1 - x_q))``,
+    ``q`` = the value at the inflection point of ``cos^n gamma``, ``x_q = q^(1/n)``; ``(0, 1)``
+    (``f = x``) for ``n <= 1``."""
     _, q = inflection(n)
     if q <= 0:  # n = 1: x^1 itself
         return _coef(0.0, 1.0)
@@ -235,6 +256,9 @@ def _identity_cubic():
 
 
 def setup_b3(n):
+    """B3's coefficients: the shifted cubic ``(p1, p2, p3)`` (value 1 at 1, value and slope
+    of ``x^n`` at ``x_Q``, ``Q = 1/2``, 0 at 0) and its cut-off (:func:`cubic_cutoff`); for
+    ``n <= 1`` the identity ``f = x``."""
     if n <= 1 + 1e-9:
         return _coef(*_identity_cubic(), 0.0)
     p = _b3_shifted(n)
@@ -242,6 +266,9 @@ def setup_b3(n):
 
 
 def setup_b4(n):
+    """B4's coefficients: the shifted cubic ``(p1, p2, p3)`` (values 1 at 1, ``Q = 1/2`` at
+    ``x_Q``, ``G = 1/18`` at ``x_G``, 0 at 0) and its cut-off (:func:`cubic_cutoff`); for
+    ``n <= 1`` the identity ``f = x``."""
     if n <= 1 + 1e-9:
         return _coef(*_identity_cubic(), 0.0)
     p = _b4_shifted(n)
@@ -249,31 +276,40 @@ def setup_b4(n):
 
 
 def setup_b5(n):
+    """B5's coefficients: B3's shifted cubic ``(p1, p2, p3)``, ``x_Q = 0.5^(1/n)``,
+    ``alpha = 2 n x_Q`` and ``beta = 2 (n - 1)``."""
     p = _identity_cubic() if n <= 1 + 1e-9 else _b3_shifted(n)
     x_q = 0.5 ** (1 / n)
     return _coef(*p, x_q, 2 * n * x_q, 2 * (n - 1))
 
 
 def setup_b6(n):
+    """B6's coefficients for exponent ``n``: ``(n,)`` (padded to :data:`NCOEF`)."""
     return _coef(n)
 
 
 def setup_b7(n, zeta_factor=7 / 16):
+    """B7's coefficients ``(zeta, 1 - zeta)``, ``zeta = zeta_factor n`` (the thesis's
+    ``7 n / 16`` by default)."""
     zeta = zeta_factor * n
     return _coef(zeta, 1 - zeta)
 
 
 def eta_b8(n, k):
+    """B8's ``eta = arccos(((n-1)/n)^(n/(2k))) / arctan(1/sqrt(n-1))``, so that
+    ``cos^k(eta gamma)`` equals ``cos^n gamma`` at its inflection point; 1 for ``n <= 1``."""
     if n <= 1:
         return 1.0
     return math.acos(((n - 1) / n) ** (n / (2 * k))) / math.atan(1 / math.sqrt(n - 1))
 
 
 def setup_b8k2(n):
+    """B8's coefficients for ``k = 2``: ``(eta,)`` from :func:`eta_b8`."""
     return _coef(eta_b8(n, 2))
 
 
 def setup_b8k3(n):
+    """B8's coefficients for ``k = 3``: ``(eta,)`` from :func:`eta_b8`."""
     return _coef(eta_b8(n, 3))
 
 

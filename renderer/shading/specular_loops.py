@@ -22,6 +22,7 @@ def coefficients(c):
 
 @numba.njit(cache=True, error_model="numpy")
 def apply(xs, c, out):
+    """``out[i] = f(xs[i], c)`` for every ``i``: the specular function over an array."""
     ct = coefficients(c)
     for i in range(xs.shape[0]):
         out[i] = fn(xs[i], ct)
@@ -29,6 +30,8 @@ def apply(xs, c, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def throughput(xs, c, out, reps):
+    """``out[i] = f(xs[i], c)`` over the array, ``reps`` times, with no loop-carried
+    dependency (the throughput benchmark)."""
     ct = coefficients(c)
     for _ in range(reps):
         for i in range(xs.shape[0]):
@@ -37,6 +40,8 @@ def throughput(xs, c, out, reps):
 
 @numba.njit(cache=True, error_model="numpy")
 def latency(xs, c, eps, reps):
+    """The dependent chain ``a = f(xs[i] + eps a, c)`` over the array, ``reps`` times; returns
+    the last ``a`` (the latency benchmark)."""
     ct = coefficients(c)
     a = F(0.0)
     for _ in range(reps):
@@ -47,6 +52,8 @@ def latency(xs, c, eps, reps):
 
 @numba.njit(cache=True, error_model="numpy")
 def copy(xs, c, out, reps):
+    """``out[i] = xs[i]`` over the array, ``reps`` times: the memory-bound floor of
+    :func:`throughput` (``c`` unused)."""
     for _ in range(reps):
         for i in range(xs.shape[0]):
             out[i] = xs[i]

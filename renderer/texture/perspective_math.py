@@ -54,6 +54,8 @@ def s_printed(u, mu):
 
 @numba.njit(cache=True, inline="always")
 def s_quadratic(u, mu):
+    """P2's quadratic approximation of ``s(u)``: ``u + 4 (s(1/2) - 1/2) u (1 - u)``,
+    ``s(1/2) = 1 / (1 + mu)`` (exact at ``u = 0, 1/2, 1``)."""
     return u + 4.0 * (1.0 / (1.0 + mu) - 0.5) * u * (1.0 - u)
 
 
@@ -76,6 +78,8 @@ def p1_max_difference(mu):
 
 
 def p1_argmax(mu):
+    """P1: the screen parameter ``u* = sqrt(mu) / (sqrt(mu) + 1)`` of the largest difference
+    ``u - s(u)`` between screen-linear and perspective-correct interpolation."""
     r = np.sqrt(np.asarray(mu, float))
     return r / (r + 1.0)
 

@@ -42,6 +42,10 @@ def _at(planes, inv_w, a, t, xc, yc, out):
 def corrected_normals_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y,
                              span_x0, span_x1, mode, mat_model, mat_ka, mat_kd, mat_ks,
                              mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out):
+    """P2 / P3 span kernel: per span the perspective-correct position, normal and ``W`` at
+    its end pixels, then per visible pixel the exact position and the normal by ``mode`` (0
+    P2 with ``s(u)``, 1 quadratic, 2 cubic, 3 P3 with the printed ``sigma``, 4 the exact slerp;
+    see the module docstring), shaded by the full model."""
     pa, pb, na, nb = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     for t in range(planes.shape[0]):
         m = tri_mat[t]

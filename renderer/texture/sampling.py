@@ -27,6 +27,10 @@ WRAP_CODES = {w: i for i, w in enumerate(WRAPS)}       # repeat 0, clamp 1, mirr
 
 @dataclass
 class TextureTable:
+    """Every textured object's texels packed for the kernels: ``texels`` (K, Hmax, Wmax, 3)
+    float32, each material's texture index ``mat_tex`` (-1: untextured), each texture's
+    ``height``, ``width`` and filter / wrap codes; :meth:`from_spec` builds it (None without
+    textures)."""
     texels: np.ndarray   # (K, Hmax, Wmax, 3) float32
     mat_tex: np.ndarray  # (M,) int64 texture index of each material, -1 untextured
     height: np.ndarray   # (K,) int64
@@ -96,6 +100,8 @@ def raster_uvs(scene, raster) -> np.ndarray:
 
 @numba.njit(cache=True, inline="always")
 def wrap_index(i, n, mode):
+    """Texel index ``i`` brought into ``[0, n)`` by wrap code ``mode``: 0 repeat, 1 clamp,
+    2 mirror (compiled :func:`shadebench.core.textures.wrap_index`)."""
     if mode == 0:
         j = i % n
         return j + n if j < 0 else j

@@ -186,6 +186,9 @@ def _plane(ops, phase, a, b, c, xc, yc):
 @numba.njit(cache=True, error_model="numpy")
 def perspective_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, span_x1,
                        ids):
+    """Exact texture coordinates: along each span ``W``, ``U``, ``V`` stepped by additions,
+    ``q = 1/W``, ``u = U q``, ``v = V q`` (one division per pixel), written to ``uvbuf`` where
+    the triangle is visible; operations counted in ``ops`` when ``COUNT``."""
     for t in range(span_start.shape[0] - 1):
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
         for k in range(span_start[t], span_start[t + 1]):
@@ -210,6 +213,9 @@ def perspective_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_
 
 @numba.njit(cache=True, error_model="numpy")
 def heckbert_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, span_x1, ids):
+    """Heckbert's incremental rational form: ``U``, ``V``, ``W`` stepped by additions,
+    ``u = U/W``, ``v = V/W`` (two divisions per pixel), into ``uvbuf``; operations counted in
+    ``ops`` when ``COUNT``."""
     for t in range(span_start.shape[0] - 1):
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
         for k in range(span_start[t], span_start[t + 1]):
@@ -233,6 +239,9 @@ def heckbert_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0,
 
 @numba.njit(cache=True, error_model="numpy")
 def affine_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, span_x1, ids):
+    """Affine texture coordinates: ``u``, ``v`` interpolated screen-linearly from the vertex
+    uvs, stepped by additions (no division), into ``uvbuf``; operations counted in ``ops`` when
+    ``COUNT``."""
     for t in range(span_start.shape[0] - 1):
         # screen-linear u = sum_i lambda_i u_i: planes of u and v
         au = bu = cu = av = bv = cv = 0.0
@@ -261,6 +270,8 @@ def affine_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, s
 @numba.njit(cache=True, error_model="numpy")
 def subdivide_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, span_x1, ids,
                      step):
+    """Texture coordinates exact (one division) every ``step`` pixels and at the span's end,
+    linear between, into ``uvbuf``; operations counted in ``ops`` when ``COUNT``."""
     inv_step = 1.0 / step
     for t in range(span_start.shape[0] - 1):
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
@@ -309,6 +320,10 @@ def subdivide_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0
 @numba.njit(cache=True, error_model="numpy")
 def cross_ratio_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, span_x1,
                        ids):
+    """P4: exact uvs at the span's end points ``A``, ``B``, then per pixel
+    ``s_i = n_i / d_i`` with ``n_{i+1} = n_i + W_B``, ``d_{i+1} = d_i + (W_B - W_A)``
+    (``n_0 = 0``, ``d_0 = m W_A``), ``u = u_A + s (u_B - u_A)``, ``v`` alike (one division per
+    pixel), into ``uvbuf``; operations counted in ``ops`` when ``COUNT``."""
     for t in range(span_start.shape[0] - 1):
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
         for k in range(span_start[t], span_start[t + 1]):
