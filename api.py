@@ -103,7 +103,7 @@ def claim(claim_id: str, *, quick: bool = False, cached: bool = False) -> dict:
     --------
     >>> import shadebench
     >>> r = shadebench.claim("C-P1", quick=True)
-    >>> r["verdict"] in ("holds", "fails", "depends")
+    >>> r["verdict"] in ("holds", "depends", "short", "fails")
     True
     """
     from shadebench.evaluation import stored

@@ -9,7 +9,14 @@ A ``frame`` method, on every corpus scene it applies to (``needs``):
 - ``non-negative``: no negative radiance;
 - ``deterministic``: two calls give the same image, bit for bit;
 - ``within-bound``: its NMSE against the ``local`` reference is at most its declared
-  ``nmse_bound`` (skipped when it declares none).
+  ``nmse_bound``, the bound it is designed to meet (skipped when it declares none);
+- ``within-measured-bound``: its NMSE on this scene is at most the regression bound measured
+  for it (:mod:`shadebench.renderer.bounds`: 1.5 times a measured run's NMSE, floored at
+  float rounding), so that doubling its error on any one scene fails (skipped, saying so,
+  for a method or scene the bounds file does not cover, e.g. a plug-in).
+
+On a textured scene a method that ignores textures runs every check but the two bounds (its
+NMSE there is the texture it does not draw, not its own error).
 
 A ``primitive`` method, on every primitive set it can draw: ``finite``, ``in-range`` (every
 value in [0, 1]), ``in-image`` (every fragment inside the set's resolution), ``drew``
@@ -57,14 +64,19 @@ def _shade(method, prep) -> np.ndarray:
     return out
 
 
-def check_frame(method, prep, reference=None) -> list[Finding]:
+def check_frame(method, prep, reference=None, quick: bool | None = None) -> list[Finding]:
     """The checks of a ``frame`` method on one prepared scene
     (:func:`shadebench.evaluation.runner.frames.prepare`); ``reference``: its ``local``
-    reference (rendered, or read from the cache, when None and a bound is declared)."""
+    reference (rendered, or read from the cache, when None and a bound applies); ``quick``:
+    the corpus of the measured bounds (None: the quick one if the scene is 128 pixels wide)."""
+    from shadebench.renderer.bounds import measured_bound
     name, scene = method.label, prep.spec.name
     skip = method.applicable(prep.spec)
-    if skip:
+    missing = set(method.needs) - set(prep.spec.provides)
+    if skip and missing:  # it cannot run here at all
         return [Finding(name, scene, "applicable", None, skip)]
+    if quick is None:
+        quick = prep.spec.resolution[0] <= 128
 
     def finding(check, ok, message):
         return Finding(name, scene, check, bool(ok), "" if ok else message)
@@ -85,15 +97,27 @@ def check_frame(method, prep, reference=None) -> list[Finding]:
     out.append(finding("non-negative", (np.nan_to_num(written) >= 0).all(), "negative radiance"))
     out.append(finding("deterministic", np.array_equal(a[covered], b[covered], equal_nan=True),
                        "two calls gave different images"))
-    if method.nmse_bound is None:
-        out.append(Finding(name, scene, "within-bound", None, "no declared nmse_bound"))
-    else:
+    if skip:  # runs, but its error here is not its own (a textured scene it does not texture)
+        return out + [Finding(name, scene, c, None, skip) for c in ("within-bound", "within-measured-bound")]
+    measured = measured_bound(name, scene, quick)
+    nmse = None
+    if method.nmse_bound is not None or measured is not None:
         from shadebench.evaluation.metrics import score_image
         from shadebench.references.render import render_reference
         ref = reference if reference is not None else render_reference(prep.spec)
         nmse = score_image(a, ref.rgb, ref.alpha, prep.raster.ids)["nmse"]
+    if method.nmse_bound is None:
+        out.append(Finding(name, scene, "within-bound", None, "no declared nmse_bound"))
+    else:
         out.append(finding("within-bound", nmse <= method.nmse_bound,
                            f"NMSE {nmse:.3g} > declared bound {method.nmse_bound:.3g}"))
+    if measured is None:
+        out.append(Finding(name, scene, "within-measured-bound", None,
+                           "no measured bound for this pair (python scripts/generate_bounds.py)"))
+    else:
+        out.append(finding("within-measured-bound", nmse <= measured["bound"],
+                           f"NMSE {nmse:.3g} > measured bound {measured['bound']:.3g}"
+                           f" (1.5 x the {measured['measured']:.3g} measured)"))
     return out
 
 
@@ -163,7 +187,7 @@ def check(method, scenes=None, *, quick: bool = True, raise_on_failure: bool = T
         from shadebench.core.corpus import get_scene, scene_names
         from shadebench.evaluation.runner.frames import prepare
         for n in scenes or scene_names():
-            findings += check_frame(m, prepare(get_scene(n, quick)))
+            findings += check_frame(m, prepare(get_scene(n, quick)), quick=quick)
     if raise_on_failure and any(f.passed is False for f in findings):
         raise ConformanceError(findings)
     return pd.DataFrame([f.__dict__ for f in findings])

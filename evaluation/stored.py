@@ -131,10 +131,29 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
     when = _now()
     served = sorted({f"{n} (measured {at})" for n, at in HITS[hits_before:]})
     res = dataclasses.replace(res, provenance=f"measured in this run, in {seconds:.1f} s" + (
-        f"; the analyses it read came from the analysis cache: {', '.join(served)}" if served else ""))
+        f"; the analyses it read came from the analysis cache: {', '.join(served)}" if served else "")
+        + _timing_provenance(res))
     _dump(path, {"result": dataclasses.replace(res, provenance=""), "measured_at": when,
                  "seconds": seconds})
     return res
+
+
+def _timing_provenance(res) -> str:
+    """Where the timings of the runner records a claim read came from: timed in this run, or
+    read from the results cache (with the dates they were timed)."""
+    from shadebench.core.cache import read_json
+    from shadebench.evaluation.timing import TIMED_HERE
+    recs = getattr(res, "records", ()) or ()
+    if not recs:
+        return ""
+    here = sum(run in TIMED_HERE for _, run in recs)
+    dates = sorted({(read_json(cache_dir("results") / f"{key}.json") or {}).get("timed_at") or "date not recorded"
+                    for key, run in recs if run not in TIMED_HERE})
+    if here == len(recs):
+        return f"; all {len(recs)} timings it read were timed in this run"
+    return (f"; of the {len(recs)} timings it read, {here} were timed in this run and"
+            f" {len(recs) - here} came from the results cache (timed {', '.join(dates[:3])}"
+            + (" ..." if len(dates) > 3 else "") + ")")
 
 
 class _Stale(Exception):

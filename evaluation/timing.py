@@ -34,6 +34,10 @@ __all__ = ["DISTURBED", "Ratio", "Timing", "bootstrap_interval", "calibration_jo
 DISTURBED = 0.10  # calibration IQR / median above this: the machine was disturbed
 CALIBRATION = "calibration"
 
+# the ids of the timing runs this process made (the frames runner adds them): a claim's
+# provenance tells its timings of this run from those read from the results cache
+TIMED_HERE: set = set()
+
 
 @dataclass(frozen=True)
 class Ratio:

@@ -36,6 +36,7 @@ import pandas as pd  # noqa: E402
 
 from shadebench.core.progress import progress, stage  # noqa: E402
 from shadebench.reports import claims_section, page, tables, viewer  # noqa: E402
+from shadebench.reports.plots import interval_bars, pareto_front  # noqa: E402
 
 REPORT_DIR = Path(__file__).resolve().parent
 
@@ -98,7 +99,8 @@ def write_claims_json(path, claim_results: dict) -> None:
     rows = [{"id": cid, "verdict": r.verdict, "headline": r.headline, "unit": r.headline_unit,
              "interval_95": list(r.headline_interval) if r.headline_interval else None,
              "thesis": r.thesis_figure, "summary": r.summary, "measured": r.measured,
-             "definition": r.definition} for cid, r in claim_results.items()]
+             "definition": r.definition, "rules": list(getattr(r, "rules", ()) or ())}
+            for cid, r in claim_results.items()]
 
     def plain(o):
         try:
@@ -162,12 +164,6 @@ def _family_colours(families) -> dict:
     return {f: tables.group_colour(f) for f in sorted(set(families), key=_family_rank)}
 
 
-def pareto_front(times: np.ndarray, errors: np.ndarray) -> np.ndarray:
-    """True where no other point is at least as fast and as accurate and better in one."""
-    t, e = np.asarray(times, float), np.asarray(errors, float)
-    return np.array([not (((t <= a) & (e <= b) & ((t < a) | (e < b))).any()) for a, b in zip(t, e)])
-
-
 def time_error_plot(df: pd.DataFrame, scenes: list[str], path: Path) -> None:
     """Small multiples: shading time against NMSE for every method on every scene, colour by
     family, the Pareto front (no method both faster and more accurate) joined and labelled."""
@@ -182,6 +178,8 @@ def time_error_plot(df: pd.DataFrame, scenes: list[str], path: Path) -> None:
         for fam in sorted(set(sel.family), key=_family_rank):
             m = (sel.family == fam).to_numpy()
             ax.scatter(x[m], y[m], s=14, color=colours[fam], alpha=0.85, lw=0)
+            interval_bars(ax, x[m], sel.time_ms_low.to_numpy()[m], sel.time_ms_high.to_numpy()[m],
+                          y[m], color=colours[fam])
         front = pareto_front(x, y)
         order = np.argsort(x[front])
         ax.step(x[front][order], y[front][order], where="post", color="k", lw=0.9, ls="--")
@@ -205,7 +203,7 @@ def time_error_plot(df: pd.DataFrame, scenes: list[str], path: Path) -> None:
     for ax in axes[:, 0]:
         ax.set_ylabel("NMSE vs Mitsuba", fontsize=9)
     for ax in axes[-1, :]:
-        ax.set_xlabel("shading time, ms", fontsize=9)
+        ax.set_xlabel("shading time, ms (bar: 95 % interval)", fontsize=9)
     handles = [plt.Line2D([], [], marker="o", ls="", color=c, label=f) for f, c in colours.items()]
     handles += [plt.Line2D([], [], color="k", ls="--", marker="o", mfc="none", label="Pareto front"),
                 plt.Line2D([], [], color="#c0392b", ls=":", label="NMSE 0.00025 (thesis: acceptable)")]
@@ -271,12 +269,31 @@ def compact_figures(img_dir: Path) -> None:
         tmp.replace(path)
 
 
+THRESHOLD_NOTE = ("Each claim's rule comes from the thesis's own words (evaluation/claims/verdicts.py):"
+                  " a bound '<= X' holds when the measurement does not exceed X; 'X times faster'"
+                  " from X less half a unit of its last printed digit (two significant digits at"
+                  " least); 'about X' within half a unit of its last significant digit; 'nearly X'"
+                  " from 0.9 X; 'X % less' as the time ratio 1/(1 - X/100). Verdicts: holds (every"
+                  " reading), holds under another reading (some definitions, venues or dtypes"
+                  " only), falls short of the figure (faster, its 95 % interval above 1, but below"
+                  " the figure), fails.")
+
+
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
                  log=print, only_methods=None, only_scenes=None, chapters: bool = True,
                  reference: str = "local") -> Path:
     """``only_methods`` / ``only_scenes``: a subset (method specs as ``shadebench score``
     takes them); ``chapters=False``: no claims and chapter sections (tables only);
-    ``reference``: the reference kind of the main tables (references/kinds.py)."""
+    ``reference``: the reference kind of the main tables (references/kinds.py); ``repeats``:
+    the minimum timed rounds of the whole run, main table and claims alike."""
+    from shadebench.evaluation.runner.frames import repeats_of_run
+    with repeats_of_run(repeats):
+        return _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_scenes,
+                             chapters, reference)
+
+
+def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_scenes, chapters,
+                  reference) -> Path:
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.core.memory import peak_memory_text
     from shadebench.evaluation import stored as claim_cache
@@ -446,6 +463,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
           " figure, the verdict. `shadebench claim ID` measures one."
           + (f" Of these, {claims_section.provenance_note(claim_results)}." if claim_results else ""), ""]
     md += claims_section.claims_md(claim_infos, claim_results)
+    md += ["### Verdict rules", "", THRESHOLD_NOTE, "", *claims_section.thresholds_md(claim_results, list(claim_infos)), ""]
     md += ["## Results", "", method_text, "", phong_line, "",
            "### NMSE against the Mitsuba reference", "",
            "The thesis calls NMSE ≤ 0.00025 acceptable for realistic graphics.", "",
@@ -503,7 +521,10 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         " definition used and every measured figure; <code>shadebench claim ID</code> measures one."
         + (f" Of these, {h(claims_section.provenance_note(claim_results))}." if claim_results else "")
         + "</p>",
-        claims_section.claims_html(claim_infos, claim_results, anchors=True)])))
+        claims_section.claims_html(claim_infos, claim_results, anchors=True),
+        f"<details><summary>Verdict rules: the thesis's words, the threshold, the verdict</summary><p>{h(THRESHOLD_NOTE)}</p>",
+        pd.DataFrame(claims_section.threshold_rows(claim_results, list(claim_infos))).to_html(index=False, border=0),
+        "</details>"])))
     sections.append(("results", "Results tables", "".join([
         "<h2>Results: methods × scenes</h2>", f"<p>{h(method_text)} {h(phong_line)}</p>", legend,
         f"<p class='legend'>Families (row edge): {tables.group_legend()}</p>",

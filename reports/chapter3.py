@@ -8,6 +8,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from shadebench.reports.plots import interval_bars, pareto
+
 FAMILIES = ("classic", "normals", "accelerated", "adaptive")
 MODE_COLOURS = np.array([[0.85, 0.2, 0.15], [0.95, 0.75, 0.2], [0.3, 0.6, 0.9], [0.5, 0.5, 0.5]])
 
@@ -18,27 +20,22 @@ def chapter_claims() -> tuple:
     from shadebench.evaluation.claims.registry import claims
     return tuple(claims(chapter=3))
 
-def pareto(points: pd.DataFrame, x: str, y: str) -> pd.Series:
-    """True for rows no other row beats in both ``x`` and ``y`` (smaller is better)."""
-    vals = points[[x, y]].to_numpy()
-    return pd.Series([not ((vals[:, 0] <= a) & (vals[:, 1] <= b) & ((vals[:, 0] < a) | (vals[:, 1] < b))).any()
-                      for a, b in vals], index=points.index)
-
-
 def _scatter(df, scene, path):
     import matplotlib.pyplot as plt
     sel = df[df.scene == scene].set_index("method")
     front = pareto(sel, "time_ms", "nmse_plot")
     fig, ax = plt.subplots(figsize=(8.5, 5))
     for fam, grp in sel.groupby("family"):
-        ax.scatter(grp.time_ms, grp.nmse_plot, s=18, label=fam)
+        pts = ax.scatter(grp.time_ms, grp.nmse_plot, s=18, label=fam)
+        interval_bars(ax, grp.time_ms, grp.time_ms_low, grp.time_ms_high, grp.nmse_plot,
+                      color=pts.get_facecolor()[0])
     f = sel[front].sort_values("time_ms")
     ax.plot(f.time_ms, f.nmse_plot, "k--", lw=0.8, label="Pareto front")
     for name, row in sel.iterrows():
         ax.annotate(name, (row.time_ms, row.nmse_plot), fontsize=5.5, alpha=0.8)
     ax.axhline(2.5e-4, color="grey", lw=0.6, ls=":")
     ax.set_yscale("log")
-    ax.set_xlabel("shading time, ms (median)")
+    ax.set_xlabel("shading time, ms (median, bar: 95 % interval)")
     ax.set_ylabel("NMSE vs Mitsuba (floor 1e-12)")
     ax.set_title(f"time against error, {scene}")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)

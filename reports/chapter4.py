@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from shadebench.reports.chapter3 import pareto
+from shadebench.reports.plots import interval_bars, pareto
 
 TEXTURED = ("checker-plane", "checker-plane-bilinear", "textured-cube", "textured-cube-nearest",
             "textured-sphere", "textured-sphere-nearest")
@@ -40,13 +40,14 @@ def _scatter(sel, scene, path):
     front = pareto(sel, "time_ms", "nmse_plot")
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     ax.scatter(sel.time_ms, sel.nmse_plot, s=18)
+    interval_bars(ax, sel.time_ms, sel.time_ms_low, sel.time_ms_high, sel.nmse_plot, color="C0")
     f = sel[front].sort_values("time_ms")
     ax.plot(f.time_ms, f.nmse_plot, "k--", lw=0.8, label="Pareto front")
     for name, row in sel.iterrows():
         ax.annotate(name, (row.time_ms, row.nmse_plot), fontsize=6, alpha=0.85)
     ax.axhline(2.5e-4, color="grey", lw=0.6, ls=":")
     ax.set_yscale("log")
-    ax.set_xlabel("shading time, ms (median; uv pass + shading)")
+    ax.set_xlabel("shading time, ms (median, bar: 95 % interval; uv pass + shading)")
     ax.set_ylabel("NMSE vs Mitsuba (floor 1e-12)")
     ax.set_title(f"time against error, {scene}")
     ax.legend(fontsize=7)
@@ -106,7 +107,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     html = ["<h2>Chapter 4: perspective-correct colour, normals and textures</h2>"]
     nm = tex.pivot_table(index="method", columns="scene", values="nmse")[list(TEXTURED)]
     for name in TEXTURED:
-        sel = tex[tex.scene == name][["method", "time_ms", "nmse_plot"]]
+        sel = tex[tex.scene == name][["method", "time_ms", "time_ms_low", "time_ms_high", "nmse_plot"]]
         front = _scatter(sel, name, img_dir / f"ch4-pareto-{name}.png")
         md += [f"![{name}](img/ch4-pareto-{name}.png)", "",
                f"Pareto front on {name}: {', '.join(front[front].index)}", ""]

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from shadebench.reports.plots import interval_bars, pareto_front
+
 CROP = (slice(None), slice(None))
 
 
@@ -15,15 +17,6 @@ def chapter_claims() -> tuple:
     """This chapter's claims, from their registrations (``register_claim(..., chapter=5)``)."""
     from shadebench.evaluation.claims.registry import claims
     return tuple(claims(chapter=5))
-
-def _pareto(points):
-    """Indices of the points not dominated in (time, error), both lower-better."""
-    idx = []
-    for i, (t, e) in enumerate(points):
-        if not any((t2 <= t and e2 <= e) and (t2 < t or e2 < e) for j, (t2, e2) in enumerate(points) if j != i):
-            idx.append(i)
-    return idx
-
 
 def build(img_dir, quick: bool, claim_results: dict, log=print):
     import matplotlib
@@ -67,14 +60,16 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                 continue
             sel = bench[(bench.method == m) & (bench.venue == "set")]
             if len(sel):
-                rows.append((m, float(sel.ns_per_primitive.iloc[0]), float(e)))
+                rows.append((m, float(sel.ns_per_primitive.iloc[0]), float(e),
+                             float(sel.ns_per_primitive_low.iloc[0]), float(sel.ns_per_primitive_high.iloc[0])))
             k = kernel_name.get(m) if scene == "lines-random" else None
             ker = bench[(bench.method == k) & (bench.venue == "kernel")] if k else bench.iloc[:0]
             if len(ker):
                 hollow.append((m, float(ker.ns_per_primitive.iloc[0]), float(e)))
-        front = set(_pareto([(t, e) for _, t, e in rows]))
-        for i, (m, t, e) in enumerate(rows):
+        front = set(np.flatnonzero(pareto_front([r[1] for r in rows], [r[2] for r in rows]))) if rows else set()
+        for i, (m, t, e, lo, hi) in enumerate(rows):
             ax.scatter(t, e, c="C3" if i in front else "C0", s=28)
+            interval_bars(ax, [t], [lo], [hi], [e], color="C3" if i in front else "C0")
             ax.annotate(m, (t, e), fontsize=6.5, xytext=(3, 2), textcoords="offset points")
         if hollow:
             ax.scatter([t for _, t, _ in hollow], [e for _, _, e in hollow], facecolors="none",
@@ -84,7 +79,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
         if fr:
             ax.plot(*zip(*fr), "C3--", lw=0.8)
         ax.set_xscale("log")
-        ax.set_xlabel("ns per primitive (median, interleaved; set venue)")
+        ax.set_xlabel("ns per primitive (median, bar: 95 % interval; set venue)")
         ax.set_ylabel("RMS coverage error vs exact")
         ax.set_title(f"{scene}: accuracy vs speed, set venue (red: Pareto front)", fontsize=9)
         ax.grid(lw=0.3)

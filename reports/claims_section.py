@@ -11,9 +11,9 @@ from __future__ import annotations
 import html
 
 from shadebench.evaluation.claims.headline import sig3
+from shadebench.evaluation.claims.verdicts import VERDICTS, WORDS
 
-MARK = {"holds": "✅", "fails": "❌", "depends": "◐"}
-WORD = {"holds": "holds", "fails": "fails", "depends": "in part"}
+MARK = {"holds": "✅", "fails": "❌", "depends": "◐", "short": "▽"}
 
 
 def _figures_html(v, depth=0) -> str:
@@ -52,7 +52,7 @@ def claims_html(claim_infos: dict, claim_results: dict, ids=None, anchors: bool 
     items = []
     for cid in ids:
         info, res = claim_infos.get(cid), claim_results[cid]
-        verdict = res.verdict if res.verdict in WORD else "depends"
+        verdict = res.verdict if res.verdict in WORDS else "fails"  # an unknown word is no pass
         body = [f"<dt>thesis</dt><dd>{html.escape(info.thesis if info else '')}</dd>",
                 f"<dt>definition</dt><dd>{html.escape(res.definition)}</dd>",
                 f"<dt>measured ({html.escape(res.unit)})</dt><dd>{_figures_html(res.measured)}</dd>"]
@@ -76,7 +76,7 @@ def claims_md(claim_infos: dict, claim_results: dict, ids=None, details: bool = 
     out = []
     for cid in ids:
         res = claim_results[cid]
-        out.append(f"- {MARK.get(res.verdict, '◐')} **{cid}** {_line(cid, res)}")
+        out.append(f"- {MARK.get(res.verdict, '❌')} **{cid}** {_line(cid, res)}")
     if details:
         out += ["", "<details><summary>Definitions and detailed figures</summary>", ""]
         for cid in ids:
@@ -104,6 +104,34 @@ def provenance_note(claim_results: dict) -> str:
 
 
 def counts(claim_results: dict) -> str:
-    n = {k: sum(1 for r in claim_results.values() if r.verdict == k) for k in WORD}
-    return (f"{len(claim_results)} claims: {n['holds']} hold, {n['fails']} fail,"
-            f" {n['depends']} hold in part (depend on the definition or venue)")
+    """How many claims hold, hold under another reading, fall short of the figure, fail."""
+    n = {k: sum(1 for r in claim_results.values() if r.verdict == k) for k in VERDICTS}
+    return (f"{len(claim_results)} claims: {n['holds']} hold, {n['depends']} hold under another"
+            f" reading only (definition, venue or dtype), {n['short']} fall short of the figure"
+            f" (the effect is there, smaller), {n['fails']} fail")
+
+
+def threshold_rows(claim_results: dict, ids=None) -> list[dict]:
+    """One row per rule a claim applied: the thesis's words, the threshold and the rule in
+    words (:mod:`evaluation.claims.verdicts`), the measured headline and the verdict."""
+    rows = []
+    for cid in ids or claim_results:
+        res = claim_results.get(cid)
+        if res is None:
+            continue
+        for k, rule in enumerate(getattr(res, "rules", ()) or ({},)):
+            rows.append({"claim": cid if k == 0 else "", "thesis's words": rule.get("words", "(no numeric figure)"),
+                         "rule": rule.get("rule", "exact (float rounding): see the definition"),
+                         "measured": (f"{sig3(res.headline)} {res.headline_unit}".strip() if k == 0 else ""),
+                         "verdict": WORDS.get(res.verdict, res.verdict) if k == 0 else ""})
+    return rows
+
+
+def thresholds_md(claim_results: dict, ids=None) -> list[str]:
+    """The threshold table as Markdown lines."""
+    rows = threshold_rows(claim_results, ids)
+    out = ["| claim | thesis's words | rule | measured | verdict |", "|---|---|---|---|---|"]
+    words = "thesis's words"
+    out += [f"| {r['claim']} | {r[words]} | {r['rule']} | {r['measured']} | {r['verdict']} |"
+            .replace("<=", "≤").replace(">=", "≥") for r in rows]
+    return out

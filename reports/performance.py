@@ -11,7 +11,6 @@ GL driver, so a warm report re-measures this section only when the renderer chan
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import os
 import time
 
@@ -21,25 +20,12 @@ FRAME_SCENES = ("sphere-med", "sphere-high")
 BIG_SUBDIVISIONS = (5, 6, 7, 8)
 
 
-def _key(quick: bool) -> str:
-    from shadebench.renderer.registry import _renderer_source_hash
-    import platform
-    # the host, its core count and the renderer source; the GL driver is part of the host's
-    # installed packages, so a changed driver on the same host needs --no-cache
-    raw = f"{_renderer_source_hash()}|{quick}|{os.cpu_count()}|{platform.node()}|{platform.processor()}|v2"
-    return hashlib.sha256(raw.encode()).hexdigest()[:16]
-
-
 def _cached(name: str, quick: bool, make, log):
-    from shadebench.core.cache import cache_dir, read_json, write_json
-    path = cache_dir("performance") / f"{name}-{_key(quick)}.json"
-    rec = read_json(path)
-    if rec is not None:
-        log(f"[report] performance: {name} from cache")
-        return rec
-    rec = make()
-    write_json(path, rec)
-    return rec
+    """``make()``, or its value stored by an earlier run (:func:`evaluation.stored.memo`:
+    keyed by the code of this module and everything it imports, the libraries, the machine;
+    ``report --no-cache`` measures it again; the report lists it among the cached analyses)."""
+    from shadebench.evaluation.stored import memo
+    return memo(f"performance-{name}", __name__, (bool(quick), "v3"), make, log=log)
 
 
 def frame_comparison(quick: bool, log=print) -> dict:

@@ -89,8 +89,13 @@ def build(img_dir, quick, claim_results, log, failed=(), dense_case: str | None 
     rob = load_robustness()
     rows = []
     for test, s in sorted(rob.items()):
+        failed = s.get("failed")
+        if failed is None and s.get("cases") is not None and s.get("passed") is not None:
+            failed = s["cases"] - s["passed"]
         rows.append({"test": test, "what": s.get("what", ""), "cases": s.get("cases"),
-                     "passed": s.get("passed"), "detail": s.get("detail", ""),
+                     "passed": s.get("passed"), "failed": failed,
+                     "detail": s.get("detail", "") + ("; failures: " + " | ".join(s["failures"])
+                                                      if s.get("failures") else ""),
                      "run": f"{s.get('when', '?')}, commit {s.get('commit', '?')}"})
     if rows:
         md += ["### Robustness tests (latest `pytest tests/test_robustness.py` run)", "",

@@ -60,7 +60,8 @@ def test_score_json(capsys):
         assert {"scene", "method", "nmse", "coverage_mismatch", "psnr", "ssim", "max_abs",
                 "time_ms", "time_ms_low", "time_ms_high", "rounds", "timing_run"} <= set(r)
         assert r["time_ms_low"] <= r["time_ms"] <= r["time_ms_high"] and r["rounds"] >= 3
-        assert r["nmse"] <= 1e-6 and r["time_ms"] > 0
+        # phong is exact up to the float32 rounding of the reference (NMSE ~1e-13 measured)
+        assert r["nmse"] <= 1e-11 and r["time_ms"] > 0
     assert "[1/2]" in err and "[2/2]" in err  # progress on stderr
 
 

@@ -15,13 +15,52 @@ METHODS = sorted(methods())
 @pytest.mark.parametrize("scene", scene_names())
 def test_method_conforms(method, scene, prepared):
     """shadebench.conformance.check_frame: the checks a plug-in author runs on their own."""
-    findings = conformance.check_frame(methods()[method], prepared[scene])
+    findings = conformance.check_frame(methods()[method], prepared[scene], quick=True)
     if findings and findings[0].check == "applicable":
         pytest.skip(findings[0].message)
     failed = [f"{f.check}: {f.message}" for f in findings if f.passed is False]
     assert not failed, failed
-    assert {f.check for f in findings} == {"covered-only", "all-covered", "finite", "non-negative",
-                                           "deterministic", "within-bound"}
+    by = {f.check: f for f in findings}
+    assert set(by) == {"covered-only", "all-covered", "finite", "non-negative", "deterministic",
+                       "within-bound", "within-measured-bound"}
+    # the structural checks run on every scene the method runs on, textured or not
+    for c in ("covered-only", "all-covered", "finite", "non-negative", "deterministic"):
+        assert by[c].passed is True, c
+    if methods()[method].applicable(prepared[scene].spec) is None:
+        # every registered method has a measured bound on every scene it applies to
+        assert by["within-measured-bound"].passed is True, by["within-measured-bound"].message
+
+
+DOUBLED = [("gouraud", "sphere-low"), ("phong-b7", "exponents"), ("v4-approx", "sphere-med"),
+           ("s2-surface", "torus"), ("sa-adaptive", "sphere-high")]
+
+
+@pytest.mark.parametrize("method,scene", DOUBLED)
+def test_a_doubled_error_on_one_scene_fails_conformance(method, scene, prepared):
+    """The method's frame with its error against the reference scaled by sqrt(2) (NMSE exactly
+    doubled) on one scene fails its measured bound, and only that check fails."""
+    import dataclasses
+    import functools
+
+    import numpy as np
+
+    from shadebench.references.render import render_reference
+    info = methods()[method]
+    ref = render_reference(prepared[scene].spec)
+
+    @functools.wraps(info.shade)  # the same signature and defaults: the same label
+    def doubled(scene_arrays, raster, out, **params):
+        info.shade(scene_arrays, raster, out, **params)
+        covered = raster.ids >= 0
+        out[covered] = ref.rgb[covered] + np.sqrt(2.0) * (out[covered] - ref.rgb[covered])
+        np.maximum(out, 0.0, out=out)  # stays a valid (non-negative) image
+
+    worse = dataclasses.replace(info, shade=doubled)
+    assert worse.label == info.label  # the same method, so its measured bounds apply
+    clean = {f.check: f.passed for f in conformance.check_frame(info, prepared[scene], ref, quick=True)}
+    assert clean["within-measured-bound"] is True
+    with pytest.raises(conformance.ConformanceError, match="within-measured-bound"):
+        conformance.check(worse, scenes=[scene], quick=True)
 
 
 def test_gouraud_is_worse_than_phong_and_improves_with_density(prepared):

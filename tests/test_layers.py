@@ -50,6 +50,7 @@ INTERNAL = {
         "animate": {"metrics", "runner", "timing"},
         "sweep": {"runner"},
         "precompile": {"runner"},
+        "stored": {"timing"},  # the run ids timed in this process (a claim's provenance)
     },
 }
 

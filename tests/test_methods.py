@@ -71,6 +71,7 @@ def test_gouraud_increment_is_constant_per_triangle(prepared):
     prep = prepared["sphere-low"]
     img = render_method("gouraud", prep, perspective=False)
     r = prep.raster
+    checked = 0
     for t in np.unique(r.ids[r.ids >= 0])[:10]:
         rows = []
         for y in range(r.height):
@@ -80,6 +81,8 @@ def test_gouraud_increment_is_constant_per_triangle(prepared):
         if rows:
             d = np.concatenate(rows)
             assert np.abs(d - d[0]).max() < 1e-9
+            checked += 1
+    assert checked >= 5, f"only {checked} triangles had a row of 3 pixels: the test tested little"
 
 
 def test_perspective_correct_differs_from_screen_linear_on_near(prepared):

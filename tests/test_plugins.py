@@ -92,8 +92,11 @@ def test_conformance_check_runs_on_a_plug_in_method(tmp_path):
         "    out[keep] = tmp[keep]\n")
     path = tmp_path / "plug.py"
     df = shadebench.conformance.check(f"{path}:good", scenes=["sphere-low", "torus"])
-    assert len(df) == 12 and (df.passed.dropna() == True).all()  # noqa: E712
+    assert len(df) == 14 and (df.passed.dropna() == True).all()  # noqa: E712
     assert df[df.check == "within-bound"].passed.isna().all()  # an unregistered function declares none
+    # nor has it a measured bound: skipped, saying how to make one, never passed
+    mb = df[df.check == "within-measured-bound"]
+    assert mb.passed.isna().all() and mb.message.str.contains("generate_bounds").all()
     for name, check in (("nan", "finite"), ("holes", "all-covered")):
         with pytest.raises(shadebench.conformance.ConformanceError) as e:
             shadebench.conformance.check(f"{path}:{name}", scenes=["sphere-low"])

@@ -52,8 +52,24 @@ def _cli(*argv):
     return rc, out.getvalue(), err.getvalue()
 
 
+FAILURES: dict = {}  # tally id -> the messages of its failed cases (the log records them)
+
+
 def _check_outcome(rc, out, err, tally, what):
-    """The three acceptable outcomes; anything else fails the property."""
+    """The three acceptable outcomes; anything else fails the property. The case is counted
+    (``cases``, and ``passed`` or ``failed`` with its message) before a failure is raised, so
+    the log records failures too, not only the cases that passed."""
+    tally["cases"] += 1
+    try:
+        _outcome(rc, out, err, tally, what)
+    except AssertionError as e:
+        tally["failed"] += 1
+        FAILURES.setdefault(id(tally), []).append(f"{type(e).__name__}: {str(e)[:240]}")
+        raise
+    tally["passed"] += 1
+
+
+def _outcome(rc, out, err, tally, what):
     if rc == 2:
         assert err.strip().splitlines()[-1].startswith("shadebench: error:"), (what, err)
         assert "Traceback" not in err, (what, err)
@@ -180,7 +196,6 @@ def test_fuzzed_scene_specs_fail_clearly_or_render_finite(case, tmp_path_factory
     rc, out, err = _cli("score", "phong", "--scene", str(path), "--json", "--repeats", "1",
                         "--no-cache")
     _check_outcome(rc, out, err, SCENE_TALLY, (spec, mutations))
-    SCENE_TALLY["cases"] += 1
 
 
 # -- meshes ---------------------------------------------------------------------------------
@@ -270,7 +285,6 @@ def test_fuzzed_meshes_fail_clearly_or_render_finite(case, tmp_path_factory):
     rc, out, err = _cli("score", "phong", "--scene", str(d / "scene.json"), "--json",
                         "--repeats", "1", "--no-cache")
     _check_outcome(rc, out, err, MESH_TALLY, (kinds, vertices.tolist(), faces))
-    MESH_TALLY["cases"] += 1
 
 
 def test_record_fuzz_counts():
@@ -281,10 +295,32 @@ def test_record_fuzz_counts():
                                " huge/tiny triangles, bad indices and normals")):
         if not tally["cases"]:
             pytest.skip("the fuzz properties did not run in this session")
-        record_robustness(name, {"what": what, "cases": tally["cases"], "passed": tally["cases"],
-                                 "detail": ", ".join(f"{k.strip()}: {v}" for k, v in sorted(
-                                     tally.items(), key=lambda kv: (_ORDER.get(kv[0][:6], 9), kv[0]))
-                                     if k != "cases")})
+        record_robustness(name, _summary(what, tally))
+    failed = {n: t["failed"] for n, t in (("scene specs", SCENE_TALLY), ("meshes", MESH_TALLY)) if t["failed"]}
+    assert not failed, f"fuzz cases failed (recorded in the log): {failed}"
+
+
+def _summary(what, tally) -> dict:
+    """The log entry of one fuzz property: cases, passed, failed (with the first messages)."""
+    return {"what": what, "cases": tally["cases"], "passed": tally["passed"], "failed": tally["failed"],
+            "failures": FAILURES.get(id(tally), [])[:5],
+            "detail": ", ".join(f"{k.strip()}: {v}" for k, v in sorted(
+                tally.items(), key=lambda kv: (_ORDER.get(kv[0][:6], 9), kv[0]))
+                if k not in ("cases", "passed", "failed"))}
+
+
+def test_the_log_counts_a_failed_case():
+    """A case that fails its outcome check is counted as failed, with its message, and the
+    entry says so (passed < cases): the log can record a failure."""
+    from collections import Counter
+    tally = Counter()
+    _check_outcome(2, "", "shadebench: error: bad field", tally, "ok case")
+    with pytest.raises(AssertionError):
+        _check_outcome(0, json.dumps([{"status": "ok", "finite": True, "pixels": 10, "nmse": float("nan")}]),
+                       "", tally, "a NaN score passed off as a result")
+    entry = _summary("synthetic", tally)
+    assert (entry["cases"], entry["passed"], entry["failed"]) == (2, 1, 1)
+    assert entry["failures"] and "nan" in entry["failures"][0].lower()
 
 
 _ORDER = {"clear ": 0, "failed": 1, "  of w": 2, "finite": 3}
@@ -364,19 +400,30 @@ def test_sigkill_at_random_moments_then_resume(baseline, tmp_path):
         _cache_entries_complete(cache)
     final = subprocess.run(_report_cmd(tmp_path / "out"), env=_env(cache), capture_output=True,
                            text=True, timeout=900)
-    assert final.returncode == 0, final.stderr[-3000:]
+    failures = []
+    if final.returncode != 0:
+        failures.append(f"the resumed run exited {final.returncode}: {final.stderr[-300:]}")
     entries, temps = _cache_entries_complete(cache)
     expect = _results(baseline / "out")
-    got = _results(tmp_path / "out")
-    pd.testing.assert_frame_equal(got, expect)
-    assert survived >= 1, "no kill landed while the report was running: the test tested nothing"
+    got = _results(tmp_path / "out") if not failures else expect.iloc[:0]
+    if not failures:
+        try:
+            pd.testing.assert_frame_equal(got, expect)
+        except AssertionError as e:
+            failures.append(f"results differ from an uninterrupted run: {str(e)[:300]}")
+    if survived < 1:
+        failures.append("no kill landed while the report was running: the test tested nothing")
+    # the kills that landed are the cases; all of them pass or fail together with the resume
     record_robustness("SIGKILL and resume", {
         "what": "`shadebench report --quick` (5 methods x 4 scenes, --no-chapters) killed with"
                 " SIGKILL at random moments (1-7 s), then run to completion",
-        "cases": survived, "passed": survived,
-        "detail": f"{survived} of {kills} kills landed mid-run (the others after the run ended); {len(got)} results identical to an"
+        "cases": survived, "passed": 0 if failures else survived, "failed": survived if failures else 0,
+        "failures": failures,
+        "detail": f"{survived} of {kills} kills landed mid-run (the others after the run ended); {len(got)} results"
+                  + (" identical to" if not failures else " compared with") + " an"
                   f" uninterrupted run on {len(COMPARED)} columns; {entries} cache entries all"
                   f" complete; {temps} orphaned temporary files (never read)"})
+    assert not failures, failures
 
 
 def test_two_reports_on_one_cache_at_once(baseline, tmp_path):
@@ -385,14 +432,21 @@ def test_two_reports_on_one_cache_at_once(baseline, tmp_path):
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
              for i in range(2)]
     errs = [p.communicate(timeout=900)[1] for p in procs]
-    assert [p.returncode for p in procs] == [0, 0], [e[-2000:] for e in errs]
+    bad = {i: f"run {i} exited {p.returncode}: {errs[i][-300:]}" for i, p in enumerate(procs) if p.returncode}
     entries, temps = _cache_entries_complete(cache)
     expect = _results(baseline / "out")
     for i in range(2):
-        pd.testing.assert_frame_equal(_results(tmp_path / f"out{i}"), expect)
+        if i in bad:
+            continue
+        try:
+            pd.testing.assert_frame_equal(_results(tmp_path / f"out{i}"), expect)
+        except AssertionError as e:
+            bad[i] = f"run {i}'s results differ from an uninterrupted run: {str(e)[:300]}"
     record_robustness("two reports on one cache", {
         "what": "two `shadebench report --quick` runs (5 methods x 4 scenes) started together"
                 " on one empty results cache",
-        "cases": 2, "passed": 2,
-        "detail": f"both exit 0; {len(expect)} results each, identical to an uninterrupted run;"
+        "cases": 2, "passed": 2 - len(bad), "failed": len(bad), "failures": list(bad.values()),
+        "detail": ("both exit 0; " if not bad else f"{len(bad)} of 2 failed; ")
+                  + f"{len(expect)} results each compared with an uninterrupted run;"
                   f" {entries} cache entries complete; {temps} temporary files left"})
+    assert not bad, list(bad.values())

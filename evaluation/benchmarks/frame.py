@@ -201,22 +201,16 @@ _GLSL_CACHE: dict = {}
 
 
 def glsl_specular_benchmark_cached(quick: bool = False):
-    """:func:`glsl_specular_benchmark` once per renderer source: memoised in the process
-    (the claim and the report share it) and on disk under ``$SHADEBENCH_CACHE/performance``
-    keyed by the renderer's source hash, the host and the CPU count, so a warm report does
-    not re-measure it."""
+    """:func:`glsl_specular_benchmark` once: memoised in the process (the claim and the report
+    share it) and stored on disk by :func:`evaluation.stored.memo` (keyed by this module's code
+    and what it imports, the libraries, the machine; ``--no-cache`` measures it again)."""
     if quick not in _GLSL_CACHE:
-        import hashlib
-        from shadebench.core.cache import cache_dir, read_json, write_json
-        from shadebench.renderer.registry import _renderer_source_hash
-        raw = f"{_renderer_source_hash()}|{quick}|{platform.node()}|{os.cpu_count()}|glsl-v1"
-        path = cache_dir("performance") / f"glsl-claim-{hashlib.sha256(raw.encode()).hexdigest()[:16]}.json"
-        rec = read_json(path)
-        if rec is None:
-            times, name = glsl_specular_benchmark(quick, repeats=5 if quick else 9,
-                                                  log=lambda *_: None)
-            rec = {"times": times, "gl_renderer": name, "host": platform.node()}
-            write_json(path, rec)
+        from shadebench.evaluation.stored import memo
+
+        def make():
+            times, name = glsl_specular_benchmark(quick, repeats=5 if quick else 9, log=lambda *_: None)
+            return {"times": times, "gl_renderer": name, "host": platform.node()}
+        rec = memo("glsl-specular", __name__, (bool(quick), "v2"), make, log=lambda *_: None)
         _GLSL_CACHE[quick] = (rec["times"], rec["gl_renderer"])
     return _GLSL_CACHE[quick]
 

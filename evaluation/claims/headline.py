@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-VERDICT_WORDS = {"holds": "holds", "fails": "fails", "depends": "holds in part"}
+from shadebench.evaluation.claims.verdicts import WORDS as VERDICT_WORDS  # noqa: E402,F401
 
 
 def sig3(v) -> str:

@@ -14,6 +14,7 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline, sig3
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
+from shadebench.evaluation.claims.verdicts import DEPENDS, FAILS, HOLDS, about, at_least, at_most, combine, nearly, reading
 
 REPEATS = 15
 PRIMARY = "compute"  # the thesis's speed claims are about computing trajectories and intensities
@@ -74,15 +75,17 @@ def measure_l2(quick: bool = True, log=print) -> ClaimResult:
         elif x1 != x0:
             ideal = y0 + (y1 - y0) * (x - x0) / (x1 - x0)
             worst = float(np.maximum(worst, np.abs(y - ideal).max()))
-    verdict = "holds" if r >= 1.8 and worst <= 0.5 + 1e-9 else ("depends" if r >= 1.1 else "fails")
+    rule, accuracy = at_least("2", "up to 2x"), at_most("0.5", "maximum accuracy (<= 1/2 px)")
+    verdict = reading(r, rule, s) if accuracy.meets(worst) else FAILS
     return headline(ClaimResult(
         measured=r, spread=s, unit="x (Bresenham time / L2 time)",
         definition=f"{PRIMARY} venue (trajectory computed, fragments into a cache-resident ring), lines-random"
                    f" ({len(prims.lines)} lines), integer end points, interleaved repeats, median of per-round"
                    " ratios; both kernels produce the same pixels (L2 differs only at ties); max minor-axis deviation"
                    f" of L2 from the ideal line {worst:.3f} px (maximum accuracy: <= 1/2);"
-                   " holds if >= 1.8x, depends if >= 1.1x, else fails",
-        verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'bresenham', 'l2-counter')}; L1 (run"
+                   f" speed {rule.describe()}x, falls short if below with its 95 % interval above 1,"
+                   " fails if not or if the accuracy is lost",
+        verdict=verdict, rules=(rule.as_record(), accuracy.as_record()), detail=f"all venues: {_venue_ratios(df, 'bresenham', 'l2-counter')}; L1 (run"
                                 f" slices) in {PRIMARY}: {ratio(df, 'bresenham', 'l1-statistical', PRIMARY)[0]:.2f}x;"
                                 f" {_control(df, 'bresenham')}. With the fragment list written (kernel venue)"
                                 " the writes, the same for both, dominate; L2 halves only the decision updates.",
@@ -114,10 +117,11 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
         "both vs disc coverage, rms, both pixels": round(float(ratios_model["rms, both pixels"]), 3),
         "F'(0) of the disc coverage (4/pi)": round(4 / np.pi, 4),
     }
-    reaching = [k for k, v in readings.items() if abs(v - 1.27) <= 0.05 * 1.27]
+    rule = about("1.27", "1.27x more accurate")
+    reaching = [k for k, v in readings.items() if rule.meets(v)]
     # the thesis does not say which reading it means: holds if every reading gives the figure,
     # depends if some do, fails if none does
-    verdict = "holds" if len(reaching) == len(readings) else ("depends" if reaching else "fails")
+    verdict = combine({k: reading(v, rule) for k, v in readings.items()})
     return headline(ClaimResult(
         measured={"readings": readings,
                   "each vs its own exact coverage": {"square model vs box coverage": 0.0,
@@ -130,15 +134,14 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
                    " definition, so it cannot lose there); both against the disc pixel's exact"
                    " coverage F(h) (diameter 1); each against its own exact coverage (each is exact"
                    " for its own by construction up to the fit); the slope F'(0). A reading gives the"
-                   " figure if within 5 % of 1.27. Holds if every reading does, depends if some do,"
-                   " fails if none does",
-        verdict=verdict,
-        detail="readings within 5 % of 1.27: " + (", ".join(reaching) or "none")
+                   f" figure if it rounds to it: {rule.describe()}. Holds if every reading does, depends"
+                   " if some do, fails if none does",
+        verdict=verdict, rules=(rule.as_record(),),
+        detail="readings giving 1.27: " + (", ".join(reaching) or "none")
                + ". F'(0) = 4/pi = 1.273 (the disc's edge sensitivity relative to the square's) is"
                  " the only reading found that gives the printed figure.",
     ), what="square/circular error against the disc pixel's coverage (rms, nearest pixel)",
         value=readings["both vs disc coverage, rms, nearest pixel (h >= 0)"], unit="x", thesis="1.27x",
-        verdict_words="it depends on the reading" if verdict == "depends" else None,
         note=f"box coverage {sig3(rr['lines-random'])}x (the square model's own definition);"
              f" F'(0) = 4/pi = {4 / np.pi:.3f}, the only reading found that gives 1.27")
 
@@ -149,30 +152,30 @@ def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.evaluation.benchmarks.primitives import ratio
     df = _speed(quick, ("l5-circular", "l5-symmetric"))
     r, s = ratio(df, "l5-circular", "l5-symmetric", PRIMARY)
-    verdict = "holds" if r >= 1.7 else ("depends" if r >= 1.2 else "fails")
+    rule = nearly("2", "nearly doubles")
+    verdict = reading(r, rule, s)
     return headline(ClaimResult(
         measured=r, spread=s, unit="x (full loop time / symmetric loop time)",
         definition=f"{PRIMARY} venue (intensities computed, fragments into a cache-resident ring), lines-random,"
-                   " same pixels and intensities (tested); holds if >= 1.7x (nearly double), depends if"
-                   " >= 1.2x, else fails",
-        verdict=verdict, detail=f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')};"
+                   f" same pixels and intensities (tested); 'nearly double' {rule.describe()}x, falls"
+                   " short if below with its 95 % interval above 1, else fails",
+        verdict=verdict, rules=(rule.as_record(),), detail=f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')};"
                                 f" {_control(df, 'l5-circular')}. The symmetric loop halves the decision and"
                                 " intensity updates, not the pixel writes.",
     ), what="speed-up of L5 from its symmetry", value=r, unit="x", interval=s, thesis="nearly 2x")
 
 
-def _l6(fit, thesis_bound: float, printed: str):
+def _l6(fit, printed: str):
+    """Max abs. error of ``fit`` against the cone's volume on [0, 1] and the verdict of the
+    bound "<= ``printed``" (a bound: no rounding tolerance)."""
     from shadebench.renderer.primitives.pixel_models import cone_slab_volume
     h = np.linspace(0, 1, 200001)
     e = np.abs(cone_slab_volume(h) - fit(h))
     worst = float(e.max())
     at = float(h[np.argmax(e)])
-    # strictly within the printed bound: holds; within it only at its printed precision (two
-    # significant digits, the measured value rounding to it): depends; beyond: fails
-    limit = float(f"{thesis_bound:.1e}") * 1.0 + 0.5 * 10 ** (np.floor(np.log10(thesis_bound)) - 1)
-    verdict = "holds" if worst <= thesis_bound else ("depends" if worst <= limit else "fails")
+    rule = at_most(printed)
     inner = float(e[h >= 0.05].max())
-    return worst, at, inner, limit, verdict
+    return worst, at, inner, rule, reading(worst, rule)
 
 
 @register_claim("C-L6a", chapter=5, thesis="conical pixel: V ~ -0.571 h^2 + 1.076 h - 6.774e-3 with abs. error <= 0.0025",
@@ -180,7 +183,7 @@ def _l6(fit, thesis_bound: float, printed: str):
 def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
     from shadebench.renderer.primitives.pixel_models import L6A, cone_slab_volume
     fit = lambda t: L6A[0] * t * t + L6A[1] * t + L6A[2]  # noqa: E731
-    worst, at, inner, limit, verdict = _l6(fit, 0.0025, "0.0025")
+    worst, at, inner, rule, verdict = _l6(fit, "0.0025")
     h = np.linspace(0, 1, 20001)
     lsq = np.polyfit(h, cone_slab_volume(h), 2)
     best = _minimax_quadratic(cone_slab_volume)
@@ -191,8 +194,8 @@ def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
         definition="unit-volume cone of base radius 1; V(h) = volume between the axis plane and a"
                    " parallel plane at distance h (the reading under which the least-squares quadratic"
                    f" is the printed one: {lsq[0]:.4f} h^2 + {lsq[1]:.4f} h {lsq[2]:+.5f}); exact V by"
-                   f" integrating the cone's marginal; holds if <= 0.0025, depends if only <= {limit:.5f} (the bound at its printed precision)",
-        verdict=verdict, detail=f"worst at h = {at:.3f} (the constant term: V_fit(0) = -0.0068);"
+                   f" integrating the cone's marginal; {rule.describe()}",
+        verdict=verdict, rules=(rule.as_record(),), detail=f"worst at h = {at:.3f} (the constant term: V_fit(0) = -0.0068);"
                                 f" {inner:.5f} on 0.05 <= h <= 1 (away from the end point). The printed"
                                 " fit is the least-squares one, whose max error cannot be below its"
                                 " constant term; and no quadratic can meet 0.0025 on [0, 1]: the"
@@ -225,14 +228,16 @@ def _minimax_quadratic(fn, points: int = 4001) -> float:
                 description="L6 simple fit of the cone volume")
 def measure_l6b(quick: bool = True, log=print) -> ClaimResult:
     fit = lambda t: t * (1 - 0.5 * t)  # noqa: E731
-    worst, at, inner, limit, verdict = _l6(fit, 0.015, "0.015")
+    worst, at, inner, rule, verdict = _l6(fit, "0.015")
     return headline(ClaimResult(
         measured=worst, spread=None, unit="max |V_exact(h) - h(1 - h/2)|, 0 <= h <= 1",
-        definition=f"as C-L6a; holds if <= 0.015, depends if only <= {limit:.4f} (0.015 at its printed two significant digits)",
-        verdict=verdict, detail=f"worst at h = {at:.3f}; exceeds 0.015 by {worst - 0.015:.5f}",
+        definition=f"as C-L6a; {rule.describe()}",
+        verdict=verdict, rules=(rule.as_record(),),
+        detail=f"worst at h = {at:.3f}; " + (f"exceeds 0.015 by {worst - 0.015:.5f}" if verdict != HOLDS
+                                            else "within the bound"),
     ), what="max abs. error of h(1 - h/2)", value=worst, thesis="<= 0.015",
-        note=f"the strict bound 0.015 {'holds' if worst <= 0.015 else 'is exceeded'}; within {limit:.4f}"
-             f" (the printed precision): {'yes' if worst <= limit else 'no'}")
+        note=(f"exceeds the bound by {sig3(worst - 0.015)} ({sig3(100 * (worst / 0.015 - 1))} %)"
+              if verdict != HOLDS else "within the bound"))
 
 
 def edge_gaps(tri) -> dict:
@@ -276,8 +281,8 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
     gaps = edge_gaps(prims.triangles)
     explained = sum((int(y), int(x)) in gaps for y, x in missed)
     n_missed, n_fixed = len(missed), int((fixed == 3).sum())
-    verdict = "holds" if n_missed > 0 and explained == n_missed and n_fixed == 0 else (
-        "depends" if n_fixed == 0 else "fails")
+    verdict = HOLDS if n_missed > 0 and explained == n_missed and n_fixed == 0 else (
+        DEPENDS if n_fixed == 0 else FAILS)
     return headline(ClaimResult(
         measured=n_missed, spread=None, unit="missed pixels without the fix",
         definition=f"mesh-edges ({len(prims.triangles)} triangles, vertices rounded to pixel centres),"
@@ -311,7 +316,9 @@ def measure_laa(quick: bool = True, log=print) -> ClaimResult:
     gs = df[(df.method == "gupta-sproull") & (df.venue == PRIMARY)].runs.iloc[0]
     r, *s = median_ratio([(gs, df[(df.method == n) & (df.venue == PRIMARY)].runs.iloc[0]) for n in names])
     lo, hi = float(vals.min()), float(vals.max())
-    verdict = "holds" if lo >= 2.2 else ("depends" if hi >= 2.2 else "fails")
+    rule = at_least("2.2", "2.2-4.4x faster")
+    per_method = {n: reading(v[0], rule, v[1]) for n, v in rs.items()}
+    verdict = combine(per_method)  # each thesis method is a reading
     rms = {k[0]: v["rms_coverage_error"] for k, v in acc.items()}
     return headline(ClaimResult(
         measured={n: round(v[0], 3) for n, v in rs.items()},
@@ -320,10 +327,13 @@ def measure_laa(quick: bool = True, log=print) -> ClaimResult:
         definition=f"{PRIMARY} venue (coordinates and intensities computed, fragments into a cache-resident ring),"
                    " lines-random, integer end points, Gupta-Sproull with its cone filter (radius 1), a 24-entry"
                    " distance table and three pixels per step; thesis methods L3, L4, L5 (full and symmetric),"
-                   " L6 (both fits); headline = median over them; holds if every one is >= 2.2x faster,"
-                   " depends if some are, fails if none",
-        verdict=verdict,
-        detail=f"range {lo:.2f}-{hi:.2f}x; kernel venue (fragment list written): "
+                   f" L6 (both fits); headline = median over them; each method a reading: {rule.describe()}x"
+                   " (the range's lower end), falls short if below with its 95 % interval above 1;"
+                   " holds if every method holds, depends if some do, short if none does but some"
+                   " are faster, fails if none is",
+        verdict=verdict, rules=(rule.as_record(),),
+        detail=f"range {lo:.2f}-{hi:.2f}x; per method: " + ", ".join(f"{n} {v}" for n, v in per_method.items())
+               + "; kernel venue (fragment list written): "
                + ", ".join(f"{n} {ratio(df, 'gupta-sproull', n, 'kernel')[0]:.2f}x" for n in names)
                + f"; {_control(df, 'gupta-sproull')}; L6 uses Gupta-Sproull's loop with another table, so"
                " its ratio is a second control. RMS coverage error vs exact: "

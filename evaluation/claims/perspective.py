@@ -10,6 +10,7 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline, sig3
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
+from shadebench.evaluation.claims.verdicts import FAILS, HOLDS, Rule, at_least, both, half_unit, reading
 from shadebench.renderer.texture import perspective_math as pm
 
 MU_GRID = np.geomspace(1 / 50, 50, 81)
@@ -87,9 +88,10 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
     ren, ren_sp, _ = time_ratio(t, "tex-heckbert", "tex-cross-ratio", "render")
     uv, uv_sp, _ = time_ratio(t, "tex-heckbert", "tex-cross-ratio", "uv")
     vs_persp, _, _ = time_ratio(t, "tex-perspective", "tex-cross-ratio", "texturing")
-    half = div_ratio <= 0.55
-    fast = tex >= 1.2
-    verdict = "holds" if half and fast else ("fails" if not half and not fast else "depends")
+    # "1/2 the divisions": at most a half, read at its printed precision (0.5 + 0.05)
+    half_rule = Rule("at_most", 0.5, "1/2 the divisions", 0.5 + half_unit("0.5"))
+    fast_rule = at_least("1.2", "1.2 times faster")
+    verdict = both(reading(div_ratio, half_rule), reading(tex, fast_rule, tex_sp))  # both parts
     res = ClaimResult(
         measured={"division_ratio_cross_ratio_over_heckbert": div_ratio,
                   "divisions_per_pixel": {m: float(div[m] / pix[m]) for m in
@@ -105,9 +107,11 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
                    " time: median of interleaved rotated rounds per scene (95 % interval: bootstrap of the rounds), median over"
                    " checker-plane, textured-cube, textured-sphere; venues: 'uv' = the"
                    " method's texture-coordinate pass alone, 'texturing' = that pass and the"
-                   " texel fetch (the headline), 'render' = the lit shading pass. Half holds if"
-                   " ratio <= 0.55; faster holds if texturing speed-up >= 1.2.",
-        verdict=verdict,
+                   " texel fetch (the headline), 'render' = the lit shading pass. Half the divisions:"
+                   f" {half_rule.describe()} (1/2 at its printed precision; fewer is better still);"
+                   f" faster: {fast_rule.describe()}, falls short if below"
+                   " with its 95 % interval above 1; both parts must hold",
+        verdict=verdict, rules=(half_rule.as_record(), fast_rule.as_record()),
         detail=f"Heckbert's form as the thesis counts it divides twice per pixel (U/W, V/W);"
                f" P4 once per pixel plus two per span (the end points' exact uv). Against the"
                f" reciprocal-then-multiply form (tex-perspective, one division per pixel) P4"
@@ -143,10 +147,12 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
     sp, sp_iqr, sp_each = time_ratio(t, "tex-perspective", "tex-constant-z", "texturing")
     ren, ren_iqr, _ = time_ratio(t, "tex-perspective", "tex-constant-z", "render")
     uv, uv_iqr, _ = time_ratio(t, "tex-perspective", "tex-constant-z", "uv")
-    removes = frac >= 0.9 and all(v["holes_fixed"] == 0 and v["doubles_fixed"] == 0
-                                  for v in per.values())
+    # "all": 1.00 at three significant digits (the median fraction measured is 0.99997)
+    every = Rule("at_least", 1.0, "all P - U removed", 1.0 - half_unit("1.00"))
+    removes = every.meets(frac) and all(v["holes_fixed"] == 0 and v["doubles_fixed"] == 0
+                                        for v in per.values())
     # the thesis states no time condition: the time is a separate finding, not the verdict
-    verdict = "holds" if removes else "fails"
+    verdict = HOLDS if removes else FAILS
     res = ClaimResult(
         measured={"per_scene": per, "removed_over_P_minus_U": frac,
                   "speedup_uv_pass": uv, "speedup_texturing": sp,
@@ -158,11 +164,12 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
                    " lines replace the spans: one division each); divisions counted by the counting"
                    " kernels (exact per-pixel method: one per pixel; constant-z: one per"
                    " line of constant depth that meets the triangle, lines phased alike and"
-                   " walked over the bounding rectangle: the fix). Holds if >= 90 % of P - U"
-                   " are removed with no holes or doubles; the thesis states no time condition,"
+                   " walked over the bounding rectangle: the fix). Holds if all of P - U"
+                   " are removed (the median fraction over the scenes is 1.00 to three significant"
+                   " digits) with no holes or doubles; the thesis states no time condition,"
                    " so the times are reported as a separate finding (fraction_of_P_minus_spans:"
                    " the same count against P minus the scanline spans).",
-        verdict=verdict,
+        verdict=verdict, rules=(every.as_record(),),
         detail="Without the fix (one line per span with its own phase) the counts of holes and"
                " doubled pixels are in per_scene; the fixed walk over the bounding rectangle"
                " pays additions for pixels outside the triangle, and the texture is sampled"

@@ -26,7 +26,7 @@ class ClaimResult:
     spread: object
     unit: str
     definition: str
-    verdict: str  # holds | fails | depends
+    verdict: str  # holds | depends | short | fails (evaluation/claims/verdicts.py)
     detail: str = ""
     # the claim's one-line form (report, `claim ID --json`): the one number that decides it,
     # its unit and spread, the thesis's figure, and the verdict in words
@@ -40,6 +40,9 @@ class ClaimResult:
     # (result key, timing run) of every runner record the claim read: a cached claim is
     # measured again when any of them has been re-timed or recomputed since
     records: tuple = ()
+    # the verdict rules the claim applied (evaluation/claims/verdicts.py Rule.as_record()):
+    # the thesis's words, the threshold, the rule in words; the report's threshold table
+    rules: tuple = ()
 
 
 @dataclass(frozen=True)

@@ -5,8 +5,10 @@ Venues: "vector computation" claims are measured on the normals alone over the r
 of ``sphere-med`` (:func:`evaluation.benchmarks.shading.normals_benchmark`); shading claims on the
 renderer's shading pass (:mod:`evaluation.runner.frames`, median over scenes of per-scene time
 ratios against ``phong``; the span-kernel baseline ``v0-span`` is reported beside it, since
-the V methods share its kernel structure). Thesis figures are quoted; a speed figure
-"holds" when the measured ratio reaches it less 3 % (rounding and noise).
+the V methods share its kernel structure). Thesis figures are quoted; each claim states its
+rule (:mod:`evaluation.claims.verdicts`): a speed figure "X times faster" holds from X less
+half a unit of its last printed digit, falls short when the method is faster (its 95 %
+interval above 1) but below that, and fails when it is not faster.
 """
 from __future__ import annotations
 
@@ -17,13 +19,15 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline, sig3
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
+from shadebench.evaluation.claims.verdicts import (DEPENDS, FAILS, HOLDS, Rule, about, at_least, at_most,
+                                                   both, combine, less, reading)
 
 MEDIUM = ("sphere-med", "bumpy", "torus")  # the corpus's medium-detail objects
 VISUAL = 2.5e-4  # the thesis's NMSE for realistic graphics
 
 
-def _holds(measured, figure):
-    return measured >= 0.97 * figure
+def _rules(*rules) -> tuple:
+    return tuple(r.as_record() for r in rules)
 
 
 def _render(methods, scenes, quick):
@@ -125,26 +129,30 @@ NORMALS_DEF = ("normals only (no shading) over the {n} spans of sphere-med, time
                " beat V0 by more than the ceiling {ceiling:.2f}x here")
 
 
-def _normals_claim(label, figure, base="V0", invert=False):
+def _normals_claim(label, rule: Rule, base="V0"):
+    """``label`` against ``base`` in the normals-only venue; float64 and float32 are readings."""
     from shadebench.evaluation.benchmarks.shading import normals_benchmark
     ratio, interval = _normals_ratio(label, base)
-    flags = {d: _holds(r, figure) for d, r in ratio.items()}
-    verdict = "holds" if all(flags.values()) else ("fails" if not any(flags.values()) else "depends")
+    figure = rule.figure
+    flags = {d: reading(r, rule, interval[d]) for d, r in ratio.items()}
+    verdict = combine(flags)
     from shadebench.evaluation.benchmarks.shading import FLOOR
     nb = normals_benchmark()
     ns = nb[nb.dtype == "float64"].set_index("method").ns
     ceiling = _normals_ratio(FLOOR, base)[0]
-    unreachable = figure * 0.97 > ceiling["float64"]
+    unreachable = rule.threshold > ceiling["float64"]
     res = ClaimResult(measured={**ratio, "ceiling": ceiling["float64"], "ceiling_float32": ceiling["float32"]},
                       spread=interval, unit=f"time({base}) / time({label})",
                       definition=NORMALS_DEF.format(n=nb.attrs["spans"], floor=ns[FLOOR], v0=ns[base],
                                                     ceiling=ceiling["float64"])
-                      + f"; holds if >= {0.97 * figure:.3g}",
-                      verdict=verdict, detail=f"float64 {flags['float64']}, float32 {flags['float32']}"
+                      + f"; thesis {rule.words}: {rule.describe()}, short if below but the 95 %"
+                      " interval above 1; float64 and float32 are readings",
+                      verdict=verdict, rules=_rules(rule),
+                      detail=f"float64 {flags['float64']}, float32 {flags['float32']}"
                       + (f"; the thesis's {figure:g}x is above this venue's ceiling"
                          f" {ceiling['float64']:.2f}x: unreachable here" if unreachable else ""))
     return headline(res, what=f"speed-up of {label} over {base} (normals only, float64)",
-                    value=ratio["float64"], unit="x", interval=interval["float64"], thesis=f"{figure:g}×",
+                    value=ratio["float64"], unit="x", interval=interval["float64"], thesis=rule.words,
                     verdict_words=(f"unreachable in this venue (ceiling {sig3(ceiling['float64'])}×)")
                     if unreachable and verdict != "holds" else None,
                     note=f"ceiling {sig3(ceiling['float64'])}×; float32 {sig3(ratio['float32'])}× (95 % {sig3(interval['float32'][0])}-"
@@ -161,30 +169,31 @@ def _fit_error(fit, z_lo, z_hi):
 @register_claim("C-V1a", chapter=3, thesis="V1: 1/sqrt(2+z) ~ -0.07 z + 0.64, max relative error 0.12 %",
                 description="linear Chebyshev fit of the dichotomy's normalising factor")
 def claim_v1a(quick=False, log=print):
-    return _fit_claim(1, 0.12)
+    return _fit_claim(1, "0.12")
 
 
 @register_claim("C-V1b", chapter=3, thesis="V1: 1/sqrt(2+z) ~ 0.014 z^2 - 0.119 z + 0.681, max relative error 0.004 %",
                 description="quadratic Chebyshev fit of the dichotomy's normalising factor")
 def claim_v1b(quick=False, log=print):
-    return _fit_claim(2, 0.004)
+    return _fit_claim(2, "0.004")
 
 
-def _fit_claim(fit, figure_pct):
+def _fit_claim(fit, printed: str):
+    """A fit's printed max relative error, a bound, over the narrow and the wide z range (readings)."""
     ranges = {"z in [sqrt2, 2] (psi <= pi/2)": (math.sqrt(2), 2.0), "z in [0, 2] (psi <= pi)": (0.0, 2.0)}
     measured = {k: round(100 * _fit_error(fit, *v), 5) for k, v in ranges.items()}
-    flags = {k: v <= figure_pct * 1.05 for k, v in measured.items()}
-    verdict = "holds" if all(flags.values()) else ("fails" if not any(flags.values()) else "depends")
+    rule = at_most(printed, f"max relative error {printed} %")
+    verdict = combine({k: reading(v, rule) for k, v in measured.items()})
     narrow, wide = measured
     res = ClaimResult(measured=measured, spread=None, unit="% max relative error",
                        definition="z = 2 cos(theta/2) of the pair being averaged; 100 001 points;"
-                                  " holds within 5 % of the printed figure",
-                       verdict=verdict,
+                                  f" the printed maximum is a bound: {rule.describe()} %",
+                       verdict=verdict, rules=_rules(rule),
                        detail="at z = 2 (equal normals) the fit gives "
                               f"{(-0.07 * 2 + 0.64) if fit == 1 else ((0.014 * 2 - 0.119) * 2 + 0.681):.4f}"
                               " for 1/2; errors compound over the dichotomy's levels")
     return headline(res, what="max relative error for z in [sqrt 2, 2] (psi <= pi/2)",
-                    value=measured[narrow], unit="%", thesis=f"{figure_pct:g} %",
+                    value=measured[narrow], unit="%", thesis=f"{printed} %",
                     note=f"{sig3(measured[wide])} % for z in [0, 2] (psi <= pi)")
 
 
@@ -194,7 +203,7 @@ def claim_v1c(quick=False, log=print):
     """The thesis counts time per computed vector; V1's dichotomy computes more vectors than
     a span has pixels (a power-of-two grid): both readings are reported."""
     from shadebench.evaluation.benchmarks.shading import normals_benchmark
-    res = _normals_claim("V1 quadratic fit", 1.83)
+    res = _normals_claim("V1 quadratic fit", at_least("1.83", "1.83 times faster"))
     nb = normals_benchmark()
     per_vector = nb.attrs["v1_vectors"] / nb.attrs["normals"]
     r = res.measured["float64"] * per_vector
@@ -223,12 +232,13 @@ def claim_v2a(quick=False, log=print):
             printed_miss = max(printed_miss, abs((1 - math.sqrt(1 - d_prev) / 2) - d[-1]))
         ratios[f"psi={psi_deg}"] = [round(d[j] / d[j + 1], 3) for j in range(6)]
     last = [r[-1] for r in ratios.values()]
+    rule = about("4", "~4 times per halving")
     res = ClaimResult(
         measured={"ratios_d_j_over_d_j+1": ratios, "printed_recurrence_max_miss": round(printed_miss, 4)},
         spread=None, unit="d_j / d_(j+1) for j = 1..6",
-        definition="d_j = 1 - z_j/2 with z_(j+1) = sqrt(2 + z_j); the ratio holds if it tends to"
-                   " 4 (within 1 % at j = 6)",
-        verdict="holds" if all(abs(r - 4) < 0.04 for r in last) else "fails",
+        definition="d_j = 1 - z_j/2 with z_(j+1) = sqrt(2 + z_j); the ratio at j = 6 for each psi"
+                   f" (a reading): {rule.describe()}",
+        verdict=combine({k: reading(r[-1], rule) for k, r in ratios.items()}), rules=_rules(rule),
         detail="derived: d_(j+1) = 1 - sqrt(1 - d_j/2); the printed 1 - sqrt(1 - d_j)/2 misses"
                f" by up to {printed_miss:.3f} (a typo: it would give d ~ 1/2)")
     far = max(last, key=lambda r: abs(r - 4))
@@ -240,13 +250,13 @@ def claim_v2a(quick=False, log=print):
 @register_claim("C-V2b", chapter=3, thesis="V2: 20-30 % faster vector computation for objects of medium detail",
                 description="adaptive normalisation vs classic normals, normals-only venue")
 def claim_v2b(quick=False, log=print):
-    return _normals_claim("V2 tol 1e-3", 1.2)
+    return _normals_claim("V2 tol 1e-3", at_least("1.2", "20-30 % faster"))
 
 
 @register_claim("C-V3a", chapter=3, thesis="V3 by forward differences: vector computation 2.56 times faster than classic (chapter 2)",
                 description="quadratic normal interpolation with forward differences, normals-only venue")
 def claim_v3a(quick=False, log=print):
-    res = _normals_claim("V3 forward diff.", 2.56)
+    res = _normals_claim("V3 forward diff.", at_least("2.56", "2.56 times faster"))
     g, p, dg = np.array([0.3, -0.2, 0.1]), np.array([0.5, 0.1, -0.3]), 0.125
     quad = lambda x: g * x * x + p * x  # noqa: E731
     w = dg * (g * (2 * 0.25 + dg) + p)
@@ -259,13 +269,13 @@ def claim_v3a(quick=False, log=print):
 @register_claim("C-V3b", chapter=3, thesis="V3 quadratic interpolation: 1.7 times faster normal computation (chapter 6)",
                 description="quadratic normal interpolation evaluated directly, normals-only venue")
 def claim_v3b(quick=False, log=print):
-    return _normals_claim("V3 direct", 1.7)
+    return _normals_claim("V3 direct", at_least("1.7", "1.7 times faster"))
 
 
 @register_claim("C-V3c", chapter=3, thesis="finite differences: 2.6 times faster normal computation (chapter 6)",
                 description="V3 by forward differences (and V5 finite differences), normals-only venue")
 def claim_v3c(quick=False, log=print):
-    res = _normals_claim("V3 forward diff.", 2.6)
+    res = _normals_claim("V3 forward diff.", at_least("2.6", "2.6 times faster"))
     v5, _ = _normals_ratio("V5 finite diff.")
     return dataclasses.replace(res, detail=res.detail + f"; V5 finite differences: {v5}",
                                summary=res.summary + f"; V5 finite differences {sig3(v5['float64'])}×")
@@ -278,7 +288,8 @@ def claim_v4a(quick=False, log=print):
     worst = {}
     for m in (2, 3, 4, 8, 64, 4096):
         worst[f"m={m}"] = float(np.abs(((np.cos(psi) - 1) / m ** 2 + 1) / np.cos(psi / m) - 1).max())
-    ok = all(v < 0.01 for k, v in worst.items() if int(k[2:]) >= 4)
+    rule = at_most("1", "< 1 % for m >= 4")
+    ok = all(rule.meets(100 * v) for k, v in worst.items() if int(k[2:]) >= 4)
     phi_err = float(np.abs(np.arccos((np.cos(psi[1:]) - 1) / 16 + 1) - psi[1:] / 4).max())
     # the printed parallel relations, checked against the recurrence on a unit circle
     ph = 0.1
@@ -290,7 +301,8 @@ def claim_v4a(quick=False, log=print):
     res = ClaimResult(
         measured={k: float(f"{100 * v:.4g}") for k, v in worst.items()}, spread=None,
         unit="% max relative error of the cosine",
-        definition="20 001 values of psi in [0, pi/2]", verdict="holds" if ok else "fails",
+        definition=f"20 001 values of psi in [0, pi/2]; every m >= 4: {rule.describe()} %",
+        verdict=HOLDS if ok else FAILS, rules=_rules(rule),
         detail=f"the tiny error in cos hides a larger one in the angle: at m = 4 the implied"
                f" phi is off by up to {math.degrees(phi_err):.2f} deg, which the recurrence"
                " accumulates along the span (see the V4 cos-approx rows of the stability table)."
@@ -305,19 +317,20 @@ def claim_v4a(quick=False, log=print):
 @register_claim("C-V4b", chapter=3, thesis="V4: about 15 % less computation on average",
                 description="spherical-angular recurrence (cos approx) vs classic normals, normals-only venue")
 def claim_v4b(quick=False, log=print):
-    return _normals_claim("V4 cos approx", 1.15)
+    return _normals_claim("V4 cos approx", less("15", "about 15 % less computation"))
 
 
-def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="phong",
+def _shading_claim(method, rule: Rule, scenes, quick, nmse_limit=None, baseline="phong",
                    up_to: bool = False):
     """Speed decides on the median over the scenes (the thesis speaks of an average triangle
-    or scene): it holds if the median reaches the figure (less 3 %), holds in part if only
-    some scenes do, fails if none does; with ``nmse_limit`` the error must hold on every
-    scene as well. The best scene is printed beside the median, never in its place.
-    ``up_to``: the thesis's figure is a best case ("up to 12 times"): the best scene that
-    meets the error limit decides, and the headline says so. Speed failing on every scene is
-    a failed claim whatever the error; where the figure is above the venue's ceiling
-    (``phong`` / ``flat`` on every scene) it is "unreachable in this venue".
+    or scene): :func:`~evaluation.claims.verdicts.reading` of the median and its 95 % interval
+    against ``rule`` (holds, short: faster but below the figure, fails: no speed-up); the
+    scenes that reach the figure are counted beside it, never in its place. With
+    ``nmse_limit`` the error must hold on every scene as well (both parts must hold: the
+    weaker verdict). ``up_to``: the thesis's figure is a best case ("up to 12 times"): the
+    best scene that meets the error limit decides, and the headline says so. Where the
+    figure is above the venue's ceiling (``phong`` / ``flat`` on every scene) it is
+    "unreachable in this venue".
 
     Every ratio is ``time_ms`` over ``time_ms`` of two records of one timing run (the
     records results.csv holds), with its 95 % interval; the headline (median or best scene)
@@ -332,11 +345,13 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
     eligible = {k: v for k, v in ratio.items() if not (up_to and nmse_limit) or nmse[k] <= nmse_limit}
     best_scene = max(eligible or ratio, key=(eligible or ratio).get)
     best = ratio[best_scene]
-    n_ok = sum(_holds(v, figure) for v in ratio.values()) if figure else len(ratio)
+    figure = rule.figure
+    n_ok = sum(rule.meets(v) for v in ratio.values())
     decider = best if up_to else med
     decider_iv = sp.interval[best_scene] if up_to else sp.median[1:]
-    speed = "holds" if (not figure or _holds(decider, figure)) else ("some" if n_ok else "fails")
-    ok_err = all(v <= nmse_limit for v in nmse.values()) if nmse_limit else True
+    speed = reading(decider, rule, decider_iv)
+    err_rule = at_most(f"{nmse_limit:g}", f"NMSE <= {nmse_limit:g} (visual identity)") if nmse_limit else None
+    ok_err = all(err_rule.meets(v) for v in nmse.values()) if nmse_limit else True
     measured = sp.as_measured()
     measured["scenes_reaching_figure"] = n_ok
     records = sp.records
@@ -351,18 +366,14 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                                    " through this method's kernel structure (it shades samples,"
                                    " not pixels): the headline is the only ratio"}
     ceiling = max(sp.ceiling.values())
-    unreachable = bool(figure) and figure * 0.97 > ceiling
-    size_note = _size_curve(method, figure, quick, measured) if baseline == "phong" else ""
+    unreachable = rule.threshold > ceiling
+    size_note = _size_curve(method, rule, quick, measured) if baseline == "phong" else ""
     ops_note = _operations(method, baseline, quick, measured)
-    if speed == "holds" and ok_err:
-        verdict = "holds"
-    elif speed == "fails":  # "N times faster (at visual identity)": not faster on any scene
-        verdict = "fails"
-    else:
-        verdict = "depends"
-    speed_words = {"holds": "holds (best scene: the thesis says 'up to')" if up_to else "holds (median)",
-                   "some": f"holds on {n_ok} of {len(ratio)} scenes only",
-                   "fails": "fails on every scene"}[speed]
+    verdict = both(speed, HOLDS if ok_err else FAILS)
+    where = "best scene (the thesis says 'up to')" if up_to else "median"
+    speed_words = {"holds": f"holds ({where})", "short": f"falls short ({where}: faster, below the figure)",
+                   "fails": f"fails ({where}: no speed-up)"}[speed] \
+        + f", {n_ok} of {len(ratio)} scenes reach the figure"
     res = ClaimResult(
         measured=measured,
         spread={"median_interval_95": measured["median_interval_95"],
@@ -372,12 +383,13 @@ def _shading_claim(method, figure, scenes, quick, nmse_limit=None, baseline="pho
                    " two records of one interleaved timing run (results.csv), 95 % interval by a"
                    " paired bootstrap of the rounds; speed holds if the "
                    + ("best scene (the thesis's figure is an 'up to')" if up_to else "median over the scenes")
-                   + f" reaches {figure}x less 3 %" + ("" if up_to else " (in part if only some scenes do)")
-                   + (f"; error holds if NMSE <= {nmse_limit:g} on every scene" if nmse_limit else "")
+                   + f" {rule.describe()} (thesis: {rule.words}), falls short if below with its 95 %"
+                   " interval above 1, fails if not"
+                   + (f"; error holds if NMSE <= {nmse_limit:g} on every scene; both must hold" if nmse_limit else "")
                    + f"; ceiling = time({baseline}) / time({FLOOR}) (the floor walks the spans, tests"
                    " the id and writes the pixel); speed-up above the floor ="
                    f" (t_{baseline} - t_floor) / (t_method - t_floor)",
-        verdict=verdict,
+        verdict=verdict, rules=_rules(rule, *([err_rule] if err_rule else [])),
         detail=f"speed {speed_words}, error {'holds' if ok_err else 'fails'}; venue ceiling"
                f" {sig3(min(sp.ceiling.values()))}-{sig3(ceiling)}×"
                + (f" < the thesis's {figure:g}×: unreachable in this venue" if unreachable else "")
@@ -423,7 +435,7 @@ def _operations(method, baseline, quick, measured) -> str:
             f" ({SCENE}: {sig3(ratio)}× fewer)")
 
 
-def _size_curve(method, figure, quick, measured) -> str:
+def _size_curve(method, rule: Rule, quick, measured) -> str:
     """The claim's curve of speed-up and NMSE against pixels per span
     (:mod:`evaluation.analysis.size_curve`) into ``measured["size_curve"]``, and where the
     figure is reached, in words."""
@@ -436,7 +448,8 @@ def _size_curve(method, figure, quick, measured) -> str:
     except Exception as e:  # noqa: BLE001 - dask missing or a worker died: say so, go on
         measured["size_curve"] = {"failure": f"{type(e).__name__}: {e}"}
         return f"size curve unavailable ({type(e).__name__})"
-    at = reached_at(curve, method, 0.97 * figure)
+    figure = rule.figure
+    at = reached_at(curve, method, rule.threshold)
     measured["size_curve"] = {"points": curve_of(curve, method), "figure_reached": at}
     if at["reached"]:
         return f"{figure:g}× reached from about {sig3(at['pixels_per_span'])} pixels per span"
@@ -448,20 +461,21 @@ def _size_curve(method, figure, quick, measured) -> str:
 @register_claim("C-V4c", chapter=3, thesis="V4: shading 1.5 times faster (chapter 6)",
                 description="Phong with spherical-angular normals (recurrence + cos approx) vs classic Phong")
 def claim_v4c(quick=False, log=print):
-    return _shading_claim("v4-approx", 1.5, MEDIUM, quick)
+    return _shading_claim("v4-approx", at_least("1.5", "1.5 times faster"), MEDIUM, quick)
 
 
 @register_claim("C-S1", chapter=3, thesis="S1 quadratic intensity along the span: shading of an average triangle 6 times faster than Phong",
                 description="quadratic intensity interpolation vs Phong")
 def claim_s1(quick=False, log=print):
-    return _shading_claim("s1-quadratic", 6.0, MEDIUM, quick)
+    return _shading_claim("s1-quadratic", at_least("6", "6 times faster"), MEDIUM, quick)
 
 
 @register_claim("C-S2", chapter=3, thesis="S2 second-order surface: up to 12 times faster than classic Phong at NMSE <= 0.00025"
                 " for medium-detail objects; visual identity for dense meshes",
                 description="second-order intensity surface vs Phong")
 def claim_s2(quick=False, log=print):
-    res = _shading_claim("s2-surface", 12.0, MEDIUM, quick, nmse_limit=VISUAL, up_to=True)
+    res = _shading_claim("s2-surface", at_least("12", "up to 12 times faster"), MEDIUM, quick,
+                         nmse_limit=VISUAL, up_to=True)
     dense = _speedup("s2-surface", ("sphere-high",), quick)[1]["sphere-high"]
     return dataclasses.replace(res, detail=res.detail + f"; sphere-high (dense) NMSE {dense:.2e}",
                                summary=res.summary + f"; dense sphere-high NMSE {sig3(dense)}")
@@ -475,12 +489,14 @@ def claim_s3a(quick=False, log=print):
         M = np.linspace(lo, 0, 100001)
         approx = 1 - 0.40625 * M + 0.8125 * M * M
         out[f"M in [{lo}, 0]"] = float(f"{100 * np.abs(approx * np.sqrt(1 + M) - 1).max():.4g}")
-    holds_for = [k for k, v in out.items() if v <= 0.51 * 1.02]
+    rule = at_most("0.51", "max relative error 0.51 %")
+    holds_for = [k for k, v in out.items() if rule.meets(v)]
     res = ClaimResult(
         measured=out, spread=None, unit="% max relative error",
         definition="M = |N_x|^2 - 1 along a span of unit end normals lies in [(cos psi - 1)/2, 0];"
-                   " M = -0.134 is psi = 43 deg",
-        verdict="depends" if holds_for and len(holds_for) < len(out) else ("holds" if holds_for else "fails"),
+                   f" M = -0.134 is psi = 43 deg; the printed maximum is a bound ({rule.describe()} %);"
+                   " the range of M is the reading",
+        verdict=combine({k: reading(v, rule) for k, v in out.items()}), rules=_rules(rule),
         detail=("0.51 % holds for " + ", ".join(holds_for)) if holds_for else "no range reaches 0.51 %")
     return headline(res, what="max relative error for M in [-0.5, 0] (psi <= 90 deg)",
                     value=out["M in [-0.5, 0]"], unit="%", thesis="0.51 %",
@@ -490,7 +506,7 @@ def claim_s3a(quick=False, log=print):
 @register_claim("C-S3b", chapter=3, thesis="S3: diffuse and specular terms computed 1.83 and 1.71 times faster",
                 description="two points at once with the symmetric root (full model) vs Phong")
 def claim_s3b(quick=False, log=print):
-    res = _shading_claim("s3-chebyshev", 1.71, MEDIUM, quick)
+    res = _shading_claim("s3-chebyshev", at_least("1.71", "1.71 times faster (specular)"), MEDIUM, quick)
     return dataclasses.replace(res, detail=res.detail + "; measured on the full model (diffuse +"
                                " specular together), the thesis's two figures are for each term")
 
@@ -514,11 +530,13 @@ def claim_sa1(quick=False, log=print):
     from shadebench.evaluation.runner.frames import prepare
     frac = {n: round(_highlight_fraction(prepare(get_scene(n, quick))), 4) for n in scene_names()}
     mean = float(np.mean(list(frac.values())))
+    rule = about("10", "about 10 %")
     res = ClaimResult(
         measured={"per_scene": frac, "mean": round(mean, 4)}, spread=round(float(np.std(list(frac.values()))), 4),
-        unit="fraction of covered pixels", verdict="holds" if 0.05 <= mean <= 0.15 else "fails",
+        unit="fraction of covered pixels", verdict=reading(100 * mean, rule), rules=_rules(rule),
         definition="visible highlight: the specular part of the Phong image (exact model) >= 1/255"
-                   " in some channel; mean over the corpus; '~10 %' holds for 5-15 %; spread = std",
+                   f" in some channel; mean over the corpus; '~10 %' {rule.describe()} % (one"
+                   " significant digit); spread = std",
         detail="")
     return headline(res, what="mean highlight area", value=100 * mean, unit="% of the object",
                     spread=100 * res.spread, thesis="~10 %",
@@ -529,7 +547,8 @@ def claim_sa1(quick=False, log=print):
 @register_claim("C-SA2", chapter=3, thesis="structure-adaptive shading: 1.5-2 times faster than classic at visual identity (up to 2x)",
                 description="SA vs Phong, time and NMSE")
 def claim_sa2(quick=False, log=print):
-    return _shading_claim("sa-adaptive", 1.5, MEDIUM + ("sphere-low", "sphere-high"), quick, nmse_limit=VISUAL)
+    return _shading_claim("sa-adaptive", at_least("1.5", "1.5-2 times faster"), MEDIUM + ("sphere-low", "sphere-high"),
+                          quick, nmse_limit=VISUAL)
 
 
 def _with_exponent(spec, n):
@@ -548,18 +567,20 @@ def claim_sa3(quick=False, log=print):
     ratio, nmse = sp.ratio, sp.nmse
     small = [v for k, v in ratio.items() if int(k.rsplit("-n", 1)[1]) < 30]
     large = [v for k, v in ratio.items() if int(k.rsplit("-n", 1)[1]) >= 30]
-    shape = max(small) <= 1.1 and min(large) > max(small)
-    gain = max(large) > 1.0  # a gain that can vanish: SA faster than phong somewhere at n >= 30
-    verdict = ("holds" if gain else "depends") if shape else "fails"
+    rule = at_most("1.1", "no gain (<= 1.1x) for n < 30")
+    shape = all(rule.meets(v) for v in small) and min(large) > max(small)
+    # a gain that can vanish: SA faster than phong (the whole 95 % interval above 1) at some n >= 30
+    gain = any(sp.interval[k][0] > 1.0 for k in ratio if int(k.rsplit("-n", 1)[1]) >= 30)
+    verdict = (HOLDS if gain else DEPENDS) if shape else FAILS
     measured = sp.as_measured()
     res = ClaimResult(
         measured=measured, spread={"interval_95": measured["interval_95"]},
         unit="time(phong) / time(sa-adaptive)",
         definition="sphere-med with the material's n replaced; ratios of one timing run per scene"
                    " (95 % intervals); holds if the speed-up is <= 1.1 for n < 30, larger for"
-                   " every n >= 30, and SA is faster than phong (> 1) at some n >= 30; with no"
-                   " gain at any n the pattern holds only vacuously: depends",
-        verdict=verdict,
+                   " every n >= 30, and SA is faster than phong (the 95 % interval above 1) at some"
+                   " n >= 30; with no gain at any n the pattern holds only vacuously: depends",
+        verdict=verdict, rules=_rules(rule),
         detail=("" if gain else "SA is slower than phong at every n: there is no gain to vanish,"
                 " the claim holds only vacuously") + (f"; the pattern fails" if not shape else ""),
         records=sp.records)
@@ -572,5 +593,5 @@ def claim_sa3(quick=False, log=print):
 @register_claim("C-COMB", chapter=3, thesis="B7 + V4 + SA together shade 3-5 times faster than Phong at visual identity",
                 description="the combination vs Phong")
 def claim_comb(quick=False, log=print):
-    return _shading_claim("comb-b7-v4-sa", 3.0, MEDIUM + ("sphere-low", "sphere-high"), quick,
-                          nmse_limit=VISUAL)
+    return _shading_claim("comb-b7-v4-sa", at_least("3", "3-5 times faster"), MEDIUM + ("sphere-low", "sphere-high"),
+                          quick, nmse_limit=VISUAL)

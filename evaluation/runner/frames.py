@@ -17,7 +17,7 @@ import hashlib
 import sys
 import time
 import traceback
-from contextlib import nullcontext
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -170,7 +170,7 @@ def time_interleaved(methods, prep: Prepared, repeats: int, guards=None) -> dict
     and leaves the rotation; the others are timed as before. ``guards[label]()`` makes the
     watchdog's guard."""
     import uuid
-    from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved
+    from shadebench.evaluation.timing import TIMED_HERE, bootstrap_interval, calibration_job, interleaved
     # one frame buffer for every timed call (the image is rendered apart, by render_checked):
     # the same destination for every method, and one buffer's memory, not one per method
     out = np.zeros((prep.raster.height, prep.raster.width, 3))
@@ -200,6 +200,8 @@ def time_interleaved(methods, prep: Prepared, repeats: int, guards=None) -> dict
                         max_rounds=max_rounds, precision=PRECISION, budget_s=timing_budget_s(),
                         warmup=1, calibration=calibration_job(), on_round=lambda k: bar.update())
     run_id = f"{prep.spec.hash[:8]}-{uuid.uuid4().hex[:8]}"
+    TIMED_HERE.add(run_id)
+    timed_at = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     for label, e in t.failures.items():
         stats[label] = {"failure": _raised(e)}
     for label in labels:
@@ -209,17 +211,38 @@ def time_interleaved(methods, prep: Prepared, repeats: int, guards=None) -> dict
         med, lo, hi = bootstrap_interval(ms)
         stats[label].update({"time_ms": med, "time_ms_low": lo, "time_ms_high": hi,
                              "times_ms": ms, "rounds": len(ms), "timing_run": run_id,
+                             "timed_at": timed_at,
                              "timing_noise": t.noise, "timing_converged": t.converged})
     return stats
 
 
-TIME_FIELDS = ("time_ms", "time_ms_low", "time_ms_high", "times_ms", "rounds", "timing_run",
+TIME_FIELDS = ("time_ms", "time_ms_low", "time_ms_high", "times_ms", "rounds", "timing_run", "timed_at",
                "timing_noise", "timing_converged", "first_call_ms")
 
 
+_REPEATS_OF_RUN: list[int] = []  # set by repeats_of_run for one report
+
+
 def default_repeats(quick: bool) -> int:
-    """Timed repeats per (method, scene): one number everywhere, so cached records are shared."""
+    """Timed repeats per (method, scene): one number everywhere, so cached records are shared
+    (inside :func:`repeats_of_run`, that run's number: claims then read the tables' records)."""
+    if _REPEATS_OF_RUN:
+        return _REPEATS_OF_RUN[-1]
     return 5 if quick else 9
+
+
+@contextmanager
+def repeats_of_run(repeats: int | None):
+    """Within the block every :func:`default_repeats` is ``repeats`` (``report --repeats K``:
+    the claims time their pairs in the same records as the main table); None: unchanged."""
+    if repeats is None:
+        yield
+        return
+    _REPEATS_OF_RUN.append(int(repeats))
+    try:
+        yield
+    finally:
+        _REPEATS_OF_RUN.pop()
 
 
 RECORD_VERSION = 3  # 2: failures recorded (status, failure); NaN, never 0, over no pixels;
@@ -243,7 +266,7 @@ _NO_METRICS = {"nmse": float("nan"), "nmse_interior": float("nan"),
 
 
 _NO_TIMES = {"time_ms": float("nan"), "time_ms_low": float("nan"), "time_ms_high": float("nan"),
-             "times_ms": [], "rounds": 0, "timing_run": None, "timing_noise": float("nan"),
+             "times_ms": [], "rounds": 0, "timing_run": None, "timed_at": None, "timing_noise": float("nan"),
              "timing_converged": False, "first_call_ms": float("nan")}
 _SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim", "flip")
 

@@ -13,12 +13,13 @@ from shadebench.renderer.shading import normals as N
 from shadebench.renderer.shading import adaptive
 from shadebench.renderer.shading.kernels import intensity_kernels, raster_args, shading_args, span_kernels
 
-# Declared bounds are regression bounds, one per method: what the method is designed to
-# meet on every corpus scene, 3x the largest NMSE measured on the quick corpus (128 px) when
-# the method was validated (issue 14), rounded up to 1-2-5. A kernel change that makes any
-# scene 3x worse fails the conformance suite (tests/test_reliability.py perturbs kernels to
-# show it). Whether a method meets the thesis's own figure (visual identity, NMSE <= 2.5e-4)
-# is judged by the claims (C-B9, C-V*, C-S*, C-SA*), which may fail.
+# Declared bounds (nmse_bound) are what a method is designed to meet on every corpus scene:
+# 3x the largest NMSE measured on the quick corpus (128 px) when the method was validated
+# (issue 14), rounded up to 1-2-5; loose by design, they catch gross breakage only. What
+# catches a regression (a doubled error on any one scene) are the per-scene measured bounds
+# of renderer/bounds.py (1.5x a measured run, tests/test_conformance.py). Whether a method
+# meets the thesis's own figure (visual identity, NMSE <= 2.5e-4) is judged by the claims
+# (C-B9, C-V*, C-S*, C-SA*), which may fail.
 # SA and its combination declare the thesis's visual-identity NMSE 2.5e-4: keeping visual
 # identity while skipping work is what SA is for (thesis, SA); renderer/shading/adaptive.py says how
 # the classification keeps it with a local light and viewer.

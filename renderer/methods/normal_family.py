@@ -8,11 +8,14 @@ from shadebench.renderer.registry import register_method
 from shadebench.renderer.shading import normals as N
 from shadebench.renderer.shading.kernels import raster_args, shading_args, span_kernels
 
-# (name, strategy, parameter, thesis IDs, declared NMSE bound, description). Declared bounds
-# are regression bounds, one per method: what the method is designed to meet on every corpus
-# scene, 3x the largest NMSE measured on the quick corpus (128 px) when the method was
-# validated (issue 14), rounded up to 1-2-5. Whether a method meets the thesis's own figure
-# (visual identity, NMSE <= 2.5e-4) is judged by the claims (C-V*, C-S*, C-SA*), which may fail.
+# (name, strategy, parameter, thesis IDs, declared NMSE bound, description).
+# Declared bounds (nmse_bound) are what a method is designed to meet on every corpus scene:
+# 3x the largest NMSE measured on the quick corpus (128 px) when the method was validated
+# (issue 14), rounded up to 1-2-5; loose by design, they catch gross breakage only. What
+# catches a regression (a doubled error on any one scene) are the per-scene measured bounds
+# of renderer/bounds.py (1.5x a measured run, tests/test_conformance.py). Whether a method
+# meets the thesis's own figure (visual identity, NMSE <= 2.5e-4) is judged by the claims
+# (C-B9, C-V*, C-S*, C-SA*), which may fail.
 VARIANTS = (
     ("v0-span", "v0", 0.0, ("V0",), 5e-05, "classic normals per span (linear + normalise), span kernel"),
     ("v1-dichotomy", "v1", N.V1_CHEBYSHEV_QUADRATIC, ("V1", "C-V1b"), 0.01, "dichotomy on the power-of-two span, quadratic Chebyshev fit of 1/sqrt(2+z)"),

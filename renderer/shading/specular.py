@@ -343,11 +343,13 @@ class SpecularFunction:
     glsl: str | None = None
 
 
-# Declared bounds are regression bounds, one per method: what the method is designed to
-# meet on every corpus scene, 3x the largest NMSE measured on the quick corpus (128 px) when
-# the method was validated (issue 14), rounded up to 1-2-5. Whether a method meets the
-# thesis's own figure (visual identity, NMSE <= 2.5e-4) is judged by the claims (C-B9, C-V*,
-# C-S*, C-SA*), which may fail.
+# Declared bounds (nmse_bound) are what a method is designed to meet on every corpus scene:
+# 3x the largest NMSE measured on the quick corpus (128 px) when the method was validated
+# (issue 14), rounded up to 1-2-5; loose by design, they catch gross breakage only. What
+# catches a regression (a doubled error on any one scene) are the per-scene measured bounds
+# of renderer/bounds.py (1.5x a measured run, tests/test_conformance.py). Whether a method
+# meets the thesis's own figure (visual identity, NMSE <= 2.5e-4) is judged by the claims
+# (C-B9, C-V*, C-S*, C-SA*), which may fail.
 _CUBIC_GLSL = "    float u = x - 1.0;\n    float cub = 1.0 + u * (c0.x + u * (c0.y + u * c0.z));\n"
 FUNCTIONS: dict[str, SpecularFunction] = {f.key: f for f in (
     SpecularFunction("b0", "B0", "exact pow", b0_pow, setup_b0, None,

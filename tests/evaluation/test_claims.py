@@ -11,8 +11,12 @@ from shadebench.evaluation.claims.registry import claims
 @pytest.mark.parametrize("claim_id", sorted(claims()))
 def test_claim_record_shape(claim_id):
     res = claims()[claim_id].measure(quick=True, log=lambda *_: None)
-    assert res.verdict in ("holds", "fails", "depends")
+    from shadebench.evaluation.claims.verdicts import VERDICTS
+    assert res.verdict in VERDICTS
     assert res.definition and res.unit
+    # every rule the claim applied is recorded with its threshold (the report's rule table)
+    for rule in res.rules:
+        assert rule["words"] and rule["rule"].startswith("holds if") and math.isfinite(rule["threshold"])
     assert res.measured is not None
     # the one-line form is built from a measured headline figure
     from shadebench.evaluation.claims.headline import VERDICT_WORDS, sig3

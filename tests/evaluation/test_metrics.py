@@ -57,6 +57,11 @@ def test_score_image_record(pair):
     img, ref = pair
     ids = np.zeros(ref.shape[:2], int)
     rec = metrics.score_image(img, ref, np.ones(ref.shape[:2]), ids, with_flip=True)
-    for key in ("nmse", "nmse_interior", "coverage_mismatch", "psnr", "ssim", "max_abs", "flip"):
-        assert key in rec
-    assert rec["coverage_mismatch"] == 0 and 0 < rec["flip"] < 1
+    full = np.ones(ref.shape[:2], bool)
+    # the record's values are the single metrics' (computed once over the same masks)
+    assert rec["nmse"] == pytest.approx(metrics.nmse(img, ref, full), rel=1e-12)
+    assert rec["psnr"] == pytest.approx(metrics.psnr(img, ref, full), rel=1e-12)
+    assert rec["max_abs"] == pytest.approx(np.abs(img - ref).max(), rel=1e-12)
+    assert rec["pixels"] == ids.size and rec["finite"] and rec["nonfinite_pixels"] == 0
+    assert rec["coverage_mismatch"] == 0 and 0 < rec["flip"] < 1 and rec["failure"] is None
+    assert 0 < rec["ssim"] < 1

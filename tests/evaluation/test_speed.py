@@ -38,3 +38,38 @@ def test_operation_counts_from_the_compiled_code():
     assert b1["div"] == 1 and b1["transcendental calls"] == 0     # Schlick's division
     assert b7["div"] == 0 and b7["mul"] == 2 and b7["transcendental calls"] == 0
     assert b8["transcendental calls"] == 2                        # acos and cos
+
+
+def test_report_repeats_reach_the_claims():
+    """``report --repeats K``: every default_repeats of the run (the claims' too) is K, so the
+    claims read the main table's records; outside the run, and after an error, the default."""
+    import pytest
+
+    from shadebench.evaluation.runner.frames import default_repeats, repeats_of_run
+    assert (default_repeats(True), default_repeats(False)) == (5, 9)
+    with repeats_of_run(3):
+        assert (default_repeats(True), default_repeats(False)) == (3, 3)
+        with repeats_of_run(None):
+            assert default_repeats(False) == 3
+    with pytest.raises(RuntimeError), repeats_of_run(4):
+        raise RuntimeError
+    assert (default_repeats(True), default_repeats(False)) == (5, 9)
+
+
+def test_claim_provenance_says_where_its_timings_came_from(tmp_path, monkeypatch):
+    """A claim measured now over timings read from the results cache says so, with the date
+    they were timed, instead of 'measured in this run' alone."""
+    import types
+
+    from shadebench.core.cache import write_json
+    from shadebench.evaluation import stored
+    from shadebench.evaluation import timing
+    monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path))
+    write_json(tmp_path / "results" / "k-old.json", {"timing_run": "run-old", "timed_at": "2026-01-02 03:04 UTC"})
+    monkeypatch.setattr(timing, "TIMED_HERE", {"run-now"})
+    res = types.SimpleNamespace(records=(("k-now", "run-now"), ("k-old", "run-old")))
+    text = stored._timing_provenance(res)
+    assert "1 were timed in this run" in text and "1 came from the results cache" in text
+    assert "2026-01-02 03:04 UTC" in text
+    res.records = (("k-now", "run-now"),)
+    assert "all 1 timings it read were timed in this run" in stored._timing_provenance(res)

@@ -89,6 +89,7 @@ def test_strategies_stay_finite_in_degenerate_cases():
 
 def test_edge_t_star_is_the_maximum_on_the_edge():
     rng = np.random.default_rng(0)
+    inner_cases = 0
     for _ in range(200):
         na, nb = unit(rng.normal(size=3) * [0.3, 0.3, 1] + [0, 0, 1]), unit(rng.normal(size=3) * [0.3, 0.3, 1] + [0, 0, 1])
         h = unit(rng.normal(size=3) * [0.3, 0.3, 1] + [0, 0, 1])
@@ -98,6 +99,8 @@ def test_edge_t_star_is_the_maximum_on_the_edge():
         inner = 0.001 < t[np.argmax(vals)] < 0.999
         if inner:
             assert abs(ts - t[np.argmax(vals)]) < 1e-3
+            inner_cases += 1
+    assert inner_cases >= 20, f"only {inner_cases} of 200 edges had an interior maximum"
 
 
 def test_interior_highlight_is_detected():
