@@ -28,6 +28,9 @@ class Mesh:
     faces: np.ndarray     # (F, 3) int64, counter-clockwise seen from outside
     normals: np.ndarray   # (V, 3) unit vertex normals
     uvs: np.ndarray | None = None  # (V, 2) texture coordinates (core.uv_meshes), or None
+    # where the normals came from: "recipe" (built with the shape), "file" (a mesh file's
+    # own), "faces" (a mesh file without normals: recomputed, area-weighted)
+    normals_source: str = "recipe"
 
     @property
     def triangle_count(self) -> int:
@@ -104,38 +107,35 @@ def _bumpy(g):
 
 
 def _mesh_file(g):
+    """A user's mesh file (:func:`core.mesh_files.read_mesh_file`: the file's own normals
+    where it has them, per corner; recomputed from the faces where it has none), checked:
+    finite positions and normals, no zero normal on a triangle of non-zero area."""
+    from shadebench.core.mesh_files import FILE, read_mesh_file
     path = Path(g.get("path", ""))
-    if not path.is_file():
-        raise SceneError(f"mesh file {path}: not found")
-    try:
-        tm = trimesh.load(path, force="mesh", process=False)
-    except Exception as e:  # trimesh raises many types for bad files
-        raise SceneError(f"mesh file {path}: cannot be read as a mesh ({type(e).__name__}: {e})") from None
-    if not isinstance(tm, trimesh.Trimesh) or len(tm.faces) == 0 or len(tm.vertices) < 3:
-        raise SceneError(f"mesh file {path}: contains no triangles")
-    _check_finite_vertices(tm, path)
-    if tm.faces.min() < 0 or tm.faces.max() >= len(tm.vertices):
+    data = read_mesh_file(path)
+    _check_finite_vertices(path, data)
+    v, f, normals = data.vertices, data.faces, data.normals
+    if f.min() < 0 or f.max() >= len(v):
         raise SceneError(f"mesh file {path}: face indices out of range")
-    normals = tm.vertex_normals
     _first_bad(normals, ("nx", "ny", "nz"), path, "normal")
     # a zero normal shades as NaN; it is harmless only on vertices that no triangle of
     # non-zero area uses (unreferenced vertices, corners of degenerate faces: no pixels)
-    area = np.linalg.norm(np.cross(tm.vertices[tm.faces[:, 1]] - tm.vertices[tm.faces[:, 0]],
-                                   tm.vertices[tm.faces[:, 2]] - tm.vertices[tm.faces[:, 0]]), axis=1)
-    used = np.zeros(len(tm.vertices), bool)
-    used[tm.faces[area > 0].ravel()] = True
+    area = np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
+    used = np.zeros(len(v), bool)
+    used[f[area > 0].ravel()] = True
     zero = used & (np.linalg.norm(normals, axis=1) == 0)
     if zero.any():
         i = int(np.argmax(zero))
-        raise SceneError(f"mesh file {path}: vertex {i}: the normal is zero (the vertex belongs"
+        whose = "the file's normal" if data.normals_source == FILE else "the normal recomputed from the faces"
+        raise SceneError(f"mesh file {path}: vertex {i}: {whose} is zero (the vertex belongs"
                          " to a triangle of non-zero area)")
-    uv = getattr(tm.visual, "uv", None)
+    uv = data.uvs
     if uv is not None:
         try:
-            uv = check_uvs(uv, len(tm.vertices), f"mesh file {path}: texture coordinates")
+            uv = check_uvs(uv, len(v), f"mesh file {path}: texture coordinates")
         except TextureError as e:
             raise SceneError(str(e)) from None
-    return tm.vertices, tm.faces, normals, uv
+    return v, f, normals, uv, data.normals_source
 
 
 def _first_bad(values: np.ndarray, names, path, what: str) -> None:
@@ -146,11 +146,11 @@ def _first_bad(values: np.ndarray, names, path, what: str) -> None:
                          f" is not finite ({int(bad.any(axis=1).sum())} vertices affected)")
 
 
-def _check_finite_vertices(tm, path) -> None:
+def _check_finite_vertices(path, data) -> None:
     """A non-finite value in the file is an error naming the file, vertex and field: trimesh
-    silently recomputes non-finite vertex normals from the faces, so the file's own PLY
-    vertex fields are checked too (never a silent repair)."""
-    raw = tm.metadata.get("_ply_raw", {}).get("vertex", {}).get("data")
+    silently recomputes non-finite vertex normals from the faces, so a PLY file's own vertex
+    fields are checked too (never a silent repair)."""
+    raw = data.metadata.get("_ply_raw", {}).get("vertex", {}).get("data")
     if raw is not None:  # a dict of columns (ASCII) or a structured array (binary)
         names = list(raw.keys()) if isinstance(raw, dict) else list(raw.dtype.names or ())
         arrays = {n: np.asarray(raw[n]) for n in names}
@@ -158,7 +158,7 @@ def _check_finite_vertices(tm, path) -> None:
         if cols:
             _first_bad(np.stack([arrays[n].reshape(-1) for n in cols], axis=1), cols, path,
                        "field")
-    _first_bad(tm.vertices, ("x", "y", "z"), path, "position")
+    _first_bad(data.vertices, ("x", "y", "z"), path, "position")
 
 
 RECIPES = {"icosphere": _icosphere, "torus": _torus, "cylinder": _cylinder,
@@ -179,8 +179,9 @@ def build_mesh(obj: SceneObject) -> Mesh:
     kind = obj.geometry.get("kind")
     if kind not in RECIPES:
         raise SceneError(f"geometry kind {kind!r} unknown; known: {sorted(RECIPES)}")
-    v, f, n, *uv = RECIPES[kind](obj.geometry)
-    uv = uv[0] if uv else None
+    v, f, n, *rest = RECIPES[kind](obj.geometry)
+    uv = rest[0] if rest else None
+    source = rest[1] if len(rest) > 1 else "recipe"
     if getattr(obj, "texture", None) is not None and uv is None:
         raise SceneError(f"texture: geometry kind {kind!r} has no texture coordinates"
                          f" (use one of {sorted(UV_RECIPES)} or a mesh file with uvs)")
@@ -197,7 +198,8 @@ def build_mesh(obj: SceneObject) -> Mesh:
     return Mesh(vertices=v.astype(np.float32).astype(np.float64),
                 faces=np.ascontiguousarray(f, dtype=np.int64),
                 normals=n.astype(np.float32).astype(np.float64),
-                uvs=None if uv is None else np.asarray(uv, np.float32).astype(np.float64))
+                uvs=None if uv is None else np.asarray(uv, np.float32).astype(np.float64),
+                normals_source=source)
 
 
 def export_ply(mesh: Mesh, path: str | Path) -> None:
@@ -226,3 +228,22 @@ def scene_meshes(spec) -> list[Mesh]:
             raise SceneError(f"scene {spec.name!r}.objects[{i}]: {e}") from None
     _MESH_CACHE.put(key, meshes)
     return meshes
+
+
+def mesh_digest(meshes) -> str:
+    """A hash of the meshes' arrays (positions, faces, normals, uvs): what a reference and a
+    frame are rendered from, so a cache keyed by it follows any change of the geometry code
+    or of a mesh file's content, and nothing else."""
+    import hashlib
+    h = hashlib.sha256()
+    for m in meshes:
+        for a in (m.vertices, m.faces, m.normals, m.uvs):
+            if a is not None:
+                h.update(np.ascontiguousarray(a).tobytes())
+            h.update(b"|")
+    return h.hexdigest()[:16]
+
+
+def normals_sources(meshes) -> str:
+    """Where the scene's normals came from, e.g. ``recipe`` or ``file`` or ``faces, file``."""
+    return ", ".join(sorted({m.normals_source for m in meshes}))

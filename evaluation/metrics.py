@@ -113,6 +113,22 @@ def flip(img, ref, mask) -> float:
     return float(np.asarray(fmap)[mask].mean())
 
 
+def visibility_scores(img, ref_rgb, ref_alpha, raster_triangles, reference_triangles) -> dict:
+    """Visibility told apart from shading (two renderers may give a pixel centre on an edge to
+    different triangles, both correctly): ``visibility_mismatch`` counts the pixels covered in
+    both where the visible triangle differs (``raster_triangles``: the rasteriser's input
+    triangle per pixel; ``reference_triangles``: Mitsuba's, :mod:`references.visibility`; -1
+    for none); ``nmse_same_triangle`` is the NMSE over the pixels where both see the same
+    triangle, ``same_triangle_pixels`` their count (NaN NMSE over none)."""
+    both = masks(raster_triangles, ref_alpha)["both"]
+    same = both & (np.asarray(raster_triangles) == np.asarray(reference_triangles))
+    diff = img - ref_rgb
+    num = float(np.einsum("ij,ij->", diff[same], diff[same])) if same.any() else 0.0
+    den = float(np.einsum("ij,ij->", ref_rgb[same], ref_rgb[same])) if same.any() else 0.0
+    return {"visibility_mismatch": int((both & ~same).sum()), "same_triangle_pixels": int(same.sum()),
+            "nmse_same_triangle": _ratio(num, den) if same.any() else math.nan}
+
+
 def comparison_failure(rec: dict) -> str | None:
     """Why the metric record ``rec`` (from :func:`score_image`) is not a valid score, or None."""
     if rec["pixels"] == 0:

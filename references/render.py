@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from shadebench.core.cache import cache_dir, source_hash
-from shadebench.core.geometry import scene_meshes
+from shadebench.core.geometry import mesh_digest, scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
 
 from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
@@ -32,12 +32,14 @@ class Reference:
 
 def reference_key(spec, spp: int = 1, log=print) -> tuple[str, dict]:
     """``(key, meta)`` of the reference of ``spec`` at ``spp``: the key hashes the scene
-    hash, the reference code (this package's sources), the Mitsuba and Dr.Jit versions, the
-    variant and ``spp``; loads Mitsuba."""
+    hash, the meshes it is rendered from (:func:`core.geometry.mesh_digest`: a change of the
+    geometry code or of a mesh file's content), the reference code (this package's sources),
+    the Mitsuba and Dr.Jit versions, the variant and ``spp``; loads Mitsuba."""
     load_mitsuba(log)
     info = variant_info()
     code = source_hash(Path(__file__).parent)
-    raw = f"{spec.hash}|{code}|{info['mitsuba']}|{info['drjit']}|{info['variant']}|{spp}"
+    raw = (f"{spec.hash}|{mesh_digest(scene_meshes(spec))}|{code}|{info['mitsuba']}|{info['drjit']}"
+           f"|{info['variant']}|{spp}")
     meta = {"scene": spec.name, "scene_hash": spec.hash, "reference_code": code, "spp": spp,
             **{k: info[k] for k in ("mitsuba", "drjit", "variant")}}
     return hashlib.sha256(raw.encode()).hexdigest()[:20], meta

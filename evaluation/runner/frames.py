@@ -27,7 +27,7 @@ from shadebench.references.kinds import check_kind, reference_fields, render_kin
 from shadebench.references.render import Reference
 
 from shadebench.core.cache import cache_dir, read_json, write_json
-from shadebench.core.geometry import scene_meshes
+from shadebench.core.geometry import normals_sources, scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
 from shadebench.core.lru import BoundedMemo
 from shadebench.core.progress import progress
@@ -47,6 +47,7 @@ class Prepared:
     raster: object
     raster_ms: float
     triangles: int
+    normals: str = "recipe"  # where the meshes' normals came from (core.geometry.normals_sources)
 
 
 _PREPARED = BoundedMemo(max_items=6, max_bytes=200 * 2**20)
@@ -68,7 +69,7 @@ def prepare(spec) -> Prepared:
         raster = prepare_raster(scene)
         times.append(time.perf_counter() - t0)
     prep = Prepared(spec, scene, raster, 1e3 * float(np.median(times)),
-                    sum(m.triangle_count for m in meshes))
+                    sum(m.triangle_count for m in meshes), normals_sources(meshes))
     _PREPARED.put(key, prep)
     return prep
 
@@ -262,13 +263,15 @@ def _record_key(method, spec, ref: Reference, repeats: int) -> str:
 _NO_METRICS = {"nmse": float("nan"), "nmse_interior": float("nan"),
                "nmse_silhouette": float("nan"), "coverage_mismatch": -1, "pixels": 0,
                "max_abs": float("nan"), "psnr": float("nan"), "ssim": float("nan"),
-               "finite": False, "nonfinite_pixels": -1}
+               "finite": False, "nonfinite_pixels": -1, "visibility_mismatch": -1,
+               "same_triangle_pixels": 0, "nmse_same_triangle": float("nan")}
 
 
 _NO_TIMES = {"time_ms": float("nan"), "time_ms_low": float("nan"), "time_ms_high": float("nan"),
              "times_ms": [], "rounds": 0, "timing_run": None, "timed_at": None, "timing_noise": float("nan"),
              "timing_converged": False, "first_call_ms": float("nan")}
-_SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim", "flip")
+_SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim", "flip",
+           "nmse_same_triangle")
 
 
 def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache: bool = True,
@@ -323,7 +326,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                              "method_name": m.name, "params": dict(m.params),
                              "thesis_ids": list(m.thesis_ids), "family": m.family,
                              "nmse_bound": m.nmse_bound, "resolution": list(spec.resolution),
-                             "triangles": prep.triangles, "repeats": repeats,
+                             "triangles": prep.triangles, "normals": prep.normals, "repeats": repeats,
                              "raster_ms": prep.raster_ms, "pixels_per_span": _pixels_per_span(prep.raster),
                              "reference": ref.path.name,
                              "reference_variant": ref.meta.get("variant"),
@@ -365,7 +368,8 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 img, failure = (None, t["failure"]) if "failure" in t else \
                     render_checked(m, prep, guards[m.label]())
                 metrics = _NO_METRICS if img is None else \
-                    score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip)
+                    {**score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip),
+                     **_visibility(img, ref, prep, reference, log)}
                 failure = failure or (metrics.get("failure") if img is not None else None)
                 rec = {**base[m.label], **{k: v for k, v in metrics.items() if k != "failure"},
                        **{k: t.get(k, _NO_TIMES[k]) for k in TIME_FIELDS},
@@ -400,6 +404,24 @@ def _pixels_per_span(raster) -> float:
     n = raster.span_x1 - raster.span_x0 + 1
     n = n[n > 0]
     return float(n.mean()) if n.size else float("nan")
+
+
+_NO_VISIBILITY = {"visibility_mismatch": -1, "same_triangle_pixels": 0, "nmse_same_triangle": float("nan")}
+
+
+def _visibility(img, ref, prep: Prepared, kind: str, log) -> dict:
+    """:func:`~evaluation.metrics.visibility_scores` against Mitsuba's visible triangle per
+    pixel centre (:func:`references.visibility.visible_triangles`, rendered once per scene);
+    the ``surface`` reference has no triangles: not applicable (-1 and NaN, never 0)."""
+    if kind == "surface":
+        return dict(_NO_VISIBILITY)
+    from shadebench.evaluation.metrics import visibility_scores
+    from shadebench.references.visibility import visible_triangles
+    r = prep.raster
+    ours = np.full(r.ids.shape, -1, dtype=np.int64)
+    seen = r.ids >= 0
+    ours[seen] = r.source[r.ids[seen]]  # the input triangle (none seen: all -1)
+    return visibility_scores(img, ref.rgb, ref.alpha, ours, visible_triangles(prep.spec, log))
 
 
 def _retimed(rec: dict, t: dict, prep: Prepared) -> dict:

@@ -65,3 +65,24 @@ def test_score_image_record(pair):
     assert rec["pixels"] == ids.size and rec["finite"] and rec["nonfinite_pixels"] == 0
     assert rec["coverage_mismatch"] == 0 and 0 < rec["flip"] < 1 and rec["failure"] is None
     assert 0 < rec["ssim"] < 1
+
+
+def test_visibility_scores_split_ties_from_shading():
+    """Pixels where the two renderers see different triangles are counted, and the NMSE over
+    the pixels where they see the same triangle leaves them out."""
+    ref = np.full((4, 4, 3), 0.5)
+    img = ref.copy()
+    ours = np.arange(16).reshape(4, 4)
+    theirs = ours.copy()
+    theirs[0, 0], theirs[1, 2] = 99, -1  # a different triangle; a miss (background there)
+    img[0, 0] = 1.0                      # the tie's pixel differs in colour
+    alpha = np.ones((4, 4))
+    alpha[1, 2] = 0.0
+    rec = metrics.visibility_scores(img, ref, alpha, ours, theirs)
+    assert rec["visibility_mismatch"] == 1  # (1, 2) is covered in one only: coverage, not a tie
+    assert rec["same_triangle_pixels"] == 14 and rec["nmse_same_triangle"] == 0.0
+    img[3, 3] = 0.6  # a shading error where both see the same triangle is kept
+    rec = metrics.visibility_scores(img, ref, alpha, ours, theirs)
+    assert rec["nmse_same_triangle"] == pytest.approx(3 * 0.01 / (14 * 3 * 0.25))
+    none = metrics.visibility_scores(img, ref, np.zeros((4, 4)), ours, theirs)
+    assert none["same_triangle_pixels"] == 0 and np.isnan(none["nmse_same_triangle"])
