@@ -311,14 +311,17 @@ def cmd_bench(args):
         print(json.dumps(_jsonable(res), indent=1))
         return 0
     print(f"{res['scene']} {res['resolution'][0]}x{res['resolution'][1]}, {res['triangles']}"
-          f" triangles, {res['threads']} thread(s), {res['repeats']} interleaved rounds on"
-          f" {res['host']} ({res['gl_renderer']})")
+          f" triangles, {res['threads']} thread(s), {res['repeats']} rounds of blocks of"
+          f" {res['block']} frames ({res['discard']} dropped) on {res['host']} ({res['gl_renderer']})")
     for r in res["rows"]:
-        ratio = res["ratios"].get(r["label"])
-        extra = f"  ratio {ratio['median']:.3f} (IQR {ratio['iqr']:.3f})" if ratio else ""
-        print(f"  {r['label']:<32} {r['median_ms']:8.3f} ms (IQR {r['iqr_ms']:.3f})"
-              f"  nmse {r['nmse']:.3e}  mismatch {r['coverage_mismatch']}{extra}")
-    print(f"  ratio = shadebench / {res['ratio_vs']} per round (< 1: shadebench faster)")
+        print(f"  {r['label']:<36} {r['median_ms']:8.3f} ms (95 % {r['low_ms']:.3f}-{r['high_ms']:.3f});"
+              f" alone {r['alone_ms']:.3f} ms  nmse {r['nmse']:.3e}  mismatch {r['coverage_mismatch']}")
+    for sb, vs in res["ratios"].items():
+        for g, x in vs.items():
+            print(f"  {sb} / {g}: {x['ratio']:.3f} (95 % {x['low']:.3f}-{x['high']:.3f})")
+    h = res["headline"]
+    print(f"  headline: {h['shadebench']} / {h['vs']} = {h['ratio']:.3f} (95 % {h['low']:.3f}-{h['high']:.3f});"
+          " ratio = time(shadebench) / time(llvmpipe), < 1: shadebench faster")
     return 0
 
 

@@ -28,8 +28,8 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["DISTURBED", "Ratio", "Timing", "bootstrap_interval", "calibration_job", "interleaved",
-           "median_ratio", "ratio_of_medians"]
+__all__ = ["DISTURBED", "Blocked", "Ratio", "Timing", "blocked", "bootstrap_interval", "calibration_job",
+           "interleaved", "median_ratio", "ratio_of_medians"]
 
 DISTURBED = 0.10  # calibration IQR / median above this: the machine was disturbed
 CALIBRATION = "calibration"
@@ -274,3 +274,59 @@ def interleaved(jobs: dict[str, Callable], pairs=(), *, min_rounds: int = 7, max
         if cal.size >= 3 and np.median(cal) > 0 else float("nan")
     times.pop(CALIBRATION, None)
     return Timing(times, ratios, converged, time.perf_counter() - start, failures, noise)
+
+
+@dataclass
+class Blocked:
+    """Block-interleaved times (:func:`blocked`): per job the median of each block's kept
+    frames (seconds, one per round) and the frames of its run alone."""
+    blocks: dict   # job -> [median of the block's kept frames, one per round]
+    alone: dict    # job -> [frame times of its run alone, first frames discarded]
+    block: int
+    discard: int
+
+    def ratio(self, baseline: str, method: str) -> tuple[float, float, float]:
+        """``baseline / method`` of the block medians: (ratio, 2.5 %, 97.5 %), a paired
+        bootstrap of the rounds (> 1: ``method`` is faster)."""
+        return ratio_of_medians(self.blocks[baseline], self.blocks[method])
+
+    def alone_ms(self, job: str) -> tuple[float, float, float]:
+        """The job's frame time alone: median and its 95 % interval, in ms."""
+        return bootstrap_interval([1e3 * t for t in self.alone[job]])
+
+    def blocked_ms(self, job: str) -> tuple[float, float, float]:
+        """The job's frame time in the blocks: median of the block medians and its interval, ms."""
+        return bootstrap_interval([1e3 * t for t in self.blocks[job]])
+
+
+def blocked(jobs: dict[str, Callable], *, block: int = 8, discard: int = 2, rounds: int = 9,
+            alone: int = 24, timer=time.perf_counter) -> Blocked:
+    """Time ``jobs`` that disturb each other (two renderers sharing the caches and the memory
+    bus, e.g. shadebench and llvmpipe) in *blocks*: each round runs ``block`` frames of every
+    job in turn (the order rotated from round to round), the first ``discard`` frames of a
+    block untimed-in-effect (they pay for the other job's traces in the caches); the block's
+    figure is the median of its kept frames. Before the rounds each job runs ``alone`` frames
+    by itself (the first ``discard`` dropped): its time with nobody in between. A ratio of
+    block medians then measures the jobs, not their interference, and agrees with the ratio
+    of the alone times (tests/evaluation/test_timing.py checks this on two synthetic jobs
+    whose cost depends on which job ran before)."""
+    if block <= discard:
+        raise ValueError(f"block ({block}) must exceed discard ({discard})")
+    names = list(jobs)
+
+    def frame(name):
+        t0 = timer()
+        jobs[name]()
+        return timer() - t0
+
+    solo = {}
+    for name in names:
+        ts = [frame(name) for _ in range(alone + discard)]
+        solo[name] = ts[discard:]
+    blocks = {name: [] for name in names}
+    for k in range(rounds):
+        order = names[k % len(names):] + names[:k % len(names)]
+        for name in order:
+            ts = [frame(name) for _ in range(block)]
+            blocks[name].append(float(np.median(ts[discard:])))
+    return Blocked(blocks, solo, block, discard)

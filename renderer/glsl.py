@@ -147,6 +147,82 @@ class GLUnavailable(RuntimeError):
     """moderngl or an EGL/llvmpipe driver is missing."""
 
 
+def _f(x) -> str:
+    """A GLSL float literal that reads back as the float32 nearest ``x``."""
+    return f"{float(np.float32(x))!r}".replace("inf", "1e38")
+
+
+def _vec(v) -> str:
+    return f"vec{len(v)}(" + ", ".join(_f(x) for x in v) + ")"
+
+
+def specialised_fragment_source(scene, specular: str = "b0") -> str:
+    """The fragment shader an application (or a driver's shader cache) would compile for
+    this one scene: the eye, the ambient term, every light (kind, position or direction,
+    colour) and every material (ka kd A, kd, ks, the specular function's coefficients for its
+    n, the Phong or Blinn model) as compile-time constants, the light loop unrolled, no
+    uniforms but the vertex stage's. It evaluates the same model as :data:`FRAGMENT_SHADER`
+    (same operations, same order), so it renders the same image; only the loads, the loop and
+    the branches the constants decide are gone."""
+    if specular == GLSL_BASELINE:
+        body = "float spec(float x, vec4 c0, vec4 c1) { return 0.0; }\n"
+        key = "b0"
+    elif specular in GLSL_SPECULAR:
+        body = _SPEC_HEAD + GLSL_SPECULAR[specular] + "\n}\n"
+        key = "b0" if specular == "b0-exp2" else specular
+    else:
+        raise ValueError(f"no GLSL version of specular function {specular!r};"
+                         f" known: {', '.join(GLSL_SPECULAR)}")
+    nm = len(scene.mat_model)
+    coef = [FUNCTIONS[key].setup(n) for n in scene.mat_n]
+
+    def table(name, typ, values):
+        if nm == 1:
+            return f"const {typ} {name}0 = {values[0]};\n", f"{name}0"
+        return (f"const {typ} {name}[{nm}] = {typ}[{nm}](" + ", ".join(values) + ");\n", f"{name}[m]")
+    decl, ref = {}, {}
+    for name, typ, vals in (("KA", "float", [_f(scene.mat_ka[m]) for m in range(nm)]),
+                            ("KD", "vec3", [_vec(scene.mat_kd[m]) for m in range(nm)]),
+                            ("KS", "float", [_f(scene.mat_ks[m]) for m in range(nm)]),
+                            ("C0", "vec4", [_vec(c[:4]) for c in coef]),
+                            ("C1", "vec4", [_vec(c[4:8]) for c in coef])):
+        decl[name], ref[name] = table(name, typ, vals)
+    models = {int(x) for x in scene.mat_model}
+    blinn = "vec3 H = L + V; float hn = length(H); s = hn > 0.0 ? dot(N, H) / hn : 0.0;"
+    phong = "s = 2.0 * ndl * dot(N, V) - dot(L, V);"
+    if models == {1}:
+        model = blinn
+    elif models == {0}:
+        model = phong
+    else:
+        decl["MODEL"], ref["MODEL"] = table("MODEL", "int", [str(int(x)) for x in scene.mat_model])
+        model = f"if ({ref['MODEL']} == 1) {{ {blinn} }} else {{ {phong} }}"
+    lights = []
+    for li in range(len(scene.light_kind)):
+        vec, rgb = _vec(scene.light_vec[li]), _vec(scene.light_rgb[li])
+        if int(scene.light_kind[li]) == 0:
+            head = (f"L = {vec} - v_pos; d2 = dot(L, L); L *= inversesqrt(d2); att = 1.0 / d2;")
+        else:
+            head = f"L = {vec}; att = 1.0;"
+        lights.append(f"""    {{
+        vec3 L; float d2; float att; float s;
+        {head}
+        float ndl = dot(N, L);
+        if (ndl > 0.0) {{
+            {model}
+            float sp = s > 0.0 ? {ref['KS']} * spec(s, {ref['C0']}, {ref['C1']}) : 0.0;
+            I += att * {rgb} * (kd * ndl + sp);
+        }}
+    }}""")
+    return ("#version 330\nin vec3 v_pos;\nin vec3 v_nrm;\nflat in int v_mat;\nout vec4 frag;\n"
+            + f"const vec3 EYE = {_vec(scene.view.origin)};\n" + "".join(decl.values()) + body
+            + "void main() {\n    int m = v_mat;\n"
+            "    vec3 N = v_nrm * inversesqrt(max(dot(v_nrm, v_nrm), 1e-30));\n"
+            "    vec3 V = normalize(EYE - v_pos);\n"
+            f"    vec3 kd = {ref['KD']};\n    vec3 I = {ref['KA']} * kd * {_vec(scene.ambient)};\n"
+            + "\n".join(lights) + "\n    frag = vec4(I, 1.0);\n}\n")
+
+
 def indexed_mesh(scene):
     """The scene's corners deduplicated into an indexed mesh (each distinct (position,
     normal, material) once): what an application would hand to GL, so the vertex shader runs
@@ -199,10 +275,14 @@ class GLRenderer:
         self.depth_ab = ((far + near) / (far - near), -2 * far * near / (far - near))
         self._programs = {}
 
-    def program(self, specular: str = "b0"):
-        if specular not in self._programs:
+    def program(self, specular: str = "b0", specialised: bool = False):
+        """The (program, vertex array) of ``specular``: the generic shader (lights and
+        materials as uniforms) or, ``specialised``, :func:`specialised_fragment_source`."""
+        pkey = (specular, bool(specialised))
+        if pkey not in self._programs:
             ctx, s, v = self.ctx, self.scene, self.scene.view
-            prog = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=fragment_source(specular))
+            frag = specialised_fragment_source(s, specular) if specialised else fragment_source(specular)
+            prog = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=frag)
             vals = {"origin": v.origin, "right_": v.right, "up_": v.up, "forward": v.forward,
                     "inv_tan": (1 / v.tan_x, 1 / v.tan_y), "depth_ab": self.depth_ab,
                     "eye": v.origin, "ambient": s.ambient}
@@ -228,13 +308,14 @@ class GLRenderer:
                     n = prog[k].array_length
                     prog[k].value = vals_ + [vals_[0]] * (n - len(vals_))
             vao = ctx.vertex_array(prog, [(self.vbo, "3f 3f 1i", "in_pos", "in_nrm", "in_mat")],
+                                   skip_errors=True,  # a one-material specialised shader reads no in_mat
                                    index_buffer=self.ibo, index_element_size=4)
-            self._programs[specular] = (prog, vao)
-        return self._programs[specular]
+            self._programs[pkey] = (prog, vao)
+        return self._programs[pkey]
 
-    def draw(self, specular: str = "b0") -> None:
+    def draw(self, specular: str = "b0", specialised: bool = False) -> None:
         """One frame: clear, draw every triangle (depth test, back faces culled), finish."""
-        _, vao = self.program(specular)
+        _, vao = self.program(specular, specialised)
         mgl = self.moderngl
         self.fbo.use()
         self.ctx.enable(mgl.DEPTH_TEST | mgl.CULL_FACE)
@@ -250,13 +331,15 @@ class GLRenderer:
         img = data[::-1].astype(np.float64)
         return img[..., :3].copy(), img[..., 3].copy()
 
-    def render(self, specular: str = "b0"):
-        self.draw(specular)
+    def render(self, specular: str = "b0", specialised: bool = False):
+        """Draw one frame and read it back: (H, W, 3) RGB and (H, W) alpha."""
+        self.draw(specular, specialised)
         return self.read()
 
-    def time_draw(self, specular: str = "b0") -> float:
+    def time_draw(self, specular: str = "b0", specialised: bool = False) -> float:
+        """Seconds of one :meth:`draw` (clear + draw + glFinish)."""
         t0 = time.perf_counter()
-        self.draw(specular)
+        self.draw(specular, specialised)
         return time.perf_counter() - t0
 
     def release(self):

@@ -3,10 +3,12 @@ time against thread count for both renderers, the GLSL venue of the chapter-2 sp
 big scenes (raster cost per triangle, the up-front refusal), and the work skipped for what a
 scene does not need.
 
-Every timing is interleaved rounds in one process, median and IQR, ratios per round (the
-machine may be shared: absolute times move with its load, ratios much less). Measurements
-are cached under ``$SHADEBENCH_CACHE/performance`` keyed by the renderer's source and the
-GL driver, so a warm report re-measures this section only when the renderer changed.
+Frames are timed in alternating blocks per venue with each venue's time alone beside them
+(:func:`evaluation.timing.blocked`), the other timings in interleaved rounds; every figure
+is a median with a 95 % bootstrap interval, every ratio one of medians in one process with a
+paired-bootstrap interval. Measurements are stored by :func:`evaluation.stored.memo` (keyed
+by this module's code and everything it imports, the libraries and the machine;
+``--no-cache`` measures them again; the report lists them among the cached analyses).
 """
 from __future__ import annotations
 
@@ -43,7 +45,8 @@ def thread_scaling(quick: bool, log=print) -> list:
         res = frame_benchmark_subprocess("sphere-high", n, quick=quick, repeats=11)
         for r in res["rows"]:
             rows.append({"threads": n, "venue": r["label"], "median_ms": r["median_ms"],
-                         "iqr_ms": r["iqr_ms"], "nmse": r["nmse"]})
+                         "low_ms": r["low_ms"], "high_ms": r["high_ms"], "alone_ms": r["alone_ms"],
+                         "nmse": r["nmse"]})
     return rows
 
 
@@ -53,6 +56,7 @@ def big_scenes(quick: bool, log=print) -> dict:
     from shadebench.core.geometry import scene_meshes
     from shadebench.core.memory import SceneTooLarge, check_spec, frame_bytes
     from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
+    from shadebench.evaluation.timing import bootstrap_interval
     base = get_scene("sphere-high", quick)
 
     def sphere(s):
@@ -73,7 +77,8 @@ def big_scenes(quick: bool, log=print) -> dict:
         med = float(np.median(times))
         rows.append({"subdivisions": s, "triangles": len(scene.positions),
                      "kept after culling": len(r.positions), "mesh + arrays s": round(build_s, 2),
-                     "raster ms": 1e3 * med, "raster IQR ms": 1e3 * float(np.subtract(*np.percentile(times, [75, 25]))),
+                     "raster ms": 1e3 * med,
+                     "raster 95 % interval ms": "{:.1f}-{:.1f}".format(*(1e3 * x for x in bootstrap_interval(times)[1:])),
                      "ns per triangle": 1e9 * med / len(scene.positions),
                      "estimated GiB": frame_bytes(len(scene.positions), *spec.resolution) / 2 ** 30})
         del scene, r
@@ -189,9 +194,9 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     log("[report] performance: frame vs llvmpipe, threads, GLSL venue, big scenes, skips")
     from shadebench.renderer.glsl import GLUnavailable
     md = ["## Performance", "",
-          "Timings on this machine, which may be shared with other work: interleaved rounds in"
-          " one process, median and IQR; ratios are per round (robust to the load, unlike the"
-          " absolute times). Every thesis-claim timing elsewhere in this report is"
+          "Timings on this machine, which may be shared with other work: in one process, medians"
+          " with 95 % bootstrap intervals, ratios of medians with paired-bootstrap intervals"
+          " (robust to the load, unlike the absolute times). Every thesis-claim timing elsewhere in this report is"
           " single-threaded; only the thread-scaling table below uses more threads.", ""]
     try:
         frames = _cached("frames", quick, lambda: frame_comparison(quick, log), log)
@@ -206,33 +211,55 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     if gl_ok:
         any_frame = next(iter(frames.values()))
         md += ["### A frame: shadebench against Mesa's llvmpipe, one thread", "",
-               f"shadebench frame = raster pass + `phong` shading pass into a new frame;"
+               f"shadebench frame = raster pass + `phong` shading pass into its frame buffer (kept"
+               " from frame to frame, the pixels no longer covered cleared, as a GPU keeps its"
+               " render target);"
                f" llvmpipe ({any_frame['gl_renderer']}, `LP_NUM_THREADS=1`) frame = clear +"
                " draw (GLSL vertex + fragment shaders of the same local model, float32,"
-               " indexed mesh) + glFinish, readback not included. `phong` keeps the exact"
-               " `pow` (libm); GLSL's `pow` is llvmpipe's float32 exp2(n log2 x). Ratio <= 1:"
-               " shadebench at least as fast. NMSE against the Mitsuba reference shows that"
-               " both render the same image.", ""]
+               " indexed mesh) + glFinish, readback not included; two fragment shaders: the"
+               " generic one (lights and materials as uniforms) and the one specialised for the"
+               " scene (its lights and materials as constants, as an application would compile"
+               " it; the same image bit for bit). `phong` keeps the exact `pow` (libm); GLSL's"
+               " `pow` is llvmpipe's float32 exp2(n log2 x). Timed in blocks of"
+               f" {any_frame['block']} frames per venue ({any_frame['discard']} dropped at a"
+               " block's start: the other venue's traces in the caches), the venues' blocks"
+               " alternating, and each venue alone; ms = median of the block medians (95 %"
+               " interval); ratio = time(shadebench) / time(llvmpipe) of the block medians"
+               " (<= 1: shadebench at least as fast), 95 % interval by a paired bootstrap. The"
+               " headline is against the faster shader. NMSE against the Mitsuba reference"
+               " shows that all render the same image.", ""]
         rows = []
         for sc in FRAME_SCENES:
             res = frames[sc]
             for r in res["rows"]:
-                ratio = res["ratios"].get(r["label"])
-                rows.append({"scene": sc, "venue": r["label"], "median ms": r["median_ms"],
-                             "IQR ms": r["iqr_ms"], "raster ms": r.get("raster_median_ms", ""),
-                             "ratio to llvmpipe": ratio["median"] if ratio else "",
-                             "ratio IQR": ratio["iqr"] if ratio else "", "NMSE": r["nmse"],
-                             "mismatch px": r["coverage_mismatch"]})
-        md += _table(rows, list(rows[0]), {"median ms": ".2f", "IQR ms": ".2f", "raster ms": ".2f",
-                                           "ratio to llvmpipe": ".3f", "ratio IQR": ".3f",
+                row = {"scene": sc, "venue": r["label"], "ms": r["median_ms"],
+                       "95 % interval ms": f"{r['low_ms']:.2f}-{r['high_ms']:.2f}", "alone ms": r["alone_ms"],
+                       "raster ms": r.get("raster_median_ms", ""), "NMSE": r["nmse"],
+                       "mismatch px": r["coverage_mismatch"]}
+                rows.append(row)
+        md += _table(rows, list(rows[0]), {"ms": ".2f", "alone ms": ".2f", "raster ms": ".2f",
                                            "NMSE": ".2e"}) + [""]
+        ratio_rows = []
+        for sc in FRAME_SCENES:
+            res = frames[sc]
+            for sb, vs in res["ratios"].items():
+                for g, x in vs.items():
+                    ratio_rows.append({"scene": sc, "shadebench": sb, "llvmpipe": g, "ratio": x["ratio"],
+                                       "95 % interval": f"{x['low']:.3f}-{x['high']:.3f}"})
+        md += _table(ratio_rows, list(ratio_rows[0]), {"ratio": ".3f"}) + [""]
+        heads = [f"{sc}: {frames[sc]['headline']['ratio']:.3f} (95 %"
+                 f" {frames[sc]['headline']['low']:.3f}-{frames[sc]['headline']['high']:.3f}) against"
+                 f" {frames[sc]['headline']['vs']}" for sc in FRAME_SCENES]
+        md += ["**Headline** (shadebench `phong` / the faster llvmpipe shader, one thread): "
+               + "; ".join(heads) + ".", ""]
         md += ["### Frame time against thread count (sphere-high)", "",
                "Each thread count in its own process (llvmpipe reads `LP_NUM_THREADS` once);"
                " shadebench's raster pass in bands of rows, its shading pass in runs of"
                " triangles (the same image at every count).", ""]
         if scaling:
-            md += _table(scaling, ["threads", "venue", "median_ms", "iqr_ms", "nmse"],
-                         {"median_ms": ".2f", "iqr_ms": ".2f", "nmse": ".2e"}) + [""]
+            md += _table(scaling, ["threads", "venue", "median_ms", "low_ms", "high_ms", "alone_ms", "nmse"],
+                         {"median_ms": ".2f", "low_ms": ".2f", "high_ms": ".2f", "alone_ms": ".2f",
+                          "nmse": ".2e"}) + [""]
             _scaling_plot(scaling, img_dir / "perf-threads.png")
             md += ["![frame time vs threads](img/perf-threads.png)", ""]
         else:
@@ -254,7 +281,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
             if f != "none":
                 rf = glsl_ratio(glsl_times, f, "b7")
                 row["t / t(b7), frame"] = rf["median"]
-                row["IQR"] = rf["iqr"]
+                row["95 % interval"] = f"{rf['low']:.2f}-{rf['high']:.2f}"
             grows.append(row)
         md += _table(grows, list(grows[1]), {k: ".2f" for k in list(grows[1])[1:]}) + [""]
         b7d = claim_results.get("C-B7d")
@@ -268,7 +295,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
            " exceeds half the available memory is refused before any mesh is built:", "",
            f"`shadebench: error: {big['refusal']}`", ""]
     md += _table(big["rows"], list(big["rows"][0]),
-                 {"raster ms": ".1f", "raster IQR ms": ".1f", "ns per triangle": ".0f",
+                 {"raster ms": ".1f", "ns per triangle": ".0f",
                   "estimated GiB": ".2f"}) + [""]
     skips = skipped_pairs(quick)
     md += ["### Work skipped for what a scene does not need", "",
@@ -295,9 +322,10 @@ def _scaling_plot(rows, path):
     for venue in sorted({r["venue"] for r in rows}):
         sel = sorted((r for r in rows if r["venue"] == venue), key=lambda r: r["threads"])
         ax.errorbar([r["threads"] for r in sel], [r["median_ms"] for r in sel],
-                    yerr=[r["iqr_ms"] / 2 for r in sel], marker="o", capsize=3, label=venue)
+                    yerr=[[r["median_ms"] - r["low_ms"] for r in sel], [r["high_ms"] - r["median_ms"] for r in sel]],
+                    marker="o", capsize=3, label=venue)
     ax.set_xlabel("threads")
-    ax.set_ylabel("frame ms (sphere-high)")
+    ax.set_ylabel("frame ms (sphere-high; bar: 95 % interval)")
     ax.set_xticks(sorted({r["threads"] for r in rows}))
     ax.legend(fontsize=7)
     ax.grid(lw=0.3)

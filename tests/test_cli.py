@@ -150,3 +150,27 @@ def test_report_quick(tmp_path, capsys):
             assert ratio == round(results.loc[(method, scene), "speedup"], 3), (cid, scene)
             assert ratio == round(results.loc[("phong", scene), "time_ms"]
                                   / results.loc[(method, scene), "time_ms"], 3), (cid, scene)
+
+
+def test_bench_frame_reports_both_shaders_alone_times_and_blocked_ratios(capsys):
+    """``bench frame --json``: the generic and the specialised llvmpipe shader, each venue's
+    time alone and in blocks, ratios with intervals, the headline against the faster shader
+    (structure and consistency only: speeds are measured in benchmarks, not asserted)."""
+    pytest.importorskip("moderngl")
+    code, out, err = run(capsys, "bench", "frame", "--scene", "sphere-low", "--quick", "--repeats", "3", "--json")
+    if code == 2 and "unavailable" in err:
+        pytest.skip(err.strip())
+    assert code == 0, err
+    res = json.loads(out)
+    labels = {r["label"] for r in res["rows"]}
+    assert {"llvmpipe glsl-b0", "llvmpipe glsl-b0 specialised", "shadebench phong"} <= labels
+    for r in res["rows"]:
+        assert r["low_ms"] <= r["median_ms"] <= r["high_ms"] and r["alone_ms"] > 0
+        assert len(r["blocks_ms"]) == 3 and r["nmse"] < 1e-3
+    for vs in res["ratios"].values():
+        for x in vs.values():
+            assert x["low"] <= x["ratio"] <= x["high"]
+    h = res["headline"]
+    faster = min(("llvmpipe glsl-b0", "llvmpipe glsl-b0 specialised"),
+                 key=lambda g: next(r["median_ms"] for r in res["rows"] if r["label"] == g))
+    assert h["vs"] == faster and h["ratio"] == res["ratios"]["shadebench phong"][faster]["ratio"]

@@ -2,19 +2,27 @@
 
 shadebench's frame is the raster pass (:func:`renderer.scene_arrays.prepare_raster`:
 projection, near clipping, culling, spans, z-buffer) plus the shading pass of one method
-into a freshly zeroed frame; llvmpipe's is clear + draw (GLSL vertex and fragment shaders
+into its frame buffer, kept from frame to frame as a GPU keeps its render target
+(:class:`renderer.raster.frame_buffer.FrameBuffer`: the pixels the previous frame covered
+and this one does not are cleared, not the whole 6 MB image); llvmpipe's is clear + draw (GLSL vertex and fragment shaders
 of :mod:`renderer.glsl`, depth test, back faces culled) + ``glFinish`` into a float32 RGBA
 framebuffer (its readback is timed separately and not included: shadebench's frame is
 already in host memory, llvmpipe's in its tiled render target).
 
-Timing rule (as :mod:`evaluation.runner.frames`): warm-up first, then ``repeats`` rounds, each
-round one frame of every venue in turn, the order rotated from round to round (A B C, B C
-A, C A B, ...: a venue's frame is not always the one after llvmpipe's, whose caches it
-would find cold); per venue the median and IQR in
-ms, and per pair the median and IQR of the per-round ratios, which a machine shared with
-other work disturbs much less than the absolute times. Every image is scored against the
-Mitsuba reference (NMSE, coverage mismatch), so both venues are seen to render the same
-thing.
+llvmpipe runs two fragment shaders: the suite's generic one (lights and materials as
+uniforms, a light loop, model branches) and the one specialised for the scene
+(:func:`renderer.glsl.specialised_fragment_source`: lights, materials and the specular
+function as constants, as an application or a driver's shader cache would compile it; the
+same image bit for bit); the headline ratio is against the faster of the two.
+
+Timing rule (:func:`evaluation.timing.blocked`): the venues disturb each other (one frame of
+llvmpipe leaves its traces in the caches for the next frame of shadebench and back), so each
+venue is timed alone first, then in blocks: every round runs ``BLOCK`` frames of each venue
+in turn (order rotated), the first ``DISCARD`` frames of a block dropped, the block's figure
+the median of the rest; per venue the median of the block medians with a 95 % bootstrap
+interval and the alone time beside it, and per pair the ratio of block medians with a paired
+bootstrap interval. Every image is scored against the Mitsuba reference (NMSE, coverage
+mismatch), so all venues are seen to render the same thing.
 
 ``threads``: Numba threads of shadebench's kernels (``numba.set_num_threads``; 1 = the
 single-threaded kernels every thesis-claim timing uses) and ``LP_NUM_THREADS`` of llvmpipe
@@ -37,25 +45,16 @@ from shadebench.evaluation.metrics import score_image
 SHADEBENCH_METHODS = (("phong", "float64"), ("phong", "float32"))
 
 
-def _stats(t) -> dict:
-    t = np.asarray(t, float)
-    return {"median_ms": float(np.median(t)), "iqr_ms": float(np.percentile(t, 75) - np.percentile(t, 25)),
-            "min_ms": float(t.min()), "runs_ms": [round(float(x), 4) for x in t]}
-
-
-def _ratio(a, b) -> dict:
-    r = np.asarray(a, float) / np.asarray(b, float)
-    return {"median": float(np.median(r)), "iqr": float(np.percentile(r, 75) - np.percentile(r, 25))}
-
-
-def shadebench_frame(scene, method, threads: int = 1):
-    """One frame: raster pass + shading pass into a new zeroed image. Returns (image, raster,
-    raster seconds, total seconds)."""
+def shadebench_frame(scene, method, threads: int = 1, buffer=None):
+    """One frame: raster pass + shading pass into ``buffer``
+    (:class:`renderer.raster.frame_buffer.FrameBuffer`, kept from frame to frame: only the
+    pixels the last frame covered and this one does not are cleared) or, None, into a new
+    zeroed image. Returns (image, raster, raster seconds, total seconds)."""
     from shadebench.renderer.scene_arrays import prepare_raster
     t0 = time.perf_counter()
     raster = prepare_raster(scene, threads=threads)
     t1 = time.perf_counter()
-    out = np.zeros((raster.height, raster.width, 3))
+    out = buffer.frame(raster) if buffer is not None else np.zeros((raster.height, raster.width, 3))
     method.shade(scene, raster, out, **method.params)
     t2 = time.perf_counter()
     return out, raster, t1 - t0, t2 - t0
@@ -91,64 +90,85 @@ def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, quick: 
 
 
 def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
+    """Block-interleaved frames of every venue (:func:`evaluation.timing.blocked`): each venue
+    alone first, then rounds of a block of frames per venue, the first frames of a block
+    dropped, so that the figures measure each venue, not the other's traces in the caches."""
+    from shadebench.evaluation.timing import blocked
     from shadebench.renderer.registry import get_method
-    venues, images = {}, {}
+    from shadebench.renderer.raster.frame_buffer import FrameBuffer
+    venues, raster_s, ours, buffers = {}, {}, {}, {}
     for name, dtype in SHADEBENCH_METHODS:
         m = get_method(name).with_params(dtype=dtype)
         label = f"shadebench {m.label}"
-        venues[label] = lambda m=m: shadebench_frame(scene, m, threads)
+        raster_s[label], ours[label], buffers[label] = [], m, FrameBuffer()
+
+        def run(m=m, label=label):
+            _, _, tr, _ = shadebench_frame(scene, m, threads, buffers[label])
+            raster_s[label].append(tr)
+        venues[label] = run
     for s in gl_specs:
-        venues[f"llvmpipe glsl-{s}"] = lambda s=s: gl.time_draw(s)
-    # first call (compile / cache load / shader compile) and warm-up
+        venues[f"llvmpipe glsl-{s}"] = lambda s=s: gl.draw(s)
+        venues[f"llvmpipe glsl-{s} specialised"] = lambda s=s: gl.draw(s, specialised=True)
     first = {}
-    for label, run in venues.items():
+    for label, run in venues.items():  # first call: compile, cache load, shader compile
         t0 = time.perf_counter()
         run()
         first[label] = 1e3 * (time.perf_counter() - t0)
-        run()
-    times = {label: [] for label in venues}
-    raster_times = {label: [] for label in venues if label.startswith("shadebench")}
-    order = list(venues)
-    for k in range(repeats):  # rotated each round: every venue follows every other equally
-        for label in order[k % len(order):] + order[:k % len(order)]:
-            run = venues[label]
-            if label.startswith("shadebench"):
-                _, _, tr, tt = run()
-                times[label].append(1e3 * tt)
-                raster_times[label].append(1e3 * tr)
-            else:
-                times[label].append(1e3 * run())
+    res = blocked(venues, block=BLOCK, discard=DISCARD, rounds=repeats, alone=ALONE)
     rows = []
     for label in venues:
+        med, lo, hi = res.blocked_ms(label)
+        amed, alo, ahi = res.alone_ms(label)
         row = {"venue": label.split()[0], "label": label, "threads": int(threads),
-               "first_call_ms": first[label], **_stats(times[label])}
-        if label.startswith("shadebench"):
-            img, raster, _, _ = venues[label]()
-            row["raster_median_ms"] = float(np.median(raster_times[label]))
+               "first_call_ms": first[label], "median_ms": med, "low_ms": lo, "high_ms": hi,
+               "alone_ms": amed, "alone_low_ms": alo, "alone_high_ms": ahi,
+               "blocks_ms": [round(1e3 * x, 4) for x in res.blocks[label]]}
+        if label in ours:
+            img, raster, _, _ = shadebench_frame(scene, ours[label], threads, buffers[label])
+            row["raster_median_ms"] = 1e3 * float(np.median(raster_s[label]))
             row["triangles_rastered"] = int(len(raster.positions))
             ids = raster.ids
         else:
-            img, alpha = gl.render(label.split("glsl-")[1])
+            spec_key = label.split("glsl-")[1].split()[0]
+            img, alpha = gl.render(spec_key, specialised=label.endswith("specialised"))
             ids = np.where(alpha > 0.5, 0, -1)
         sc = score_image(img, ref.rgb, ref.alpha, ids)
         row.update({k: sc[k] for k in ("nmse", "coverage_mismatch", "pixels", "finite")})
         rows.append(row)
-    t_gl = times[f"llvmpipe glsl-{gl_specs[0]}"]
-    ratios = {label: _ratio(times[label], t_gl) for label in venues if label.startswith("shadebench")}
+    gl_labels = [lb for lb in venues if lb.startswith("llvmpipe")]
+    ratios = {}
+    for lb in ours:
+        ratios[lb] = {g: dict(zip(("ratio", "low", "high"), res.ratio(lb, g))) for g in gl_labels}
+    fastest = min((lb for lb in gl_labels if lb.startswith(f"llvmpipe glsl-{gl_specs[0]}")),
+                  key=lambda lb: np.median(res.blocks[lb]))
+    head = "shadebench phong"
     t0 = time.perf_counter()
     gl.read()
     readback_ms = 1e3 * (time.perf_counter() - t0)
     return {"scene": spec.name, "resolution": list(spec.resolution), "threads": int(threads),
-            "repeats": repeats, "host": platform.node(), "gl_renderer": gl.renderer_name,
+            "repeats": repeats, "block": BLOCK, "discard": DISCARD, "alone_frames": ALONE,
+            "host": platform.node(), "gl_renderer": gl.renderer_name,
             "gl_vertices": gl.vertices, "gl_indices": gl.indices,
             "triangles": int(len(scene.positions)), "llvmpipe_readback_ms": readback_ms,
-            "rows": rows, "ratio_vs": f"llvmpipe glsl-{gl_specs[0]}",
-            "ratios": ratios, "reference": ref.path.name,
-            "note": "shadebench frame = raster pass + shading pass (new zeroed frame); llvmpipe"
-                    " frame = clear + draw + glFinish (readback not included); ratio ="
-                    " median of per-round time ratios shadebench / llvmpipe (< 1: shadebench"
-                    " faster); glsl-b0 is GLSL pow, float32 (llvmpipe: exp2(n log2 x));"
-                    " shadebench phong is exact pow (float64 or float32 libm)"}
+            "rows": rows, "ratios": ratios, "reference": ref.path.name,
+            "headline": {"shadebench": head, "vs": fastest, **ratios[head][fastest],
+                         "why": "against the faster of llvmpipe's two shaders (generic or"
+                                " specialised for the scene) with the first specular function"},
+            "note": "shadebench frame = raster pass + shading pass into the frame buffer kept from"
+                    " frame to frame (the previous frame's pixels this one does not cover are"
+                    " cleared: renderer/raster/frame_buffer.py); llvmpipe"
+                    " frame = clear + draw + glFinish (readback not included); 'specialised':"
+                    " the fragment shader with the scene's lights and materials as constants"
+                    " (renderer/glsl.py, the same image bit for bit); times: median of the block"
+                    " medians (blocks of frames per venue, the first frames of a block dropped)"
+                    " with a 95 % bootstrap interval, and each venue alone; ratio = time(shadebench)"
+                    " / time(llvmpipe) of the block medians, 95 % interval by a paired bootstrap"
+                    " of the rounds (< 1: shadebench faster); glsl-b0 is GLSL pow, float32"
+                    " (llvmpipe: exp2(n log2 x)); shadebench phong is exact pow (float64 or"
+                    " float32 libm)"}
+
+
+BLOCK, DISCARD, ALONE = 8, 2, 24  # frames per block, dropped at a block's start, run alone
 
 
 def frame_benchmark_subprocess(scene_name: str, threads: int, quick: bool = False,
@@ -216,18 +236,18 @@ def glsl_specular_benchmark_cached(quick: bool = False):
 
 
 def glsl_ratio(times: dict, slow: str, fast: str, baseline: str | None = None) -> dict:
-    """Per scene and round ``t(slow) / t(fast)`` (``baseline`` given: of the times above the
-    diffuse-only frame, i.e. the specular function's own cost); median over all scenes and
-    rounds, IQR, and per-scene medians."""
-    per_scene, allr = {}, []
+    """``t(slow) / t(fast)`` (``baseline`` given: of the times above the diffuse-only frame,
+    round by round, i.e. the specular function's own cost): per scene the ratio of the two
+    medians of one interleaved run, over the scenes their median with a 95 % interval (a
+    bootstrap of every scene's rounds, :func:`evaluation.timing.median_ratio`)."""
+    from shadebench.evaluation.timing import median_ratio, ratio_of_medians
+    pairs, per_scene = [], {}
     for sc, t in times.items():
-        a, b = np.asarray(t[slow]), np.asarray(t[fast])
+        a, b = np.asarray(t[slow], float), np.asarray(t[fast], float)
         if baseline is not None:
-            z = np.asarray(t[baseline])
+            z = np.asarray(t[baseline], float)
             a, b = a - z, b - z
-        r = a / b
-        per_scene[sc] = float(np.median(r))
-        allr.extend(r.tolist())
-    allr = np.asarray(allr)
-    return {"median": float(np.median(allr)),
-            "iqr": float(np.percentile(allr, 75) - np.percentile(allr, 25)), "per_scene": per_scene}
+        pairs.append((a.tolist(), b.tolist()))
+        per_scene[sc] = ratio_of_medians(a, b)[0]
+    med, lo, hi = median_ratio(pairs)
+    return {"median": med, "low": lo, "high": hi, "per_scene": per_scene}

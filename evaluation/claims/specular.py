@@ -332,13 +332,13 @@ def claim_b7d(quick=False, log=print):
         times, gl_name = glsl_specular_benchmark_cached(quick)
         for key, base in (("glsl_frame", None), ("glsl_specular_only", "none")):
             r = glsl_ratio(times, "b1", "b7", base)
-            measured[key], spread[key] = round(r["median"], 3), round(r["iqr"], 3)
-            flags[key] = reading(r["median"], rule)
+            measured[key], spread[key] = round(r["median"], 3), [round(r["low"], 3), round(r["high"], 3)]
+            flags[key] = reading(r["median"], rule, (r["low"], r["high"]))
         glsl_note = (f". glsl: {gl_name}, LP_NUM_THREADS=1, frame = clear + draw + glFinish on"
                      " the chapter-2 scenes, b1 and b7 in the fragment shader (float32);"
                      " glsl_frame = t(b1)/t(b7) per round; glsl_specular_only = the same of the"
-                     " times above the diffuse-only shader's; median over scenes and rounds,"
-                     " spread = IQR")
+                     " times above the diffuse-only shader's; per scene a ratio of medians,"
+                     " the median over scenes with a 95 % interval (bootstrap of the rounds)")
     except Exception as e:  # noqa: BLE001 - the venue is optional; say why it is missing
         glsl_note = f". glsl venue unavailable ({type(e).__name__}: {e})"
     res = ClaimResult(
@@ -347,7 +347,7 @@ def claim_b7d(quick=False, log=print):
                    " vectorises; kernel_latency: dependent chain a = f(x + eps a); inputs over the"
                    " epicentre at n = 30. render: shading pass of phong-b1 / phong-b7 (median over"
                    " the chapter-2 scenes of ratios within one timing run per scene). spread: the"
-                   " 95 % interval (paired bootstrap of the rounds; glsl: IQR). glsl_*: the same functions as GLSL fragment shaders on llvmpipe (see detail)."
+                   " 95 % interval (paired bootstrap of the rounds). glsl_*: the same functions as GLSL fragment shaders on llvmpipe (see detail)."
                    f" Every timing single-threaded. Per venue: {rule.describe()} (1.7 as printed),"
                    " short if below but the interval above 1; venues are readings",
         verdict=combine(flags), rules=_rules(rule),

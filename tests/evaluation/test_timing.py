@@ -121,3 +121,46 @@ def test_calibration_noise_flags_a_disturbed_machine():
                         calibration=cal)
     assert steady.noise == 0.0 and not steady.disturbed
     assert noisy.disturbed and "calibration" not in noisy.times
+
+
+def _interfering(clock, alone, penalty, noise=0.01, seed=3):
+    """Two jobs whose frame costs ``alone[name]`` after a frame of itself and ``alone + penalty``
+    right after the other job (cold caches): the interference of two venues."""
+    rng = np.random.default_rng(seed)
+    state = {"last": None}
+
+    def make(name):
+        def run():
+            cost = alone[name] + (penalty[name] if state["last"] not in (None, name) else 0.0)
+            clock.now += cost * float(rng.lognormal(0, noise))
+            state["last"] = name
+        return run
+    return {n: make(n) for n in alone}
+
+
+def test_blocks_measure_each_venue_not_their_interference():
+    """One frame per venue in rotated rounds (most frames right after the other venue's)
+    measures the interference: far from the true 3.0 (4/2 = 2.0 in strict alternation).
+    Blocks with their first frames discarded give the alone ratio, within the interval,
+    whatever the block and discard sizes."""
+    from shadebench.evaluation.timing import blocked, ratio_of_medians
+    alone, penalty = {"a": 3.0, "b": 1.0}, {"a": 1.0, "b": 1.0}
+    clock = FakeClock()
+    strict = interleaved(_interfering(clock, alone, penalty), [("a", "b")], warmup=0, timer=clock,
+                         min_rounds=15, max_rounds=15)
+    assert abs(strict.ratios["a", "b"].median - 3.0) > 0.5  # the interference, not the venues
+    for block, discard in ((8, 2), (5, 1), (12, 4)):
+        clock = FakeClock()
+        res = blocked(_interfering(clock, alone, penalty), block=block, discard=discard, rounds=9,
+                      alone=16, timer=clock)
+        r, lo, hi = res.ratio("a", "b")
+        ra, *_ = ratio_of_medians(res.alone["a"], res.alone["b"][:len(res.alone["a"])])
+        assert lo <= 3.0 <= hi and abs(r - 3.0) < 0.05, (block, discard, r, lo, hi)
+        assert abs(ra - 3.0) < 0.05 and abs(r - ra) <= max(hi - lo, 0.02 * ra)  # agree
+        assert abs(res.alone_ms("a")[0] - 3000.0) < 60 and abs(res.blocked_ms("b")[0] - 1000.0) < 20
+
+
+def test_blocked_refuses_a_block_that_discards_everything():
+    from shadebench.evaluation.timing import blocked
+    with pytest.raises(ValueError, match="block"):
+        blocked({"a": lambda: None}, block=2, discard=2)

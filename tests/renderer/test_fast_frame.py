@@ -121,7 +121,19 @@ def test_glsl_venue_renders_the_rasterisers_pixels():
         both = cov & (r.ids >= 0)
         if spec_fn == "b0":  # float32 GLSL against the float64 kernel
             assert np.abs(img[both] - ours[both]).max() < 1e-3
+        # the shader specialised for the scene renders the same image bit for bit
+        img_s, alpha_s = gl.render(spec_fn, specialised=True)
+        assert np.array_equal(img_s, img) and np.array_equal(alpha_s, alpha), spec_fn
     gl.release()
+
+
+def test_the_specialised_shader_holds_the_scene_as_constants():
+    from shadebench.renderer.glsl import specialised_fragment_source
+    for name in ("exponents", "sphere-med", "colours"):
+        src = specialised_fragment_source(_scene(name), "b7")
+        assert "uniform" not in src and "for (" not in src and src.count("float ndl") == len(_scene(name).light_kind)
+    with pytest.raises(ValueError, match="no GLSL version"):
+        specialised_fragment_source(_scene("exponents"), "b99")
 
 
 @pytest.mark.parametrize("strategy,param,spec_fn,dtype", [
@@ -163,3 +175,20 @@ def test_batched_s1_kernel_equals_its_scalar_oracle(name, spec_fn, dtype, perspe
     mod.s1_kernel(*args, b)
     assert (a > 0).any()
     assert np.array_equal(a, b)
+
+
+def test_a_kept_frame_buffer_gives_the_zeroed_frame_bit_for_bit(prepared):
+    """FrameBuffer: frames of different coverage into one buffer equal frames into np.zeros
+    (the pixels a frame no longer covers are cleared), in any order."""
+    from shadebench.renderer.raster.frame_buffer import FrameBuffer
+    from shadebench.renderer.registry import get_method
+    phong = get_method("phong")
+    buf = FrameBuffer()
+    for name in ("sphere-high", "sphere-low", "colours", "sphere-low", "torus"):
+        prep = prepared[name]
+        fresh = np.zeros((prep.raster.height, prep.raster.width, 3))
+        phong.shade(prep.scene, prep.raster, fresh)
+        kept = buf.frame(prep.raster)
+        phong.shade(prep.scene, prep.raster, kept)
+        assert np.array_equal(kept, fresh), name
+    assert buf.frame(prep.raster) is kept  # one buffer, not one per frame

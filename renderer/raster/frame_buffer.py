@@ -1,0 +1,46 @@
+"""A frame buffer kept from frame to frame, as a GPU keeps its render target: instead of a
+new zeroed 512 x 512 x 3 float64 image per frame (6 MB written, about 0.5 ms here), only the
+pixels the previous frame covered and this one does not are set back to zero.
+
+Every covered pixel is written by the shading pass (the conformance check ``all-covered``),
+and the background of a fresh buffer is zero, so the image a method writes into
+:meth:`FrameBuffer.frame` is bit for bit the one it writes into ``np.zeros``
+(tests/renderer/test_fast_frame.py).
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def clear_uncovered(out, span_y, span_x0, span_x1, ids):
+    """Zero every pixel of the spans ``(span_y, span_x0..span_x1)`` that ``ids`` no longer
+    covers (``ids < 0``): the previous frame's pixels that this frame leaves as background."""
+    for k in range(span_y.shape[0]):
+        y = span_y[k]
+        for x in range(span_x0[k], span_x1[k] + 1):
+            if ids[y, x] < 0:
+                out[y, x, 0] = 0.0
+                out[y, x, 1] = 0.0
+                out[y, x, 2] = 0.0
+
+
+class FrameBuffer:
+    """One ``(H, W, 3)`` float64 image reused by every frame of one resolution."""
+
+    def __init__(self):
+        self.out = None
+        self._last = None  # the raster of the previous frame
+
+    def frame(self, raster) -> np.ndarray:
+        """The buffer ready for ``raster``'s shading pass: background zero, every pixel the
+        previous frame covered and ``raster`` does not reset to zero."""
+        shape = (raster.height, raster.width, 3)
+        if self.out is None or self.out.shape != shape:
+            self.out = np.zeros(shape)
+        elif self._last is not None and self._last is not raster:
+            r = self._last
+            clear_uncovered(self.out, r.span_y, r.span_x0, r.span_x1, raster.ids)
+        self._last = raster
+        return self.out
