@@ -32,3 +32,15 @@ def render_method(name, prep, fill=0.0, **params):
     out = np.full((prep.raster.height, prep.raster.width, 3), fill)
     m.shade(prep.scene, prep.raster, out, **m.params)
     return out
+
+
+def write_face_normal_cube(path):
+    """A unit cube as OBJ with one ``vn`` per face (hard edges, ``f 1//1 2//1 3//1``)."""
+    import trimesh
+    box = trimesh.creation.box()
+    un, inv = np.unique(np.round(box.face_normals, 6), axis=0, return_inverse=True)
+    lines = [f"v {x} {y} {z}" for x, y, z in box.vertices] + [f"vn {x} {y} {z}" for x, y, z in un]
+    lines += [f"f {a + 1}//{inv[i] + 1} {b + 1}//{inv[i] + 1} {c + 1}//{inv[i] + 1}"
+              for i, (a, b, c) in enumerate(box.faces)]
+    path.write_text("\n".join(lines) + "\n")
+    return path

@@ -5,6 +5,8 @@ import numpy as np
 import pytest
 import trimesh
 
+from tests.conftest import write_face_normal_cube
+
 from shadebench.core.geometry import build_mesh
 from shadebench.core.scenes import SceneError, SceneObject
 
@@ -80,12 +82,7 @@ def test_bent_normals_reach_the_frame(tmp_path):
 def test_per_corner_normals_split_vertices(tmp_path):
     """A cube written with one normal per face (hard edges, ``f 1//1 2//1 3//1``) keeps them:
     24 vertices, every corner's normal its face's."""
-    box = trimesh.creation.box()
-    un, inv = np.unique(np.round(box.face_normals, 6), axis=0, return_inverse=True)
-    lines = [f"v {x} {y} {z}" for x, y, z in box.vertices] + [f"vn {x} {y} {z}" for x, y, z in un]
-    lines += [f"f {a + 1}//{inv[i] + 1} {b + 1}//{inv[i] + 1} {c + 1}//{inv[i] + 1}"
-              for i, (a, b, c) in enumerate(box.faces)]
-    (tmp_path / "cube.obj").write_text("\n".join(lines) + "\n")
+    write_face_normal_cube(tmp_path / "cube.obj")
     m = _mesh(tmp_path / "cube.obj")
     assert len(m.vertices) == 24 and m.normals_source == "file"
     fn = np.cross(m.vertices[m.faces[:, 1]] - m.vertices[m.faces[:, 0]],

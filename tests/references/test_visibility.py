@@ -3,18 +3,14 @@ tells visibility ties from shading error: a cube seen face-on."""
 import json
 
 import numpy as np
-import trimesh
+
+from tests.conftest import write_face_normal_cube
 
 
 def _cube_scene(tmp_path):
     from shadebench.core.corpus import get_scene
     from shadebench.core.scenes import load_spec_file
-    box = trimesh.creation.box()
-    un, inv = np.unique(np.round(box.face_normals, 6), axis=0, return_inverse=True)
-    lines = [f"v {x} {y} {z}" for x, y, z in box.vertices] + [f"vn {x} {y} {z}" for x, y, z in un]
-    lines += [f"f {a + 1}//{inv[i] + 1} {b + 1}//{inv[i] + 1} {c + 1}//{inv[i] + 1}"
-              for i, (a, b, c) in enumerate(box.faces)]
-    (tmp_path / "cube.obj").write_text("\n".join(lines) + "\n")
+    write_face_normal_cube(tmp_path / "cube.obj")
     base = get_scene("sphere-low").to_dict()
     spec = {**base, "name": "cube-face-on", "resolution": [256, 256],
             "camera": {**base["camera"], "origin": [0.0, 0.0, 4.0], "target": [0.0, 0.0, 0.0], "up": [0.0, 1.0, 0.0]},
