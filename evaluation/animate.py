@@ -53,6 +53,8 @@ def _ry(deg: float) -> np.ndarray:
 
 
 def frame_specs(spec, frames: int, mode: str = "turntable") -> list:
+    """The ``frames`` scene specs of the ``mode`` sequence of the module docstring, each with its own
+    name and description; :class:`SceneError` for an unknown mode or fewer than two frames."""
     if mode not in MODES:
         raise SceneError(f"scene {spec.name!r}: animation mode must be one of {MODES}, got {mode!r}")
     if not isinstance(frames, int) or frames < 2:
@@ -199,4 +201,5 @@ def write_sequence(result, out_dir, fps: float = 12.0) -> dict:
 
 
 def summary_json(result) -> str:
+    """The ``summary`` and ``temporal`` parts of an :func:`animate` result as indented JSON."""
     return json.dumps({k: result[k] for k in ("summary", "temporal")}, indent=1, default=str)

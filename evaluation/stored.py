@@ -55,6 +55,8 @@ def _key(parts, module: str) -> str:
 
 
 def claim_key(claim, quick: bool) -> str:
+    """The cache key of ``claim`` measured with ``quick``: its ID and the source hash of its module,
+    the libraries and the machine."""
     return _key([claim.id, bool(quick)], claim.measure.__module__)
 
 
@@ -70,6 +72,7 @@ _DISABLED = [False]  # `report --no-cache`: compute every analysis again
 
 
 def disable(flag: bool = True) -> None:
+    """Compute the stored analyses again (``flag`` True: ``report --no-cache``) or use the cache."""
     _DISABLED[0] = flag
 
 

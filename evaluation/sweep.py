@@ -24,6 +24,8 @@ import numpy as np
 
 @dataclasses.dataclass(frozen=True)
 class Task:
+    """One grid point of a sweep: the scene (variant), the methods, one assignment of method
+    parameters, the repeats, the sweep's run id and the task's label."""
     scene: object          # SceneSpec
     methods: tuple         # method names
     params: tuple          # ((key, value), ...) method parameters

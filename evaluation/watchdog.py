@@ -42,10 +42,14 @@ def method_timeout() -> float:
 
 
 def supervised() -> bool:
+    """Whether this process is a child run by :func:`supervise` (its parent set
+    ``$SHADEBENCH_SUPERVISED`` to its own pid)."""
     return os.environ.get(CHILD_ENV) == str(os.getppid())
 
 
 def failed_keys() -> set:
+    """The record keys the supervisor recorded as failed after a hang or crash
+    (``$SHADEBENCH_TIMED_OUT``)."""
     return {k for k in os.environ.get(FAILED_ENV, "").split(",") if k}
 
 

@@ -47,6 +47,8 @@ def _scatter(df, scene, path):
 
 
 def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, log=print):
+    """The report section for chapters 2-3: (markdown lines, HTML lines), its figures written to
+    ``img_dir``, from the runner's records and the claims' results."""
     import matplotlib.pyplot as plt
 
     from shadebench.core.corpus import get_scene

@@ -79,6 +79,8 @@ def _p1_plot(path):
 
 
 def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, log=print):
+    """The report section for chapter 4: (markdown lines, HTML lines), its figures written to
+    ``img_dir``; texture methods' scores, times and counted operations, error maps and the claims."""
     df = records_df
     import matplotlib.pyplot as plt
 

@@ -19,6 +19,8 @@ def chapter_claims() -> tuple:
     return tuple(claims(chapter=5))
 
 def build(img_dir, quick: bool, claim_results: dict, log=print):
+    """The report section for chapter 5: (markdown lines, HTML lines), its figures written to
+    ``img_dir``; primitive methods scored and timed, crops, profiles, crack maps and the claims."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -7,6 +7,8 @@ import numpy as np
 
 
 def build(img_dir, quick: bool, claim_results: dict, log=print):
+    """The report section for chapter 6's Mach-band table and C-MACH: (markdown lines, HTML lines),
+    its figures written to ``img_dir``."""
     import matplotlib.pyplot as plt
 
     from shadebench.evaluation.analysis import mach

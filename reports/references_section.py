@@ -35,6 +35,8 @@ def _direct_term_check(specs):
 
 
 def build(img_dir, quick: bool, claim_results: dict, log=print, records_df=None):
+    """The report section for the reference kinds: (markdown lines, HTML lines), its figures written
+    to ``img_dir``; ``records_df`` (the report's records) gives the repeats of its local scores."""
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.evaluation.analysis import error_budget as budget
     from shadebench.evaluation.animate import animate, comparison_frames

@@ -36,10 +36,13 @@ def log_colour(v, lo: float, hi: float, cmap: str) -> str:
 
 
 def nmse_colour(v) -> str:
+    """Background colour of an NMSE cell (log scale over :data:`NMSE_SCALE`: green small, red large)."""
     return log_colour(v, *NMSE_SCALE, "RdYlGn_r")
 
 
 def speedup_colour(v) -> str:
+    """Background colour of a speed-up cell (log scale over :data:`SPEEDUP_SCALE`: blue faster, red
+    slower)."""
     return log_colour(v, *SPEEDUP_SCALE, "RdBu")
 
 
@@ -57,12 +60,14 @@ def group_colour(name: str) -> str:
 
 
 def set_groups(names) -> None:
+    """Forget the group colours and give ``names`` theirs, in that order."""
     _GROUPS.clear()
     for n in names:
         group_colour(n)
 
 
 def group_legend() -> str:
+    """HTML legend: every group with a colour, its name beside that colour."""
     return " ".join(f"<span style='border-left:5px solid {c};padding-left:4px;margin-right:10px'>"
                     f"{html.escape(n)}</span>" for n, c in _GROUPS.items())
 

@@ -24,6 +24,7 @@ ERROR_RANGE = (1e-7, 1.0)  # log10 colour scale of the error maps
 
 
 def srgb(rgb: np.ndarray) -> np.ndarray:
+    """sRGB-encoded values (the standard transfer curve) of linear RGB, clipped to [0, 1]."""
     x = np.clip(rgb, 0.0, 1.0)
     return np.where(x <= 0.0031308, 12.92 * x, 1.055 * x ** (1 / 2.4) - 0.055)
 
@@ -43,6 +44,8 @@ def save_image(path: Path, rgb: np.ndarray) -> None:
 
 
 def save_error(path: Path, img: np.ndarray, ref: np.ndarray, mask: np.ndarray) -> None:
+    """The error map of ``img`` against ``ref`` as a PNG at ``path``: max-channel absolute difference
+    on the log scale :data:`ERROR_RANGE` (inferno), pixels outside ``mask`` grey, non-finite ones cyan."""
     err = np.abs(img - ref).max(axis=-1)
     lo, hi = np.log10(ERROR_RANGE[0]), np.log10(ERROR_RANGE[1])
     with np.errstate(invalid="ignore"):
@@ -54,6 +57,7 @@ def save_error(path: Path, img: np.ndarray, ref: np.ndarray, mask: np.ndarray) -
 
 
 def colourbar(path: Path) -> None:
+    """The error map's colour scale (log, :data:`ERROR_RANGE`) as a PNG at ``path``."""
     fig, ax = plt.subplots(figsize=(4.8, 0.75))
     norm = matplotlib.colors.LogNorm(*ERROR_RANGE)
     fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap="inferno"), cax=ax,

@@ -38,6 +38,7 @@ K_ODD = 2.0
 
 
 def srgb_encode(rgb):
+    """sRGB-encoded values (the standard transfer curve) of linear RGB, clipped to [0, 1]."""
     x = np.clip(rgb, 0.0, 1.0)
     return np.where(x <= 0.0031308, 12.92 * x, 1.055 * x ** (1 / 2.4) - 0.055)
 

@@ -20,6 +20,8 @@ THRESHOLD_JND = 1.0
 
 
 def colours_scene(subdivisions: int, quick: bool):
+    """The ``colours`` scene with its spheres at icosphere level ``subdivisions``
+    (``20 * 4**subdivisions`` triangles each), at the quick resolution when ``quick``."""
     base = CORPUS["colours"]
     objs = tuple(dataclasses.replace(o, geometry={**o.geometry, "subdivisions": subdivisions})
                  for o in base.objects)

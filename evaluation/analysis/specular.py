@@ -33,6 +33,8 @@ ZONES = ("half", "inflection")
 
 
 def zone_limits(n: float) -> dict:
+    """The epicentre limits in ``gamma`` for exponent ``n``: ``half`` (where ``cos^n = 1/2``) and
+    ``inflection`` (the inflection point of ``cos^n``; NaN for ``n <= 1``)."""
     g_q = math.acos(0.5 ** (1 / n))
     g_i = math.atan(1 / math.sqrt(n - 1)) if n > 1 else math.nan
     return {"half": g_q, "inflection": g_i}
@@ -55,6 +57,8 @@ def _trapz(y, x):
 
 
 def errors_for(key: str, n: float) -> dict:
+    """One row of :func:`error_table`: the measures of the module docstring for function ``key`` at
+    exponent ``n``, with the ``gamma`` where each epicentre's max relative error lies."""
     half, infl, bloom, whole = _grids(n)
     rec = {"function": key, "thesis_id": FUNCTIONS[key].thesis_id, "n": float(n)}
     for name, g in (("half", half), ("inflection", infl)):
@@ -106,6 +110,8 @@ def summary(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def plot_curves(path, ns=(5, 30, 300)) -> None:
+    """Plot of the exact ``cos^n`` and every approximation against ``gamma / gamma_Q``, one panel per
+    ``n`` in ``ns``, saved to ``path``."""
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, len(ns), figsize=(4.2 * len(ns), 3.4))
     for ax, n in zip(axes, ns):
@@ -128,6 +134,8 @@ def plot_curves(path, ns=(5, 30, 300)) -> None:
 
 
 def plot_max_error(df: pd.DataFrame, path, column: str = "rel_half") -> None:
+    """Log-log plot of each function's max relative error (``column``: ``rel_half`` or
+    ``rel_inflection``) against ``n``, saved to ``path``."""
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7.4, 4))
     for key in df.function.unique():

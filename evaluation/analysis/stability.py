@@ -59,6 +59,9 @@ def _angle_deg(a, b):
 
 
 def error_growth(psi_deg: float = 30.0) -> pd.DataFrame:
+    """Max angle (degrees) between each strategy's normals and the exact ones it approximates, per
+    build (float64, float32) and span length of :data:`LENGTHS`, end normals ``psi_deg`` apart
+    (inf where an output is not finite)."""
     nl = np.array([0.0, 0.0, 1.0])
     nr = np.array([math.sin(math.radians(psi_deg)), 0.0, math.cos(math.radians(psi_deg))])
     rows = []
@@ -76,6 +79,8 @@ def error_growth(psi_deg: float = 30.0) -> pd.DataFrame:
 
 
 def extreme_cases() -> pd.DataFrame:
+    """Per strategy and build: whether every output is finite on the extreme end-normal pairs and
+    span lengths of the module docstring, and the largest component magnitude."""
     nl = _unit(np.array([0.1, 0.2, 1.0]))
     cases = {"equal": (nl, nl), "nearly equal": (nl, _unit(nl + 1e-9)),
              "nearly opposite": (nl, _unit(-nl + 1e-7)), "opposite": (nl, -nl),

@@ -48,6 +48,9 @@ def _prep(name, quick):
 
 @stored("texture-operation-counts")
 def operation_table(quick: bool = True, scenes=TEXTURED_SCENES) -> pd.DataFrame:
+    """Counted divisions, multiplications and additions of every texture method per textured scene
+    (per pixel, per span, totals), its lines of constant depth, and holes and doubled pixels where
+    the kernel reports visits; stored like the other analyses."""
     mod = counting_module()
     rows = []
     for name in scenes:

@@ -57,6 +57,8 @@ def span_increment_deviation(prep) -> tuple[float, int]:
                 " the same constant (computed once per triangle)",
                 description="Gouraud shading: constant per-triangle span increments")
 def measure_g1(quick: bool = True, log=print) -> ClaimResult:
+    """C-G1: the largest deviation of the edge-walked (screen-linear) span intensity increments from the
+    triangle's constant ``dI/dx``, over the spans of every corpus scene; holds at rounding level."""
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.evaluation.runner.frames import prepare
     worst, spans = 0.0, 0

@@ -58,6 +58,9 @@ def _scores(methods, sets, quick):
                 " at maximum accuracy, floor(BP/2) iterations",
                 description="L2 counter-directional lines vs one-directional Bresenham")
 def measure_l2(quick: bool = True, log=print) -> ClaimResult:
+    """C-L2: time ratio of one-directional Bresenham to L2's counter-directional generation on
+    ``lines-random`` (compute venue, interleaved repeats), provided L2 stays within half a pixel of
+    the ideal line."""
     from shadebench.core.primitives import get_primitive_set
     from shadebench.renderer.registry import PRIMITIVE, get_method
     df = _speed(quick, ("bresenham", "l2-counter", "l1-statistical"))
@@ -95,6 +98,9 @@ def measure_l2(quick: bool = True, log=print) -> ClaimResult:
 @register_claim("C-L5a", chapter=5, thesis="circular pixel model: intensities 1.27x more accurate than the square model",
                 description="L5 (h + 17/32) vs the square model (h + 1/2)")
 def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
+    """C-L5a: accuracy ratio of the square pixel model to L5's circular one under every reading: against
+    the box-filter coverage (``lines-random``, ``lines-star``), against the disc pixel's exact
+    coverage, and the slope ``F'(0)``."""
     from shadebench.renderer.primitives.pixel_models import OFFSET_17_32, disk_fraction
     sc = _scores(["l5-circular", "square-model"], ["lines-random", "lines-star"], quick)
     rr = {s: sc[("square-model", s)]["rms_coverage_error"] / sc[("l5-circular", s)]["rms_coverage_error"]
@@ -149,6 +155,8 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
 @register_claim("C-L5b", chapter=5, thesis="symmetry I(BP - x, MP - y) = I(x, y) nearly doubles antialiasing speed",
                 description="L5 with mirrored half vs the full loop")
 def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
+    """C-L5b: time ratio of L5's full loop to its symmetric (mirrored-half) loop on ``lines-random``
+    (compute venue, interleaved repeats)."""
     from shadebench.evaluation.benchmarks.primitives import ratio
     df = _speed(quick, ("l5-circular", "l5-symmetric"))
     r, s = ratio(df, "l5-circular", "l5-symmetric", PRIMARY)
@@ -181,6 +189,8 @@ def _l6(fit, printed: str):
 @register_claim("C-L6a", chapter=5, thesis="conical pixel: V ~ -0.571 h^2 + 1.076 h - 6.774e-3 with abs. error <= 0.0025",
                 description="L6 quadratic fit of the cone volume")
 def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
+    """C-L6a: max abs. error of L6's quadratic fit against the exact volume of the conical pixel on
+    ``0 <= h <= 1``, beside the smallest error any quadratic can reach (minimax)."""
     from shadebench.renderer.primitives.pixel_models import L6A, cone_slab_volume
     fit = lambda t: L6A[0] * t * t + L6A[1] * t + L6A[2]  # noqa: E731
     worst, at, inner, rule, verdict = _l6(fit, "0.0025")
@@ -227,6 +237,8 @@ def _minimax_quadratic(fn, points: int = 4001) -> float:
 @register_claim("C-L6b", chapter=5, thesis="conical pixel: V ~ h (1 - 0.5 h) with abs. error <= 0.015",
                 description="L6 simple fit of the cone volume")
 def measure_l6b(quick: bool = True, log=print) -> ClaimResult:
+    """C-L6b: max abs. error of L6's simple fit ``h (1 - h/2)`` against the exact volume of the conical
+    pixel on ``0 <= h <= 1``."""
     fit = lambda t: t * (1 - 0.5 * t)  # noqa: E731
     worst, at, inner, rule, verdict = _l6(fit, "0.015")
     return headline(ClaimResult(
@@ -270,6 +282,9 @@ def edge_gaps(tri) -> dict:
                 " points are >= 2 steps apart; L10 detects and fills them during rasterisation",
                 description="L10 crack detection and filling on mesh edges")
 def measure_l10(quick: bool = True, log=print) -> ClaimResult:
+    """C-L10: the missed pixels between adjacent triangles of ``mesh-edges`` with the trajectory
+    rasteriser, whether each lies where an edge's two walks are >= 2 steps apart, and how many
+    L10's crack filling leaves."""
     from shadebench.core.primitives import get_primitive_set
     from shadebench.evaluation.runner.primitives import crack_map
     from shadebench.renderer.registry import PRIMITIVE, get_method
@@ -306,6 +321,8 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
 @register_claim("C-L-AA", chapter=5, thesis="line antialiasing 2.2-4.4x faster than Gupta-Sproull",
                 description="thesis antialiasing methods (L4, L5, L6) vs Gupta-Sproull")
 def measure_laa(quick: bool = True, log=print) -> ClaimResult:
+    """C-L-AA: time ratios of Gupta-Sproull to each of the thesis's antialiasing methods (L3-L6) on
+    ``lines-random`` (compute venue, interleaved repeats); each method is a reading."""
     from shadebench.evaluation.benchmarks.primitives import ratio
     names = ("l3-area", "l4-levels", "l5-circular", "l5-symmetric", "l6-simple", "l6-quadratic")
     df = _speed(quick, ("gupta-sproull",) + names)

@@ -32,6 +32,9 @@ def _measure(quick, reference):
                 " which therefore deserve denser triangulation",
                 description="Mach-band visibility by surface colour (Gouraud, colours scene)")
 def claim_mach(quick=False, log=print):
+    """C-MACH: ranks the colours of the ``colours`` scene by Gouraud's Mach-band visibility against the
+    surface reference and checks the top three against the thesis's white, yellow and violet, over
+    ppd and colour-space variations (the local reference is a stated variant)."""
     from shadebench.evaluation.analysis.mach import SPACES
     new, old = _measure(quick, "surface"), _measure(quick, "local")
     match = new["match"]

@@ -20,6 +20,8 @@ MU_GRID = np.geomspace(1 / 50, 50, 81)
                 " intensity along a span: (I_B - I_A) sqrt(mu)(sqrt(mu) - 1)^2/(sqrt(mu) - 1),"
                 " mu = z_B/z_A", description="P1: closed form of the linear-interpolation error")
 def claim_p1(quick=True, log=print) -> ClaimResult:
+    """C-P1: the derived and the printed closed forms of the max difference between screen-linear and
+    perspective-correct intensity, each against a dense numerical maximum over a grid of ``mu``."""
     derived = pm.p1_max_difference(MU_GRID)
     numeric = np.array([pm.p1_numerical_max(m)[0] for m in MU_GRID])
     printed = pm.p1_printed(MU_GRID)
@@ -67,10 +69,14 @@ def _times(quick):
 
 
 def counts(quick=True):
+    """The texture methods' counted operations per textured scene
+    (:func:`evaluation.analysis.texture.operation_table`), cached per ``quick``."""
     return _counts(bool(quick))
 
 
 def times(quick=True):
+    """The texture methods' interleaved timings per scene and venue
+    (:func:`evaluation.analysis.texture.texturing_benchmark`), cached per ``quick``."""
     return _times(bool(quick))
 
 
@@ -78,6 +84,8 @@ def times(quick=True):
                 " and textures an average triangle 20% faster",
                 description="P4: cross-ratio recurrences vs Heckbert's incremental rational form")
 def claim_p4(quick=True, log=print) -> ClaimResult:
+    """C-P4: cross-ratio texturing against Heckbert's method: the counted divisions on the textured
+    scenes and the texturing-venue time ratio from interleaved repeats; both parts must hold."""
     from shadebench.evaluation.analysis.texture import time_ratio
     c = counts(quick)
     t = times(quick)
@@ -127,6 +135,9 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
                 " for a triangle of P pixels and U lines",
                 description="P5: non-orthogonal rasterisation along lines of constant depth")
 def claim_p5(quick=True, log=print) -> ClaimResult:
+    """C-P5: the divisions that rasterising along lines of constant depth removes against the exact
+    per-pixel method, as a fraction of ``P - U`` per textured scene, with no holes or doubled pixels
+    (the times are a separate finding)."""
     from shadebench.evaluation.analysis.texture import time_ratio
     c = counts(quick).set_index(["scene", "method"])
     t = times(quick)

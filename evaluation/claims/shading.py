@@ -169,12 +169,16 @@ def _fit_error(fit, z_lo, z_hi):
 @register_claim("C-V1a", chapter=3, thesis="V1: 1/sqrt(2+z) ~ -0.07 z + 0.64, max relative error 0.12 %",
                 description="linear Chebyshev fit of the dichotomy's normalising factor")
 def claim_v1a(quick=False, log=print):
+    """C-V1a: max relative error of the linear Chebyshev fit of V1's normalising factor
+    ``1/sqrt(2 + z)`` against the exact factor, over a narrow and a wide range of ``z`` (readings)."""
     return _fit_claim(1, "0.12")
 
 
 @register_claim("C-V1b", chapter=3, thesis="V1: 1/sqrt(2+z) ~ 0.014 z^2 - 0.119 z + 0.681, max relative error 0.004 %",
                 description="quadratic Chebyshev fit of the dichotomy's normalising factor")
 def claim_v1b(quick=False, log=print):
+    """C-V1b: max relative error of the quadratic Chebyshev fit of V1's normalising factor
+    ``1/sqrt(2 + z)`` against the exact factor, over a narrow and a wide range of ``z`` (readings)."""
     return _fit_claim(2, "0.004")
 
 
@@ -221,6 +225,9 @@ def claim_v1c(quick=False, log=print):
                 " d_(j+1) = 1 - sqrt(1 - d_j)/2 (as printed)",
                 description="unit-length deviation of the midpoint at successive halvings")
 def claim_v2a(quick=False, log=print):
+    """C-V2a: the ratios of successive unit-length deviations ``d_j / d_(j+1)`` of the dichotomy's
+    midpoints for several end-normal angles, against the thesis's shrink per halving, and the
+    printed recurrence against the derived one."""
     ratios, printed_miss = {}, 0.0
     for psi_deg in (10, 45, 90):
         z = math.sqrt(2 * (1 + math.cos(math.radians(psi_deg))))
@@ -250,12 +257,16 @@ def claim_v2a(quick=False, log=print):
 @register_claim("C-V2b", chapter=3, thesis="V2: 20-30 % faster vector computation for objects of medium detail",
                 description="adaptive normalisation vs classic normals, normals-only venue")
 def claim_v2b(quick=False, log=print):
+    """C-V2b: time ratio of classic normals (V0) to V2's adaptive normalisation in the normals-only
+    venue (the spans of ``sphere-med``; float64 and float32 are readings)."""
     return _normals_claim("V2 tol 1e-3", at_least("1.2", "20-30 % faster"))
 
 
 @register_claim("C-V3a", chapter=3, thesis="V3 by forward differences: vector computation 2.56 times faster than classic (chapter 2)",
                 description="quadratic normal interpolation with forward differences, normals-only venue")
 def claim_v3a(quick=False, log=print):
+    """C-V3a: time ratio of V0 to V3's quadratic interpolation by forward differences in the normals-only
+    venue (chapter 2's figure), and the printed forward-difference step against the derived one."""
     res = _normals_claim("V3 forward diff.", at_least("2.56", "2.56 times faster"))
     g, p, dg = np.array([0.3, -0.2, 0.1]), np.array([0.5, 0.1, -0.3]), 0.125
     quad = lambda x: g * x * x + p * x  # noqa: E731
@@ -269,12 +280,16 @@ def claim_v3a(quick=False, log=print):
 @register_claim("C-V3b", chapter=3, thesis="V3 quadratic interpolation: 1.7 times faster normal computation (chapter 6)",
                 description="quadratic normal interpolation evaluated directly, normals-only venue")
 def claim_v3b(quick=False, log=print):
+    """C-V3b: time ratio of V0 to V3's quadratic interpolation evaluated directly, in the normals-only
+    venue (chapter 6's figure)."""
     return _normals_claim("V3 direct", at_least("1.7", "1.7 times faster"))
 
 
 @register_claim("C-V3c", chapter=3, thesis="finite differences: 2.6 times faster normal computation (chapter 6)",
                 description="V3 by forward differences (and V5 finite differences), normals-only venue")
 def claim_v3c(quick=False, log=print):
+    """C-V3c: time ratio of V0 to V3 by forward differences in the normals-only venue (chapter 6's
+    finite-difference figure), with V5's finite differences beside it."""
     res = _normals_claim("V3 forward diff.", at_least("2.6", "2.6 times faster"))
     v5, _ = _normals_ratio("V5 finite diff.")
     return dataclasses.replace(res, detail=res.detail + f"; V5 finite differences: {v5}",
@@ -284,6 +299,8 @@ def claim_v3c(quick=False, log=print):
 @register_claim("C-V4a", chapter=3, thesis="V4: cos(psi/m) ~ (cos psi - 1)/m^2 + 1, max relative error < 1 % for m >= 4, 0 <= psi <= pi/2",
                 description="the angle-free approximation of cos(psi/m)")
 def claim_v4a(quick=False, log=print):
+    """C-V4a: max relative error of the angle-free ``cos(psi/m) ~ (cos psi - 1)/m^2 + 1`` on
+    ``0 <= psi <= pi/2`` for several ``m``, and the printed parallel relations against the recurrence."""
     psi = np.linspace(0, math.pi / 2, 20001)
     worst = {}
     for m in (2, 3, 4, 8, 64, 4096):
@@ -317,6 +334,8 @@ def claim_v4a(quick=False, log=print):
 @register_claim("C-V4b", chapter=3, thesis="V4: about 15 % less computation on average",
                 description="spherical-angular recurrence (cos approx) vs classic normals, normals-only venue")
 def claim_v4b(quick=False, log=print):
+    """C-V4b: the computation V4's spherical-angular recurrence (cos approximation) saves against V0,
+    read as a time ratio in the normals-only venue."""
     return _normals_claim("V4 cos approx", less("15", "about 15 % less computation"))
 
 
@@ -461,12 +480,16 @@ def _size_curve(method, rule: Rule, quick, measured) -> str:
 @register_claim("C-V4c", chapter=3, thesis="V4: shading 1.5 times faster (chapter 6)",
                 description="Phong with spherical-angular normals (recurrence + cos approx) vs classic Phong")
 def claim_v4c(quick=False, log=print):
+    """C-V4c: shading-pass time ratio of ``phong`` to ``v4-approx`` (spherical-angular normals), median
+    over the medium-detail scenes, with the same-kernel ratio against ``v0-span`` beside it."""
     return _shading_claim("v4-approx", at_least("1.5", "1.5 times faster"), MEDIUM, quick)
 
 
 @register_claim("C-S1", chapter=3, thesis="S1 quadratic intensity along the span: shading of an average triangle 6 times faster than Phong",
                 description="quadratic intensity interpolation vs Phong")
 def claim_s1(quick=False, log=print):
+    """C-S1: shading-pass time ratio of ``phong`` to S1's quadratic intensity interpolation
+    (``s1-quadratic``), median over the medium-detail scenes."""
     return _shading_claim("s1-quadratic", at_least("6", "6 times faster"), MEDIUM, quick)
 
 
@@ -474,6 +497,9 @@ def claim_s1(quick=False, log=print):
                 " for medium-detail objects; visual identity for dense meshes",
                 description="second-order intensity surface vs Phong")
 def claim_s2(quick=False, log=print):
+    """C-S2: best-scene shading-pass time ratio of ``phong`` to S2's second-order surface
+    (``s2-surface``) among the medium-detail scenes within the thesis's NMSE, and its NMSE on the
+    dense ``sphere-high``."""
     res = _shading_claim("s2-surface", at_least("12", "up to 12 times faster"), MEDIUM, quick,
                          nmse_limit=VISUAL, up_to=True)
     dense = _speedup("s2-surface", ("sphere-high",), quick)[1]["sphere-high"]
@@ -484,6 +510,8 @@ def claim_s2(quick=False, log=print):
 @register_claim("C-S3a", chapter=3, thesis="S3: 1/sqrt(M+1) ~ 1 - (1/4+1/8+1/32) M + (1/2+1/4+1/16) M^2, max relative error 0.51 %",
                 description="Chebyshev fit of the inverse root, by range of M")
 def claim_s3a(quick=False, log=print):
+    """C-S3a: max relative error of S3's Chebyshev fit of ``1/sqrt(M + 1)`` against the exact inverse
+    root, over several ranges of ``M`` (the range is the reading)."""
     out = {}
     for lo in (-0.05, -0.1, -0.134, -0.25, -0.5):
         M = np.linspace(lo, 0, 100001)
@@ -506,6 +534,8 @@ def claim_s3a(quick=False, log=print):
 @register_claim("C-S3b", chapter=3, thesis="S3: diffuse and specular terms computed 1.83 and 1.71 times faster",
                 description="two points at once with the symmetric root (full model) vs Phong")
 def claim_s3b(quick=False, log=print):
+    """C-S3b: shading-pass time ratio of ``phong`` to S3's two points at once (``s3-chebyshev``, full
+    model), median over the medium-detail scenes, against the thesis's specular figure."""
     res = _shading_claim("s3-chebyshev", at_least("1.71", "1.71 times faster (specular)"), MEDIUM, quick)
     return dataclasses.replace(res, detail=res.detail + "; measured on the full model (diffuse +"
                                " specular together), the thesis's two figures are for each term")
@@ -526,6 +556,8 @@ def _highlight_fraction(prep):
 @register_claim("C-SA1", chapter=3, thesis="highlights cover about 10 % of an object's area on average",
                 description="fraction of covered pixels with a visible specular term")
 def claim_sa1(quick=False, log=print):
+    """C-SA1: the mean share of covered pixels whose specular term in the exact Phong image is visible
+    (at least one 8-bit level in some channel), over the corpus scenes."""
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.evaluation.runner.frames import prepare
     frac = {n: round(_highlight_fraction(prepare(get_scene(n, quick))), 4) for n in scene_names()}
@@ -547,6 +579,9 @@ def claim_sa1(quick=False, log=print):
 @register_claim("C-SA2", chapter=3, thesis="structure-adaptive shading: 1.5-2 times faster than classic at visual identity (up to 2x)",
                 description="SA vs Phong, time and NMSE")
 def claim_sa2(quick=False, log=print):
+    """C-SA2: shading-pass time ratio of ``phong`` to structure-adaptive shading (``sa-adaptive``),
+    median over the medium-detail and the low- and high-density spheres, at visual-identity NMSE
+    on every scene."""
     return _shading_claim("sa-adaptive", at_least("1.5", "1.5-2 times faster"), MEDIUM + ("sphere-low", "sphere-high"),
                           quick, nmse_limit=VISUAL)
 
@@ -560,6 +595,9 @@ def _with_exponent(spec, n):
 @register_claim("C-SA3", chapter=3, thesis="the structure-adaptive gain vanishes for n < 30 (large highlights)",
                 description="SA speed-up on sphere-med as a function of n")
 def claim_sa3(quick=False, log=print):
+    """C-SA3: time ratio of ``phong`` to ``sa-adaptive`` on ``sphere-med`` with the exponent ``n``
+    replaced: no gain below ``n = 30``, a larger ratio for every ``n >= 30``, and a real gain at
+    some ``n``."""
     from shadebench.core.corpus import get_scene
     base = get_scene("sphere-med", quick)
     specs = [_with_exponent(base, n) for n in (5, 10, 30, 100, 300)]
@@ -593,5 +631,8 @@ def claim_sa3(quick=False, log=print):
 @register_claim("C-COMB", chapter=3, thesis="B7 + V4 + SA together shade 3-5 times faster than Phong at visual identity",
                 description="the combination vs Phong")
 def claim_comb(quick=False, log=print):
+    """C-COMB: shading-pass time ratio of ``phong`` to the B7 + V4 + SA combination
+    (``comb-b7-v4-sa``), median over the medium-detail and the low- and high-density spheres, at
+    visual-identity NMSE on every scene."""
     return _shading_claim("comb-b7-v4-sa", at_least("3", "3-5 times faster"), MEDIUM + ("sphere-low", "sphere-high"),
                           quick, nmse_limit=VISUAL)

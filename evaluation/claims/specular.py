@@ -95,6 +95,9 @@ def _error_claim(key, printed: str, n_min=1.0, n_max=1000.0, extra="") -> ClaimR
                 " a visible highlight border for high n",
                 description="quadratic approximation a x^2 + (1-a) x matched at the inflection level")
 def claim_b2(quick=False, log=print):
+    """C-B2: max relative error of the B2 quadratic against ``cos^n`` over ``n`` in both epicentre
+    definitions, with the printed coefficient ``a`` checked against its own condition and the
+    highlight border at high ``n``."""
     from shadebench.renderer.shading.specular import inflection, printed_b2_a, setup_b2
     misses = []
     for n in (5, 30, 100, 1000):
@@ -117,6 +120,8 @@ def claim_b2(quick=False, log=print):
                 " epicentre <= 0.67 %, 17 times less than Schlick's",
                 description="cubic matched in value at 1 and in value and slope at cos^n = 1/2")
 def claim_b3(quick=False, log=print):
+    """C-B3: max relative error of the B3 cubic (approach 1) against ``cos^n`` in both epicentre
+    definitions, and the ratio of Schlick's worst-case error to B3's."""
     from shadebench.evaluation.analysis.specular import worst
     base = _error_claim("b3", "0.67")
     df = _table()
@@ -142,6 +147,8 @@ def claim_b3(quick=False, log=print):
                 " epicentre; positive and monotonically decreasing to G in the blooming zone",
                 description="cubic through 1, Q and G")
 def claim_b4(quick=False, log=print):
+    """C-B4: max relative error of the B4 cubic (approach 2) in both epicentre definitions, and
+    whether it stays positive and decreasing over the blooming zone for every ``n``."""
     from shadebench.evaluation.analysis.specular import N_GRID
     from shadebench.renderer.shading.specular import setup_b4
     base = _error_claim("b4", "3")
@@ -177,6 +184,8 @@ def claim_b4(quick=False, log=print):
 @register_claim("C-B5", chapter=2, thesis="B5 piecewise cubic + x/(alpha - beta x): max relative error <= 4 %",
                 description="piecewise approximation, C1 at cos^n = 1/2")
 def claim_b5(quick=False, log=print):
+    """C-B5: max relative error of the B5 piecewise approximation against ``cos^n`` in both epicentre
+    definitions."""
     return _error_claim("b5", "4", extra="alpha = 2 n 0.5^(1/n), beta = 2 (n - 1) as printed"
                         " match value and slope at x_Q (tested); relative error over the whole"
                         " range is unbounded as x -> 0 (x/alpha vs x^n), so only the epicentre"
@@ -187,6 +196,8 @@ def claim_b5(quick=False, log=print):
                 " at gamma = arccos(e^kappa), kappa = (1 + ln2 W(-1/(4 ln2))) / (n W(-1/(4 ln2)))",
                 description="1 - log2(1 - n log2 cos gamma)/2")
 def claim_b6(quick=False, log=print):
+    """C-B6: max relative error of the B6 logarithmic approximation in the ``cos^n >= 1/2`` epicentre,
+    and where its maximum lies against the printed Lambert-W angle."""
     from shadebench.renderer.shading.specular import printed_b6_kappa
     df = _table()
     base = _error_claim("b6", "0.29")
@@ -211,6 +222,8 @@ def claim_b6(quick=False, log=print):
                 " <= 2 % for 25 <= n <= 1000, <= 3 % otherwise; about 5 times less than Schlick's",
                 description="(zeta (cos gamma - 1) + 1)^2, zeta = 7n/16")
 def claim_b7a(quick=False, log=print):
+    """C-B7a: max relative error of the B7 cosine-quadratic for ``25 <= n <= 1000`` and for smaller
+    ``n``, in both epicentre definitions, and the ratio of Schlick's worst-case error to B7's."""
     from shadebench.evaluation.analysis.specular import worst
     df = _table()
     measured, flags = {}, {}
@@ -243,6 +256,8 @@ def claim_b7a(quick=False, log=print):
                 " curvature there 4/(7n - 8)",
                 description="root and curvature of the cosine-quadratic, measured on the function")
 def claim_b7b(quick=False, log=print):
+    """C-B7b: the first zero of the compiled B7 (by bisection) and its radius of curvature there,
+    against the printed ``arccos(1 - 16/(7n))`` and ``4/(7n - 8)``, over several ``n``."""
     from shadebench.renderer.shading.kernels import evaluate_specular
     worst_root = worst_radius = 0.0
     for n in (3, 5, 10, 30, 100, 300, 1000):
@@ -282,6 +297,8 @@ def claim_b7b(quick=False, log=print):
 @register_claim("C-B7c", chapter=2, thesis="B7: no unnatural lighting in the blooming zone, unlike Schlick",
                 description="excess light of the blooming zone: B7 vs Schlick")
 def claim_b7c(quick=False, log=print):
+    """C-B7c: the excess light that B7 and Schlick's function add in the blooming zone, as a share of
+    the total specular energy, worst over ``n``."""
     from shadebench.evaluation.analysis.specular import worst
     df = _table()
     b7, n7 = worst(df, "b7", "excess_bloom", 5, 1000)
@@ -307,6 +324,8 @@ def claim_b7c(quick=False, log=print):
 @register_claim("C-B7d", chapter=2, thesis="B7 is computed 1.7 times faster than Schlick's function (software)",
                 description="speed ratio Schlick / B7 in each venue")
 def claim_b7d(quick=False, log=print):
+    """C-B7d: time ratio of Schlick's function to B7 in the kernel (throughput, latency), render and,
+    where available, GLSL venues, in float64 and float32; each venue is a reading."""
     from shadebench.evaluation.benchmarks.shading import kernel_benchmark, ratio, render_benchmark
     kb = kernel_benchmark()  # the same (cached) run as the report's chapter-2 kernel table
     measured, spread, flags = {}, {}, {}
@@ -363,6 +382,8 @@ def claim_b7d(quick=False, log=print):
                 " <= 1.1 % for k = 2, <= 0.7 % for k = 3",
                 description="cos^k(eta gamma) matched at the inflection point")
 def claim_b8a(quick=False, log=print):
+    """C-B8a: max relative error of B8's ``cos^k(eta gamma)`` for ``k = 2`` and ``k = 3`` against
+    ``cos^n`` (``n >= 2``) in both epicentre definitions."""
     k2 = _error_claim("b8k2", "1.1", n_min=2)
     k3 = _error_claim("b8k3", "0.7", n_min=2)
     by_def = {z: both(reading(k2.measured[z], at_most("1.1")), reading(k3.measured[z], at_most("0.7")))
@@ -387,6 +408,8 @@ def claim_b8a(quick=False, log=print):
                 " of magnitude less table data",
                 description="table sizes: cos^n for every n vs cos^k once plus eta per n")
 def claim_b8b(quick=False, log=print):
+    """C-B8b: the ratio of the classic table entries (``cos^n`` for every integer ``n``) to B8's (one
+    ``cos^k`` table plus ``eta`` per ``n``), in orders of magnitude, for several table lengths."""
     n_values = 1000  # integer exponents 1..1000, the thesis's range
     ratios = {f"T={t}": round(n_values * t / (t + n_values), 1) for t in (256, 1024, 4096, 65536)}
     orders = {k: round(math.log10(v), 2) for k, v in ratios.items()}
@@ -411,6 +434,8 @@ def claim_b8b(quick=False, log=print):
                 " one, except B2, whose NMSE lies in [0.00025, 0.001]",
                 description="in-render NMSE of phong-bX against the Mitsuba reference")
 def claim_b9(quick=False, log=print):
+    """C-B9: the worst in-render NMSE of each ``phong-bX`` over the chapter-2 scenes against the
+    Mitsuba reference: visual identity for every function but B2, B2 inside the thesis's band."""
     from shadebench.evaluation.benchmarks.shading import render_benchmark
     rb = render_benchmark(quick)
     sel = rb[(rb.dtype == "float64") & (rb.function != "b0")]

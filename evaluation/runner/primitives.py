@@ -96,6 +96,8 @@ def compare(frags: Fragments, ref: Fragments, prims, unsupported=()) -> dict:
 
 
 def endpoint_error(keys, err, prims) -> float:
+    """Mean over the lines' end points of ``sum |v - c|`` over the pixels within 1.5 px of the end
+    point (``keys``: merged (primitive, pixel) keys, ``err``: their coverage errors)."""
     W, H = prims.resolution
     pid, rest = np.divmod(keys, W * H)
     y, x = np.divmod(rest, W)
@@ -161,6 +163,8 @@ def intensity_metrics(image, prims) -> dict:
 
 
 def draw(method, prims) -> Fragments:
+    """``method``'s fragments for ``prims``, drawn with its parameters; TypeError if it returns
+    anything but :class:`Fragments`."""
     f = method.shade(prims, **method.params)
     if not isinstance(f, Fragments):
         raise TypeError(f"primitive method {method.name!r} returned {type(f).__name__}, not Fragments")
