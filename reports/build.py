@@ -561,5 +561,6 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
 
 
 def cache_note(records) -> str:
+    """How many records of the run were computed now and how many read from the cache."""
     hits = sum(1 for r in records if r.get("cached"))
     return f"{len(records) - hits} (method, scene) records computed now, {hits} from cache"

@@ -72,6 +72,7 @@ def claims_html(claim_infos: dict, claim_results: dict, ids=None, anchors: bool 
 
 
 def claims_md(claim_infos: dict, claim_results: dict, ids=None, details: bool = True) -> list[str]:
+    """The claims as Markdown lines: one line each, then (``details``) their definitions and figures."""
     ids = [i for i in (ids or claim_infos) if i in claim_results]
     out = []
     for cid in ids:

@@ -31,6 +31,7 @@ def _cached(name: str, quick: bool, make, log):
 
 
 def frame_comparison(quick: bool, log=print) -> dict:
+    """:func:`evaluation.benchmarks.frame.frame_benchmark` at one thread on each frame scene."""
     from shadebench.evaluation.benchmarks.frame import frame_benchmark
     return {s: frame_benchmark(s, threads=1, quick=quick, repeats=7 if quick else 15, log=log)
             for s in FRAME_SCENES}
@@ -132,6 +133,7 @@ def skip_savings(quick: bool, repeats: int = 11) -> dict:
 
 
 def skipped_pairs(quick: bool) -> list:
+    """The (method, scene) pairs the runner skips for what the scene lacks, with the reason."""
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.renderer.registry import methods
     rows = []
@@ -191,6 +193,7 @@ def _html(md_lines):
 
 
 def build(img_dir, quick: bool, claim_results: dict, log=print):
+    """The Performance section: (Markdown lines, HTML pieces)."""
     log("[report] performance: frame vs llvmpipe, threads, GLSL venue, big scenes, skips")
     from shadebench.renderer.glsl import GLUnavailable
     md = ["## Performance", "",

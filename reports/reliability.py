@@ -44,6 +44,7 @@ def split(records: list[dict], df: pd.DataFrame):
 
 
 def load_robustness(path: Path | None = None) -> dict:
+    """The robustness tests' log (``{test: counts}``), or {} when there is none."""
     path = path or _log_path()
     try:
         return json.loads(Path(path).read_text())

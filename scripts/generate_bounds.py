@@ -61,6 +61,7 @@ def measure(quick: bool, log=print) -> tuple[dict, list[str]]:
 
 
 def main(argv=None) -> int:
+    """The command: measure the corpora asked for, write the file; 1 if a pair failed."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--corpus", choices=("quick", "full", "both"), default="both")
     ap.add_argument("--out", type=Path, default=None, help="default: renderer/bounds.json")

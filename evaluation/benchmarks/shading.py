@@ -42,6 +42,8 @@ _PACKED = re.compile(r"\bv?(add|sub|mul|div|max|min|sqrt|fmadd\w*|fmsub\w*|fnmad
 
 
 def inputs(dtype: str, size: int = SIZE, seed: int = 1, n: float = N_EXPONENT) -> np.ndarray:
+    """``size`` values of ``cos(gamma)`` over the epicentre at exponent ``n`` (gamma uniform on
+    [0, arccos(0.5^(1/n))], shuffled), in ``dtype``: the kernel benchmark's inputs."""
     top = np.arccos(0.5 ** (1 / n))
     g = np.random.default_rng(seed).permutation(np.linspace(0, top, size))
     return np.cos(g).astype(DTYPES[dtype])
