@@ -406,7 +406,7 @@ def cmd_report(args):
     out = build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
                        use_cache=not args.no_cache, log=_log, only_methods=args.method,
                        only_scenes=args.scene, chapters=not args.no_chapters,
-                       reference=args.reference)
+                       reference=args.reference, profile=args.profile)
     from shadebench.core.memory import peak_memory_text
     _log(f"[report] wall time {time.perf_counter() - t0:.1f} s, peak memory {peak_memory_text()}")
     import pandas as pd
@@ -447,6 +447,8 @@ def build_parser() -> argparse.ArgumentParser:
                     " checkout)")
     sp.add_argument("--repeats", type=_repeats, default=None, help="timed repeats per method and scene")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
+    sp.add_argument("--profile", metavar="FILE", default=None,
+                    help="also write the run's stage table (wall time, CPU-seconds) as JSON to FILE")
     sp.add_argument("--method", action="append", help="only this method (repeatable; a name,"
                     " module:function or file.py:function)")
     sp.add_argument("--scene", action="append", help="only this scene (repeatable)")

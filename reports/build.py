@@ -269,6 +269,9 @@ def compact_figures(img_dir: Path) -> None:
         tmp.replace(path)
 
 
+STAGE_NOTE = ("Wall time and CPU-seconds of each stage (this process; children: the processes it"
+              " waited for during the stage, counted when they end); the page is written after the"
+              " last stage. `shadebench report --profile FILE` writes the same table as JSON.")
 THRESHOLD_NOTE = ("Each claim's rule comes from the thesis's own words (evaluation/claims/verdicts.py):"
                   " a bound '<= X' holds when the measurement does not exceed X; 'X times faster'"
                   " from X less half a unit of its last printed digit (two significant digits at"
@@ -281,19 +284,35 @@ THRESHOLD_NOTE = ("Each claim's rule comes from the thesis's own words (evaluati
 
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
                  log=print, only_methods=None, only_scenes=None, chapters: bool = True,
-                 reference: str = "local") -> Path:
+                 reference: str = "local", profile=None) -> Path:
     """``only_methods`` / ``only_scenes``: a subset (method specs as ``shadebench score``
     takes them); ``chapters=False``: no claims and chapter sections (tables only);
     ``reference``: the reference kind of the main tables (references/kinds.py); ``repeats``:
-    the minimum timed rounds of the whole run, main table and claims alike."""
+    the minimum timed rounds of the whole run, main table and claims alike; ``profile``: a
+    path to write the run's stage table to as JSON (the "This run" section shows it too)."""
+    from shadebench.core.stage_times import StageClock
     from shadebench.evaluation.runner.frames import repeats_of_run
+    clock = StageClock()
     with repeats_of_run(repeats):
-        return _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_scenes,
-                             chapters, reference)
+        out = _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_scenes,
+                            chapters, reference, clock)
+    if profile:
+        from shadebench.core.cache import write_json
+        write_json(Path(profile), {"stages": clock.rows(), "quick": bool(quick), "out": str(out)})
+        log(f"[report] stage table written to {profile}")
+    return out
+
+
+def stage_table_md(rows) -> list[str]:
+    """The run's stage table (core/stage_times.py) as Markdown lines."""
+    out = ["| stage | wall s | CPU s (this process) | CPU s (children) | note |", "|---|---|---|---|---|"]
+    out += [f"| {r['stage']} | {r['wall_s']:.1f} | {r['cpu_s']:.1f} | {r['children_cpu_s']:.1f} | {r['note']} |"
+            for r in rows]
+    return out
 
 
 def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_scenes, chapters,
-                  reference) -> Path:
+                  reference, clock) -> Path:
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.core.memory import peak_memory_text
     from shadebench.evaluation import stored as claim_cache
@@ -313,7 +332,8 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     vinfo = variant_info()
     from shadebench.reports import reliability  # failed pairs: listed there, out of every table
     # the one 1.3 M-triangle case first, while the run holds little else in memory
-    dense = reliability.dense_case(quick, log) if chapters else None
+    with clock.stage("dense icosphere case"):
+        dense = reliability.dense_case(quick, log) if chapters else None
     specs = [get_scene(n, quick) for n in (only_scenes or scene_names())]
     from shadebench.renderer.registry import FRAME, get_method
     method_list = [get_method(n, FRAME) for n in only_methods] if only_methods else list(methods().values())
@@ -321,17 +341,22 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     log(f"[report] {len(method_list)} methods x {len(specs)} scenes"
         f" ({'quick' if quick else 'full'}), references with {vinfo['variant']}")
     from shadebench.references.kinds import render_kind
-    refs = {s.name: render_kind(s, reference, log=log)
-            for s in progress(specs, desc="references", unit="scenes")}
+    with clock.stage(f"references ({reference})") as st:
+        refs = {s.name: render_kind(s, reference, log=log)
+                for s in progress(specs, desc="references", unit="scenes")}
+        st["note"] = f"{sum(r.cached for r in refs.values())} of {len(refs)} from the cache"
     from shadebench.evaluation.precompile import precompile
-    precompile(method_list, specs, log=log)  # not timed: compile on every core first
+    with clock.stage("kernels (compile or load, all cores)"):
+        precompile(method_list, specs, log=log)  # not timed: compile on every core first
     from shadebench.reports.gallery import GalleryWriter
     gallery = GalleryWriter(gallery_dir, refs)  # frames go to PNG as they are scored, not kept
     try:
-        records = score(method_list, specs, repeats=repeats, use_cache=use_cache,
-                        reference=reference, on_image=gallery, log=log)
-        for spec in specs:
-            gallery.reference(spec, refs[spec.name].path.name)
+        with clock.stage("main table (scored, timed) and gallery") as st:
+            records = score(method_list, specs, repeats=repeats, use_cache=use_cache,
+                            reference=reference, on_image=gallery, log=log)
+            for spec in specs:
+                gallery.reference(spec, refs[spec.name].path.name)
+            st["note"] = f"results cache: {cache_note(records)}"
     finally:
         gallery.close()
     log(f"[report] gallery: {gallery.written} frames written, {gallery.kept} unchanged")
@@ -339,11 +364,15 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     # scene's cached pairs again with it (one run per scene), so the main table is read again
     # afterwards and results.csv holds exactly the records the claims read
     claim_infos = claims() if chapters else {}
-    claim_results = _measure_claims(claim_infos, quick, use_cache, log)
+    with clock.stage("claims") as st:
+        claim_results = _measure_claims(claim_infos, quick, use_cache, log)
+        cached = sum(1 for r in claim_results.values() if r.provenance.startswith("from the cache"))
+        st["note"] = f"{len(claim_results) - cached} measured, {cached} from the claim cache"
     if claim_results:
         write_claims_json(out / "claims.json", claim_results)
-        records = score(method_list, specs, repeats=repeats, use_cache=True,
-                        reference=reference, log=lambda *_: None)
+        with clock.stage("main table read again"):
+            records = score(method_list, specs, repeats=repeats, use_cache=True,
+                            reference=reference, log=lambda *_: None)
     from shadebench.evaluation.runner.records import with_speedups
     records = with_speedups(records)  # against phong, same timing run only
     df = pd.DataFrame(records)
@@ -367,7 +396,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
               for name in method_names if name in recs]
         entries.append({"name": spec.name, "width": int(ref.rgb.shape[1]), "height": int(ref.rgb.shape[0]),
                         "reference": f"gallery/{spec.name}-reference.png", "methods": ms})
-    with stage("summary plots"):
+    with stage("summary plots"), clock.stage("summary plots"):
         time_error_plot(df, scenes, img_dir / "time-vs-error.png")
         density_plot(df, img_dir / "nmse-vs-density.png")
 
@@ -403,11 +432,12 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
                 raise
             log(f"[report] section {name}: no module reports/{name}.py yet, skipped")
             continue
-        with stage(f"section {name}"):
+        with stage(f"section {name}"), clock.stage(f"section {name}"):
             md_lines, html_lines = _call_section(mod, img_dir, quick, claim_results, log, df)
         chapter_parts.append((name, md_lines, html_lines))
-    rel_md, rel_html = reliability.build(img_dir, quick, claim_results, log, failed=failed,
-                                         dense_case=dense)
+    with clock.stage("section reliability"):
+        rel_md, rel_html = reliability.build(img_dir, quick, claim_results, log, failed=failed,
+                                             dense_case=dense)
     chapter_parts.append(("reliability", rel_md, rel_html))
 
     phong_ok = df[df.method == "phong"]
@@ -488,6 +518,8 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
            " values are the tables above).", "", "![error scale](img/error-scale.png)", "",
            "## This run", ""]
     md += [f"- **{k}**: {v}" for k, v in stamp.items()]
+    stage_rows = clock.rows()
+    md += ["", "### Stages of this run", "", STAGE_NOTE, "", *stage_table_md(stage_rows), ""]
     (out / "REPORT.md").write_text("\n".join(md) + "\n")
 
     # ---------------- index.html ----------------
@@ -553,7 +585,9 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         frag = page.wrap_tables("\n".join(html_lines))
         sections.append((name, page.first_heading(list(html_lines), name), frag))
     sections.append(("run", "This run", "<h2>This run</h2><ul>" + "".join(
-        f"<li><b>{h(k)}</b>: {h(v)}</li>" for k, v in stamp.items()) + "</ul>"))
+        f"<li><b>{h(k)}</b>: {h(v)}</li>" for k, v in stamp.items()) + "</ul>"
+        + f"<h3>Stages of this run</h3><p>{h(STAGE_NOTE)}</p>"
+        + pd.DataFrame(stage_rows).round(1).to_html(index=False, border=0)))
     (out / "index.html").write_text(page.page("shadebench report", sections, [view_js]))
     compact_figures(img_dir)
     log(f"[report] wrote {out / 'REPORT.md'} and {out / 'index.html'} in {wall:.1f} s")

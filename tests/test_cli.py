@@ -128,9 +128,14 @@ def test_bad_scene_files_exit_2(tmp_path, capsys):
 
 def test_report_quick(tmp_path, capsys):
     # the default repeats: the claims time at them, so that they and results.csv share records
-    code, _, err = run(capsys, "report", "--quick", "--out", str(tmp_path))
+    code, _, err = run(capsys, "report", "--quick", "--out", str(tmp_path), "--profile", str(tmp_path / "p.json"))
     assert code == 0, err
     md = (tmp_path / "REPORT.md").read_text()
+    # the run's own stage table: in the page and as JSON
+    stages = {r["stage"]: r for r in json.loads((tmp_path / "p.json").read_text())["stages"]}
+    for name in ("references (local)", "main table (scored, timed) and gallery", "claims", "section chapter5", "total"):
+        assert name in stages and stages[name]["wall_s"] >= 0, name
+    assert "### Stages of this run" in md and "| claims |" in md
     assert "NMSE against the Mitsuba reference" in md
     assert "llvm_ad_rgb" in md or "scalar_rgb" in md
     html = (tmp_path / "index.html").read_text()

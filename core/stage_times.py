@@ -1,0 +1,51 @@
+"""A run's own time table: wall time and CPU-seconds of each stage (this process and the
+child processes it waited for), so that the next change that makes a run slower is seen.
+
+    clock = StageClock()
+    with clock.stage("references"):
+        ...
+    clock.rows()  # [{"stage", "wall_s", "cpu_s", "children_cpu_s", "note"}]
+
+CPU-seconds of children are those of the children that ended (and were waited for) during
+the stage (``resource.getrusage(RUSAGE_CHILDREN)``): a pool's workers count when they exit.
+"""
+from __future__ import annotations
+
+import contextlib
+import resource
+import time
+
+
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+class StageClock:
+    """Stages in the order they ran, each with its wall time and CPU-seconds."""
+
+    def __init__(self):
+        self._rows: list[dict] = []
+
+    @contextlib.contextmanager
+    def stage(self, name: str):
+        """Time the block as stage ``name``; :meth:`note` adds a remark (e.g. cache hits)."""
+        t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
+        row = {"stage": name, "note": ""}
+        self._rows.append(row)
+        try:
+            yield row
+        finally:
+            row.update(wall_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0,
+                       children_cpu_s=_children_cpu() - k0)
+
+    def rows(self) -> list[dict]:
+        """The stages, with a ``total`` row (CPU per wall: how many cores the run kept busy)."""
+        out = [dict(r) for r in self._rows if "wall_s" in r]
+        if out:
+            wall = sum(r["wall_s"] for r in out)
+            cpu = sum(r["cpu_s"] + r["children_cpu_s"] for r in out)
+            out.append({"stage": "total", "wall_s": wall, "cpu_s": sum(r["cpu_s"] for r in out),
+                        "children_cpu_s": sum(r["children_cpu_s"] for r in out),
+                        "note": f"{cpu / wall:.2f} CPU-seconds per second" if wall > 0 else ""})
+        return out

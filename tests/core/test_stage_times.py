@@ -1,0 +1,30 @@
+"""The run's own time table (core/stage_times.py): every stage timed, children counted."""
+import subprocess
+import sys
+import time
+
+from shadebench.core.stage_times import StageClock
+
+
+def test_stages_are_timed_in_order_with_a_total():
+    clock = StageClock()
+    with clock.stage("sleep") as st:
+        time.sleep(0.05)
+        st["note"] = "slept"
+    with clock.stage("child"):
+        subprocess.run([sys.executable, "-c", "sum(i * i for i in range(2_000_000))"], check=True)
+    rows = clock.rows()
+    assert [r["stage"] for r in rows] == ["sleep", "child", "total"]
+    assert rows[0]["wall_s"] >= 0.05 and rows[0]["cpu_s"] < rows[0]["wall_s"] and rows[0]["note"] == "slept"
+    assert rows[1]["children_cpu_s"] > 0  # the child's CPU-seconds, counted when it ended
+    assert abs(rows[2]["wall_s"] - rows[0]["wall_s"] - rows[1]["wall_s"]) < 1e-9
+
+
+def test_a_stage_that_raises_is_still_timed():
+    clock = StageClock()
+    try:
+        with clock.stage("fails"):
+            raise RuntimeError
+    except RuntimeError:
+        pass
+    assert clock.rows()[0]["stage"] == "fails" and clock.rows()[0]["wall_s"] >= 0
