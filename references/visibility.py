@@ -15,6 +15,8 @@ The map is cached beside the references, keyed by the local reference's key.
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from shadebench.core.cache import cache_dir
@@ -51,7 +53,7 @@ def visible_triangles(spec, log=print, use_cache: bool = True) -> np.ndarray:
     lookup[registry] = offsets[objects]
     base = lookup[shape_idx]
     out = np.where((shape_idx > 0) & (base >= 0), base + prim_idx, -1)
-    tmp = path.with_name(f".{path.name}.tmp.npy")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp.npy")  # one per process: two runs may race
     np.save(tmp, out)
-    tmp.replace(path)
+    os.replace(tmp, path)
     return out

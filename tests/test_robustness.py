@@ -362,7 +362,7 @@ def _cache_entries_complete(cache: Path) -> tuple[int, int]:
         entries += 1
     for ref in (cache / "references").glob("*.exr"):
         read_exr(ref)
-    temps = len(list(cache.rglob("*.tmp"))) + len(list(cache.rglob("*.tmp.exr")))
+    temps = sum(len(list(cache.rglob(g))) for g in ("*.tmp", "*.tmp.exr", "*.tmp.npy"))
     return entries, temps
 
 
