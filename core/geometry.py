@@ -230,6 +230,18 @@ def scene_meshes(spec) -> list[Mesh]:
     return meshes
 
 
+_DIGESTS = BoundedMemo(max_items=64, max_bytes=2**20)
+
+
+def scene_digest(spec) -> str:
+    """:func:`mesh_digest` of ``spec``'s meshes, hashed once per scene (memoised by its hash)."""
+    hit = _DIGESTS.get(spec.hash)
+    if hit is None:
+        hit = mesh_digest(scene_meshes(spec))
+        _DIGESTS.put(spec.hash, hit)
+    return hit
+
+
 def mesh_digest(meshes) -> str:
     """A hash of the meshes' arrays (positions, faces, normals, uvs): what a reference and a
     frame are rendered from, so a cache keyed by it follows any change of the geometry code

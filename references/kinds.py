@@ -101,8 +101,8 @@ def check_kind(spec, kind: str, spp: int | None = None) -> int:
 def _key(spec, kind, spp, extra="") -> tuple[str, dict]:
     info = variant_info()
     code = source_hash(Path(__file__).parent)
-    from shadebench.core.geometry import mesh_digest, scene_meshes
-    raw = (f"{kind}|{spec.hash}|{mesh_digest(scene_meshes(spec))}|{code}|{info['mitsuba']}"
+    from shadebench.core.geometry import scene_digest
+    raw = (f"{kind}|{spec.hash}|{scene_digest(spec)}|{code}|{info['mitsuba']}"
            f"|{info['drjit']}|{info['variant']}|{spp}|{extra}")
     meta = {"scene": spec.name, "scene_hash": spec.hash, "reference_kind": kind,
             "reference_code": code, "spp": spp,

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from shadebench.core.cache import cache_dir, source_hash
-from shadebench.core.geometry import mesh_digest, scene_meshes
+from shadebench.core.geometry import scene_digest, scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
 
 from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
@@ -38,7 +38,7 @@ def reference_key(spec, spp: int = 1, log=print) -> tuple[str, dict]:
     load_mitsuba(log)
     info = variant_info()
     code = source_hash(Path(__file__).parent)
-    raw = (f"{spec.hash}|{mesh_digest(scene_meshes(spec))}|{code}|{info['mitsuba']}|{info['drjit']}"
+    raw = (f"{spec.hash}|{scene_digest(spec)}|{code}|{info['mitsuba']}|{info['drjit']}"
            f"|{info['variant']}|{spp}")
     meta = {"scene": spec.name, "scene_hash": spec.hash, "reference_code": code, "spp": spp,
             **{k: info[k] for k in ("mitsuba", "drjit", "variant")}}

@@ -122,7 +122,7 @@ def threshold_rows(claim_results: dict, ids=None) -> list[dict]:
             continue
         for k, rule in enumerate(getattr(res, "rules", ()) or ({},)):
             rows.append({"claim": cid if k == 0 else "", "thesis's words": rule.get("words", "(no numeric figure)"),
-                         "rule": rule.get("rule", "exact (float rounding): see the definition"),
+                         "rule": rule.get("rule", "no threshold rule: the claim's definition says how it is decided"),
                          "measured": (f"{sig3(res.headline)} {res.headline_unit}".strip() if k == 0 else ""),
                          "verdict": WORDS.get(res.verdict, res.verdict) if k == 0 else ""})
     return rows

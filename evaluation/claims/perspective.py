@@ -10,7 +10,7 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline, sig3
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
-from shadebench.evaluation.claims.verdicts import FAILS, HOLDS, Rule, at_least, both, half_unit, reading
+from shadebench.evaluation.claims.verdicts import FAILS, HOLDS, Rule, at_least, both, combine, half_unit, reading, records
 from shadebench.renderer.texture import perspective_math as pm
 
 MU_GRID = np.geomspace(1 / 50, 50, 81)
@@ -119,7 +119,7 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
                    f" {half_rule.describe()} (1/2 at its printed precision; fewer is better still);"
                    f" faster: {fast_rule.describe()}, falls short if below"
                    " with its 95 % interval above 1; both parts must hold",
-        verdict=verdict, rules=(half_rule.as_record(), fast_rule.as_record()),
+        verdict=verdict, rules=records(half_rule, fast_rule),
         detail=f"Heckbert's form as the thesis counts it divides twice per pixel (U/W, V/W);"
                f" P4 once per pixel plus two per span (the end points' exact uv). Against the"
                f" reciprocal-then-multiply form (tex-perspective, one division per pixel) P4"
@@ -158,12 +158,13 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
     sp, sp_iqr, sp_each = time_ratio(t, "tex-perspective", "tex-constant-z", "texturing")
     ren, ren_iqr, _ = time_ratio(t, "tex-perspective", "tex-constant-z", "render")
     uv, uv_iqr, _ = time_ratio(t, "tex-perspective", "tex-constant-z", "uv")
-    # "all": 1.00 at three significant digits (the median fraction measured is 0.99997)
-    every = Rule("at_least", 1.0, "all P - U removed", 1.0 - half_unit("1.00"))
-    removes = every.meets(frac) and all(v["holes_fixed"] == 0 and v["doubles_fixed"] == 0
-                                        for v in per.values())
+    # "all" read two ways: every one of P - U (strict), or 1.00 at three significant digits
+    every = Rule("at_least", 1.0, "all P - U removed (every one)", 1.0)
+    rounded = Rule("at_least", 1.0, "all P - U removed (1.00 to three digits)", 1.0 - half_unit("1.00"))
+    clean = all(v["holes_fixed"] == 0 and v["doubles_fixed"] == 0 for v in per.values())
     # the thesis states no time condition: the time is a separate finding, not the verdict
-    verdict = HOLDS if removes else FAILS
+    verdict = both(combine({"every": reading(frac, every), "rounded": reading(frac, rounded)}),
+                   HOLDS if clean else FAILS)
     res = ClaimResult(
         measured={"per_scene": per, "removed_over_P_minus_U": frac,
                   "speedup_uv_pass": uv, "speedup_texturing": sp,
@@ -175,12 +176,13 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
                    " lines replace the spans: one division each); divisions counted by the counting"
                    " kernels (exact per-pixel method: one per pixel; constant-z: one per"
                    " line of constant depth that meets the triangle, lines phased alike and"
-                   " walked over the bounding rectangle: the fix). Holds if all of P - U"
-                   " are removed (the median fraction over the scenes is 1.00 to three significant"
-                   " digits) with no holes or doubles; the thesis states no time condition,"
+                   " walked over the bounding rectangle: the fix). Two readings of"
+                   " 'all': every one of P - U removed (the median fraction over the scenes is 1),"
+                   " or 1.00 to three significant digits (>= 0.995); holds under both, holds under"
+                   " another reading under the second only; and no holes or doubles; the thesis states no time condition,"
                    " so the times are reported as a separate finding (fraction_of_P_minus_spans:"
                    " the same count against P minus the scanline spans).",
-        verdict=verdict, rules=(every.as_record(),),
+        verdict=verdict, rules=records(every, rounded),
         detail="Without the fix (one line per span with its own phase) the counts of holes and"
                " doubled pixels are in per_scene; the fixed walk over the bounding rectangle"
                " pays additions for pixels outside the triangle, and the texture is sampled"
@@ -189,7 +191,7 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
     )
     return headline(res, what="fraction of the P - U divisions removed", value=frac, unit="",
                     thesis="all P - U removed",
-                    note=f"with the fix {sum(v['holes_fixed'] for v in per.values())} holes and"
+                    note=f"median fraction {frac:.5f}; with the fix {sum(v['holes_fixed'] for v in per.values())} holes and"
                          f" {sum(v['doubles_fixed'] for v in per.values())} doubled pixels"
                          f" (without: {sum(v['holes_unfixed'] for v in per.values())} and"
                          f" {sum(v['doubles_unfixed'] for v in per.values())}); a separate"

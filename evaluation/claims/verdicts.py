@@ -131,6 +131,11 @@ def less(percent: str, words: str | None = None) -> Rule:
     return Rule("at_least", 1 / (1 - p / 100), words or f"{percent} % less", 1 / (1 - p / 100))
 
 
+def records(*rules: Rule) -> tuple:
+    """The rules a claim applied, as :attr:`ClaimResult.rules` holds them."""
+    return tuple(r.as_record() for r in rules)
+
+
 def reading(value, rule: Rule, interval=None) -> str:
     """The verdict of one measured figure: ``holds`` if it meets the rule; for a speed-up
     (``interval`` given: its 95 % interval) ``short`` if it does not but the whole interval is

@@ -320,6 +320,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
         if todo and hasattr(on_image, "drain"):
             on_image.drain()  # the raster pass below is timed: nothing else runs
         prep = prepare(spec) if todo else None  # cached records need no raster pass
+        seen = {}  # the scene's two visible-triangle maps, made once for all its methods
         base = {}
         for m, rec_path, _, _ in todo:
             base[m.label] = {"scene": spec.name, "scene_hash": spec.hash, "method": m.label,
@@ -369,7 +370,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                     render_checked(m, prep, guards[m.label]())
                 metrics = _NO_METRICS if img is None else \
                     {**score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip),
-                     **_visibility(img, ref, prep, reference, log)}
+                     **_visibility(img, ref, prep, reference, log, seen)}
                 failure = failure or (metrics.get("failure") if img is not None else None)
                 rec = {**base[m.label], **{k: v for k, v in metrics.items() if k != "failure"},
                        **{k: t.get(k, _NO_TIMES[k]) for k in TIME_FIELDS},
@@ -409,19 +410,22 @@ def _pixels_per_span(raster) -> float:
 _NO_VISIBILITY = {"visibility_mismatch": -1, "same_triangle_pixels": 0, "nmse_same_triangle": float("nan")}
 
 
-def _visibility(img, ref, prep: Prepared, kind: str, log) -> dict:
+def _visibility(img, ref, prep: Prepared, kind: str, log, seen: dict) -> dict:
     """:func:`~evaluation.metrics.visibility_scores` against Mitsuba's visible triangle per
-    pixel centre (:func:`references.visibility.visible_triangles`, rendered once per scene);
-    the ``surface`` reference has no triangles: not applicable (-1 and NaN, never 0)."""
+    pixel centre (:func:`references.visibility.visible_triangles`, rendered once per scene;
+    ``seen`` keeps both maps for the scene's other methods); the ``surface`` reference has no
+    triangles: not applicable (-1 and NaN, never 0)."""
     if kind == "surface":
         return dict(_NO_VISIBILITY)
     from shadebench.evaluation.metrics import visibility_scores
-    from shadebench.references.visibility import visible_triangles
-    r = prep.raster
-    ours = np.full(r.ids.shape, -1, dtype=np.int64)
-    seen = r.ids >= 0
-    ours[seen] = r.source[r.ids[seen]]  # the input triangle (none seen: all -1)
-    return visibility_scores(img, ref.rgb, ref.alpha, ours, visible_triangles(prep.spec, log))
+    if not seen:
+        from shadebench.references.visibility import visible_triangles
+        r = prep.raster
+        ours = np.full(r.ids.shape, -1, dtype=np.int64)
+        hit = r.ids >= 0
+        ours[hit] = r.source[r.ids[hit]]  # the input triangle (none seen: all -1)
+        seen.update(ours=ours, theirs=visible_triangles(prep.spec, log))
+    return visibility_scores(img, ref.rgb, ref.alpha, seen["ours"], seen["theirs"])
 
 
 def _retimed(rec: dict, t: dict, prep: Prepared) -> dict:
