@@ -14,7 +14,7 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline, sig3
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
-from shadebench.evaluation.claims.verdicts import records, DEPENDS, FAILS, HOLDS, about, at_least, at_most, combine, nearly, reading
+from shadebench.evaluation.claims.verdicts import rule_records, DEPENDS, FAILS, HOLDS, about, at_least, at_most, combine, nearly, reading
 
 REPEATS = 15
 PRIMARY = "compute"  # the thesis's speed claims are about computing trajectories and intensities
@@ -88,7 +88,7 @@ def measure_l2(quick: bool = True, log=print) -> ClaimResult:
                    f" of L2 from the ideal line {worst:.3f} px (maximum accuracy: <= 1/2);"
                    f" speed {rule.describe()}x, falls short if below with its 95 % interval above 1,"
                    " fails if not or if the accuracy is lost",
-        verdict=verdict, rules=records(rule, accuracy), detail=f"all venues: {_venue_ratios(df, 'bresenham', 'l2-counter')}; L1 (run"
+        verdict=verdict, rules=rule_records(rule, accuracy), detail=f"all venues: {_venue_ratios(df, 'bresenham', 'l2-counter')}; L1 (run"
                                 f" slices) in {PRIMARY}: {ratio(df, 'bresenham', 'l1-statistical', PRIMARY)[0]:.2f}x;"
                                 f" {_control(df, 'bresenham')}. With the fragment list written (kernel venue)"
                                 " the writes, the same for both, dominate; L2 halves only the decision updates.",
@@ -142,7 +142,7 @@ def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
                    " for its own by construction up to the fit); the slope F'(0). A reading gives the"
                    f" figure if it rounds to it: {rule.describe()}. Holds if every reading does, depends"
                    " if some do, fails if none does",
-        verdict=verdict, rules=records(rule),
+        verdict=verdict, rules=rule_records(rule),
         detail="readings giving 1.27: " + (", ".join(reaching) or "none")
                + ". F'(0) = 4/pi = 1.273 (the disc's edge sensitivity relative to the square's) is"
                  " the only reading found that gives the printed figure.",
@@ -167,7 +167,7 @@ def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
         definition=f"{PRIMARY} venue (intensities computed, fragments into a cache-resident ring), lines-random,"
                    f" same pixels and intensities (tested); 'nearly double' {rule.describe()}x, falls"
                    " short if below with its 95 % interval above 1, else fails",
-        verdict=verdict, rules=records(rule), detail=f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')};"
+        verdict=verdict, rules=rule_records(rule), detail=f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')};"
                                 f" {_control(df, 'l5-circular')}. The symmetric loop halves the decision and"
                                 " intensity updates, not the pixel writes.",
     ), what="speed-up of L5 from its symmetry", value=r, unit="x", interval=s, thesis="nearly 2x")
@@ -205,7 +205,7 @@ def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
                    " parallel plane at distance h (the reading under which the least-squares quadratic"
                    f" is the printed one: {lsq[0]:.4f} h^2 + {lsq[1]:.4f} h {lsq[2]:+.5f}); exact V by"
                    f" integrating the cone's marginal; {rule.describe()}",
-        verdict=verdict, rules=records(rule), detail=f"worst at h = {at:.3f} (the constant term: V_fit(0) = -0.0068);"
+        verdict=verdict, rules=rule_records(rule), detail=f"worst at h = {at:.3f} (the constant term: V_fit(0) = -0.0068);"
                                 f" {inner:.5f} on 0.05 <= h <= 1 (away from the end point). The printed"
                                 " fit is the least-squares one, whose max error cannot be below its"
                                 " constant term; and no quadratic can meet 0.0025 on [0, 1]: the"
@@ -244,7 +244,7 @@ def measure_l6b(quick: bool = True, log=print) -> ClaimResult:
     return headline(ClaimResult(
         measured=worst, spread=None, unit="max |V_exact(h) - h(1 - h/2)|, 0 <= h <= 1",
         definition=f"as C-L6a; {rule.describe()}",
-        verdict=verdict, rules=records(rule),
+        verdict=verdict, rules=rule_records(rule),
         detail=f"worst at h = {at:.3f}; " + (f"exceeds 0.015 by {worst - 0.015:.5f}" if verdict != HOLDS
                                             else "within the bound"),
     ), what="max abs. error of h(1 - h/2)", value=worst, thesis="<= 0.015",
@@ -348,7 +348,7 @@ def measure_laa(quick: bool = True, log=print) -> ClaimResult:
                    " (the range's lower end), falls short if below with its 95 % interval above 1;"
                    " holds if every method holds, depends if some do, short if none does but some"
                    " are faster, fails if none is",
-        verdict=verdict, rules=records(rule),
+        verdict=verdict, rules=rule_records(rule),
         detail=f"range {lo:.2f}-{hi:.2f}x; per method: " + ", ".join(f"{n} {v}" for n, v in per_method.items())
                + "; kernel venue (fragment list written): "
                + ", ".join(f"{n} {ratio(df, 'gupta-sproull', n, 'kernel')[0]:.2f}x" for n in names)

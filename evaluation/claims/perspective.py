@@ -10,7 +10,7 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline, sig3
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
-from shadebench.evaluation.claims.verdicts import FAILS, HOLDS, Rule, at_least, both, combine, half_unit, reading, records
+from shadebench.evaluation.claims.verdicts import FAILS, HOLDS, Rule, at_least, both, combine, half_unit, reading, rule_records
 from shadebench.renderer.texture import perspective_math as pm
 
 MU_GRID = np.geomspace(1 / 50, 50, 81)
@@ -119,7 +119,7 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
                    f" {half_rule.describe()} (1/2 at its printed precision; fewer is better still);"
                    f" faster: {fast_rule.describe()}, falls short if below"
                    " with its 95 % interval above 1; both parts must hold",
-        verdict=verdict, rules=records(half_rule, fast_rule),
+        verdict=verdict, rules=rule_records(half_rule, fast_rule),
         detail=f"Heckbert's form as the thesis counts it divides twice per pixel (U/W, V/W);"
                f" P4 once per pixel plus two per span (the end points' exact uv). Against the"
                f" reciprocal-then-multiply form (tex-perspective, one division per pixel) P4"
@@ -182,7 +182,7 @@ def claim_p5(quick=True, log=print) -> ClaimResult:
                    " another reading under the second only; and no holes or doubles; the thesis states no time condition,"
                    " so the times are reported as a separate finding (fraction_of_P_minus_spans:"
                    " the same count against P minus the scanline spans).",
-        verdict=verdict, rules=records(every, rounded),
+        verdict=verdict, rules=rule_records(every, rounded),
         detail="Without the fix (one line per span with its own phase) the counts of holes and"
                " doubled pixels are in per_scene; the fixed walk over the bounding rectangle"
                " pays additions for pixels outside the triangle, and the texture is sampled"

@@ -19,7 +19,7 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline, sig3
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
-from shadebench.evaluation.claims.verdicts import (records, DEPENDS, FAILS, HOLDS, Rule, about, at_least, at_most,
+from shadebench.evaluation.claims.verdicts import (rule_records, DEPENDS, FAILS, HOLDS, Rule, about, at_least, at_most,
                                                    both, combine, less, reading)
 
 MEDIUM = ("sphere-med", "bumpy", "torus")  # the corpus's medium-detail objects
@@ -143,7 +143,7 @@ def _normals_claim(label, rule: Rule, base="V0"):
                                                     ceiling=ceiling["float64"])
                       + f"; thesis {rule.words}: {rule.describe()}, short if below but the 95 %"
                       " interval above 1; float64 and float32 are readings",
-                      verdict=verdict, rules=records(rule),
+                      verdict=verdict, rules=rule_records(rule),
                       detail=f"float64 {flags['float64']}, float32 {flags['float32']}"
                       + (f"; the thesis's {figure:g}x is above this venue's ceiling"
                          f" {ceiling['float64']:.2f}x: unreachable here" if unreachable else ""))
@@ -188,7 +188,7 @@ def _fit_claim(fit, printed: str):
     res = ClaimResult(measured=measured, spread=None, unit="% max relative error",
                        definition="z = 2 cos(theta/2) of the pair being averaged; 100 001 points;"
                                   f" the printed maximum is a bound: {rule.describe()} %",
-                       verdict=verdict, rules=records(rule),
+                       verdict=verdict, rules=rule_records(rule),
                        detail="at z = 2 (equal normals) the fit gives "
                               f"{(-0.07 * 2 + 0.64) if fit == 1 else ((0.014 * 2 - 0.119) * 2 + 0.681):.4f}"
                               " for 1/2; errors compound over the dichotomy's levels")
@@ -241,7 +241,7 @@ def claim_v2a(quick=False, log=print):
         spread=None, unit="d_j / d_(j+1) for j = 1..6",
         definition="d_j = 1 - z_j/2 with z_(j+1) = sqrt(2 + z_j); the ratio at j = 6 for each psi"
                    f" (a reading): {rule.describe()}",
-        verdict=combine({k: reading(r[-1], rule) for k, r in ratios.items()}), rules=records(rule),
+        verdict=combine({k: reading(r[-1], rule) for k, r in ratios.items()}), rules=rule_records(rule),
         detail="derived: d_(j+1) = 1 - sqrt(1 - d_j/2); the printed 1 - sqrt(1 - d_j)/2 misses"
                f" by up to {printed_miss:.3f} (a typo: it would give d ~ 1/2)")
     far = max(last, key=lambda r: abs(r - 4))
@@ -315,7 +315,7 @@ def claim_v4a(quick=False, log=print):
         measured={k: float(f"{100 * v:.4g}") for k, v in worst.items()}, spread=None,
         unit="% max relative error of the cosine",
         definition=f"20 001 values of psi in [0, pi/2]; every m >= 4: {rule.describe()} %",
-        verdict=HOLDS if ok else FAILS, rules=records(rule),
+        verdict=HOLDS if ok else FAILS, rules=rule_records(rule),
         detail=f"the tiny error in cos hides a larger one in the angle: at m = 4 the implied"
                f" phi is off by up to {math.degrees(phi_err):.2f} deg, which the recurrence"
                " accumulates along the span (see the V4 cos-approx rows of the stability table)."
@@ -404,7 +404,7 @@ def _shading_claim(method, rule: Rule, scenes, quick, nmse_limit=None, baseline=
                    + f"; ceiling = time({baseline}) / time({FLOOR}) (the floor walks the spans, tests"
                    " the id and writes the pixel); speed-up above the floor ="
                    f" (t_{baseline} - t_floor) / (t_method - t_floor)",
-        verdict=verdict, rules=records(rule, *([err_rule] if err_rule else [])),
+        verdict=verdict, rules=rule_records(rule, *([err_rule] if err_rule else [])),
         detail=f"speed {speed_words}, error {'holds' if ok_err else 'fails'}; venue ceiling"
                f" {sig3(min(sp.ceiling.values()))}-{sig3(ceiling)}×"
                + (f" < the thesis's {figure:g}×: unreachable in this venue" if unreachable else "")
@@ -520,7 +520,7 @@ def claim_s3a(quick=False, log=print):
         definition="M = |N_x|^2 - 1 along a span of unit end normals lies in [(cos psi - 1)/2, 0];"
                    f" M = -0.134 is psi = 43 deg; the printed maximum is a bound ({rule.describe()} %);"
                    " the range of M is the reading",
-        verdict=combine({k: reading(v, rule) for k, v in out.items()}), rules=records(rule),
+        verdict=combine({k: reading(v, rule) for k, v in out.items()}), rules=rule_records(rule),
         detail=("0.51 % holds for " + ", ".join(holds_for)) if holds_for else "no range reaches 0.51 %")
     return headline(res, what="max relative error for M in [-0.5, 0] (psi <= 90 deg)",
                     value=out["M in [-0.5, 0]"], unit="%", thesis="0.51 %",
@@ -561,7 +561,7 @@ def claim_sa1(quick=False, log=print):
     rule = about("10", "about 10 %")
     res = ClaimResult(
         measured={"per_scene": frac, "mean": round(mean, 4)}, spread=round(float(np.std(list(frac.values()))), 4),
-        unit="fraction of covered pixels", verdict=reading(100 * mean, rule), rules=records(rule),
+        unit="fraction of covered pixels", verdict=reading(100 * mean, rule), rules=rule_records(rule),
         definition="visible highlight: the specular part of the Phong image (exact model) >= 1/255"
                    f" in some channel; mean over the corpus; '~10 %' {rule.describe()} % (one"
                    " significant digit); spread = std",
@@ -614,7 +614,7 @@ def claim_sa3(quick=False, log=print):
                    " (95 % intervals); holds if the speed-up is <= 1.1 for n < 30, larger for"
                    " every n >= 30, and SA is faster than phong (the 95 % interval above 1) at some"
                    " n >= 30; with no gain at any n the pattern holds only vacuously: depends",
-        verdict=verdict, rules=records(rule),
+        verdict=verdict, rules=rule_records(rule),
         detail=("" if gain else "SA is slower than phong at every n: there is no gain to vanish,"
                 " the claim holds only vacuously") + (f"; the pattern fails" if not shape else ""),
         records=sp.records)

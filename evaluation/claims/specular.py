@@ -15,7 +15,7 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline, sig3
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
-from shadebench.evaluation.claims.verdicts import (records, FAILS, HOLDS, about, at_least, at_most, both, combine,
+from shadebench.evaluation.claims.verdicts import (rule_records, FAILS, HOLDS, about, at_least, at_most, both, combine,
                                                    reading)
 
 DEFS = {"half": "epicentre cos^n >= 1/2", "inflection": "epicentre up to the inflection point"}
@@ -79,7 +79,7 @@ def _error_claim(key, printed: str, n_min=1.0, n_max=1000.0, extra="") -> ClaimR
         definition=f"max over n in [{n_min:g}, {n_max:g}] of |f - cos^n| / cos^n; zones: "
                    + "; ".join(f"{z} = {d} (worst at n = {where[z]:g})" for z, d in DEFS.items())
                    + f"; {rule.describe()} %",
-        verdict=combine(flags), rules=records(rule),
+        verdict=combine(flags), rules=rule_records(rule),
         detail=(f"holds under: {', '.join(held)}" if held else "holds under neither definition")
                + (f". {extra}" if extra else ""))
     return headline(res, what=f"max relative error {ZONE[best]}", value=measured[best], unit="%",
@@ -129,7 +129,7 @@ def claim_b3(quick=False, log=print):
         measured={"max_rel_error_pct": base.measured, "schlick_over_b3": ratios}, spread=None,
         unit="% max relative error; ratio of Schlick's to B3's",
         definition=base.definition + f"; ratio of the worst-case errors over n, {less.describe()}",
-        verdict=combine(flags), rules=records(err, less),
+        verdict=combine(flags), rules=rule_records(err, less),
         detail="Below its cut-off (the largest root or stationary point under x_Q) the raw"
                " cubic rises again (for n = 30 to ~34 at x ~ 0.3): the suite sets it to 0 there."
                " The monomial coefficients grow like n^2 (~3e5 at n = 1000); the suite evaluates"
@@ -238,7 +238,7 @@ def claim_b7a(quick=False, log=print):
         measured=measured, spread=None, unit="% max relative error; ratio Schlick/B7",
         definition="; ".join(f"{z} = {d}" for z, d in DEFS.items()) + "; 'about 5 times' "
                    + r_less.describe() + " (a larger ratio is better still); all three parts must hold",
-        verdict=combine(flags), rules=records(r_hi, r_lo, r_less),
+        verdict=combine(flags), rules=rule_records(r_hi, r_lo, r_less),
         detail="for n < 16/7 the root 1 - 16/(7n) is negative: B7 does not reach 0 at grazing"
                " (at n = 1 its value at x = 0 is (9/16)^2 = 0.32)")
     return headline(res, what=f"max relative error for 25 <= n <= 1000, {ZONE[best]}",
@@ -309,7 +309,7 @@ def claim_b7c(quick=False, log=print):
         definition="excess = int over gamma_Q..pi/2 of max(f - cos^n, 0) / int over 0..pi/2 of"
                    " cos^n (uniform in gamma); 'no unnatural lighting': <= 1 % for n >= 5;"
                    " Schlick's 'unnatural' tail: > 5 %; both parts must hold",
-        verdict=verdict, rules=records(none),
+        verdict=verdict, rules=rule_records(none),
         detail="for n < 5 B7 exceeds cos^n in the blooming zone too (it does not reach 0 for"
                " n < 16/7)")
     return headline(res, what="B7's excess light in the blooming zone (n >= 5)", value=_pct(b7),
@@ -365,7 +365,7 @@ def claim_b7d(quick=False, log=print):
                    " 95 % interval (paired bootstrap of the rounds). glsl_*: the same functions as GLSL fragment shaders on llvmpipe (see detail)."
                    f" Every timing single-threaded. Per venue: {rule.describe()} (1.7 as printed),"
                    " short if below but the interval above 1; venues are readings",
-        verdict=combine(flags), rules=records(rule),
+        verdict=combine(flags), rules=rule_records(rule),
         detail="per venue: " + ", ".join(f"{k} {v}" for k, v in flags.items()) + glsl_note)
     key = "kernel_throughput_float64"
     return headline(res, what="speed-up Schlick/B7, kernel throughput (float64)", value=measured[key],
@@ -418,7 +418,7 @@ def claim_b8b(quick=False, log=print):
                    " B8: one T-entry table of cos^k plus 1000 values of eta (T + 1000);"
                    f" 'three orders' {rule.describe()} (one printed digit); the table length T is"
                    " the reading",
-        verdict=combine(flags), rules=records(rule),
+        verdict=combine(flags), rules=rule_records(rule),
         detail="the ratio 1000 T/(T + 1000) approaches 10^3 only for tables much longer than"
                " 1000 entries")
     return headline(res, what="table-size saving with 4096-entry tables", value=orders["T=4096"],
@@ -448,7 +448,7 @@ def claim_b9(quick=False, log=print):
         definition="visual identity = the thesis's NMSE <= 0.00025 on every scene of "
                    + ", ".join(sorted(sel.scene.unique())) + " (float64 kernels, Mitsuba"
                    " reference with exact cos^n)",
-        verdict=HOLDS if not failing else FAILS, rules=records(visual),
+        verdict=HOLDS if not failing else FAILS, rules=rule_records(visual),
         detail=("every function as claimed" if not failing
                 else "not as claimed: " + ", ".join(failing)))
     return headline(res, what=f"worst NMSE of the functions other than B2 ({others.idxmax()})",

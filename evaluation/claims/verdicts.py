@@ -131,7 +131,7 @@ def less(percent: str, words: str | None = None) -> Rule:
     return Rule("at_least", 1 / (1 - p / 100), words or f"{percent} % less", 1 / (1 - p / 100))
 
 
-def records(*rules: Rule) -> tuple:
+def rule_records(*rules: Rule) -> tuple:
     """The rules a claim applied, as :attr:`ClaimResult.rules` holds them."""
     return tuple(r.as_record() for r in rules)
 
