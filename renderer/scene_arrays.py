@@ -78,8 +78,11 @@ class SceneArrays:
             uvs=mesh_uvs(meshes), textures=TextureTable.from_spec(spec))
 
 
-def prepare_raster(scene: SceneArrays, threads: int = 1) -> Raster:
+def prepare_raster(scene: SceneArrays, threads: int = 1, target=None,
+                   diagnostics: bool = True) -> Raster:
     """Project, clip at the near plane, cull back faces, walk spans, resolve visibility
     (compiled: :func:`renderer.raster.compiled.prepare_raster_fast`; its NumPy oracle is
-    :func:`renderer.raster.compiled.prepare_raster_numpy`)."""
-    return prepare_raster_fast(scene, threads)
+    :func:`renderer.raster.compiled.prepare_raster_numpy`), into the buffers of ``target``
+    (a :class:`renderer.raster.compiled.RasterTarget` kept from frame to frame) or new ones;
+    ``diagnostics`` False: no depth and coverage buffers (None), only what a frame needs."""
+    return prepare_raster_fast(scene, threads, target, diagnostics)

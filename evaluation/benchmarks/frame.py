@@ -4,7 +4,9 @@ shadebench's frame is the raster pass (:func:`renderer.scene_arrays.prepare_rast
 projection, near clipping, culling, spans, z-buffer) plus the shading pass of one method
 into its frame buffer, kept from frame to frame as a GPU keeps its render target
 (:class:`renderer.raster.frame_buffer.FrameBuffer`: the pixels the previous frame covered
-and this one does not are cleared, not the whole 6 MB image); llvmpipe's is clear + draw (GLSL vertex and fragment shaders
+and this one does not are cleared, not the whole 6 MB image, and the visibility buffers are
+kept too, as llvmpipe keeps its depth buffer; the diagnostics only the tests read, camera
+depth and the coverage count, are not computed); llvmpipe's is clear + draw (GLSL vertex and fragment shaders
 of :mod:`renderer.glsl`, depth test, back faces culled) + ``glFinish`` into a float32 RGBA
 framebuffer (its readback is timed separately and not included: shadebench's frame is
 already in host memory, llvmpipe's in its tiled render target).
@@ -52,7 +54,8 @@ def shadebench_frame(scene, method, threads: int = 1, buffer=None):
     zeroed image. Returns (image, raster, raster seconds, total seconds)."""
     from shadebench.renderer.scene_arrays import prepare_raster
     t0 = time.perf_counter()
-    raster = prepare_raster(scene, threads=threads)
+    raster = prepare_raster(scene, threads=threads, target=buffer.target if buffer else None,
+                            diagnostics=False)
     t1 = time.perf_counter()
     out = buffer.frame(raster) if buffer is not None else np.zeros((raster.height, raster.width, 3))
     method.shade(scene, raster, out, **method.params)

@@ -184,9 +184,52 @@ def _depth_rows(y_lo, y_hi, ids, inv_depth):
             inv_depth[y, x] = 1.0 / inv_depth[y, x] if ids[y, x] >= 0 else np.inf
 
 
+BAND = 32  # rows per band of the parallel z-buffer
+
+
 @numba.njit(cache=True, error_model="numpy")
-def raster_core(sx, sy, inv_w, width, height):
-    """Spans, barycentric planes and the z-buffer (see :mod:`renderer.raster.spans`), one thread."""
+def bin_by_band(span_start, span_y, n_bands):
+    """Each band's triangles (those with a span on one of its ``BAND`` rows), in triangle
+    order: ``(band_start, band_tris)``, band ``b``'s list ``band_tris[band_start[b]:band_start[b + 1]]``."""
+    n = span_start.shape[0] - 1
+    band_start = np.zeros(n_bands + 1, dtype=np.int64)
+    for t in range(n):
+        k0, k1 = span_start[t], span_start[t + 1]
+        if k1 > k0:
+            for b in range(span_y[k0] // BAND, span_y[k1 - 1] // BAND + 1):
+                band_start[b + 1] += 1
+    for b in range(n_bands):
+        band_start[b + 1] += band_start[b]
+    fill = band_start[:n_bands].copy()
+    band_tris = np.empty(band_start[n_bands], dtype=np.int64)
+    for t in range(n):
+        k0, k1 = span_start[t], span_start[t + 1]
+        if k1 > k0:
+            for b in range(span_y[k0] // BAND, span_y[k1 - 1] // BAND + 1):
+                band_tris[fill[b]] = t
+                fill[b] += 1
+    return band_start, band_tris
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _zbuffer_band(b, band_start, band_tris, span_start, span_y, span_x0, span_x1, zplane, ids,
+                  inv_depth, coverage, diagnostics):
+    """Band ``b``: its rows cleared, its triangles' spans depth-tested in triangle order,
+    ``1/w`` turned into depth (``diagnostics``: coverage counted and depth made)."""
+    height = ids.shape[0]
+    y_lo, y_hi = b * BAND, min((b + 1) * BAND, height)
+    ids[y_lo:y_hi] = -1
+    inv_depth[y_lo:y_hi] = 0.0
+    coverage[y_lo:y_hi] = 0
+    for j in range(band_start[b], band_start[b + 1]):
+        _zbuffer_rows(band_tris[j], y_lo, y_hi, span_start, span_y, span_x0, span_x1, zplane,
+                      ids, inv_depth, coverage)
+    if diagnostics:
+        _depth_rows(y_lo, y_hi, ids, inv_depth)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _spans_and_planes(sx, sy, inv_w, width, height):
     n = sx.shape[0]
     span_start = np.zeros(n + 1, dtype=np.int64)
     for t in range(n):
@@ -197,23 +240,63 @@ def raster_core(sx, sy, inv_w, width, height):
     span_x1 = np.empty(n_spans, dtype=np.int64)
     planes = np.empty((n, 3, 3))
     zplane = np.empty((n, 3))
-    ids = np.full((height, width), -1, dtype=np.int32)
-    inv_depth = np.zeros((height, width))
-    coverage = np.zeros((height, width), dtype=np.int32)
     for t in range(n):
         _walk_and_planes(t, sx, sy, inv_w, width, height, span_start, span_y, span_x0, span_x1,
                          planes, zplane)
-        _zbuffer_rows(t, 0, height, span_start, span_y, span_x0, span_x1, zplane, ids,
-                      inv_depth, coverage)
-    _depth_rows(0, height, ids, inv_depth)
-    return span_start, span_y, span_x0, span_x1, planes, ids, inv_depth, coverage
+    return span_start, span_y, span_x0, span_x1, planes, zplane
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _zbuffer_triangle(t, span_start, span_y, span_x0, span_x1, zplane, ids, inv_depth, coverage,
+                      count):
+    """All of triangle ``t``'s spans into the z-buffer (``count``: the coverage count too):
+    :func:`_zbuffer_rows` without the row window, the pixel indices unsigned (Numba then
+    emits no negative-index wraparound per access). Both make the loop faster here: 0.52 ms
+    against 1.1 ms for the 46 000 spans of sphere-high."""
+    pa, pb, pc = zplane[t, 0], zplane[t, 1], zplane[t, 2]
+    for k in range(span_start[t], span_start[t + 1]):
+        y = span_y[k]
+        uy = np.uint64(y)
+        yc = y + 0.5
+        for x in range(span_x0[k], span_x1[k] + 1):
+            ux = np.uint64(x)
+            iw = pa * (x + 0.5) + pb * yc + pc
+            if count:
+                coverage[uy, ux] += 1
+            if iw > inv_depth[uy, ux]:
+                inv_depth[uy, ux] = iw
+                ids[uy, ux] = t
+
+
+@numba.njit(cache=True, error_model="numpy")
+def raster_core(sx, sy, inv_w, width, height, ids, inv_depth, coverage, diagnostics=True):
+    """Spans, barycentric planes and the z-buffer (see :mod:`renderer.raster.spans`), one
+    thread, into the ``(height, width)`` buffers given (any contents: they are cleared
+    first). ``diagnostics`` False: no coverage count and ``inv_depth`` left as ``1/w`` (only
+    the tests read depth and coverage; a frame needs the ids)."""
+    span_start, span_y, span_x0, span_x1, planes, zplane = _spans_and_planes(sx, sy, inv_w,
+                                                                             width, height)
+    ids[:] = -1
+    inv_depth[:] = 0.0
+    if diagnostics:
+        coverage[:] = 0
+        for t in range(sx.shape[0]):
+            _zbuffer_triangle(t, span_start, span_y, span_x0, span_x1, zplane, ids, inv_depth,
+                              coverage, True)
+        _depth_rows(0, height, ids, inv_depth)
+    else:
+        for t in range(sx.shape[0]):
+            _zbuffer_triangle(t, span_start, span_y, span_x0, span_x1, zplane, ids, inv_depth,
+                              coverage, False)
+    return span_start, span_y, span_x0, span_x1, planes
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
-def raster_core_parallel(sx, sy, inv_w, width, height, bands):
+def raster_core_parallel(sx, sy, inv_w, width, height, ids, inv_depth, coverage,
+                         diagnostics=True):
     """:func:`raster_core` on Numba's threads: spans and planes in parallel over triangles,
-    the z-buffer in parallel over ``bands`` bands of rows (each band takes every triangle in
-    order, so every pixel sees the same sequence of depth tests: the same buffers)."""
+    the bands of the z-buffer in parallel (each band takes its triangles in order: the same
+    buffers; ``diagnostics`` as there)."""
     n = sx.shape[0]
     counts = np.empty(n, dtype=np.int64)
     for t in numba.prange(n):
@@ -227,42 +310,57 @@ def raster_core_parallel(sx, sy, inv_w, width, height, bands):
     span_x1 = np.empty(n_spans, dtype=np.int64)
     planes = np.empty((n, 3, 3))
     zplane = np.empty((n, 3))
-    ids = np.empty((height, width), dtype=np.int32)
-    inv_depth = np.empty((height, width))
-    coverage = np.empty((height, width), dtype=np.int32)
     for t in numba.prange(n):
         _walk_and_planes(t, sx, sy, inv_w, width, height, span_start, span_y, span_x0, span_x1,
                          planes, zplane)
-    for b in numba.prange(bands):
-        y_lo, y_hi = b * height // bands, (b + 1) * height // bands
-        ids[y_lo:y_hi] = -1
-        inv_depth[y_lo:y_hi] = 0.0
-        coverage[y_lo:y_hi] = 0
-        for t in range(n):
-            _zbuffer_rows(t, y_lo, y_hi, span_start, span_y, span_x0, span_x1, zplane, ids,
-                          inv_depth, coverage)
-        _depth_rows(y_lo, y_hi, ids, inv_depth)
-    return span_start, span_y, span_x0, span_x1, planes, ids, inv_depth, coverage
+    n_bands = (height + BAND - 1) // BAND
+    band_start, band_tris = bin_by_band(span_start, span_y, n_bands)
+    for b in numba.prange(n_bands):
+        _zbuffer_band(b, band_start, band_tris, span_start, span_y, span_x0, span_x1, zplane,
+                      ids, inv_depth, coverage, diagnostics)
+    return span_start, span_y, span_x0, span_x1, planes
+
+
+class RasterTarget:
+    """The visibility buffers (ids, depth, coverage) kept from frame to frame, as a GPU keeps
+    its depth buffer: a frame rasterised into a target reuses the memory of the previous one
+    (no new 4 MB of pages to fault in and clear per frame). The ``Raster`` a frame returns
+    shares the target's buffers: valid until the next frame into the same target."""
+
+    def __init__(self):
+        self.buffers = None
+
+    def get(self, width: int, height: int):
+        if self.buffers is None or self.buffers[0].shape != (height, width):
+            self.buffers = (np.empty((height, width), dtype=np.int32),
+                            np.empty((height, width)), np.empty((height, width), dtype=np.int32))
+        return self.buffers
 
 
 def rasterise_fast(positions, normals, material, source, sx, sy, inv_w, width, height,
-                   threads: int = 1) -> Raster:
+                   threads: int = 1, target: RasterTarget | None = None,
+                   diagnostics: bool = True) -> Raster:
     """:func:`renderer.raster.spans.rasterise`, compiled in one pass (``threads > 1``: on Numba's
-    threads, the same buffers)."""
+    threads, the same buffers), into ``target``'s buffers (None: new ones); ``diagnostics``
+    False: ``depth`` and ``coverage`` are None (not computed: a frame needs only the ids)."""
     sx = np.ascontiguousarray(sx, dtype=np.float64)
     sy = np.ascontiguousarray(sy, dtype=np.float64)
     inv_w = np.ascontiguousarray(inv_w, dtype=np.float64)
-    if threads > 1:
-        out = raster_core_parallel(sx, sy, inv_w, int(width), int(height), 4 * int(threads))
-    else:
-        out = raster_core(sx, sy, inv_w, int(width), int(height))
-    span_start, span_y, span_x0, span_x1, planes, ids, depth, coverage = out
+    ids, depth, coverage = (target or RasterTarget()).get(int(width), int(height))
+    core = raster_core_parallel if threads > 1 else raster_core
+    span_start, span_y, span_x0, span_x1, planes = core(sx, sy, inv_w, int(width), int(height),
+                                                        ids, depth, coverage, bool(diagnostics))
+    if not diagnostics:
+        depth = coverage = None
     return Raster(width, height, positions, normals, material, source, sx, sy, inv_w, planes,
                   span_start, span_y, span_x0, span_x1, ids, depth, coverage)
 
 
-def prepare_raster_fast(scene, threads: int = 1) -> Raster:
-    """Project, clip at the near plane, cull back faces, walk spans, resolve visibility."""
+def prepare_raster_fast(scene, threads: int = 1, target: RasterTarget | None = None,
+                        diagnostics: bool = True) -> Raster:
+    """Project, clip at the near plane, cull back faces, walk spans, resolve visibility (into
+    ``target``'s buffers, kept from frame to frame; None: new ones; ``diagnostics`` as in
+    :func:`rasterise_fast`)."""
     view = scene.view
     check_fits(len(scene.positions), view.width, view.height, "scene arrays")
     positions = np.ascontiguousarray(scene.positions, dtype=np.float64)
@@ -287,7 +385,8 @@ def prepare_raster_fast(scene, threads: int = 1) -> Raster:
         ksx = np.concatenate([ksx, csx[keep]])
         ksy = np.concatenate([ksy, csy[keep]])
         kiw = np.concatenate([kiw, ciw[keep]])
-    return rasterise_fast(pos, nrm, mat, src, ksx, ksy, kiw, view.width, view.height, threads)
+    return rasterise_fast(pos, nrm, mat, src, ksx, ksy, kiw, view.width, view.height, threads,
+                          target, diagnostics)
 
 
 def prepare_raster_numpy(scene) -> Raster:

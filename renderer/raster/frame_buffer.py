@@ -1,6 +1,9 @@
 """A frame buffer kept from frame to frame, as a GPU keeps its render target: instead of a
 new zeroed 512 x 512 x 3 float64 image per frame (6 MB written, about 0.5 ms here), only the
-pixels the previous frame covered and this one does not are set back to zero.
+pixels the previous frame covered and this one does not are set back to zero; and the
+raster pass's visibility buffers (ids, depth, coverage: 4 MB at 512², as a GPU keeps its
+depth buffer) are kept in :attr:`FrameBuffer.target` (:class:`renderer.raster.compiled.RasterTarget`:
+new buffers cost 1.0 ms of the 1.7 ms raster pass of sphere-med here, in page faults).
 
 Every covered pixel is written by the shading pass (the conformance check ``all-covered``),
 and the background of a fresh buffer is zero, so the image a method writes into
@@ -11,6 +14,8 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+
+from shadebench.renderer.raster.compiled import RasterTarget
 
 
 @numba.njit(cache=True)
@@ -27,11 +32,13 @@ def clear_uncovered(out, span_y, span_x0, span_x1, ids):
 
 
 class FrameBuffer:
-    """One ``(H, W, 3)`` float64 image reused by every frame of one resolution."""
+    """One ``(H, W, 3)`` float64 image reused by every frame of one resolution, and the
+    visibility buffers the raster pass writes (``prepare_raster(scene, target=fb.target)``)."""
 
     def __init__(self):
         self.out = None
-        self._last = None  # the raster of the previous frame
+        self.target = RasterTarget()
+        self._last = None  # the raster of the previous frame (only its spans are read)
 
     def frame(self, raster) -> np.ndarray:
         """The buffer ready for ``raster``'s shading pass: background zero, every pixel the

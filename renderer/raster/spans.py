@@ -131,8 +131,8 @@ class Raster:
     span_x0: np.ndarray
     span_x1: np.ndarray
     ids: np.ndarray         # (H, W) int32 visible triangle (index into T), -1 background
-    depth: np.ndarray       # (H, W) camera depth, inf background
-    coverage: np.ndarray    # (H, W) number of (front-facing) triangles covering the pixel
+    depth: np.ndarray       # (H, W) camera depth, inf background (None: not computed)
+    coverage: np.ndarray    # (H, W) number of (front-facing) triangles covering the pixel (None: not computed)
 
 
 def rasterise(positions, normals, material, source, sx, sy, inv_w, width, height) -> Raster:

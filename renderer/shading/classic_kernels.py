@@ -125,14 +125,20 @@ def interpolate_batch(sc, lo, hi, t, w0, w1, w2, pos, nrm):
     n00, n01, n02 = nrm[t, 0, 0], nrm[t, 0, 1], nrm[t, 0, 2]
     n10, n11, n12 = nrm[t, 1, 0], nrm[t, 1, 1], nrm[t, 1, 2]
     n20, n21, n22 = nrm[t, 2, 0], nrm[t, 2, 1], nrm[t, 2, 2]
-    for i in range(lo, hi):
-        b0, b1, b2 = perspective_weights(sc[_L0 * C + i], sc[_L1 * C + i], sc[_L2 * C + i], w0, w1, w2)
-        sc[_PX * C + i] = b0 * p00 + b1 * p10 + b2 * p20
-        sc[_PY * C + i] = b0 * p01 + b1 * p11 + b2 * p21
-        sc[_PZ * C + i] = b0 * p02 + b1 * p12 + b2 * p22
-        sc[_NX * C + i] = b0 * n00 + b1 * n10 + b2 * n20
-        sc[_NY * C + i] = b0 * n01 + b1 * n11 + b2 * n21
-        sc[_NZ * C + i] = b0 * n02 + b1 * n12 + b2 * n22
+    # unsigned indices: an index Numba cannot prove non-negative (``lo`` is an argument) gets
+    # a negative-index wraparound test on every access, which also kept LLVM from
+    # vectorising this loop (0.85 ms -> 0.35 ms on sphere-med)
+    U = np.uint64
+    for j in range(hi - lo):
+        i = U(lo) + U(j)
+        b0, b1, b2 = perspective_weights(sc[U(_L0 * C) + i], sc[U(_L1 * C) + i], sc[U(_L2 * C) + i],
+                                         w0, w1, w2)
+        sc[U(_PX * C) + i] = b0 * p00 + b1 * p10 + b2 * p20
+        sc[U(_PY * C) + i] = b0 * p01 + b1 * p11 + b2 * p21
+        sc[U(_PZ * C) + i] = b0 * p02 + b1 * p12 + b2 * p22
+        sc[U(_NX * C) + i] = b0 * n00 + b1 * n10 + b2 * n20
+        sc[U(_NY * C) + i] = b0 * n01 + b1 * n11 + b2 * n21
+        sc[U(_NZ * C) + i] = b0 * n02 + b1 * n12 + b2 * n22
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -143,11 +149,17 @@ def interpolate_positions(sc, lo, hi, t, w0, w1, w2, pos):
     p00, p01, p02 = pos[t, 0, 0], pos[t, 0, 1], pos[t, 0, 2]
     p10, p11, p12 = pos[t, 1, 0], pos[t, 1, 1], pos[t, 1, 2]
     p20, p21, p22 = pos[t, 2, 0], pos[t, 2, 1], pos[t, 2, 2]
-    for i in range(lo, hi):
-        b0, b1, b2 = perspective_weights(sc[_L0 * C + i], sc[_L1 * C + i], sc[_L2 * C + i], w0, w1, w2)
-        sc[_PX * C + i] = b0 * p00 + b1 * p10 + b2 * p20
-        sc[_PY * C + i] = b0 * p01 + b1 * p11 + b2 * p21
-        sc[_PZ * C + i] = b0 * p02 + b1 * p12 + b2 * p22
+    # unsigned indices: an index Numba cannot prove non-negative (``lo`` is an argument) gets
+    # a negative-index wraparound test on every access, which also kept LLVM from
+    # vectorising this loop (0.85 ms -> 0.35 ms on sphere-med)
+    U = np.uint64
+    for j in range(hi - lo):
+        i = U(lo) + U(j)
+        b0, b1, b2 = perspective_weights(sc[U(_L0 * C) + i], sc[U(_L1 * C) + i], sc[U(_L2 * C) + i],
+                                         w0, w1, w2)
+        sc[U(_PX * C) + i] = b0 * p00 + b1 * p10 + b2 * p20
+        sc[U(_PY * C) + i] = b0 * p01 + b1 * p11 + b2 * p21
+        sc[U(_PZ * C) + i] = b0 * p02 + b1 * p12 + b2 * p22
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -235,9 +247,10 @@ def shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
             sc[_B * C + i] = b if lit else sc[_B * C + i]
     flat = out.reshape(-1, 3)
     for i in range(count):
-        flat[pix[i], 0] = sc[_R * C + i]
-        flat[pix[i], 1] = sc[_G * C + i]
-        flat[pix[i], 2] = sc[_B * C + i]
+        p = np.uint64(pix[i])
+        flat[p, 0] = sc[_R * C + i]
+        flat[p, 1] = sc[_G * C + i]
+        flat[p, 2] = sc[_B * C + i]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -291,10 +304,14 @@ def phong_tris(t_lo, t_hi, ids, planes, inv_w, pos, nrm, tri_mat, span_start, sp
             yc = F(y) + F(0.5)
             xc = F(span_x0[k]) + F(0.5)
             l0, l1, l2 = plane_at(planes, t, xc, yc)
+            uy = np.uint64(y)  # unsigned indices: no negative-index wraparound per access
             for x in range(span_x0[k], span_x1[k] + 1):
-                if ids[y, x] == t:
-                    sc[_L0 * C + count], sc[_L1 * C + count], sc[_L2 * C + count] = l0, l1, l2
-                    pix[count] = y * width + x
+                if ids[uy, np.uint64(x)] == t:
+                    uc = np.uint64(count)
+                    sc[np.uint64(_L0 * C) + uc] = l0
+                    sc[np.uint64(_L1 * C) + uc] = l1
+                    sc[np.uint64(_L2 * C) + uc] = l2
+                    pix[uc] = y * width + x
                     count += 1
                     if count == C:
                         interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)

@@ -177,6 +177,26 @@ def test_batched_s1_kernel_equals_its_scalar_oracle(name, spec_fn, dtype, perspe
     assert np.array_equal(a, b)
 
 
+def test_a_kept_raster_target_gives_the_fresh_raster_bit_for_bit():
+    """RasterTarget: frames of different scenes rasterised into one target's buffers equal
+    rasters into new buffers (the buffers are cleared by the pass), one thread and two."""
+    from shadebench.renderer.raster.compiled import RasterTarget
+    target = RasterTarget()
+    for name in ("sphere-high", "sphere-low", "colours", "near", "sphere-low"):
+        s = _scene(name)
+        for threads in (1, 2):
+            set_render_threads(threads)
+            try:
+                kept = prepare_raster_fast(s, threads, target)
+            finally:
+                set_render_threads(1)
+            assert kept.ids is target.buffers[0]
+            _same_raster(prepare_raster_fast(s), kept)
+            lean = prepare_raster_fast(s, 1, target, diagnostics=False)
+            assert lean.depth is None and lean.coverage is None
+            assert np.array_equal(lean.ids, prepare_raster_fast(s).ids)
+
+
 def test_a_kept_frame_buffer_gives_the_zeroed_frame_bit_for_bit(prepared):
     """FrameBuffer: frames of different coverage into one buffer equal frames into np.zeros
     (the pixels a frame no longer covers are cleared), in any order."""
