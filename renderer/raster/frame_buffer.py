@@ -24,11 +24,13 @@ def clear_uncovered(out, span_y, span_x0, span_x1, ids):
     covers (``ids < 0``): the previous frame's pixels that this frame leaves as background."""
     for k in range(span_y.shape[0]):
         y = span_y[k]
+        uy = np.uint64(y)
         for x in range(span_x0[k], span_x1[k] + 1):
-            if ids[y, x] < 0:
-                out[y, x, 0] = 0.0
-                out[y, x, 1] = 0.0
-                out[y, x, 2] = 0.0
+            ux = np.uint64(x)  # unsigned: no wraparound test per access
+            if ids[uy, ux] < 0:
+                out[uy, ux, 0] = 0.0
+                out[uy, ux, 1] = 0.0
+                out[uy, ux, 2] = 0.0
 
 
 class FrameBuffer:

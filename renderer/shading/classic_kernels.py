@@ -371,11 +371,13 @@ def phong_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_
             w0, w1, w2 = F(1.0), F(1.0), F(1.0)
         for k in range(span_start[t], span_start[t + 1]):
             y = span_y[k]
+            uy = np.uint64(y)
             yc = F(y) + F(0.5)
             xc = F(span_x0[k]) + F(0.5)
             l0, l1, l2 = plane_at(planes, t, xc, yc)
             for x in range(span_x0[k], span_x1[k] + 1):
-                if ids[y, x] == t:
+                ux = np.uint64(x)  # unsigned: no wraparound test per access
+                if ids[uy, ux] == t:
                     b0, b1, b2 = perspective_weights(l0, l1, l2, w0, w1, w2)
                     px, py, pz = interpolate3(pos, t, b0, b1, b2)
                     nx, ny, nz = interpolate3(nrm, t, b0, b1, b2)
@@ -384,9 +386,9 @@ def phong_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_
                     r, g, b = shade_point(px, py, pz, nx * inv, ny * inv, nz * inv, m, mat_model,
                                           mat_ka, mat_kd, mat_ks, mat_coef, light_kind, light_vec,
                                           light_rgb, ambient, eye)
-                    out[y, x, 0] = r
-                    out[y, x, 1] = g
-                    out[y, x, 2] = b
+                    out[uy, ux, 0] = r
+                    out[uy, ux, 1] = g
+                    out[uy, ux, 2] = b
                 l0 += a0
                 l1 += a1
                 l2 += a2
@@ -417,6 +419,7 @@ def gouraud_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, sp
         iw = planes[t, 0, 0] * weighted[0, 3] + planes[t, 1, 0] * weighted[1, 3] + planes[t, 2, 0] * weighted[2, 3]
         for k in range(span_start[t], span_start[t + 1]):
             y = span_y[k]
+            uy = np.uint64(y)
             yc = F(y) + F(0.5)
             xc = F(span_x0[k]) + F(0.5)
             cr, cg, cb, cw = F(0.0), F(0.0), F(0.0), F(0.0)
@@ -427,11 +430,12 @@ def gouraud_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, sp
                 cb += lam * weighted[i, 2]
                 cw += lam * weighted[i, 3]
             for x in range(span_x0[k], span_x1[k] + 1):
-                if ids[y, x] == t:
+                ux = np.uint64(x)  # unsigned: no wraparound test per access
+                if ids[uy, ux] == t:
                     s = F(1.0) / cw
-                    out[y, x, 0] = cr * s
-                    out[y, x, 1] = cg * s
-                    out[y, x, 2] = cb * s
+                    out[uy, ux, 0] = cr * s
+                    out[uy, ux, 1] = cg * s
+                    out[uy, ux, 2] = cb * s
                 cr += ir
                 cg += ig
                 cb += ib
@@ -457,8 +461,10 @@ def flat_kernel(ids, pos, tri_mat, span_start, span_y, span_x0, span_x1, mat_mod
                               ambient, eye)
         for k in range(span_start[t], span_start[t + 1]):
             y = span_y[k]
+            uy = np.uint64(y)
             for x in range(span_x0[k], span_x1[k] + 1):
-                if ids[y, x] == t:
-                    out[y, x, 0] = r
-                    out[y, x, 1] = g
-                    out[y, x, 2] = b
+                ux = np.uint64(x)  # unsigned: no wraparound test per access
+                if ids[uy, ux] == t:
+                    out[uy, ux, 0] = r
+                    out[uy, ux, 1] = g
+                    out[uy, ux, 2] = b

@@ -56,9 +56,11 @@ def _walk_quadratic(out, ids, t, y, x0, x1, cr, cg, cb, dr, dg, db, er, eg, eb):
     """A quadratic along pixels ``x0 .. x1`` of row ``y`` by forward differences (value
     ``c``, first difference ``d``, constant second difference ``e``), written, clamped at 0,
     where triangle ``t`` is visible: the per-pixel work of S1 and S2 (additions only)."""
+    uy = np.uint64(y)  # unsigned: no wraparound test per access
     for x in range(x0, x1 + 1):
-        if ids[y, x] == t:
-            out[y, x, 0], out[y, x, 1], out[y, x, 2] = _pos(cr), _pos(cg), _pos(cb)
+        ux = np.uint64(x)  # unsigned: no wraparound test per access
+        if ids[uy, ux] == t:
+            out[uy, ux, 0], out[uy, ux, 1], out[uy, ux, 2] = _pos(cr), _pos(cg), _pos(cb)
         cr += dr
         cg += dg
         cb += db
@@ -179,6 +181,7 @@ def s5_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
         m_idx = tri_mat[t]
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            uy = np.uint64(y)
             if x1 < x0:
                 continue
             count = 0
@@ -206,8 +209,9 @@ def s5_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
                 cr, cg, cb = res[j, 0], res[j, 1], res[j, 2]
                 last = xe if j == count - 2 else xe - 1
                 for x in range(xa, last + 1):
-                    if ids[y, x] == t:
-                        out[y, x, 0], out[y, x, 1], out[y, x, 2] = cr, cg, cb
+                    ux = np.uint64(x)  # unsigned: no wraparound test per access
+                    if ids[uy, ux] == t:
+                        out[uy, ux, 0], out[uy, ux, 1], out[uy, ux, 2] = cr, cg, cb
                     cr += dr
                     cg += dg
                     cb += db

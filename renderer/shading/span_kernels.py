@@ -69,6 +69,7 @@ def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
         start = count
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            uy = np.uint64(y)
             if x1 < x0:
                 continue
             yc = F(y) + F(0.5)
@@ -81,11 +82,17 @@ def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
             xc = F(x0) + F(0.5)
             l0, l1, l2 = plane_at(planes, t, xc, yc)
             for x in range(x0, x1 + 1):
-                if ids[y, x] == t:
-                    i = x - x0
-                    sc[L0 * C + count], sc[L1 * C + count], sc[L2 * C + count] = l0, l1, l2
-                    sc[NX * C + count], sc[NY * C + count], sc[NZ * C + count] = nb[i, 0], nb[i, 1], nb[i, 2]
-                    pix[count] = y * width + x
+                ux = np.uint64(x)  # unsigned: no wraparound test per access
+                if ids[uy, ux] == t:
+                    i = np.uint64(x - x0)
+                    uc = np.uint64(count)  # unsigned indices, as in classic_kernels.phong_tris
+                    sc[np.uint64(L0 * C) + uc] = l0
+                    sc[np.uint64(L1 * C) + uc] = l1
+                    sc[np.uint64(L2 * C) + uc] = l2
+                    sc[np.uint64(NX * C) + uc] = nb[i, 0]
+                    sc[np.uint64(NY * C) + uc] = nb[i, 1]
+                    sc[np.uint64(NZ * C) + uc] = nb[i, 2]
+                    pix[uc] = y * width + x
                     count += 1
                     if count == C:
                         interpolate_positions(sc, start, count, t, w0, w1, w2, pos)
@@ -124,6 +131,7 @@ def pixel_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_
             w0, w1, w2 = F(1.0), F(1.0), F(1.0)
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            uy = np.uint64(y)
             if x1 < x0:
                 continue
             yc = F(y) + F(0.5)
@@ -134,9 +142,10 @@ def pixel_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_
             l0, l1, l2 = plane_at(planes, t, xc, yc)
             i = 0
             for x in range(x0, x1 + 1):
+                ux = np.uint64(x)  # unsigned: no wraparound test per access
                 nx, ny, nz, state = n_step(state, i, buf)
                 i += 1
-                if ids[y, x] == t:
+                if ids[uy, ux] == t:
                     b0, b1, b2 = perspective_weights(l0, l1, l2, w0, w1, w2)
                     px, py, pz = interpolate3(pos, t, b0, b1, b2)
                     if spec_on:  # omitting the flag compiles a specialisation without the branch
@@ -147,9 +156,9 @@ def pixel_kernel_scalar(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_
                         r, g, b = shade_point(px, py, pz, nx, ny, nz, m_idx, mat_model, mat_ka,
                                               mat_kd, mat_ks, mat_coef, light_kind, light_vec,
                                               light_rgb, ambient, eye, False)
-                    out[y, x, 0] = r
-                    out[y, x, 1] = g
-                    out[y, x, 2] = b
+                    out[uy, ux, 0] = r
+                    out[uy, ux, 1] = g
+                    out[uy, ux, 2] = b
                 l0 += a0
                 l1 += a1
                 l2 += a2
@@ -200,14 +209,16 @@ def sa_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
                 fb = (wgt[0, 2] / wgt[0, 3] + wgt[1, 2] / wgt[1, 3] + wgt[2, 2] / wgt[2, 3]) * third
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            uy = np.uint64(y)
             if x1 < x0:
                 continue
             if md <= MODE_DIFFUSE:
                 continue  # shaded by pixel_kernel
             elif md == MODE_FLAT:
                 for x in range(x0, x1 + 1):
-                    if ids[y, x] == t:
-                        out[y, x, 0], out[y, x, 1], out[y, x, 2] = fr, fg, fb
+                    ux = np.uint64(x)  # unsigned: no wraparound test per access
+                    if ids[uy, ux] == t:
+                        out[uy, ux, 0], out[uy, ux, 1], out[uy, ux, 2] = fr, fg, fb
             else:
                 yc = F(y) + F(0.5)
                 xc = F(x0) + F(0.5)
@@ -223,9 +234,10 @@ def sa_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
                 db_ = planes[t, 0, 0] * wgt[0, 2] + planes[t, 1, 0] * wgt[1, 2] + planes[t, 2, 0] * wgt[2, 2]
                 dw_ = planes[t, 0, 0] * wgt[0, 3] + planes[t, 1, 0] * wgt[1, 3] + planes[t, 2, 0] * wgt[2, 3]
                 for x in range(x0, x1 + 1):
-                    if ids[y, x] == t:
+                    ux = np.uint64(x)  # unsigned: no wraparound test per access
+                    if ids[uy, ux] == t:
                         sc = F(1.0) / cw
-                        out[y, x, 0], out[y, x, 1], out[y, x, 2] = cr * sc, cg * sc, cb * sc
+                        out[uy, ux, 0], out[uy, ux, 1], out[uy, ux, 2] = cr * sc, cg * sc, cb * sc
                     cr += dr_
                     cg += dg_
                     cb += db_

@@ -51,6 +51,7 @@ def corrected_normals_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, 
         m = tri_mat[t]
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            uy = np.uint64(y)
             if x1 < x0:
                 continue
             yc = y + 0.5
@@ -67,7 +68,8 @@ def corrected_normals_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, 
                     v[2] *= inv
             span = max(x1 - x0, 1)
             for x in range(x0, x1 + 1):
-                if ids[y, x] != t:
+                ux = np.uint64(x)  # unsigned: no wraparound test per access
+                if ids[uy, ux] != t:
                     continue
                 u = (x - x0) / span
                 s = s_exact(u, mu)
@@ -86,6 +88,6 @@ def corrected_normals_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, 
                 r, g, b = shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd,
                                       mat_ks, mat_coef, light_kind, light_vec, light_rgb,
                                       ambient, eye)
-                out[y, x, 0] = r
-                out[y, x, 1] = g
-                out[y, x, 2] = b
+                out[uy, ux, 0] = r
+                out[uy, ux, 1] = g
+                out[uy, ux, 2] = b

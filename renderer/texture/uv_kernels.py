@@ -88,11 +88,13 @@ def shade_uv_kernel(out, uvbuf, lit, ids, planes, inv_w, positions, normals, mat
     reflectance ``kd T(u, v)`` and the exact perspective-correct normal and position."""
     height, width = ids.shape
     for y in range(height):
+        uy = np.uint64(y)
         for x in range(width):
-            t = ids[y, x]
+            ux = np.uint64(x)  # unsigned: no wraparound test per access
+            t = ids[uy, ux]
             if t < 0:
                 continue
-            u, v = uvbuf[y, x, 0], uvbuf[y, x, 1]
+            u, v = uvbuf[uy, ux, 0], uvbuf[uy, ux, 1]
             if u != u or v != v:  # no line reached the pixel (tex-constant-z without the fix)
                 continue
             m = material[t]
@@ -104,9 +106,9 @@ def shade_uv_kernel(out, uvbuf, lit, ids, planes, inv_w, positions, normals, mat
                 tr, tg, tb = 1.0, 1.0, 1.0
             kr, kg, kb = mat_kd[m, 0] * tr, mat_kd[m, 1] * tg, mat_kd[m, 2] * tb
             if not lit:
-                out[y, x, 0] = kr
-                out[y, x, 1] = kg
-                out[y, x, 2] = kb
+                out[uy, ux, 0] = kr
+                out[uy, ux, 1] = kg
+                out[uy, ux, 2] = kb
                 continue
             xc, yc = x + 0.5, y + 0.5
             l0 = planes[t, 0, 0] * xc + planes[t, 0, 1] * yc + planes[t, 0, 2]
@@ -153,9 +155,9 @@ def shade_uv_kernel(out, uvbuf, lit, ids, planes, inv_w, positions, normals, mat
                 r += att * light_rgb[li, 0] * (kr * ndl + spec)
                 g += att * light_rgb[li, 1] * (kg * ndl + spec)
                 b += att * light_rgb[li, 2] * (kb * ndl + spec)
-            out[y, x, 0] = r
-            out[y, x, 1] = g
-            out[y, x, 2] = b
+            out[uy, ux, 0] = r
+            out[uy, ux, 1] = g
+            out[uy, ux, 2] = b
 
 
 @numba.njit(cache=True, inline="always")
@@ -193,6 +195,7 @@ def perspective_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            uy = np.uint64(y)
             if x1 < x0:
                 continue
             yc, xc = y + 0.5, x0 + 0.5
@@ -200,12 +203,13 @@ def perspective_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_
             U = _plane(ops, 1, au, bu, cu, xc, yc)
             V = _plane(ops, 1, av, bv, cv, xc, yc)
             for x in range(x0, x1 + 1):
+                ux = np.uint64(x)  # unsigned: no wraparound test per access
                 q = _div(ops, 0, 1.0, W)
                 u = _mul(ops, 0, U, q)
                 v = _mul(ops, 0, V, q)
-                if ids[y, x] == t:
-                    uvbuf[y, x, 0] = u
-                    uvbuf[y, x, 1] = v
+                if ids[uy, ux] == t:
+                    uvbuf[uy, ux, 0] = u
+                    uvbuf[uy, ux, 1] = v
                 W = _add(ops, 0, W, aw)
                 U = _add(ops, 0, U, au)
                 V = _add(ops, 0, V, av)
@@ -220,6 +224,7 @@ def heckbert_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0,
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            uy = np.uint64(y)
             if x1 < x0:
                 continue
             yc, xc = y + 0.5, x0 + 0.5
@@ -227,11 +232,12 @@ def heckbert_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0,
             U = _plane(ops, 1, au, bu, cu, xc, yc)
             V = _plane(ops, 1, av, bv, cv, xc, yc)
             for x in range(x0, x1 + 1):
+                ux = np.uint64(x)  # unsigned: no wraparound test per access
                 u = _div(ops, 0, U, W)
                 v = _div(ops, 0, V, W)
-                if ids[y, x] == t:
-                    uvbuf[y, x, 0] = u
-                    uvbuf[y, x, 1] = v
+                if ids[uy, ux] == t:
+                    uvbuf[uy, ux, 0] = u
+                    uvbuf[uy, ux, 1] = v
                 W = _add(ops, 0, W, aw)
                 U = _add(ops, 0, U, au)
                 V = _add(ops, 0, V, av)
@@ -254,15 +260,17 @@ def affine_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0, s
             cv = _add(ops, 2, cv, _mul(ops, 2, planes[t, i, 2], uvs[t, i, 1]))
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            uy = np.uint64(y)
             if x1 < x0:
                 continue
             yc, xc = y + 0.5, x0 + 0.5
             u = _plane(ops, 1, au, bu, cu, xc, yc)
             v = _plane(ops, 1, av, bv, cv, xc, yc)
             for x in range(x0, x1 + 1):
-                if ids[y, x] == t:
-                    uvbuf[y, x, 0] = u
-                    uvbuf[y, x, 1] = v
+                ux = np.uint64(x)  # unsigned: no wraparound test per access
+                if ids[uy, ux] == t:
+                    uvbuf[uy, ux, 0] = u
+                    uvbuf[uy, ux, 1] = v
                 u = _add(ops, 0, u, au)
                 v = _add(ops, 0, v, av)
 
@@ -280,6 +288,7 @@ def subdivide_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0
         sav = _mul(ops, 2, av, float(step))
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            uy = np.uint64(y)
             if x1 < x0:
                 continue
             yc, xc = y + 0.5, x0 + 0.5
@@ -308,9 +317,10 @@ def subdivide_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_x0
                 du = _mul(ops, 0, _sub(ops, 0, ue, u), inv_n)
                 dv = _mul(ops, 0, _sub(ops, 0, ve, v), inv_n)
                 for x in range(xs, xs + n):
-                    if ids[y, x] == t:
-                        uvbuf[y, x, 0] = u
-                        uvbuf[y, x, 1] = v
+                    ux = np.uint64(x)  # unsigned: no wraparound test per access
+                    if ids[uy, ux] == t:
+                        uvbuf[uy, ux, 0] = u
+                        uvbuf[uy, ux, 1] = v
                     u = _add(ops, 0, u, du)
                     v = _add(ops, 0, v, dv)
                 u, v = ue, ve  # the next piece starts exact
@@ -328,6 +338,7 @@ def cross_ratio_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_
         aw, bw, cw, au, bu, cu, av, bv, cv = _triangle_planes(ops, planes, inv_w, uvs, t)
         for k in range(span_start[t], span_start[t + 1]):
             y, x0, x1 = span_y[k], span_x0[k], span_x1[k]
+            uy = np.uint64(y)
             if x1 < x0:
                 continue
             yc = y + 0.5
@@ -350,12 +361,13 @@ def cross_ratio_kernel(uvbuf, ops, uvs, planes, inv_w, span_start, span_y, span_
             den = _mul(ops, 1, float(m), wa)
             dden = _sub(ops, 1, wb, wa)
             for x in range(x0, x1 + 1):
+                ux = np.uint64(x)  # unsigned: no wraparound test per access
                 s = _div(ops, 0, num, den)
                 u = _add(ops, 0, ua, _mul(ops, 0, s, dU))
                 v = _add(ops, 0, va, _mul(ops, 0, s, dV))
-                if ids[y, x] == t:
-                    uvbuf[y, x, 0] = u
-                    uvbuf[y, x, 1] = v
+                if ids[uy, ux] == t:
+                    uvbuf[uy, ux, 0] = u
+                    uvbuf[uy, ux, 1] = v
                 num = _add(ops, 0, num, wb)
                 den = _add(ops, 0, den, dden)
 
