@@ -323,17 +323,25 @@ def raster_core_parallel(sx, sy, inv_w, width, height, ids, inv_depth, coverage,
 
 class RasterTarget:
     """The visibility buffers (ids, depth, coverage) kept from frame to frame, as a GPU keeps
-    its depth buffer: a frame rasterised into a target reuses the memory of the previous one
-    (no new 4 MB of pages to fault in and clear per frame). The ``Raster`` a frame returns
-    shares the target's buffers: valid until the next frame into the same target."""
+    its depth buffer: a frame rasterised into a target reuses memory (no new 4 MB of pages to
+    fault in per frame). Two sets, used in turn (double buffering): the ``Raster`` a frame
+    returns shares one set, valid until the next frame but one into the same target, so that
+    the previous frame's ids are still there to compare with
+    (:class:`renderer.raster.frame_buffer.FrameBuffer`). ``generation`` counts the frames."""
 
     def __init__(self):
-        self.buffers = None
+        self.sets = [None, None]
+        self.buffers = None  # the set the last frame got
+        self.generation = 0
 
     def get(self, width: int, height: int):
-        if self.buffers is None or self.buffers[0].shape != (height, width):
-            self.buffers = (np.empty((height, width), dtype=np.int32),
+        """The buffers for the next frame of ``width`` x ``height``."""
+        i = self.generation % 2
+        if self.sets[i] is None or self.sets[i][0].shape != (height, width):
+            self.sets[i] = (np.empty((height, width), dtype=np.int32),
                             np.empty((height, width)), np.empty((height, width), dtype=np.int32))
+        self.generation += 1
+        self.buffers = self.sets[i]
         return self.buffers
 
 

@@ -33,6 +33,21 @@ def clear_uncovered(out, span_y, span_x0, span_x1, ids):
                 out[uy, ux, 2] = 0.0
 
 
+@numba.njit(cache=True)
+def clear_no_longer_covered(out, last_ids, ids):
+    """Zero every pixel the last frame covered (``last_ids >= 0``) and this one does not: one
+    pass over the image (vectorised), cheaper than walking the last frame's spans when its
+    triangles are small (0.3 ms for sphere-high's 46 000 spans)."""
+    flat_out = out.reshape(-1, 3)
+    a = last_ids.reshape(-1)
+    b = ids.reshape(-1)
+    for i in range(a.shape[0]):
+        if a[i] >= 0 and b[i] < 0:
+            flat_out[i, 0] = 0.0
+            flat_out[i, 1] = 0.0
+            flat_out[i, 2] = 0.0
+
+
 class FrameBuffer:
     """One ``(H, W, 3)`` float64 image reused by every frame of one resolution, and the
     visibility buffers the raster pass writes (``prepare_raster(scene, target=fb.target)``)."""
@@ -40,16 +55,24 @@ class FrameBuffer:
     def __init__(self):
         self.out = None
         self.target = RasterTarget()
-        self._last = None  # the raster of the previous frame (only its spans are read)
+        self._last = None  # the raster of the previous frame
+        self._last_generation = None  # its frame number in self.target (None: not from it)
 
     def frame(self, raster) -> np.ndarray:
         """The buffer ready for ``raster``'s shading pass: background zero, every pixel the
-        previous frame covered and ``raster`` does not reset to zero."""
+        previous frame covered and ``raster`` does not reset to zero (compared with the
+        previous frame's ids when both frames are this buffer's target's last two, whose ids
+        are intact; otherwise by walking the previous frame's spans)."""
         shape = (raster.height, raster.width, 3)
+        ours = raster.ids is self.target.buffers[0] if self.target.buffers else False
         if self.out is None or self.out.shape != shape:
             self.out = np.zeros(shape)
         elif self._last is not None and self._last is not raster:
             r = self._last
-            clear_uncovered(self.out, r.span_y, r.span_x0, r.span_x1, raster.ids)
+            if ours and self._last_generation == self.target.generation - 1:
+                clear_no_longer_covered(self.out, r.ids, raster.ids)
+            else:
+                clear_uncovered(self.out, r.span_y, r.span_x0, r.span_x1, raster.ids)
         self._last = raster
+        self._last_generation = self.target.generation if ours else None
         return self.out

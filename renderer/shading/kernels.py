@@ -92,12 +92,13 @@ def _memo(obj, key, make):
 
 def raster_args(raster, dtype: str = "float64"):
     """The raster arrays the kernels read, in kernel argument order (ids, planes, 1/w,
-    positions, normals, material, span start, y, x0, x1), floats cast to ``dtype``; memoised
-    on ``raster``."""
+    positions, normals, material, span start, y, x0, x1), floats cast to ``dtype`` (the
+    raster's own arrays when they have it: a frame's raster is new, and copying 2 MB of
+    sphere-high's per frame showed in the frame time); memoised on ``raster``."""
     f = DTYPES[dtype]
     return _memo(raster, ("raster", dtype), lambda: (
-        raster.ids, raster.planes.astype(f), raster.inv_w.astype(f), raster.positions.astype(f),
-        raster.normals.astype(f), raster.material, raster.span_start, raster.span_y,
+        raster.ids, raster.planes.astype(f, copy=False), raster.inv_w.astype(f, copy=False),
+        raster.positions.astype(f, copy=False), raster.normals.astype(f, copy=False), raster.material, raster.span_start, raster.span_y,
         raster.span_x0, raster.span_x1))
 
 

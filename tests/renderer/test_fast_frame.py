@@ -191,6 +191,7 @@ def test_a_kept_raster_target_gives_the_fresh_raster_bit_for_bit():
             finally:
                 set_render_threads(1)
             assert kept.ids is target.buffers[0]
+            assert kept.ids is not prepare_raster_fast(s, 1, target).ids  # two sets in turn
             _same_raster(prepare_raster_fast(s), kept)
             lean = prepare_raster_fast(s, 1, target, diagnostics=False)
             assert lean.depth is None and lean.coverage is None
@@ -202,13 +203,17 @@ def test_a_kept_frame_buffer_gives_the_zeroed_frame_bit_for_bit(prepared):
     (the pixels a frame no longer covers are cleared), in any order."""
     from shadebench.renderer.raster.frame_buffer import FrameBuffer
     from shadebench.renderer.registry import get_method
+    from shadebench.renderer.scene_arrays import prepare_raster
     phong = get_method("phong")
     buf = FrameBuffer()
-    for name in ("sphere-high", "sphere-low", "colours", "sphere-low", "torus"):
-        prep = prepared[name]
-        fresh = np.zeros((prep.raster.height, prep.raster.width, 3))
-        phong.shade(prep.scene, prep.raster, fresh)
-        kept = buf.frame(prep.raster)
-        phong.shade(prep.scene, prep.raster, kept)
-        assert np.array_equal(kept, fresh), name
-    assert buf.frame(prep.raster) is kept  # one buffer, not one per frame
+    order = ("sphere-high", "sphere-low", "colours", "sphere-low", "torus", "sphere-high")
+    for own in (False, True, True):  # rasters of the buffer's own target: the ids compared
+        for name in order:
+            prep = prepared[name]
+            raster = prepare_raster(prep.scene, target=buf.target) if own else prep.raster
+            fresh = np.zeros((raster.height, raster.width, 3))
+            phong.shade(prep.scene, raster, fresh)
+            kept = buf.frame(raster)
+            phong.shade(prep.scene, raster, kept)
+            assert np.array_equal(kept, fresh), (name, own)
+    assert buf.frame(raster) is kept  # one buffer, not one per frame
