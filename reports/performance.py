@@ -37,6 +37,27 @@ def frame_comparison(quick: bool, log=print) -> dict:
             for s in FRAME_SCENES}
 
 
+def frame_target_line(frames: dict) -> str:
+    """Whether shadebench's exact float64 ``phong`` frame is no slower than the faster
+    llvmpipe shader on each frame scene (the headline ratio <= 1; "clearly" when its whole 95 %
+    interval is), and the float32 build's ratio beside it (llvmpipe shades in float32)."""
+    parts = []
+    for sc, res in frames.items():
+        h = res["headline"]
+        if h["ratio"] <= 1.0:
+            met = "met"
+            sure = " (whole interval <= 1)" if h["high"] <= 1.0 else " (its interval reaches above 1)"
+        else:
+            met = "NOT met"
+            sure = " (whole interval above 1)" if h["low"] > 1.0 else " (its interval reaches below 1)"
+        f32 = res["ratios"].get("shadebench phong[dtype=float32]", {}).get(h["vs"])
+        extra = (f"; float32 `phong` (exact powf) {f32['ratio']:.3f} ({f32['low']:.3f}-{f32['high']:.3f})"
+                 if f32 else "")
+        parts.append(f"{sc}: {met}, {h['ratio']:.3f}{sure}{extra}")
+    return ("**Target** (float64 `phong` at one thread no slower than the faster llvmpipe"
+            " shader, ratio <= 1): " + "; ".join(parts) + ".")
+
+
 def thread_scaling(quick: bool, log=print) -> list:
     """Both venues at 1 .. cpu_count threads, each thread count in its own process."""
     from shadebench.evaluation.benchmarks.frame import frame_benchmark_subprocess
@@ -255,6 +276,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                  f" {frames[sc]['headline']['vs']}" for sc in FRAME_SCENES]
         md += ["**Headline** (shadebench `phong` / the faster llvmpipe shader, one thread): "
                + "; ".join(heads) + ".", ""]
+        md += [frame_target_line(frames), ""]
         md += ["### Frame time against thread count (sphere-high)", "",
                "Each thread count in its own process (llvmpipe reads `LP_NUM_THREADS` once);"
                " shadebench's raster pass in bands of rows, its shading pass in runs of"

@@ -28,3 +28,21 @@ def test_markdown_tables_are_split_for_a_code_host():
     blocks = md.split("\n\n")
     assert len(blocks) == 3 and all(b.splitlines()[0].startswith("| method |") for b in blocks)
     assert "| m2 | 18.0 | 19.0 |" in blocks[-1]
+
+
+def test_frame_target_line_says_met_only_at_or_below_one():
+    """The performance section's target line (issue 21): float64 phong no slower than the
+    faster llvmpipe shader; synthetic ratios just below, at and above 1, with intervals."""
+    from shadebench.reports.performance import frame_target_line
+
+    def res(r, lo, hi, f32=None):
+        out = {"headline": {"ratio": r, "low": lo, "high": hi, "vs": "gl"}, "ratios": {}}
+        if f32:
+            out["ratios"]["shadebench phong[dtype=float32]"] = {"gl": dict(zip(("ratio", "low", "high"), f32))}
+        return out
+    line = frame_target_line({"a": res(0.99, 0.95, 0.999), "b": res(1.0, 0.98, 1.02),
+                              "c": res(1.01, 0.99, 1.05), "d": res(1.2, 1.1, 1.3, (0.9, 0.8, 1.0))})
+    assert "a: met, 0.990 (whole interval <= 1)" in line
+    assert "b: met, 1.000 (its interval reaches above 1)" in line
+    assert "c: NOT met, 1.010 (its interval reaches below 1)" in line
+    assert "d: NOT met, 1.200 (whole interval above 1); float32 `phong` (exact powf) 0.900" in line
