@@ -249,9 +249,13 @@ def cmd_claim(args):
     from shadebench.evaluation.claims.registry import get_claim
     from shadebench.core.progress import stage
     claim = get_claim(args.id)
+    before = claim_cache.disabled()
     claim_cache.disable(not args.cached)  # "now": its benchmarks too, not the analysis cache
-    with stage(f"claim {claim.id}"):  # measured now (and stored for the next report)
-        res = claim_cache.measure(claim, quick=args.quick, log=_log, use_cache=args.cached)
+    try:
+        with stage(f"claim {claim.id}"):  # measured now (and stored for the next report)
+            res = claim_cache.measure(claim, quick=args.quick, log=_log, use_cache=args.cached)
+    finally:  # for this command only (an in-process caller's later memo calls use the cache)
+        claim_cache.disable(before)
     from shadebench.api import claim_record
     rec = claim_record(claim, res)
     if args.json:

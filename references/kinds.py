@@ -112,9 +112,11 @@ def _key(spec, kind, spp, extra="") -> tuple[str, dict]:
     return hashlib.sha256(raw.encode()).hexdigest()[:20], meta
 
 
-def render_points(mi, scene, spec, offsets, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def render_points(mi, scene, spec, offsets, seed: int = 0, first: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Average of the scene integrator's estimate over camera rays through
-    ``pixel + offset`` for each sub-pixel offset (box filter): (rgb (H, W, 3), alpha)."""
+    ``pixel + offset`` for each sub-pixel offset (box filter): (rgb (H, W, 3), alpha).
+    ``first``: the index of the first offset in a longer sequence rendered in parts (its
+    random numbers are those the whole sequence would give it)."""
     import drjit as dr
     width, height = spec.resolution
     npix = width * height
@@ -132,7 +134,7 @@ def render_points(mi, scene, spec, offsets, seed: int = 0) -> tuple[np.ndarray, 
         oy = dr.gather(mi.Float, mi.Float(offs[:, 1].astype(np.float32)), which)
         pos = mi.Vector2f((mi.Float(pix % width) + ox) / width, (mi.Float(pix // width) + oy) / height)
         sampler = mi.load_dict({"type": "independent"})
-        sampler.seed(seed * 1_000_003 + start, npix * m)
+        sampler.seed(seed * 1_000_003 + first + start, npix * m)
         ray, _ = sensor.sample_ray(0.0, 0.5, pos, mi.Point2f(0.5, 0.5))
         radiance, valid, _ = integrator.sample(scene, sampler, ray)
         rgb = np.stack([np.array(radiance.x), np.array(radiance.y), np.array(radiance.z)], -1)
@@ -187,8 +189,7 @@ def _render(mi, spec, kind, spp, level=None) -> tuple[np.ndarray, np.ndarray, di
     runs = []
     if jit:
         scene = mi.load_dict(d)
-        centre = np.full((spp, 2), 0.5)
-        runs = [render_points(mi, scene, spec, centre, seed) for seed in GI_SEEDS]
+        runs = _gi_runs(mi, scene, spec, spp, extra)
     else:  # scalar fallback: Mitsuba's own loop, samples spread over the pixel
         d["sensor"]["sampler"] = {"type": "independent", "sample_count": spp}
         scene = mi.load_dict(d)
@@ -205,6 +206,35 @@ def _render(mi, spec, kind, spp, level=None) -> tuple[np.ndarray, np.ndarray, di
                  noise_nmse_single=diff2 / 2 / den if den > 0 else math.nan,
                  noise_rms=math.sqrt(diff2 / 4 / max(covered.sum() * 3, 1)))
     return rgb, alpha_a, extra
+
+
+GI_PILOT_SPP = 4  # samples per seed first: a scene whose two renders then agree is done
+
+
+def _gi_runs(mi, scene, spec, spp, extra) -> list:
+    """The two independent ``gi`` renders (seeds :data:`GI_SEEDS`), ``spp`` samples each at
+    the pixel centre, drawn in two parts: the first :data:`GI_PILOT_SPP`, then the rest only
+    if the two renders differ there. When they agree bit for bit the estimator has no
+    variance on the scene (the lights sampled deterministically at the first hit, every bounce
+    escaping or absorbed: the single convex objects) and more samples give the same image;
+    otherwise the rest is drawn with the random numbers of one ``spp``-sample render, so the
+    reference is the full-count one. ``extra["spp_used"]`` says how many were drawn."""
+    pilot = min(GI_PILOT_SPP, spp)
+    runs = [render_points(mi, scene, spec, np.full((pilot, 2), 0.5), seed) for seed in GI_SEEDS]
+    (a, alpha_a), (b, _) = runs
+    if spp == pilot or np.array_equal(a, b):
+        extra["spp_used"] = pilot
+        if spp > pilot:
+            extra["stopped"] = (f"after {pilot} samples per seed: the two renders are identical"
+                                " (no variance)")
+        return runs
+    out = []
+    for seed, (rgb, alpha) in zip(GI_SEEDS, runs):
+        rest, alpha_r = render_points(mi, scene, spec, np.full((spp - pilot, 2), 0.5), seed, pilot)
+        out.append(((rgb * pilot + rest * (spp - pilot)) / spp,
+                    (alpha * pilot + alpha_r * (spp - pilot)) / spp))
+    extra["spp_used"] = spp
+    return out
 
 
 def render_kind(spec, kind: str = "local", spp: int | None = None, log=print,
@@ -236,6 +266,10 @@ def render_kind(spec, kind: str = "local", spp: int | None = None, log=print,
         raise FloatingPointError(f"scene {spec.name!r}, reference kind {kind!r}: NaN/inf pixels")
     write_json(meta_path, meta)
     write_exr(path, rgb, alpha, meta)
+    # what the cache holds (float32): the run that renders a reference scores against the
+    # same values as every run that reads it (the aa average differed by up to 1e-8)
+    rgb = np.asarray(rgb, np.float32).astype(np.float64)
+    alpha = np.asarray(alpha, np.float32).astype(np.float64)
     noise = f", noise NMSE {meta['noise_nmse']:.2e}" if "noise_nmse" in meta else ""
     log(f"[reference] {spec.name} {tag} {spec.resolution[0]}x{spec.resolution[1]} spp={spp}"
         f" ({meta['variant']}, {meta['threads']} threads): {seconds:.2f} s{noise}")

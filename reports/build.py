@@ -292,10 +292,15 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     path to write the run's stage table to as JSON (the "This run" section shows it too)."""
     from shadebench.core.stage_times import StageClock
     from shadebench.evaluation.runner.frames import repeats_of_run
+    from shadebench.evaluation import stored
     clock = StageClock()
-    with repeats_of_run(repeats):
-        out = _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_scenes,
-                            chapters, reference, clock)
+    was_disabled = stored.disabled()
+    try:
+        with repeats_of_run(repeats):
+            out = _build_report(quick, out_dir, repeats, use_cache, log, only_methods,
+                                only_scenes, chapters, reference, clock)
+    finally:  # --no-cache holds for this run only (a caller's later memo calls use the cache)
+        stored.disable(was_disabled)
     if profile:
         from shadebench.core.cache import write_json
         write_json(Path(profile), {"stages": clock.rows(), "quick": bool(quick), "out": str(out)})
@@ -309,6 +314,9 @@ def stage_table_md(rows) -> list[str]:
     out += [f"| {r['stage']} | {r['wall_s']:.1f} | {r['cpu_s']:.1f} | {r['children_cpu_s']:.1f} | {r['note']} |"
             for r in rows]
     return out
+
+
+BUDGET_KINDS = ("surface", "aa")  # the error budget's other reference kinds
 
 
 def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_scenes, chapters,
@@ -352,8 +360,11 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     gallery = GalleryWriter(gallery_dir, refs)  # frames go to PNG as they are scored, not kept
     try:
         with clock.stage("main table (scored, timed) and gallery") as st:
+            # every frame scored against the error budget's kinds too, while it is in memory
+            # (reports/references_section.py: the untextured scenes against surface and aa)
             records = score(method_list, specs, repeats=repeats, use_cache=use_cache,
-                            reference=reference, on_image=gallery, log=log)
+                            reference=reference, on_image=gallery, log=log,
+                            also=lambda s: () if "texture" in s.provides else BUDGET_KINDS)
             for spec in specs:
                 gallery.reference(spec, refs[spec.name].path.name)
             st["note"] = f"results cache: {cache_note(records)}"

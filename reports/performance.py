@@ -17,6 +17,7 @@ import os
 import time
 
 import numpy as np
+from shadebench.evaluation.runner.frames import scaled_budget_s
 
 FRAME_SCENES = ("sphere-med", "sphere-high")
 BIG_SUBDIVISIONS = (5, 6, 7, 8)
@@ -140,7 +141,7 @@ def skip_savings(quick: bool, repeats: int = 11) -> dict:
     base = "corpus (ks 0.5, point light)"
     t = interleaved({k: (lambda k=k: _call(m, preps[k], outs[k])) for k in preps},
                     [(k, base) for k in preps if k != base], min_rounds=repeats,
-                    max_rounds=4 * repeats + 1, precision=0.03, budget_s=15.0, warmup=1,
+                    max_rounds=4 * repeats + 1, precision=0.03, budget_s=scaled_budget_s(15.0), warmup=1,
                     calibration=calibration_job())
     rows = []
     for k in preps:

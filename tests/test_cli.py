@@ -126,6 +126,7 @@ def test_bad_scene_files_exit_2(tmp_path, capsys):
     assert code == 2 and "exponent must be positive" in err and "s.json" in err
 
 
+@pytest.mark.xdist_group("quick-report")  # after the browser test's quick report, in its worker
 def test_report_quick(tmp_path, capsys):
     # the default repeats: the claims time at them, so that they and results.csv share records
     code, _, err = run(capsys, "report", "--quick", "--out", str(tmp_path), "--profile", str(tmp_path / "p.json"))

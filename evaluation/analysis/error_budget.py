@@ -125,7 +125,7 @@ def reference_records(specs, kinds=KINDS, log=print) -> pd.DataFrame:
                 continue
             ref = render_kind(spec, kind, log=log)
             meta = ref.meta
-            rows.append({"scene": spec.name, "kind": kind, "spp": int(meta.get("spp", 1)),
+            rows.append({"scene": spec.name, "kind": kind, "spp": int(meta.get("spp_used", meta.get("spp", 1))),
                          "render_s": float(meta["render_seconds"]) if "render_seconds" in meta else math.nan,
                          "threads": int(meta["threads"]) if "threads" in meta else math.nan,
                          "noise_nmse": float(meta["noise_nmse"]) if "noise_nmse" in meta else math.nan,

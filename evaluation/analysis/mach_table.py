@@ -49,12 +49,14 @@ def mach_images(quick: bool, methods: tuple | None = None, reference: str = "loc
 
     from shadebench.renderer.registry import get_method
     from shadebench.renderer.registry import methods as all_methods
-    from shadebench.evaluation.runner.frames import default_repeats, prepare, score
+    from shadebench.evaluation.runner.frames import prepare, score
     names = methods or tuple(all_methods())
     for s in SUBDIVISIONS:
         spec = colours_scene(s, quick)
         ref = render_kind(spec, reference, log=lambda *_: None)
-        recs = score([get_method(n) for n in names], [spec], repeats=default_repeats(quick),
+        # untimed (repeats=0): the tables need the frames only; timing them (and, chunk by
+        # chunk, every cached method of the density again) took most of chapter 6's 207 s
+        recs = score([get_method(n) for n in names], [spec], repeats=0,
                      keep_images=True, log=lambda *_: None)
         # a failed (method, scene) has no image: it is left out here and listed, with its
         # reason, in the report's reliability section

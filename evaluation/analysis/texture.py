@@ -26,6 +26,7 @@ from shadebench.evaluation.timing import bootstrap_interval, calibration_job, in
 
 from shadebench.evaluation.stored import stored
 from shadebench.renderer.texture.uv_pass import counting_module, run_kernel
+from shadebench.evaluation.runner.frames import scaled_budget_s
 
 TEXTURED_SCENES = ("checker-plane", "textured-cube", "textured-sphere")
 # (label, kernel, extra arguments)
@@ -115,7 +116,7 @@ def texturing_benchmark(quick: bool = True, repeats: int = 9, scenes=TEXTURED_SC
                 return go
             t = interleaved({label: job(kernel, extra, reps[label]) for label, kernel, extra in runs},
                             (), min_rounds=repeats, max_rounds=6 * repeats + 1, precision=0.02,
-                            budget_s=20.0, warmup=0, calibration=calibration_job())
+                            budget_s=scaled_budget_s(20.0), warmup=0, calibration=calibration_job())
             for label, _, _ in runs:
                 ms = np.array(t.times[label]) * 1e3 / reps[label]
                 med, lo, hi = bootstrap_interval(ms)

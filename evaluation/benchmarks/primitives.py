@@ -35,6 +35,7 @@ from shadebench.evaluation.timing import bootstrap_interval, calibration_job, in
 from shadebench.core.primitives import get_primitive_set
 from shadebench.evaluation.stored import stored
 from shadebench.renderer.primitives.fragments import fragment_buffers
+from shadebench.evaluation.runner.frames import scaled_budget_s
 
 def kernel_jobs(need: str) -> dict:
     """Speed-table label -> (method, its parameters) of every registered primitive method
@@ -130,7 +131,7 @@ def benchmark(jobs: dict, repeats: int = 7) -> pd.DataFrame:
         return go
     t = interleaved({k: batch(j[0], reps[k]) for k, j in jobs.items()}, (),
                     min_rounds=SUB * repeats, max_rounds=8 * SUB * repeats, precision=0.02,
-                    budget_s=60.0, warmup=1, calibration=calibration_job())
+                    budget_s=scaled_budget_s(60.0), warmup=1, calibration=calibration_job())
     rows = []
     for k, (run, pixels, prims, venue) in jobs.items():
         if k in t.failures:

@@ -34,6 +34,7 @@ from shadebench.evaluation.timing import bootstrap_interval, calibration_job, in
 from shadebench.renderer.shading.kernels import DTYPES, specular_loops
 from shadebench.renderer.shading.specular import FUNCTIONS
 from shadebench.renderer.shading import normals as N
+from shadebench.evaluation.runner.frames import scaled_budget_s
 
 SIZE = 4096
 N_EXPONENT = 30.0
@@ -102,7 +103,7 @@ def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64"
     reps = {j: _calibrate(r) for j, r in runners.items()}
     t = interleaved({j: (lambda r=runners[j], n=reps[j]: r(n)) for j in jobs}, (),
                     min_rounds=repeats, max_rounds=8 * repeats + 1, precision=0.02,
-                    budget_s=60.0, warmup=0, calibration=calibration_job())
+                    budget_s=scaled_budget_s(60.0), warmup=0, calibration=calibration_job())
     rows = []
     for (spec, dtype, venue) in jobs:
         ns = np.array(t.times[(spec, dtype, venue)]) / (reps[(spec, dtype, venue)] * SIZE) * 1e9
@@ -194,7 +195,7 @@ def normals_benchmark(scene: str = "sphere-med", quick: bool = False, repeats: i
                                     mod.bench_spans(kind, a, b, ms, p, buf, out))
     t = interleaved(jobs, [(("V0", d), (label, d)) for d in ("float64", "float32")
                            for label, _, _ in NORMAL_VARIANTS + ((FLOOR, None, 0.0),) if label != "V0"],
-                    min_rounds=repeats, max_rounds=8 * repeats + 1, precision=0.02, budget_s=60.0,
+                    min_rounds=repeats, max_rounds=8 * repeats + 1, precision=0.02, budget_s=scaled_budget_s(60.0),
                     warmup=1, calibration=calibration_job())
     rows = []
     for (label, dtype) in jobs:

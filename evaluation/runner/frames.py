@@ -14,6 +14,8 @@ stay), so the times of one scene's records come from one run.
 from __future__ import annotations
 
 import hashlib
+import os
+import shutil
 import sys
 import time
 import traceback
@@ -155,6 +157,13 @@ def timing_budget_s() -> float:
     return v
 
 
+def scaled_budget_s(seconds: float) -> float:
+    """A benchmark's time budget, ``seconds`` at the default :func:`timing_budget_s` (12 s)
+    and in proportion to it otherwise (the test suite's 0.5 s gives 1/24 of every budget: its
+    benchmarks check what is measured, not how precisely)."""
+    return seconds * timing_budget_s() / 12.0
+
+
 PRECISION = 0.03  # target half-width of each ratio's 95 % interval against phong (+-3 %)
 BASELINE = "phong"  # the ratios whose precision decides the number of rounds
 
@@ -276,10 +285,14 @@ _SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim"
 
 def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache: bool = True,
           with_flip: bool = False, keep_images: bool = False, log=print,
-          reference: str = "local", on_image=None) -> list[dict]:
+          reference: str = "local", on_image=None, also: tuple = ()) -> list[dict]:
     """One record per (method, scene). ``keep_images`` adds ``image`` (the rendered frame,
     None for a method that produced none). ``reference``: the reference kind
-    (``references/kinds.py``; ``spp`` None: its default). ``repeats=0`` scores without
+    (``references/kinds.py``; ``spp`` None: its default). ``also``: other reference kinds
+    each frame rendered now is scored against too, untimed, their records written as
+    ``score(..., reference=kind, repeats=0)`` writes them (a frame does not depend on the
+    reference: the error budget then reads them instead of rendering every frame again);
+    a kind that does not apply to a scene is skipped there. ``repeats=0`` scores without
     timing (the time fields are NaN). ``on_image(spec, label, image,
     key)`` is handed each frame instead (the report's gallery, so that frames are not kept);
     its ``wants(spec, label, key)`` says whether a cached frame must be read for it, and its
@@ -321,6 +334,8 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
             on_image.drain()  # the raster pass below is timed: nothing else runs
         prep = prepare(spec) if todo else None  # cached records need no raster pass
         seen = {}  # the scene's two visible-triangle maps, made once for all its methods
+        extra_refs = _also_references(spec, also(spec) if callable(also) else also, reference,
+                                      spp, log) if todo else {}
         base = {}
         for m, rec_path, _, _ in todo:
             base[m.label] = {"scene": spec.name, "scene_hash": spec.hash, "method": m.label,
@@ -381,6 +396,10 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                     write_exr(img_path, np.nan_to_num(img, nan=0.0, posinf=0.0,
                                                       neginf=0.0).astype(np.float32))
                 write_json(rec_path, rec)
+                if img is not None and not failure:
+                    for kind, (ref_k, seen_k) in extra_refs.items():
+                        _write_also(m, spec, kind, ref_k, img, img_path, prep, base[m.label],
+                                    with_flip, log, seen_k)
                 note = f"{rec['time_ms']:.2f} ms" if repeats > 0 else "untimed"
             if rec.get("status") == "failed":
                 log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} FAILED: {rec['failure']}")
@@ -397,6 +416,48 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
             if label in timing:
                 write_json(cache_dir("results") / f"{key}.json", _retimed(rec, timing[label], prep))
     return records
+
+
+def _also_references(spec, kinds, reference, spp, log) -> dict:
+    """``{kind: (reference, visibility maps seen)}`` of the ``also`` kinds that apply to
+    ``spec`` (not ``reference``)."""
+    out = {}
+    for kind in kinds:
+        if kind == reference:
+            continue
+        try:
+            check_kind(spec, kind, None)
+        except ValueError:
+            continue
+        out[kind] = (render_kind(spec, kind, None, log=log), {})
+    return out
+
+
+def _write_also(m, spec, kind, ref, img, img_path, prep, base, with_flip, log, seen) -> None:
+    """The untimed record of frame ``img`` against reference ``ref`` of ``kind``, unless the
+    cache has it: the record and image ``score(..., reference=kind, repeats=0)`` would write
+    (the image a hard link to the frame already written, or a copy)."""
+    key = _record_key(m, spec, ref, 0)
+    rec_path = cache_dir("results") / f"{key}.json"
+    exr = rec_path.with_suffix(".exr")
+    if rec_path.exists() and exr.exists():
+        return
+    metrics = {**score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip),
+               **_visibility(img, ref, prep, kind, log, seen)}
+    failure = metrics.pop("failure", None)
+    rec = {**base, "repeats": 0, "reference": ref.path.name,
+           "reference_variant": ref.meta.get("variant"), "spp": int(ref.meta.get("spp", 1)),
+           **reference_fields(ref), **metrics, **_NO_TIMES,
+           "status": "failed" if failure else "ok", "failure": failure}
+    if failure:
+        rec.update({k: float("nan") for k in _SCORES if k in rec})
+    tmp = exr.with_name(f".{exr.name}.{os.getpid()}.tmp")
+    try:
+        os.link(img_path, tmp)
+    except OSError:
+        shutil.copyfile(img_path, tmp)
+    os.replace(tmp, exr)
+    write_json(rec_path, rec)
 
 
 def _pixels_per_span(raster) -> float:

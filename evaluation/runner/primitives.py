@@ -37,6 +37,7 @@ from shadebench.core.cache import cache_dir, read_json, write_json
 from shadebench.core.primitives import Fragments
 from shadebench.references.coverage import coverage_key, reference_coverage
 from shadebench.evaluation.runner.records import NO_TIMES, failed_status, is_failed, ok_status
+from shadebench.evaluation.runner.frames import scaled_budget_s
 
 NAN = float("nan")
 
@@ -190,7 +191,7 @@ def time_interleaved(methods, prims, repeats: int) -> dict:
     live = [m for m in methods if "failure" not in stats[m.label]]
     t = interleaved({m.label: (lambda m=m: draw(m, prims)) for m in live}, (),
                     min_rounds=max(repeats, 1), max_rounds=max(repeats, 4 * repeats + 1),
-                    precision=0.05, budget_s=5.0, warmup=1)
+                    precision=0.05, budget_s=scaled_budget_s(5.0), warmup=1)
     for label, e in t.failures.items():
         stats[label] = {"failure": f"{type(e).__name__}: {e}"}
     for m in live:

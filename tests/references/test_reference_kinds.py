@@ -257,3 +257,33 @@ def test_cli_reference_gi_prints_its_noise_and_score_names_the_kind(tmp_path):
     assert proc.returncode == 0, proc.stderr
     rec = json.loads(proc.stdout)[0]
     assert rec["reference_kind"] == "surface" and rec["nmse"] > 1e-4 and rec["coverage_mismatch"] > 0
+
+
+def test_frames_scored_against_other_kinds_once_equal_those_scored_again(mi, tmp_path, monkeypatch):
+    """score(..., also=kinds) writes, for each frame it renders, the untimed records of the
+    other kinds; score(..., reference=kind, repeats=0) then reads them (no frame rendered
+    again) and they equal the records it computes itself from scratch."""
+    from shadebench.evaluation.runner import frames
+    from shadebench.renderer.registry import get_method
+    monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
+    specs = [get_scene("sphere-low", quick=True), get_scene("colours", quick=True)]
+    ms = [get_method("phong"), get_method("gouraud"), get_method("s2-surface")]
+    frames.score(ms, specs, repeats=0, also=("surface", "aa"), log=lambda *_: None)
+    rendered = []
+    real = frames.render_checked
+    monkeypatch.setattr(frames, "render_checked", lambda *a, **k: rendered.append(a) or real(*a, **k))
+    drop = {"cached", "key"}
+    for kind in ("surface", "aa"):
+        read = frames.score(ms, specs, repeats=0, reference=kind, log=lambda *_: None)
+        assert not rendered, f"{kind}: frames rendered again"
+        assert all(r["cached"] for r in read) and len(read) == 6
+        fresh = frames.score(ms, specs, repeats=0, reference=kind, use_cache=False, log=lambda *_: None)
+        assert len(rendered) == 6
+        rendered.clear()
+        for a, b in zip(read, fresh):
+            a = {k: v for k, v in a.items() if k not in drop}
+            b = {k: v for k, v in b.items() if k not in drop}
+            assert a.keys() == b.keys(), (kind, set(a) ^ set(b))
+            for k in a:
+                same = a[k] == b[k] or (isinstance(a[k], float) and np.isnan(a[k]) and np.isnan(b[k]))
+                assert same, (kind, a["method"], a["scene"], k, a[k], b[k])

@@ -17,6 +17,10 @@ from pathlib import Path
 
 import pytest
 
+# with pytest-xdist (make test: --dist loadgroup) the quick reports of the suite run in one
+# worker, one after another, so that the second finds the first's cache
+pytestmark = pytest.mark.xdist_group("quick-report")
+
 CHROMIUM_CANDIDATES = ("/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome")
 
 
