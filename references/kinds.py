@@ -217,8 +217,10 @@ def _gi_runs(mi, scene, spec, spp, extra) -> list:
     if the two renders differ there. When they agree bit for bit the estimator has no
     variance on the scene (the lights sampled deterministically at the first hit, every bounce
     escaping or absorbed: the single convex objects) and more samples give the same image;
-    otherwise the rest is drawn with the random numbers of one ``spp``-sample render, so the
-    reference is the full-count one. ``extra["spp_used"]`` says how many were drawn."""
+    otherwise the rest is drawn, seeded past the pilot's samples, and averaged with it: ``spp``
+    samples in all (where a wavefront holds two samples per pixel, 512² here, exactly the
+    random numbers of a one-shot ``spp``-sample render). ``extra["spp_used"]`` says how many
+    were drawn."""
     pilot = min(GI_PILOT_SPP, spp)
     runs = [render_points(mi, scene, spec, np.full((pilot, 2), 0.5), seed) for seed in GI_SEEDS]
     (a, alpha_a), (b, _) = runs

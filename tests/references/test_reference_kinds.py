@@ -287,3 +287,22 @@ def test_frames_scored_against_other_kinds_once_equal_those_scored_again(mi, tmp
             for k in a:
                 same = a[k] == b[k] or (isinstance(a[k], float) and np.isnan(a[k]) and np.isnan(b[k]))
                 assert same, (kind, a["method"], a["scene"], k, a[k], b[k])
+
+
+def test_gi_stops_after_its_pilot_only_where_the_two_seeds_agree(mi, tmp_path, monkeypatch):
+    """A single convex object: the two 4-sample renders are identical (no variance), the
+    reference stops there and equals the full 64-sample one; a scene with shadows and
+    interreflection (colours) draws all 64 and keeps a positive noise."""
+    from shadebench.references import kinds
+    monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
+    convex = _tiny(get_scene("sphere-low", quick=True))
+    ref = kinds.render_kind(convex, "gi")
+    assert ref.meta["spp_used"] == kinds.GI_PILOT_SPP and "identical" in ref.meta["stopped"]
+    assert ref.meta["noise_nmse"] == 0.0
+    monkeypatch.setattr(kinds, "GI_PILOT_SPP", 64)  # one 64-sample draw: the old reference
+    full = kinds.render_kind(convex, "gi", use_cache=False)
+    assert full.meta["spp_used"] == 64
+    assert np.abs(full.rgb - ref.rgb).max() <= 1e-6 * ref.rgb.max()
+    monkeypatch.setattr(kinds, "GI_PILOT_SPP", 4)
+    noisy = kinds.render_kind(_tiny(get_scene("colours", quick=True)), "gi", use_cache=False)
+    assert noisy.meta["spp_used"] == 64 and noisy.meta["noise_nmse"] > 0
