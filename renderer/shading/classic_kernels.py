@@ -112,23 +112,22 @@ _ROWS = 16
 ROWS, L0, L1, L2, NX, NY, NZ = _ROWS, _L0, _L1, _L2, _NX, _NY, _NZ
 
 
-@numba.njit(cache=True, error_model="numpy")
-def interpolate_batch(sc, lo, hi, t, w0, w1, w2, pos, nrm):
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _interpolate(sc, lo, hi, t, w0, w1, w2, pos, nrm, normals):
     """Batch entries ``lo .. hi - 1`` (pixels of triangle ``t``): the perspective-correct
-    weights from the screen-linear ones, then position and normal (the sums of
-    :func:`interpolate3`, in its order). The vertex attributes are read into scalars
-    first, so that the loop touches only the batch and compiles to SIMD."""
+    weights from the screen-linear ones, then position and (``normals``) normal, the sums of
+    :func:`interpolate3` in its order. The vertex attributes are read into scalars first, so
+    that the loop touches only the batch; its indices are unsigned: an index Numba cannot
+    prove non-negative (``lo`` is an argument) gets a negative-index wraparound test on every
+    access, which also kept LLVM from vectorising this loop (0.85 ms -> 0.35 ms on sphere-med)."""
     C = CHUNK
+    U = np.uint64
     p00, p01, p02 = pos[t, 0, 0], pos[t, 0, 1], pos[t, 0, 2]
     p10, p11, p12 = pos[t, 1, 0], pos[t, 1, 1], pos[t, 1, 2]
     p20, p21, p22 = pos[t, 2, 0], pos[t, 2, 1], pos[t, 2, 2]
     n00, n01, n02 = nrm[t, 0, 0], nrm[t, 0, 1], nrm[t, 0, 2]
     n10, n11, n12 = nrm[t, 1, 0], nrm[t, 1, 1], nrm[t, 1, 2]
     n20, n21, n22 = nrm[t, 2, 0], nrm[t, 2, 1], nrm[t, 2, 2]
-    # unsigned indices: an index Numba cannot prove non-negative (``lo`` is an argument) gets
-    # a negative-index wraparound test on every access, which also kept LLVM from
-    # vectorising this loop (0.85 ms -> 0.35 ms on sphere-med)
-    U = np.uint64
     for j in range(hi - lo):
         i = U(lo) + U(j)
         b0, b1, b2 = perspective_weights(sc[U(_L0 * C) + i], sc[U(_L1 * C) + i], sc[U(_L2 * C) + i],
@@ -136,30 +135,23 @@ def interpolate_batch(sc, lo, hi, t, w0, w1, w2, pos, nrm):
         sc[U(_PX * C) + i] = b0 * p00 + b1 * p10 + b2 * p20
         sc[U(_PY * C) + i] = b0 * p01 + b1 * p11 + b2 * p21
         sc[U(_PZ * C) + i] = b0 * p02 + b1 * p12 + b2 * p22
-        sc[U(_NX * C) + i] = b0 * n00 + b1 * n10 + b2 * n20
-        sc[U(_NY * C) + i] = b0 * n01 + b1 * n11 + b2 * n21
-        sc[U(_NZ * C) + i] = b0 * n02 + b1 * n12 + b2 * n22
+        if normals:
+            sc[U(_NX * C) + i] = b0 * n00 + b1 * n10 + b2 * n20
+            sc[U(_NY * C) + i] = b0 * n01 + b1 * n11 + b2 * n21
+            sc[U(_NZ * C) + i] = b0 * n02 + b1 * n12 + b2 * n22
+
+
+@numba.njit(cache=True, error_model="numpy")
+def interpolate_batch(sc, lo, hi, t, w0, w1, w2, pos, nrm):
+    """Batch entries ``lo .. hi - 1``: position and normal (:func:`_interpolate`)."""
+    _interpolate(sc, lo, hi, t, w0, w1, w2, pos, nrm, True)
 
 
 @numba.njit(cache=True, error_model="numpy")
 def interpolate_positions(sc, lo, hi, t, w0, w1, w2, pos):
     """:func:`interpolate_batch` for the positions only (the normals of batch entries
     ``lo .. hi - 1`` are already in ``sc[_N*]``: a V* strategy computed them)."""
-    C = CHUNK
-    p00, p01, p02 = pos[t, 0, 0], pos[t, 0, 1], pos[t, 0, 2]
-    p10, p11, p12 = pos[t, 1, 0], pos[t, 1, 1], pos[t, 1, 2]
-    p20, p21, p22 = pos[t, 2, 0], pos[t, 2, 1], pos[t, 2, 2]
-    # unsigned indices: an index Numba cannot prove non-negative (``lo`` is an argument) gets
-    # a negative-index wraparound test on every access, which also kept LLVM from
-    # vectorising this loop (0.85 ms -> 0.35 ms on sphere-med)
-    U = np.uint64
-    for j in range(hi - lo):
-        i = U(lo) + U(j)
-        b0, b1, b2 = perspective_weights(sc[U(_L0 * C) + i], sc[U(_L1 * C) + i], sc[U(_L2 * C) + i],
-                                         w0, w1, w2)
-        sc[U(_PX * C) + i] = b0 * p00 + b1 * p10 + b2 * p20
-        sc[U(_PY * C) + i] = b0 * p01 + b1 * p11 + b2 * p21
-        sc[U(_PZ * C) + i] = b0 * p02 + b1 * p12 + b2 * p22
+    _interpolate(sc, lo, hi, t, w0, w1, w2, pos, pos, False)
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
