@@ -445,6 +445,7 @@ def _write_also(m, spec, kind, ref, img, img_path, prep, base, with_flip, log, s
     metrics = {**score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip),
                **_visibility(img, ref, prep, kind, log, seen)}
     failure = metrics.pop("failure", None)
+    base = {k: v for k, v in base.items() if not k.startswith("reference_")}  # the main kind's
     rec = {**base, "repeats": 0, "reference": ref.path.name,
            "reference_variant": ref.meta.get("variant"), "spp": int(ref.meta.get("spp", 1)),
            **reference_fields(ref), **metrics, **_NO_TIMES,

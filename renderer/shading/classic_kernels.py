@@ -441,9 +441,9 @@ def flat_kernel(ids, pos, tri_mat, span_start, span_y, span_x0, span_x1, mat_mod
     written to every pixel the triangle owns."""
     third = F(1.0) / F(3.0)
     for t in range(pos.shape[0]):
-        ux, uy, uz = pos[t, 1, 0] - pos[t, 0, 0], pos[t, 1, 1] - pos[t, 0, 1], pos[t, 1, 2] - pos[t, 0, 2]
+        ex, ey, ez = pos[t, 1, 0] - pos[t, 0, 0], pos[t, 1, 1] - pos[t, 0, 1], pos[t, 1, 2] - pos[t, 0, 2]
         vx, vy, vz = pos[t, 2, 0] - pos[t, 0, 0], pos[t, 2, 1] - pos[t, 0, 1], pos[t, 2, 2] - pos[t, 0, 2]
-        nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+        nx, ny, nz = ey * vz - ez * vy, ez * vx - ex * vz, ex * vy - ey * vx
         inv = F(1.0) / math.sqrt(nx * nx + ny * ny + nz * nz)
         cx = (pos[t, 0, 0] + pos[t, 1, 0] + pos[t, 2, 0]) * third
         cy = (pos[t, 0, 1] + pos[t, 1, 1] + pos[t, 2, 1]) * third

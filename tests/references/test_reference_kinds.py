@@ -306,3 +306,18 @@ def test_gi_stops_after_its_pilot_only_where_the_two_seeds_agree(mi, tmp_path, m
     monkeypatch.setattr(kinds, "GI_PILOT_SPP", 4)
     noisy = kinds.render_kind(_tiny(get_scene("colours", quick=True)), "gi", use_cache=False)
     assert noisy.meta["spp_used"] == 64 and noisy.meta["noise_nmse"] > 0
+
+
+def test_records_for_other_kinds_carry_only_their_own_reference_fields(mi, tmp_path, monkeypatch):
+    """Scored against gi with also=("aa",): the aa records have no gi noise field (found in
+    review: the main kind's reference_* fields leaked into the other kinds' records)."""
+    from shadebench.evaluation.runner import frames
+    from shadebench.renderer.registry import get_method
+    monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
+    specs = [_tiny(get_scene("colours", quick=True))]
+    ms = [get_method("phong")]
+    main = frames.score(ms, specs, repeats=0, reference="gi", also=("aa",), log=lambda *_: None)
+    assert "reference_noise_nmse" in main[0]
+    aa = frames.score(ms, specs, repeats=0, reference="aa", log=lambda *_: None)
+    assert aa[0]["cached"] and aa[0]["reference_kind"] == "aa"
+    assert "reference_noise_nmse" not in aa[0]
