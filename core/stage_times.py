@@ -4,7 +4,11 @@ child processes it waited for), so that the next change that makes a run slower 
     clock = StageClock()
     with clock.stage("references"):
         ...
-    clock.rows()  # [{"stage", "wall_s", "cpu_s", "children_cpu_s", "note"}]
+    clock.rows()  # [{"stage", "wall_s", "cpu_s", "children_cpu_s", "timed_s", "note"}]
+
+``timed_s``: the stage's seconds in timing loops, read from the ``timed`` clock given (a
+callable returning the process's cumulative seconds of timed work; the evaluation layer's
+``timing.timed_seconds``): the part that runs alone, single-threaded, and no pool can shorten.
 
 CPU-seconds of children are those of the children that ended (and were waited for) during
 the stage (``resource.getrusage(RUSAGE_CHILDREN)``): a pool's workers count when they exit.
@@ -24,20 +28,21 @@ def _children_cpu() -> float:
 class StageClock:
     """Stages in the order they ran, each with its wall time and CPU-seconds."""
 
-    def __init__(self):
+    def __init__(self, timed=None):
         self._rows: list[dict] = []
+        self._timed = timed or (lambda: 0.0)
 
     @contextlib.contextmanager
     def stage(self, name: str):
         """Time the block as stage ``name``; :meth:`note` adds a remark (e.g. cache hits)."""
-        t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
+        t0, c0, k0, s0 = time.perf_counter(), time.process_time(), _children_cpu(), self._timed()
         row = {"stage": name, "note": ""}
         self._rows.append(row)
         try:
             yield row
         finally:
             row.update(wall_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0,
-                       children_cpu_s=_children_cpu() - k0)
+                       children_cpu_s=_children_cpu() - k0, timed_s=self._timed() - s0)
 
     def rows(self) -> list[dict]:
         """The stages, with a ``total`` row (CPU per wall: how many cores the run kept busy)."""
@@ -47,5 +52,6 @@ class StageClock:
             cpu = sum(r["cpu_s"] + r["children_cpu_s"] for r in out)
             out.append({"stage": "total", "wall_s": wall, "cpu_s": sum(r["cpu_s"] for r in out),
                         "children_cpu_s": sum(r["children_cpu_s"] for r in out),
+                        "timed_s": sum(r["timed_s"] for r in out),
                         "note": f"{cpu / wall:.2f} CPU-seconds per second" if wall > 0 else ""})
         return out

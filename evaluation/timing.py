@@ -29,7 +29,7 @@ from typing import Callable
 import numpy as np
 
 __all__ = ["DISTURBED", "Blocked", "Ratio", "Timing", "blocked", "bootstrap_interval", "calibration_job",
-           "interleaved", "median_ratio", "ratio_of_medians"]
+           "interleaved", "median_ratio", "ratio_of_medians", "timed_seconds"]
 
 DISTURBED = 0.10  # calibration IQR / median above this: the machine was disturbed
 CALIBRATION = "calibration"
@@ -37,6 +37,16 @@ CALIBRATION = "calibration"
 # the ids of the timing runs this process made (the frames runner adds them): a claim's
 # provenance tells its timings of this run from those read from the results cache
 TIMED_HERE: set = set()
+
+# wall seconds this process has spent in timing loops (:func:`interleaved`, :func:`blocked`,
+# warm-up calls included): the part of a run that must run alone on an idle machine and
+# cannot be spread over cores (the report's stage table shows it per stage)
+_TIMED_S = [0.0]
+
+
+def timed_seconds() -> float:
+    """Wall seconds spent so far in this process's timing loops (warm-up calls included)."""
+    return _TIMED_S[0]
 
 
 @dataclass(frozen=True)
@@ -218,6 +228,16 @@ def interleaved(jobs: dict[str, Callable], pairs=(), *, min_rounds: int = 7, max
         for name in (a, b):
             if name not in jobs:
                 raise KeyError(f"pair ({a!r}, {b!r}): no job named {name!r}; jobs: {', '.join(jobs)}")
+    entered = time.perf_counter()
+    try:
+        return _interleaved(jobs, pairs, min_rounds, max_rounds, precision, budget_s, warmup, resamples,
+                            timer, calibration, on_round)
+    finally:
+        _TIMED_S[0] += time.perf_counter() - entered
+
+
+def _interleaved(jobs, pairs, min_rounds, max_rounds, precision, budget_s, warmup, resamples, timer,
+                 calibration, on_round) -> Timing:
     jobs = dict(jobs)
     if calibration is not None:
         jobs[CALIBRATION] = calibration
@@ -312,6 +332,14 @@ def blocked(jobs: dict[str, Callable], *, block: int = 8, discard: int = 2, roun
     whose cost depends on which job ran before)."""
     if block <= discard:
         raise ValueError(f"block ({block}) must exceed discard ({discard})")
+    entered = time.perf_counter()
+    try:
+        return _blocked(jobs, block, discard, rounds, alone, timer)
+    finally:
+        _TIMED_S[0] += time.perf_counter() - entered
+
+
+def _blocked(jobs, block, discard, rounds, alone, timer) -> Blocked:
     names = list(jobs)
 
     def frame(name):

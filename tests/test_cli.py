@@ -136,6 +136,9 @@ def test_report_quick(tmp_path, capsys):
     stages = {r["stage"]: r for r in json.loads((tmp_path / "p.json").read_text())["stages"]}
     for name in ("references (local)", "main table (scored, timed) and gallery", "claims", "section chapter5", "total"):
         assert name in stages and stages[name]["wall_s"] >= 0, name
+    # the main table times its pairs (a cold quick cache) or reads them; the references never time
+    assert stages["references (local)"]["timed_s"] == 0.0
+    assert 0.0 <= stages["main table (scored, timed) and gallery"]["timed_s"] <= stages["total"]["timed_s"]
     assert "### Stages of this run" in md and "| claims |" in md
     assert "NMSE against the Mitsuba reference" in md
     assert "llvm_ad_rgb" in md or "scalar_rgb" in md

@@ -28,3 +28,18 @@ def test_a_stage_that_raises_is_still_timed():
     except RuntimeError:
         pass
     assert clock.rows()[0]["stage"] == "fails" and clock.rows()[0]["wall_s"] >= 0
+
+
+def test_a_stage_counts_its_seconds_in_timing_loops():
+    from shadebench.evaluation.timing import interleaved, timed_seconds
+    clock = StageClock(timed=timed_seconds)
+    with clock.stage("untimed"):
+        time.sleep(0.05)
+    with clock.stage("timed"):
+        interleaved({"a": lambda: time.sleep(0.01), "b": lambda: time.sleep(0.005)}, [("a", "b")],
+                    min_rounds=3, max_rounds=3)
+        time.sleep(0.05)  # after the loop: not timed work
+    untimed, timed, total = clock.rows()
+    assert untimed["timed_s"] == 0.0
+    assert 4 * 0.015 <= timed["timed_s"] <= timed["wall_s"] - 0.05  # warm-up + 3 rounds of both jobs
+    assert total["timed_s"] == timed["timed_s"]
