@@ -4,11 +4,12 @@ child processes it waited for), so that the next change that makes a run slower 
     clock = StageClock()
     with clock.stage("references"):
         ...
-    clock.rows()  # [{"stage", "wall_s", "cpu_s", "children_cpu_s", "timed_s", "note"}]
+    clock.rows()  # [{"stage", "wall_s", "cpu_s", "children_cpu_s", "note", *counters}]
 
-``timed_s``: the stage's seconds in timing loops, read from the ``timed`` clock given (a
-callable returning the process's cumulative seconds of timed work; the evaluation layer's
-``timing.timed_seconds``): the part that runs alone, single-threaded, and no pool can shorten.
+``counters``: name -> a callable returning a cumulative figure of the process (the report
+passes the evaluation layer's ``timing.timed_seconds`` as ``timed_s``, the seconds of timed
+rounds: the part that runs alone, single-threaded, and no pool can shorten; and
+``timing.warmup_seconds`` as ``warmup_s``); each row has the stage's increase of each.
 
 CPU-seconds of children are those of the children that ended (and were waited for) during
 the stage (``resource.getrusage(RUSAGE_CHILDREN)``): a pool's workers count when they exit.
@@ -28,21 +29,23 @@ def _children_cpu() -> float:
 class StageClock:
     """Stages in the order they ran, each with its wall time and CPU-seconds."""
 
-    def __init__(self, timed=None):
+    def __init__(self, counters: dict | None = None):
         self._rows: list[dict] = []
-        self._timed = timed or (lambda: 0.0)
+        self._counters = dict(counters or {})
 
     @contextlib.contextmanager
     def stage(self, name: str):
         """Time the block as stage ``name``; :meth:`note` adds a remark (e.g. cache hits)."""
-        t0, c0, k0, s0 = time.perf_counter(), time.process_time(), _children_cpu(), self._timed()
+        t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
+        n0 = {k: f() for k, f in self._counters.items()}
         row = {"stage": name, "note": ""}
         self._rows.append(row)
         try:
             yield row
         finally:
             row.update(wall_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0,
-                       children_cpu_s=_children_cpu() - k0, timed_s=self._timed() - s0)
+                       children_cpu_s=_children_cpu() - k0,
+                       **{k: f() - n0[k] for k, f in self._counters.items()})
 
     def rows(self) -> list[dict]:
         """The stages, with a ``total`` row (CPU per wall: how many cores the run kept busy)."""
@@ -52,6 +55,6 @@ class StageClock:
             cpu = sum(r["cpu_s"] + r["children_cpu_s"] for r in out)
             out.append({"stage": "total", "wall_s": wall, "cpu_s": sum(r["cpu_s"] for r in out),
                         "children_cpu_s": sum(r["children_cpu_s"] for r in out),
-                        "timed_s": sum(r["timed_s"] for r in out),
+                        **{k: sum(r[k] for r in out) for k in self._counters},
                         "note": f"{cpu / wall:.2f} CPU-seconds per second" if wall > 0 else ""})
         return out

@@ -29,7 +29,7 @@ from typing import Callable
 import numpy as np
 
 __all__ = ["DISTURBED", "Blocked", "Ratio", "Timing", "blocked", "bootstrap_interval", "calibration_job",
-           "interleaved", "median_ratio", "ratio_of_medians", "timed_seconds"]
+           "interleaved", "median_ratio", "ratio_of_medians", "timed_seconds", "warmup_seconds"]
 
 DISTURBED = 0.10  # calibration IQR / median above this: the machine was disturbed
 CALIBRATION = "calibration"
@@ -38,15 +38,22 @@ CALIBRATION = "calibration"
 # provenance tells its timings of this run from those read from the results cache
 TIMED_HERE: set = set()
 
-# wall seconds this process has spent in timing loops (:func:`interleaved`, :func:`blocked`,
-# warm-up calls included): the part of a run that must run alone on an idle machine and
-# cannot be spread over cores (the report's stage table shows it per stage)
+# wall seconds this process has spent in timing loops (:func:`interleaved`, :func:`blocked`):
+# the timed rounds, the part of a run that must run alone on an idle machine and cannot be
+# spread over cores, and the untimed warm-up calls before them (a first call may compile a
+# kernel: work a pool could have done); the report's stage table shows both per stage
 _TIMED_S = [0.0]
+_WARMUP_S = [0.0]
 
 
 def timed_seconds() -> float:
-    """Wall seconds spent so far in this process's timing loops (warm-up calls included)."""
+    """Wall seconds spent so far in this process's timed rounds (warm-up calls excluded)."""
     return _TIMED_S[0]
+
+
+def warmup_seconds() -> float:
+    """Wall seconds spent so far in the untimed warm-up calls of this process's timing loops."""
+    return _WARMUP_S[0]
 
 
 @dataclass(frozen=True)
@@ -228,16 +235,17 @@ def interleaved(jobs: dict[str, Callable], pairs=(), *, min_rounds: int = 7, max
         for name in (a, b):
             if name not in jobs:
                 raise KeyError(f"pair ({a!r}, {b!r}): no job named {name!r}; jobs: {', '.join(jobs)}")
-    entered = time.perf_counter()
+    entered, warm = time.perf_counter(), [0.0]
     try:
         return _interleaved(jobs, pairs, min_rounds, max_rounds, precision, budget_s, warmup, resamples,
-                            timer, calibration, on_round)
+                            timer, calibration, on_round, warm)
     finally:
-        _TIMED_S[0] += time.perf_counter() - entered
+        _WARMUP_S[0] += warm[0]
+        _TIMED_S[0] += time.perf_counter() - entered - warm[0]
 
 
 def _interleaved(jobs, pairs, min_rounds, max_rounds, precision, budget_s, warmup, resamples, timer,
-                 calibration, on_round) -> Timing:
+                 calibration, on_round, warm) -> Timing:
     jobs = dict(jobs)
     if calibration is not None:
         jobs[CALIBRATION] = calibration
@@ -254,9 +262,11 @@ def _interleaved(jobs, pairs, min_rounds, max_rounds, precision, budget_s, warmu
             live.remove(n)
             return None
 
+    warm_start = time.perf_counter()
     for _ in range(warmup):
         for n in list(live):
             call(n)
+    warm[0] = time.perf_counter() - warm_start
     times = {n: [] for n in jobs}
     start = time.perf_counter()
 

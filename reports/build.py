@@ -270,9 +270,10 @@ def compact_figures(img_dir: Path) -> None:
 
 
 STAGE_NOTE = ("Wall time and CPU-seconds of each stage (this process; children: the processes it"
-              " waited for during the stage, counted when they end) and its seconds in timing loops"
-              " (timed: interleaved rounds and frame blocks, warm-up calls included; they run alone,"
-              " single-threaded, and no pool can shorten them); the page is written after the"
+              " waited for during the stage, counted when they end), its seconds of timed rounds"
+              " (timed: interleaved rounds and frame blocks; they run alone, single-threaded, and no"
+              " pool can shorten them) and of the untimed warm-up calls before them (a first call"
+              " may compile a kernel); the page is written after the"
               " last stage. `shadebench report --profile FILE` writes the same table as JSON.")
 THRESHOLD_NOTE = ("Each claim's rule comes from the thesis's own words (evaluation/claims/verdicts.py):"
                   " a bound '<= X' holds when the measurement does not exceed X; 'X times faster'"
@@ -295,8 +296,8 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     from shadebench.core.stage_times import StageClock
     from shadebench.evaluation.runner.frames import repeats_of_run
     from shadebench.evaluation import stored
-    from shadebench.evaluation.timing import timed_seconds
-    clock = StageClock(timed=timed_seconds)
+    from shadebench.evaluation.timing import timed_seconds, warmup_seconds
+    clock = StageClock({"timed_s": timed_seconds, "warmup_s": warmup_seconds})
     was_disabled = stored.disabled()
     try:
         with repeats_of_run(repeats):
@@ -313,10 +314,10 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
 
 def stage_table_md(rows) -> list[str]:
     """The run's stage table (core/stage_times.py) as Markdown lines."""
-    out = ["| stage | wall s | CPU s (this process) | CPU s (children) | timed s | note |",
-           "|---|---|---|---|---|---|"]
+    out = ["| stage | wall s | CPU s (this process) | CPU s (children) | timed s | warm-up s | note |",
+           "|---|---|---|---|---|---|---|"]
     out += [f"| {r['stage']} | {r['wall_s']:.1f} | {r['cpu_s']:.1f} | {r['children_cpu_s']:.1f}"
-            f" | {r.get('timed_s', 0.0):.1f} | {r['note']} |" for r in rows]
+            f" | {r.get('timed_s', 0.0):.1f} | {r.get('warmup_s', 0.0):.1f} | {r['note']} |" for r in rows]
     return out
 
 

@@ -31,15 +31,17 @@ def test_a_stage_that_raises_is_still_timed():
 
 
 def test_a_stage_counts_its_seconds_in_timing_loops():
-    from shadebench.evaluation.timing import interleaved, timed_seconds
-    clock = StageClock(timed=timed_seconds)
+    from shadebench.evaluation.timing import interleaved, timed_seconds, warmup_seconds
+    clock = StageClock({"timed_s": timed_seconds, "warmup_s": warmup_seconds})
     with clock.stage("untimed"):
         time.sleep(0.05)
     with clock.stage("timed"):
         interleaved({"a": lambda: time.sleep(0.01), "b": lambda: time.sleep(0.005)}, [("a", "b")],
-                    min_rounds=3, max_rounds=3)
+                    min_rounds=3, max_rounds=3, warmup=2)
         time.sleep(0.05)  # after the loop: not timed work
     untimed, timed, total = clock.rows()
-    assert untimed["timed_s"] == 0.0
-    assert 4 * 0.015 <= timed["timed_s"] <= timed["wall_s"] - 0.05  # warm-up + 3 rounds of both jobs
-    assert total["timed_s"] == timed["timed_s"]
+    assert untimed["timed_s"] == untimed["warmup_s"] == 0.0
+    assert timed["timed_s"] >= 3 * 0.015  # 3 rounds of both jobs
+    assert timed["warmup_s"] >= 2 * 0.015  # 2 warm-up calls of both, not counted as timed
+    assert timed["timed_s"] + timed["warmup_s"] <= timed["wall_s"] - 0.05
+    assert total["timed_s"] == timed["timed_s"] and total["warmup_s"] == timed["warmup_s"]
