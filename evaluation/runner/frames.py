@@ -19,6 +19,7 @@ import shutil
 import sys
 import time
 import traceback
+from collections import deque
 from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
@@ -365,8 +366,36 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
             timing = time_interleaved([m for m, *_ in todo] + retime, prep, repeats, guards)
         else:  # repeats=0: scored, not timed (times NaN), e.g. against a second reference kind
             timing = {m.label: {} for m, *_ in todo}
+        # the untimed work of each fresh frame (metrics, files, the ``also`` records) runs on the
+        # scoring threads while this thread renders the next frame; records are handed on in
+        # the methods' order, at most SCORING_IN_FLIGHT frames behind, and all of the scene's
+        # before the next scene is timed (the timed work runs alone)
+        if todo and reference != "surface":
+            _visibility_maps(prep, log, seen)
+        for kind, (_, seen_k) in extra_refs.items():
+            if kind != "surface":
+                _visibility_maps(prep, log, seen_k)
+        pending = deque()
+
+        def hand_on(limit):
+            nonlocal done
+            while len(pending) > limit:
+                m, result, key, was_cached, img = pending.popleft()
+                rec, note = result.result() if hasattr(result, "result") else result
+                done += 1
+                if rec.get("status") == "failed":
+                    log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} FAILED: {rec['failure']}")
+                else:
+                    log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} nmse={rec['nmse']:.3e}"
+                        f"  mismatch={rec['coverage_mismatch']}  ({note})")
+                rec = dict(rec, cached=was_cached, key=key)
+                if on_image is not None and img is not None:
+                    on_image(spec, m.label, img, key)
+                if keep_images:
+                    rec["image"] = img
+                records.append(rec)
+
         for m in methods:
-            done += 1
             if m.label in cached:
                 rec, img_path, key = cached[m.label]
                 wanted = keep_images or (on_image is not None and on_image.wants(spec, m.label, key))
@@ -378,44 +407,58 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                     write_json(cache_dir("results") / f"{key}.json", rec)
                     note = (f"scores cached, timed again: {rec['time_ms']:.2f} ms"
                             if rec.get("status") != "failed" else "timed again: failed")
+                pending.append((m, (rec, note), key, True, img))
             else:
                 _, rec_path, img_path, key = next(t for t in todo if t[0] is m)
                 t = timing[m.label]
                 img, failure = (None, t["failure"]) if "failure" in t else \
                     render_checked(m, prep, guards[m.label]())
-                metrics = _NO_METRICS if img is None else \
-                    {**score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip),
-                     **_visibility(img, ref, prep, reference, log, seen)}
-                failure = failure or (metrics.get("failure") if img is not None else None)
-                rec = {**base[m.label], **{k: v for k, v in metrics.items() if k != "failure"},
-                       **{k: t.get(k, _NO_TIMES[k]) for k in TIME_FIELDS},
-                       "status": "failed" if failure else "ok", "failure": failure}
-                if failure:  # a failed record's numbers are not scores
-                    rec.update({k: float("nan") for k in _SCORES if k in rec})
-                if img is not None:
-                    write_exr(img_path, np.nan_to_num(img, nan=0.0, posinf=0.0,
-                                                      neginf=0.0).astype(np.float32))
-                write_json(rec_path, rec)
-                if img is not None and not failure:
-                    for kind, (ref_k, seen_k) in extra_refs.items():
-                        _write_also(m, spec, kind, ref_k, img, img_path, prep, base[m.label],
-                                    with_flip, log, seen_k)
-                note = f"{rec['time_ms']:.2f} ms" if repeats > 0 else "untimed"
-            if rec.get("status") == "failed":
-                log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} FAILED: {rec['failure']}")
-            else:
-                log(f"[{done}/{total}] {m.label:>10} on {spec.name:<12} nmse={rec['nmse']:.3e}"
-                    f"  mismatch={rec['coverage_mismatch']}  ({note})")
-            rec = dict(rec, cached=m.label in cached, key=key)
-            if on_image is not None and img is not None:
-                on_image(spec, m.label, img, key)
-            if keep_images:
-                rec["image"] = img
-            records.append(rec)
+                result = _scoring_pool().submit(
+                    _scored_record, m, spec, t, img, failure, ref, prep, reference, base[m.label],
+                    with_flip, extra_refs, rec_path, img_path, seen, repeats, log)
+                pending.append((m, result, key, False, img))
+            hand_on(SCORING_IN_FLIGHT)
+        hand_on(0)
         for label, (rec, key) in extra_cached.items():  # not asked for: their times only
             if label in timing:
                 write_json(cache_dir("results") / f"{key}.json", _retimed(rec, timing[label], prep))
     return records
+
+
+SCORING_IN_FLIGHT = 2  # frames rendered ahead of their scoring (each holds its image)
+_POOL: list = []
+
+
+def _scoring_pool():
+    """The threads that score fresh frames (NumPy and scikit-image release the GIL in their
+    loops, so two threads score two frames at once on two cores)."""
+    if not _POOL:
+        from concurrent.futures import ThreadPoolExecutor
+        _POOL.append(ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1)),
+                                        thread_name_prefix="scoring"))
+    return _POOL[0]
+
+
+def _scored_record(m, spec, t, img, failure, ref, prep, reference, base, with_flip, extra_refs,
+                   rec_path, img_path, seen, repeats, log) -> tuple[dict, str]:
+    """The record of a fresh frame (metrics, its times ``t``, status) and the log's note;
+    writes the frame, the record and the ``also`` kinds' records (on a scoring thread)."""
+    metrics = _NO_METRICS if img is None else \
+        {**score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip),
+         **_visibility(img, ref, prep, reference, log, seen)}
+    failure = failure or (metrics.get("failure") if img is not None else None)
+    rec = {**base, **{k: v for k, v in metrics.items() if k != "failure"},
+           **{k: t.get(k, _NO_TIMES[k]) for k in TIME_FIELDS},
+           "status": "failed" if failure else "ok", "failure": failure}
+    if failure:  # a failed record's numbers are not scores
+        rec.update({k: float("nan") for k in _SCORES if k in rec})
+    if img is not None:
+        write_exr(img_path, np.nan_to_num(img, nan=0.0, posinf=0.0, neginf=0.0).astype(np.float32))
+    write_json(rec_path, rec)
+    if img is not None and not failure:
+        for kind, (ref_k, seen_k) in extra_refs.items():
+            _write_also(m, spec, kind, ref_k, img, img_path, prep, base, with_flip, log, seen_k)
+    return rec, (f"{rec['time_ms']:.2f} ms" if repeats > 0 else "untimed")
 
 
 def _also_references(spec, kinds, reference, spp, log) -> dict:
@@ -480,14 +523,22 @@ def _visibility(img, ref, prep: Prepared, kind: str, log, seen: dict) -> dict:
     if kind == "surface":
         return dict(_NO_VISIBILITY)
     from shadebench.evaluation.metrics import visibility_scores
-    if not seen:
-        from shadebench.references.visibility import visible_triangles
-        r = prep.raster
-        ours = np.full(r.ids.shape, -1, dtype=np.int64)
-        hit = r.ids >= 0
-        ours[hit] = r.source[r.ids[hit]]  # the input triangle (none seen: all -1)
-        seen.update(ours=ours, theirs=visible_triangles(prep.spec, log))
+    _visibility_maps(prep, log, seen)
     return visibility_scores(img, ref.rgb, ref.alpha, seen["ours"], seen["theirs"])
+
+
+def _visibility_maps(prep: Prepared, log, seen: dict) -> None:
+    """Fill ``seen`` with the scene's two visible-triangle maps unless it has them (the
+    rasteriser's input triangle per pixel; Mitsuba's, which renders: call it on the thread
+    that renders, before the scoring threads read ``seen``)."""
+    if seen:
+        return
+    from shadebench.references.visibility import visible_triangles
+    r = prep.raster
+    ours = np.full(r.ids.shape, -1, dtype=np.int64)
+    hit = r.ids >= 0
+    ours[hit] = r.source[r.ids[hit]]  # the input triangle (none seen: all -1)
+    seen.update(ours=ours, theirs=visible_triangles(prep.spec, log))
 
 
 def _retimed(rec: dict, t: dict, prep: Prepared) -> dict:
