@@ -11,6 +11,10 @@ passes the evaluation layer's ``timing.timed_seconds`` as ``timed_s``, the secon
 rounds: the part that runs alone, single-threaded, and no pool can shorten; and
 ``timing.warmup_seconds`` as ``warmup_s``); each row has the stage's increase of each.
 
+``peak_mb`` / ``children_peak_mb``: the peak resident memory (MiB) of this process and of its
+largest waited-for child as of the stage's end (a peak only grows: the stage where it grows
+is the one that made it).
+
 CPU-seconds of children are those of the children that ended (and were waited for) during
 the stage (``resource.getrusage(RUSAGE_CHILDREN)``): a pool's workers count when they exit.
 """
@@ -19,6 +23,12 @@ from __future__ import annotations
 import contextlib
 import resource
 import time
+
+
+def _peaks_mb() -> tuple[float, float]:
+    """Peak resident memory so far (MiB) of this process and of its largest waited-for child."""
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return own, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
 
 
 def _children_cpu() -> float:
@@ -43,7 +53,9 @@ class StageClock:
         try:
             yield row
         finally:
+            own, child = _peaks_mb()
             row.update(wall_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0,
+                       peak_mb=own, children_peak_mb=child,
                        children_cpu_s=_children_cpu() - k0,
                        **{k: f() - n0[k] for k, f in self._counters.items()})
 
@@ -55,6 +67,8 @@ class StageClock:
             cpu = sum(r["cpu_s"] + r["children_cpu_s"] for r in out)
             out.append({"stage": "total", "wall_s": wall, "cpu_s": sum(r["cpu_s"] for r in out),
                         "children_cpu_s": sum(r["children_cpu_s"] for r in out),
+                        "peak_mb": max(r["peak_mb"] for r in out),
+                        "children_peak_mb": max(r["children_peak_mb"] for r in out),
                         **{k: sum(r[k] for r in out) for k in self._counters},
                         "note": f"{cpu / wall:.2f} CPU-seconds per second" if wall > 0 else ""})
         return out

@@ -82,21 +82,39 @@ def run_task(task: Task) -> list[dict]:
     except (ImportError, ValueError):
         worker = "local"
     host = socket.gethostname()
+    from shadebench.evaluation.timing import timed_seconds, warmup_seconds
     methods = [get_method(m).with_params(**dict(task.params)) for m in task.methods]
-    recs = score(methods, [task.scene], repeats=task.repeats, keep_images=True, log=lambda *_: None)
+    timed0, warm0 = timed_seconds(), warmup_seconds()
+    images = _Float32Images()  # each frame kept as float32 as it is handed on, not all as float64
+    recs = score(methods, [task.scene], repeats=task.repeats, on_image=images, log=lambda *_: None)
+    timed = {"timed_s": timed_seconds() - timed0, "warmup_s": warmup_seconds() - warm0}
     ref = render_reference(task.scene, log=lambda *_: None)
     out = []
-    for m, rec in zip([m for m in methods if m.applicable(task.scene) is None], recs):
+    for i, (m, rec) in enumerate(zip([m for m in methods if m.applicable(task.scene) is None], recs)):
         key = _record_key(m, task.scene, ref, task.repeats)
-        img = rec.pop("image")
+        img = images.frames.get(m.label)
         cached = rec.pop("cached")
         if not cached or "host" not in rec:
             rec.update({"host": host, "worker": worker, "run": task.run} if not cached else
                        {"host": rec.get("host", "unknown"), "run": rec.get("run", "unknown")})
             write_json(cache_dir("results") / f"{key}.json", rec)
         out.append({**rec, "task": task.label, "record_key": key, "cached": cached,
-                    "image": None if img is None else img.astype(np.float32)})  # None: failed
+                    "image": img,  # None: failed
+                    "task_seconds": timed if i == 0 else None})  # the worker's timing loops, once
     return out
+
+
+class _Float32Images:
+    """``score``'s ``on_image``: every frame (a cached one read too), kept as float32."""
+
+    def __init__(self):
+        self.frames: dict = {}
+
+    def wants(self, spec, label, key) -> bool:
+        return True
+
+    def __call__(self, spec, label, image, key) -> None:
+        self.frames[label] = image.astype(np.float32)
 
 
 def _store_locally(rec: dict) -> None:
@@ -109,12 +127,13 @@ def _store_locally(rec: dict) -> None:
         write_exr(img_path, rec["image"])
     if read_json(path) is None:
         write_json(path, {k: v for k, v in rec.items()
-                          if k not in ("image", "task", "record_key", "cached")})
+                          if k not in ("image", "task", "record_key", "cached", "task_seconds")})
 
 
 def run_sweep(tasks: list[Task], scheduler: str | None = None, workers: int = 2,
               threads_per_worker: int = 1, log=print) -> list[dict]:
     """Evaluate ``tasks`` on a dask.distributed cluster; records in task order."""
+    from shadebench.evaluation.timing import add_worker_seconds
     try:
         from distributed import Client, LocalCluster
     except ImportError as e:
@@ -135,6 +154,9 @@ def run_sweep(tasks: list[Task], scheduler: str | None = None, workers: int = 2,
             for rec in recs:
                 _store_locally(rec)
                 rec.pop("image")
+                seconds = rec.pop("task_seconds", None)
+                if seconds:  # the worker's seconds in timing loops count as this run's
+                    add_worker_seconds(**seconds)
                 log(f"[sweep] {task.label}: {rec['method']} nmse={rec['nmse']:.3e}"
                     f" {rec['time_ms']:.2f} ms on {rec.get('host')}{' (cached)' if rec['cached'] else ''}")
             records.extend(recs)

@@ -29,7 +29,8 @@ from typing import Callable
 import numpy as np
 
 __all__ = ["DISTURBED", "Blocked", "Ratio", "Timing", "blocked", "bootstrap_interval", "calibration_job",
-           "interleaved", "median_ratio", "ratio_of_medians", "timed_seconds", "warmup_seconds"]
+           "interleaved", "median_ratio", "ratio_of_medians", "timed_seconds", "warmup_seconds",
+           "add_worker_seconds"]
 
 DISTURBED = 0.10  # calibration IQR / median above this: the machine was disturbed
 CALIBRATION = "calibration"
@@ -54,6 +55,13 @@ def timed_seconds() -> float:
 def warmup_seconds() -> float:
     """Wall seconds spent so far in the untimed warm-up calls of this process's timing loops."""
     return _WARMUP_S[0]
+
+
+def add_worker_seconds(timed_s: float, warmup_s: float) -> None:
+    """Count a worker process's timing loops (a sweep task's) as this process's: the run
+    waited for them."""
+    _TIMED_S[0] += float(timed_s)
+    _WARMUP_S[0] += float(warmup_s)
 
 
 @dataclass(frozen=True)

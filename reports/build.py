@@ -273,7 +273,8 @@ STAGE_NOTE = ("Wall time and CPU-seconds of each stage (this process; children: 
               " waited for during the stage, counted when they end), its seconds of timed rounds"
               " (timed: interleaved rounds and frame blocks; they run alone, single-threaded, and no"
               " pool can shorten them) and of the untimed warm-up calls before them (a first call"
-              " may compile a kernel); the page is written after the"
+              " may compile a kernel), and the peak resident memory so far of this process and of"
+              " its largest waited-for child (a peak only grows); the page is written after the"
               " last stage. `shadebench report --profile FILE` writes the same table as JSON.")
 THRESHOLD_NOTE = ("Each claim's rule comes from the thesis's own words (evaluation/claims/verdicts.py):"
                   " a bound '<= X' holds when the measurement does not exceed X; 'X times faster'"
@@ -314,10 +315,11 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
 
 def stage_table_md(rows) -> list[str]:
     """The run's stage table (core/stage_times.py) as Markdown lines."""
-    out = ["| stage | wall s | CPU s (this process) | CPU s (children) | timed s | warm-up s | note |",
-           "|---|---|---|---|---|---|---|"]
+    out = ["| stage | wall s | CPU s (this process) | CPU s (children) | timed s | warm-up s"
+           " | peak MiB (this process / a child) | note |", "|---|---|---|---|---|---|---|---|"]
     out += [f"| {r['stage']} | {r['wall_s']:.1f} | {r['cpu_s']:.1f} | {r['children_cpu_s']:.1f}"
-            f" | {r.get('timed_s', 0.0):.1f} | {r.get('warmup_s', 0.0):.1f} | {r['note']} |" for r in rows]
+            f" | {r.get('timed_s', 0.0):.1f} | {r.get('warmup_s', 0.0):.1f}"
+            f" | {r['peak_mb']:.0f} / {r['children_peak_mb']:.0f} | {r['note']} |" for r in rows]
     return out
 
 

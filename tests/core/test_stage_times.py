@@ -18,6 +18,22 @@ def test_stages_are_timed_in_order_with_a_total():
     assert rows[0]["wall_s"] >= 0.05 and rows[0]["cpu_s"] < rows[0]["wall_s"] and rows[0]["note"] == "slept"
     assert rows[1]["children_cpu_s"] > 0  # the child's CPU-seconds, counted when it ended
     assert abs(rows[2]["wall_s"] - rows[0]["wall_s"] - rows[1]["wall_s"]) < 1e-9
+    assert 0 < rows[0]["peak_mb"] <= rows[1]["peak_mb"] == rows[2]["peak_mb"]  # a peak only grows
+    assert rows[1]["children_peak_mb"] > 0  # the child's, once waited for
+
+
+def test_the_stage_that_allocates_is_where_the_peak_grows():
+    # in a fresh process: this one's peak may already exceed what the test allocates
+    code = ("import json, numpy as np\n"
+            "from shadebench.core.stage_times import StageClock\n"
+            "clock = StageClock()\n"
+            "with clock.stage('small'):\n    pass\n"
+            "with clock.stage('big'):\n    a = np.ones(400 * 2 ** 20 // 8); del a\n"
+            "print(json.dumps(clock.rows()))")
+    import json
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
+    small, big, _ = json.loads(out)
+    assert big["peak_mb"] - small["peak_mb"] > 300  # 400 MiB touched in "big"
 
 
 def test_a_stage_that_raises_is_still_timed():

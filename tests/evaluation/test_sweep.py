@@ -13,13 +13,19 @@ def test_small_sweep_on_a_two_worker_local_cluster():
     tasks = grid(["phong", "gouraud"], [get_scene("sphere-low", quick=True)],
                  exponents=[5.0, 30.0], repeats=2)
     assert [t.label for t in tasks] == ["sphere-low@n=5", "sphere-low@n=30"]
+    from shadebench.evaluation.timing import timed_seconds
+    before = timed_seconds()
     records = run_sweep(tasks, workers=2, log=lambda *_: None)
     assert len(records) == 4
+    # the workers' timing loops count as this process's (the report's stage table shows them):
+    # at least the timed rounds of every record (2 rounds each)
+    assert timed_seconds() - before >= sum(sum(r["times_ms"]) for r in records) / 1e3 > 0
+    assert not any("task_seconds" in r for r in records)
     for rec in records:
         assert rec["host"] and rec["run"] == tasks[0].run and not rec["cached"]
         assert rec["nmse"] >= 0 and rec["time_ms"] > 0 and rec["coverage_mismatch"] == 0
         stored = read_json(cache_dir("results") / f"{rec['record_key']}.json")
-        assert stored["host"] == rec["host"] and stored["nmse"] == rec["nmse"]
+        assert stored["host"] == rec["host"] and stored["nmse"] == rec["nmse"] and "task_seconds" not in stored
         assert (cache_dir("results") / f"{rec['record_key']}.exr").exists()
     phong = {r["task"]: r for r in records if r["method"] == "phong"}
     assert phong["sphere-low@n=5"]["nmse"] < 1e-10 and phong["sphere-low@n=30"]["nmse"] < 1e-10
