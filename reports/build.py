@@ -323,6 +323,19 @@ def stage_table_md(rows) -> list[str]:
     return out
 
 
+STAGE_COLUMNS = {"stage": "stage", "wall_s": "wall s", "cpu_s": "CPU s", "children_cpu_s": "children CPU s",
+                 "timed_s": "timed s", "warmup_s": "warm-up s", "peak_mb": "peak MiB",
+                 "children_peak_mb": "child peak MiB", "note": "note"}
+
+
+def _stage_table_html(rows) -> str:
+    """The stage table as HTML, with short column names (the page stays within its width)."""
+    df = pd.DataFrame(rows).reindex(columns=list(STAGE_COLUMNS)).rename(columns=STAGE_COLUMNS)
+    from shadebench.reports.page import wrap_tables
+    return wrap_tables(df.round({"wall s": 1, "CPU s": 1, "children CPU s": 1, "timed s": 1, "warm-up s": 1,
+                                 "peak MiB": 0, "child peak MiB": 0}).to_html(index=False, border=0, na_rep=""))
+
+
 BUDGET_KINDS = ("surface", "aa")  # the error budget's other reference kinds
 
 
@@ -605,7 +618,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     sections.append(("run", "This run", "<h2>This run</h2><ul>" + "".join(
         f"<li><b>{h(k)}</b>: {h(v)}</li>" for k, v in stamp.items()) + "</ul>"
         + f"<h3>Stages of this run</h3><p>{h(STAGE_NOTE)}</p>"
-        + pd.DataFrame(stage_rows).round(1).to_html(index=False, border=0)))
+        + _stage_table_html(stage_rows)))
     (out / "index.html").write_text(page.page("shadebench report", sections, [view_js]))
     compact_figures(img_dir)
     log(f"[report] wrote {out / 'REPORT.md'} and {out / 'index.html'} in {wall:.1f} s")

@@ -48,7 +48,7 @@ INTERNAL = {
         "analysis": {"metrics", "runner", "stored", "benchmarks", "timing", "sweep"},
         "claims": {"metrics", "runner", "stored", "benchmarks", "analysis", "timing"},
         "animate": {"metrics", "runner", "timing"},
-        "sweep": {"runner"},
+        "sweep": {"runner", "timing"},  # a worker's seconds in timing loops, counted by the client
         "precompile": {"runner"},
         "stored": {"timing"},  # the run ids timed in this process (a claim's provenance)
     },
