@@ -28,12 +28,14 @@ def test_the_stage_that_allocates_is_where_the_peak_grows():
             "from shadebench.core.stage_times import StageClock\n"
             "clock = StageClock()\n"
             "with clock.stage('small'):\n    pass\n"
-            "with clock.stage('big'):\n    a = np.ones(400 * 2 ** 20 // 8); del a\n"
+            "import resource\n"  # more than the peak so far (imports may have left a high one)
+            "mib = int(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024) + 400\n"
+            "with clock.stage('big'):\n    a = np.ones(mib * 2 ** 20 // 8); del a\n"
             "print(json.dumps(clock.rows()))")
     import json
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
     small, big, _ = json.loads(out)
-    assert big["peak_mb"] - small["peak_mb"] > 300  # 400 MiB touched in "big"
+    assert big["peak_mb"] - small["peak_mb"] > 300  # 400 MiB above the peak before, touched in "big"
 
 
 def test_a_stage_that_raises_is_still_timed():
