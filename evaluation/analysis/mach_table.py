@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import dataclasses
 
+import os
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 import pandas as pd
 
@@ -80,11 +83,15 @@ def mach_table(quick: bool = False, ppd: float = 60.0, space: str = "lab",
             mat = np.where(ids >= 0, prep.raster.material[np.maximum(ids, 0)], -1)
             tris = prep.triangles // len(spec.objects)
             p = _ppd(ppd, spec)
-            for method, img in images.items():
+            def scores(img, ref=ref, ids=ids, covered=covered, mat=mat, p=p):
                 bmap = band_map(img.astype(np.float64), ref.rgb, p, space)
-                for ci, colour in enumerate(COLOURS):
-                    rows.append({"colour": colour, "triangles": tris, "method": method,
-                                 "score": region_score(bmap, ids, covered, p, select=mat == ci)})
+                return [region_score(bmap, ids, covered, p, select=mat == ci) for ci in range(len(COLOURS))]
+            # the methods' band maps on all cores (NumPy, SciPy and scikit-image release the
+            # GIL), the rows in the methods' order
+            with ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1))) as pool:
+                for method, per_colour in zip(images, pool.map(scores, images.values())):
+                    for colour, score in zip(COLOURS, per_colour):
+                        rows.append({"colour": colour, "triangles": tris, "method": method, "score": score})
     return pd.DataFrame(rows).sort_values(["method", "triangles", "colour"], kind="stable",
                                           ignore_index=True)
 
