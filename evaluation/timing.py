@@ -39,21 +39,24 @@ CALIBRATION = "calibration"
 # provenance tells its timings of this run from those read from the results cache
 TIMED_HERE: set = set()
 
-# wall seconds this process has spent in timing loops (:func:`interleaved`, :func:`blocked`):
-# the timed rounds, the part of a run that must run alone on an idle machine and cannot be
-# spread over cores, and the untimed warm-up calls before them (a first call may compile a
-# kernel: work a pool could have done); the report's stage table shows both per stage
+# wall seconds of the job calls this process's timing loops made (:func:`interleaved`,
+# :func:`blocked`): those of the timed rounds, the part of a run that must run alone on an
+# idle machine and cannot be spread over cores, and those of the untimed warm-up calls before
+# them (a first call may compile a kernel: work a pool could have done); the loop's own work
+# between calls (the bootstrap estimates after each round) is in neither. The report's stage
+# table shows both per stage
 _TIMED_S = [0.0]
 _WARMUP_S = [0.0]
 
 
 def timed_seconds() -> float:
-    """Wall seconds spent so far in this process's timed rounds (warm-up calls excluded)."""
+    """Wall seconds of the job calls of this process's timed rounds so far (warm-up calls and
+    the estimator's work between calls excluded)."""
     return _TIMED_S[0]
 
 
 def warmup_seconds() -> float:
-    """Wall seconds spent so far in the untimed warm-up calls of this process's timing loops."""
+    """Wall seconds of the untimed warm-up calls of this process's timing loops so far."""
     return _WARMUP_S[0]
 
 
@@ -243,24 +246,16 @@ def interleaved(jobs: dict[str, Callable], pairs=(), *, min_rounds: int = 7, max
         for name in (a, b):
             if name not in jobs:
                 raise KeyError(f"pair ({a!r}, {b!r}): no job named {name!r}; jobs: {', '.join(jobs)}")
-    entered, warm = time.perf_counter(), [0.0]
-    try:
-        return _interleaved(jobs, pairs, min_rounds, max_rounds, precision, budget_s, warmup, resamples,
-                            timer, calibration, on_round, warm)
-    finally:
-        _WARMUP_S[0] += warm[0]
-        _TIMED_S[0] += time.perf_counter() - entered - warm[0]
-
-
-def _interleaved(jobs, pairs, min_rounds, max_rounds, precision, budget_s, warmup, resamples, timer,
-                 calibration, on_round, warm) -> Timing:
     jobs = dict(jobs)
     if calibration is not None:
         jobs[CALIBRATION] = calibration
     failures: dict = {}
     live = list(jobs)
 
+    spent = _WARMUP_S  # the wall seconds of the job calls: warm-up calls, then timed rounds
+
     def call(n):
+        w0 = time.perf_counter()
         try:
             t0 = timer()
             jobs[n]()
@@ -269,12 +264,13 @@ def _interleaved(jobs, pairs, min_rounds, max_rounds, precision, budget_s, warmu
             failures[n] = e
             live.remove(n)
             return None
+        finally:
+            spent[0] += time.perf_counter() - w0
 
-    warm_start = time.perf_counter()
     for _ in range(warmup):
         for n in list(live):
             call(n)
-    warm[0] = time.perf_counter() - warm_start
+    spent = _TIMED_S
     times = {n: [] for n in jobs}
     start = time.perf_counter()
 
@@ -350,20 +346,16 @@ def blocked(jobs: dict[str, Callable], *, block: int = 8, discard: int = 2, roun
     whose cost depends on which job ran before)."""
     if block <= discard:
         raise ValueError(f"block ({block}) must exceed discard ({discard})")
-    entered = time.perf_counter()
-    try:
-        return _blocked(jobs, block, discard, rounds, alone, timer)
-    finally:
-        _TIMED_S[0] += time.perf_counter() - entered
-
-
-def _blocked(jobs, block, discard, rounds, alone, timer) -> Blocked:
     names = list(jobs)
 
     def frame(name):
-        t0 = timer()
-        jobs[name]()
-        return timer() - t0
+        w0 = time.perf_counter()
+        try:
+            t0 = timer()
+            jobs[name]()
+            return timer() - t0
+        finally:
+            _TIMED_S[0] += time.perf_counter() - w0
 
     solo = {}
     for name in names:

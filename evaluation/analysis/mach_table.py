@@ -8,9 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 
-import os
-from concurrent.futures import ThreadPoolExecutor
-
 import numpy as np
 import pandas as pd
 
@@ -74,6 +71,7 @@ def mach_table(quick: bool = False, ppd: float = 60.0, space: str = "lab",
     computes it (``evaluation/claim_cache.memo``): the report, its claims and sections ask for
     the same tables, and a warm report computes them again only when that code changed."""
     from shadebench.renderer.registry import methods as all_methods
+    from shadebench.evaluation.runner.frames import scoring_pool
     names = tuple(methods or all_methods())
     rows = []
     for i in range(0, len(names), MACH_CHUNK):  # a few methods' frames in memory at a time
@@ -88,10 +86,9 @@ def mach_table(quick: bool = False, ppd: float = 60.0, space: str = "lab",
                 return [region_score(bmap, ids, covered, p, select=mat == ci) for ci in range(len(COLOURS))]
             # the methods' band maps on all cores (NumPy, SciPy and scikit-image release the
             # GIL), the rows in the methods' order
-            with ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1))) as pool:
-                for method, per_colour in zip(images, pool.map(scores, images.values())):
-                    for colour, score in zip(COLOURS, per_colour):
-                        rows.append({"colour": colour, "triangles": tris, "method": method, "score": score})
+            for method, per_colour in zip(images, scoring_pool().map(scores, images.values())):
+                for colour, score in zip(COLOURS, per_colour):
+                    rows.append({"colour": colour, "triangles": tris, "method": method, "score": score})
     return pd.DataFrame(rows).sort_values(["method", "triangles", "colour"], kind="stable",
                                           ignore_index=True)
 

@@ -413,7 +413,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 t = timing[m.label]
                 img, failure = (None, t["failure"]) if "failure" in t else \
                     render_checked(m, prep, guards[m.label]())
-                result = _scoring_pool().submit(
+                result = scoring_pool().submit(
                     _scored_record, m, spec, t, img, failure, ref, prep, reference, base[m.label],
                     with_flip, extra_refs, rec_path, img_path, seen, repeats, log)
                 pending.append((m, result, key, False, img))
@@ -429,9 +429,10 @@ SCORING_IN_FLIGHT = 2  # frames rendered ahead of their scoring (each holds its 
 _POOL: list = []
 
 
-def _scoring_pool():
-    """The threads that score fresh frames (NumPy and scikit-image release the GIL in their
-    loops, so two threads score two frames at once on two cores)."""
+def scoring_pool():
+    """The process's threads for untimed scoring (fresh frames here, the Mach tables' band
+    maps): NumPy, SciPy and scikit-image release the GIL in their loops, so two threads score
+    two frames at once on two cores. Never used while a timing loop runs."""
     if not _POOL:
         from concurrent.futures import ThreadPoolExecutor
         _POOL.append(ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1)),
