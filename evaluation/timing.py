@@ -29,8 +29,8 @@ from typing import Callable
 import numpy as np
 
 __all__ = ["DISTURBED", "Blocked", "Ratio", "Timing", "blocked", "bootstrap_interval", "calibration_job",
-           "interleaved", "median_ratio", "ratio_of_medians", "timed_seconds", "warmup_seconds",
-           "add_worker_seconds"]
+           "interleaved", "median_ratio", "pooled_interval", "pooled_ratio", "ratio_of_medians",
+           "timed_seconds", "warmup_seconds", "add_worker_seconds"]
 
 DISTURBED = 0.10  # calibration IQR / median above this: the machine was disturbed
 CALIBRATION = "calibration"
@@ -176,6 +176,66 @@ def median_ratio(pairs, resamples: int = 2000, seed: int = 0) -> tuple[float, fl
     return point, float(np.percentile(r, 2.5)), float(np.percentile(r, 97.5))
 
 
+def _process_groups(groups):
+    """(P, n) arrays of the rounds of P processes (each a (baseline, method) pair of equal,
+    finite round lists, every process the same number of rounds), or None."""
+    clean = _clean_pairs(groups)
+    if clean is None or len({a.size for a, _ in clean}) != 1:
+        return None
+    return np.stack([a for a, _ in clean]), np.stack([b for _, b in clean])
+
+
+def _resampled_processes(shape, resamples: int, seed: int):
+    """Index arrays drawing, per resample, P processes with replacement and, in each drawn
+    process, its n rounds with replacement: the two levels of a hierarchical bootstrap."""
+    p, n = shape
+    rng = np.random.default_rng(seed)
+    procs = rng.integers(0, p, size=(resamples, p, 1))
+    rounds = rng.integers(0, n, size=(resamples, p, n))
+    return procs, rounds
+
+
+def pooled_ratio(groups, resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """``baseline / method`` over runs in several fresh processes (``groups``: one
+    (baseline times, method times) pair of equally many rounds per process): the ratio of
+    the medians of the pooled rounds, and its 95 % interval by a two-level bootstrap
+    (processes drawn with replacement, then each drawn process's rounds, paired). Memory
+    layout and code alignment differ per process (pyperf's reason for many processes), so
+    the spread between processes is part of the interval, not hidden by one process's
+    rounds. NaN for no usable groups.
+
+    >>> m, lo, hi = pooled_ratio([([2.0, 2.1, 1.9], [1.0] * 3), ([2.2, 2.0, 2.1], [1.0, 1.1, 1.0])])
+    >>> round(m, 3), lo <= m <= hi
+    (2.05, True)
+    """
+    arrays = _process_groups(groups)
+    if arrays is None:
+        return float("nan"), float("nan"), float("nan")
+    a, b = arrays
+    procs, rounds = _resampled_processes(a.shape, resamples, seed)
+    r = (np.median(a[procs, rounds].reshape(resamples, -1), axis=1)
+         / np.median(b[procs, rounds].reshape(resamples, -1), axis=1))
+    return (float(np.median(a) / np.median(b)), float(np.percentile(r, 2.5)),
+            float(np.percentile(r, 97.5)))
+
+
+def pooled_interval(groups, resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """(median, 2.5 %, 97.5 %) of one job's rounds over several processes (``groups``: one
+    list of equally many rounds per process), the two-level bootstrap of :func:`pooled_ratio`.
+
+    >>> m, lo, hi = pooled_interval([[1.0, 1.1, 0.9], [1.2, 1.0, 1.1]])
+    >>> m, lo <= m <= hi
+    (1.05, True)
+    """
+    arrays = _process_groups([(g, g) for g in groups])
+    if arrays is None:
+        return float("nan"), float("nan"), float("nan")
+    v = arrays[0]
+    procs, rounds = _resampled_processes(v.shape, resamples, seed)
+    meds = np.median(v[procs, rounds].reshape(resamples, -1), axis=1)
+    return float(np.median(v)), float(np.percentile(meds, 2.5)), float(np.percentile(meds, 97.5))
+
+
 def _ratio(times: dict, baseline: str, method: str, resamples: int) -> Ratio:
     med, lo, hi = ratio_of_medians(times[baseline], times[method], resamples)
     return Ratio(baseline, method, med, lo, hi, len(times[method]))
@@ -283,7 +343,28 @@ def interleaved(jobs: dict[str, Callable], pairs=(), *, min_rounds: int = 7, max
             widths = [_half_width(times[n], resamples) for n in live if n != CALIBRATION]
         return ratios, bool(widths) and all(w <= precision for w in widths)
 
-    ratios, converged = {}, False
+    # the stop rule between rounds needs only to know whether every width is within the
+    # precision: it checks first the ratio (or job) that was too wide last time and stops
+    # at the first one still too wide (the same decision as estimating all of them, at a
+    # fraction of the bootstrap work); the figures are estimated once, after the last round
+    widest: list = []
+
+    def within_precision() -> bool:
+        if pairs:
+            items = [(a, b) for a, b in pairs if a not in failures and b not in failures]
+            width = lambda ab: _ratio(times, ab[0], ab[1], resamples).half_width  # noqa: E731
+        else:
+            items = [n for n in live if n != CALIBRATION]
+            width = lambda n: _half_width(times[n], resamples)  # noqa: E731
+        if not items:
+            return False
+        for item in sorted(items, key=lambda it: it not in widest):  # last too wide first
+            if not width(item) <= precision:
+                widest[:] = [item]
+                return False
+        return True
+
+    converged = False
     for k in range(max_rounds):
         if not live:
             break
@@ -299,7 +380,7 @@ def interleaved(jobs: dict[str, Callable], pairs=(), *, min_rounds: int = 7, max
         if on_round is not None:
             on_round(k + 1)
         if k + 1 >= min_rounds:
-            ratios, converged = estimate()
+            converged = within_precision()
             if converged or time.perf_counter() - start > budget_s:
                 break
     ratios, converged = estimate()

@@ -375,7 +375,11 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         st["note"] = f"{sum(r.cached for r in refs.values())} of {len(refs)} from the cache"
     from shadebench.evaluation.precompile import precompile
     with clock.stage("kernels (compile or load, all cores)"):
-        precompile(method_list, specs, log=log)  # not timed: compile on every core first
+        # not timed: compile on every core first, the claims' own variants too (the render
+        # venue's float32 phong-bX: on one core inside the claims otherwise)
+        from shadebench.evaluation.benchmarks.shading import render_methods
+        variants = render_methods(("float32",)) if chapters and not only_methods else []
+        precompile(method_list + variants, specs, log=log)
     from shadebench.reports.gallery import GalleryWriter
     gallery = GalleryWriter(gallery_dir, refs)  # frames go to PNG as they are scored, not kept
     try:

@@ -126,17 +126,22 @@ def ratio(df: pd.DataFrame, slow: str, fast: str, dtype: str, venue: str) -> tup
 RENDER_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")
 
 
+def render_methods(dtypes: tuple = ("float64", "float32")) -> list:
+    """The render venue's methods: ``phong`` and every ``phong-bX``, in each dtype (the
+    float32 ones are variants the report's kernel stage compiles with the registered ones)."""
+    from shadebench.renderer.registry import get_method
+    names = ["phong"] + [f"phong-{k}" for k in FUNCTIONS if k != "b0"]
+    return [get_method(n).with_params(dtype=d) for d in dtypes for n in names]
+
+
 @functools.lru_cache(maxsize=4)
 @stored("render-benchmark")
 def render_benchmark(quick: bool = False, dtypes: tuple = ("float64", "float32")):
     """Shading-pass time and NMSE of phong (B0) and phong-bX on the chapter-2 scenes, for
     each dtype, interleaved per scene (results cached by the runner)."""
     from shadebench.core.corpus import get_scene
-    from shadebench.renderer.registry import get_method
     from shadebench.evaluation.runner.frames import default_repeats, score
-    names = ["phong"] + [f"phong-{k}" for k in FUNCTIONS if k != "b0"]
-    methods = [get_method(n).with_params(dtype=d) for d in dtypes for n in names]
-    recs = score(methods, [get_scene(s, quick) for s in RENDER_SCENES],
+    recs = score(render_methods(dtypes), [get_scene(s, quick) for s in RENDER_SCENES],
                  repeats=default_repeats(quick), log=lambda *_: None)
     df = pd.DataFrame(recs)
     df["function"] = df.method_name.str.replace("phong-", "").replace({"phong": "b0"})
@@ -171,17 +176,19 @@ def span_end_normals(prep):
     return normal(x0), normal(x1), (r.span_x1[ok] - r.span_x0[ok]).astype(np.int64)
 
 
-@functools.lru_cache(maxsize=4)
-@stored("normals-benchmark")
-def normals_benchmark(scene: str = "sphere-med", quick: bool = False, repeats: int = 7) -> pd.DataFrame:
-    """ns per normal of each strategy over the real spans of ``scene`` (normals only, no
-    shading: the thesis's "vector computation" venue), float64 and float32, interleaved."""
+NORMALS_ROUNDS = 15         # interleaved rounds of every job in one process
+NORMALS_PROCESSES = (5, 10)  # fresh processes: at least, at most
+NORMALS_PRECISION = 0.03     # target half-width of every ratio's interval over the processes
+
+
+def _normals_jobs(scene: str, quick: bool):
+    """(jobs, spans, normals, v1_vectors): one job per (strategy label, dtype), each a
+    call of the compiled span loop over every span of ``scene``."""
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.runner.frames import prepare
     from shadebench.renderer.shading.kernels import normals_module
     from shadebench.renderer.shading.normals import STRATEGIES
     nl, nr, ms = span_end_normals(prepare(get_scene(scene, quick)))
-    total = int((ms + 1).sum())
     jobs = {}
     for dtype in ("float64", "float32"):
         f = DTYPES[dtype]
@@ -193,21 +200,80 @@ def normals_benchmark(scene: str = "sphere-med", quick: bool = False, repeats: i
             kind = N.FLOOR_KIND if s is None else STRATEGIES.index(s)
             jobs[(label, dtype)] = (lambda mod=mod, kind=kind, a=a, b=b, p=f(p), buf=buf, out=out:
                                     mod.bench_spans(kind, a, b, ms, p, buf, out))
-    t = interleaved(jobs, [(("V0", d), (label, d)) for d in ("float64", "float32")
-                           for label, _, _ in NORMAL_VARIANTS + ((FLOOR, None, 0.0),) if label != "V0"],
-                    min_rounds=repeats, max_rounds=8 * repeats + 1, precision=0.02, budget_s=scaled_budget_s(60.0),
-                    warmup=1, calibration=calibration_job())
-    rows = []
-    for (label, dtype) in jobs:
-        ns = np.array(t.times[(label, dtype)]) / total * 1e9
-        med, lo, hi = bootstrap_interval(ns)
-        rows.append({"method": label, "dtype": dtype, "ns": med, "ns_low": lo, "ns_high": hi,
-                     "runs": ns.tolist(), "timing_noise": t.noise})
-    df = pd.DataFrame(rows)
-    df.attrs["spans"], df.attrs["normals"] = len(ms), total
     # V1's dichotomy fills a power-of-two grid over each span: its computed vectors
     big = 2 ** np.ceil(np.log2(np.maximum(ms, 1))).astype(np.int64)
-    df.attrs["v1_vectors"] = int((big + 1).sum())
+    return jobs, len(ms), int((ms + 1).sum()), int((big + 1).sum())
+
+
+def normals_rounds(scene: str, quick: bool, rounds: int) -> dict:
+    """One process's run of the normals benchmark: ``rounds`` interleaved rounds of every
+    job (after one warm-up call each), their times (seconds), the calibration job's noise,
+    the span counts and the wall seconds of the job calls (for the parent's stage table)."""
+    from shadebench.evaluation import timing
+    t0, w0 = timing.timed_seconds(), timing.warmup_seconds()
+    jobs, spans, normals, v1_vectors = _normals_jobs(scene, quick)
+    t = interleaved(jobs, (), min_rounds=rounds, max_rounds=rounds, precision=0.0, budget_s=float("inf"),
+                    warmup=1, calibration=calibration_job())
+    failed = {f"{k[0]} ({k[1]})": repr(e) for k, e in t.failures.items()}
+    return {"times": {k: list(v) for k, v in t.times.items()}, "noise": t.noise, "failures": failed,
+            "spans": spans, "normals": normals, "v1_vectors": v1_vectors,
+            "timed_s": timing.timed_seconds() - t0, "warmup_s": timing.warmup_seconds() - w0}
+
+
+def _in_fresh_process(fn, *args):
+    """``fn(*args)`` in a new spawned Python process (its own memory layout and code
+    placement), which exits afterwards."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+    with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn")) as pool:
+        return pool.submit(fn, *args).result()
+
+
+@functools.lru_cache(maxsize=4)
+@stored("normals-benchmark")
+def normals_benchmark(scene: str = "sphere-med", quick: bool = False, rounds: int = NORMALS_ROUNDS,
+                      processes: tuple = NORMALS_PROCESSES) -> pd.DataFrame:
+    """ns per normal of each strategy over the real spans of ``scene`` (normals only, no
+    shading: the thesis's "vector computation" venue), float64 and float32.
+
+    Each fresh process (one after another, never two at once) times every job in ``rounds``
+    interleaved rounds; processes are added (at least ``processes[0]``, at most
+    ``processes[1]``) until every ratio against V0, pooled over the processes
+    (:func:`evaluation.timing.pooled_ratio`: processes, then rounds, resampled), is known to
+    +-3 % or the budget is spent. One process is not enough here: two single-process runs of
+    the same code gave V3/V0 0.966 (0.95-0.99) and 1.14 (1.11-1.18). The frame ``runs``
+    holds each job's rounds per process (``runs[p]``)."""
+    from shadebench.evaluation import timing
+    from shadebench.evaluation.timing import pooled_interval, pooled_ratio
+    lo_p, hi_p = processes
+    budget, start = scaled_budget_s(60.0), time.perf_counter()
+    pairs = [(("V0", d), (label, d)) for d in ("float64", "float32")
+             for label, _, _ in NORMAL_VARIANTS + ((FLOOR, None, 0.0),) if label != "V0"]
+    runs = []
+    while len(runs) < hi_p:
+        run = _in_fresh_process(normals_rounds, scene, quick, rounds)
+        timing.add_worker_seconds(run.pop("timed_s"), run.pop("warmup_s"))
+        runs.append(run)
+        if len(runs) < 2:
+            continue
+        widths = []
+        for a, b in pairs:
+            m, lo, hi = pooled_ratio([(r["times"][a], r["times"][b]) for r in runs])
+            widths.append((hi - lo) / 2 / m if m == m and m else float("inf"))
+        if (len(runs) >= lo_p and max(widths) <= NORMALS_PRECISION) or time.perf_counter() - start > budget:
+            break
+    rows = []
+    for key in runs[0]["times"]:
+        label, dtype = key
+        per_process = [list(np.array(r["times"][key]) / r["normals"] * 1e9) for r in runs]
+        med, lo, hi = pooled_interval(per_process)
+        rows.append({"method": label, "dtype": dtype, "ns": med, "ns_low": lo, "ns_high": hi,
+                     "runs": per_process, "timing_noise": max(r["noise"] for r in runs)})
+    df = pd.DataFrame(rows)
+    first = runs[0]
+    df.attrs.update(spans=first["spans"], normals=first["normals"], v1_vectors=first["v1_vectors"],
+                    processes=len(runs), rounds=rounds,
+                    failures=sorted({f for r in runs for f in r["failures"]}))
     return df
 
 

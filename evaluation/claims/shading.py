@@ -104,23 +104,25 @@ def _speedup(method, scenes, quick, baseline="phong"):
 
 
 def _normals_ratio(label, base="V0"):
-    """Per dtype: time(base) / time(label) of the normals benchmark's one run, and its 95 %
-    interval (paired bootstrap of the rounds)."""
+    """Per dtype: time(base) / time(label) of the normals benchmark, pooled over its fresh
+    processes, and its 95 % interval (processes, then their rounds, resampled: the spread
+    between processes is part of it)."""
     from shadebench.evaluation.benchmarks.shading import normals_benchmark
-    from shadebench.evaluation.timing import ratio_of_medians
+    from shadebench.evaluation.timing import pooled_ratio
     df = normals_benchmark()
     out, interval = {}, {}
     for dtype in ("float64", "float32"):
         a = df[(df.method == base) & (df.dtype == dtype)].runs.iloc[0]
         b = df[(df.method == label) & (df.dtype == dtype)].runs.iloc[0]
-        r, lo, hi = ratio_of_medians(a, b)
+        r, lo, hi = pooled_ratio(list(zip(a, b)))
         out[dtype], interval[dtype] = round(r, 3), [round(lo, 3), round(hi, 3)]
     return out, interval
 
 
 NORMALS_DEF = ("normals only (no shading) over the {n} spans of sphere-med, time(V0 classic) /"
-               " time(method) of one interleaved run (95 % interval: paired bootstrap of the"
-               " rounds); the venue's floor (the span walk and one store per normal, no"
+               " time(method) of {rounds} interleaved rounds in each of {processes} fresh processes"
+               " (95 % interval: processes, then their rounds, resampled, paired); the venue's floor"
+               " (the span walk and one store per normal, no"
                " arithmetic) is {floor:.2f} ns a normal against V0's {v0:.2f}: no strategy can"
                " beat V0 by more than the ceiling {ceiling:.2f}x here")
 
@@ -139,7 +141,8 @@ def _normals_claim(label, rule: Rule, base="V0"):
     unreachable = rule.threshold > ceiling["float64"]
     res = ClaimResult(measured={**ratio, "ceiling": ceiling["float64"], "ceiling_float32": ceiling["float32"]},
                       spread=interval, unit=f"time({base}) / time({label})",
-                      definition=NORMALS_DEF.format(n=nb.attrs["spans"], floor=ns[FLOOR], v0=ns[base],
+                      definition=NORMALS_DEF.format(n=nb.attrs["spans"], rounds=nb.attrs["rounds"],
+                                                    processes=nb.attrs["processes"], floor=ns[FLOOR], v0=ns[base],
                                                     ceiling=ceiling["float64"])
                       + f"; thesis {rule.words}: {rule.describe()}, short if below but the 95 %"
                       " interval above 1; float64 and float32 are readings",

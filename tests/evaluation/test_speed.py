@@ -73,3 +73,25 @@ def test_claim_provenance_says_where_its_timings_came_from(tmp_path, monkeypatch
     assert "2026-01-02 03:04 UTC" in text
     res.records = (("k-now", "run-now"),)
     assert "all 1 timings it read were timed in this run" in stored._timing_provenance(res)
+
+
+def test_the_normals_benchmark_runs_in_fresh_processes_and_pools_them():
+    """Each process's rounds are kept apart (the interval resamples processes, then rounds);
+    every strategy and dtype is timed in every process; the ratio the claims read equals the
+    pooled one recomputed from the rounds."""
+    import numpy as np
+    from shadebench.evaluation.benchmarks.shading import normals_benchmark
+    from shadebench.evaluation.claims.shading import _normals_ratio
+    from shadebench.evaluation.timing import pooled_ratio
+    df = normals_benchmark()
+    p = df.attrs["processes"]
+    assert p >= 2 and not df.attrs["failures"]
+    assert all(len(r) == p and {len(x) for x in r} == {df.attrs["rounds"]} for r in df.runs)
+    assert (df.ns_low <= df.ns).all() and (df.ns <= df.ns_high).all()
+    v0 = df[(df.method == "V0") & (df.dtype == "float64")].runs.iloc[0]
+    v3 = df[(df.method == "V3 direct") & (df.dtype == "float64")].runs.iloc[0]
+    ratio, interval = _normals_ratio("V3 direct")
+    m, lo, hi = pooled_ratio(list(zip(v0, v3)))
+    assert ratio["float64"] == round(m, 3) and interval["float64"] == [round(lo, 3), round(hi, 3)]
+    pooled = np.concatenate(v0)
+    assert np.isclose(df[(df.method == "V0") & (df.dtype == "float64")].ns.iloc[0], np.median(pooled))

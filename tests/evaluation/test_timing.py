@@ -164,3 +164,53 @@ def test_blocked_refuses_a_block_that_discards_everything():
     from shadebench.evaluation.timing import blocked
     with pytest.raises(ValueError, match="block"):
         blocked({"a": lambda: None}, block=2, discard=2)
+
+
+def test_pooled_ratio_carries_the_spread_between_processes():
+    """Each process has its own layout: here its own true ratio (1.0 to 1.3). One process's
+    rounds give a tight interval around its own ratio that misses the others'; the pooled
+    interval over the processes is wider and covers every process's own ratio's median."""
+    from shadebench.evaluation.timing import pooled_interval, pooled_ratio, ratio_of_medians
+    rng = np.random.default_rng(3)
+    truth = [1.0, 1.1, 1.2, 1.3, 1.15, 1.05]
+    groups = []
+    for r in truth:
+        b = 1.0 + 0.01 * rng.standard_normal(15)
+        groups.append((r * b * (1 + 0.005 * rng.standard_normal(15)), b))
+    first = ratio_of_medians(*groups[0])
+    last = ratio_of_medians(*groups[3])
+    assert first[2] < last[1]  # single processes disagree beyond their intervals
+    m, lo, hi = pooled_ratio(groups)
+    assert lo <= m <= hi and lo < 1.1 < 1.2 < hi
+    assert (hi - lo) > 3 * (first[2] - first[1])
+    # deterministic (fixed seed); no usable groups, unequal rounds or NaN: NaN, not a figure
+    assert pooled_ratio(groups) == (m, lo, hi)
+    assert all(np.isnan(v) for v in pooled_ratio([]))
+    assert all(np.isnan(v) for v in pooled_ratio([groups[0], (groups[1][0][:5], groups[1][1][:5])]))
+    assert all(np.isnan(v) for v in pooled_ratio([([1.0, np.nan], [1.0, 1.0])]))
+    # one job's median: the pooled rounds' median, its interval over processes and rounds
+    med, lo1, hi1 = pooled_interval([a for a, _ in groups])
+    assert med == np.median(np.concatenate([a for a, _ in groups])) and lo1 < med < hi1
+
+
+@pytest.mark.parametrize("with_pairs", [True, False])
+def test_the_stop_rule_stops_at_the_first_round_where_every_width_is_within_precision(with_pairs):
+    """The loop checks widths lazily (the one too wide last time first); the round it stops
+    at must be the first where *every* ratio (or job, without pairs) is within the precision,
+    recomputed here from the recorded times by estimating all of them."""
+    from shadebench.evaluation.timing import _half_width, _ratio
+    costs = {"base": 2.0, "a": 1.0, "b": 1.5, "c": 0.7}
+    pairs = [("base", m) for m in ("a", "b", "c")] if with_pairs else []
+    clock = FakeClock()
+    precision = 0.03 if with_pairs else 0.12  # a job's own time swings with the slow spells
+    t = interleaved(_jobs(clock, costs, noise=0.02, seed=7), pairs, warmup=0, timer=clock,
+                    min_rounds=5, max_rounds=81, precision=precision, budget_s=float("inf"))
+    n = len(t.times["base"])
+    assert t.converged and 5 < n < 81
+
+    def all_within(k):
+        cut = {j: v[:k] for j, v in t.times.items()}
+        if with_pairs:
+            return all(_ratio(cut, a, b, 2000).half_width <= precision for a, b in pairs)
+        return all(_half_width(cut[j], 2000) <= precision for j in costs)
+    assert all_within(n) and not any(all_within(k) for k in range(5, n))
