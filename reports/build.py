@@ -374,12 +374,19 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
                 for s in progress(specs, desc="references", unit="scenes")}
         st["note"] = f"{sum(r.cached for r in refs.values())} of {len(refs)} from the cache"
     from shadebench.evaluation.precompile import precompile
-    with clock.stage("kernels (compile or load, all cores)"):
+    with clock.stage("kernels (compile or load, all cores)") as st:
         # not timed: compile on every core first, the claims' own variants too (the render
         # venue's float32 phong-bX: on one core inside the claims otherwise)
-        from shadebench.evaluation.benchmarks.shading import render_methods
-        variants = render_methods(("float32",)) if chapters and not only_methods else []
-        precompile(method_list + variants, specs, log=log)
+        # not for a scene whose records are all cached (a warm run renders nothing there)
+        from shadebench.evaluation.benchmarks.shading import RENDER_SCENES, render_methods
+        from shadebench.evaluation.runner.frames import needs_rendering
+        need = needs_rendering(method_list, specs, refs, repeats, use_cache)
+        if chapters and not only_methods:
+            need += needs_rendering(render_methods(("float32",)),
+                                    [s for s in specs if s.name in RENDER_SCENES], refs, repeats, use_cache)
+        st["note"] = (f"{len(need)} methods and variants to render, {len(method_list) - len([m for m in need if m in method_list])}"
+                      " of the table's methods cached on every scene")
+        precompile(need, specs, log=log)
     from shadebench.reports.gallery import GalleryWriter
     gallery = GalleryWriter(gallery_dir, refs)  # frames go to PNG as they are scored, not kept
     try:

@@ -221,6 +221,26 @@ def test_precompile_jobs_and_workers(quick_specs):
     assert n == 2 and not any("precompile]" in line for line in lines), lines
 
 
+def test_only_scenes_with_a_missing_record_need_their_kernels(quick_specs):
+    """A warm report compiles and loads nothing for a scene whose records are all cached; a
+    scene with one record missing needs every method that applies (its cached pairs are
+    timed again with it)."""
+    from shadebench.evaluation.runner.frames import needs_rendering, score
+    from shadebench.references.render import render_reference
+    from shadebench.renderer.registry import get_method
+    spec = quick_specs["sphere-low"]
+    ms = [get_method("flat"), get_method("gouraud")]
+    refs = {spec.name: render_reference(spec, log=lambda *_: None)}
+    score(ms, [spec], repeats=2, log=lambda *_: None)
+    assert needs_rendering(ms, [spec], refs, 2) == []
+    assert needs_rendering(ms, [spec], refs, 2, use_cache=False) == ms
+    third = get_method("phong-b1")
+    assert needs_rendering(ms + [third], [spec], refs, 2) == ms + [third]
+    assert needs_rendering(ms, [spec], refs, 3) == ms  # other repeats: other records
+    tex = get_method("tex-perspective")  # applies to no untextured scene
+    assert needs_rendering([tex], [spec], refs, 2) == []
+
+
 def test_memo_recomputes_only_when_its_key_changes():
     from shadebench.evaluation.stored import memo
     calls = []

@@ -220,13 +220,34 @@ def normals_rounds(scene: str, quick: bool, rounds: int) -> dict:
             "timed_s": timing.timed_seconds() - t0, "warmup_s": timing.warmup_seconds() - w0}
 
 
+_CHILD = """import pickle, sys, importlib
+with open(sys.argv[1], "rb") as f:
+    module, name, args = pickle.load(f)
+result = getattr(importlib.import_module(module), name)(*args)
+with open(sys.argv[2], "wb") as f:
+    pickle.dump(result, f)
+"""
+
+
 def _in_fresh_process(fn, *args):
-    """``fn(*args)`` in a new spawned Python process (its own memory layout and code
-    placement), which exits afterwards."""
-    import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor
-    with ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn")) as pool:
-        return pool.submit(fn, *args).result()
+    """``fn(*args)`` in a new Python interpreter (its own memory layout and code placement)
+    that exits afterwards. A plain subprocess, not ``multiprocessing``: the caller's own
+    script is not imported again, so it needs no ``if __name__ == "__main__"`` guard."""
+    import pickle
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+    with tempfile.TemporaryDirectory(prefix="shadebench-child-") as tmp:
+        job, result = Path(tmp) / "job.pkl", Path(tmp) / "result.pkl"
+        job.write_bytes(pickle.dumps((fn.__module__, fn.__name__, args)))
+        proc = subprocess.run([sys.executable, "-c", _CHILD, str(job), str(result)],
+                              capture_output=True, text=True)
+        if proc.returncode != 0 or not result.exists():
+            tail = "\n".join(proc.stderr.strip().splitlines()[-5:])
+            raise RuntimeError(f"{fn.__module__}.{fn.__name__} in a fresh process exited with"
+                               f" status {proc.returncode}: {tail}")
+        return pickle.loads(result.read_bytes())
 
 
 @functools.lru_cache(maxsize=4)

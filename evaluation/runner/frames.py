@@ -567,6 +567,23 @@ def _other_cached(spec, ref: Reference, repeats: int, asked: set, use_cache: boo
     return out
 
 
+def needs_rendering(methods, specs, refs: dict, repeats: int, use_cache: bool = True) -> list:
+    """The methods :func:`score` will call on ``specs`` (``refs``: scene name -> its
+    reference): on a scene with any record missing from the results cache, every method that
+    applies (the scene's cached pairs are timed again with the fresh ones); none on a scene
+    whose every record is cached (a warm report compiles and loads no kernel for it)."""
+    need = []
+    for spec in specs:
+        ms = [m for m in methods if m.applicable(spec) is None]
+        ref = refs.get(spec.name)
+        missing = not use_cache or ref is None or any(
+            not (cache_dir("results") / f"{_record_key(m, spec, ref, repeats)}.json").exists()
+            for m in ms)
+        if missing:
+            need += [m for m in ms if m not in need]
+    return need
+
+
 def failures(records) -> list[dict]:
     """The failed records of a run (``status == 'failed'``)."""
     return [r for r in records if r.get("status") == "failed"]
