@@ -258,15 +258,23 @@ def compact_figures(img_dir: Path) -> None:
     """The committed summary figures as 256-colour palette PNGs (plots and maps lose nothing
     visible; about a third of the bytes), so the committed reports/ stays small. Animated
     PNGs are left as written."""
-    from PIL import Image
     for path in sorted(Path(img_dir).glob("*.png")):
-        with Image.open(path) as im:
-            if getattr(im, "n_frames", 1) > 1 or im.mode == "P":
-                continue
-            q = im.convert("RGBA").quantize(colors=256, method=Image.Quantize.FASTOCTREE)
-        tmp = path.with_name(f".{path.name}.tmp")
-        q.save(tmp, format="PNG", optimize=True)
-        tmp.replace(path)
+        compact_png(path)
+
+
+def compact_png(path: Path) -> None:
+    """One figure as a 256-colour palette PNG (:func:`compact_figures`); a palette or
+    animated PNG, or a file that is not a PNG, is left as it is."""
+    from PIL import Image
+    if Path(path).suffix != ".png":
+        return
+    with Image.open(path) as im:
+        if getattr(im, "n_frames", 1) > 1 or im.mode == "P":
+            return
+        q = im.convert("RGBA").quantize(colors=256, method=Image.Quantize.FASTOCTREE)
+    tmp = path.with_name(f".{path.name}.tmp")
+    q.save(tmp, format="PNG", optimize=True)
+    tmp.replace(path)
 
 
 STAGE_NOTE = ("Wall time and CPU-seconds of each stage (this process; children: the processes it"
@@ -474,8 +482,13 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
                 raise
             log(f"[report] section {name}: no module reports/{name}.py yet, skipped")
             continue
-        with stage(f"section {name}"), clock.stage(f"section {name}"):
-            md_lines, html_lines = _call_section(mod, img_dir, quick, claim_results, log, df)
+        from shadebench.reports.section_cache import cached_section
+        with stage(f"section {name}"), clock.stage(f"section {name}") as st:
+            md_lines, html_lines, hit = cached_section(
+                name, mod.__name__, img_dir, quick, df, claim_results,
+                lambda mod=mod: _call_section(mod, img_dir, quick, claim_results, log, df),
+                log=log, use_cache=use_cache, finish_image=compact_png)
+            st["note"] = "from the section cache (same code, records and claims)" if hit else ""
         chapter_parts.append((name, md_lines, html_lines))
     with clock.stage("section reliability"):
         rel_md, rel_html = reliability.build(img_dir, quick, claim_results, log, failed=failed,
