@@ -18,6 +18,7 @@ import dataclasses
 import itertools
 import socket
 import uuid
+from pathlib import Path
 
 import numpy as np
 
@@ -70,8 +71,10 @@ def grid(methods, scenes, params: dict | None = None, exponents=None, resolution
     return tasks
 
 
-def run_task(task: Task) -> list[dict]:
-    """On a worker: score the task's methods on its scene; records plus their images."""
+def run_task(task: Task, client_cache: str | None = None) -> list[dict]:
+    """On a worker: score the task's methods on its scene; records plus their images (none
+    when the worker's cache is ``client_cache``, the client's: the worker wrote them there,
+    and holding every frame of a 2048² task to send it back costs 0.4 GB)."""
     from shadebench.core.cache import cache_dir, write_json
     from shadebench.evaluation.runner.frames import _record_key, score
     from shadebench.references.render import render_reference
@@ -85,8 +88,10 @@ def run_task(task: Task) -> list[dict]:
     from shadebench.evaluation.timing import timed_seconds, warmup_seconds
     methods = [get_method(m).with_params(**dict(task.params)) for m in task.methods]
     timed0, warm0 = timed_seconds(), warmup_seconds()
+    shared = client_cache is not None and Path(client_cache) == cache_dir()
     images = _Float32Images()  # each frame kept as float32 as it is handed on, not all as float64
-    recs = score(methods, [task.scene], repeats=task.repeats, on_image=images, log=lambda *_: None)
+    recs = score(methods, [task.scene], repeats=task.repeats, on_image=None if shared else images,
+                 log=lambda *_: None)
     timed = {"timed_s": timed_seconds() - timed0, "warmup_s": warmup_seconds() - warm0}
     ref = render_reference(task.scene, log=lambda *_: None)
     out = []
@@ -147,7 +152,8 @@ def run_sweep(tasks: list[Task], scheduler: str | None = None, workers: int = 2,
         client = Client(cluster)
     try:
         log(f"[sweep] {len(tasks)} tasks on {scheduler or f'a LocalCluster of {workers} workers'}")
-        futures = client.map(run_task, tasks, pure=False)
+        from shadebench.core.cache import cache_dir
+        futures = client.map(run_task, tasks, pure=False, client_cache=str(cache_dir()))
         records = []
         for task, fut in zip(tasks, futures):
             recs = fut.result()

@@ -417,7 +417,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                     _scored_record, m, spec, t, img, failure, ref, prep, reference, base[m.label],
                     with_flip, extra_refs, rec_path, img_path, seen, repeats, log)
                 pending.append((m, result, key, False, img))
-            hand_on(SCORING_IN_FLIGHT)
+            hand_on(in_flight(prep.raster.width * prep.raster.height) if prep is not None else 0)
         hand_on(0)
         for label, (rec, key) in extra_cached.items():  # not asked for: their times only
             if label in timing:
@@ -426,6 +426,15 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
 
 
 SCORING_IN_FLIGHT = 2  # frames rendered ahead of their scoring (each holds its image)
+IN_FLIGHT_PIXELS = 2 * 1024 * 1024  # at most this many pixels of frames being scored at once
+
+
+def in_flight(pixels: int) -> int:
+    """How many frames of ``pixels`` pixels may wait for or be in their scoring while the
+    next renders: :data:`SCORING_IN_FLIGHT`, fewer for big frames (a 2048² frame's metrics
+    hold about 0.5 GB of temporaries: one at a time), at least 0 (scored before the next
+    frame renders)."""
+    return max(0, min(SCORING_IN_FLIGHT, IN_FLIGHT_PIXELS // max(int(pixels), 1) - 1))
 _POOL: list = []
 
 

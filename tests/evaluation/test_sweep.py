@@ -44,3 +44,18 @@ def test_sweep_rejects_unknown_parameters_before_starting_a_cluster():
     from shadebench.renderer.registry import RegistryError
     with pytest.raises(RegistryError):
         grid(["phong"], [get_scene("sphere-low", quick=True)], params={"nope": [1, 2]})
+
+
+def test_a_worker_sharing_the_clients_cache_sends_no_frames_back(tmp_path):
+    """The frames are in the shared cache already: a task's records carry none (a 2048² task
+    held 0.4 GB of them to send back); with another cache the client gets every frame."""
+    from shadebench.core.cache import cache_dir
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.sweep import grid, run_task
+    task = grid(["gouraud"], [get_scene("sphere-low", quick=True)], exponents=[7.0], repeats=2)[0]
+    sent = run_task(task)
+    assert sent[0]["image"] is not None and sent[0]["image"].dtype.name == "float32"
+    shared = run_task(task, client_cache=str(cache_dir()))
+    assert shared[0]["image"] is None and shared[0]["nmse"] == sent[0]["nmse"]
+    assert (cache_dir("results") / f"{shared[0]['record_key']}.exr").exists()
+    assert run_task(task, client_cache=str(tmp_path))[0]["image"] is not None
