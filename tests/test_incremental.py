@@ -236,7 +236,7 @@ def test_only_scenes_with_a_missing_record_need_their_kernels(quick_specs):
     assert needs_rendering(ms, [spec], refs, 2, use_cache=False) == ms
     third = get_method("phong-b1")
     assert needs_rendering(ms + [third], [spec], refs, 2) == ms + [third]
-    assert needs_rendering(ms, [spec], refs, 3) == ms  # other repeats: other records
+    assert needs_rendering(ms, [spec], refs, 17) == ms  # other repeats (none scored): other records
     tex = get_method("tex-perspective")  # applies to no untextured scene
     assert needs_rendering([tex], [spec], refs, 2) == []
 
