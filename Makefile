@@ -18,4 +18,4 @@ quick-report: $(STAMP)
 	$(PYTHON) -m shadebench report --quick
 
 test: $(STAMP)
-	$(PYTHON) -m pytest -q -n auto --dist loadgroup
+	$(PYTHON) -m pytest -q -n auto --dist loadgroup --durations=15

@@ -420,6 +420,10 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         st["note"] = f"{len(claim_results) - cached} measured, {cached} from the claim cache"
     if claim_results:
         write_claims_json(out / "claims.json", claim_results)
+        if "chapter4" in SECTIONS and not only_methods:
+            from shadebench.reports import chapter4
+            with clock.stage("chapter 4 variants (timed with their scenes' pairs)"):
+                chapter4.variant_records(quick, log)  # before the tables read the records
         with clock.stage("main table read again"):
             records = score(method_list, specs, repeats=repeats, use_cache=True,
                             reference=reference, log=lambda *_: None)

@@ -78,6 +78,20 @@ def _p1_plot(path):
     plt.close(fig)
 
 
+def variant_records(quick: bool, log=print, keep_images: bool = False) -> list:
+    """The records of the chapter's texture variants (:data:`VARIANTS`) on the textured
+    scenes. Scoring a new pair times the scene's cached pairs again with it (one timing run
+    per scene), so the report calls this before it reads the main table for its tables and
+    ``results.csv``: they then hold the times of the run the variants were timed in (called
+    after, a rerun's tables would differ from the first run's with nothing measured again)."""
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner.frames import default_repeats, score
+    from shadebench.renderer.registry import get_method
+    specs = [get_scene(n, quick) for n in TEXTURED]
+    variants = [get_method(n).with_params(**p) for n, p in VARIANTS]
+    return score(variants, specs, repeats=default_repeats(quick), keep_images=keep_images, log=log)
+
+
 def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, log=print):
     """The report section for chapter 4: (markdown lines, HTML lines), its figures written to
     ``img_dir``; texture methods' scores, times and counted operations, error maps and the claims."""
@@ -88,12 +102,9 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     from shadebench.evaluation.runner.frames import default_repeats, score
     from shadebench.evaluation.claims.perspective import counts, times
     from shadebench.references.render import render_reference
-    from shadebench.renderer.registry import get_method
 
     log("[report] chapter 4: perspective-correct colour, normals and textures")
-    specs = [get_scene(n, quick) for n in TEXTURED]
-    variants = [get_method(n).with_params(**p) for n, p in VARIANTS]
-    extra = score(variants, specs, repeats=default_repeats(quick), keep_images=True, log=log)
+    extra = variant_records(quick, log, keep_images=True)
     images = {(r["scene"], r["method"]): r.pop("image") for r in extra}
     base = df[df.scene.isin(TEXTURED) & (df.family == "texture")]
     tex = pd.concat([base, pd.DataFrame(extra)], ignore_index=True)

@@ -159,6 +159,20 @@ def test_report_quick(tmp_path, capsys):
             assert ratio == round(results.loc[(method, scene), "speedup"], 3), (cid, scene)
             assert ratio == round(results.loc[("phong", scene), "time_ms"]
                                   / results.loc[(method, scene), "time_ms"], 3), (cid, scene)
+    # results.csv holds the records as the run left them: chapter 4's texture variants, which
+    # time their scenes' pairs again, are scored before the tables are read (a rerun's tables
+    # would otherwise differ from this run's with nothing measured again)
+    from shadebench.core.cache import cache_dir
+    from shadebench.reports.chapter4 import TEXTURED
+    runs = {}
+    for path in cache_dir("results").glob("*.json"):
+        rec = json.loads(path.read_text())
+        runs[(rec["method"], rec["scene"], rec["reference"], rec["repeats"])] = rec.get("timing_run")
+    rows = results.reset_index()
+    rows = rows[rows.scene.isin(TEXTURED) & (rows.status == "ok")]
+    assert len(rows) > 10
+    for r in rows.itertuples():
+        assert runs[(r.method, r.scene, r.reference, r.repeats)] == r.timing_run, (r.method, r.scene)
 
 
 def test_bench_frame_reports_both_shaders_alone_times_and_blocked_ratios(capsys):
