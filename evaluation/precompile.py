@@ -63,6 +63,23 @@ def jobs_for(methods, specs) -> list[tuple]:
     return out
 
 
+def deal_out(jobs, workers: int) -> list[list]:
+    """The jobs split over ``workers`` chunks of about equal length: the jobs of the default
+    dtype (float64) interleaved (a mix of method families on each worker), the jobs of
+    another dtype (``dtype=float32``: its shared helpers compile once per process) kept
+    together on one worker, the largest group first on the shortest chunk."""
+    chunks = [[] for _ in range(workers)]
+    groups: dict = {}
+    for job in jobs:
+        groups.setdefault(dict(job[1]).get("dtype", "float64"), []).append(job)
+    default = groups.pop("float64", [])
+    for group in sorted(groups.values(), key=len, reverse=True):
+        min(chunks, key=len).extend(group)
+    for job in default:
+        min(chunks, key=len).append(job)
+    return [c for c in chunks if c]
+
+
 def precompile(methods, specs, workers: int | None = None, log=print) -> int:
     """Populate Numba's cache for ``methods`` on the kinds of scene in ``specs``; the number
     of (method, scene) calls made. ``workers`` defaults to the core count."""
@@ -70,8 +87,7 @@ def precompile(methods, specs, workers: int | None = None, log=print) -> int:
     workers = min(workers or os.cpu_count() or 1, len(jobs))
     if workers < 2:
         return 0  # one core: the runner's own first calls compile, nothing to gain
-    # longest first is unknown; interleave so both workers get a mix of method families
-    chunks = [jobs[i::workers] for i in range(workers)]
+    chunks = deal_out(jobs, workers)
     from shadebench.core.progress import stage
     with stage(f"compiling {len(jobs)} kernels on {workers} processes"):
         ctx = mp.get_context("spawn")  # not fork: Mitsuba's and Numba's threads may be running

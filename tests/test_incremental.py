@@ -221,6 +221,17 @@ def test_precompile_jobs_and_workers(quick_specs):
     assert n == 2 and not any("precompile]" in line for line in lines), lines
 
 
+def test_precompile_keeps_a_dtype_on_one_worker_and_balances_the_chunks():
+    from shadebench.evaluation.precompile import deal_out
+    f64 = [(f"m{i}", (("dtype", "float64"),) if i % 2 else (), "s") for i in range(9)]
+    f32 = [(f"b{i}", (("dtype", "float32"),), "s") for i in range(4)]
+    chunks = deal_out(f64 + f32, 2)
+    assert sorted(j for c in chunks for j in c) == sorted(f64 + f32)  # every job once
+    assert sum(any(dict(j[1]).get("dtype") == "float32" for j in c) for c in chunks) == 1
+    assert abs(len(chunks[0]) - len(chunks[1])) <= 1
+    assert deal_out(f64[:1], 2) == [f64[:1]]  # no empty chunk
+
+
 def test_only_scenes_with_a_missing_record_need_their_kernels(quick_specs):
     """A warm report compiles and loads nothing for a scene whose records are all cached; a
     scene with one record missing needs every method that applies (its cached pairs are
