@@ -392,8 +392,9 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         if chapters and not only_methods:
             need += needs_rendering(render_methods(("float32",)),
                                     [s for s in specs if s.name in RENDER_SCENES], refs, repeats, use_cache)
-        st["note"] = (f"{len(need)} methods and variants to render, {len(method_list) - len([m for m in need if m in method_list])}"
-                      " of the table's methods cached on every scene")
+        cached_everywhere = sum(m not in need for m in method_list)
+        st["note"] = (f"{len(need)} methods and variants to render; {cached_everywhere} of the"
+                      " table's methods cached on every scene")
         precompile(need, specs, log=log)
     from shadebench.reports.gallery import GalleryWriter
     gallery = GalleryWriter(gallery_dir, refs)  # frames go to PNG as they are scored, not kept
@@ -420,7 +421,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         st["note"] = f"{len(claim_results) - cached} measured, {cached} from the claim cache"
     if claim_results:
         write_claims_json(out / "claims.json", claim_results)
-        if "chapter4" in SECTIONS and not only_methods:
+        if "chapter4" in SECTIONS:  # also with --method: chapter 4 times its variants anyway
             from shadebench.reports import chapter4
             with clock.stage("chapter 4 variants (timed with their scenes' pairs)"):
                 chapter4.variant_records(quick, log)  # before the tables read the records

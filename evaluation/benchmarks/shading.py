@@ -250,6 +250,12 @@ def _in_fresh_process(fn, *args):
         return pickle.loads(result.read_bytes())
 
 
+def _worst(noise) -> float:
+    """The largest calibration noise of the processes (NaN only if none measured one)."""
+    finite = [x for x in noise if x == x]
+    return max(finite) if finite else float("nan")
+
+
 @functools.lru_cache(maxsize=4)
 @stored("normals-benchmark")
 def normals_benchmark(scene: str = "sphere-med", quick: bool = False, rounds: int = NORMALS_ROUNDS,
@@ -261,7 +267,7 @@ def normals_benchmark(scene: str = "sphere-med", quick: bool = False, rounds: in
     interleaved rounds; processes are added (at least ``processes[0]``, at most
     ``processes[1]``) until every ratio against V0, pooled over the processes
     (:func:`evaluation.timing.pooled_ratio`: processes, then rounds, resampled), is known to
-    +-3 % or the budget is spent. One process is not enough here: two single-process runs of
+    +-3 % (``attrs["converged"]``) or the budget is spent. One process is not enough here: two single-process runs of
     the same code gave V3/V0 0.966 (0.95-0.99) and 1.14 (1.11-1.18). The frame ``runs``
     holds each job's rounds per process (``runs[p]``)."""
     from shadebench.evaluation import timing
@@ -270,7 +276,7 @@ def normals_benchmark(scene: str = "sphere-med", quick: bool = False, rounds: in
     budget, start = scaled_budget_s(60.0), time.perf_counter()
     pairs = [(("V0", d), (label, d)) for d in ("float64", "float32")
              for label, _, _ in NORMAL_VARIANTS + ((FLOOR, None, 0.0),) if label != "V0"]
-    runs = []
+    runs, converged = [], False
     while len(runs) < hi_p:
         run = _in_fresh_process(normals_rounds, scene, quick, rounds)
         timing.add_worker_seconds(run.pop("timed_s"), run.pop("warmup_s"))
@@ -281,7 +287,8 @@ def normals_benchmark(scene: str = "sphere-med", quick: bool = False, rounds: in
         for a, b in pairs:
             m, lo, hi = pooled_ratio([(r["times"][a], r["times"][b]) for r in runs])
             widths.append((hi - lo) / 2 / m if m == m and m else float("inf"))
-        if (len(runs) >= lo_p and max(widths) <= NORMALS_PRECISION) or time.perf_counter() - start > budget:
+        converged = max(widths) <= NORMALS_PRECISION
+        if (len(runs) >= lo_p and converged) or time.perf_counter() - start > budget:
             break
     rows = []
     for key in runs[0]["times"]:
@@ -289,11 +296,11 @@ def normals_benchmark(scene: str = "sphere-med", quick: bool = False, rounds: in
         per_process = [list(np.array(r["times"][key]) / r["normals"] * 1e9) for r in runs]
         med, lo, hi = pooled_interval(per_process)
         rows.append({"method": label, "dtype": dtype, "ns": med, "ns_low": lo, "ns_high": hi,
-                     "runs": per_process, "timing_noise": max(r["noise"] for r in runs)})
+                     "runs": per_process, "timing_noise": _worst([r["noise"] for r in runs])})
     df = pd.DataFrame(rows)
     first = runs[0]
     df.attrs.update(spans=first["spans"], normals=first["normals"], v1_vectors=first["v1_vectors"],
-                    processes=len(runs), rounds=rounds,
+                    processes=len(runs), rounds=rounds, converged=bool(converged),
                     failures=sorted({f for r in runs for f in r["failures"]}))
     return df
 

@@ -144,6 +144,9 @@ def _normals_claim(label, rule: Rule, base="V0"):
                       definition=NORMALS_DEF.format(n=nb.attrs["spans"], rounds=nb.attrs["rounds"],
                                                     processes=nb.attrs["processes"], floor=ns[FLOOR], v0=ns[base],
                                                     ceiling=ceiling["float64"])
+                      + ("" if nb.attrs.get("converged") else
+                         f" (the +-3 % target of every ratio was not reached in {nb.attrs['processes']}"
+                         " processes: the intervals are as wide as measured)")
                       + f"; thesis {rule.words}: {rule.describe()}, short if below but the 95 %"
                       " interval above 1; float64 and float32 are readings",
                       verdict=verdict, rules=rule_records(rule),

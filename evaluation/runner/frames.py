@@ -435,6 +435,8 @@ def in_flight(pixels: int) -> int:
     hold about 0.5 GB of temporaries: one at a time), at least 0 (scored before the next
     frame renders)."""
     return max(0, min(SCORING_IN_FLIGHT, IN_FLIGHT_PIXELS // max(int(pixels), 1) - 1))
+
+
 _POOL: list = []
 
 

@@ -85,7 +85,7 @@ def test_the_normals_benchmark_runs_in_fresh_processes_and_pools_them():
     from shadebench.evaluation.timing import pooled_ratio
     df = normals_benchmark()
     p = df.attrs["processes"]
-    assert p >= 2 and not df.attrs["failures"]
+    assert p >= 2 and not df.attrs["failures"] and isinstance(df.attrs["converged"], bool)
     assert all(len(r) == p and {len(x) for x in r} == {df.attrs["rounds"]} for r in df.runs)
     assert (df.ns_low <= df.ns).all() and (df.ns <= df.ns_high).all()
     v0 = df[(df.method == "V0") & (df.dtype == "float64")].runs.iloc[0]
