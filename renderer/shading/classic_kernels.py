@@ -30,6 +30,9 @@ import numba
 import numpy as np
 
 from shadebench.renderer.shading.specular import F, b0_pow as spec_fn  # codegen: specular
+from shadebench.renderer.shading.exact_pow import certify_rows, integer_exponent, power_rows
+
+EXACT_POW = True  # codegen: exact pow (B0 in float64: the batched exact pow of exact_pow.py)
 
 CHUNK = 256  # pixels per batch of the Phong kernel (shade_batch)
 
@@ -107,7 +110,8 @@ def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, ma
 # scratch rows of the batched Phong kernel, CHUNK values each at constant offsets
 _PX, _PY, _PZ, _NX, _NY, _NZ, _VX, _VY, _VZ, _R, _G, _B, _NDL, _S, _ATT, _SPEC = range(16)
 _L0, _L1, _L2 = _VX, _VY, _VZ  # the screen-linear weights, until interpolate_batch
-_ROWS = 16
+_BH, _BL, _AH, _AL, _IDX = range(16, 21)  # the exact pow's double-doubles (exact_pow.py)
+_ROWS = 21
 # the rows a kernel that gathers its own batches writes (span_kernels)
 ROWS, L0, L1, L2, NX, NY, NZ = _ROWS, _L0, _L1, _L2, _NX, _NY, _NZ
 
@@ -155,6 +159,67 @@ def interpolate_positions(sc, lo, hi, t, w0, w1, w2, pos):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
+def _light_stage(sc, count, qx, qy, qz, point, specular, blinn):
+    """One light over the batch: ``L`` (towards the point light at ``q``, or the direction
+    ``q``), its attenuation, ``N.L`` and ``s`` (0 where ``N.L <= 0``) into ``sc``, with
+    :func:`shade_point`'s arithmetic. ``point``, ``specular`` and ``blinn`` are constants at
+    every call, so that each combination compiles to its own branch-free (SIMD) loop."""
+    C = CHUNK
+    for i in range(count):  # L, attenuation, N.L, s
+        nx, ny, nz = sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i]
+        vx, vy, vz = sc[_VX * C + i], sc[_VY * C + i], sc[_VZ * C + i]
+        if point:
+            lx, ly, lz = qx - sc[_PX * C + i], qy - sc[_PY * C + i], qz - sc[_PZ * C + i]
+            d2 = lx * lx + ly * ly + lz * lz
+            inv = F(1.0) / math.sqrt(d2)
+            lx, ly, lz = lx * inv, ly * inv, lz * inv
+            att = F(1.0) / d2
+        else:
+            lx, ly, lz = qx, qy, qz
+            att = F(1.0)
+        ndl = nx * lx + ny * ly + nz * lz
+        if not specular:  # diffuse + ambient: no s
+            s = F(0.0)
+        elif blinn:
+            hx, hy, hz = lx + vx, ly + vy, lz + vz
+            hn = math.sqrt(hx * hx + hy * hy + hz * hz)
+            s = (nx * hx + ny * hy + nz * hz) / hn if hn > F(0.0) else F(0.0)
+        else:
+            s = F(2.0) * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
+        sc[_NDL * C + i] = ndl
+        sc[_S * C + i] = s if ndl > F(0.0) else F(0.0)
+        sc[_ATT * C + i] = att
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _exact_pow_stage(sc, count, ks, coef):
+    """``sc[_SPEC] = ks spec_fn(s, coef)`` where ``s > 0``, else 0, for B0 with an integer
+    exponent: the lit pixels' ``min(s, 1)`` compacted, raised to ``n`` in double-double
+    (:func:`exact_pow.power_rows`, SIMD), kept where that is provably the library's ``pow``
+    (:func:`exact_pow.certify_rows`) and computed by ``spec_fn`` (the library) elsewhere."""
+    C = CHUNK
+    n = coef[0]
+    j = 0
+    for i in range(count):  # compact the lit pixels
+        s = sc[_S * C + i]
+        sc[_SPEC * C + i] = F(0.0)
+        if s > F(0.0):
+            sc[_BH * C + j] = s if s < F(1.0) else F(1.0)  # specular._min(s, 1)
+            sc[_IDX * C + j] = F(i)
+            j += 1
+    bh, bl = sc[_BH * C:_BH * C + C], sc[_BL * C:_BL * C + C]
+    ah, al = sc[_AH * C:_AH * C + C], sc[_AL * C:_AL * C + C]
+    power_rows(bh, bl, ah, al, j, n)
+    certify_rows(ah, al, bl, bh, j, n)  # bl: scratch, bh: the verdicts
+    for k in range(j):
+        i = np.int64(sc[_IDX * C + k])
+        if bh[k] != F(0.0):
+            sc[_SPEC * C + i] = ks * ah[k]
+        else:
+            sc[_SPEC * C + i] = ks * spec_fn(sc[_S * C + i], coef)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
                  light_vec, light_rgb, ambient, eye, out, normalise, specular):
     """:func:`shade_point` for ``count`` pixels of material ``m`` at once: interpolated
@@ -186,30 +251,16 @@ def shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
         point = light_kind[li] == 0
         qx, qy, qz = light_vec[li, 0], light_vec[li, 1], light_vec[li, 2]
         er, eg, eb = light_rgb[li, 0], light_rgb[li, 1], light_rgb[li, 2]
-        for i in range(count):  # L, attenuation, N.L, s
-            nx, ny, nz = sc[_NX * C + i], sc[_NY * C + i], sc[_NZ * C + i]
-            vx, vy, vz = sc[_VX * C + i], sc[_VY * C + i], sc[_VZ * C + i]
-            if point:
-                lx, ly, lz = qx - sc[_PX * C + i], qy - sc[_PY * C + i], qz - sc[_PZ * C + i]
-                d2 = lx * lx + ly * ly + lz * lz
-                inv = F(1.0) / math.sqrt(d2)
-                lx, ly, lz = lx * inv, ly * inv, lz * inv
-                att = F(1.0) / d2
-            else:
-                lx, ly, lz = qx, qy, qz
-                att = F(1.0)
-            ndl = nx * lx + ny * ly + nz * lz
-            if not specular:  # diffuse + ambient: no s
-                s = F(0.0)
-            elif blinn:
-                hx, hy, hz = lx + vx, ly + vy, lz + vz
-                hn = math.sqrt(hx * hx + hy * hy + hz * hz)
-                s = (nx * hx + ny * hy + nz * hz) / hn if hn > F(0.0) else F(0.0)
-            else:
-                s = F(2.0) * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
-            sc[_NDL * C + i] = ndl
-            sc[_S * C + i] = s if ndl > F(0.0) else F(0.0)
-            sc[_ATT * C + i] = att
+        # one loop per (light kind, model): a branch on either inside the loop kept LLVM
+        # from vectorising it (0.85 ms of sphere-med's 2.6 ms shading pass)
+        if point and blinn:
+            _light_stage(sc, count, qx, qy, qz, True, specular, True)
+        elif point:
+            _light_stage(sc, count, qx, qy, qz, True, specular, False)
+        elif blinn:
+            _light_stage(sc, count, qx, qy, qz, False, specular, True)
+        else:
+            _light_stage(sc, count, qx, qy, qz, False, specular, False)
         if not specular:
             for i in range(count):  # diffuse + ambient, shade_point's spec_on=False sums
                 ndl, att = sc[_NDL * C + i], sc[_ATT * C + i]
@@ -224,6 +275,8 @@ def shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
         if ks == F(0.0):  # no specular term (ks * f = 0 exactly): skip the function
             for i in range(count):
                 sc[_SPEC * C + i] = F(0.0)
+        elif EXACT_POW and integer_exponent(coef[0]):  # B0, SIMD, the library's pow bit for bit
+            _exact_pow_stage(sc, count, ks, coef)
         else:
             for i in range(count):  # the specular function where N.L > 0 and s > 0
                 s = sc[_S * C + i]

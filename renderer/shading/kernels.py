@@ -80,7 +80,8 @@ def kernels(key: str = "b0", dtype: str = "float64"):
         return shading
     fn = specular.FUNCTIONS[key].scalar.py_func.__name__
     src = specular_module(dtype).__name__ if dtype != "float64" else specular.__name__
-    return instantiate(shading, {"# codegen: specular": f"from {src} import F, {fn} as spec_fn"})
+    return instantiate(shading, {"# codegen: specular": f"from {src} import F, {fn} as spec_fn",
+                                 "# codegen: exact pow": "EXACT_POW = False  # not B0 in float64"})
 
 
 def _memo(obj, key, make):

@@ -1,0 +1,97 @@
+"""B0's exact ``x^n`` over a batch, SIMD, equal bit for bit to the C library's ``pow``.
+
+The specular stage of the Phong kernels needs ``min(s, 1)^n`` at every lit pixel; the C
+library's ``pow`` (what Numba's ``**`` calls) is scalar here (no SVML: about 14 ns a call, a
+third of sphere-med's shading pass). For an integer exponent ``1 <= n <= MAX_N`` (every
+material of the corpus) this module computes ``x^n`` for ``x`` in ``(0, 1]`` by binary
+powering in double-double arithmetic (Dekker's exact product, no FMA: ``x^2, x^4, ...``
+squared and the set bits of ``n`` multiplied in), each loop over the batch SIMD, and returns
+the double nearest to it where that is provably what the library returns:
+
+glibc's ``pow`` (2.28 and later) is documented with a worst-case error of 0.54 ULP. Let
+``v = x^n`` exactly, ``(h, l)`` the normalised double-double result (``h = fl(h + l)``),
+``E >= |v - (h + l)|`` and ``u`` the spacing of the doubles at ``h``. If ``h`` is a normal
+number, not a power of two (there the spacing halves below ``h``), and ``|l| + E <= 0.45 u``,
+then ``v`` is within ``0.45 u`` of ``h`` and at least ``0.55 u`` from every other double, so the
+only double within 0.54 ULP of ``v`` is ``h``: the library returns ``h``. Everywhere else (``|l|``
+near half a spacing: about one pixel in ten; a non-integer or too large ``n``; results below
+``2^-900``, where the low parts would lose bits; ``h`` a power of two, e.g. ``x = 1``) the
+library's ``pow`` itself is called. ``E``: each double-double product has a relative error
+below ``2^-102`` and binary powering compounds at most ``2n`` of them, so ``E <= n 2^-100 h``
+(generous). ``tests/renderer/test_exact_pow.py`` checks the equality on millions of
+arguments and the corpus images against the pixel-at-a-time kernel that calls ``pow``.
+"""
+import numba
+import numpy as np
+
+MAX_N = 1 << 16  # the largest exponent taken by binary powering (E stays tiny: n 2^-100)
+_SPLIT = 134217729.0  # 2^27 + 1: Veltkamp's split of a double into two 26-bit halves
+_TINY = 2.0 ** -900  # below this the fallback: low parts near the subnormal range
+_REL = 2.0 ** -100  # per unit of n, the bound E / h
+_MARGIN = 0.45 * 2.0 ** -52  # 0.45 spacings, in units of 2^e
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _split(a):
+    t = _SPLIT * a
+    hi = t - (t - a)
+    return hi, a - hi
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def mul_dd(ah, al, bh, bl):
+    """``(ah + al)(bh + bl)`` as a normalised double-double: ``ah bh`` and its exact rounding
+    error (Dekker), the cross terms added, renormalised (relative error below ``2^-102``)."""
+    p = ah * bh
+    a1, a2 = _split(ah)
+    b1, b2 = _split(bh)
+    e = ((a1 * b1 - p) + a1 * b2 + a2 * b1) + a2 * b2
+    e = e + (ah * bl + al * bh)
+    h = p + e
+    return h, e - (h - p)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def integer_exponent(n):
+    """True when ``n`` is an integer in ``1 .. MAX_N`` (binary powering applies)."""
+    return n >= 1.0 and n <= MAX_N and n == np.floor(n)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def power_rows(bh, bl, ah, al, count, n):
+    """``(ah, al)[i] = bh[i]^n`` (double-double) for ``i < count``, ``n`` an integer >= 1;
+    ``bh`` holds ``x`` on entry (overwritten: the squares), ``bl`` is scratch."""
+    for i in range(count):
+        bl[i] = 0.0
+    k = np.int64(n)
+    first = True
+    while True:
+        if k & 1:
+            if first:
+                for i in range(count):
+                    ah[i], al[i] = bh[i], bl[i]
+                first = False
+            else:
+                for i in range(count):
+                    ah[i], al[i] = mul_dd(ah[i], al[i], bh[i], bl[i])
+        k >>= 1
+        if k == 0:
+            break
+        for i in range(count):
+            bh[i], bl[i] = mul_dd(bh[i], bl[i], bh[i], bl[i])
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def certify_rows(ah, al, top, ok, count, n):
+    """``ok[i] = 1.0`` where ``ah[i]`` is provably the library's ``pow`` of the value
+    ``ah[i] + al[i]`` stands for (module docstring), else 0.0; ``top`` is scratch (``h`` with
+    its mantissa cleared: ``2^e``, so the spacing is ``2^(e - 52)``)."""
+    hb = ah[:count].view(np.uint64)
+    tb = top[:count].view(np.uint64)
+    for i in range(count):
+        tb[i] = hb[i] & np.uint64(0x7FF0000000000000)
+    rel = n * _REL
+    for i in range(count):
+        h, p = ah[i], top[i]
+        good = (h != p) & (h >= _TINY) & (abs(al[i]) + rel * h <= _MARGIN * p)
+        ok[i] = 1.0 if good else 0.0
