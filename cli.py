@@ -297,7 +297,7 @@ def cmd_animate(args):
 def cmd_bench(args):
     """``shadebench bench frame``: time a whole frame of shadebench against llvmpipe with the
     chosen GLSL specular functions, and print medians, IQRs, ratios and NMSE."""
-    from shadebench.evaluation.benchmarks.frame import frame_benchmark
+    from shadebench.evaluation.benchmarks.frame import frame_benchmark, frame_benchmark_pooled
     from shadebench.renderer.glsl import GLSL_SPECULAR, GLUnavailable
     specs = list(GLSL_SPECULAR) if args.glsl == "all" else [s for s in args.glsl.split(",") if s]
     unknown = [s for s in specs if s not in GLSL_SPECULAR]
@@ -306,9 +306,16 @@ def cmd_bench(args):
                          f" known: {', '.join(GLSL_SPECULAR)} or 'all'")
     if args.threads < 1:
         raise UsageError(f"--threads {args.threads}: must be >= 1")
+    if args.processes < 1:
+        raise UsageError(f"--processes {args.processes}: must be >= 1")
     try:
-        res = frame_benchmark(args.scene, threads=args.threads, quick=args.quick,
-                              repeats=args.repeats, gl_specs=tuple(specs), log=_log)
+        if args.processes == 1:
+            res = frame_benchmark(args.scene, threads=args.threads, quick=args.quick,
+                                  repeats=args.repeats, gl_specs=tuple(specs), log=_log)
+        else:
+            res = frame_benchmark_pooled(args.scene, threads=args.threads,
+                                         processes=args.processes, quick=args.quick,
+                                         repeats=args.repeats, gl_specs=tuple(specs), log=_log)
     except GLUnavailable as e:
         raise UsageError(f"the llvmpipe venue is unavailable: {e}") from None
     if args.json:
@@ -323,6 +330,10 @@ def cmd_bench(args):
     for sb, vs in res["ratios"].items():
         for g, x in vs.items():
             print(f"  {sb} / {g}: {x['ratio']:.3f} (95 % {x['low']:.3f}-{x['high']:.3f})")
+    for k, run in enumerate(res.get("per_process", [])):
+        h = run["headline"]
+        print(f"  process {k + 1}: {h['shadebench']} / {h['vs']} = {h['ratio']:.3f}"
+              f" (95 % {h['low']:.3f}-{h['high']:.3f})")
     h = res["headline"]
     print(f"  headline: {h['shadebench']} / {h['vs']} = {h['ratio']:.3f} (95 % {h['low']:.3f}-{h['high']:.3f});"
           " ratio = time(shadebench) / time(llvmpipe), < 1: shadebench faster")
@@ -530,12 +541,16 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("bench", help="benchmarks: a whole frame against Mesa's llvmpipe",
                         description="bench frame: the raster + shading pass of phong (float64"
                         " and float32) and the same scene through llvmpipe (GLSL shaders,"
-                        " moderngl EGL), interleaved; median, IQR, per-round ratio; every image"
-                        " scored against the Mitsuba reference.")
+                        " moderngl EGL), in alternating blocks of frames, each venue alone beside;"
+                        " pooled over fresh processes; medians and ratios with 95 % intervals;"
+                        " every image scored against the Mitsuba reference.")
     sp.add_argument("what", choices=["frame"])
     sp.add_argument("--scene", default="sphere-med", help="scene name or .json (default sphere-med)")
     sp.add_argument("--threads", type=int, default=1, help="threads for both renderers (default 1)")
     sp.add_argument("--repeats", type=_repeats, default=15, help="interleaved rounds (default 15)")
+    sp.add_argument("--processes", type=int, default=5, help="fresh processes run one after"
+                    " another and pooled (default 5; 1: this process only, whose interval"
+                    " leaves out the spread between processes)")
     sp.add_argument("--glsl", default="b0", help="GLSL specular functions, comma-separated"
                     " (b0 = pow, b1 ... b8k3) or 'all' (default b0)")
     sp.add_argument("--json", action="store_true")

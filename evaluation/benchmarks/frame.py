@@ -125,7 +125,8 @@ def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
         row = {"venue": label.split()[0], "label": label, "threads": int(threads),
                "first_call_ms": first[label], "median_ms": med, "low_ms": lo, "high_ms": hi,
                "alone_ms": amed, "alone_low_ms": alo, "alone_high_ms": ahi,
-               "blocks_ms": [round(1e3 * x, 4) for x in res.blocks[label]]}
+               "blocks_ms": [round(1e3 * x, 4) for x in res.blocks[label]],
+               "alone_frames_ms": [round(1e3 * x, 4) for x in res.alone[label]]}
         if label in ours:
             img, raster, _, _ = shadebench_frame(scene, ours[label], threads, buffers[label])
             row["raster_median_ms"] = 1e3 * float(np.median(raster_s[label]))
@@ -179,13 +180,78 @@ def frame_benchmark_subprocess(scene_name: str, threads: int, quick: bool = Fals
     """:func:`frame_benchmark` in a fresh process (llvmpipe reads ``LP_NUM_THREADS`` once
     per process)."""
     cmd = [sys.executable, "-m", "shadebench", "bench", "frame", "--scene", scene_name,
-           "--threads", str(threads), "--repeats", str(repeats), "--json",
+           "--threads", str(threads), "--repeats", str(repeats), "--json", "--processes", "1",
            "--glsl", ",".join(gl_specs)] + (["--quick"] if quick else [])
     env = dict(os.environ, LP_NUM_THREADS=str(threads))
     res = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if res.returncode != 0:
         raise RuntimeError(f"bench frame --threads {threads} failed: {res.stderr.strip()[-500:]}")
     return json.loads(res.stdout)
+
+
+PROCESSES = 5  # fresh processes pooled by default (each about 5 s of sphere-med)
+
+
+def frame_benchmark_pooled(scene_name: str = "sphere-med", *, threads: int = 1,
+                           processes: int = PROCESSES, quick: bool = False, repeats: int = 15,
+                           gl_specs: tuple = ("b0",), log=print) -> dict:
+    """:func:`frame_benchmark` in ``processes`` fresh processes one after another, pooled.
+
+    One process's blocks share its memory layout and code placement, so its interval leaves
+    out the spread between processes (pyperf's reason for many processes; here two runs of one
+    process each gave 1.82 (1.47-1.99) and 1.21 (1.18-1.22) on one host). Per venue the block
+    medians of all processes give the median and a 95 % interval by the two-level bootstrap
+    of :func:`evaluation.timing.pooled_interval` (processes drawn with replacement, then each
+    drawn process's rounds), the alone frames likewise; per pair the ratio of the pooled
+    medians with :func:`evaluation.timing.pooled_ratio`'s interval. Each process's own headline
+    is kept (``processes``) so that the spread is visible; every image must score the same in
+    every process (else RuntimeError: the venues did not render one scene)."""
+    from shadebench.evaluation.timing import pooled_interval, pooled_ratio
+    if processes < 1:
+        raise ValueError(f"processes must be >= 1, got {processes}")
+    runs = []
+    for k in range(processes):
+        log(f"[bench] frame {scene_name}: process {k + 1} of {processes}")
+        runs.append(frame_benchmark_subprocess(scene_name, threads, quick, repeats, gl_specs))
+    first = runs[0]
+    labels = [r["label"] for r in first["rows"]]
+    by = [{r["label"]: r for r in run["rows"]} for run in runs]
+    rows = []
+    for label in labels:
+        per = [b[label] for b in by]
+        for r in per[1:]:
+            if r["nmse"] != per[0]["nmse"] or r["coverage_mismatch"] != per[0]["coverage_mismatch"]:
+                raise RuntimeError(f"{label}: the image differs between processes (NMSE"
+                                   f" {per[0]['nmse']!r} vs {r['nmse']!r})")
+        med, lo, hi = pooled_interval([r["blocks_ms"] for r in per])
+        amed, alo, ahi = pooled_interval([r["alone_frames_ms"] for r in per])
+        row = dict(per[0], median_ms=med, low_ms=lo, high_ms=hi, alone_ms=amed,
+                   alone_low_ms=alo, alone_high_ms=ahi,
+                   first_call_ms=float(np.median([r["first_call_ms"] for r in per])),
+                   blocks_ms=[r["blocks_ms"] for r in per],
+                   alone_frames_ms=[r["alone_frames_ms"] for r in per])
+        if "raster_median_ms" in row:
+            row["raster_median_ms"] = float(np.median([r["raster_median_ms"] for r in per]))
+        rows.append(row)
+    blocks = {lb: [b[lb]["blocks_ms"] for b in by] for lb in labels}
+    ratios = {}
+    for sb in first["ratios"]:
+        ratios[sb] = {g: dict(zip(("ratio", "low", "high"),
+                                  pooled_ratio(list(zip(blocks[sb], blocks[g])))))
+                      for g in first["ratios"][sb]}
+    head = first["headline"]["shadebench"]
+    gl = [lb for lb in labels if lb.startswith(f"llvmpipe glsl-{gl_specs[0]}")]
+    fastest = min(gl, key=lambda lb: np.median(np.concatenate(blocks[lb])))
+    return dict(first, rows=rows, ratios=ratios, processes=processes,
+                per_process=[{"headline": run["headline"], "host": run["host"]} for run in runs],
+                llvmpipe_readback_ms=float(np.median([run["llvmpipe_readback_ms"] for run in runs])),
+                headline=dict(first["headline"], vs=fastest, **ratios[head][fastest],
+                              why="against the faster of llvmpipe's two shaders (generic or"
+                                  " specialised for the scene) with the first specular"
+                                  f" function; pooled over {processes} fresh processes"),
+                note=first["note"] + f"; pooled over {processes} fresh processes run one after"
+                     " another (median of all block medians; 95 % intervals by a two-level"
+                     " bootstrap: processes, then their rounds)")
 
 
 GLSL_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")

@@ -254,18 +254,30 @@ def _zbuffer_triangle(t, span_start, span_y, span_x0, span_x1, zplane, ids, inv_
     emits no negative-index wraparound per access). Both make the loop faster here: 0.52 ms
     against 1.1 ms for the 46 000 spans of sphere-high."""
     pa, pb, pc = zplane[t, 0], zplane[t, 1], zplane[t, 2]
+    tid = np.int32(t)
     for k in range(span_start[t], span_start[t + 1]):
         y = span_y[k]
         uy = np.uint64(y)
         yc = y + 0.5
-        for x in range(span_x0[k], span_x1[k] + 1):
-            ux = np.uint64(x)
-            iw = pa * (x + 0.5) + pb * yc + pc
-            if count:
+        x0 = span_x0[k]
+        xc = x0 + 0.5  # x + 0.5 exactly (integers and halves are exact in float64)
+        if count:
+            for x in range(x0, span_x1[k] + 1):
+                ux = np.uint64(x)
+                iw = pa * (x + 0.5) + pb * yc + pc
                 coverage[uy, ux] += 1
-            if iw > inv_depth[uy, ux]:
-                inv_depth[uy, ux] = iw
-                ids[uy, ux] = t
+                if iw > inv_depth[uy, ux]:
+                    inv_depth[uy, ux] = iw
+                    ids[uy, ux] = t
+        else:  # branch-free (selects), x + 0.5 counted in float: the loop compiles to SIMD
+            for x in range(x0, span_x1[k] + 1):
+                ux = np.uint64(x)
+                iw = pa * xc + pb * yc + pc
+                d = inv_depth[uy, ux]
+                nearer = iw > d
+                inv_depth[uy, ux] = iw if nearer else d
+                ids[uy, ux] = tid if nearer else ids[uy, ux]
+                xc += 1.0
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -200,23 +200,24 @@ def _exact_pow_stage(sc, count, ks, coef):
     C = CHUNK
     n = coef[0]
     j = 0
-    for i in range(count):  # compact the lit pixels
-        s = sc[_S * C + i]
+    for i in range(count):  # compact the lit pixels (branch-free: the slot j is overwritten
+        s = sc[_S * C + i]  # until a lit pixel keeps it)
         sc[_SPEC * C + i] = F(0.0)
-        if s > F(0.0):
-            sc[_BH * C + j] = s if s < F(1.0) else F(1.0)  # specular._min(s, 1)
-            sc[_IDX * C + j] = F(i)
-            j += 1
+        sc[_BH * C + j] = s if s < F(1.0) else F(1.0)  # specular._min(s, 1)
+        sc[_IDX * C + j] = F(i)
+        j += s > F(0.0)
     bh, bl = sc[_BH * C:_BH * C + C], sc[_BL * C:_BL * C + C]
     ah, al = sc[_AH * C:_AH * C + C], sc[_AL * C:_AL * C + C]
     power_rows(bh, bl, ah, al, j, n)
     certify_rows(ah, al, bl, bh, j, n)  # bl: scratch, bh: the verdicts
-    for k in range(j):
-        i = np.int64(sc[_IDX * C + k])
-        if bh[k] != F(0.0):
-            sc[_SPEC * C + i] = ks * ah[k]
-        else:
-            sc[_SPEC * C + i] = ks * spec_fn(sc[_S * C + i], coef)
+    m = 0
+    for k in range(j):  # every lit pixel its value; the rejected ones listed (in bl)
+        sc[_SPEC * C + np.int64(sc[_IDX * C + k])] = ks * ah[k]
+        bl[m] = F(k)
+        m += bh[k] == F(0.0)
+    for q in range(m):  # the rejected ones from the library (no branch to mispredict)
+        i = np.int64(sc[_IDX * C + np.int64(bl[q])])
+        sc[_SPEC * C + i] = ks * spec_fn(sc[_S * C + i], coef)
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")

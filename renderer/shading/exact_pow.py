@@ -4,7 +4,7 @@ The specular stage of the Phong kernels needs ``min(s, 1)^n`` at every lit pixel
 library's ``pow`` (what Numba's ``**`` calls) is scalar here (no SVML: about 14 ns a call, a
 third of sphere-med's shading pass). For an integer exponent ``1 <= n <= MAX_N`` (every
 material of the corpus) this module computes ``x^n`` for ``x`` in ``(0, 1]`` by binary
-powering in double-double arithmetic (Dekker's exact product, no FMA: ``x^2, x^4, ...``
+powering in double-double arithmetic (a product's exact rounding error by an FMA: ``x^2, x^4, ...``
 squared and the set bits of ``n`` multiplied in), each loop over the batch SIMD, and returns
 the double nearest to it where that is provably what the library returns:
 
@@ -17,36 +17,53 @@ only double within 0.54 ULP of ``v`` is ``h``: the library returns ``h``. Everyw
 near half a spacing: about one pixel in ten; a non-integer or too large ``n``; results below
 ``2^-900``, where the low parts would lose bits; ``h`` a power of two, e.g. ``x = 1``) the
 library's ``pow`` itself is called. ``E``: each double-double product has a relative error
-below ``2^-102`` and binary powering compounds at most ``2n`` of them, so ``E <= n 2^-100 h``
-(generous). ``tests/renderer/test_exact_pow.py`` checks the equality on millions of
+below ``d = 2^-102``; squaring doubles a relative error and adds ``d``, so ``x^(2^j)`` is
+within ``(2^j - 1) d`` and the product of the squares ``n`` needs within ``3 n d``:
+``E <= n 2^-100 h`` (generous). ``tests/renderer/test_exact_pow.py`` checks the equality on millions of
 arguments and the corpus images against the pixel-at-a-time kernel that calls ``pow``.
 """
 import numba
 import numpy as np
+from numba.core import types
+from numba.extending import intrinsic
 
 MAX_N = 1 << 16  # the largest exponent taken by binary powering (E stays tiny: n 2^-100)
-_SPLIT = 134217729.0  # 2^27 + 1: Veltkamp's split of a double into two 26-bit halves
+F2 = 2.0
 _TINY = 2.0 ** -900  # below this the fallback: low parts near the subnormal range
 _REL = 2.0 ** -100  # per unit of n, the bound E / h
 _MARGIN = 0.45 * 2.0 ** -52  # 0.45 spacings, in units of 2^e
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
-def _split(a):
-    t = _SPLIT * a
-    hi = t - (t - a)
-    return hi, a - hi
+@intrinsic
+def fma(typingctx, a, b, c):
+    """``a b + c`` rounded once (LLVM's ``llvm.fma.f64``: one instruction, SIMD in a loop, where
+    the CPU has FMA; the C library's ``fma`` elsewhere, exact too)."""
+    if not all(isinstance(x, types.Float) for x in (a, b, c)):
+        return None
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        return builder.fma(*(context.cast(builder, v, t, types.float64)
+                             for v, t in zip(args, signature.args)))
+    return sig, codegen
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def mul_dd(ah, al, bh, bl):
-    """``(ah + al)(bh + bl)`` as a normalised double-double: ``ah bh`` and its exact rounding
-    error (Dekker), the cross terms added, renormalised (relative error below ``2^-102``)."""
+    """``(ah + al)(bh + bl)`` as a normalised double-double: ``p = ah bh`` and its exact
+    rounding error ``fma(ah, bh, -p)``, the cross terms added, renormalised (relative error
+    below ``2^-102``; ``al bl`` is below ``2^-106`` of the product)."""
     p = ah * bh
-    a1, a2 = _split(ah)
-    b1, b2 = _split(bh)
-    e = ((a1 * b1 - p) + a1 * b2 + a2 * b1) + a2 * b2
-    e = e + (ah * bl + al * bh)
+    e = fma(ah, bh, -p) + (ah * bl + al * bh)
+    h = p + e
+    return h, e - (h - p)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def sqr_dd(ah, al):
+    """``(ah + al)^2``: :func:`mul_dd` with one cross term doubled (exact by 2)."""
+    p = ah * ah
+    e = fma(ah, ah, -p) + F2 * (ah * al)
     h = p + e
     return h, e - (h - p)
 
@@ -78,7 +95,7 @@ def power_rows(bh, bl, ah, al, count, n):
         if k == 0:
             break
         for i in range(count):
-            bh[i], bl[i] = mul_dd(bh[i], bl[i], bh[i], bl[i])
+            bh[i], bl[i] = sqr_dd(bh[i], bl[i])
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
