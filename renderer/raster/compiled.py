@@ -281,15 +281,18 @@ def _zbuffer_triangle(t, span_start, span_y, span_x0, span_x1, zplane, ids, inv_
 
 
 @numba.njit(cache=True, error_model="numpy")
-def raster_core(sx, sy, inv_w, width, height, ids, inv_depth, coverage, diagnostics=True):
+def raster_core(sx, sy, inv_w, width, height, ids, inv_depth, coverage, diagnostics=True,
+                clear=True):
     """Spans, barycentric planes and the z-buffer (see :mod:`renderer.raster.spans`), one
     thread, into the ``(height, width)`` buffers given (any contents: they are cleared
-    first). ``diagnostics`` False: no coverage count and ``inv_depth`` left as ``1/w`` (only
-    the tests read depth and coverage; a frame needs the ids)."""
+    first; ``clear`` False: the caller has cleared ``ids`` to -1 and ``inv_depth`` to 0).
+    ``diagnostics`` False: no coverage count and ``inv_depth`` left as ``1/w`` (only the tests
+    read depth and coverage; a frame needs the ids)."""
     span_start, span_y, span_x0, span_x1, planes, zplane = _spans_and_planes(sx, sy, inv_w,
                                                                              width, height)
-    ids[:] = -1
-    inv_depth[:] = 0.0
+    if clear:
+        ids[:] = -1
+        inv_depth[:] = 0.0
     if diagnostics:
         coverage[:] = 0
         for t in range(sx.shape[0]):
@@ -333,28 +336,55 @@ def raster_core_parallel(sx, sy, inv_w, width, height, ids, inv_depth, coverage,
     return span_start, span_y, span_x0, span_x1, planes
 
 
+@numba.njit(cache=True, error_model="numpy")
+def row_extents(span_y, span_x0, span_x1, height):
+    """Per row the first and last pixel any span covers (``lo > hi``: none)."""
+    lo = np.full(height, np.iinfo(np.int64).max, dtype=np.int64)
+    hi = np.full(height, -1, dtype=np.int64)
+    for k in range(span_y.shape[0]):
+        y = span_y[k]
+        if span_x0[k] <= span_x1[k]:
+            lo[y] = min(lo[y], span_x0[k])
+            hi[y] = max(hi[y], span_x1[k])
+    return lo, hi
+
+
+@numba.njit(cache=True, error_model="numpy")
+def clear_extents(ids, inv_depth, lo, hi):
+    """``ids`` to -1 and ``inv_depth`` to 0 on every row's ``lo .. hi``."""
+    for y in range(lo.shape[0]):
+        for x in range(lo[y], hi[y] + 1):
+            ids[y, x] = -1
+            inv_depth[y, x] = 0.0
+
+
 class RasterTarget:
     """The visibility buffers (ids, depth, coverage) kept from frame to frame, as a GPU keeps
     its depth buffer: a frame rasterised into a target reuses memory (no new 4 MB of pages to
-    fault in per frame). Two sets, used in turn (double buffering): the ``Raster`` a frame
-    returns shares one set, valid until the next frame but one into the same target, so that
-    the previous frame's ids are still there to compare with
-    (:class:`renderer.raster.frame_buffer.FrameBuffer`). ``generation`` counts the frames."""
+    fault in per frame), and only what the last frame wrote is cleared: per row the extent of
+    its spans (:func:`row_extents`), or all of it after a frame with diagnostics (their depth
+    and coverage cover the image) and for new buffers. The ``Raster`` a frame returns shares
+    the buffers: valid until the next frame into the same target. ``generation`` counts the
+    frames."""
 
     def __init__(self):
-        self.sets = [None, None]
-        self.buffers = None  # the set the last frame got
+        self.buffers = None  # (ids, depth, coverage)
+        self.written = None  # (lo, hi) per row of the last frame; None: clear everything
         self.generation = 0
 
     def get(self, width: int, height: int):
-        """The buffers for the next frame of ``width`` x ``height``."""
-        i = self.generation % 2
-        if self.sets[i] is None or self.sets[i][0].shape != (height, width):
-            self.sets[i] = (np.empty((height, width), dtype=np.int32),
+        """The buffers for the next frame of ``width`` x ``height``, and whether they are
+        already clear (ids -1, depth 0 everywhere)."""
+        if self.buffers is None or self.buffers[0].shape != (height, width):
+            self.buffers = (np.empty((height, width), dtype=np.int32),
                             np.empty((height, width)), np.empty((height, width), dtype=np.int32))
+            self.written = None
+        clean = self.written is not None
+        if clean:
+            clear_extents(self.buffers[0], self.buffers[1], *self.written)
+        self.written = None  # until the frame says what it wrote
         self.generation += 1
-        self.buffers = self.sets[i]
-        return self.buffers
+        return self.buffers, clean
 
 
 def rasterise_fast(positions, normals, material, source, sx, sy, inv_w, width, height,
@@ -366,11 +396,17 @@ def rasterise_fast(positions, normals, material, source, sx, sy, inv_w, width, h
     sx = np.ascontiguousarray(sx, dtype=np.float64)
     sy = np.ascontiguousarray(sy, dtype=np.float64)
     inv_w = np.ascontiguousarray(inv_w, dtype=np.float64)
-    ids, depth, coverage = (target or RasterTarget()).get(int(width), int(height))
-    core = raster_core_parallel if threads > 1 else raster_core
-    span_start, span_y, span_x0, span_x1, planes = core(sx, sy, inv_w, int(width), int(height),
-                                                        ids, depth, coverage, bool(diagnostics))
+    tgt = target or RasterTarget()
+    (ids, depth, coverage), clean = tgt.get(int(width), int(height))
+    if threads > 1:  # its bands clear their own rows
+        span_start, span_y, span_x0, span_x1, planes = raster_core_parallel(
+            sx, sy, inv_w, int(width), int(height), ids, depth, coverage, bool(diagnostics))
+    else:
+        span_start, span_y, span_x0, span_x1, planes = raster_core(
+            sx, sy, inv_w, int(width), int(height), ids, depth, coverage, bool(diagnostics),
+            not clean)
     if not diagnostics:
+        tgt.written = row_extents(span_y, span_x0, span_x1, int(height))
         depth = coverage = None
     return Raster(width, height, positions, normals, material, source, sx, sy, inv_w, planes,
                   span_start, span_y, span_x0, span_x1, ids, depth, coverage)

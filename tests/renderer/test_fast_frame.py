@@ -191,11 +191,19 @@ def test_a_kept_raster_target_gives_the_fresh_raster_bit_for_bit():
             finally:
                 set_render_threads(1)
             assert kept.ids is target.buffers[0]
-            assert kept.ids is not prepare_raster_fast(s, 1, target).ids  # two sets in turn
             _same_raster(prepare_raster_fast(s), kept)
             lean = prepare_raster_fast(s, 1, target, diagnostics=False)
+            assert lean.ids is kept.ids  # one set, reused
             assert lean.depth is None and lean.coverage is None
             assert np.array_equal(lean.ids, prepare_raster_fast(s).ids)
+    # frames without diagnostics one after another: each clears only what the last one wrote
+    for name in ("sphere-high", "near", "sphere-low", "colours", "sphere-high", "torus"):
+        s = _scene(name)
+        lean = prepare_raster_fast(s, 1, target, diagnostics=False)
+        new = RasterTarget()
+        fresh = prepare_raster_fast(s, 1, new, diagnostics=False)
+        assert np.array_equal(lean.ids, fresh.ids), name
+        assert np.array_equal(target.buffers[1], new.buffers[1]), name  # 1/w, 0 uncovered
 
 
 def test_a_kept_frame_buffer_gives_the_zeroed_frame_bit_for_bit(prepared):
