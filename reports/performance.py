@@ -28,13 +28,15 @@ def _cached(name: str, quick: bool, make, log):
     keyed by the code of this module and everything it imports, the libraries, the machine;
     ``report --no-cache`` measures it again; the report lists it among the cached analyses)."""
     from shadebench.evaluation.stored import memo
-    return memo(f"performance-{name}", __name__, (bool(quick), "v3"), make, log=log)
+    return memo(f"performance-{name}", __name__, (bool(quick), "v4"), make, log=log)
 
 
 def frame_comparison(quick: bool, log=print) -> dict:
-    """:func:`evaluation.benchmarks.frame.frame_benchmark` at one thread on each frame scene."""
-    from shadebench.evaluation.benchmarks.frame import frame_benchmark
-    return {s: frame_benchmark(s, threads=1, quick=quick, repeats=7 if quick else 15, log=log)
+    """:func:`evaluation.benchmarks.frame.frame_benchmark_pooled` at one thread on each frame
+    scene (as ``shadebench bench frame`` runs it: 5 fresh processes pooled; the quick report 2)."""
+    from shadebench.evaluation.benchmarks.frame import PROCESSES, frame_benchmark_pooled
+    return {s: frame_benchmark_pooled(s, threads=1, processes=2 if quick else PROCESSES,
+                                      quick=quick, repeats=7 if quick else 15, log=log)
             for s in FRAME_SCENES}
 
 
@@ -60,12 +62,13 @@ def frame_target_line(frames: dict) -> str:
 
 
 def thread_scaling(quick: bool, log=print) -> list:
-    """Both venues at 1 .. cpu_count threads, each thread count in its own process."""
-    from shadebench.evaluation.benchmarks.frame import frame_benchmark_subprocess
+    """Both venues at 1 .. cpu_count threads, each thread count in 3 fresh processes pooled."""
+    from shadebench.evaluation.benchmarks.frame import frame_benchmark_pooled
     rows = []
     for n in range(1, (os.cpu_count() or 1) + 1):
         log(f"[report] performance: frame at {n} thread(s)")
-        res = frame_benchmark_subprocess("sphere-high", n, quick=quick, repeats=11)
+        res = frame_benchmark_pooled("sphere-high", threads=n, processes=3, quick=quick,
+                                     repeats=11, log=log)
         for r in res["rows"]:
             rows.append({"threads": n, "venue": r["label"], "median_ms": r["median_ms"],
                          "low_ms": r["low_ms"], "high_ms": r["high_ms"], "alone_ms": r["alone_ms"],
@@ -219,9 +222,10 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     log("[report] performance: frame vs llvmpipe, threads, GLSL venue, big scenes, skips")
     from shadebench.renderer.glsl import GLUnavailable
     md = ["## Performance", "",
-          "Timings on this machine, which may be shared with other work: in one process, medians"
-          " with 95 % bootstrap intervals, ratios of medians with paired-bootstrap intervals"
-          " (robust to the load, unlike the absolute times). Every thesis-claim timing elsewhere in this report is"
+          "Timings on this machine, which may be shared with other work: medians with 95 %"
+          " bootstrap intervals, ratios of medians with paired-bootstrap intervals (robust to"
+          " the load, unlike the absolute times); the frame and thread tables pool several"
+          " fresh processes, the other tables are one process's. Every thesis-claim timing elsewhere in this report is"
           " single-threaded; only the thread-scaling table below uses more threads.", ""]
     try:
         frames = _cached("frames", quick, lambda: frame_comparison(quick, log), log)
@@ -244,15 +248,22 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                " indexed mesh) + glFinish, readback not included; two fragment shaders: the"
                " generic one (lights and materials as uniforms) and the one specialised for the"
                " scene (its lights and materials as constants, as an application would compile"
-               " it; the same image bit for bit). `phong` keeps the exact `pow` (libm); GLSL's"
+               " it; the same image bit for bit). `phong` keeps the exact `pow`: the C library's"
+               " value bit for bit (for an integer exponent computed in SIMD double-double and"
+               " kept where provably equal to it, the library's call elsewhere:"
+               " `renderer/shading/exact_pow.py`); GLSL's"
                " `pow` is llvmpipe's float32 exp2(n log2 x). Timed in blocks of"
                f" {any_frame['block']} frames per venue ({any_frame['discard']} dropped at a"
                " block's start: the other venue's traces in the caches), the venues' blocks"
                " alternating, and each venue alone; ms = median of the block medians (95 %"
                " interval); ratio = time(shadebench) / time(llvmpipe) of the block medians"
                " (<= 1: shadebench at least as fast), 95 % interval by a paired bootstrap. The"
-               " headline is against the faster shader. NMSE against the Mitsuba reference"
-               " shows that all render the same image.", ""]
+               " headline is against the faster shader. Each scene is measured in"
+               f" {any_frame.get('processes', 1)} fresh processes one after another, pooled"
+               " (medians of all block medians; intervals by a two-level bootstrap: processes,"
+               " then their rounds), since one process's interval leaves out the spread"
+               " between processes; each process's own headline is listed below the table."
+               " NMSE against the Mitsuba reference shows that all render the same image.", ""]
         rows = []
         for sc in FRAME_SCENES:
             res = frames[sc]
@@ -277,9 +288,15 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                  f" {frames[sc]['headline']['vs']}" for sc in FRAME_SCENES]
         md += ["**Headline** (shadebench `phong` / the faster llvmpipe shader, one thread): "
                + "; ".join(heads) + ".", ""]
+        for sc in FRAME_SCENES:
+            per = frames[sc].get("per_process", [])
+            if per:
+                md += [f"{sc}, each process's headline: " + "; ".join(
+                    f"{p['headline']['ratio']:.3f} ({p['headline']['low']:.3f}-"
+                    f"{p['headline']['high']:.3f})" for p in per) + ".", ""]
         md += [frame_target_line(frames), ""]
         md += ["### Frame time against thread count (sphere-high)", "",
-               "Each thread count in its own process (llvmpipe reads `LP_NUM_THREADS` once);"
+               "Each thread count in 3 fresh processes, pooled (llvmpipe reads `LP_NUM_THREADS` once);"
                " shadebench's raster pass in bands of rows, its shading pass in runs of"
                " triangles (the same image at every count).", ""]
         if scaling:

@@ -175,12 +175,16 @@ def test_report_quick(tmp_path, capsys):
         assert runs[(r.method, r.scene, r.reference, r.repeats)] == r.timing_run, (r.method, r.scene)
 
 
-def test_bench_frame_reports_both_shaders_alone_times_and_blocked_ratios(capsys):
+@pytest.mark.parametrize("processes", [1, 2])
+def test_bench_frame_reports_both_shaders_alone_times_and_blocked_ratios(capsys, processes):
     """``bench frame --json``: the generic and the specialised llvmpipe shader, each venue's
     time alone and in blocks, ratios with intervals, the headline against the faster shader
-    (structure and consistency only: speeds are measured in benchmarks, not asserted)."""
+    (structure and consistency only: speeds are measured in benchmarks, not asserted); over
+    several processes the figures are the pooled ones of every process's blocks."""
     pytest.importorskip("moderngl")
-    code, out, err = run(capsys, "bench", "frame", "--scene", "sphere-low", "--quick", "--repeats", "3", "--json")
+    from shadebench.evaluation.timing import pooled_ratio
+    code, out, err = run(capsys, "bench", "frame", "--scene", "sphere-low", "--quick", "--repeats",
+                         "3", "--processes", str(processes), "--json")
     if code == 2 and "unavailable" in err:
         pytest.skip(err.strip())
     assert code == 0, err
@@ -189,7 +193,17 @@ def test_bench_frame_reports_both_shaders_alone_times_and_blocked_ratios(capsys)
     assert {"llvmpipe glsl-b0", "llvmpipe glsl-b0 specialised", "shadebench phong"} <= labels
     for r in res["rows"]:
         assert r["low_ms"] <= r["median_ms"] <= r["high_ms"] and r["alone_ms"] > 0
-        assert len(r["blocks_ms"]) == 3 and r["nmse"] < 1e-3
+        assert r["nmse"] < 1e-3
+        if processes == 1:
+            assert len(r["blocks_ms"]) == 3 and len(r["alone_frames_ms"]) > 0
+        else:
+            assert [len(b) for b in r["blocks_ms"]] == [3] * processes
+    if processes > 1:
+        assert len(res["per_process"]) == processes
+        blocks = {r["label"]: r["blocks_ms"] for r in res["rows"]}
+        g = res["headline"]["vs"]
+        assert res["headline"]["ratio"] == pooled_ratio(
+            list(zip(blocks["shadebench phong"], blocks[g])))[0]
     for vs in res["ratios"].values():
         for x in vs.values():
             assert x["low"] <= x["ratio"] <= x["high"]
