@@ -209,7 +209,7 @@ def _exact_pow_stage(sc, count, ks, coef):
     bh, bl = sc[_BH * C:_BH * C + C], sc[_BL * C:_BL * C + C]
     ah, al = sc[_AH * C:_AH * C + C], sc[_AL * C:_AL * C + C]
     power_rows(bh, bl, ah, al, j, n)
-    certify_rows(ah, al, bl, bh, j, n)  # bl: scratch, bh: the verdicts
+    certify_rows(ah, al, bh, j, n)  # bh: the verdicts
     m = 0
     for k in range(j):  # every lit pixel its value; the rejected ones listed (in bl)
         sc[_SPEC * C + np.int64(sc[_IDX * C + k])] = ks * ah[k]

@@ -22,22 +22,28 @@ within ``(2^j - 1) d`` and the product of the squares ``n`` needs within ``3 n d
 ``E <= n 2^-100 h`` (generous). ``tests/renderer/test_exact_pow.py`` checks the equality on millions of
 arguments and the corpus images against the pixel-at-a-time kernel that calls ``pow``.
 """
+import math
+from fractions import Fraction
+
 import numba
 import numpy as np
 from numba.core import types
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
+
+F = np.float64  # the counted type where op_counts runs this module as Python
 
 MAX_N = 1 << 16  # the largest exponent taken by binary powering (E stays tiny: n 2^-100)
 F2 = 2.0
 _TINY = 2.0 ** -900  # below this the fallback: low parts near the subnormal range
 _REL = 2.0 ** -100  # per unit of n, the bound E / h
-_MARGIN = 0.45 * 2.0 ** -52  # 0.45 spacings, in units of 2^e
+_MARGIN = 0.45  # of a spacing: |l| + E within it, so at least 0.55 from the neighbours
+_PHI = 2.0 ** -53 + 2.0 ** -105  # successor / predecessor of h: h +- fl(_PHI |h|)
 
 
 @intrinsic
-def fma(typingctx, a, b, c):
-    """``a b + c`` rounded once (LLVM's ``llvm.fma.f64``: one instruction, SIMD in a loop, where
-    the CPU has FMA; the C library's ``fma`` elsewhere, exact too)."""
+def _fma_intrinsic(typingctx, a, b, c):
+    """LLVM's ``llvm.fma.f64``: one instruction, SIMD in a loop, where the CPU has FMA (the C
+    library's ``fma`` elsewhere, exact too)."""
     if not all(isinstance(x, types.Float) for x in (a, b, c)):
         return None
     sig = types.float64(types.float64, types.float64, types.float64)
@@ -46,6 +52,21 @@ def fma(typingctx, a, b, c):
         return builder.fma(*(context.cast(builder, v, t, types.float64)
                              for v, t in zip(args, signature.args)))
     return sig, codegen
+
+
+def fma(a, b, c):
+    """``a b + c`` rounded once. Compiled: :func:`_fma_intrinsic`. As Python (the operation
+    counter of :mod:`evaluation.analysis.op_counts` runs the kernels so): exact by fractions,
+    after doing ``a * b + c`` once for the counter (the operations it stands for)."""
+    a * b + c
+    return F(float(Fraction(float(a)) * Fraction(float(b)) + Fraction(float(c))))
+
+
+@overload(fma, jit_options={"cache": True})
+def _fma_compiled(a, b, c):
+    if all(isinstance(x, types.Float) for x in (a, b, c)):
+        return lambda a, b, c: _fma_intrinsic(a, b, c)
+    return None
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -71,7 +92,7 @@ def sqr_dd(ah, al):
 @numba.njit(cache=True, inline="always", error_model="numpy")
 def integer_exponent(n):
     """True when ``n`` is an integer in ``1 .. MAX_N`` (binary powering applies)."""
-    return n >= 1.0 and n <= MAX_N and n == np.floor(n)
+    return n >= 1.0 and n <= MAX_N and math.floor(n) == n
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -99,16 +120,17 @@ def power_rows(bh, bl, ah, al, count, n):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
-def certify_rows(ah, al, top, ok, count, n):
+def certify_rows(ah, al, ok, count, n):
     """``ok[i] = 1.0`` where ``ah[i]`` is provably the library's ``pow`` of the value
-    ``ah[i] + al[i]`` stands for (module docstring), else 0.0; ``top`` is scratch (``h`` with
-    its mantissa cleared: ``2^e``, so the spacing is ``2^(e - 52)``)."""
-    hb = ah[:count].view(np.uint64)
-    tb = top[:count].view(np.uint64)
-    for i in range(count):
-        tb[i] = hb[i] & np.uint64(0x7FF0000000000000)
+    ``ah[i] + al[i]`` stands for (module docstring), else 0.0. The spacings of the doubles
+    above and below ``h`` come from its neighbours ``h +- e``, ``e = fl(phi |h|)``,
+    ``phi = 2^-53 + 2^-105`` (Rump, Zimmermann, Boldo and Melquiond's successor and predecessor
+    in round-to-nearest; exact for normal ``h``, tested against ``nextafter``); unequal
+    spacings mean ``h`` is a power of two."""
     rel = n * _REL
     for i in range(count):
-        h, p = ah[i], top[i]
-        good = (h != p) & (h >= _TINY) & (abs(al[i]) + rel * h <= _MARGIN * p)
+        h = ah[i]
+        e = _PHI * abs(h)
+        up, down = (h + e) - h, h - (h - e)
+        good = (up == down) & (h >= _TINY) & (abs(al[i]) + rel * h <= _MARGIN * up)
         ok[i] = 1.0 if good else 0.0

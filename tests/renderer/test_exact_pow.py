@@ -108,8 +108,8 @@ def test_mul_dd_relative_error():
 @numba.njit(error_model="numpy")
 def _certify(h, lo, n):
     ah, al = np.array([h]), np.array([lo])
-    top, ok = np.empty(1), np.empty(1)
-    ep.certify_rows(ah, al, top, ok, 1, n)
+    ok = np.empty(1)
+    ep.certify_rows(ah, al, ok, 1, n)
     return ok[0] != 0.0
 
 
@@ -149,3 +149,33 @@ def test_kernel_images_equal_the_pixel_at_a_time_kernel(name, n):
     ck.phong_kernel(*a, True, *s, batched)
     ck.phong_kernel_scalar(*a, True, *s, scalar)
     assert np.array_equal(batched.view(np.uint64), scalar.view(np.uint64))
+
+
+@numba.njit(error_model="numpy")
+def _spacings(h):
+    up, down = np.empty_like(h), np.empty_like(h)
+    for i in range(h.shape[0]):
+        e = ep._PHI * abs(h[i])
+        up[i], down[i] = (h[i] + e) - h[i], h[i] - (h[i] - e)
+    return up, down
+
+
+def test_neighbour_spacings_equal_nextafter():
+    rng = np.random.default_rng(11)
+    h = np.concatenate([rng.uniform(0.0, 1.0, 200_000) * 2.0 ** rng.integers(-890, 0, 200_000),
+                        2.0 ** np.arange(-899, 1, dtype=float),
+                        np.nextafter(2.0 ** np.arange(-899, 1, dtype=float), 0.0)])
+    h = h[h >= ep._TINY]
+    up, down = _spacings(h)
+    assert np.array_equal(up, np.nextafter(h, np.inf) - h)
+    assert np.array_equal(down, h - np.nextafter(h, 0.0))
+
+
+def test_fma_in_python_is_exact_and_equals_the_compiled_one():
+    rng = np.random.default_rng(5)
+    a, b = rng.uniform(0.1, 1.0, 500), rng.uniform(0.1, 1.0, 500)
+    c = -(a * b)
+    compiled = numba.njit(lambda a, b, c: ep.fma(a, b, c))
+    for x, y, z in zip(a, b, c):
+        exact = Fraction(x) * Fraction(y) + Fraction(z)
+        assert ep.fma(x, y, z) == float(exact) == compiled(x, y, z)
