@@ -4,8 +4,14 @@ import tempfile
 import numpy as np
 import pytest
 
-# Each test session gets its own cache, so tests never read results of another code version.
+# Each test session gets its own cache, so tests never read results of another code version;
+# each xdist worker its own part of it: two workers timing the same pair at once had left a
+# claim with one record of each run (a NaN speed-up: "one timing run only")
 os.environ.setdefault("SHADEBENCH_CACHE", tempfile.mkdtemp(prefix="shadebench-test-cache-"))
+if os.environ.get("PYTEST_XDIST_WORKER") and not os.environ.get("SHADEBENCH_TEST_WORKER_CACHE"):
+    os.environ["SHADEBENCH_CACHE"] = os.path.join(os.environ["SHADEBENCH_CACHE"],
+                                                  os.environ["PYTEST_XDIST_WORKER"])
+    os.environ["SHADEBENCH_TEST_WORKER_CACHE"] = "1"  # once per process
 # Tests assert correctness, not timing precision: a short timing budget per scene
 os.environ.setdefault("SHADEBENCH_TIMING_BUDGET", "0.5")
 # ... but compiled kernels are shared across sessions: a generated kernel module is named by

@@ -33,6 +33,7 @@ from shadebench.renderer.shading.specular import F, b0_pow as spec_fn  # codegen
 from shadebench.renderer.shading.exact_pow import certify_rows, integer_exponent, power_rows
 
 EXACT_POW = True  # codegen: exact pow (B0 in float64: the batched exact pow of exact_pow.py)
+POW_BATCH = 16  # the fewest pixels a batch hands to the batched exact pow
 
 CHUNK = 256  # pixels per batch of the Phong kernel (shade_batch)
 
@@ -276,7 +277,8 @@ def shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
         if ks == F(0.0):  # no specular term (ks * f = 0 exactly): skip the function
             for i in range(count):
                 sc[_SPEC * C + i] = F(0.0)
-        elif EXACT_POW and integer_exponent(coef[0]):  # B0, SIMD, the library's pow bit for bit
+        elif EXACT_POW and count >= POW_BATCH and integer_exponent(coef[0]):  # B0 in SIMD, the
+            # library's pow bit for bit (a batch of a few pixels: the library, cheaper there)
             _exact_pow_stage(sc, count, ks, coef)
         else:
             for i in range(count):  # the specular function where N.L > 0 and s > 0

@@ -38,29 +38,33 @@ def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
     ambient; others are skipped), shaded in batches as ``phong_kernel`` shades: per span the
     strategy's normals at every pixel in one branch-free loop (its recurrence runs along the
     whole span), then each pixel the triangle owns goes into the batch with its normal and
-    screen-linear weights; every ``CHUNK`` pixels, or at a change of material or mode, the
-    batch's positions are interpolated and it is shaded stage by stage
+    screen-linear weights (each mode its own batch, so that SA's alternation of modes from
+    triangle to triangle flushes nothing); every ``CHUNK`` pixels, or at a change of
+    material, a batch's positions are interpolated and it is shaded stage by stage
     (``shade_batch_given_normals``). The image equals :func:`pixel_kernel_scalar`'s bit for
     bit: the same implementation effort as the ``phong`` baseline."""
     C = CHUNK
     width = ids.shape[1]
     buf = np.zeros((2 * out.shape[1] + 4, 3), dtype=F)
-    sc = np.empty(ROWS * C, dtype=F)  # classic_kernels' batch layout
+    scs = np.empty((2, ROWS * C), dtype=F)  # classic_kernels' batch layout, one per mode
+    pixs = np.empty((2, C), dtype=np.int64)
+    counts = np.zeros(2, dtype=np.int64)
+    mats = np.full(2, -1, dtype=np.int64)
     nb = np.empty((out.shape[1] + 1, 3), dtype=F)  # one span's normals
-    pix = np.empty(C, dtype=np.int64)
-    count = 0
-    cur_m, cur_spec = -1, True
     for t in range(planes.shape[0]):
         if mode[t] > MODE_DIFFUSE:
             continue
         spec_on = mode[t] == MODE_FULL
+        b = 0 if spec_on else 1  # the mode's own batch: a change of mode flushes nothing
+        sc, pix = scs[b], pixs[b]
         m_idx = tri_mat[t]
-        if count and (m_idx != cur_m or spec_on != cur_spec):
-            shade_batch_given_normals(sc, pix, count, cur_m, mat_model, mat_ka, mat_kd, mat_ks,
+        count = counts[b]
+        if count and m_idx != mats[b]:
+            shade_batch_given_normals(sc, pix, count, mats[b], mat_model, mat_ka, mat_kd, mat_ks,
                                       mat_coef, light_kind, light_vec, light_rgb, ambient, eye,
-                                      out, cur_spec)
+                                      out, spec_on)
             count = 0
-        cur_m, cur_spec = m_idx, spec_on
+        mats[b] = m_idx
         a0, a1, a2 = planes[t, 0, 0], planes[t, 1, 0], planes[t, 2, 0]
         if perspective:
             w0, w1, w2 = inv_w[t, 0], inv_w[t, 1], inv_w[t, 2]
@@ -106,10 +110,12 @@ def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
                 l2 += a2
         if count > start:
             interpolate_positions(sc, start, count, t, w0, w1, w2, pos)
-    if count:
-        shade_batch_given_normals(sc, pix, count, cur_m, mat_model, mat_ka, mat_kd, mat_ks,
-                                  mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out,
-                                  cur_spec)
+        counts[b] = count
+    for b in range(2):
+        if counts[b]:
+            shade_batch_given_normals(scs[b], pixs[b], counts[b], mats[b], mat_model, mat_ka,
+                                      mat_kd, mat_ks, mat_coef, light_kind, light_vec,
+                                      light_rgb, ambient, eye, out, b == 0)
 
 
 @numba.njit(cache=True, error_model="numpy")
