@@ -64,6 +64,17 @@ def perspective_weights(l0, l1, l2, w0, w1, w2):
     return b0 * s, b1 * s, b2 * s
 
 
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def specular_cosine(nx, ny, nz, lx, ly, lz, vx, vy, vz, ndl, blinn):
+    """``s``: ``N.H`` with ``H = normalise(L + V)`` (Blinn; 0 if ``L + V = 0``) or
+    ``V.R = 2 (N.L)(N.V) - L.V`` (Phong), ``ndl = N.L``."""
+    if blinn:
+        hx, hy, hz = lx + vx, ly + vy, lz + vz
+        hn = math.sqrt(hx * hx + hy * hy + hz * hz)
+        return (nx * hx + ny * hy + nz * hz) / hn if hn > F(0.0) else F(0.0)
+    return F(2.0) * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
+
+
 @numba.njit(cache=True, error_model="numpy")
 def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                 light_kind, light_vec, light_rgb, ambient, eye, spec_on=True):
@@ -95,12 +106,7 @@ def shade_point(px, py, pz, nx, ny, nz, m, mat_model, mat_ka, mat_kd, mat_ks, ma
             g += att * light_rgb[li, 1] * kg * ndl
             b += att * light_rgb[li, 2] * kb * ndl
             continue
-        if blinn:
-            hx, hy, hz = lx + vx, ly + vy, lz + vz
-            hn = math.sqrt(hx * hx + hy * hy + hz * hz)
-            s = (nx * hx + ny * hy + nz * hz) / hn if hn > F(0.0) else F(0.0)
-        else:
-            s = F(2.0) * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
+        s = specular_cosine(nx, ny, nz, lx, ly, lz, vx, vy, vz, ndl, blinn)
         spec = ks * spec_fn(s, coef) if s > F(0.0) else F(0.0)
         r += att * light_rgb[li, 0] * (kr * ndl + spec)
         g += att * light_rgb[li, 1] * (kg * ndl + spec)
@@ -181,12 +187,8 @@ def _light_stage(sc, count, qx, qy, qz, point, specular, blinn):
         ndl = nx * lx + ny * ly + nz * lz
         if not specular:  # diffuse + ambient: no s
             s = F(0.0)
-        elif blinn:
-            hx, hy, hz = lx + vx, ly + vy, lz + vz
-            hn = math.sqrt(hx * hx + hy * hy + hz * hz)
-            s = (nx * hx + ny * hy + nz * hz) / hn if hn > F(0.0) else F(0.0)
         else:
-            s = F(2.0) * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
+            s = specular_cosine(nx, ny, nz, lx, ly, lz, vx, vy, vz, ndl, blinn)
         sc[_NDL * C + i] = ndl
         sc[_S * C + i] = s if ndl > F(0.0) else F(0.0)
         sc[_ATT * C + i] = att
