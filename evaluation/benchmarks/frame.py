@@ -219,8 +219,10 @@ def frame_benchmark_pooled(scene_name: str = "sphere-med", *, threads: int = 1,
     rows = []
     for label in labels:
         per = [b[label] for b in by]
-        for r in per[1:]:
-            if r["nmse"] != per[0]["nmse"] or r["coverage_mismatch"] != per[0]["coverage_mismatch"]:
+        for r in per[1:]:  # NaN scores agree with NaN (a NaN image stays a NaN row, not an error)
+            a, b = r["nmse"], per[0]["nmse"]
+            same = a == b or (a != a and b != b)
+            if not same or r["coverage_mismatch"] != per[0]["coverage_mismatch"]:
                 raise RuntimeError(f"{label}: the image differs between processes (NMSE"
                                    f" {per[0]['nmse']!r} vs {r['nmse']!r})")
         med, lo, hi = pooled_interval([r["blocks_ms"] for r in per])

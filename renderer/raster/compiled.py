@@ -364,13 +364,11 @@ class RasterTarget:
     fault in per frame), and only what the last frame wrote is cleared: per row the extent of
     its spans (:func:`row_extents`), or all of it after a frame with diagnostics (their depth
     and coverage cover the image) and for new buffers. The ``Raster`` a frame returns shares
-    the buffers: valid until the next frame into the same target. ``generation`` counts the
-    frames."""
+    the buffers: valid until the next frame into the same target."""
 
     def __init__(self):
         self.buffers = None  # (ids, depth, coverage)
         self.written = None  # (lo, hi) per row of the last frame; None: clear everything
-        self.generation = 0
 
     def get(self, width: int, height: int):
         """The buffers for the next frame of ``width`` x ``height``, and whether they are
@@ -383,7 +381,6 @@ class RasterTarget:
         if clean:
             clear_extents(self.buffers[0], self.buffers[1], *self.written)
         self.written = None  # until the frame says what it wrote
-        self.generation += 1
         return self.buffers, clean
 
 

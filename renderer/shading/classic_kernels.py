@@ -280,7 +280,8 @@ def shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
             for i in range(count):
                 sc[_SPEC * C + i] = F(0.0)
         elif EXACT_POW and count >= POW_BATCH and integer_exponent(coef[0]):  # B0 in SIMD, the
-            # library's pow bit for bit (a batch of a few pixels: the library, cheaper there)
+            # library's pow bit for bit (a batch of a few pixels goes to the library: the SIMD
+            # loops' set-up is not worth it there; the threshold is chosen, not tuned)
             _exact_pow_stage(sc, count, ks, coef)
         else:
             for i in range(count):  # the specular function where N.L > 0 and s > 0
