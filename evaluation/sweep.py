@@ -8,7 +8,9 @@ timed interleaved in one process, and the records are the runner's records, in i
 (``$SHADEBENCH_CACHE/results``, keyed as always by method fingerprint, scene hash,
 reference and repeats) — on a cluster whose workers do not share that directory the client
 writes each returned record and image into its own cache too. Each record computed by a
-sweep names the ``host`` (and worker address) that timed it and the sweep's ``run`` id;
+sweep names the ``host`` (and worker address) that timed it, the sweep's ``run`` id and the
+environment variables that change timings (:func:`evaluation.timing.speed_environment`: the
+workers run in the client's environment, not with dask's malloc tuning);
 :func:`speedups` divides times only between records of the same host, run and task
 (records from the cache keep the host and run that measured them).
 """
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import os
 import socket
 import uuid
 from pathlib import Path
@@ -85,7 +88,7 @@ def run_task(task: Task, client_cache: str | None = None) -> list[dict]:
     except (ImportError, ValueError):
         worker = "local"
     host = socket.gethostname()
-    from shadebench.evaluation.timing import timed_seconds, warmup_seconds
+    from shadebench.evaluation.timing import speed_environment, timed_seconds, warmup_seconds
     methods = [get_method(m).with_params(**dict(task.params)) for m in task.methods]
     timed0, warm0 = timed_seconds(), warmup_seconds()
     shared = client_cache is not None and Path(client_cache) == cache_dir()
@@ -100,7 +103,8 @@ def run_task(task: Task, client_cache: str | None = None) -> list[dict]:
         img = images.frames.get(m.label)
         cached = rec.pop("cached")
         if not cached or "host" not in rec:
-            rec.update({"host": host, "worker": worker, "run": task.run} if not cached else
+            rec.update({"host": host, "worker": worker, "run": task.run,
+                        "environment": speed_environment()} if not cached else
                        {"host": rec.get("host", "unknown"), "run": rec.get("run", "unknown")})
             write_json(cache_dir("results") / f"{key}.json", rec)
         out.append({**rec, "task": task.label, "record_key": key, "cached": cached,
@@ -144,11 +148,21 @@ def run_sweep(tasks: list[Task], scheduler: str | None = None, workers: int = 2,
     except ImportError as e:
         raise RuntimeError(f"dask.distributed is not installed ({e}); pip install shadebench[sweep]") from None
     cluster = None
+    saved = dict(os.environ)
     if scheduler:
         client = Client(scheduler)
     else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker,
-                               processes=True, dashboard_address=None)
+        import dask
+        # dask's nanny sets its "pre-spawn-environ" (MALLOC_TRIM_THRESHOLD_=65536,
+        # OMP_NUM_THREADS=1, ...) in each worker and, before each spawn, in this process's
+        # os.environ, which every process started afterwards inherits. The malloc setting
+        # makes every large array a fresh mmap: the workers' timings and, after a sweep, the
+        # report's timing processes ran slower (a frame's raster pass 3.5x). The workers run
+        # in this process's environment instead, and this process's is restored.
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": {}}):
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker,
+                                   processes=True, dashboard_address=None)
+        _restore_environ(saved)
         client = Client(cluster)
     try:
         log(f"[sweep] {len(tasks)} tasks on {scheduler or f'a LocalCluster of {workers} workers'}")
@@ -171,6 +185,14 @@ def run_sweep(tasks: list[Task], scheduler: str | None = None, workers: int = 2,
         client.close()
         if cluster is not None:
             cluster.close()
+        _restore_environ(saved)  # a worker the nanny restarted sets its variables again
+
+
+def _restore_environ(saved: dict) -> None:
+    """``os.environ`` back to ``saved`` (variables added removed, changed ones reset)."""
+    for k in set(os.environ) - set(saved):
+        del os.environ[k]
+    os.environ.update(saved)
 
 
 def speedups(records: list[dict], baseline: str) -> list[dict]:

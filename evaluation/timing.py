@@ -30,7 +30,7 @@ import numpy as np
 
 __all__ = ["DISTURBED", "Blocked", "Ratio", "Timing", "blocked", "bootstrap_interval", "calibration_job",
            "interleaved", "median_ratio", "pooled_interval", "pooled_ratio", "ratio_of_medians",
-           "timed_seconds", "warmup_seconds", "add_worker_seconds"]
+           "timed_seconds", "warmup_seconds", "add_worker_seconds", "speed_environment"]
 
 DISTURBED = 0.10  # calibration IQR / median above this: the machine was disturbed
 CALIBRATION = "calibration"
@@ -58,6 +58,24 @@ def timed_seconds() -> float:
 def warmup_seconds() -> float:
     """Wall seconds of the untimed warm-up calls of this process's timing loops so far."""
     return _WARMUP_S[0]
+
+
+# environment variables that change how fast the timed code runs. glibc's malloc tuning
+# above all: MALLOC_TRIM_THRESHOLD_ (dask's nanny sets 65536 in its workers and, before each
+# spawn, in its own process) turns off malloc's dynamic mmap threshold, so every array over
+# 128 KiB a frame allocates is a fresh mmap whose pages fault in again: sphere-high's raster
+# pass took 10.7 ms a frame instead of 3.1 ms. Then thread counts, preloaded libraries
+SPEED_ENVIRONMENT = ("MALLOC_", "GLIBC_TUNABLES", "LD_PRELOAD", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
+                     "OPENBLAS_NUM_THREADS", "NUMBA_", "LP_NUM_THREADS", "GALLIUM_", "LP_")
+ALLOCATOR_ENVIRONMENT = ("MALLOC_", "GLIBC_TUNABLES", "LD_PRELOAD")
+
+
+def speed_environment(environ=None) -> dict:
+    """The variables of :data:`SPEED_ENVIRONMENT` set in ``environ`` (None: this process's),
+    sorted: a timing records the environment it ran in, so that two runs can be told apart."""
+    import os
+    env = os.environ if environ is None else environ
+    return {k: env[k] for k in sorted(env) if k.startswith(SPEED_ENVIRONMENT)}
 
 
 def add_worker_seconds(timed_s: float, warmup_s: float) -> None:

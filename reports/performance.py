@@ -28,7 +28,7 @@ def _cached(name: str, quick: bool, make, log):
     keyed by the code of this module and everything it imports, the libraries, the machine;
     ``report --no-cache`` measures it again; the report lists it among the cached analyses)."""
     from shadebench.evaluation.stored import memo
-    return memo(f"performance-{name}", __name__, (bool(quick), "v4"), make, log=log)
+    return memo(f"performance-{name}", __name__, (bool(quick), "v5"), make, log=log)
 
 
 def frame_comparison(quick: bool, log=print) -> dict:
@@ -59,6 +59,15 @@ def frame_target_line(frames: dict) -> str:
         parts.append(f"{sc}: {met}, {h['ratio']:.3f}{sure}{extra}")
     return ("**Target** (float64 `phong` at one thread no slower than the faster llvmpipe"
             " shader, ratio <= 1): " + "; ".join(parts) + ".")
+
+
+def _environment_text(env) -> str:
+    """The variables of :func:`evaluation.timing.speed_environment` a timing ran with."""
+    if env is None:
+        return "not recorded"
+    if not env:
+        return "none set (the default allocator and thread settings)"
+    return ", ".join(f"`{k}={v}`" for k, v in env.items())
 
 
 def thread_scaling(quick: bool, log=print) -> list:
@@ -263,7 +272,9 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                " (medians of all block medians; intervals by a two-level bootstrap: processes,"
                " then their rounds), since one process's interval leaves out the spread"
                " between processes; each process's own headline is listed below the table."
-               " NMSE against the Mitsuba reference shows that all render the same image.", ""]
+               " NMSE against the Mitsuba reference shows that all render the same image."
+               f" The timing processes' environment (variables that change timings): "
+               f"{_environment_text(any_frame.get('environment'))}.", ""]
         rows = []
         for sc in FRAME_SCENES:
             res = frames[sc]

@@ -176,19 +176,24 @@ def test_report_quick(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("processes", [1, 2])
-def test_bench_frame_reports_both_shaders_alone_times_and_blocked_ratios(capsys, processes):
+def test_bench_frame_reports_both_shaders_alone_times_and_blocked_ratios(capsys, monkeypatch,
+                                                                        processes):
     """``bench frame --json``: the generic and the specialised llvmpipe shader, each venue's
     time alone and in blocks, ratios with intervals, the headline against the faster shader
     (structure and consistency only: speeds are measured in benchmarks, not asserted); over
     several processes the figures are the pooled ones of every process's blocks."""
     pytest.importorskip("moderngl")
     from shadebench.evaluation.timing import pooled_ratio
+    # an allocator setting is recorded and warned about (dask's nanny once set one unseen)
+    monkeypatch.setenv("MALLOC_ARENA_MAX", "4")
     code, out, err = run(capsys, "bench", "frame", "--scene", "sphere-low", "--quick", "--repeats",
                          "3", "--processes", str(processes), "--json")
     if code == 2 and "unavailable" in err:
         pytest.skip(err.strip())
     assert code == 0, err
     res = json.loads(out)
+    assert res["environment"]["MALLOC_ARENA_MAX"] == "4"
+    assert "allocator is tuned" in err if processes == 1 else "tuned allocator" in err
     labels = {r["label"] for r in res["rows"]}
     assert {"llvmpipe glsl-b0", "llvmpipe glsl-b0 specialised", "shadebench phong"} <= labels
     for r in res["rows"]:

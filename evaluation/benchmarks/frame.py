@@ -26,6 +26,12 @@ interval and the alone time beside it, and per pair the ratio of block medians w
 bootstrap interval. Every image is scored against the Mitsuba reference (NMSE, coverage
 mismatch), so all venues are seen to render the same thing.
 
+Every result records the environment variables that change timings
+(:func:`evaluation.timing.speed_environment`; all pooled processes must have the same): with
+glibc's malloc tuned (``MALLOC_TRIM_THRESHOLD_``, as dask's nanny sets it) the raster pass's
+per-frame arrays are fresh mmaps and sphere-high's frame took 1.47x llvmpipe's instead of
+0.71x; the benchmark warns.
+
 ``threads``: Numba threads of shadebench's kernels (``numba.set_num_threads``; 1 = the
 single-threaded kernels every thesis-claim timing uses) and ``LP_NUM_THREADS`` of llvmpipe
 (read at the first GL context of a process: :func:`frame_benchmark_subprocess` runs each
@@ -73,6 +79,13 @@ def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, quick: 
     from shadebench.renderer.glsl import GLRenderer
     from shadebench.renderer.scene_arrays import SceneArrays
     from shadebench.renderer.threads import set_render_threads
+    from shadebench.evaluation.timing import ALLOCATOR_ENVIRONMENT, speed_environment
+    env = speed_environment()
+    tuned = {k: v for k, v in env.items() if k.startswith(ALLOCATOR_ENVIRONMENT)}
+    if tuned:
+        log(f"[bench] warning: the allocator is tuned ({', '.join(f'{k}={v}' for k, v in tuned.items())});"
+            " shadebench's frame allocates its per-frame arrays with malloc, so its times are not"
+            " those of the default environment")
     spec = get_scene(scene_name, quick)
     scene = SceneArrays.from_spec(spec, scene_meshes(spec))
     ref = render_reference(spec, log=log)
@@ -86,6 +99,7 @@ def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, quick: 
     finally:
         set_render_threads(1)
     res["shadebench_threads"] = actual
+    res["environment"] = env
     for row in res.get("rows", []):
         if row.get("venue") == "shadebench":
             row["threads"] = actual
@@ -241,6 +255,14 @@ def frame_benchmark_pooled(scene_name: str = "sphere-med", *, threads: int = 1,
         ratios[sb] = {g: dict(zip(("ratio", "low", "high"),
                                   pooled_ratio(list(zip(blocks[sb], blocks[g])))))
                       for g in first["ratios"][sb]}
+    envs = [run.get("environment", {}) for run in runs]
+    if any(e != envs[0] for e in envs):
+        raise RuntimeError(f"the processes ran in different environments: {envs}")
+    from shadebench.evaluation.timing import ALLOCATOR_ENVIRONMENT
+    tuned = {k: v for k, v in envs[0].items() if k.startswith(ALLOCATOR_ENVIRONMENT)}
+    if tuned:
+        log(f"[bench] warning: the processes ran with a tuned allocator ({tuned}): not the"
+            " default environment's times")
     head = first["headline"]["shadebench"]
     gl = [lb for lb in labels if lb.startswith(f"llvmpipe glsl-{gl_specs[0]}")]
     fastest = min(gl, key=lambda lb: np.median(np.concatenate(blocks[lb])))

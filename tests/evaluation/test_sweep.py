@@ -1,11 +1,13 @@
 """shadebench sweep on a 2-worker dask LocalCluster: records in the runner's cache and
 format, each naming the host that timed it; speed-ups only within one host, run and task."""
+import os
+
 import pytest
 
 pytest.importorskip("distributed")
 
 
-def test_small_sweep_on_a_two_worker_local_cluster():
+def test_small_sweep_on_a_two_worker_local_cluster(monkeypatch):
     from shadebench.core.cache import cache_dir, read_json
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.sweep import grid, run_sweep, speedups
@@ -15,7 +17,16 @@ def test_small_sweep_on_a_two_worker_local_cluster():
     assert [t.label for t in tasks] == ["sphere-low@n=5", "sphere-low@n=30"]
     from shadebench.evaluation.timing import timed_seconds
     before = timed_seconds()
+    # dask's nanny would set MALLOC_TRIM_THRESHOLD_=65536 (every large array a fresh mmap) in
+    # its workers and in this process: neither may happen
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    monkeypatch.setenv("SHADEBENCH_TEST_MARK", "kept")
+    env_before = dict(os.environ)
     records = run_sweep(tasks, workers=2, log=lambda *_: None)
+    assert dict(os.environ) == env_before
+    for rec in records:  # the workers ran in this process's environment
+        assert "MALLOC_TRIM_THRESHOLD_" not in rec["environment"]
+        assert "OMP_NUM_THREADS" not in rec["environment"] or "OMP_NUM_THREADS" in env_before
     assert len(records) == 4
     # the workers' timing loops count as this process's (the report's stage table shows them):
     # at least the timed rounds of every record (2 rounds each)
