@@ -47,35 +47,54 @@ def _package_modules(package: str) -> list[str]:
     return sorted(f"{package}.{p.stem}" for p in path.parent.glob("*.py") if p.stem != "__init__")
 
 
+def _executed_nodes(tree, at_import: bool):
+    """The nodes of ``tree``; ``at_import``: only those that run when the module is imported
+    (not the bodies of its functions)."""
+    if not at_import:
+        yield from ast.walk(tree)
+        return
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        yield node
+        stack.extend(c for c in ast.iter_child_nodes(node)
+                     if not isinstance(c, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)))
+
+
 @lru_cache(maxsize=None)
-def _imports(name: str) -> tuple[str, ...]:
-    """The shadebench modules named by the import statements of module ``name``."""
+def _imports(name: str, at_import: bool = False) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(used, parents): the shadebench modules whose code module ``name`` can run through its
+    import statements (``at_import``: only the statements that run when it is imported), and
+    the packages that only run as parents of those (importing ``a.b.c`` runs ``a/__init__``
+    and ``a/b/__init__`` at import, not the bodies of their functions: the package's lazy
+    API, ``shadebench.__getattr__``, is not run by a module that imports ``shadebench.core``)."""
     path = module_path(name)
     if path is None:
-        return ()
+        return (), ()
     tree = ast.parse(path.read_text(), str(path))
     is_pkg = path.name == "__init__.py"
-    found = set()
-    for node in ast.walk(tree):
+    used = set()
+    for node in _executed_nodes(tree, at_import):
         if isinstance(node, ast.Import):
-            found.update(a.name for a in node.names)
+            used.update(a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom):
             if node.level:  # relative: resolve against this module's package
                 base = name.split(".")[: len(name.split(".")) - node.level + (1 if is_pkg else 0)]
                 mod = ".".join(base + ([node.module] if node.module else []))
             else:
                 mod = node.module or ""
-            found.add(mod)
-            found.update(f"{mod}.{a.name}" for a in node.names)  # `from pkg import module`
-    out = set()
-    for mod in found:
+            for a in node.names:  # `from pkg import module` uses the module; else pkg's names
+                sub = f"{mod}.{a.name}"
+                used.add(sub if module_path(sub) is not None else mod)
+    used = {m for m in used if module_path(m) is not None}
+    parents = set()
+    for mod in used:
         parts = mod.split(".")
-        for i in range(1, len(parts) + 1):  # importing a.b.c runs a and a.b as well
-            m = ".".join(parts[:i])
-            if module_path(m) is not None:
-                out.add(m)
-    out.discard(name)
-    return tuple(sorted(out))
+        parents.update(".".join(parts[:i]) for i in range(1, len(parts)))
+    parents = {m for m in parents if module_path(m) is not None} - used
+    used.discard(name)
+    parents.discard(name)
+    return tuple(sorted(used)), tuple(sorted(parents))
 
 
 def closure(names, dynamic=True) -> set[str]:
@@ -83,19 +102,28 @@ def closure(names, dynamic=True) -> set[str]:
     (True, or the registry modules to follow), a registry module counts the modules it
     imports at run time (:data:`DYNAMIC`). A method's fingerprint leaves that out
     (registering the other methods does not run them); a claim follows the method registry
-    (it may run any method) but not the claim registry (the other claims do not run)."""
+    (it may run any method) but not the claim registry (the other claims do not run). A
+    package reached only as the parent of an imported module counts with what it imports
+    at import time, not with the imports inside its functions (:func:`_imports`)."""
     follow = set(DYNAMIC) if dynamic is True else set(dynamic or ())
-    seen: set[str] = set()
-    stack = [n for n in names if module_path(n) is not None]
+    used: set[str] = set()
+    as_parent: set[str] = set()
+    stack = [(n, True) for n in names if module_path(n) is not None]
+    for n in names:
+        parts = n.split(".")
+        stack += [(".".join(parts[:i]), False) for i in range(1, len(parts))
+                  if module_path(".".join(parts[:i])) is not None]
     while stack:
-        n = stack.pop()
-        if n in seen:
+        n, is_used = stack.pop()
+        if n in used or (not is_used and n in as_parent):
             continue
-        seen.add(n)
-        stack.extend(_imports(n))
-        if n in follow:
-            stack.extend(_package_modules(DYNAMIC[n]))
-    return seen
+        (used if is_used else as_parent).add(n)
+        run, parents = _imports(n, at_import=not is_used)
+        stack.extend((m, True) for m in run)
+        stack.extend((m, False) for m in parents)
+        if is_used and n in follow:
+            stack.extend((m, True) for m in _package_modules(DYNAMIC[n]))
+    return used | as_parent
 
 
 @lru_cache(maxsize=None)

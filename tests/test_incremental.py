@@ -27,6 +27,23 @@ def test_closure_follows_imports_also_inside_functions():
         ["shadebench.renderer.registry"], dynamic=False)
 
 
+def test_a_parent_package_counts_only_what_it_runs_at_import():
+    """Importing shadebench.core runs shadebench/__init__.py, whose lazy API (imports inside
+    ``__getattr__``) is not run: the compiled kernels' closure is the shading modules, so a
+    change to the timing estimator does not recompile every kernel (it once did, and every
+    cache key moved with every change anywhere in the package)."""
+    kernels = fp.closure(["shadebench.renderer.shading.classic_kernels"], dynamic=False)
+    assert {"shadebench.renderer.shading.exact_pow", "shadebench.renderer.shading.specular",
+            "shadebench", "shadebench.renderer.shading"} <= kernels
+    assert not {"shadebench.api", "shadebench.evaluation.timing"} & kernels
+    # a package whose function is used counts with its function's imports
+    runner = fp.closure(["shadebench.evaluation.claims.specular"], dynamic=False)
+    assert "shadebench.evaluation.runner.frames" in runner
+    # ... and a record's key follows the timing estimator (the runner imports it)
+    timed = fp.closure(["shadebench.evaluation.runner.frames"], dynamic=False)
+    assert "shadebench.evaluation.timing" in timed and "shadebench.evaluation.metrics" in timed
+
+
 def test_method_fingerprint_changes_only_with_its_own_code(monkeypatch):
     from shadebench.renderer.registry import get_method
     phong, tex = get_method("phong"), get_method("tex-perspective")

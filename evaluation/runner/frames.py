@@ -16,7 +16,6 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
-import sys
 import time
 import traceback
 from collections import deque
@@ -262,9 +261,10 @@ RECORD_VERSION = 3  # 2: failures recorded (status, failure); NaN, never 0, over
 
 def _record_key(method, spec, ref: Reference, repeats: int) -> str:
     """The method's fingerprint, the scene, the reference, the repeats, and the code that
-    checks and scores a frame (this module's render checks, the metrics)."""
-    metrics_src = hashlib.sha256(Path(sys.modules[score_image.__module__].__file__).read_bytes()
-                                 + Path(__file__).read_bytes()).hexdigest()[:12]
+    checks, times and scores a frame (this module and what it imports: the render checks,
+    the timing estimator, the metrics)."""
+    from shadebench.core.fingerprint import source_hash
+    metrics_src = source_hash([__name__, score_image.__module__], dynamic=False)[:12]
     raw = (f"{method.fingerprint()}|{spec.hash}|{ref.path.name}|{repeats}|v{RECORD_VERSION}"
            f"|{metrics_src}")
     return hashlib.sha256(raw.encode()).hexdigest()[:20]
