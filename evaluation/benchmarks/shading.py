@@ -13,9 +13,10 @@ branch. Where a function returns a constant 0 through a branch (B2, B3, B7 past 
 the CPU's branch prediction breaks the dependency chain, and the "latency" would then time
 the branch, not the function; those inputs are cheap for every function alike. Each measurement is a call of ``reps`` passes sized to
 about 10 ms, repeated ``repeats`` times with all (function, dtype, venue) triples
-interleaved in rotated rounds (:mod:`evaluation.timing`, until every median is known to
-+-2 % or a minute has passed); reported per value: the median ns with its 95 % interval, and
-ratios of medians with their paired-bootstrap intervals.
+interleaved in rotated rounds (:mod:`evaluation.timing`), in at least 3 fresh processes one
+after another (until the Schlick / B7 ratios are known to +-2 %, at most 8 or a minute);
+reported per value: the median ns of the pooled rounds with its 95 % interval, and ratios of
+medians with their intervals by the two-level bootstrap (processes, then rounds).
 
 The render venue is the runner's shading-pass timing of ``phong-bX`` methods (see
 :mod:`evaluation.runner.frames`).
@@ -30,7 +31,8 @@ import numpy as np
 import pandas as pd
 
 from shadebench.evaluation.stored import stored
-from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved, ratio_of_medians
+from shadebench.evaluation.timing import (calibration_job, interleaved,
+                                         pooled_interval, pooled_ratio)
 from shadebench.renderer.shading.kernels import DTYPES, specular_loops
 from shadebench.renderer.shading.specular import FUNCTIONS
 from shadebench.renderer.shading import normals as N
@@ -87,40 +89,99 @@ def _calibrate(run, target_s: float = 0.01) -> int:
         reps *= 4
 
 
-@functools.lru_cache(maxsize=8)
-@stored("kernel-benchmark")
-def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64", "float32"),
-                     repeats: int = 7) -> pd.DataFrame:
-    """Rows: function, dtype, venue, ns (median per value), ns_low / ns_high (its 95 %
-    interval), simd_ops, and ``runs`` (the per-round ns list, for ratio intervals)."""
+KERNEL_ROUNDS = 7              # interleaved rounds of every job in one process
+KERNEL_PROCESSES = (3, 8)      # fresh processes: at least, at most
+KERNEL_PRECISION = 0.02        # target half-width of the Schlick / B7 ratios over the processes
+
+
+def _kernel_jobs(specs, dtypes):
     jobs = []
     for dtype in dtypes:
         for spec in specs:
             for venue in ("throughput", "latency"):
                 jobs.append((spec, dtype, venue))
         jobs.append(("b0", dtype, "copy"))
+    return jobs
+
+
+def kernel_rounds(specs: tuple, dtypes: tuple, rounds: int) -> dict:
+    """One process's run of the kernel benchmark: ``rounds`` interleaved rounds of every
+    (function, dtype, venue) job, each a call of ``reps`` passes calibrated to about 10 ms in
+    this process, as ns per value; the calibration job's noise; the wall seconds of the job
+    calls (for the parent's stage table)."""
+    from shadebench.evaluation import timing
+    t0, w0 = timing.timed_seconds(), timing.warmup_seconds()
+    jobs = _kernel_jobs(specs, dtypes)
     runners = {j: _runner(*j) for j in jobs}
     reps = {j: _calibrate(r) for j, r in runners.items()}
     t = interleaved({j: (lambda r=runners[j], n=reps[j]: r(n)) for j in jobs}, (),
-                    min_rounds=repeats, max_rounds=8 * repeats + 1, precision=0.02,
-                    budget_s=scaled_budget_s(60.0), warmup=0, calibration=calibration_job())
+                    min_rounds=rounds, max_rounds=rounds, precision=0.0, budget_s=float("inf"),
+                    warmup=0, calibration=calibration_job())
+    ns = {j: list(np.array(t.times[j]) / (reps[j] * SIZE) * 1e9) for j in jobs}
+    return {"times": ns, "noise": t.noise, "timed_s": timing.timed_seconds() - t0,
+            "warmup_s": timing.warmup_seconds() - w0}
+
+
+def _pooled_runs(fn, args, pairs, processes, precision: float, budget_s: float):
+    """Runs of ``fn(*args)`` (a dict with per-job round lists in ``times``), each in a fresh
+    process, one after another: at least ``processes[0]``, then until every ratio of
+    ``pairs`` pooled over the processes (:func:`evaluation.timing.pooled_ratio`: processes,
+    then rounds, resampled) is known to +-``precision``, at most ``processes[1]`` or until
+    ``budget_s`` has passed. Returns (runs, converged)."""
+    from shadebench.evaluation import timing
+    from shadebench.evaluation.timing import pooled_ratio
+    lo_p, hi_p = processes
+    start = time.perf_counter()
+    runs, converged = [], False
+    while len(runs) < hi_p:
+        run = _in_fresh_process(fn, *args)
+        timing.add_worker_seconds(run.pop("timed_s"), run.pop("warmup_s"))
+        runs.append(run)
+        if len(runs) < 2:
+            continue
+        widths = []
+        for a, b in pairs:
+            m, lo, hi = pooled_ratio([(r["times"][a], r["times"][b]) for r in runs])
+            widths.append((hi - lo) / 2 / m if m == m and m else float("inf"))
+        converged = max(widths) <= precision
+        if (len(runs) >= lo_p and converged) or time.perf_counter() - start > budget_s:
+            break
+    return runs, converged
+
+
+@functools.lru_cache(maxsize=8)
+@stored("kernel-benchmark")
+def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64", "float32"),
+                     repeats: int = KERNEL_ROUNDS, processes: tuple = KERNEL_PROCESSES) -> pd.DataFrame:
+    """Rows: function, dtype, venue, ns (median per value), ns_low / ns_high (its 95 %
+    interval), simd_ops, and ``runs`` (per process, the per-round ns list, for ratio
+    intervals). ``repeats`` rounds in each of ``processes`` fresh processes
+    (:func:`_pooled_runs`, until the Schlick / B7 ratios are known to +-2 % or a minute has
+    passed): one process is not enough, two single-process runs of the same code gave
+    Schlick / B7 throughput 1.47 (1.44-1.48) and 1.23 (1.20-1.25)."""
+    pairs = [(("b1", d, v), ("b7", d, v)) for d in dtypes for v in ("throughput", "latency")
+             if "b1" in specs and "b7" in specs]
+    runs, converged = _pooled_runs(kernel_rounds, (tuple(specs), tuple(dtypes), int(repeats)),
+                                   pairs, processes, KERNEL_PRECISION, scaled_budget_s(60.0))
     rows = []
-    for (spec, dtype, venue) in jobs:
-        ns = np.array(t.times[(spec, dtype, venue)]) / (reps[(spec, dtype, venue)] * SIZE) * 1e9
-        med, lo, hi = bootstrap_interval(ns)
+    for (spec, dtype, venue) in _kernel_jobs(specs, dtypes):
+        per_process = [r["times"][(spec, dtype, venue)] for r in runs]
+        med, lo, hi = pooled_interval(per_process)
         rows.append({"function": "copy" if venue == "copy" else spec, "dtype": dtype,
                      "venue": venue, "ns": med, "ns_low": lo, "ns_high": hi,
                      "simd_ops": packed_ops(spec, dtype) if venue != "latency" else None,
-                     "runs": ns.tolist(), "timing_noise": t.noise})
-    return pd.DataFrame(rows)
+                     "runs": per_process, "timing_noise": _worst([r["noise"] for r in runs])})
+    df = pd.DataFrame(rows)
+    df.attrs.update(processes=len(runs), rounds=int(repeats), converged=bool(converged))
+    return df
 
 
 def ratio(df: pd.DataFrame, slow: str, fast: str, dtype: str, venue: str) -> tuple[float, float, float]:
-    """(median(slow) / median(fast), 2.5 %, 97.5 %) over the rounds of one run
-    (:func:`shadebench.evaluation.timing.ratio_of_medians`)."""
+    """(median(slow) / median(fast), 2.5 %, 97.5 %) of the kernel benchmark's rounds pooled
+    over its processes (:func:`shadebench.evaluation.timing.pooled_ratio`)."""
     a = df[(df.function == slow) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0]
     b = df[(df.function == fast) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0]
-    return ratio_of_medians(a, b)
+    return pooled_ratio(list(zip(a, b)))
 
 
 RENDER_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")
@@ -270,26 +331,10 @@ def normals_benchmark(scene: str = "sphere-med", quick: bool = False, rounds: in
     +-3 % (``attrs["converged"]``) or the budget is spent. One process is not enough here: two single-process runs of
     the same code gave V3/V0 0.966 (0.95-0.99) and 1.14 (1.11-1.18). The frame ``runs``
     holds each job's rounds per process (``runs[p]``)."""
-    from shadebench.evaluation import timing
-    from shadebench.evaluation.timing import pooled_interval, pooled_ratio
-    lo_p, hi_p = processes
-    budget, start = scaled_budget_s(60.0), time.perf_counter()
     pairs = [(("V0", d), (label, d)) for d in ("float64", "float32")
              for label, _, _ in NORMAL_VARIANTS + ((FLOOR, None, 0.0),) if label != "V0"]
-    runs, converged = [], False
-    while len(runs) < hi_p:
-        run = _in_fresh_process(normals_rounds, scene, quick, rounds)
-        timing.add_worker_seconds(run.pop("timed_s"), run.pop("warmup_s"))
-        runs.append(run)
-        if len(runs) < 2:
-            continue
-        widths = []
-        for a, b in pairs:
-            m, lo, hi = pooled_ratio([(r["times"][a], r["times"][b]) for r in runs])
-            widths.append((hi - lo) / 2 / m if m == m and m else float("inf"))
-        converged = max(widths) <= NORMALS_PRECISION
-        if (len(runs) >= lo_p and converged) or time.perf_counter() - start > budget:
-            break
+    runs, converged = _pooled_runs(normals_rounds, (scene, quick, rounds), pairs, processes,
+                                   NORMALS_PRECISION, scaled_budget_s(60.0))
     rows = []
     for key in runs[0]["times"]:
         label, dtype = key

@@ -362,7 +362,9 @@ def claim_b7d(quick=False, log=print):
                    " vectorises; kernel_latency: dependent chain a = f(x + eps a); inputs over the"
                    " epicentre at n = 30. render: shading pass of phong-b1 / phong-b7 (median over"
                    " the chapter-2 scenes of ratios within one timing run per scene). spread: the"
-                   " 95 % interval (paired bootstrap of the rounds). glsl_*: the same functions as GLSL fragment shaders on llvmpipe (see detail)."
+                   " 95 % interval (kernel: the rounds of at least 3 fresh processes pooled, a two-level"
+                   " bootstrap of processes then rounds; render: a paired bootstrap of the"
+                   " rounds). glsl_*: the same functions as GLSL fragment shaders on llvmpipe (see detail)."
                    f" Every timing single-threaded. Per venue: {rule.describe()} (1.7 as printed),"
                    " short if below but the interval above 1; venues are readings",
         verdict=combine(flags), rules=rule_records(rule),
