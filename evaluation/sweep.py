@@ -159,10 +159,12 @@ def run_sweep(tasks: list[Task], scheduler: str | None = None, workers: int = 2,
         # makes every large array a fresh mmap: the workers' timings and, after a sweep, the
         # report's timing processes ran slower (a frame's raster pass 3.5x). The workers run
         # in this process's environment instead, and this process's is restored.
-        with dask.config.set({"distributed.nanny.pre-spawn-environ": {}}):
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker,
-                                   processes=True, dashboard_address=None)
-        _restore_environ(saved)
+        try:
+            with dask.config.set({"distributed.nanny.pre-spawn-environ": {}}):
+                cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker,
+                                       processes=True, dashboard_address=None)
+        finally:  # the nanny still sets PYTHONHASHSEED; a failed start must not keep it
+            _restore_environ(saved)
         client = Client(cluster)
     try:
         log(f"[sweep] {len(tasks)} tasks on {scheduler or f'a LocalCluster of {workers} workers'}")

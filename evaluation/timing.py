@@ -66,7 +66,8 @@ def warmup_seconds() -> float:
 # 128 KiB a frame allocates is a fresh mmap whose pages fault in again: sphere-high's raster
 # pass took 10.7 ms a frame instead of 3.1 ms. Then thread counts, preloaded libraries
 SPEED_ENVIRONMENT = ("MALLOC_", "GLIBC_TUNABLES", "LD_PRELOAD", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
-                     "OPENBLAS_NUM_THREADS", "NUMBA_", "LP_NUM_THREADS", "GALLIUM_", "LP_")
+                     "OPENBLAS_NUM_THREADS", "NUMBA_", "LP_NUM_THREADS", "GALLIUM_", "LP_",
+                     "PYTHONHASHSEED")
 ALLOCATOR_ENVIRONMENT = ("MALLOC_", "GLIBC_TUNABLES", "LD_PRELOAD")
 
 

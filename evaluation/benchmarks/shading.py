@@ -143,7 +143,7 @@ def _pooled_runs(fn, args, pairs, processes, precision: float, budget_s: float):
         for a, b in pairs:
             m, lo, hi = pooled_ratio([(r["times"][a], r["times"][b]) for r in runs])
             widths.append((hi - lo) / 2 / m if m == m and m else float("inf"))
-        converged = max(widths) <= precision
+        converged = max(widths, default=0.0) <= precision  # no pairs: nothing to converge
         if (len(runs) >= lo_p and converged) or time.perf_counter() - start > budget_s:
             break
     return runs, converged

@@ -95,3 +95,17 @@ def test_the_normals_benchmark_runs_in_fresh_processes_and_pools_them():
     assert ratio["float64"] == round(m, 3) and interval["float64"] == [round(lo, 3), round(hi, 3)]
     pooled = np.concatenate(v0)
     assert np.isclose(df[(df.method == "V0") & (df.dtype == "float64")].ns.iloc[0], np.median(pooled))
+
+
+def test_pooled_runs_without_pairs_runs_the_minimum_of_processes(monkeypatch):
+    """A benchmark with no ratio to converge (e.g. the kernel benchmark of functions without
+    Schlick or B7) runs its minimum number of processes instead of failing."""
+    from shadebench.evaluation.benchmarks import shading
+    calls = []
+
+    def fake(fn, *args):
+        calls.append(args)
+        return {"times": {"a": [1.0, 1.1]}, "timed_s": 0.0, "warmup_s": 0.0}
+    monkeypatch.setattr(shading, "_in_fresh_process", fake)
+    runs, converged = shading._pooled_runs(lambda: None, (), [], (3, 8), 0.02, 60.0)
+    assert len(runs) == len(calls) == 3 and converged

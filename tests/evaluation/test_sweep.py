@@ -70,3 +70,22 @@ def test_a_worker_sharing_the_clients_cache_sends_no_frames_back(tmp_path):
     assert shared[0]["image"] is None and shared[0]["nmse"] == sent[0]["nmse"]
     assert (cache_dir("results") / f"{shared[0]['record_key']}.exr").exists()
     assert run_task(task, client_cache=str(tmp_path))[0]["image"] is not None
+
+
+def test_a_cluster_that_fails_to_start_leaves_the_environment_as_it_was(monkeypatch):
+    """dask's nanny writes PYTHONHASHSEED (and, by default, malloc settings) into this
+    process's environment before it spawns a worker; a start that fails must not keep them."""
+    import distributed
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.sweep import grid, run_sweep
+
+    def failing_cluster(*args, **kwargs):
+        os.environ["PYTHONHASHSEED"] = "6640"  # what the nanny does before a spawn
+        raise RuntimeError("Nanny failed to start.")
+    monkeypatch.delenv("PYTHONHASHSEED", raising=False)
+    monkeypatch.setattr(distributed, "LocalCluster", failing_cluster)
+    before = dict(os.environ)
+    tasks = grid(["phong"], [get_scene("sphere-low", quick=True)], repeats=1)
+    with pytest.raises(RuntimeError, match="Nanny"):
+        run_sweep(tasks, workers=1, log=lambda *_: None)
+    assert dict(os.environ) == before
