@@ -30,7 +30,8 @@ import numpy as np
 
 __all__ = ["DISTURBED", "Blocked", "Ratio", "Timing", "blocked", "bootstrap_interval", "calibration_job",
            "interleaved", "median_ratio", "pooled_interval", "pooled_ratio", "ratio_of_medians",
-           "timed_seconds", "warmup_seconds", "add_worker_seconds", "speed_environment"]
+           "timed_seconds", "warmup_seconds", "add_worker_seconds", "speed_environment",
+           "tuned_allocator"]
 
 DISTURBED = 0.10  # calibration IQR / median above this: the machine was disturbed
 CALIBRATION = "calibration"
@@ -66,8 +67,7 @@ def warmup_seconds() -> float:
 # 128 KiB a frame allocates is a fresh mmap whose pages fault in again: sphere-high's raster
 # pass took 10.7 ms a frame instead of 3.1 ms. Then thread counts, preloaded libraries
 SPEED_ENVIRONMENT = ("MALLOC_", "GLIBC_TUNABLES", "LD_PRELOAD", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
-                     "OPENBLAS_NUM_THREADS", "NUMBA_", "LP_NUM_THREADS", "GALLIUM_", "LP_",
-                     "PYTHONHASHSEED")
+                     "OPENBLAS_NUM_THREADS", "NUMBA_", "GALLIUM_", "LP_", "PYTHONHASHSEED")
 ALLOCATOR_ENVIRONMENT = ("MALLOC_", "GLIBC_TUNABLES", "LD_PRELOAD")
 
 
@@ -77,6 +77,11 @@ def speed_environment(environ=None) -> dict:
     import os
     env = os.environ if environ is None else environ
     return {k: env[k] for k in sorted(env) if k.startswith(SPEED_ENVIRONMENT)}
+
+
+def tuned_allocator(env: dict) -> dict:
+    """The allocator settings (:data:`ALLOCATOR_ENVIRONMENT`) among ``env``'s variables."""
+    return {k: v for k, v in env.items() if k.startswith(ALLOCATOR_ENVIRONMENT)}
 
 
 def add_worker_seconds(timed_s: float, warmup_s: float) -> None:

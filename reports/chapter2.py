@@ -96,8 +96,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
           ops.to_markdown(), "",
           "### Kernel speed (ns per value; median of interleaved rounds)", "",
           f"Inputs over the epicentre at n = 30 (`evaluation/benchmarks/shading.py`); the rounds of"
-          f" {kb.attrs.get('processes', 1)} fresh processes pooled (one process's figures moved by"
-          " 20 % from run to run). Copy-only floor:"
+          f" {kb.attrs.get('processes', 1)} fresh processes pooled (one process's interval leaves"
+          " out the spread between processes). Copy-only floor:"
           f" {copy_ns['float64']:.3f} ns (float64), {copy_ns['float32']:.3f} ns (float32)."
           " SIMD ops: packed arithmetic instructions in the throughput loop's assembly (0 ="
           " not vectorised: the transcendental functions have no vector form here).", "",

@@ -5,8 +5,8 @@ distributed and how they move together.
 On the shared development host both venues' frames have two modes (sphere-med: ``phong``
 about 2.3 or 3.5 ms, the specialised shader about 2.9 or 4.3 ms) that hit the venues at
 different moments; this is why ``shadebench bench frame`` pools fresh processes and why one
-process's ratio can be 1.1-1.2 where most give about 0.82 (README, "A frame faster than a
-scene-specialised llvmpipe shader").
+process's ratio can be 1.1-1.2 where most give about 0.82 (README, "What is implemented":
+the paragraph on the frame against llvmpipe).
 
 Usage: ``LP_NUM_THREADS=1 python scripts/frame_spells.py [SCENE] [SECONDS]``
 (defaults sphere-med, 40). A diagnostic, not a benchmark: no ratio it prints is a result.

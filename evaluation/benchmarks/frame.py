@@ -79,9 +79,9 @@ def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, quick: 
     from shadebench.renderer.glsl import GLRenderer
     from shadebench.renderer.scene_arrays import SceneArrays
     from shadebench.renderer.threads import set_render_threads
-    from shadebench.evaluation.timing import ALLOCATOR_ENVIRONMENT, speed_environment
+    from shadebench.evaluation.timing import speed_environment, tuned_allocator
     env = speed_environment()
-    tuned = {k: v for k, v in env.items() if k.startswith(ALLOCATOR_ENVIRONMENT)}
+    tuned = tuned_allocator(env)
     if tuned:
         log(f"[bench] warning: the allocator is tuned ({', '.join(f'{k}={v}' for k, v in tuned.items())});"
             " shadebench's frame allocates its per-frame arrays with malloc, so its times are not"
@@ -258,8 +258,8 @@ def frame_benchmark_pooled(scene_name: str = "sphere-med", *, threads: int = 1,
     envs = [run.get("environment", {}) for run in runs]
     if any(e != envs[0] for e in envs):
         raise RuntimeError(f"the processes ran in different environments: {envs}")
-    from shadebench.evaluation.timing import ALLOCATOR_ENVIRONMENT
-    tuned = {k: v for k, v in envs[0].items() if k.startswith(ALLOCATOR_ENVIRONMENT)}
+    from shadebench.evaluation.timing import tuned_allocator
+    tuned = tuned_allocator(envs[0])
     if tuned:
         log(f"[bench] warning: the processes ran with a tuned allocator ({tuned}): not the"
             " default environment's times")
