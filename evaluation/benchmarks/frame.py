@@ -57,9 +57,17 @@ def shadebench_frame(scene, method, threads: int = 1, buffer=None):
     """One frame: raster pass + shading pass into ``buffer``
     (:class:`renderer.raster.frame_buffer.FrameBuffer`, kept from frame to frame: only the
     pixels the last frame covered and this one does not are cleared) or, None, into a new
-    zeroed image. Returns (image, raster, raster seconds, total seconds)."""
+    zeroed image; on one thread into a buffer, a method with a fused whole frame
+    (:data:`renderer.fused_frame.FUSED_FRAMES`: ``phong``) runs that instead (the same image;
+    its "raster seconds" then cover projection, clipping, culling and spans, the z-buffer
+    being part of the fused pass). Returns (image, raster, raster seconds, total seconds)."""
+    from shadebench.renderer.fused_frame import FUSED_FRAMES
     from shadebench.renderer.scene_arrays import prepare_raster
+    fused = FUSED_FRAMES.get(method.name) if buffer is not None and threads == 1 else None
     t0 = time.perf_counter()
+    if fused is not None:
+        out, raster, prepared = fused(scene, buffer, **method.params)
+        return out, raster, prepared, time.perf_counter() - t0
     raster = prepare_raster(scene, threads=threads, target=buffer.target if buffer else None,
                             diagnostics=False)
     t1 = time.perf_counter()

@@ -188,15 +188,15 @@ BAND = 32  # rows per band of the parallel z-buffer
 
 
 @numba.njit(cache=True, error_model="numpy")
-def bin_by_band(span_start, span_y, n_bands):
-    """Each band's triangles (those with a span on one of its ``BAND`` rows), in triangle
+def bin_by_band(span_start, span_y, n_bands, rows=BAND):
+    """Each band's triangles (those with a span on one of its ``rows`` rows), in triangle
     order: ``(band_start, band_tris)``, band ``b``'s list ``band_tris[band_start[b]:band_start[b + 1]]``."""
     n = span_start.shape[0] - 1
     band_start = np.zeros(n_bands + 1, dtype=np.int64)
     for t in range(n):
         k0, k1 = span_start[t], span_start[t + 1]
         if k1 > k0:
-            for b in range(span_y[k0] // BAND, span_y[k1 - 1] // BAND + 1):
+            for b in range(span_y[k0] // rows, span_y[k1 - 1] // rows + 1):
                 band_start[b + 1] += 1
     for b in range(n_bands):
         band_start[b + 1] += band_start[b]
@@ -205,7 +205,7 @@ def bin_by_band(span_start, span_y, n_bands):
     for t in range(n):
         k0, k1 = span_start[t], span_start[t + 1]
         if k1 > k0:
-            for b in range(span_y[k0] // BAND, span_y[k1 - 1] // BAND + 1):
+            for b in range(span_y[k0] // rows, span_y[k1 - 1] // rows + 1):
                 band_tris[fill[b]] = t
                 fill[b] += 1
     return band_start, band_tris
@@ -247,6 +247,46 @@ def _spans_and_planes(sx, sy, inv_w, width, height):
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
+def _depth_test_span(uy, yc, x0, x1, pa, pb, pc, tid, ids, inv_depth):
+    """Pixels ``x0 .. x1`` of row ``uy`` (centre ``yc``) depth-tested against the ``1/w``
+    plane ``(pa, pb, pc)``, ``ids`` set to ``tid`` where nearer: branch-free (selects), ``x + 0.5``
+    counted in float (integers and halves are exact in float64), so the loop compiles to SIMD."""
+    xc = x0 + 0.5
+    for x in range(x0, x1 + 1):
+        ux = np.uint64(x)
+        iw = pa * xc + pb * yc + pc
+        d = inv_depth[uy, ux]
+        nearer = iw > d
+        inv_depth[uy, ux] = iw if nearer else d
+        ids[uy, ux] = tid if nearer else ids[uy, ux]
+        xc += 1.0
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def band_span_range(t, y_lo, y_hi, span_start, span_y):
+    """The spans ``lo .. hi - 1`` of triangle ``t`` that lie on rows ``y_lo .. y_hi - 1`` (its
+    spans are consecutive rows from ``span_y[span_start[t]]``)."""
+    k0, k1 = span_start[t], span_start[t + 1]
+    if k1 == k0:
+        return k0, k0
+    first = span_y[k0]
+    return k0 + min(k1 - k0, max(0, y_lo - first)), min(k1, k0 + max(0, y_hi - first))
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def depth_test_rows(t, y_lo, y_hi, span_start, span_y, span_x0, span_x1, zplane, ids, inv_depth):
+    """Triangle ``t``'s spans on rows ``y_lo .. y_hi - 1`` into the z-buffer, branch-free
+    (:func:`_depth_test_span`; no coverage count): the band-by-band z-buffer of a fused frame."""
+    lo, hi = band_span_range(t, y_lo, y_hi, span_start, span_y)
+    pa, pb, pc = zplane[t, 0], zplane[t, 1], zplane[t, 2]
+    tid = np.int32(t)
+    for k in range(lo, hi):
+        y = span_y[k]
+        _depth_test_span(np.uint64(y), y + 0.5, span_x0[k], span_x1[k], pa, pb, pc, tid, ids,
+                         inv_depth)
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _zbuffer_triangle(t, span_start, span_y, span_x0, span_x1, zplane, ids, inv_depth, coverage,
                       count):
     """All of triangle ``t``'s spans into the z-buffer (``count``: the coverage count too):
@@ -260,7 +300,6 @@ def _zbuffer_triangle(t, span_start, span_y, span_x0, span_x1, zplane, ids, inv_
         uy = np.uint64(y)
         yc = y + 0.5
         x0 = span_x0[k]
-        xc = x0 + 0.5  # x + 0.5 exactly (integers and halves are exact in float64)
         if count:
             for x in range(x0, span_x1[k] + 1):
                 ux = np.uint64(x)
@@ -269,15 +308,8 @@ def _zbuffer_triangle(t, span_start, span_y, span_x0, span_x1, zplane, ids, inv_
                 if iw > inv_depth[uy, ux]:
                     inv_depth[uy, ux] = iw
                     ids[uy, ux] = t
-        else:  # branch-free (selects), x + 0.5 counted in float: the loop compiles to SIMD
-            for x in range(x0, span_x1[k] + 1):
-                ux = np.uint64(x)
-                iw = pa * xc + pb * yc + pc
-                d = inv_depth[uy, ux]
-                nearer = iw > d
-                inv_depth[uy, ux] = iw if nearer else d
-                ids[uy, ux] = tid if nearer else ids[uy, ux]
-                xc += 1.0
+        else:
+            _depth_test_span(uy, yc, x0, span_x1[k], pa, pb, pc, tid, ids, inv_depth)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -373,15 +405,21 @@ class RasterTarget:
     def get(self, width: int, height: int):
         """The buffers for the next frame of ``width`` x ``height``, and whether they are
         already clear (ids -1, depth 0 everywhere)."""
+        buffers, written = self.take(width, height)
+        if written is not None:
+            clear_extents(buffers[0], buffers[1], *written)
+        return buffers, written is not None
+
+    def take(self, width: int, height: int):
+        """The buffers for the next frame of ``width`` x ``height`` as they are, and what the
+        last frame wrote in them (per row ``(lo, hi)``; None: unknown, clear everything); the
+        caller clears them (a fused frame does, band by band)."""
         if self.buffers is None or self.buffers[0].shape != (height, width):
             self.buffers = (np.empty((height, width), dtype=np.int32),
                             np.empty((height, width)), np.empty((height, width), dtype=np.int32))
             self.written = None
-        clean = self.written is not None
-        if clean:
-            clear_extents(self.buffers[0], self.buffers[1], *self.written)
-        self.written = None  # until the frame says what it wrote
-        return self.buffers, clean
+        written, self.written = self.written, None  # until the frame says what it wrote
+        return self.buffers, written
 
 
 def rasterise_fast(positions, normals, material, source, sx, sy, inv_w, width, height,
@@ -415,6 +453,15 @@ def prepare_raster_fast(scene, threads: int = 1, target: RasterTarget | None = N
     ``target``'s buffers, kept from frame to frame; None: new ones; ``diagnostics`` as in
     :func:`rasterise_fast`)."""
     view = scene.view
+    return rasterise_fast(*visible_triangles(scene), view.width, view.height, threads, target,
+                          diagnostics)
+
+
+def visible_triangles(scene):
+    """Projected, clipped at the near plane, back faces culled: the kept triangles'
+    ``(positions, normals, material, source, sx, sy, 1/w)``, unclipped ones in input order,
+    then the clipped ones (the order of :func:`prepare_raster_numpy`)."""
+    view = scene.view
     check_fits(len(scene.positions), view.width, view.height, "scene arrays")
     positions = np.ascontiguousarray(scene.positions, dtype=np.float64)
     normals = np.ascontiguousarray(scene.normals, dtype=np.float64)
@@ -438,8 +485,7 @@ def prepare_raster_fast(scene, threads: int = 1, target: RasterTarget | None = N
         ksx = np.concatenate([ksx, csx[keep]])
         ksy = np.concatenate([ksy, csy[keep]])
         kiw = np.concatenate([kiw, ciw[keep]])
-    return rasterise_fast(pos, nrm, mat, src, ksx, ksy, kiw, view.width, view.height, threads,
-                          target, diagnostics)
+    return pos, nrm, mat, src, ksx, ksy, kiw
 
 
 def prepare_raster_numpy(scene) -> Raster:

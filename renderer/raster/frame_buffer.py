@@ -59,3 +59,20 @@ class FrameBuffer:
                                                 raster.height))
         self._last = raster
         return self.out
+
+    def take(self, height: int, width: int):
+        """For a fused frame that clears the image itself: the image (new and zero if the shape
+        changed) and per row the extent ``(lo, hi)`` of the last frame's spans in it (empty
+        arrays: nothing to clear). Follow the frame with :meth:`done`."""
+        shape = (height, width, 3)
+        if self.out is None or self.out.shape != shape:
+            self.out, self._last, self._last_rows = np.zeros(shape), None, None
+        if self._last is None:
+            return self.out, (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
+        return self.out, self._last_rows
+
+    def done(self, raster, rows):
+        """A fused frame has written ``raster`` (its ids in :attr:`target`'s buffers) into the
+        image; ``rows``: per row the extent of its spans (what the next frame clears)."""
+        self.target.written = rows
+        self._last, self._last_rows = raster, rows

@@ -31,6 +31,7 @@ import numpy as np
 
 from shadebench.renderer.shading.specular import F, b0_pow as spec_fn  # codegen: specular
 from shadebench.renderer.shading.exact_pow import certify_rows, integer_exponent, power_rows
+from shadebench.renderer.raster.compiled import band_span_range, depth_test_rows
 
 EXACT_POW = True  # codegen: exact pow (B0 in float64: the batched exact pow of exact_pow.py)
 POW_BATCH = 16  # the fewest pixels a batch hands to the batched exact pow
@@ -374,6 +375,94 @@ def phong_tris(t_lo, t_hi, ids, planes, inv_w, pos, nrm, tri_mat, span_start, sp
                 l2 += a2
         if count > start:
             interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
+    if count:
+        shade_batch(sc, pix, count, cur, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                    light_kind, light_vec, light_rgb, ambient, eye, out)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def phong_frame_kernel(rows, band_start, band_tris, clear_lo, clear_hi, fresh, out_lo, out_hi,
+                       zplane, ids, inv_depth, planes, inv_w, pos, nrm, tri_mat, span_start,
+                       span_y, span_x0, span_x1, perspective, mat_model, mat_ka, mat_kd, mat_ks,
+                       mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out):
+    """A whole Phong frame after the spans, band by band (``rows`` rows each; band ``b``'s
+    triangles ``band_tris[band_start[b]:band_start[b + 1]]``, in triangle order), so that a
+    band's ids and depth are still in the cache when its pixels are shaded: the band's
+    visibility buffers cleared (``fresh``: every pixel; else each row's ``clear_lo ..
+    clear_hi``, what the last frame wrote), its triangles depth-tested
+    (:func:`renderer.raster.compiled.depth_test_rows`: the z-buffer of
+    :func:`renderer.raster.compiled.raster_core`, whose ids are the same for any order of
+    bands), the pixels of ``out`` on each row's ``out_lo .. out_hi`` (the last frame's) that
+    no triangle covers now set to zero, then its triangles' spans on the band shaded as
+    :func:`phong_kernel` shades them (batches may span triangles and bands: every pixel gets
+    the same arithmetic, so the image is :func:`phong_kernel`'s bit for bit)."""
+    C = CHUNK
+    height, width = ids.shape
+    sc = np.empty(_ROWS * C, dtype=F)
+    pix = np.empty(C, dtype=np.int64)
+    count = 0
+    cur = -1
+    for b in range(band_start.shape[0] - 1):
+        y_lo, y_hi = b * rows, min((b + 1) * rows, height)
+        for y in range(y_lo, y_hi):
+            uy = np.uint64(y)
+            x_lo, x_hi = (0, width - 1) if fresh else (clear_lo[y], clear_hi[y])
+            for x in range(x_lo, x_hi + 1):
+                ids[uy, np.uint64(x)] = -1
+                inv_depth[uy, np.uint64(x)] = 0.0
+        for j in range(band_start[b], band_start[b + 1]):
+            depth_test_rows(band_tris[j], y_lo, y_hi, span_start, span_y, span_x0, span_x1,
+                            zplane, ids, inv_depth)
+        for y in range(y_lo, min(y_hi, out_lo.shape[0])):
+            uy = np.uint64(y)
+            for x in range(out_lo[y], out_hi[y] + 1):
+                ux = np.uint64(x)
+                if ids[uy, ux] < 0:
+                    out[uy, ux, 0] = 0.0
+                    out[uy, ux, 1] = 0.0
+                    out[uy, ux, 2] = 0.0
+        for j in range(band_start[b], band_start[b + 1]):
+            t = band_tris[j]
+            m = tri_mat[t]
+            if m != cur:
+                if count:
+                    shade_batch(sc, pix, count, cur, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                                light_kind, light_vec, light_rgb, ambient, eye, out)
+                    count = 0
+                cur = m
+            # the walk of phong_tris, on the band's rows (written out again: as an inline helper
+            # shared with phong_tris it made phong_tris 35 % slower on sphere-high, measured)
+            a0, a1, a2 = planes[t, 0, 0], planes[t, 1, 0], planes[t, 2, 0]
+            if perspective:
+                w0, w1, w2 = inv_w[t, 0], inv_w[t, 1], inv_w[t, 2]
+            else:
+                w0, w1, w2 = F(1.0), F(1.0), F(1.0)
+            start = count
+            k_lo, k_hi = band_span_range(t, y_lo, y_hi, span_start, span_y)
+            for k in range(k_lo, k_hi):
+                y = span_y[k]
+                yc = F(y) + F(0.5)
+                xc = F(span_x0[k]) + F(0.5)
+                l0, l1, l2 = plane_at(planes, t, xc, yc)
+                uy = np.uint64(y)  # unsigned indices: no negative-index wraparound per access
+                for x in range(span_x0[k], span_x1[k] + 1):
+                    if ids[uy, np.uint64(x)] == t:
+                        uc = np.uint64(count)
+                        sc[np.uint64(_L0 * C) + uc] = l0
+                        sc[np.uint64(_L1 * C) + uc] = l1
+                        sc[np.uint64(_L2 * C) + uc] = l2
+                        pix[uc] = y * width + x
+                        count += 1
+                        if count == C:
+                            interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
+                            shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks,
+                                        mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out)
+                            count = start = 0
+                    l0 += a0
+                    l1 += a1
+                    l2 += a2
+            if count > start:
+                interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
     if count:
         shade_batch(sc, pix, count, cur, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                     light_kind, light_vec, light_rgb, ambient, eye, out)

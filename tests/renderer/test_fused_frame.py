@@ -1,0 +1,79 @@
+"""The fused Phong frame (renderer/fused_frame.py: z-buffer and shading band by band) gives
+the two-pass frame's image and ids bit for bit, frame after frame into one buffer, mixed with
+two-pass frames, across band boundaries; the frame benchmark runs it for phong."""
+import numpy as np
+import pytest
+
+from shadebench.core.corpus import get_scene
+from shadebench.core.geometry import scene_meshes
+from shadebench.renderer import fused_frame
+from shadebench.renderer.fused_frame import phong_frame
+from shadebench.renderer.raster.frame_buffer import FrameBuffer
+from shadebench.renderer.registry import get_method
+from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
+
+
+def _scene(name):
+    spec = get_scene(name, quick=True)
+    return SceneArrays.from_spec(spec, scene_meshes(spec))
+
+
+def _two_pass(s, **params):
+    raster = prepare_raster(s)
+    out = np.zeros((raster.height, raster.width, 3))
+    m = get_method("phong").with_params(**params)
+    m.shade(s, raster, out, **m.params)
+    return out, raster.ids
+
+
+# one material / light; several materials and two lights (batches flushed at material
+# changes); triangles clipped at the near plane; many small triangles
+SCENES = ("sphere-low", "exponents", "colours", "near", "sphere-high", "cylinder")
+
+
+@pytest.mark.parametrize("params", [{}, {"dtype": "float32"}, {"perspective": False}])
+@pytest.mark.parametrize("rows", [fused_frame.ROWS, 7])  # 7: most triangles span two bands
+def test_the_fused_frame_is_the_two_pass_frame_bit_for_bit(monkeypatch, rows, params):
+    monkeypatch.setattr(fused_frame, "ROWS", rows)
+    buf = FrameBuffer()
+    for name in SCENES + SCENES[::-1]:  # each frame into the buffer the last one left
+        s = _scene(name)
+        want, ids = _two_pass(s, **params)
+        got, raster, _ = phong_frame(s, buf, **params)
+        assert (want > 0).any()
+        assert np.array_equal(got, want), name
+        assert np.array_equal(raster.ids, ids), name
+        assert raster.depth is None and raster.coverage is None
+
+
+def test_fused_and_two_pass_frames_share_one_buffer():
+    """A two-pass frame after a fused one clears what the fused one wrote, and back."""
+    buf, phong = FrameBuffer(), get_method("phong")
+    for k, name in enumerate(("sphere-high", "sphere-low", "colours", "near", "sphere-high",
+                              "torus", "sphere-low")):
+        s = _scene(name)
+        want, ids = _two_pass(s)
+        if k % 2:
+            raster = prepare_raster(s, target=buf.target, diagnostics=k % 4 == 1)
+            got = buf.frame(raster)
+            phong.shade(s, raster, got)
+        else:
+            got, raster, _ = phong_frame(s, buf)
+        assert np.array_equal(got, want), name
+        assert np.array_equal(raster.ids, ids), name
+
+
+def test_the_frame_benchmark_runs_the_fused_frame_for_phong(monkeypatch):
+    from shadebench.evaluation.benchmarks.frame import shadebench_frame
+    calls = []
+    monkeypatch.setitem(fused_frame.FUSED_FRAMES, "phong",
+                        lambda *a, **k: calls.append(k) or phong_frame(*a, **k))
+    s = _scene("exponents")
+    want, _ = _two_pass(s, dtype="float32")
+    got, raster, t_raster, t_total = shadebench_frame(
+        s, get_method("phong").with_params(dtype="float32"), 1, FrameBuffer())
+    assert calls == [{"perspective": True, "dtype": "float32"}]
+    assert np.array_equal(got, want) and 0 < t_raster < t_total
+    # without a kept buffer (or on several threads) the two-pass frame
+    got, _, _, _ = shadebench_frame(s, get_method("phong"), 1, None)
+    assert len(calls) == 1 and np.array_equal(got, _two_pass(s)[0])
