@@ -423,6 +423,12 @@ class Blocked:
     alone: dict    # job -> [frame times of its run alone, first frames discarded]
     block: int
     discard: int
+    frames: dict = None  # job -> [[every frame of the block, kept or not], one per round]
+
+    def by_position_ms(self, job: str) -> list[float]:
+        """The job's frame time at each position of a block (median over the rounds, ms):
+        how long the other jobs' traces take to wear off, i.e. whether ``discard`` covers it."""
+        return [1e3 * float(x) for x in np.median(np.asarray(self.frames[job]), axis=0)]
 
     def ratio(self, baseline: str, method: str) -> tuple[float, float, float]:
         """``baseline / method`` of the block medians: (ratio, 2.5 %, 97.5 %), a paired
@@ -467,9 +473,11 @@ def blocked(jobs: dict[str, Callable], *, block: int = 8, discard: int = 2, roun
         ts = [frame(name) for _ in range(alone + discard)]
         solo[name] = ts[discard:]
     blocks = {name: [] for name in names}
+    frames = {name: [] for name in names}
     for k in range(rounds):
         order = names[k % len(names):] + names[:k % len(names)]
         for name in order:
             ts = [frame(name) for _ in range(block)]
             blocks[name].append(float(np.median(ts[discard:])))
-    return Blocked(blocks, solo, block, discard)
+            frames[name].append(ts)
+    return Blocked(blocks, solo, block, discard, frames)

@@ -28,7 +28,7 @@ def _cached(name: str, quick: bool, make, log):
     keyed by the code of this module and everything it imports, the libraries, the machine;
     ``report --no-cache`` measures it again; the report lists it among the cached analyses)."""
     from shadebench.evaluation.stored import memo
-    return memo(f"performance-{name}", __name__, (bool(quick), "v5"), make, log=log)
+    return memo(f"performance-{name}", __name__, (bool(quick), "v6"), make, log=log)
 
 
 def frame_comparison(quick: bool, log=print) -> dict:
@@ -305,6 +305,13 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                 md += [f"{sc}, each process's headline: " + "; ".join(
                     f"{p['headline']['ratio']:.3f} ({p['headline']['low']:.3f}-"
                     f"{p['headline']['high']:.3f})" for p in per) + ".", ""]
+        for sc in FRAME_SCENES:
+            prof = [f"{r['label']} " + " ".join(f"{x:.2f}" for x in r["by_position_ms"])
+                    for r in frames[sc]["rows"] if r.get("by_position_ms")]
+            if prof:
+                md += [f"{sc}, frame ms by position in a block (median over rounds and processes;"
+                       f" the first {frames[sc]['discard']} are dropped: the other venues' traces"
+                       " wear off there): " + "; ".join(prof) + ".", ""]
         md += [frame_target_line(frames), ""]
         md += ["### Frame time against thread count (sphere-high)", "",
                "Each thread count in 3 fresh processes, pooled (llvmpipe reads `LP_NUM_THREADS` once);"

@@ -148,6 +148,7 @@ def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
                "first_call_ms": first[label], "median_ms": med, "low_ms": lo, "high_ms": hi,
                "alone_ms": amed, "alone_low_ms": alo, "alone_high_ms": ahi,
                "blocks_ms": [round(1e3 * x, 4) for x in res.blocks[label]],
+               "by_position_ms": [round(x, 4) for x in res.by_position_ms(label)],
                "alone_frames_ms": [round(1e3 * x, 4) for x in res.alone[label]]}
         if label in ours:
             img, raster, _, _ = shadebench_frame(scene, ours[label], threads, buffers[label])
@@ -194,7 +195,13 @@ def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
                     " float32 libm)"}
 
 
-BLOCK, DISCARD, ALONE = 8, 2, 24  # frames per block, dropped at a block's start, run alone
+# frames per block, dropped at a block's start, run alone. The frame times by position in the
+# block (each row's ``by_position_ms``) show how long the other venues' traces last: with the
+# four venues of the benchmark, shadebench's sphere-med frame took 1.44, 1.20, 1.11, 1.06 times
+# its settled time at positions 1-4 of a 16-frame block and was within 2 % of it from position 8
+# on (llvmpipe's specialised shader 1.04 at position 1, within 1 % from position 3); blocks of 8
+# frames with 2 dropped had kept part of it in the figure.
+BLOCK, DISCARD, ALONE = 16, 8, 24
 
 
 def frame_benchmark_subprocess(scene_name: str, threads: int, quick: bool = False,
@@ -253,6 +260,7 @@ def frame_benchmark_pooled(scene_name: str = "sphere-med", *, threads: int = 1,
                    alone_low_ms=alo, alone_high_ms=ahi,
                    first_call_ms=float(np.median([r["first_call_ms"] for r in per])),
                    blocks_ms=[r["blocks_ms"] for r in per],
+                   by_position_ms=[float(x) for x in np.median([r["by_position_ms"] for r in per], axis=0)],
                    alone_frames_ms=[r["alone_frames_ms"] for r in per])
         if "raster_median_ms" in row:
             row["raster_median_ms"] = float(np.median([r["raster_median_ms"] for r in per]))

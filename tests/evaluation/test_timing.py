@@ -160,6 +160,20 @@ def test_blocks_measure_each_venue_not_their_interference():
         assert abs(res.alone_ms("a")[0] - 3000.0) < 60 and abs(res.blocked_ms("b")[0] - 1000.0) < 20
 
 
+def test_frames_by_position_show_how_long_the_interference_lasts():
+    """The penalty of the synthetic venues falls on the first frame of a block only: the
+    position profile shows it there and nowhere else."""
+    from shadebench.evaluation.timing import blocked
+    clock = FakeClock()
+    res = blocked(_interfering(clock, {"a": 3.0, "b": 1.0}, {"a": 1.0, "b": 0.5}), block=6,
+                  discard=2, rounds=9, alone=8, timer=clock)
+    for job, cost, pen in (("a", 3000.0, 1000.0), ("b", 1000.0, 500.0)):
+        prof = res.by_position_ms(job)
+        assert len(prof) == 6
+        assert abs(prof[0] - (cost + pen)) < 0.05 * cost, (job, prof)
+        assert all(abs(x - cost) < 0.05 * cost for x in prof[1:]), (job, prof)
+
+
 def test_blocked_refuses_a_block_that_discards_everything():
     from shadebench.evaluation.timing import blocked
     with pytest.raises(ValueError, match="block"):
