@@ -243,6 +243,29 @@ def pooled_ratio(groups, resamples: int = 2000, seed: int = 0) -> tuple[float, f
             float(np.percentile(r, 97.5)))
 
 
+def pooled_paired_ratio(groups, resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """``baseline / method`` over runs in several fresh processes (``groups`` as in
+    :func:`pooled_ratio`), paired: the median over all pooled rounds of each round's own ratio,
+    and its 95 % interval by the same two-level bootstrap (processes, then their rounds).
+    Where the host's speed changes from round to round (a co-tenant's load) and both jobs of a
+    round see the same state, each round's ratio cancels it, while the ratio of the two
+    medians (:func:`pooled_ratio`) moves with how many of each job's rounds fell into slow
+    states (tests/evaluation/test_timing.py). NaN for no usable groups.
+
+    >>> m, lo, hi = pooled_paired_ratio([([2.0, 3.0, 2.0], [1.0, 1.5, 1.0]), ([3.0, 2.0, 3.0], [1.5, 1.0, 1.5])])
+    >>> m, lo <= m <= hi
+    (2.0, True)
+    """
+    arrays = _process_groups(groups)
+    if arrays is None:
+        return float("nan"), float("nan"), float("nan")
+    a, b = arrays
+    ratio = a / b
+    procs, rounds = _resampled_processes(a.shape, resamples, seed)
+    r = np.median(ratio[procs, rounds].reshape(resamples, -1), axis=1)
+    return float(np.median(ratio)), float(np.percentile(r, 2.5)), float(np.percentile(r, 97.5))
+
+
 def pooled_interval(groups, resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
     """(median, 2.5 %, 97.5 %) of one job's rounds over several processes (``groups``: one
     list of equally many rounds per process), the two-level bootstrap of :func:`pooled_ratio`.
@@ -434,6 +457,11 @@ class Blocked:
         """``baseline / method`` of the block medians: (ratio, 2.5 %, 97.5 %), a paired
         bootstrap of the rounds (> 1: ``method`` is faster)."""
         return ratio_of_medians(self.blocks[baseline], self.blocks[method])
+
+    def paired_ratio(self, baseline: str, method: str) -> tuple[float, float, float]:
+        """``baseline / method``, the median of each round's ratio of the two block medians:
+        (ratio, 2.5 %, 97.5 %), a bootstrap of the rounds (:func:`pooled_paired_ratio`)."""
+        return pooled_paired_ratio([(self.blocks[baseline], self.blocks[method])])
 
     def alone_ms(self, job: str) -> tuple[float, float, float]:
         """The job's frame time alone: median and its 95 % interval, in ms."""

@@ -251,7 +251,9 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
         md += ["### A frame: shadebench against Mesa's llvmpipe, one thread", "",
                f"shadebench frame = raster pass + `phong` shading pass into its frame buffer (kept"
                " from frame to frame, the pixels no longer covered cleared, as a GPU keeps its"
-               " render target);"
+               " render target; at one thread the fused frame of `renderer/fused_frame.py`:"
+               " after projection, clipping, culling and spans, z-buffer and shading band by"
+               " band, the same image and ids; raster ms = the part before the fused pass);"
                f" llvmpipe ({any_frame['gl_renderer']}, `LP_NUM_THREADS=1`) frame = clear +"
                " draw (GLSL vertex + fragment shaders of the same local model, float32,"
                " indexed mesh) + glFinish, readback not included; two fragment shaders: the"
@@ -265,9 +267,13 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                f" {any_frame['block']} frames per venue ({any_frame['discard']} dropped at a"
                " block's start: the other venue's traces in the caches), the venues' blocks"
                " alternating, and each venue alone; ms = median of the block medians (95 %"
-               " interval); ratio = time(shadebench) / time(llvmpipe) of the block medians"
-               " (<= 1: shadebench at least as fast), 95 % interval by a paired bootstrap. The"
-               " headline is against the faster shader. Each scene is measured in"
+               " interval); ratio = the median over the rounds of time(shadebench) /"
+               " time(llvmpipe) of the round's two blocks (<= 1: shadebench at least as fast;"
+               " the two blocks of a round, moments apart, share the host's state, which the"
+               " round's ratio cancels), 95 % interval by a bootstrap of the rounds; beside it"
+               " the ratio of the two venues' median blocks (the figure before 2026-12-22,"
+               " which moves with how many of each venue's blocks fell into the host's slow"
+               " states). The headline is against the faster shader. Each scene is measured in"
                f" {any_frame.get('processes', 1)} fresh processes one after another, pooled"
                " (medians of all block medians; intervals by a two-level bootstrap: processes,"
                " then their rounds), since one process's interval leaves out the spread"
@@ -291,8 +297,11 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
             res = frames[sc]
             for sb, vs in res["ratios"].items():
                 for g, x in vs.items():
+                    om = x.get("of_medians")
                     ratio_rows.append({"scene": sc, "shadebench": sb, "llvmpipe": g, "ratio": x["ratio"],
-                                       "95 % interval": f"{x['low']:.3f}-{x['high']:.3f}"})
+                                       "95 % interval": f"{x['low']:.3f}-{x['high']:.3f}",
+                                       "ratio of medians": (f"{om['ratio']:.3f} ({om['low']:.3f}-"
+                                                            f"{om['high']:.3f})" if om else "")})
         md += _table(ratio_rows, list(ratio_rows[0]), {"ratio": ".3f"}) + [""]
         heads = [f"{sc}: {frames[sc]['headline']['ratio']:.3f} (95 %"
                  f" {frames[sc]['headline']['low']:.3f}-{frames[sc]['headline']['high']:.3f}) against"

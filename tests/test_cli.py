@@ -183,7 +183,7 @@ def test_bench_frame_reports_both_shaders_alone_times_and_blocked_ratios(capsys,
     (structure and consistency only: speeds are measured in benchmarks, not asserted); over
     several processes the figures are the pooled ones of every process's blocks."""
     pytest.importorskip("moderngl")
-    from shadebench.evaluation.timing import pooled_ratio
+    from shadebench.evaluation.timing import pooled_paired_ratio, pooled_ratio
     # an allocator setting is recorded and warned about (dask's nanny once set one unseen)
     monkeypatch.setenv("MALLOC_ARENA_MAX", "4")
     code, out, err = run(capsys, "bench", "frame", "--scene", "sphere-low", "--quick", "--repeats",
@@ -208,8 +208,9 @@ def test_bench_frame_reports_both_shaders_alone_times_and_blocked_ratios(capsys,
         assert len(res["per_process"]) == processes
         blocks = {r["label"]: r["blocks_ms"] for r in res["rows"]}
         g = res["headline"]["vs"]
-        assert res["headline"]["ratio"] == pooled_ratio(
-            list(zip(blocks["shadebench phong"], blocks[g])))[0]
+        pairs = list(zip(blocks["shadebench phong"], blocks[g]))
+        assert res["headline"]["ratio"] == pooled_paired_ratio(pairs)[0]
+        assert res["headline"]["of_medians"]["ratio"] == pooled_ratio(pairs)[0]
     for vs in res["ratios"].values():
         for x in vs.values():
             assert x["low"] <= x["ratio"] <= x["high"]

@@ -2,7 +2,8 @@
 
 shadebench's frame is the raster pass (:func:`renderer.scene_arrays.prepare_raster`:
 projection, near clipping, culling, spans, z-buffer) plus the shading pass of one method
-into its frame buffer, kept from frame to frame as a GPU keeps its render target
+(for ``phong`` at one thread the fused frame of :mod:`renderer.fused_frame`: after the spans,
+z-buffer and shading band by band, the same image) into its frame buffer, kept from frame to frame as a GPU keeps its render target
 (:class:`renderer.raster.frame_buffer.FrameBuffer`: the pixels the previous frame covered
 and this one does not are cleared, not the whole 6 MB image, and the visibility buffers are
 kept too, as llvmpipe keeps its depth buffer; the diagnostics only the tests read, camera
@@ -22,8 +23,12 @@ llvmpipe leaves its traces in the caches for the next frame of shadebench and ba
 venue is timed alone first, then in blocks: every round runs ``BLOCK`` frames of each venue
 in turn (order rotated), the first ``DISCARD`` frames of a block dropped, the block's figure
 the median of the rest; per venue the median of the block medians with a 95 % bootstrap
-interval and the alone time beside it, and per pair the ratio of block medians with a paired
-bootstrap interval. Every image is scored against the Mitsuba reference (NMSE, coverage
+interval and the alone time beside it, and per pair the median of the rounds' own ratios (a
+round's two blocks, moments apart, share the host's state: its ratio cancels it; 11 runs of
+the command gave 0.79-0.95 on sphere-med by this figure and 0.85-1.12 by the ratio of the two
+venues' median blocks, which moves with how many of each venue's blocks fell into the host's
+slow states; the latter is kept beside it as ``of_medians``) with its bootstrap interval.
+Every image is scored against the Mitsuba reference (NMSE, coverage
 mismatch), so all venues are seen to render the same thing.
 
 Every result records the environment variables that change timings
@@ -165,7 +170,8 @@ def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
     gl_labels = [lb for lb in venues if lb.startswith("llvmpipe")]
     ratios = {}
     for lb in ours:
-        ratios[lb] = {g: dict(zip(("ratio", "low", "high"), res.ratio(lb, g))) for g in gl_labels}
+        ratios[lb] = {g: _ratio_record(res.paired_ratio(lb, g), res.ratio(lb, g))
+                      for g in gl_labels}
     fastest = min((lb for lb in gl_labels if lb.startswith(f"llvmpipe glsl-{gl_specs[0]}")),
                   key=lambda lb: np.median(res.blocks[lb]))
     head = "shadebench phong"
@@ -181,16 +187,19 @@ def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
             "headline": {"shadebench": head, "vs": fastest, **ratios[head][fastest],
                          "why": "against the faster of llvmpipe's two shaders (generic or"
                                 " specialised for the scene) with the first specular function"},
-            "note": "shadebench frame = raster pass + shading pass into the frame buffer kept from"
+            "note": "shadebench frame = raster pass + shading pass (phong at one thread: the fused"
+                    " frame, z-buffer and shading band by band: renderer/fused_frame.py; its"
+                    " raster ms = projection, clipping, culling, spans) into the frame buffer kept from"
                     " frame to frame (the previous frame's pixels this one does not cover are"
                     " cleared: renderer/raster/frame_buffer.py); llvmpipe"
                     " frame = clear + draw + glFinish (readback not included); 'specialised':"
                     " the fragment shader with the scene's lights and materials as constants"
                     " (renderer/glsl.py, the same image bit for bit); times: median of the block"
                     " medians (blocks of frames per venue, the first frames of a block dropped)"
-                    " with a 95 % bootstrap interval, and each venue alone; ratio = time(shadebench)"
-                    " / time(llvmpipe) of the block medians, 95 % interval by a paired bootstrap"
-                    " of the rounds (< 1: shadebench faster); glsl-b0 is GLSL pow, float32"
+                    " with a 95 % bootstrap interval, and each venue alone; ratio = median over"
+                    " the rounds of time(shadebench) / time(llvmpipe) of the round's two blocks,"
+                    " 95 % interval by a bootstrap of the rounds (< 1: shadebench faster;"
+                    " of_medians: the ratio of the two median blocks); glsl-b0 is GLSL pow, float32"
                     " (llvmpipe: exp2(n log2 x)); shadebench phong is exact pow (float64 or"
                     " float32 libm)"}
 
@@ -202,6 +211,16 @@ def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
 # on (llvmpipe's specialised shader 1.04 at position 1, within 1 % from position 3); blocks of 8
 # frames with 2 dropped had kept part of it in the figure.
 BLOCK, DISCARD, ALONE = 16, 8, 24
+
+
+def _ratio_record(paired, of_medians) -> dict:
+    """A ratio shadebench / llvmpipe: ``ratio`` (with ``low``, ``high``) the median of the rounds'
+    own ratios (:func:`evaluation.timing.pooled_paired_ratio`: the host state a round's two
+    blocks share cancels), ``of_medians`` the ratio of the two venues' median blocks (the
+    figure before 2026-12-22: it moves with how many of each venue's blocks fell into the
+    host's slow states), both with their 95 % intervals."""
+    return {**dict(zip(("ratio", "low", "high"), paired)),
+            "of_medians": dict(zip(("ratio", "low", "high"), of_medians))}
 
 
 def frame_benchmark_subprocess(scene_name: str, threads: int, quick: bool = False,
@@ -231,11 +250,13 @@ def frame_benchmark_pooled(scene_name: str = "sphere-med", *, threads: int = 1,
     process each gave 1.82 (1.47-1.99) and 1.21 (1.18-1.22) on one host). Per venue the block
     medians of all processes give the median and a 95 % interval by the two-level bootstrap
     of :func:`evaluation.timing.pooled_interval` (processes drawn with replacement, then each
-    drawn process's rounds), the alone frames likewise; per pair the ratio of the pooled
-    medians with :func:`evaluation.timing.pooled_ratio`'s interval. Each process's own headline
+    drawn process's rounds), the alone frames likewise; per pair the median of the pooled
+    rounds' own ratios (:func:`evaluation.timing.pooled_paired_ratio`) and, as ``of_medians``,
+    the ratio of the pooled medians (:func:`evaluation.timing.pooled_ratio`), each with its
+    interval. Each process's own headline
     is kept (``processes``) so that the spread is visible; every image must score the same in
     every process (else RuntimeError: the venues did not render one scene)."""
-    from shadebench.evaluation.timing import pooled_interval, pooled_ratio
+    from shadebench.evaluation.timing import pooled_interval, pooled_paired_ratio, pooled_ratio
     if processes < 1:
         raise ValueError(f"processes must be >= 1, got {processes}")
     runs = []
@@ -268,8 +289,8 @@ def frame_benchmark_pooled(scene_name: str = "sphere-med", *, threads: int = 1,
     blocks = {lb: [b[lb]["blocks_ms"] for b in by] for lb in labels}
     ratios = {}
     for sb in first["ratios"]:
-        ratios[sb] = {g: dict(zip(("ratio", "low", "high"),
-                                  pooled_ratio(list(zip(blocks[sb], blocks[g])))))
+        ratios[sb] = {g: _ratio_record(pooled_paired_ratio(list(zip(blocks[sb], blocks[g]))),
+                                       pooled_ratio(list(zip(blocks[sb], blocks[g]))))
                       for g in first["ratios"][sb]}
     envs = [run.get("environment", {}) for run in runs]
     if any(e != envs[0] for e in envs):

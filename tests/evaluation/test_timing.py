@@ -174,6 +174,33 @@ def test_frames_by_position_show_how_long_the_interference_lasts():
         assert all(abs(x - cost) < 0.05 * cost for x in prof[1:]), (job, prof)
 
 
+def test_the_paired_ratio_cancels_a_host_state_both_blocks_of_a_round_share():
+    """A host that is slow (x1.5) in some rounds and fast in others, mostly the same for both
+    jobs of a round (a co-tenant's load lasting longer than a round; a quarter of the blocks
+    draw their own state, as the real venues' block times correlate only partly), true ratio
+    0.8: the median of the rounds' own ratios gives 0.8 in every sample; the ratio of the two
+    jobs' median blocks depends on how many of each job's blocks fell into slow states and
+    misses by far in some."""
+    from shadebench.evaluation.timing import pooled_paired_ratio, pooled_ratio
+    worst_of_medians = 0.0
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        groups = []
+        for _ in range(5):  # processes
+            shared = rng.random(15) < 0.5
+
+            def state():  # mostly the round's shared state, sometimes the job's own
+                own = rng.random(15) < 0.25
+                return 1.0 + 0.5 * np.where(own, rng.random(15) < 0.5, shared)
+            a = 0.8 * state() * rng.lognormal(0, 0.01, 15)
+            b = state() * rng.lognormal(0, 0.01, 15)
+            groups.append((list(a), list(b)))
+        r, lo, hi = pooled_paired_ratio(groups)
+        assert abs(r - 0.8) < 0.02 and lo <= 0.8 <= hi, (seed, r, lo, hi)
+        worst_of_medians = max(worst_of_medians, abs(pooled_ratio(groups)[0] - 0.8))
+    assert worst_of_medians > 0.1
+
+
 def test_blocked_refuses_a_block_that_discards_everything():
     from shadebench.evaluation.timing import blocked
     with pytest.raises(ValueError, match="block"):
