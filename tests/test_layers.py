@@ -34,7 +34,9 @@ BARE = {"core", "renderer", "references", "evaluation", "reports"}
 # missing here may import no sibling (renderer.raster, renderer.primitives, evaluation.metrics).
 INTERNAL = {
     "renderer": {
-        "shading": {"codegen"},
+        # the fused frame's kernel runs the raster pass's z-buffer band by band (never back up)
+        "shading": {"codegen", "raster"},
+        "fused_frame": {"raster", "shading"},  # a whole phong frame: spans, then the fused kernel
         "texture": {"codegen", "shading"},
         "scene_arrays": {"raster", "texture"},
         "glsl": {"shading"},
