@@ -446,11 +446,13 @@ class Blocked:
     alone: dict    # job -> [frame times of its run alone, first frames discarded]
     block: int
     discard: int
-    frames: dict = None  # job -> [[every frame of the block, kept or not], one per round]
+    frames: dict = field(default_factory=dict)  # job -> [[every frame of the block], one per round]
 
     def by_position_ms(self, job: str) -> list[float]:
         """The job's frame time at each position of a block (median over the rounds, ms):
         how long the other jobs' traces take to wear off, i.e. whether ``discard`` covers it."""
+        if job not in self.frames:
+            raise KeyError(f"no frames recorded for job {job!r} (recorded: {sorted(self.frames)})")
         return [1e3 * float(x) for x in np.median(np.asarray(self.frames[job]), axis=0)]
 
     def ratio(self, baseline: str, method: str) -> tuple[float, float, float]:

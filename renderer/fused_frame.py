@@ -11,11 +11,12 @@ cache. The z-buffer is the compiled raster pass's (the same ids for any order of
 every pixel gets the arithmetic of ``phong_kernel``: the image, and the ids, are bit for bit
 those of the two-pass frame (tests/renderer/test_fused_frame.py).
 
-Measured here (sphere-med / sphere-high at 512², one thread, blocks of frames alternating
-with the two-pass frame in one process): 0.95 / 1.00-1.03 of its time on a quiet host, 0.87-0.90 on
-sphere-med when the host was slow (another tenant's memory traffic: the two-pass frame's
-passes over the 3 MB visibility buffer and the 6 MB image are what slows); bands of 16, 32, 64,
-128 and 512 rows were tried, 64 is the smallest that cost sphere-high nothing.
+Measured here (512², one thread, blocks of frames alternating with the two-pass frame in one
+process): 1.01 (sphere-med) and 1.035 (sphere-high) of its time on a quiet host, 0.83-0.92
+while the host was slow (a co-tenant's memory traffic: the two-pass frame's passes over the
+3 MB visibility buffer and the 6 MB image are what slows). Bands of 16, 32, 64, 128 and 512
+rows were tried in a first version; 64 cost sphere-high the least. The fused frame runs on one
+thread; on several, the frame is the two-pass one on Numba's threads.
 """
 from __future__ import annotations
 

@@ -253,7 +253,9 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                " from frame to frame, the pixels no longer covered cleared, as a GPU keeps its"
                " render target; at one thread the fused frame of `renderer/fused_frame.py`:"
                " after projection, clipping, culling and spans, z-buffer and shading band by"
-               " band, the same image and ids; raster ms = the part before the fused pass);"
+               " band, the same image and ids; raster ms = the part before the fused pass; on"
+               " several threads the two-pass frame on Numba's threads, so the thread-count"
+               " table's 1-thread row is the fused frame, its others the two-pass one);"
                f" llvmpipe ({any_frame['gl_renderer']}, `LP_NUM_THREADS=1`) frame = clear +"
                " draw (GLSL vertex + fragment shaders of the same local model, float32,"
                " indexed mesh) + glFinish, readback not included; two fragment shaders: the"
@@ -269,8 +271,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                " alternating, and each venue alone; ms = median of the block medians (95 %"
                " interval); ratio = the median over the rounds of time(shadebench) /"
                " time(llvmpipe) of the round's two blocks (<= 1: shadebench at least as fast;"
-               " the two blocks of a round, moments apart, share the host's state, which the"
-               " round's ratio cancels), 95 % interval by a bootstrap of the rounds; beside it"
+               " the two blocks of a round, moments apart, share much of the host's state, and"
+               " the round's ratio cancels what they share), 95 % interval by a bootstrap of the rounds; beside it"
                " the ratio of the two venues' median blocks (the figure before 2026-12-22,"
                " which moves with how many of each venue's blocks fell into the host's slow"
                " states). The headline is against the faster shader. Each scene is measured in"
@@ -318,14 +320,17 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
             prof = [f"{r['label']} " + " ".join(f"{x:.2f}" for x in r["by_position_ms"])
                     for r in frames[sc]["rows"] if r.get("by_position_ms")]
             if prof:
-                md += [f"{sc}, frame ms by position in a block (median over rounds and processes;"
+                md += [f"{sc}, frame ms by position in a block (each process's median over its"
+                       " rounds, then the median over the processes;"
                        f" the first {frames[sc]['discard']} are dropped: the other venues' traces"
                        " wear off there): " + "; ".join(prof) + ".", ""]
         md += [frame_target_line(frames), ""]
         md += ["### Frame time against thread count (sphere-high)", "",
                "Each thread count in 3 fresh processes, pooled (llvmpipe reads `LP_NUM_THREADS` once);"
                " shadebench's raster pass in bands of rows, its shading pass in runs of"
-               " triangles (the same image at every count).", ""]
+               " triangles (the same image at every count); at one thread shadebench's frame"
+               " is the fused frame (`renderer/fused_frame.py`), at more the two-pass one, so"
+               " the step from 1 to 2 threads includes the change of frame.", ""]
         if scaling:
             md += _table(scaling, ["threads", "venue", "median_ms", "low_ms", "high_ms", "alone_ms", "nmse"],
                          {"median_ms": ".2f", "low_ms": ".2f", "high_ms": ".2f", "alone_ms": ".2f",

@@ -64,8 +64,8 @@ def shadebench_frame(scene, method, threads: int = 1, buffer=None):
     pixels the last frame covered and this one does not are cleared) or, None, into a new
     zeroed image; on one thread into a buffer, a method with a fused whole frame
     (:data:`renderer.fused_frame.FUSED_FRAMES`: ``phong``) runs that instead (the same image;
-    its "raster seconds" then cover projection, clipping, culling and spans, the z-buffer
-    being part of the fused pass). Returns (image, raster, raster seconds, total seconds)."""
+    its "raster seconds" then cover projection, clipping, culling, spans and the binning into
+    bands, the z-buffer being part of the fused pass). Returns (image, raster, raster seconds, total seconds)."""
     from shadebench.renderer.fused_frame import FUSED_FRAMES
     from shadebench.renderer.scene_arrays import prepare_raster
     fused = FUSED_FRAMES.get(method.name) if buffer is not None and threads == 1 else None
@@ -189,7 +189,7 @@ def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
                                 " specialised for the scene) with the first specular function"},
             "note": "shadebench frame = raster pass + shading pass (phong at one thread: the fused"
                     " frame, z-buffer and shading band by band: renderer/fused_frame.py; its"
-                    " raster ms = projection, clipping, culling, spans) into the frame buffer kept from"
+                    " raster ms = projection, clipping, culling, spans, binning) into the frame buffer kept from"
                     " frame to frame (the previous frame's pixels this one does not cover are"
                     " cleared: renderer/raster/frame_buffer.py); llvmpipe"
                     " frame = clear + draw + glFinish (readback not included); 'specialised':"
@@ -237,7 +237,7 @@ def frame_benchmark_subprocess(scene_name: str, threads: int, quick: bool = Fals
     return json.loads(res.stdout)
 
 
-PROCESSES = 5  # fresh processes pooled by default (each about 5 s of sphere-med)
+PROCESSES = 5  # fresh processes pooled by default (each about 8 s of sphere-med)
 
 
 def frame_benchmark_pooled(scene_name: str = "sphere-med", *, threads: int = 1,

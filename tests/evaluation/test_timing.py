@@ -162,16 +162,19 @@ def test_blocks_measure_each_venue_not_their_interference():
 
 def test_frames_by_position_show_how_long_the_interference_lasts():
     """The penalty of the synthetic venues falls on the first frame of a block only: the
-    position profile shows it there and nowhere else."""
+    position profile shows it there and nowhere else (three jobs: with the rotation every
+    block follows another job's, also across rounds)."""
     from shadebench.evaluation.timing import blocked
     clock = FakeClock()
-    res = blocked(_interfering(clock, {"a": 3.0, "b": 1.0}, {"a": 1.0, "b": 0.5}), block=6,
-                  discard=2, rounds=9, alone=8, timer=clock)
-    for job, cost, pen in (("a", 3000.0, 1000.0), ("b", 1000.0, 500.0)):
+    res = blocked(_interfering(clock, {"a": 3.0, "b": 1.0, "c": 2.0}, {"a": 1.0, "b": 0.5, "c": 0.2}),
+                  block=6, discard=2, rounds=10, alone=8, timer=clock)
+    for job, cost, pen in (("a", 3000.0, 1000.0), ("b", 1000.0, 500.0), ("c", 2000.0, 200.0)):
         prof = res.by_position_ms(job)
         assert len(prof) == 6
         assert abs(prof[0] - (cost + pen)) < 0.05 * cost, (job, prof)
         assert all(abs(x - cost) < 0.05 * cost for x in prof[1:]), (job, prof)
+    with pytest.raises(KeyError, match="no frames"):
+        res.by_position_ms("d")
 
 
 def test_the_paired_ratio_cancels_a_host_state_both_blocks_of_a_round_share():

@@ -1,6 +1,8 @@
 """The fused Phong frame (renderer/fused_frame.py: z-buffer and shading band by band) gives
 the two-pass frame's image and ids bit for bit, frame after frame into one buffer, mixed with
 two-pass frames, across band boundaries; the frame benchmark runs it for phong."""
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -46,21 +48,46 @@ def test_the_fused_frame_is_the_two_pass_frame_bit_for_bit(monkeypatch, rows, pa
         assert raster.depth is None and raster.coverage is None
 
 
+def _variant(name, **changes):
+    spec = get_scene(name, quick=True)
+    spec = dataclasses.replace(spec, **changes)
+    return SceneArrays.from_spec(spec, scene_meshes(spec))
+
+
+def _away(name):
+    """The scene with its camera turned round: nothing in view, no spans."""
+    spec = get_scene(name, quick=True)
+    cam = spec.camera
+    target = tuple(2 * o - t for o, t in zip(cam.origin, cam.target))
+    return _variant(name, camera=dataclasses.replace(cam, target=target))
+
+
 def test_fused_and_two_pass_frames_share_one_buffer():
-    """A two-pass frame after a fused one clears what the fused one wrote, and back."""
+    """A two-pass frame (one thread or two, with or without diagnostics) after a fused one
+    clears what the fused one wrote, and back; across changes of resolution and a frame with
+    nothing in view."""
+    from shadebench.renderer.threads import set_render_threads
     buf, phong = FrameBuffer(), get_method("phong")
-    for k, name in enumerate(("sphere-high", "sphere-low", "colours", "near", "sphere-high",
-                              "torus", "sphere-low")):
-        s = _scene(name)
+    frames = [_scene("sphere-high"), _scene("sphere-low"), _variant("colours", resolution=(100, 70)),
+              _scene("near"), _away("sphere-high"), _scene("sphere-high"), _scene("torus"),
+              _away("sphere-low"), _variant("sphere-low", resolution=(100, 70)), _scene("sphere-low")]
+    assert _two_pass(frames[4])[1].max() == -1  # nothing in view
+    for k, s in enumerate(frames):
         want, ids = _two_pass(s)
         if k % 2:
-            raster = prepare_raster(s, target=buf.target, diagnostics=k % 4 == 1)
-            got = buf.frame(raster)
-            phong.shade(s, raster, got)
+            threads = 2 if k % 4 == 3 else 1
+            set_render_threads(threads)
+            try:
+                raster = prepare_raster(s, threads=threads, target=buf.target,
+                                        diagnostics=k % 4 == 1)
+                got = buf.frame(raster)
+                phong.shade(s, raster, got)
+            finally:
+                set_render_threads(1)
         else:
             got, raster, _ = phong_frame(s, buf)
-        assert np.array_equal(got, want), name
-        assert np.array_equal(raster.ids, ids), name
+        assert np.array_equal(got, want), k
+        assert np.array_equal(raster.ids, ids), k
 
 
 def test_the_frame_benchmark_runs_the_fused_frame_for_phong(monkeypatch):
@@ -74,6 +101,13 @@ def test_the_frame_benchmark_runs_the_fused_frame_for_phong(monkeypatch):
         s, get_method("phong").with_params(dtype="float32"), 1, FrameBuffer())
     assert calls == [{"perspective": True, "dtype": "float32"}]
     assert np.array_equal(got, want) and 0 < t_raster < t_total
-    # without a kept buffer (or on several threads) the two-pass frame
+    # without a kept buffer, or on several threads, the two-pass frame
+    from shadebench.renderer.threads import set_render_threads
     got, _, _, _ = shadebench_frame(s, get_method("phong"), 1, None)
+    assert len(calls) == 1 and np.array_equal(got, _two_pass(s)[0])
+    set_render_threads(2)
+    try:
+        got, _, _, _ = shadebench_frame(s, get_method("phong"), 2, FrameBuffer())
+    finally:
+        set_render_threads(1)
     assert len(calls) == 1 and np.array_equal(got, _two_pass(s)[0])
