@@ -232,8 +232,9 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     from shadebench.renderer.glsl import GLUnavailable
     md = ["## Performance", "",
           "Timings on this machine, which may be shared with other work: medians with 95 %"
-          " bootstrap intervals, ratios of medians with paired-bootstrap intervals (robust to"
-          " the load, unlike the absolute times); the frame and thread tables pool several"
+          " bootstrap intervals, ratios with paired-bootstrap intervals (robust to the load,"
+          " unlike the absolute times; the frame ratio is the median of the rounds' own"
+          " ratios, the other tables' the ratio of medians); the frame and thread tables pool several"
           " fresh processes, the other tables are one process's. Every thesis-claim timing elsewhere in this report is"
           " single-threaded; only the thread-scaling table below uses more threads.", ""]
     try:

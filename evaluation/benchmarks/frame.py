@@ -205,11 +205,12 @@ def _interleave(spec, scene, ref, gl, threads, repeats, gl_specs):
 
 
 # frames per block, dropped at a block's start, run alone. The frame times by position in the
-# block (each row's ``by_position_ms``) show how long the other venues' traces last: with the
-# four venues of the benchmark, shadebench's sphere-med frame took 1.44, 1.20, 1.11, 1.06 times
-# its settled time at positions 1-4 of a 16-frame block and was within 2 % of it from position 8
-# on (llvmpipe's specialised shader 1.04 at position 1, within 1 % from position 3); blocks of 8
-# frames with 2 dropped had kept part of it in the figure.
+# block (each row's ``by_position_ms``, printed by the report) show how long the other venues'
+# traces last: in a diagnostic loop of the four venues (16-frame blocks, not in the repository),
+# shadebench's sphere-med frame took 1.44, 1.20, 1.11, 1.06 times its settled time at positions
+# 1-4 and was within 2 % of it from position 8 (llvmpipe's specialised shader 1.04 at position 1);
+# the committed report's profile: 3.29, 2.79, 2.65, 2.64, 2.63 ms at positions 1-5, 2.51-2.65
+# from position 6. Blocks of 8 frames with 2 dropped had kept part of it in the figure.
 BLOCK, DISCARD, ALONE = 16, 8, 24
 
 
