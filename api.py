@@ -97,13 +97,16 @@ def claim(claim_id: str, *, quick: bool = False, cached: bool = False) -> dict:
     dict
         ``id``, ``thesis``, ``summary`` (its one line), ``headline`` with unit and spread,
         ``thesis_figure``, ``measured``, ``spread``, ``unit``, ``definition``, ``verdict``
-        (``holds`` / ``fails`` / ``depends``), ``detail``, ``provenance``.
+        (``holds`` / ``depends`` / ``undecided`` / ``short`` / ``fails``), ``detail``,
+        ``provenance``, ``parts`` (each deciding part's verdict), ``rules`` (the claim's declared
+        reading: venue, unit, baseline, in-scope scenes, T per part), ``context`` (figures that
+        never decide), ``by_construction``.
 
     Examples
     --------
     >>> import shadebench
     >>> r = shadebench.claim("C-P1", quick=True)
-    >>> r["verdict"] in ("holds", "depends", "short", "fails")
+    >>> r["verdict"] in ("holds", "depends", "undecided", "short", "fails")
     True
     """
     from shadebench.evaluation import stored
@@ -125,7 +128,9 @@ def claim_record(info, res) -> dict:
             "headline_spread": res.headline_spread, "thesis_figure": res.thesis_figure,
             "measured": res.measured, "spread": res.spread, "unit": res.unit,
             "definition": res.definition, "verdict": res.verdict, "detail": res.detail,
-            "provenance": res.provenance}
+            "provenance": res.provenance, "headline_interval": res.headline_interval,
+            "by_construction": res.by_construction, "parts": dict(res.parts), "rules": list(res.rules),
+            "context": list(res.context)}
 
 
 def methods(kind: str | None = None) -> pd.DataFrame:

@@ -265,8 +265,12 @@ def cmd_claim(args):
               f"  thesis:     {claim.thesis}\n"
               f"  measured:   {res.measured} {res.unit} (spread {res.spread})\n"
               f"  definition: {res.definition}\n  verdict:    {res.verdict}")
+        if res.parts:
+            print("  parts:      " + "; ".join(f"{k} {v}" for k, v in res.parts.items()))
         if res.detail:
             print(f"  detail:     {res.detail}")
+        for line in res.context:
+            print(f"  context:    {line}")
     return 0
 
 

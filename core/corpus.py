@@ -189,3 +189,23 @@ def get_scene(name_or_path: str, quick: bool = False) -> SceneSpec:
 def scene_names() -> list[str]:
     """The names of the corpus scenes, in corpus order."""
     return list(CORPUS)
+
+
+# Scene tags: properties of corpus scenes that claims select by (READINGS.md R6), kept beside
+# the specs and out of them (a tag is not part of what is rendered, so not of the spec's hash).
+TAGS: dict[str, tuple[str, ...]] = {
+    # the thesis's "medium-detail test objects": between the 80- and 20 480-triangle spheres
+    "medium-detail": ("sphere-med", "bumpy", "torus"),
+    # single shaded objects whose material has n >= 30 (the structure-adaptive claims' scope)
+    "n>=30": ("sphere-low", "sphere-med", "sphere-high", "bumpy", "torus"),
+}
+
+
+def tagged(tag: str) -> tuple[str, ...]:
+    """The corpus scenes carrying ``tag`` (:data:`TAGS`), in the tag's order."""
+    if tag not in TAGS:
+        raise SceneError(f"unknown scene tag {tag!r}; known: {', '.join(TAGS)}")
+    missing = [n for n in TAGS[tag] if n not in CORPUS]
+    if missing:
+        raise SceneError(f"scene tag {tag!r} names scenes not in the corpus: {', '.join(missing)}")
+    return TAGS[tag]

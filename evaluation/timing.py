@@ -200,6 +200,64 @@ def median_ratio(pairs, resamples: int = 2000, seed: int = 0) -> tuple[float, fl
     return point, float(np.percentile(r, 2.5)), float(np.percentile(r, 97.5))
 
 
+def summed_ratio(pairs, resamples: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """The ratio of the times summed over several (baseline times, method times) pairs (one
+    per in-scope scene: the time per "average triangle", READINGS.md R6),
+    ``sum_s median(a_s) / sum_s median(b_s)``, and its 95 % interval: every resample redraws
+    the rounds of every pair (paired within a pair), then sums the medians. NaN if any pair
+    is unusable.
+
+    >>> m, lo, hi = summed_ratio([([2.0, 2.1, 1.9], [1.0] * 3), ([4.0] * 3, [3.0] * 3)])
+    >>> round(m, 3), lo <= m <= hi
+    (1.5, True)
+    """
+    clean = _clean_pairs(pairs)
+    if clean is None:
+        return float("nan"), float("nan"), float("nan")
+    point = float(sum(np.median(a) for a, _ in clean) / sum(np.median(b) for _, b in clean))
+    rng = np.random.default_rng(seed)
+    num, den = np.zeros(resamples), np.zeros(resamples)
+    for a, b in clean:
+        idx = rng.integers(0, a.size, size=(resamples, a.size))
+        num += np.median(a[idx], axis=1)
+        den += np.median(b[idx], axis=1)
+    r = num / den
+    return point, float(np.percentile(r, 2.5)), float(np.percentile(r, 97.5))
+
+
+def pooled_scene_ratio(groups_by_scene, aggregate: str = "sum", resamples: int = 2000,
+                       seed: int = 0) -> tuple[float, float, float]:
+    """A ratio over several in-scope scenes timed in the same fresh processes:
+    ``groups_by_scene`` holds, per scene, one (baseline times, method times) pair of equally
+    many rounds per process. ``aggregate="sum"``: the ratio of the times summed over the
+    scenes (the average triangle, READINGS.md R6), ``sum_s med(a_s) / sum_s med(b_s)``;
+    ``"median"``: the median over the scenes of ``med(a_s) / med(b_s)``. Medians are of the
+    pooled rounds; the 95 % interval is a two-level bootstrap (processes drawn with
+    replacement, the same draw for every scene since they share the processes, then each
+    drawn process's rounds, paired). NaN for no usable groups.
+
+    >>> m, lo, hi = pooled_scene_ratio([[([2.0] * 3, [1.0] * 3), ([2.0] * 3, [1.0] * 3)],
+    ...                                 [[[1.0] * 3, [1.0] * 3], [[1.0] * 3, [1.0] * 3]]])
+    >>> round(m, 3)
+    1.5
+    """
+    if aggregate not in ("sum", "median"):
+        raise ValueError(f"aggregate must be 'sum' or 'median', got {aggregate!r}")
+    arrays = [_process_groups(g) for g in groups_by_scene]
+    if not arrays or any(a is None for a in arrays) or len({a[0].shape for a in arrays}) != 1:
+        return float("nan"), float("nan"), float("nan")
+    procs, rounds = _resampled_processes(arrays[0][0].shape, resamples, seed)
+    num = np.stack([np.median(a) for a, _ in arrays])
+    den = np.stack([np.median(b) for _, b in arrays])
+    rnum = np.stack([np.median(a[procs, rounds].reshape(resamples, -1), axis=1) for a, _ in arrays])
+    rden = np.stack([np.median(b[procs, rounds].reshape(resamples, -1), axis=1) for _, b in arrays])
+    if aggregate == "sum":
+        point, r = float(num.sum() / den.sum()), rnum.sum(0) / rden.sum(0)
+    else:
+        point, r = float(np.median(num / den)), np.median(rnum / rden, axis=0)
+    return point, float(np.percentile(r, 2.5)), float(np.percentile(r, 97.5))
+
+
 def _process_groups(groups):
     """(P, n) arrays of the rounds of P processes (each a (baseline, method) pair of equal,
     finite round lists, every process the same number of rounds), or None."""

@@ -284,14 +284,17 @@ STAGE_NOTE = ("Wall time and CPU-seconds of each stage (this process; children: 
               " may compile a kernel), and the peak resident memory so far of this process and of"
               " its largest waited-for child (a peak only grows); the page is written after the"
               " last stage. `shadebench report --profile FILE` writes the same table as JSON.")
-THRESHOLD_NOTE = ("Each claim's rule comes from the thesis's own words (evaluation/claims/verdicts.py):"
-                  " a bound '<= X' holds when the measurement does not exceed X; 'X times faster'"
-                  " from X less half a unit of its last printed digit (two significant digits at"
-                  " least); 'about X' within half a unit of its last significant digit; 'nearly X'"
-                  " from 0.9 X; 'X % less' as the time ratio 1/(1 - X/100). Verdicts: holds (every"
-                  " reading), holds under another reading (some definitions, venues or dtypes"
-                  " only), falls short of the figure (faster, its 95 % interval above 1, but below"
-                  " the figure), fails.")
+THRESHOLD_NOTE = ("Each claim is read by ../shared/READINGS.md, fixed from the thesis's words before"
+                  " measuring (evaluation/claims/verdicts.py; each claim declares its reading when it is"
+                  " registered): one deciding venue and unit, a baseline, the in-scope scenes and how"
+                  " they are aggregated (the average triangle: times summed), and T(X) = max(X - h, 0.9 X),"
+                  " h half a unit of the figure's last printed digit. A timed figure holds if its 95 %"
+                  " interval's lower end is >= T, falls short if the whole interval is below T and above 1,"
+                  " fails if it is below T and not above 1, and is undecided if the interval contains T. A"
+                  " claim of several parts takes the weakest part's verdict; 'holds under another reading'"
+                  " only where READINGS.md lists a secondary reading; an arithmetic claim holds"
+                  " '(by construction)'. Other venues, dtypes and definitions are context lines under the"
+                  " claim and never decide.")
 
 
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,

@@ -75,7 +75,8 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
 
     log("[report] chapters 2-3: normals venue, stability")
     nb = normals_benchmark()
-    nt = nb.pivot(index="method", columns="dtype", values="ns")
+    nb_scene = nb.attrs["scenes"][0]  # the table: the first scene, the only one timed in both dtypes
+    nt = nb[nb.scene == nb_scene].pivot(index="method", columns="dtype", values="ns")
     for d in ("float64", "float32"):
         nt[f"V0/method ({d})"] = nt.loc["V0", d] / nt[d]
     growth = error_growth()
@@ -130,8 +131,9 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
           "### NMSE, every scene", "", nm.to_markdown(floatfmt=".2e"), "",
           "### V1: the printed fits of 1/sqrt(2+z) against the minimax fits", "", v1_text, "",
           v1_tab.to_markdown(floatfmt=".3g"), "",
-          "### Normal computation alone (ns per normal over sphere-med's "
-          f"{nb.attrs['spans']} spans, {nb.attrs['normals']} normals)", "",
+          f"### Normal computation alone (ns per normal over {nb_scene}'s "
+          f"{nb.attrs['spans'][nb_scene]} spans, {nb.attrs['normals'][nb_scene]} normals;"
+          f" V2 at tolerance {nb.attrs['v2_tolerance']:g})", "",
           nt.to_markdown(floatfmt=".3g"), "",
           "### Stability: max angle error (degrees) against span length, end normals 30 deg apart", "",
           "Reference: the exact curve each method approximates (normalised lerp; the great circle"

@@ -11,9 +11,16 @@ from __future__ import annotations
 import html
 
 from shadebench.evaluation.claims.headline import sig3
-from shadebench.evaluation.claims.verdicts import VERDICTS, WORDS
+from shadebench.evaluation.claims.verdicts import BY_CONSTRUCTION_WORDS, VERDICTS, WORDS
 
-MARK = {"holds": "✅", "fails": "❌", "depends": "◐", "short": "▽"}
+MARK = {"holds": "✅", "fails": "❌", "depends": "◐", "short": "▽", "undecided": "❔"}
+
+
+def verdict_words(res) -> str:
+    """The verdict in words: "holds (by construction)" for an arithmetic claim (R5)."""
+    if getattr(res, "by_construction", False) and res.verdict == "holds":
+        return BY_CONSTRUCTION_WORDS
+    return WORDS.get(res.verdict, res.verdict)
 
 
 def _figures_html(v, depth=0) -> str:
@@ -60,6 +67,9 @@ def claims_html(claim_infos: dict, claim_results: dict, ids=None, anchors: bool 
             body.append(f"<dt>spread</dt><dd>{_figures_html(res.spread)}</dd>")
         if res.detail:
             body.append(f"<dt>detail</dt><dd>{html.escape(res.detail)}</dd>")
+        if getattr(res, "context", ()):
+            body.append("<dt>context (never deciding)</dt><dd><ul>"
+                        + "".join(f"<li>{html.escape(str(c))}</li>" for c in res.context) + "</ul></dd>")
         if res.provenance:
             body.append(f"<dt>measured</dt><dd>{html.escape(res.provenance)}</dd>")
         body.append(f"<dt>measure it</dt><dd><code>shadebench claim {cid} --json</code></dd>")
@@ -78,6 +88,7 @@ def claims_md(claim_infos: dict, claim_results: dict, ids=None, details: bool = 
     for cid in ids:
         res = claim_results[cid]
         out.append(f"- {MARK.get(res.verdict, '❌')} **{cid}** {_line(cid, res)}")
+        out += [f"  - context: {c}" for c in getattr(res, "context", ())]
     if details:
         out += ["", "<details><summary>Definitions and detailed figures</summary>", ""]
         for cid in ids:
@@ -105,34 +116,49 @@ def provenance_note(claim_results: dict) -> str:
 
 
 def counts(claim_results: dict) -> str:
-    """How many claims hold, hold under another reading, fall short of the figure, fail."""
+    """How many claims hold, hold under another reading, are undecided, fall short, fail."""
     n = {k: sum(1 for r in claim_results.values() if r.verdict == k) for k in VERDICTS}
-    return (f"{len(claim_results)} claims: {n['holds']} hold, {n['depends']} hold under another"
-            f" reading only (definition, venue or dtype), {n['short']} fall short of the figure"
-            f" (the effect is there, smaller), {n['fails']} fail")
+    built = sum(1 for r in claim_results.values() if getattr(r, "by_construction", False) and r.verdict == "holds")
+    return (f"{len(claim_results)} claims: {n['holds']} hold ({built} of them by construction),"
+            f" {n['depends']} hold under another reading only (a secondary reading READINGS.md lists),"
+            f" {n['undecided']} undecided (the 95 % interval contains the figure), {n['short']} fall short"
+            f" of the figure (the effect is there, smaller), {n['fails']} fail")
 
 
 def threshold_rows(claim_results: dict, ids=None) -> list[dict]:
-    """One row per rule a claim applied: the thesis's words, the threshold and the rule in
-    words (:mod:`evaluation.claims.verdicts`), the measured headline and the verdict."""
+    """One row per deciding part of each claim (its declared reading): the deciding venue, the
+    unit, the baseline, the in-scope scenes and their aggregate, the thesis's words and T (the
+    rule in words), the part's verdict; the claim's first row also the headline and verdict."""
     rows = []
     for cid in ids or claim_results:
         res = claim_results.get(cid)
         if res is None:
             continue
+        parts = getattr(res, "parts", {}) or {}
         for k, rule in enumerate(getattr(res, "rules", ()) or ({},)):
-            rows.append({"claim": cid if k == 0 else "", "thesis's words": rule.get("words", "(no numeric figure)"),
+            scenes = rule.get("scenes") or []
+            rows.append({"claim": cid if k == 0 else "", "part": rule.get("part", ""),
+                         "venue": rule.get("venue", ""), "unit": rule.get("unit", ""),
+                         "baseline": rule.get("baseline", ""),
+                         "in-scope scenes": (", ".join(scenes) + f" ({rule.get('aggregate', '')})") if scenes else "",
+                         "thesis's words": rule.get("words", "(no numeric figure)"),
+                         "T": (f"{rule['threshold']:.4g}" if isinstance(rule.get("threshold"), (int, float))
+                               and rule["threshold"] == rule["threshold"] else ""),
                          "rule": rule.get("rule", "no threshold rule: the claim's definition says how it is decided"),
+                         "part verdict": WORDS.get(parts.get(rule.get("part")), parts.get(rule.get("part"), "")),
                          "measured": (f"{sig3(res.headline)} {res.headline_unit}".strip() if k == 0 else ""),
-                         "verdict": WORDS.get(res.verdict, res.verdict) if k == 0 else ""})
+                         "verdict": verdict_words(res) if k == 0 else ""})
     return rows
 
 
+COLUMNS = ("claim", "part", "venue", "unit", "baseline", "in-scope scenes", "thesis's words", "T", "rule",
+           "part verdict", "measured", "verdict")
+
+
 def thresholds_md(claim_results: dict, ids=None) -> list[str]:
-    """The threshold table as Markdown lines."""
+    """The verdict rules table as Markdown lines."""
     rows = threshold_rows(claim_results, ids)
-    out = ["| claim | thesis's words | rule | measured | verdict |", "|---|---|---|---|---|"]
-    words = "thesis's words"
-    out += [f"| {r['claim']} | {r[words]} | {r['rule']} | {r['measured']} | {r['verdict']} |"
+    out = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    out += [("| " + " | ".join(str(r[c]).replace("|", "/") for c in COLUMNS) + " |")
             .replace("<=", "≤").replace(">=", "≥") for r in rows]
     return out

@@ -42,6 +42,7 @@ caption{caption-side:bottom;text-align:left;font-size:12px;color:#555;padding-to
  font-weight:600;margin-right:6px}
 .v.holds{background:#cdeccd;color:#155d15}.v.fails{background:#f6cccc;color:#8a1111}
 .v.depends{background:#f8e6b5;color:#6b4e00}.v.short{background:#f9d9bf;color:#7a3a00}
+.v.undecided{background:#dde3ee;color:#2a3d5e}
 .cid{font-family:ui-monospace,monospace;font-weight:600;margin-right:6px}
 .legend{font-size:12px;color:#444}.swatch{display:inline-block;width:34px;height:11px;vertical-align:middle}
 details.about{font-size:12.5px;color:#444}

@@ -73,7 +73,9 @@ def operation_table(quick: bool = True, scenes=TEXTURED_SCENES) -> pd.DataFrame:
                    "div_per_span": ops[3] / spans, "mul_per_span": ops[4] / spans,
                    "add_per_span": ops[5] / spans,
                    "div_total": int(total[0]), "mul_total": int(total[1]),
-                   "add_total": int(total[2]), "lines": int(ops[9])}
+                   "add_total": int(total[2]), "lines": int(ops[9]),
+                   "div_pixel_total": int(ops[0]), "div_span_total": int(ops[3]),
+                   "div_triangle_total": int(ops[6])}
             if visits is not None:
                 rec["holes"] = int((visible & (visits == 0)).sum())
                 rec["doubles"] = int(np.maximum(visits - 1, 0).sum())

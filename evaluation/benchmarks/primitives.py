@@ -150,12 +150,14 @@ def benchmark(jobs: dict, repeats: int = 7) -> pd.DataFrame:
 @functools.lru_cache(maxsize=16)
 @stored("line-benchmark")
 def line_benchmark(scene: str = "lines-random", quick: bool = False, repeats: int = 7,
-                   names: tuple | None = None, venues: tuple = ("kernel", "compute", "latency", "set")
-                   ) -> pd.DataFrame:
+                   names: tuple | None = None, venues: tuple = ("kernel", "compute", "latency", "set"),
+                   classes: tuple = ()) -> pd.DataFrame:
     """Line kernels ``names`` in the kernel, compute and latency venues and every
     registered line method (thesis, Gupta-Sproull, scikit-image) in the set venue,
     interleaved in one run (a claim benchmarks only the jobs it compares, so that they are
-    measured close together in time). Stored by its code, libraries and machine
+    measured close together in time). ``classes``: (label, low, high) line-length classes of
+    the major-axis length in pixels, ``low <= length < high``; each adds, per kernel, a compute
+    venue ``"compute LABEL"`` over the lines of that class only. Stored by its code, libraries and machine
     (``evaluation/claim_cache.stored``): a warm report times it again only when that changed."""
     from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
     every = names is None
@@ -172,6 +174,11 @@ def line_benchmark(scene: str = "lines-random", quick: bool = False, repeats: in
             jobs[(name, "kernel")] = (run, count, len(lines), "kernel")
         if "compute" in venues:
             jobs[(name, "compute")] = (line_kernel_job(name, lines, prims.width, True), count, len(lines), "compute")
+        for label, low, high in classes:
+            sub = lines[(major >= low) & (major < high)]
+            if len(sub):
+                job = line_kernel_job(name, sub, prims.width, True)
+                jobs[(name, f"compute {label}")] = (job, line_kernel_job(name, sub, prims.width)(), len(sub), "compute")
         if "latency" in venues:
             run1 = line_kernel_job(name, one, prims.width)
             jobs[(name, "latency")] = (run1, run1(), 1, "latency")

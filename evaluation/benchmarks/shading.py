@@ -210,12 +210,22 @@ def render_benchmark(quick: bool = False, dtypes: tuple = ("float64", "float32")
     return df
 
 
-NORMAL_VARIANTS = (("V0", "v0", 0.0), ("V1 quadratic fit", "v1", N.V1_CHEBYSHEV_QUADRATIC),
-                   ("V1 linear fit", "v1", N.V1_CHEBYSHEV_LINEAR), ("V2 tol 1e-3", "v2", 1e-3),
-                   ("V3 direct", "v3", N.V3_DIRECT), ("V3 forward diff.", "v3", N.V3_FORWARD_DIFFERENCES),
-                   ("V4 exact", "v4", N.V4_EXACT), ("V4 recurrence", "v4", N.V4_RECURRENCE),
-                   ("V4 cos approx", "v4", N.V4_COS_APPROX), ("V5 finite diff.", "v5", 0.0),
-                   ("S3 symmetric", "s3", N.S3_EXACT), ("S3 Chebyshev", "s3", N.S3_CHEBYSHEV))
+V2_TOLERANCE = 1e-3  # V2's default tolerance on the unit-length deviation (the registered v2-adaptive's)
+V2 = "V2"  # V2's label in the normals venue, whatever its tolerance (``attrs["v2_tolerance"]``)
+
+
+def normal_variants(v2_tolerance: float = V2_TOLERANCE) -> tuple:
+    """(label, strategy, parameter) of every strategy the normals venue times; V2's parameter
+    is ``v2_tolerance``."""
+    return (("V0", "v0", 0.0), ("V1 quadratic fit", "v1", N.V1_CHEBYSHEV_QUADRATIC),
+            ("V1 linear fit", "v1", N.V1_CHEBYSHEV_LINEAR), (V2, "v2", float(v2_tolerance)),
+            ("V3 direct", "v3", N.V3_DIRECT), ("V3 forward diff.", "v3", N.V3_FORWARD_DIFFERENCES),
+            ("V4 exact", "v4", N.V4_EXACT), ("V4 recurrence", "v4", N.V4_RECURRENCE),
+            ("V4 cos approx", "v4", N.V4_COS_APPROX), ("V5 finite diff.", "v5", 0.0),
+            ("S3 symmetric", "s3", N.S3_EXACT), ("S3 Chebyshev", "s3", N.S3_CHEBYSHEV))
+
+
+NORMAL_VARIANTS = normal_variants()  # at the default V2 tolerance
 
 
 FLOOR = "floor (store only)"  # the normals venue's floor: the span walk and the stores
@@ -240,42 +250,68 @@ def span_end_normals(prep):
 NORMALS_ROUNDS = 15         # interleaved rounds of every job in one process
 NORMALS_PROCESSES = (5, 10)  # fresh processes: at least, at most
 NORMALS_PRECISION = 0.03     # target half-width of every ratio's interval over the processes
+NORMALS_SCENES = ("sphere-med", "bumpy", "torus")  # the corpus's medium-detail objects
 
 
-def _normals_jobs(scene: str, quick: bool):
-    """(jobs, spans, normals, v1_vectors): one job per (strategy label, dtype), each a
-    call of the compiled span loop over every span of ``scene``."""
+def _normals_keys(scenes: tuple, v2_tolerance: float = V2_TOLERANCE) -> list:
+    """The normals venue's jobs, as (label, strategy, parameter, dtype, scene), in the
+    order they are timed and reported: for each scene, float64, then (first scene only)
+    float32; in each, every strategy of :func:`normal_variants`, then the floor."""
+    keys = []
+    for i, scene in enumerate(scenes):
+        for dtype in ("float64", "float32") if i == 0 else ("float64",):
+            for label, s, p in normal_variants(v2_tolerance) + ((FLOOR, None, 0.0),):
+                keys.append((label, s, p, dtype, scene))
+    return keys
+
+
+def _normals_jobs(scenes: tuple, quick: bool, v2_tolerance: float = V2_TOLERANCE):
+    """(jobs, spans, normals, v1_vectors): one job per (strategy label, dtype, scene)
+    (:func:`_normals_keys`: float64 on every scene of ``scenes``, float32 on the first only),
+    each a call ``bench_spans(kind, nl, nr, m, p, buf, out)`` of the compiled span loop over
+    every non-empty span of that scene (a :class:`functools.partial`: ``job.args[4]`` is
+    the strategy's parameter in the job's dtype, V2's is ``v2_tolerance``); per scene, its
+    span count, its normal count ``sum(m + 1)`` and the vectors V1's dichotomy computes
+    (``sum(2^ceil(log2 m) + 1)``, its power-of-two grid)."""
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.runner.frames import prepare
     from shadebench.renderer.shading.kernels import normals_module
     from shadebench.renderer.shading.normals import STRATEGIES
-    nl, nr, ms = span_end_normals(prepare(get_scene(scene, quick)))
+    if isinstance(scenes, str):
+        scenes = (scenes,)
+    ends = {scene: span_end_normals(prepare(get_scene(scene, quick))) for scene in scenes}
+    arrays = {}  # (dtype, scene) -> the end normals and buffers in that dtype
     jobs = {}
-    for dtype in ("float64", "float32"):
+    for label, s, p, dtype, scene in _normals_keys(tuple(scenes), v2_tolerance):
         f = DTYPES[dtype]
-        mod = normals_module(dtype)
-        a, b = nl.astype(f), nr.astype(f)
-        buf = np.zeros((2 * int(ms.max()) + 8, 3), f)
-        out = np.zeros((int(ms.max()) + 2, 3), f)
-        for label, s, p in NORMAL_VARIANTS + ((FLOOR, None, 0.0),):
-            kind = N.FLOOR_KIND if s is None else STRATEGIES.index(s)
-            jobs[(label, dtype)] = (lambda mod=mod, kind=kind, a=a, b=b, p=f(p), buf=buf, out=out:
-                                    mod.bench_spans(kind, a, b, ms, p, buf, out))
-    # V1's dichotomy fills a power-of-two grid over each span: its computed vectors
-    big = 2 ** np.ceil(np.log2(np.maximum(ms, 1))).astype(np.int64)
-    return jobs, len(ms), int((ms + 1).sum()), int((big + 1).sum())
+        if (dtype, scene) not in arrays:
+            nl, nr, ms = ends[scene]
+            arrays[dtype, scene] = (nl.astype(f), nr.astype(f), ms,
+                                    np.zeros((2 * int(ms.max()) + 8, 3), f),
+                                    np.zeros((int(ms.max()) + 2, 3), f))
+        a, b, ms, buf, out = arrays[dtype, scene]
+        kind = N.FLOOR_KIND if s is None else STRATEGIES.index(s)
+        jobs[(label, dtype, scene)] = functools.partial(normals_module(dtype).bench_spans,
+                                                        kind, a, b, ms, f(p), buf, out)
+    spans, normals, v1_vectors = {}, {}, {}
+    for scene, (_, _, ms) in ends.items():
+        # V1's dichotomy fills a power-of-two grid over each span: its computed vectors
+        big = 2 ** np.ceil(np.log2(np.maximum(ms, 1))).astype(np.int64)
+        spans[scene], normals[scene], v1_vectors[scene] = len(ms), int((ms + 1).sum()), int((big + 1).sum())
+    return jobs, spans, normals, v1_vectors
 
 
-def normals_rounds(scene: str, quick: bool, rounds: int) -> dict:
+def normals_rounds(scenes: tuple, quick: bool, rounds: int, v2_tolerance: float = V2_TOLERANCE) -> dict:
     """One process's run of the normals benchmark: ``rounds`` interleaved rounds of every
-    job (after one warm-up call each), their times (seconds), the calibration job's noise,
-    the span counts and the wall seconds of the job calls (for the parent's stage table)."""
+    job of :func:`_normals_jobs` (after one warm-up call each), their times (seconds per
+    call), the calibration job's noise, the per-scene span counts and the wall seconds of the
+    job calls (for the parent's stage table)."""
     from shadebench.evaluation import timing
     t0, w0 = timing.timed_seconds(), timing.warmup_seconds()
-    jobs, spans, normals, v1_vectors = _normals_jobs(scene, quick)
+    jobs, spans, normals, v1_vectors = _normals_jobs(scenes, quick, v2_tolerance)
     t = interleaved(jobs, (), min_rounds=rounds, max_rounds=rounds, precision=0.0, budget_s=float("inf"),
                     warmup=1, calibration=calibration_job())
-    failed = {f"{k[0]} ({k[1]})": repr(e) for k, e in t.failures.items()}
+    failed = {f"{k[0]} ({k[1]}, {k[2]})": repr(e) for k, e in t.failures.items()}
     return {"times": {k: list(v) for k, v in t.times.items()}, "noise": t.noise, "failures": failed,
             "spans": spans, "normals": normals, "v1_vectors": v1_vectors,
             "timed_s": timing.timed_seconds() - t0, "warmup_s": timing.warmup_seconds() - w0}
@@ -319,32 +355,48 @@ def _worst(noise) -> float:
 
 @functools.lru_cache(maxsize=4)
 @stored("normals-benchmark")
-def normals_benchmark(scene: str = "sphere-med", quick: bool = False, rounds: int = NORMALS_ROUNDS,
-                      processes: tuple = NORMALS_PROCESSES) -> pd.DataFrame:
-    """ns per normal of each strategy over the real spans of ``scene`` (normals only, no
-    shading: the thesis's "vector computation" venue), float64 and float32.
+def normals_benchmark(scenes: tuple = NORMALS_SCENES, quick: bool = False, rounds: int = NORMALS_ROUNDS,
+                      processes: tuple = NORMALS_PROCESSES, v2_tolerance: float = V2_TOLERANCE) -> pd.DataFrame:
+    """ns per normal of each strategy over the real spans of each scene of ``scenes`` (a
+    tuple; normals only, no shading: the thesis's "vector computation" venue): float64 on
+    every scene, float32 on the first one only; V2 (label ``"V2"``) at ``v2_tolerance``.
 
-    Each fresh process (one after another, never two at once) times every job in ``rounds``
-    interleaved rounds; processes are added (at least ``processes[0]``, at most
-    ``processes[1]``) until every ratio against V0, pooled over the processes
+    What is timed: one call ``bench_spans`` of the compiled span loop computing the normals
+    of every non-empty span of the scene (:func:`_normals_jobs`); a row's ``ns`` is
+    ``seconds per call / normals * 1e9`` with ``normals = sum over spans of (m + 1)``
+    (``attrs["normals"][scene]``). Each fresh process (one after another, never two at
+    once) times every (strategy, dtype, scene) job in ``rounds`` interleaved rounds;
+    processes are added (at least ``processes[0]``, at most ``processes[1]``) until every
+    ratio ``time(V0) / time(method)`` of the same dtype and scene, pooled over the processes
     (:func:`evaluation.timing.pooled_ratio`: processes, then rounds, resampled), is known to
-    +-3 % (``attrs["converged"]``) or the budget is spent. One process is not enough here: two single-process runs of
-    the same code gave V3/V0 0.966 (0.95-0.99) and 1.14 (1.11-1.18). The frame ``runs``
-    holds each job's rounds per process (``runs[p]``)."""
-    pairs = [(("V0", d), (label, d)) for d in ("float64", "float32")
-             for label, _, _ in NORMAL_VARIANTS + ((FLOOR, None, 0.0),) if label != "V0"]
-    runs, converged = _pooled_runs(normals_rounds, (scene, quick, rounds), pairs, processes,
-                                   NORMALS_PRECISION, scaled_budget_s(60.0))
+    +-3 % (``attrs["converged"]``) or the budget is spent (one process is not enough: its
+    layout and code placement move the ratios by more than the rounds' spread).
+
+    Rows: one per (method, dtype, scene), first scene first; columns ``method``, ``dtype``,
+    ``scene``, ``ns`` (median of the pooled rounds), ``ns_low`` / ``ns_high`` (its 95 %
+    interval), ``runs`` (per process, that job's ns per normal per round: ``runs[p]``),
+    ``runs_s`` (per process, the same rounds as raw seconds per call, to sum times over
+    scenes) and ``timing_noise``. ``attrs``: ``spans``, ``normals``, ``v1_vectors`` (dicts
+    keyed by scene), ``scenes``, ``v2_tolerance``, ``processes``, ``rounds``, ``converged``,
+    ``failures``."""
+    scenes = tuple(scenes)
+    keys = [(label, dtype, scene) for label, _, _, dtype, scene in _normals_keys(scenes, v2_tolerance)]
+    pairs = [(("V0", d, sc), (label, d, sc)) for label, d, sc in keys if label != "V0"]
+    runs, converged = _pooled_runs(normals_rounds, (scenes, quick, rounds, float(v2_tolerance)), pairs,
+                                   processes, NORMALS_PRECISION, scaled_budget_s(60.0))
     rows = []
     for key in runs[0]["times"]:
-        label, dtype = key
-        per_process = [list(np.array(r["times"][key]) / r["normals"] * 1e9) for r in runs]
+        label, dtype, scene = key
+        per_process_s = [list(r["times"][key]) for r in runs]
+        per_process = [list(np.array(t) / r["normals"][scene] * 1e9) for t, r in zip(per_process_s, runs)]
         med, lo, hi = pooled_interval(per_process)
-        rows.append({"method": label, "dtype": dtype, "ns": med, "ns_low": lo, "ns_high": hi,
-                     "runs": per_process, "timing_noise": _worst([r["noise"] for r in runs])})
+        rows.append({"method": label, "dtype": dtype, "scene": scene, "ns": med, "ns_low": lo,
+                     "ns_high": hi, "runs": per_process, "runs_s": per_process_s,
+                     "timing_noise": _worst([r["noise"] for r in runs])})
     df = pd.DataFrame(rows)
     first = runs[0]
     df.attrs.update(spans=first["spans"], normals=first["normals"], v1_vectors=first["v1_vectors"],
+                    scenes=scenes, v2_tolerance=float(v2_tolerance),
                     processes=len(runs), rounds=rounds, converged=bool(converged),
                     failures=sorted({f for r in runs for f in r["failures"]}))
     return df

@@ -14,6 +14,11 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
+from shadebench.evaluation.claims.verdicts import Part, Reading, at_most
+
+G1 = Reading(parts=(Part("constant", at_most("1e-9", "one constant per triangle (rounding only)"),
+                         venue="max |dI_span - dI_triangle| / max I_vertex over every span of the corpus,"
+                               " screen-linear interpolation, float64", unit="of max I"),))
 
 
 def span_increment_deviation(prep) -> tuple[float, int]:
@@ -55,7 +60,7 @@ def span_increment_deviation(prep) -> tuple[float, int]:
 
 @register_claim("C-G1", chapter=3, thesis="the intensity increment along every scanline of a triangle is"
                 " the same constant (computed once per triangle)",
-                description="Gouraud shading: constant per-triangle span increments")
+                description="Gouraud shading: constant per-triangle span increments", reading=G1)
 def measure_g1(quick: bool = True, log=print) -> ClaimResult:
     """C-G1: the largest deviation of the edge-walked (screen-linear) span intensity increments from the
     triangle's constant ``dI/dx``, over the spans of every corpus scene; holds at rounding level."""
@@ -65,8 +70,8 @@ def measure_g1(quick: bool = True, log=print) -> ClaimResult:
     for name in scene_names():
         dev, n = span_increment_deviation(prepare(get_scene(name, quick)))
         worst, spans = float(np.maximum(worst, dev)), spans + n  # NaN stays NaN
-    verdict = "holds" if worst <= 1e-9 else "fails"
-    res = ClaimResult(
+    verdict = G1.part("constant").rule.decide(worst)
+    res = ClaimResult(parts={"constant": verdict},
         measured=worst, spread=None, unit="max |dI_span - dI_triangle| / max I_vertex per pixel",
         definition=f"screen-linear interpolation; {spans} spans of the corpus"
                    f" ({'128x128' if quick else '512x512'}); float64; holds if <= 1e-9"

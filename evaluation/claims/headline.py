@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from shadebench.evaluation.claims.verdicts import WORDS as VERDICT_WORDS  # noqa: E402,F401
+from shadebench.evaluation.claims.verdicts import BY_CONSTRUCTION_WORDS, HOLDS, WORDS as VERDICT_WORDS
 
 
 def sig3(v) -> str:
@@ -55,7 +55,8 @@ def figure(value, unit: str = "", spread=None, interval=None) -> str:
 
 
 def headline(res, *, what: str, value, unit: str = "", spread=None, thesis: str,
-             note: str = "", interval=None, verdict_words: str | None = None):
+             note: str = "", interval=None, verdict_words: str | None = None,
+             by_construction: bool = False, context: tuple = ()):
     """``res`` with headline, headline_unit, headline_spread (or headline_interval),
     thesis_figure and summary set.
 
@@ -64,14 +65,19 @@ def headline(res, *, what: str, value, unit: str = "", spread=None, thesis: str,
     its width), ``thesis`` the thesis's figure in words ("<= 3.14 %"), ``note`` what a reader
     needs beside the verdict (the other definition, the other venues), ``verdict_words`` the
     qualifier of the verdict words ("unreachable in this venue" prints "fails: unreachable in
-    this venue")."""
+    this venue"). ``by_construction`` (R5): a claim true by the method's design reads "holds (by
+    construction)". ``context``: lines of figures that never decide (other venues, dtypes,
+    definitions), kept in the result for the report to print under the claim."""
     v = None if value is None else (int(value) if isinstance(value, int) else float(value))
     iv = None if interval is None else (float(interval[0]), float(interval[1]))
     sp = (iv[1] - iv[0]) / 2 if iv is not None else (None if spread is None else float(spread))
+    words = (BY_CONSTRUCTION_WORDS if by_construction and res.verdict == HOLDS
+             else VERDICT_WORDS.get(res.verdict, res.verdict))
     line = (f"{what} {figure(v, unit, None if iv else sp, iv)} (thesis {thesis}):"
-            f" {VERDICT_WORDS.get(res.verdict, res.verdict)}" + (f": {verdict_words}" if verdict_words else ""))
+            f" {words}" + (f": {verdict_words}" if verdict_words else ""))
     if note:
         line += f"; {note}"
     line = line.replace("<=", "≤").replace(">=", "≥")
     return dataclasses.replace(res, headline=v, headline_unit=unit, headline_spread=sp,
-                               headline_interval=iv, thesis_figure=thesis, summary=line)
+                               headline_interval=iv, thesis_figure=thesis, summary=line,
+                               context=tuple(context) or res.context)

@@ -14,18 +14,23 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline, sig3
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
-from shadebench.evaluation.claims.verdicts import rule_records, DEPENDS, FAILS, HOLDS, about, at_least, at_most, combine, nearly, reading
+from shadebench.evaluation.claims.verdicts import (BEST, FAILS, HOLDS, MEDIAN, Part, Reading, at_most,
+                                                   nearly, range_of, times, up_to, weakest, with_secondary)
 
 REPEATS = 15
 PRIMARY = "compute"  # the thesis's speed claims are about computing trajectories and intensities
 
 
-def _speed(quick: bool, names: tuple):
+COMPUTE_VENUE = ("software generation, compute venue (coordinates and intensities computed, fragments into a"
+                 " cache-resident ring), lines-random, integer end points, one thread")
+
+
+def _speed(quick: bool, names: tuple, classes: tuple = ()):
     """The benchmark of only the kernels a claim compares (plus a control: the first kernel
     twice), so they are measured close together in time."""
     from shadebench.evaluation.benchmarks.primitives import line_benchmark
     return line_benchmark("lines-random", quick, REPEATS, tuple(names) + (names[0] + "#2",),
-                          ("compute", "kernel", "latency"))
+                          ("compute", "kernel", "latency"), classes)
 
 
 def _control(df, name):
@@ -54,18 +59,35 @@ def _scores(methods, sets, quick):
     return {(r["method"], r["scene"]): r for r in recs}
 
 
+# line-length classes of the major axis (px), fixed before measuring: low <= length < high
+LENGTH_CLASSES = (("short", 1, 8), ("medium", 8, 64), ("long", 64, 1 << 20))
+L2 = Reading(parts=(Part("speed", up_to("2", "up to two times faster (до двох)"),
+                         venue=COMPUTE_VENUE + "; the best of the line-length classes short (1-8 px), medium"
+                               " (8-64 px), long (>= 64 px)", unit="time ratio", baseline="Bresenham",
+                         scenes=("lines-random",), aggregate=BEST),
+                    Part("accuracy", at_most("0.5", "maximum accuracy: the same pixels (<= 1/2 px)"),
+                         venue="max minor-axis deviation of L2 from the ideal line", unit="px")),
+             context="the whole set, the kernel and latency venues, L1, a control; the cycle count"
+                     " BP/floor(BP/2) is true by construction")
+
+
 @register_claim("C-L2", chapter=5, thesis="counter-directional generation (L2): up to 2x faster linear interpolation"
                 " at maximum accuracy, floor(BP/2) iterations",
-                description="L2 counter-directional lines vs one-directional Bresenham")
+                description="L2 counter-directional lines vs one-directional Bresenham", reading=L2)
 def measure_l2(quick: bool = True, log=print) -> ClaimResult:
     """C-L2: time ratio of one-directional Bresenham to L2's counter-directional generation on
-    ``lines-random`` (compute venue, interleaved repeats), provided L2 stays within half a pixel of
-    the ideal line."""
+    ``lines-random`` per line-length class (compute venue, interleaved repeats), the best class
+    deciding "up to two", provided L2 stays within half a pixel of the ideal line."""
     from shadebench.core.primitives import get_primitive_set
     from shadebench.renderer.registry import PRIMITIVE, get_method
-    df = _speed(quick, ("bresenham", "l2-counter", "l1-statistical"))
+    df = _speed(quick, ("bresenham", "l2-counter", "l1-statistical"), LENGTH_CLASSES)
     from shadebench.evaluation.benchmarks.primitives import ratio
     r, s = ratio(df, "bresenham", "l2-counter", PRIMARY)
+    by_class = {}
+    for label, low, high in LENGTH_CLASSES:
+        venue = f"compute {label}"
+        if (df.venue == venue).any():
+            by_class[label] = ratio(df, "bresenham", "l2-counter", venue)
     prims = get_primitive_set("lines-random", quick).build()
     f = get_method("l2-counter", PRIMITIVE).shade(prims)
     worst = 0.0
@@ -78,99 +100,110 @@ def measure_l2(quick: bool = True, log=print) -> ClaimResult:
         elif x1 != x0:
             ideal = y0 + (y1 - y0) * (x - x0) / (x1 - x0)
             worst = float(np.maximum(worst, np.abs(y - ideal).max()))
-    rule, accuracy = at_least("2", "up to 2x"), at_most("0.5", "maximum accuracy (<= 1/2 px)")
-    verdict = reading(r, rule, s) if accuracy.meets(worst) else FAILS
+    rule, accuracy = L2.part("speed").rule, L2.part("accuracy").rule
+    best = max(by_class, key=lambda k: by_class[k][0]) if by_class else None
+    bv, biv = by_class[best] if best else (float("nan"), (float("nan"), float("nan")))
+    parts = {"speed": rule.decide(bv, biv), "accuracy": accuracy.decide(worst)}
+    context = tuple(f"{k}: {v[0]:.2f}x (95 % {v[1][0]:.2f}-{v[1][1]:.2f})" for k, v in by_class.items()) + (
+        f"whole set: {r:.2f}x (95 % {s[0]:.2f}-{s[1]:.2f})",
+        f"all venues: {_venue_ratios(df, 'bresenham', 'l2-counter')}",
+        f"L1 (run slices) in {PRIMARY}: {ratio(df, 'bresenham', 'l1-statistical', PRIMARY)[0]:.2f}x",
+        _control(df, "bresenham"))
     return headline(ClaimResult(
-        measured=r, spread=s, unit="x (Bresenham time / L2 time)",
-        definition=f"{PRIMARY} venue (trajectory computed, fragments into a cache-resident ring), lines-random"
-                   f" ({len(prims.lines)} lines), integer end points, interleaved repeats, median of per-round"
-                   " ratios; both kernels produce the same pixels (L2 differs only at ties); max minor-axis deviation"
-                   f" of L2 from the ideal line {worst:.3f} px (maximum accuracy: <= 1/2);"
-                   f" speed {rule.describe()}x, falls short if below with its 95 % interval above 1,"
-                   " fails if not or if the accuracy is lost",
-        verdict=verdict, rules=rule_records(rule, accuracy), detail=f"all venues: {_venue_ratios(df, 'bresenham', 'l2-counter')}; L1 (run"
-                                f" slices) in {PRIMARY}: {ratio(df, 'bresenham', 'l1-statistical', PRIMARY)[0]:.2f}x;"
-                                f" {_control(df, 'bresenham')}. With the fragment list written (kernel venue)"
-                                " the writes, the same for both, dominate; L2 halves only the decision updates.",
-    ), what="L2 speed-up over Bresenham", value=r, unit="x", interval=s, thesis="up to 2x")
+        measured={"best_class": best, "speedup": bv, "by_class": {k: v[0] for k, v in by_class.items()},
+                  "whole_set": r, "max_deviation_px": worst},
+        spread={"interval_95": list(biv), "by_class": {k: list(v[1]) for k, v in by_class.items()}},
+        unit="x (Bresenham time / L2 time)",
+        definition=f"{PRIMARY} venue, lines-random ({len(prims.lines)} lines) split by major-axis length into the"
+                   " classes " + ", ".join(f"{k} [{lo}, {hi})" for k, lo, hi in LENGTH_CLASSES)
+                   + "; interleaved repeats, ratio of medians with a paired bootstrap; both kernels produce the"
+                   f" same pixels (L2 differs only at ties); max minor-axis deviation {worst:.3f} px;"
+                   f" speed: the best class, {rule.describe()}, R3 on its interval; both parts must hold",
+        verdict=weakest(*parts.values()), parts=parts,
+        detail="context: " + "; ".join(context) + ". With the fragment list written (kernel venue) the writes,"
+               " the same for both, dominate; L2 halves only the decision updates."),
+        what=f"L2 speed-up over Bresenham, best length class ({best})", value=bv, unit="x", interval=biv,
+        thesis="up to 2x", note="; ".join(context[:len(by_class) + 1]), context=context)
+
+
+L5A = Reading(parts=(Part("accuracy", times("1.27", "intensities 1.27 times more accurate"),
+                          venue="intensity error against the disc pixel's exact coverage F(h) (diameter 1) over a"
+                                " whole step, h in [-1/2, 1/2] (both pixels the model writes): the max absolute"
+                                " error (the thesis's figure for its pixel models, L406), 100 001 points",
+                          unit="error ratio", baseline="the square pixel model (h + 1/2)"),),
+              secondary="the rms error over the same step",
+              context="the box-pixel coverage (lines-random, lines-star), the nearest pixel alone, F'(0) = 4/pi")
 
 
 @register_claim("C-L5a", chapter=5, thesis="circular pixel model: intensities 1.27x more accurate than the square model",
-                description="L5 (h + 17/32) vs the square model (h + 1/2)")
+                description="L5 (h + 17/32) vs the square model (h + 1/2)", reading=L5A)
 def measure_l5a(quick: bool = True, log=print) -> ClaimResult:
-    """C-L5a: accuracy ratio of the square pixel model to L5's circular one under every reading: against
-    the box-filter coverage (``lines-random``, ``lines-star``), against the disc pixel's exact
-    coverage, and the slope ``F'(0)``."""
+    """C-L5a: the ratio of the square pixel model's max absolute intensity error to L5's circular
+    one, both against the disc pixel's exact coverage over a whole step; the rms is the secondary
+    reading; the box-filter coverage and F'(0) are context and never decide."""
     from shadebench.renderer.primitives.pixel_models import OFFSET_17_32, disk_fraction
     sc = _scores(["l5-circular", "square-model"], ["lines-random", "lines-star"], quick)
     rr = {s: sc[("square-model", s)]["rms_coverage_error"] / sc[("l5-circular", s)]["rms_coverage_error"]
           for s in ("lines-random", "lines-star")}
-    # against the circular pixel's own exact coverage F(h), h uniform over a step
     h = np.linspace(-0.5, 0.5, 100001)
     F = disk_fraction(h)
     e_sq = F - (h + 0.5)
     e_ci = F - (h + OFFSET_17_32)
     near = h >= 0
-    ratios_model = {"rms, nearest pixel (h >= 0)": np.sqrt(np.mean(e_sq[near] ** 2)) / np.sqrt(np.mean(e_ci[near] ** 2)),
-                    "max, nearest pixel": np.abs(e_sq[near]).max() / np.abs(e_ci[near]).max(),
-                    "rms, both pixels": np.sqrt(np.mean(e_sq ** 2)) / np.sqrt(np.mean(e_ci ** 2))}
-    own_circular = float(np.sqrt(np.mean(e_ci ** 2)))
-    readings = {
-        "both vs box coverage, lines-random (the square model's own definition)": round(float(rr["lines-random"]), 3),
-        "both vs box coverage, lines-star": round(float(rr["lines-star"]), 3),
-        "both vs disc coverage, rms, nearest pixel (h >= 0)": round(float(ratios_model["rms, nearest pixel (h >= 0)"]), 3),
-        "both vs disc coverage, max, nearest pixel": round(float(ratios_model["max, nearest pixel"]), 3),
-        "both vs disc coverage, rms, both pixels": round(float(ratios_model["rms, both pixels"]), 3),
-        "F'(0) of the disc coverage (4/pi)": round(4 / np.pi, 4),
-    }
-    rule = about("1.27", "1.27x more accurate")
-    reaching = [k for k, v in readings.items() if rule.meets(v)]
-    # the thesis does not say which reading it means: holds if every reading gives the figure,
-    # depends if some do, fails if none does
-    verdict = combine({k: reading(v, rule) for k, v in readings.items()})
+    primary = float(np.abs(e_sq).max() / np.abs(e_ci).max())
+    secondary = float(np.sqrt(np.mean(e_sq ** 2)) / np.sqrt(np.mean(e_ci ** 2)))
+    context = {"max, nearest pixel (h >= 0)": float(np.abs(e_sq[near]).max() / np.abs(e_ci[near]).max()),
+               "rms, nearest pixel (h >= 0)": float(np.sqrt(np.mean(e_sq[near] ** 2)) / np.sqrt(np.mean(e_ci[near] ** 2))),
+               "box coverage, lines-random (the square model's own definition)": float(rr["lines-random"]),
+               "box coverage, lines-star": float(rr["lines-star"]),
+               "F'(0) of the disc coverage (4/pi), a constant": 4 / np.pi}
+    rule = L5A.part("accuracy").rule
+    v_primary, v_secondary = rule.decide(primary), rule.decide(secondary)
+    verdict = with_secondary(v_primary, v_secondary)
+    lines = tuple(f"{k}: {v:.3f}" for k, v in context.items())
     return headline(ClaimResult(
-        measured={"readings": readings,
-                  "each vs its own exact coverage": {"square model vs box coverage": 0.0,
-                                                     "circular model vs disc coverage (rms)": round(own_circular, 5)},
-                  "readings_giving_1.27": reaching},
-        spread=None, unit="x (error of the square model / error of the circular model), per reading",
-        definition="the thesis does not say against what the accuracy is measured; every reading is"
-                   " tabled: both models (drawn by the same kernel, integer end points, two pixels per"
-                   " step) against the box-filter coverage of a width-1 line (the square model's own"
-                   " definition, so it cannot lose there); both against the disc pixel's exact"
-                   " coverage F(h) (diameter 1); each against its own exact coverage (each is exact"
-                   " for its own by construction up to the fit); the slope F'(0). A reading gives the"
-                   f" figure if it rounds to it: {rule.describe()}. Holds if every reading does, depends"
-                   " if some do, fails if none does",
-        verdict=verdict, rules=rule_records(rule),
-        detail="readings giving 1.27: " + (", ".join(reaching) or "none")
-               + ". F'(0) = 4/pi = 1.273 (the disc's edge sensitivity relative to the square's) is"
-                 " the only reading found that gives the printed figure.",
-    ), what="square/circular error against the disc pixel's coverage (rms, nearest pixel)",
-        value=readings["both vs disc coverage, rms, nearest pixel (h >= 0)"], unit="x", thesis="1.27x",
-        note=f"box coverage {sig3(rr['lines-random'])}x (the square model's own definition);"
-             f" F'(0) = 4/pi = {4 / np.pi:.3f}, the only reading found that gives 1.27")
+        measured={"max_abs_error_ratio": round(primary, 4), "rms_error_ratio": round(secondary, 4),
+                  "max_abs_error_square": float(np.abs(e_sq).max()), "max_abs_error_circular": float(np.abs(e_ci).max()),
+                  "context": {k: round(v, 4) for k, v in context.items()}},
+        spread=None, unit="x (error of the square model / error of the circular model)",
+        definition="both models (h + 1/2 and h + 17/32 for a pixel at signed distance h, two pixels a"
+                   " step) against the disc pixel's exact coverage F(h); deciding: the ratio of the max"
+                   f" absolute errors over h in [-1/2, 1/2], {rule.describe()}; the rms over the same step"
+                   " is the secondary reading; the box coverage and F'(0) = 4/pi (a constant) never decide",
+        verdict=verdict, parts={"accuracy": v_primary},
+        detail=f"max (deciding): {primary:.3f} ({v_primary}); rms (secondary): {secondary:.3f} ({v_secondary});"
+               " context: " + "; ".join(lines)),
+        what="square/circular max abs. error against the disc pixel's coverage", value=primary, unit="x",
+        thesis="1.27x", note=f"rms (secondary) {sig3(secondary)}x; context: box coverage {sig3(rr['lines-random'])}x,"
+                             f" F'(0) = 4/pi = {4 / np.pi:.3f} (never decides)", context=lines)
+
+
+L5B = Reading(parts=(Part("speed", nearly("2", "nearly doubles the antialiasing speed"),
+                          venue=COMPUTE_VENUE + "; L5 with against without its symmetry, the same loop",
+                          unit="time ratio", baseline="L5 without the mirror (l5-circular)",
+                          scenes=("lines-random",)),),
+              context="kernel and latency venues, a control")
 
 
 @register_claim("C-L5b", chapter=5, thesis="symmetry I(BP - x, MP - y) = I(x, y) nearly doubles antialiasing speed",
-                description="L5 with mirrored half vs the full loop")
+                description="L5 with mirrored half vs the full loop", reading=L5B)
 def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
     """C-L5b: time ratio of L5's full loop to its symmetric (mirrored-half) loop on ``lines-random``
     (compute venue, interleaved repeats)."""
     from shadebench.evaluation.benchmarks.primitives import ratio
     df = _speed(quick, ("l5-circular", "l5-symmetric"))
     r, s = ratio(df, "l5-circular", "l5-symmetric", PRIMARY)
-    rule = nearly("2", "nearly doubles")
-    verdict = reading(r, rule, s)
+    rule = L5B.part("speed").rule
+    verdict = rule.decide(r, s)
+    context = (f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')}", _control(df, "l5-circular"))
     return headline(ClaimResult(
         measured=r, spread=s, unit="x (full loop time / symmetric loop time)",
         definition=f"{PRIMARY} venue (intensities computed, fragments into a cache-resident ring), lines-random,"
-                   f" same pixels and intensities (tested); 'nearly double' {rule.describe()}x, falls"
-                   " short if below with its 95 % interval above 1, else fails",
-        verdict=verdict, rules=rule_records(rule), detail=f"all venues: {_venue_ratios(df, 'l5-circular', 'l5-symmetric')};"
-                                f" {_control(df, 'l5-circular')}. The symmetric loop halves the decision and"
-                                " intensity updates, not the pixel writes.",
-    ), what="speed-up of L5 from its symmetry", value=r, unit="x", interval=s, thesis="nearly 2x")
+                   f" same pixels and intensities (tested); 'nearly double' {rule.describe()}, R3 on its interval",
+        verdict=verdict, parts={"speed": verdict},
+        detail="context: " + "; ".join(context) + ". The symmetric loop halves the decision and"
+               " intensity updates, not the pixel writes."),
+        what="speed-up of L5 from its symmetry", value=r, unit="x", interval=s, thesis="nearly 2x", context=context)
 
 
 def _l6(fit, printed: str):
@@ -183,11 +216,21 @@ def _l6(fit, printed: str):
     at = float(h[np.argmax(e)])
     rule = at_most(printed)
     inner = float(e[h >= 0.05].max())
-    return worst, at, inner, rule, reading(worst, rule)
+    return worst, at, inner, rule, rule.decide(worst)
+
+
+def _l6_reading(printed: str, fit: str) -> Reading:
+    return Reading(parts=(Part("error", at_most(printed, f"abs. error <= {printed}"),
+                               venue=f"max |V_exact(h) - {fit}| over 0 <= h <= 1 (200 001 points), unit-volume cone",
+                               unit="volume"),),
+                   context="the error for h >= 0.05; the best any quadratic can reach")
+
+
+L6A, L6B = _l6_reading("0.0025", "V_fit(h)"), _l6_reading("0.015", "h(1 - h/2)")
 
 
 @register_claim("C-L6a", chapter=5, thesis="conical pixel: V ~ -0.571 h^2 + 1.076 h - 6.774e-3 with abs. error <= 0.0025",
-                description="L6 quadratic fit of the cone volume")
+                description="L6 quadratic fit of the cone volume", reading=L6A)
 def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
     """C-L6a: max abs. error of L6's quadratic fit against the exact volume of the conical pixel on
     ``0 <= h <= 1``, beside the smallest error any quadratic can reach (minimax)."""
@@ -205,7 +248,7 @@ def measure_l6a(quick: bool = True, log=print) -> ClaimResult:
                    " parallel plane at distance h (the reading under which the least-squares quadratic"
                    f" is the printed one: {lsq[0]:.4f} h^2 + {lsq[1]:.4f} h {lsq[2]:+.5f}); exact V by"
                    f" integrating the cone's marginal; {rule.describe()}",
-        verdict=verdict, rules=rule_records(rule), detail=f"worst at h = {at:.3f} (the constant term: V_fit(0) = -0.0068);"
+        verdict=verdict, parts={"error": verdict}, detail=f"worst at h = {at:.3f} (the constant term: V_fit(0) = -0.0068);"
                                 f" {inner:.5f} on 0.05 <= h <= 1 (away from the end point). The printed"
                                 " fit is the least-squares one, whose max error cannot be below its"
                                 " constant term; and no quadratic can meet 0.0025 on [0, 1]: the"
@@ -235,7 +278,7 @@ def _minimax_quadratic(fn, points: int = 4001) -> float:
 
 
 @register_claim("C-L6b", chapter=5, thesis="conical pixel: V ~ h (1 - 0.5 h) with abs. error <= 0.015",
-                description="L6 simple fit of the cone volume")
+                description="L6 simple fit of the cone volume", reading=L6B)
 def measure_l6b(quick: bool = True, log=print) -> ClaimResult:
     """C-L6b: max abs. error of L6's simple fit ``h (1 - h/2)`` against the exact volume of the conical
     pixel on ``0 <= h <= 1``."""
@@ -244,7 +287,7 @@ def measure_l6b(quick: bool = True, log=print) -> ClaimResult:
     return headline(ClaimResult(
         measured=worst, spread=None, unit="max |V_exact(h) - h(1 - h/2)|, 0 <= h <= 1",
         definition=f"as C-L6a; {rule.describe()}",
-        verdict=verdict, rules=rule_records(rule),
+        verdict=verdict, parts={"error": verdict},
         detail=f"worst at h = {at:.3f}; " + (f"exceeds 0.015 by {worst - 0.015:.5f}" if verdict != HOLDS
                                             else "within the bound"),
     ), what="max abs. error of h(1 - h/2)", value=worst, thesis="<= 0.015",
@@ -278,9 +321,17 @@ def edge_gaps(tri) -> dict:
     return out
 
 
+L10 = Reading(parts=(Part("condition", at_most("0", "missed pixels only where the walks are >= 2 steps apart"),
+                          venue="missed pixels of the trajectory rasteriser on mesh-edges that do not meet the"
+                                " >= 2-step condition", unit="pixels", scenes=("mesh-edges",)),
+                     Part("fix", at_most("0", "L10 leaves no missed pixel"), venue="missed pixels left with L10",
+                          unit="pixels", scenes=("mesh-edges",))),
+              context="how many pixels meet the condition; doubled pixels")
+
+
 @register_claim("C-L10", chapter=5, thesis="missed pixels between adjacent polygons are possible when trajectory"
                 " points are >= 2 steps apart; L10 detects and fills them during rasterisation",
-                description="L10 crack detection and filling on mesh edges")
+                description="L10 crack detection and filling on mesh edges", reading=L10)
 def measure_l10(quick: bool = True, log=print) -> ClaimResult:
     """C-L10: the missed pixels between adjacent triangles of ``mesh-edges`` with the trajectory
     rasteriser, whether each lies where an edge's two walks are >= 2 steps apart, and how many
@@ -296,8 +347,9 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
     gaps = edge_gaps(prims.triangles)
     explained = sum((int(y), int(x)) in gaps for y, x in missed)
     n_missed, n_fixed = len(missed), int((fixed == 3).sum())
-    verdict = HOLDS if n_missed > 0 and explained == n_missed and n_fixed == 0 else (
-        DEPENDS if n_fixed == 0 else FAILS)
+    parts = {"condition": L10.part("condition").rule.decide(n_missed - explained) if n_missed > 0 else FAILS,
+             "fix": L10.part("fix").rule.decide(n_fixed)}
+    verdict = weakest(*parts.values())  # no missed pixel at all: "possible" is not shown
     return headline(ClaimResult(
         measured=n_missed, spread=None, unit="missed pixels without the fix",
         definition=f"mesh-edges ({len(prims.triangles)} triangles, vertices rounded to pixel centres),"
@@ -307,8 +359,9 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
                    " its row (a crack, not a silhouette pixel); condition = the pixel lies between"
                    " the first points, on its row, of the two walks of an edge (one per direction, as"
                    " two adjacent triangles walk a shared edge) that are >= 2 steps apart (along the"
-                   " scanline); holds if every missed pixel meets the condition and L10 leaves none",
-        verdict=verdict,
+                   " scanline); holds if every missed pixel meets the condition and L10 leaves none"
+                   " (with no missed pixel at all the 'possible' part is not shown: fails)",
+        verdict=verdict, parts=parts,
         detail=f"{explained}/{n_missed} missed pixels meet the condition ({len(gaps)} pixels meet it, so"
                f" the condition is necessary, not sufficient: 'possible'); with L10 {n_fixed} missed,"
                f" doubled pixels {int((base == 2).sum())} -> {int((fixed == 2).sum())}",
@@ -318,42 +371,51 @@ def measure_l10(quick: bool = True, log=print) -> ClaimResult:
              " (the gap measured along the scanline, between the two walks' first points on a row)")
 
 
+LAA_METHODS = ("l3-area", "l4-levels", "l5-symmetric")  # the complete proposed methods (L5 with its symmetry)
+LAA_CONTEXT = ("l5-circular", "l6-simple", "l6-quadratic")  # L5 without its mirror; L6 is a control
+LAA = Reading(parts=(Part("speed", range_of("2.2", "4.4", "2.2-4.4 times faster (2,2÷4,4)"),
+                          venue=COMPUTE_VENUE + "; the median over the complete proposed antialiasing methods"
+                                " L3, L4 and L5 with its symmetry", unit="time ratio",
+                          baseline="Gupta-Sproull (cone filter, radius 1, 24-entry table)",
+                          scenes=("lines-random",), aggregate=MEDIAN),),
+              context="L5 without its mirror; L6 (Gupta-Sproull's loop with another table: a control);"
+                      " the kernel venue; whether 4.4 is reached")
+
+
 @register_claim("C-L-AA", chapter=5, thesis="line antialiasing 2.2-4.4x faster than Gupta-Sproull",
-                description="thesis antialiasing methods (L4, L5, L6) vs Gupta-Sproull")
+                description="thesis antialiasing methods (L3, L4, L5 with its symmetry) vs Gupta-Sproull", reading=LAA)
 def measure_laa(quick: bool = True, log=print) -> ClaimResult:
-    """C-L-AA: time ratios of Gupta-Sproull to each of the thesis's antialiasing methods (L3-L6) on
-    ``lines-random`` (compute venue, interleaved repeats); each method is a reading."""
+    """C-L-AA: time ratios of Gupta-Sproull to the complete proposed antialiasing methods (L3, L4,
+    L5 with its symmetry) on ``lines-random`` (compute venue, interleaved repeats); the median
+    over them decides; L5's full loop and L6 are context."""
     from shadebench.evaluation.benchmarks.primitives import ratio
-    names = ("l3-area", "l4-levels", "l5-circular", "l5-symmetric", "l6-simple", "l6-quadratic")
+    from shadebench.evaluation.timing import median_ratio
+    names = LAA_METHODS + LAA_CONTEXT
     df = _speed(quick, ("gupta-sproull",) + names)
     rs = {n: ratio(df, "gupta-sproull", n, PRIMARY) for n in names}
     acc = _scores(["gupta-sproull", "l3-area", "l4-levels", "l5-circular", "l6-conical"], ["lines-random"], quick)
-    vals = np.array([v[0] for v in rs.values()])
-    from shadebench.evaluation.timing import median_ratio
     gs = df[(df.method == "gupta-sproull") & (df.venue == PRIMARY)].runs.iloc[0]
-    r, *s = median_ratio([(gs, df[(df.method == n) & (df.venue == PRIMARY)].runs.iloc[0]) for n in names])
-    lo, hi = float(vals.min()), float(vals.max())
-    rule = at_least("2.2", "2.2-4.4x faster")
-    per_method = {n: reading(v[0], rule, v[1]) for n, v in rs.items()}
-    verdict = combine(per_method)  # each thesis method is a reading
+    r, *s = median_ratio([(gs, df[(df.method == n) & (df.venue == PRIMARY)].runs.iloc[0]) for n in LAA_METHODS])
+    rule = LAA.part("speed").rule
+    verdict = rule.decide(r, s)
+    vals = [rs[n][0] for n in LAA_METHODS]
     rms = {k[0]: v["rms_coverage_error"] for k, v in acc.items()}
+    context = (tuple(f"{n} (context): {rs[n][0]:.2f}x" for n in LAA_CONTEXT)
+               + ("kernel venue (fragment list written): "
+                  + ", ".join(f"{n} {ratio(df, 'gupta-sproull', n, 'kernel')[0]:.2f}x" for n in names),
+                  _control(df, "gupta-sproull"),
+                  f"4.4 reached by the median: {'yes' if r >= 4.4 else 'no'}"))
     return headline(ClaimResult(
-        measured={n: round(v[0], 3) for n, v in rs.items()},
-        spread={n: [round(v[1][0], 3), round(v[1][1], 3)] for n, v in rs.items()},
+        measured={n: round(v[0], 3) for n, v in rs.items()} | {"median_L3_L4_L5sym": round(r, 3)},
+        spread={n: [round(v[1][0], 3), round(v[1][1], 3)] for n, v in rs.items()} | {"median_interval_95": list(s)},
         unit="x (Gupta-Sproull time / method time)",
         definition=f"{PRIMARY} venue (coordinates and intensities computed, fragments into a cache-resident ring),"
                    " lines-random, integer end points, Gupta-Sproull with its cone filter (radius 1), a 24-entry"
-                   " distance table and three pixels per step; thesis methods L3, L4, L5 (full and symmetric),"
-                   f" L6 (both fits); headline = median over them; each method a reading: {rule.describe()}x"
-                   " (the range's lower end), falls short if below with its 95 % interval above 1;"
-                   " holds if every method holds, depends if some do, short if none does but some"
-                   " are faster, fails if none is",
-        verdict=verdict, rules=rule_records(rule),
-        detail=f"range {lo:.2f}-{hi:.2f}x; per method: " + ", ".join(f"{n} {v}" for n, v in per_method.items())
-               + "; kernel venue (fragment list written): "
-               + ", ".join(f"{n} {ratio(df, 'gupta-sproull', n, 'kernel')[0]:.2f}x" for n in names)
-               + f"; {_control(df, 'gupta-sproull')}; L6 uses Gupta-Sproull's loop with another table, so"
-               " its ratio is a second control. RMS coverage error vs exact: "
-               + ", ".join(f"{k} {v:.3f}" for k, v in rms.items()),
-    ), what="speed-up of the thesis's antialiasing over Gupta-Sproull (median)", value=r, unit="x",
-        interval=s, thesis="2.2-4.4x", note=f"range {sig3(lo)}-{sig3(hi)}x")
+                   " distance table and three pixels per step; deciding: the median over L3, L4 and L5 with its"
+                   f" symmetry, {rule.describe()}, R3 on its interval",
+        verdict=verdict, parts={"speed": verdict},
+        detail=f"L3, L4, L5 with symmetry: {', '.join(f'{n} {rs[n][0]:.2f}x' for n in LAA_METHODS)}; context: "
+               + "; ".join(context) + ". RMS coverage error vs exact: "
+               + ", ".join(f"{k} {v:.3f}" for k, v in rms.items())),
+        what="median speed-up of L3, L4, L5 (symmetric) over Gupta-Sproull", value=r, unit="x",
+        interval=s, thesis="2.2-4.4x", note=f"range {sig3(min(vals))}-{sig3(max(vals))}x", context=context)

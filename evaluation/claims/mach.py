@@ -1,10 +1,12 @@
 """C-MACH (chapter 6): Mach bands are most visible on white, yellow and violet surfaces."""
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 from shadebench.evaluation.claims.headline import headline
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
+from shadebench.evaluation.claims.verdicts import Part, Reading, at_most
 
 THESIS_TOP = ("white", "yellow", "violet")
 
@@ -28,9 +30,17 @@ def _measure(quick, reference):
             "phong_80_median_jnd": float(phong80.median()), "phong_80_max_jnd": float(phong80.max())}
 
 
+MACH = Reading(parts=(Part("top three", at_most("0", "white, yellow and violet are the three most visible"),
+                           venue="Gouraud's Mach-band visibility (JND) on the colours scene's 80-triangle spheres"
+                                 " against the surface reference, ppd 60, CIELAB: thesis colours missing from the"
+                                 " top three", unit="colours", baseline="the surface reference",
+                           scenes=("colours",)),),
+               context="ppd 30 and 120, the other colour spaces, the local reference, Phong's own bands")
+
+
 @register_claim("C-MACH", chapter=6, thesis="Mach bands are most visible on white, yellow and violet surfaces,"
                 " which therefore deserve denser triangulation",
-                description="Mach-band visibility by surface colour (Gouraud, colours scene)")
+                description="Mach-band visibility by surface colour (Gouraud, colours scene)", reading=MACH)
 def claim_mach(quick=False, log=print):
     """C-MACH: ranks the colours of the ``colours`` scene by Gouraud's Mach-band visibility against the
     surface reference and checks the top three against the thesis's white, yellow and violet, over
@@ -58,8 +68,10 @@ def claim_mach(quick=False, log=print):
                    + ", ".join(SPACES) + ". Stated variant: the original definition against the"
                    " local reference (same model on the same mesh), in measured"
                    "['variant_local_reference']",
-        verdict=new["verdict"],
-        detail=(f"default parameters: top 3 {'match' if default else 'do not match'} the thesis;"
+        verdict=MACH.part("top three").rule.decide(3 - len(set(new["ranking"][:3]) & set(THESIS_TOP))),
+        detail=("decided at the default parameters (ppd 60, CIELAB, surface reference); the other"
+                " parameters and the local reference are context. "
+                f"default parameters: top 3 {'match' if default else 'do not match'} the thesis;"
                 f" the top 3 {'are the same' if stable else 'change'} across the parameter variations"
                 f" ({sum(match.values())}/{len(match)} variations match). Phong's own bands (80"
                 f" triangles): median {new['phong_80_median_jnd']:.2f}, max {new['phong_80_max_jnd']:.2f}"
@@ -69,7 +81,10 @@ def claim_mach(quick=False, log=print):
                 f"{'changes' if changed else 'does not change'} with the reference"))
     rank = new["ranking"]
     overlap = len(set(rank[:3]) & set(THESIS_TOP))
+    res = dataclasses.replace(res, parts={"top three": res.verdict})
     return headline(res, what=f"top 3 by visibility against the surface reference {', '.join(rank[:3])}:"
                     " thesis colours in it", value=overlap, unit="of 3", thesis=", ".join(THESIS_TOP),
-                    note=f"{sum(match.values())}/{len(match)} parameter variations give the thesis's top 3;"
-                         f" local-reference variant: {old['verdict']}")
+                    note=f"context: {sum(match.values())}/{len(match)} parameter variations give the thesis's top 3;"
+                         f" local-reference variant: {old['verdict']}",
+                    context=(f"{sum(match.values())}/{len(match)} parameter variations give the thesis's top 3",
+                             f"local reference: {old['verdict']} (top 3 {', '.join(old['ranking'][:3])})"))

@@ -6,10 +6,14 @@ imported, and :func:`claims` imports them all.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Callable
 
+import functools
+
 from shadebench.core.modules import import_submodules
+from shadebench.evaluation.claims.verdicts import HOLDS, Reading
 from shadebench.renderer.registry import RegistryError
 
 _CLAIMS: dict[str, "ClaimInfo"] = {}
@@ -26,7 +30,7 @@ class ClaimResult:
     spread: object
     unit: str
     definition: str
-    verdict: str  # holds | depends | short | fails (evaluation/claims/verdicts.py)
+    verdict: str  # holds | depends | undecided | short | fails (evaluation/claims/verdicts.py)
     detail: str = ""
     # the claim's one-line form (report, `claim ID --json`): the one number that decides it,
     # its unit and spread, the thesis's figure, and the verdict in words
@@ -43,6 +47,12 @@ class ClaimResult:
     # the verdict rules the claim applied (evaluation/claims/verdicts.py Rule.as_record()):
     # the thesis's words, the threshold, the rule in words; the report's threshold table
     rules: tuple = ()
+    # R5: an arithmetic claim true by the method's design ("holds (by construction)")
+    by_construction: bool = False
+    # the verdict of each deciding part (Reading.parts), and the context lines: figures of
+    # other venues, dtypes or definitions printed under the claim, never deciding it
+    parts: dict = dataclasses.field(default_factory=dict)
+    context: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -54,26 +64,48 @@ class ClaimInfo:
     description: str
     measure: Callable  # (context) -> ClaimResult
     chapter: int = 0
+    reading: Reading | None = None  # how the claim is read, fixed before measuring
+
 
     def as_record(self) -> dict:
         """The JSON form ``shadebench list claims --json`` prints."""
         return {"id": self.id, "thesis": self.thesis, "description": self.description,
-                "chapter": self.chapter}
+                "chapter": self.chapter,
+                "reading": None if self.reading is None else {
+                    "parts": list(self.reading.records()), "secondary": self.reading.secondary,
+                    "context": self.reading.context, "by_construction": self.reading.by_construction}}
 
 
-def register_claim(claim_id: str, *, thesis: str, description: str, chapter: int):
+def register_claim(claim_id: str, *, thesis: str, description: str, chapter: int,
+                   reading: Reading):
     """Decorator: register ``measure(quick=...) -> ClaimResult`` as claim ``claim_id``.
 
     ``chapter`` is the thesis chapter (2-6) whose report section lists the claim; claims are
-    listed by chapter, then in the order they are defined in their modules.
+    listed by chapter, then in the order they are defined in their modules. ``reading`` is
+    how the claim is read (``../shared/READINGS.md``), declared before anything is measured:
+    the result's ``rules`` are its parts, and its definition starts with its scope.
     """
+    if not isinstance(reading, Reading):
+        raise RegistryError(f"claim {claim_id!r}: reading must be a verdicts.Reading, got {reading!r}")
     if not isinstance(chapter, int) or not 1 <= chapter <= 9:
         raise RegistryError(f"claim {claim_id!r}: chapter must be an integer 1-9, got {chapter!r}")
 
     def deco(fn):
-        _CLAIMS[claim_id] = ClaimInfo(claim_id, thesis, description, fn, chapter)
+        @functools.wraps(fn)
+        def measure(*args, **kwargs):
+            return with_reading(fn(*args, **kwargs), reading)
+        _CLAIMS[claim_id] = ClaimInfo(claim_id, thesis, description, measure, chapter, reading)
         return fn
     return deco
+
+
+def with_reading(res: ClaimResult, reading: Reading) -> ClaimResult:
+    """``res`` with its declared reading: the parts as its rules (the report's rules table),
+    the scope at the head of its definition, the by-construction flag (R5)."""
+    scope = reading.describe()
+    definition = res.definition if res.definition.startswith(scope) else f"{scope}. {res.definition}"
+    return dataclasses.replace(res, rules=reading.records(), definition=definition,
+                               by_construction=reading.by_construction and res.verdict == HOLDS)
 
 
 def _load_all():
@@ -87,7 +119,7 @@ def _load_all():
 
 def _claim_key(info: ClaimInfo):
     """Chapter, then the module and line where the claim is defined (thesis order)."""
-    code = getattr(info.measure, "__code__", None)
+    code = getattr(getattr(info.measure, "__wrapped__", info.measure), "__code__", None)
     return info.chapter, info.measure.__module__, code.co_firstlineno if code else 0, info.id
 
 

@@ -3,9 +3,11 @@ such; everything else measured by :mod:`evaluation.analysis.specular` and
 :mod:`evaluation.benchmarks.shading`).
 
 A bound "<= X %" holds when the measured error does not exceed X (no rounding tolerance;
-:mod:`evaluation.claims.verdicts` has every rule). Errors are checked under both epicentre
-definitions (``half``: ``cos^n >= 1/2``; ``inflection``: up to the inflection point); a
-claim that holds under one and not the other is ``depends`` (holds under another reading).
+:mod:`evaluation.claims.verdicts` has every rule). Errors are decided in the epicentre up to the
+inflection point (READINGS.md, C-B7a's primary epicentre, applied to every B* error claim);
+the zone ``cos^n >= 1/2`` is the secondary reading, reported beside it ("holds under another
+reading" when only it holds). C-B6's formula is the ``cos^n >= 1/2`` zone's, so it is decided
+there.
 """
 from __future__ import annotations
 
@@ -15,11 +17,21 @@ import numpy as np
 
 from shadebench.evaluation.claims.headline import headline, sig3
 from shadebench.evaluation.claims.registry import ClaimResult, register_claim
-from shadebench.evaluation.claims.verdicts import (rule_records, FAILS, HOLDS, about, at_least, at_most, both, combine,
-                                                   reading)
+from shadebench.evaluation.claims.verdicts import (FAILS, HOLDS, EVERY, Part, Reading, at_least, at_most,
+                                                   nearly, times, weakest, with_secondary)
 
 DEFS = {"half": "epicentre cos^n >= 1/2", "inflection": "epicentre up to the inflection point"}
 ZONE = {"half": "for cos^n >= 1/2", "inflection": "up to the inflection point"}  # short, in lines
+PRIMARY, SECONDARY = "inflection", "half"  # READINGS.md C-B7a: the epicentre up to the inflection point
+ERROR_VENUE = "max relative error |f - cos^n| / cos^n over n in [{lo}, {hi}], epicentre up to the inflection point"
+
+
+def _error_reading(printed: str, lo="1", hi="1000", *more, zone_secondary=True) -> Reading:
+    """The reading of a B* error bound "<= ``printed`` %" (and any ``more`` parts)."""
+    return Reading(parts=(Part("error", at_most(printed, f"<= {printed} %"), venue=ERROR_VENUE.format(lo=lo, hi=hi),
+                               unit="% (worst n)"),) + tuple(more),
+                   secondary="the same bound in the epicentre cos^n >= 1/2" if zone_secondary else "",
+                   context="the errors over the blooming zone and the whole range (chapter 2's table)")
 
 
 def _ok(flag: bool) -> str:
@@ -60,40 +72,46 @@ def _best_zone(measured: dict) -> tuple[str, str]:
     return best, next(z for z in DEFS if z != best)
 
 
-def _error_claim(key, printed: str, n_min=1.0, n_max=1000.0, extra="") -> ClaimResult:
-    """Max relative error of ``key`` against the bound "<= ``printed`` %", per epicentre zone."""
+def _error_claim(key, reading_: Reading, n_min=1.0, n_max=1000.0, extra="", zone=PRIMARY) -> ClaimResult:
+    """Max relative error of ``key`` against the reading's bound, in the primary epicentre
+    ``zone`` (deciding) and the other one (the secondary reading, where the reading lists it)."""
     from shadebench.evaluation.analysis.specular import worst
     df = _table()
-    rule = at_most(printed, f"<= {printed} %")
-    measured, flags, where = {}, {}, {}
-    for zone in DEFS:
-        v, n_at = worst(df, key, f"rel_{zone}", n_min, n_max)
-        measured[zone] = _pct(v)
-        where[zone] = n_at
-        flags[zone] = reading(100 * v, rule)
-    held = [DEFS[z] for z, ok in flags.items() if ok == HOLDS]
-    best, other = _best_zone(measured)
-    where_ok = _holds_range(df, key, f"rel_{best}", rule.threshold / 100, n_min, n_max)
+    rule = reading_.part("error").rule
+    other = next(z for z in DEFS if z != zone)
+    measured, where, by_zone = {}, {}, {}
+    for z in DEFS:
+        v, n_at = worst(df, key, f"rel_{z}", n_min, n_max)
+        measured[z] = _pct(v)
+        where[z] = n_at
+        by_zone[z] = rule.decide(100 * v)
+    verdict = with_secondary(by_zone[zone], by_zone[other]) if reading_.secondary else by_zone[zone]
+    where_ok = _holds_range(df, key, f"rel_{zone}", rule.threshold / 100, n_min, n_max)
     res = ClaimResult(
         measured=measured, spread=None, unit="% max relative error (worst n)",
         definition=f"max over n in [{n_min:g}, {n_max:g}] of |f - cos^n| / cos^n; zones: "
                    + "; ".join(f"{z} = {d} (worst at n = {where[z]:g})" for z, d in DEFS.items())
-                   + f"; {rule.describe()} %",
-        verdict=combine(flags), rules=rule_records(rule),
-        detail=(f"holds under: {', '.join(held)}" if held else "holds under neither definition")
+                   + f"; decided in the {DEFS[zone]}; {rule.describe()} %",
+        verdict=verdict, parts={"error": by_zone[zone]},
+        detail=f"{DEFS[zone]} (deciding): {by_zone[zone]}; {DEFS[other]}"
+               f" ({'secondary reading' if reading_.secondary else 'context'}): {by_zone[other]}"
                + (f". {extra}" if extra else ""))
-    return headline(res, what=f"max relative error {ZONE[best]}", value=measured[best], unit="%",
-                    thesis=f"<= {printed} %",
-                    note=", ".join(x for x in (where_ok, f"{sig3(measured[other])} % {ZONE[other]}") if x))
+    return headline(res, what=f"max relative error {ZONE[zone]}", value=measured[zone], unit="%",
+                    thesis=f"<= {rule.words.replace('<= ', '')}",
+                    note=", ".join(x for x in (where_ok, f"{sig3(measured[other])} % {ZONE[other]}") if x),
+                    context=(f"{DEFS[other]}: {sig3(measured[other])} % ({by_zone[other]})",))
+
+
+B2 = _error_reading("3.14")
 
 
 @register_claim("C-B2", chapter=2, thesis="B2 quadratic: max relative error in the epicentre <= 3.14 %;"
                 " a visible highlight border for high n",
-                description="quadratic approximation a x^2 + (1-a) x matched at the inflection level")
+                description="quadratic approximation a x^2 + (1-a) x matched at the inflection level", reading=B2)
 def claim_b2(quick=False, log=print):
-    """C-B2: max relative error of the B2 quadratic against ``cos^n`` over ``n`` in both epicentre
-    definitions, with the printed coefficient ``a`` checked against its own condition and the
-    highlight border at high ``n``."""
+    """C-B2: max relative error of the B2 quadratic against ``cos^n`` over ``n`` in the epicentre,
+    with the printed coefficient ``a`` checked against its own condition and the highlight
+    border at high ``n``."""
     from shadebench.renderer.shading.specular import inflection, printed_b2_a, setup_b2
     misses = []
     for n in (5, 30, 100, 1000):
@@ -106,48 +124,60 @@ def claim_b2(quick=False, log=print):
         a = setup_b2(n)[0]
         root = (a - 1) / a  # where a x^2 + (1 - a) x = 0
         borders.append(f"n={n}: B2 cuts to 0 where the exact term is still {root ** n:.3f}")
-    return _error_claim("b2", "3.14", extra=(
+    return _error_claim("b2", B2, extra=(
         "The printed coefficient a = cos^(n-1)(e^(ln q/n) - 1)/cos(arctg(e^(ln q/n) - 1)) misses"
         f" its own condition f(x_q) = q by up to {max(misses):.3f} (n = 5..1000); the derived"
         " a = (x_q - q)/(x_q (1 - x_q)) is used. Border: " + "; ".join(borders)))
 
 
+B3 = _error_reading("0.67", "1", "1000", Part("ratio to Schlick's", times("17", "17 times less than Schlick's"),
+                                              venue="worst-case error of Schlick's function / B3's, the same zone",
+                                              unit="ratio", baseline="Schlick (B1)"))
+
+
 @register_claim("C-B3", chapter=2, thesis="B3 cubic (approach 1, Q = 1/2): max relative error in the"
                 " epicentre <= 0.67 %, 17 times less than Schlick's",
-                description="cubic matched in value at 1 and in value and slope at cos^n = 1/2")
+                description="cubic matched in value at 1 and in value and slope at cos^n = 1/2", reading=B3)
 def claim_b3(quick=False, log=print):
-    """C-B3: max relative error of the B3 cubic (approach 1) against ``cos^n`` in both epicentre
-    definitions, and the ratio of Schlick's worst-case error to B3's."""
+    """C-B3: max relative error of the B3 cubic (approach 1) against ``cos^n`` in the epicentre,
+    and the ratio of Schlick's worst-case error to B3's; both parts must hold."""
     from shadebench.evaluation.analysis.specular import worst
-    base = _error_claim("b3", "0.67")
+    base = _error_claim("b3", B3)
     df = _table()
     ratios = {z: round(worst(df, "b1", f"rel_{z}")[0] / worst(df, "b3", f"rel_{z}")[0], 2) for z in DEFS}
-    err, less = at_most("0.67", "<= 0.67 %"), at_least("17", "17 times less than Schlick's")
-    flags = {z: both(reading(base.measured[z], err), reading(ratios[z], less)) for z in DEFS}
-    best, _ = _best_zone(base.measured)
+    err, less = B3.part("error").rule, B3.part("ratio to Schlick's").rule
+    by_zone = {z: weakest(err.decide(base.measured[z]), less.decide(ratios[z])) for z in DEFS}
     res = ClaimResult(
         measured={"max_rel_error_pct": base.measured, "schlick_over_b3": ratios}, spread=None,
         unit="% max relative error; ratio of Schlick's to B3's",
         definition=base.definition + f"; ratio of the worst-case errors over n, {less.describe()}",
-        verdict=combine(flags), rules=rule_records(err, less),
+        verdict=with_secondary(by_zone[PRIMARY], by_zone[SECONDARY]),
+        parts={"error": err.decide(base.measured[PRIMARY]), "ratio to Schlick's": less.decide(ratios[PRIMARY])},
         detail="Below its cut-off (the largest root or stationary point under x_Q) the raw"
                " cubic rises again (for n = 30 to ~34 at x ~ 0.3): the suite sets it to 0 there."
                " The monomial coefficients grow like n^2 (~3e5 at n = 1000); the suite evaluates"
                " the same cubic in powers of (x - 1), stable in float32.")
-    return headline(res, what=f"max relative error {ZONE[best]}", value=base.measured[best], unit="%",
+    return headline(res, what=f"max relative error {ZONE[PRIMARY]}", value=base.measured[PRIMARY], unit="%",
                     thesis="<= 0.67 %, 17× less than Schlick's",
-                    note=f"Schlick's error is {sig3(ratios[best])}× B3's; {_note(base)}")
+                    note=f"Schlick's error is {sig3(ratios[PRIMARY])}× B3's; {_note(base)}",
+                    context=(f"{DEFS[SECONDARY]}: {sig3(base.measured[SECONDARY])} %, Schlick's error"
+                             f" {sig3(ratios[SECONDARY])}× B3's ({by_zone[SECONDARY]})",))
+
+
+B4 = _error_reading("3", "1", "1000", Part("monotone", at_most("0", "positive and monotonically decreasing in the blooming zone"),
+                                           venue="n values of the grid where the cubic is not strictly decreasing"
+                                                 " on [x_G, x_Q] (2001 points)", unit="count"))
 
 
 @register_claim("C-B4", chapter=2, thesis="B4 cubic (approach 2, Q = 1/2, G = 1/18): <= 3 % in the"
                 " epicentre; positive and monotonically decreasing to G in the blooming zone",
-                description="cubic through 1, Q and G")
+                description="cubic through 1, Q and G", reading=B4)
 def claim_b4(quick=False, log=print):
-    """C-B4: max relative error of the B4 cubic (approach 2) in both epicentre definitions, and
-    whether it stays positive and decreasing over the blooming zone for every ``n``."""
+    """C-B4: max relative error of the B4 cubic (approach 2) in the epicentre, and whether it stays
+    positive and decreasing over the blooming zone for every ``n``."""
     from shadebench.evaluation.analysis.specular import N_GRID
     from shadebench.renderer.shading.specular import setup_b4
-    base = _error_claim("b4", "3")
+    base = _error_claim("b4", B4)
     non_mono = []
     for n in N_GRID[N_GRID > 1]:
         c = setup_b4(n)
@@ -158,99 +188,136 @@ def claim_b4(quick=False, log=print):
         if (np.diff(raw) < -1e-12).any() or raw.min() <= 0:
             non_mono.append(n)
     mono_ok = not non_mono
-    err = combine({z: reading(base.measured[z], at_most("3")) for z in DEFS})
+    mono = B4.part("monotone").rule.decide(len(non_mono))
+    err = base.verdict
     res = ClaimResult(
         measured={"max_rel_error_pct": base.measured,
-                  "not_monotone_for_n_from": float(min(non_mono)) if non_mono else None},
+                  "not_monotone_for_n_from": float(min(non_mono)) if non_mono else None,
+                  "not_monotone_count": len(non_mono)},
         spread=None, unit="% max relative error; smallest n where the blooming part is not monotone",
         definition=base.definition + "; monotone: the cubic strictly decreases from x_Q to"
                    " x_G = G^(1/n) (checked on 2001 points); both parts must hold",
-        verdict=both(err, _ok(mono_ok)), rules=base.rules,
+        verdict=weakest(err, mono), parts={"error": base.parts["error"], "monotone": mono},
         detail=("the cubic is monotone on [x_G, x_Q] for every n" if mono_ok else
                 f"for n >= {min(non_mono):.3g} the cubic has a minimum between x_G and x_Q and rises"
                 " back to G: not monotone in the blooming zone (the suite cuts it to 0 below"
                 " that minimum)"))
-    return headline(res, what=f"max relative error {ZONE[_best_zone(base.measured)[0]]}",
-                    value=min(base.measured.values()), unit="%",
+    return headline(res, what=f"max relative error {ZONE[PRIMARY]}",
+                    value=base.measured[PRIMARY], unit="%",
                     thesis="<= 3 %, monotone in the blooming zone",
                     note=_note(base) + ("; monotone for every n" if mono_ok else
-                                        f"; not monotone for n >= {sig3(min(non_mono))}"))
+                                        f"; not monotone for n >= {sig3(min(non_mono))}"),
+                    context=base.context)
+
+
+B5 = _error_reading("4")
 
 
 @register_claim("C-B5", chapter=2, thesis="B5 piecewise cubic + x/(alpha - beta x): max relative error <= 4 %",
-                description="piecewise approximation, C1 at cos^n = 1/2")
+                description="piecewise approximation, C1 at cos^n = 1/2", reading=B5)
 def claim_b5(quick=False, log=print):
-    """C-B5: max relative error of the B5 piecewise approximation against ``cos^n`` in both epicentre
-    definitions."""
-    return _error_claim("b5", "4", extra="alpha = 2 n 0.5^(1/n), beta = 2 (n - 1) as printed"
+    """C-B5: max relative error of the B5 piecewise approximation against ``cos^n`` in the epicentre."""
+    return _error_claim("b5", B5, extra="alpha = 2 n 0.5^(1/n), beta = 2 (n - 1) as printed"
                         " match value and slope at x_Q (tested); relative error over the whole"
                         " range is unbounded as x -> 0 (x/alpha vs x^n), so only the epicentre"
                         " zones are meaningful")
 
 
+B6 = Reading(parts=(Part("error", at_most("0.29", "<= 0.29 %"),
+                         venue="max relative error over n in [1, 1000], epicentre cos^n >= 1/2 (the zone"
+                               " of its formula, u <= 1)", unit="% (worst n)"),
+                    Part("location", at_most("1", "the maximum at the printed gamma (within 1 %)"),
+                         venue="relative deviation of the maximum's gamma from the printed Lambert-W angle",
+                         unit="%")),
+             context="the error up to the inflection point")
+
+
 @register_claim("C-B6", chapter=2, thesis="B6 logarithmic: max relative error in the epicentre <= 0.29 %,"
                 " at gamma = arccos(e^kappa), kappa = (1 + ln2 W(-1/(4 ln2))) / (n W(-1/(4 ln2)))",
-                description="1 - log2(1 - n log2 cos gamma)/2")
+                description="1 - log2(1 - n log2 cos gamma)/2", reading=B6)
 def claim_b6(quick=False, log=print):
     """C-B6: max relative error of the B6 logarithmic approximation in the ``cos^n >= 1/2`` epicentre,
     and where its maximum lies against the printed Lambert-W angle."""
     from shadebench.renderer.shading.specular import printed_b6_kappa
     df = _table()
-    base = _error_claim("b6", "0.29")
+    base = _error_claim("b6", B6, zone="half")
     sel = df[df.function == "b6"]
     dev = max(abs(r.rel_half_at_gamma - math.acos(math.exp(printed_b6_kappa(r.n))))
               / math.acos(math.exp(printed_b6_kappa(r.n))) for r in sel.itertuples())
-    err = reading(base.measured["half"], at_most("0.29"))
+    err = base.parts["error"]
+    loc = B6.part("location").rule.decide(100 * dev)
     res = ClaimResult(
         measured={"max_rel_error_pct": base.measured, "location_rel_deviation": round(dev, 5)},
         spread=None, unit="% max relative error; relative deviation of the max's gamma",
-        definition=base.definition + " (the formula is the highlight zone's, u <= 1, i.e. the"
-                   " half definition); location compared on the 2001-point grid (holds within 1 %"
-                   " of the printed gamma); both parts must hold",
-        verdict=both(err, _ok(dev < 1e-2)), rules=base.rules, detail=base.detail)
+        definition=base.definition + "; location compared on the 2001-point grid; both parts must hold",
+        verdict=weakest(err, loc), parts={"error": err, "location": loc}, detail=base.detail)
     return headline(res, what=f"max relative error {ZONE['half']}", value=base.measured["half"],
                     unit="%", thesis="<= 0.29 % at the printed gamma",
                     note=(f"exceeds the bound by {sig3(base.measured['half'] - 0.29)} points; " if err != HOLDS else "")
-                    + f"location of the maximum off the printed gamma by {sig3(100 * dev)} %")
+                    + f"location of the maximum off the printed gamma by {sig3(100 * dev)} %",
+                    context=base.context)
+
+
+B7A = Reading(parts=(Part("error n >= 25", at_most("2", "<= 2 % (25 <= n <= 1000)"),
+                          venue=ERROR_VENUE.format(lo=25, hi=1000), unit="% (worst n)"),
+                     Part("error n < 25", at_most("3", "<= 3 % (n < 25)"),
+                          venue=ERROR_VENUE.format(lo=1, hi=25), unit="% (worst n)"),
+                     Part("ratio to Schlick's", nearly("5", "nearly five times less than Schlick's (L219)"),
+                          venue="worst-case error of Schlick's function / B7's over 25 <= n <= 1000",
+                          unit="ratio", baseline="Schlick (B1)")),
+              secondary="the same three parts in the epicentre cos^n >= 1/2")
 
 
 @register_claim("C-B7a", chapter=2, thesis="B7 cosine-quadratic: max relative error in the epicentre"
                 " <= 2 % for 25 <= n <= 1000, <= 3 % otherwise; about 5 times less than Schlick's",
-                description="(zeta (cos gamma - 1) + 1)^2, zeta = 7n/16")
+                description="(zeta (cos gamma - 1) + 1)^2, zeta = 7n/16", reading=B7A)
 def claim_b7a(quick=False, log=print):
     """C-B7a: max relative error of the B7 cosine-quadratic for ``25 <= n <= 1000`` and for smaller
-    ``n``, in both epicentre definitions, and the ratio of Schlick's worst-case error to B7's."""
+    ``n`` in the epicentre up to the inflection point, and the ratio of Schlick's worst-case error
+    to B7's; the ``cos^n >= 1/2`` zone is the secondary reading."""
     from shadebench.evaluation.analysis.specular import worst
     df = _table()
-    measured, flags = {}, {}
-    r_hi, r_lo, r_less = at_most("2", "<= 2 % (n >= 25)"), at_most("3", "<= 3 % (n < 25)"), \
-        at_least("5", "about 5 times less than Schlick's")
+    measured, by_zone, parts = {}, {}, {}
+    r_hi, r_lo, r_less = (B7A.part("error n >= 25").rule, B7A.part("error n < 25").rule,
+                          B7A.part("ratio to Schlick's").rule)
     for z in DEFS:
         hi = worst(df, "b7", f"rel_{z}", 25, 1000)[0]
         lo = worst(df, "b7", f"rel_{z}", 1, 25)[0]
         ratio = worst(df, "b1", f"rel_{z}", 25, 1000)[0] / hi
         measured[z] = {"n_25_1000_pct": _pct(hi), "n_below_25_pct": _pct(lo),
                        "schlick_over_b7": round(ratio, 2)}
-        flags[z] = both(both(reading(100 * hi, r_hi), reading(100 * lo, r_lo)), reading(ratio, r_less))
-    best = min(DEFS, key=lambda z: measured[z]["n_25_1000_pct"])
-    m = measured[best]
+        parts[z] = {"error n >= 25": r_hi.decide(100 * hi), "error n < 25": r_lo.decide(100 * lo),
+                    "ratio to Schlick's": r_less.decide(ratio)}
+        by_zone[z] = weakest(*parts[z].values())
+    m, o = measured[PRIMARY], measured[SECONDARY]
     res = ClaimResult(
         measured=measured, spread=None, unit="% max relative error; ratio Schlick/B7",
-        definition="; ".join(f"{z} = {d}" for z, d in DEFS.items()) + "; 'about 5 times' "
-                   + r_less.describe() + " (a larger ratio is better still); all three parts must hold",
-        verdict=combine(flags), rules=rule_records(r_hi, r_lo, r_less),
+        definition="; ".join(f"{z} = {d}" for z, d in DEFS.items()) + "; decided up to the inflection"
+                   " point; 'nearly five times' " + r_less.describe() + "; all three parts must hold",
+        verdict=with_secondary(by_zone[PRIMARY], by_zone[SECONDARY]), parts=parts[PRIMARY],
         detail="for n < 16/7 the root 1 - 16/(7n) is negative: B7 does not reach 0 at grazing"
                " (at n = 1 its value at x = 0 is (9/16)^2 = 0.32)")
-    return headline(res, what=f"max relative error for 25 <= n <= 1000, {ZONE[best]}",
+    return headline(res, what=f"max relative error for 25 <= n <= 1000, {ZONE[PRIMARY]}",
                     value=m["n_25_1000_pct"], unit="%",
-                    thesis="<= 2 % (n >= 25), <= 3 % (n < 25), ~5× less than Schlick's",
+                    thesis="<= 2 % (n >= 25), <= 3 % (n < 25), nearly 5× less than Schlick's",
                     note=f"{sig3(m['n_below_25_pct'])} % for n < 25; Schlick's error is"
-                         f" {sig3(m['schlick_over_b7'])}× B7's")
+                         f" {sig3(m['schlick_over_b7'])}× B7's",
+                    context=(f"{DEFS[SECONDARY]} (secondary): {sig3(o['n_25_1000_pct'])} % (n >= 25),"
+                             f" {sig3(o['n_below_25_pct'])} % (n < 25), Schlick's {sig3(o['schlick_over_b7'])}×"
+                             f" ({by_zone[SECONDARY]})",))
+
+
+B7B = Reading(parts=(Part("root", at_most("1e-9", "root at arccos(1 - 16/(7n))"),
+                          venue="relative deviation of the compiled function's first zero (bisection) from the"
+                                " printed angle, worst of n in {3, 5, 10, 30, 100, 300, 1000}", unit="relative"),
+                     Part("radius", at_most("1", "radius of curvature 4/(7n - 8) there"),
+                          venue="relative deviation of 1/y'' at the root (second difference, Richardson)",
+                          unit="%")))
 
 
 @register_claim("C-B7b", chapter=2, thesis="B7 reaches zero at gamma = arccos(1 - 16/(7n)); radius of"
                 " curvature there 4/(7n - 8)",
-                description="root and curvature of the cosine-quadratic, measured on the function")
+                description="root and curvature of the cosine-quadratic, measured on the function", reading=B7B)
 def claim_b7b(quick=False, log=print):
     """C-B7b: the first zero of the compiled B7 (by bisection) and its radius of curvature there,
     against the printed ``arccos(1 - 16/(7n))`` and ``4/(7n - 8)``, over several ``n``."""
@@ -272,7 +339,8 @@ def claim_b7b(quick=False, log=print):
         h = g0 * 1e-3
         y2 = 2 * second(h / 2) - second(h)  # Richardson: O(h^2); y' = 0, so r = 1 / y''
         worst_radius = max(worst_radius, abs(1 / y2 - 4 / (7 * n - 8)) / (4 / (7 * n - 8)))
-    verdict = both(_ok(worst_root < 1e-9), _ok(worst_radius < 1e-2))
+    parts = {"root": B7B.part("root").rule.decide(worst_root),
+             "radius": B7B.part("radius").rule.decide(100 * worst_radius)}
     res = ClaimResult(
         measured={"root_rel_deviation": worst_root, "radius_rel_deviation": round(float(worst_radius), 6)},
         spread=None, unit="relative deviation from the printed formulas (worst n)",
@@ -281,7 +349,7 @@ def claim_b7b(quick=False, log=print):
                    " (h = 1e-3 gamma_0, Richardson-extrapolated) at the root, where y' = 0; the printed '16/7 n' read as 16/(7n);"
                    " holds if the root is the printed one to 1e-9 and the radius to 1 % (the"
                    " second difference's accuracy)",
-        verdict=verdict,
+        verdict=weakest(*parts.values()), parts=parts,
         detail="derivation: y = (zeta(cos g - 1) + 1)^2 vanishes with y' = 0 and"
                " y'' = 2 zeta^2 sin^2 g0 = 2(2 zeta - 1), so r = 1/(4 zeta - 2) = 4/(7n - 8)")
     return headline(res, what="radius of curvature at the root off 4/(7n - 8) by",
@@ -290,8 +358,15 @@ def claim_b7b(quick=False, log=print):
                     note=f"root off the printed angle by {sig3(worst_root)} (relative)")
 
 
+B7C = Reading(parts=(Part("B7", at_most("1", "no unnatural lighting for B7 (<= 1 %)"),
+                          venue="excess light of the blooming zone, worst n in [5, 1000]",
+                          unit="% of the specular energy"),
+                     Part("Schlick", at_least("5", "unnatural lighting for Schlick (> 5 %)"),
+                          venue="the same for Schlick's function", unit="% of the specular energy")))
+
+
 @register_claim("C-B7c", chapter=2, thesis="B7: no unnatural lighting in the blooming zone, unlike Schlick",
-                description="excess light of the blooming zone: B7 vs Schlick")
+                description="excess light of the blooming zone: B7 vs Schlick", reading=B7C)
 def claim_b7c(quick=False, log=print):
     """C-B7c: the excess light that B7 and Schlick's function add in the blooming zone, as a share of
     the total specular energy, worst over ``n``."""
@@ -300,8 +375,7 @@ def claim_b7c(quick=False, log=print):
     b7, n7 = worst(df, "b7", "excess_bloom", 5, 1000)
     b7_all, _ = worst(df, "b7", "excess_bloom", 1, 1000)
     b1, n1 = worst(df, "b1", "excess_bloom", 5, 1000)
-    none = at_most("1", "none for B7 (<= 1 %)")
-    verdict = both(reading(100 * b7, none), _ok(b1 > 0.05))
+    parts = {"B7": B7C.part("B7").rule.decide(100 * b7), "Schlick": B7C.part("Schlick").rule.decide(100 * b1)}
     res = ClaimResult(
         measured={"b7_excess_pct_n5_1000": _pct(b7), "b7_excess_pct_all_n": _pct(b7_all),
                   "schlick_excess_pct_n5_1000": _pct(b1), "schlick_worst_n": n1},
@@ -309,7 +383,7 @@ def claim_b7c(quick=False, log=print):
         definition="excess = int over gamma_Q..pi/2 of max(f - cos^n, 0) / int over 0..pi/2 of"
                    " cos^n (uniform in gamma); 'no unnatural lighting': <= 1 % for n >= 5;"
                    " Schlick's 'unnatural' tail: > 5 %; both parts must hold",
-        verdict=verdict, rules=rule_records(none),
+        verdict=weakest(*parts.values()), parts=parts,
         detail="for n < 5 B7 exceeds cos^n in the blooming zone too (it does not reach 0 for"
                " n < 16/7)")
     return headline(res, what="B7's excess light in the blooming zone (n >= 5)", value=_pct(b7),
@@ -317,21 +391,27 @@ def claim_b7c(quick=False, log=print):
                     note=f"Schlick's {sig3(_pct(b1))} % (worst at n = {sig3(n1)})")
 
 
+B7D = Reading(parts=(Part("speed", times("1.7", "1.7 times faster"),
+                          venue="kernel throughput: one evaluation of the function after per-material set-up"
+                                " (out[i] = f(x[i]), 4096 in-cache values over the epicentre at n = 30), float64,"
+                                " one thread", unit="time(Schlick) / time(B7)", baseline="Schlick (B1)"),),
+              context="kernel latency, float32, the render venue, GLSL on llvmpipe")
+
+
 @register_claim("C-B7d", chapter=2, thesis="B7 is computed 1.7 times faster than Schlick's function (software)",
-                description="speed ratio Schlick / B7 in each venue")
+                description="speed ratio Schlick / B7, kernel throughput float64", reading=B7D)
 def claim_b7d(quick=False, log=print):
-    """C-B7d: time ratio of Schlick's function to B7 in the kernel (throughput, latency), render and,
-    where available, GLSL venues, in float64 and float32; each venue is a reading."""
+    """C-B7d: time ratio of Schlick's function to B7 in the kernel throughput venue, float64 (the
+    deciding venue, READINGS.md R1); latency, float32, render and GLSL venues are context."""
     from shadebench.evaluation.benchmarks.shading import kernel_benchmark, ratio, render_benchmark
     kb = kernel_benchmark()  # the same (cached) run as the report's chapter-2 kernel table
-    measured, spread, flags = {}, {}, {}
-    rule = at_least("1.7", "1.7 times faster")
+    measured, spread = {}, {}
+    rule = B7D.part("speed").rule
     for dtype in ("float64", "float32"):
         for venue in ("throughput", "latency"):
             r, lo, hi = ratio(kb, "b1", "b7", dtype, venue)
             key = f"kernel_{venue}_{dtype}"
             measured[key], spread[key] = round(r, 3), [round(lo, 3), round(hi, 3)]
-            flags[key] = reading(r, rule, (lo, hi))
     from shadebench.evaluation.timing import median_ratio
     rb = render_benchmark(quick)
     for dtype in ("float64", "float32"):
@@ -340,105 +420,134 @@ def claim_b7d(quick=False, log=print):
         r, lo, hi = median_ratio([(b1.times_ms[s], b7.times_ms[s]) for s in b1.index])  # same runs
         key = f"render_{dtype}"
         measured[key], spread[key] = round(r, 3), [round(lo, 3), round(hi, 3)]
-        flags[key] = reading(r, rule, (lo, hi))
     glsl_note = ""
     try:  # the real shader pipeline: GLSL fragment shaders on Mesa's llvmpipe, one thread
         from shadebench.evaluation.benchmarks.frame import glsl_ratio, glsl_specular_benchmark_cached
-        times, gl_name = glsl_specular_benchmark_cached(quick)
+        times_, gl_name = glsl_specular_benchmark_cached(quick)
         for key, base in (("glsl_frame", None), ("glsl_specular_only", "none")):
-            r = glsl_ratio(times, "b1", "b7", base)
+            r = glsl_ratio(times_, "b1", "b7", base)
             measured[key], spread[key] = round(r["median"], 3), [round(r["low"], 3), round(r["high"], 3)]
-            flags[key] = reading(r["median"], rule, (r["low"], r["high"]))
         glsl_note = (f". glsl: {gl_name}, LP_NUM_THREADS=1, frame = clear + draw + glFinish on"
-                     " the chapter-2 scenes, b1 and b7 in the fragment shader (float32);"
-                     " glsl_frame = t(b1)/t(b7) per round; glsl_specular_only = the same of the"
-                     " times above the diffuse-only shader's; per scene a ratio of medians,"
-                     " the median over scenes with a 95 % interval (bootstrap of the rounds)")
+                     " the chapter-2 scenes, b1 and b7 in the fragment shader (float32)")
     except Exception as e:  # noqa: BLE001 - the venue is optional; say why it is missing
         glsl_note = f". glsl venue unavailable ({type(e).__name__}: {e})"
+    key = "kernel_throughput_float64"
+    verdict = rule.decide(measured[key], spread[key])
+    context = tuple(f"{k.replace('_', ' ')}: {sig3(v)}× (95 % {sig3(spread[k][0])}-{sig3(spread[k][1])})"
+                    f" [{rule.decide(v, spread[k])} if it decided]" for k, v in measured.items() if k != key)
     res = ClaimResult(
         measured=measured, spread=spread, unit="time(Schlick) / time(B7)",
         definition="kernel_throughput: out[i] = f(x[i]), 4096 in-cache values, SIMD where it"
                    " vectorises; kernel_latency: dependent chain a = f(x + eps a); inputs over the"
                    " epicentre at n = 30. render: shading pass of phong-b1 / phong-b7 (median over"
-                   " the chapter-2 scenes of ratios within one timing run per scene). spread: the"
-                   " 95 % interval (kernel: the rounds of at least 3 fresh processes pooled, a two-level"
-                   " bootstrap of processes then rounds; render: a paired bootstrap of the"
-                   " rounds). glsl_*: the same functions as GLSL fragment shaders on llvmpipe (see detail)."
-                   f" Every timing single-threaded. Per venue: {rule.describe()} (1.7 as printed),"
-                   " short if below but the interval above 1; venues are readings",
-        verdict=combine(flags), rules=rule_records(rule),
-        detail="per venue: " + ", ".join(f"{k} {v}" for k, v in flags.items()) + glsl_note)
-    key = "kernel_throughput_float64"
+                   " the chapter-2 scenes). spread: the 95 % interval (kernel: the rounds of at least"
+                   " 3 fresh processes pooled, a two-level bootstrap of processes then rounds; render:"
+                   " a paired bootstrap of the rounds). Decided by kernel throughput float64 alone"
+                   f" (R3 on its interval, {rule.describe()}); every other venue is context",
+        verdict=verdict, parts={"speed": verdict},
+        detail="context venues (never deciding): " + "; ".join(context) + glsl_note)
     return headline(res, what="speed-up Schlick/B7, kernel throughput (float64)", value=measured[key],
                     unit="x", interval=spread[key], thesis="1.7×",
-                    note="other venues " + ", ".join(f"{k.replace('_', ' ')} {sig3(v)}×"
-                                                     for k, v in measured.items() if k != key))
+                    note="context: " + ", ".join(f"{k.replace('_', ' ')} {sig3(v)}×"
+                                                 for k, v in measured.items() if k != key),
+                    context=context)
+
+
+B8A = Reading(parts=(Part("error", at_most("1.1", "<= 1.1 % (k = 2)"), venue=ERROR_VENUE.format(lo=2, hi=1000),
+                          unit="% (worst n)"),
+                     Part("error k = 3", at_most("0.7", "<= 0.7 % (k = 3)"), venue=ERROR_VENUE.format(lo=2, hi=1000),
+                          unit="% (worst n)")),
+              secondary="the same bounds in the epicentre cos^n >= 1/2")
 
 
 @register_claim("C-B8a", chapter=2, thesis="B8 cos^k(eta gamma): max relative error in the epicentre"
                 " <= 1.1 % for k = 2, <= 0.7 % for k = 3",
-                description="cos^k(eta gamma) matched at the inflection point")
+                description="cos^k(eta gamma) matched at the inflection point", reading=B8A)
 def claim_b8a(quick=False, log=print):
     """C-B8a: max relative error of B8's ``cos^k(eta gamma)`` for ``k = 2`` and ``k = 3`` against
-    ``cos^n`` (``n >= 2``) in both epicentre definitions."""
-    k2 = _error_claim("b8k2", "1.1", n_min=2)
-    k3 = _error_claim("b8k3", "0.7", n_min=2)
-    by_def = {z: both(reading(k2.measured[z], at_most("1.1")), reading(k3.measured[z], at_most("0.7")))
-              for z in DEFS}
-    held = [DEFS[z] for z, ok in by_def.items() if ok == HOLDS]
-    best, other = _best_zone(k2.measured)
+    ``cos^n`` (``n >= 2``) in the epicentre; both must hold."""
+    k2 = _error_claim("b8k2", B8A, n_min=2)
+    k3_reading = Reading(parts=(Part("error", B8A.part("error k = 3").rule),), secondary=B8A.secondary)
+    k3 = _error_claim("b8k3", k3_reading, n_min=2)
+    r2, r3 = B8A.part("error").rule, B8A.part("error k = 3").rule
+    by_zone = {z: weakest(r2.decide(k2.measured[z]), r3.decide(k3.measured[z])) for z in DEFS}
     res = ClaimResult(
         measured={"k2": k2.measured, "k3": k3.measured}, spread=None,
         unit="% max relative error (worst n)",
         definition=k2.definition.replace("[2, 1000]", "[2, 1000] (eta is undefined at n = 1)"),
-        verdict=combine(by_def), rules=k2.rules + k3.rules,
-        detail=(f"holds under: {', '.join(held)}" if held else "holds under neither definition")
-               + ". The printed eta = arccos((n/(n-1))^(n/2k))/arctg(1/sqrt(n-1)) takes arccos of a"
+        verdict=with_secondary(by_zone[PRIMARY], by_zone[SECONDARY]),
+        parts={"error": r2.decide(k2.measured[PRIMARY]), "error k = 3": r3.decide(k3.measured[PRIMARY])},
+        detail=f"{DEFS[PRIMARY]} (deciding): {by_zone[PRIMARY]}; {DEFS[SECONDARY]} (secondary): {by_zone[SECONDARY]}"
+               ". The printed eta = arccos((n/(n-1))^(n/2k))/arctg(1/sqrt(n-1)) takes arccos of a"
                " number > 1 (undefined for every n > 1); derived: arccos(((n-1)/n)^(n/2k)).")
-    return headline(res, what=f"max relative error k = 2 {ZONE[best]}", value=k2.measured[best],
+    return headline(res, what=f"max relative error k = 2 {ZONE[PRIMARY]}", value=k2.measured[PRIMARY],
                     unit="%", thesis="<= 1.1 % (k = 2), <= 0.7 % (k = 3)",
-                    note=f"k = 3: {sig3(k3.measured[best])} %; {ZONE[other]}: k = 2"
-                         f" {sig3(k2.measured[other])} %, k = 3 {sig3(k3.measured[other])} %")
+                    note=f"k = 3: {sig3(k3.measured[PRIMARY])} %",
+                    context=(f"{DEFS[SECONDARY]} (secondary): k = 2 {sig3(k2.measured[SECONDARY])} %,"
+                             f" k = 3 {sig3(k3.measured[SECONDARY])} % ({by_zone[SECONDARY]})",))
+
+
+B8B_LENGTH = 4096  # the chapter-2 kernel tables' length (evaluation.benchmarks.shading.SIZE)
+B8B = Reading(parts=(Part("table size", at_least("2.5", "three orders of magnitude less table data (~3: >= 2.5)"),
+                          venue=f"table entries for n in [1, 1000] (L227): a {B8B_LENGTH}-entry table of cos^n per n"
+                                " against one cos^k table plus eta per n", unit="orders of magnitude",
+                          baseline="a table per n"),),
+              context="other table lengths (256, 1024, 65536)", by_construction=True)
 
 
 @register_claim("C-B8b", chapter=2, thesis="B8 needs a table for one power instead of all n: three orders"
                 " of magnitude less table data",
-                description="table sizes: cos^n for every n vs cos^k once plus eta per n")
+                description="table sizes: cos^n for every n vs cos^k once plus eta per n", reading=B8B)
 def claim_b8b(quick=False, log=print):
     """C-B8b: the ratio of the classic table entries (``cos^n`` for every integer ``n``) to B8's (one
-    ``cos^k`` table plus ``eta`` per ``n``), in orders of magnitude, for several table lengths."""
+    ``cos^k`` table plus ``eta`` per ``n``), in orders of magnitude, at the chapter-2 table length
+    (arithmetic: true by construction); other lengths are context."""
+    from shadebench.evaluation.benchmarks.shading import SIZE
+    assert SIZE == B8B_LENGTH, "the chapter-2 table length changed: update C-B8b's declared reading"
     n_values = 1000  # integer exponents 1..1000, the thesis's range
     ratios = {f"T={t}": round(n_values * t / (t + n_values), 1) for t in (256, 1024, 4096, 65536)}
     orders = {k: round(math.log10(v), 2) for k, v in ratios.items()}
-    rule = about("3", "three orders of magnitude")
-    flags = {k: reading(v, rule) for k, v in orders.items()}
+    rule = B8B.part("table size").rule
+    key = f"T={B8B_LENGTH}"
+    verdict = rule.decide(orders[key])
     res = ClaimResult(
         measured={"ratio": ratios, "orders_of_magnitude": orders}, spread=None,
         unit="classic table entries / B8 table entries",
         definition="classic: a T-entry table of cos^n for each integer n in 1..1000 (1000 T);"
-                   " B8: one T-entry table of cos^k plus 1000 values of eta (T + 1000);"
-                   f" 'three orders' {rule.describe()} (one printed digit); the table length T is"
-                   " the reading",
-        verdict=combine(flags), rules=rule_records(rule),
+                   f" B8: one T-entry table of cos^k plus 1000 values of eta (T + 1000); T = {B8B_LENGTH};"
+                   f" {rule.describe()}; arithmetic, true by construction (R5)",
+        verdict=verdict, parts={"table size": verdict},
         detail="the ratio 1000 T/(T + 1000) approaches 10^3 only for tables much longer than"
-               " 1000 entries")
-    return headline(res, what="table-size saving with 4096-entry tables", value=orders["T=4096"],
-                    unit="orders of magnitude", thesis="3 orders of magnitude",
-                    note="; ".join(f"{k}: {sig3(v)}" for k, v in orders.items() if k != "T=4096"))
+               " 1000 entries; not an empirical finding")
+    return headline(res, what=f"table-size saving with {B8B_LENGTH}-entry tables", value=orders[key],
+                    unit="orders of magnitude", thesis="3 orders of magnitude", by_construction=True,
+                    note="context: " + "; ".join(f"{k}: {sig3(v)}" for k, v in orders.items() if k != key),
+                    context=tuple(f"{k}: {sig3(v)} orders" for k, v in orders.items() if k != key))
+
+
+B9_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")
+B9 = Reading(parts=(Part("visual identity", at_most("0.00025", "NMSE <= 0.00025 (visual identity, L436)"),
+                         venue="in-render NMSE of every phong-bX but B2 against the Mitsuba local reference, float64",
+                         unit="NMSE", baseline="classic Phong's model (the reference)", scenes=B9_SCENES,
+                         aggregate=EVERY),
+                    Part("B2 band", at_most("0.001", "B2's NMSE in [0.00025, 0.001]"),
+                         venue="worst in-render NMSE of phong-b2, float64", unit="NMSE", scenes=B9_SCENES,
+                         aggregate=EVERY)))
 
 
 @register_claim("C-B9", chapter=2, thesis="all approximations give images visually identical to the classic"
                 " one, except B2, whose NMSE lies in [0.00025, 0.001]",
-                description="in-render NMSE of phong-bX against the Mitsuba reference")
+                description="in-render NMSE of phong-bX against the Mitsuba reference", reading=B9)
 def claim_b9(quick=False, log=print):
     """C-B9: the worst in-render NMSE of each ``phong-bX`` over the chapter-2 scenes against the
     Mitsuba reference: visual identity for every function but B2, B2 inside the thesis's band."""
-    from shadebench.evaluation.benchmarks.shading import render_benchmark
+    from shadebench.evaluation.benchmarks.shading import RENDER_SCENES, render_benchmark
+    assert tuple(RENDER_SCENES) == B9_SCENES, "the render venue's scenes changed: update C-B9's reading"
     rb = render_benchmark(quick)
     sel = rb[(rb.dtype == "float64") & (rb.function != "b0")]
     worst_nmse = sel.groupby("function").nmse.max()
-    visual, b2_lo, b2_hi = at_most("0.00025"), at_least("0.00025"), at_most("0.001")
+    visual, b2_hi = B9.part("visual identity").rule, B9.part("B2 band").rule
+    b2_lo = at_least("0.00025")
     flags = {}
     for key, v in worst_nmse.items():
         flags[key] = (b2_lo.meets(v) and b2_hi.meets(v)) if key == "b2" else visual.meets(v)
@@ -450,7 +559,9 @@ def claim_b9(quick=False, log=print):
         definition="visual identity = the thesis's NMSE <= 0.00025 on every scene of "
                    + ", ".join(sorted(sel.scene.unique())) + " (float64 kernels, Mitsuba"
                    " reference with exact cos^n)",
-        verdict=HOLDS if not failing else FAILS, rules=rule_records(visual),
+        verdict=HOLDS if not failing else FAILS,
+        parts={"visual identity": HOLDS if not [k for k in failing if k != "b2"] else FAILS,
+               "B2 band": HOLDS if "b2" not in failing else FAILS},
         detail=("every function as claimed" if not failing
                 else "not as claimed: " + ", ".join(failing)))
     return headline(res, what=f"worst NMSE of the functions other than B2 ({others.idxmax()})",

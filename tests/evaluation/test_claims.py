@@ -10,13 +10,23 @@ from shadebench.evaluation.claims.registry import claims
 
 @pytest.mark.parametrize("claim_id", sorted(claims()))
 def test_claim_record_shape(claim_id):
-    res = claims()[claim_id].measure(quick=True, log=lambda *_: None)
-    from shadebench.evaluation.claims.verdicts import VERDICTS
+    info = claims()[claim_id]
+    res = info.measure(quick=True, log=lambda *_: None)
+    from shadebench.evaluation.claims.verdicts import DEPENDS, VERDICTS, weakest
     assert res.verdict in VERDICTS
-    assert res.definition and res.unit
-    # every rule the claim applied is recorded with its threshold (the report's rule table)
+    assert res.definition.startswith("Reading (fixed before measuring)") and res.unit
+    # every deciding part of the declared reading is recorded with its threshold (the report's
+    # rules table) and has its own verdict; R4: the weakest part decides, and "holds under
+    # another reading" only where the reading lists a secondary one
+    assert [r["part"] for r in res.rules] == [p.name for p in info.reading.parts]
     for rule in res.rules:
-        assert rule["words"] and rule["rule"].startswith("holds if") and math.isfinite(rule["threshold"])
+        assert rule["words"] and "holds" in rule["rule"] and math.isfinite(rule["threshold"])
+    assert set(res.parts) == {p.name for p in info.reading.parts}
+    assert all(v in VERDICTS for v in res.parts.values())
+    if info.reading.secondary and res.verdict == DEPENDS:
+        assert weakest(*res.parts.values()) != "holds"
+    else:
+        assert res.verdict == weakest(*res.parts.values()), (res.verdict, res.parts)
     assert res.measured is not None
     # the one-line form is built from a measured headline figure
     from shadebench.evaluation.claims.headline import VERDICT_WORDS, sig3

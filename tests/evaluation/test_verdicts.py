@@ -1,87 +1,116 @@
-"""Verdict rules on inputs with a known answer (evaluation/claims/verdicts.py): just above, at
-and just below each rule's threshold, NaN, and readings of several venues."""
+"""Verdict rules (evaluation/claims/verdicts.py, ../shared/READINGS.md R2-R5) on inputs with a
+known answer: R2's T at the page's examples, R3's four verdicts at each boundary (lo = T,
+hi = T, lo = 1, NaN), R4's weakest part and its secondary reading."""
 import math
 
 import pytest
 
-from shadebench.evaluation.claims.verdicts import (DEPENDS, FAILS, HOLDS, SHORT, about, at_least, at_most,
-                                                   both, combine, half_unit, less, nearly, reading)
+from shadebench.evaluation.claims.verdicts import (DEPENDS, FAILS, HOLDS, SHORT, UNDECIDED, VERDICTS, about, at_most,
+                                                   by_construction, cost_down, half_unit, nearly, productivity,
+                                                   range_of, threshold, timed_verdict, times, up_to, weakest,
+                                                   with_secondary)
 
 NAN = float("nan")
 
 
-@pytest.mark.parametrize("printed,minsig,want", [
-    ("1.7", 1, 0.05), ("0.29", 1, 0.005), ("3", 1, 0.5), ("10", 1, 5.0), ("2", 2, 0.05),
-    ("12", 2, 0.5), ("2.56", 2, 0.005), ("0.00025", 1, 5e-6), ("1.27", 1, 0.005), ("0.5", 1, 0.05)])
-def test_half_unit(printed, minsig, want):
-    assert half_unit(printed, minsig) == pytest.approx(want)
+@pytest.mark.parametrize("printed,want", [
+    ("1.7", 0.05), ("1.83", 0.005), ("2.56", 0.005), ("12", 0.5), ("20", 0.5), ("0.00025", 5e-6), ("3", 0.5)])
+def test_half_unit_of_the_last_printed_digit(printed, want):
+    assert half_unit(printed) == pytest.approx(want)
 
 
-RULES = [  # (the thesis's words as a rule, measurement, verdict of one reading, interval)
-    # a bound is a bound: C-B4's 3.01 % fails "<= 3 %", C-B6's 0.291 % fails "<= 0.29 %"
-    (at_most("3"), 3.0, HOLDS, None), (at_most("3"), 3.01, FAILS, None), (at_most("3"), 2.99, HOLDS, None),
-    (at_most("0.29"), 0.291, FAILS, None), (at_most("0.015"), 0.0152, FAILS, None),
-    (at_most("0.0025"), NAN, FAILS, None), (at_most("3"), None, FAILS, None),
-    # "1.7 times faster" from 1.65; below, faster than the baseline: short; not faster: fails
-    (at_least("1.7"), 1.65, HOLDS, (1.6, 1.7)), (at_least("1.7"), 1.649, SHORT, (1.6, 1.7)),
-    (at_least("1.7"), 1.2, SHORT, (1.1, 1.3)), (at_least("1.7"), 1.05, FAILS, (0.98, 1.1)),
-    (at_least("1.7"), 0.8, FAILS, (0.7, 0.9)), (at_least("1.7"), NAN, FAILS, (NAN, NAN)),
-    (at_least("1.7"), 1.3, FAILS, None),  # no interval: no "short" (an accuracy ratio)
-    # "up to 2x" is 2.0 at two significant digits (C-L2's 1.46x falls short)
-    (at_least("2"), 1.95, HOLDS, (1.9, 2.0)), (at_least("2"), 1.46, SHORT, (1.44, 1.48)),
-    (at_least("12"), 11.5, HOLDS, (11, 12)), (at_least("12"), 4.63, SHORT, (4.51, 4.82)),
-    # "nearly 2x" from 1.8 (C-L5b's 1.40x falls short)
-    (nearly("2"), 1.8, HOLDS, (1.7, 1.9)), (nearly("2"), 1.79, SHORT, (1.7, 1.85)),
-    (nearly("2"), 1.4, SHORT, (1.36, 1.43)),
-    # "15 % less computation" is 1/0.85 = 1.176x, not 1.15x (C-V4b)
-    (less("15"), 1.15, SHORT, (1.1, 1.2)), (less("15"), 1.15, FAILS, (0.95, 1.3)),
-    (less("15"), 1.18, HOLDS, (1.1, 1.2)),
-    (less("15"), 1.1, SHORT, (1.05, 1.15)),
-    # "~10 %": 5-15 % (C-SA1); "~4 per halving"; "1.27x" to its printed digits (C-L5a)
-    (about("10"), 12.8, HOLDS, None), (about("10"), 15.01, FAILS, None), (about("10"), 4.9, FAILS, None),
-    (about("4"), 4.0, HOLDS, None), (about("1.27"), 4 / math.pi, HOLDS, None),
-    (about("1.27"), 1.0, FAILS, None), (about("1.27"), 2.24, FAILS, None),
-    (about("3"), 2.91, HOLDS, None), (about("3"), 2.31, FAILS, None),
-]
+def test_half_unit_of_the_last_significant_digit_for_about():
+    assert half_unit("10", significant=True) == 5.0
+    assert about("10").tolerance == 5.0  # "~10 %": 5-15 %
 
 
-@pytest.mark.parametrize("rule,value,want,interval", RULES,
-                         ids=[f"{r.words}-{v}" for r, v, _, _ in RULES])
-def test_one_reading(rule, value, want, interval):
-    assert reading(value, rule, interval) == want
+# R2's examples, as printed on the page
+@pytest.mark.parametrize("printed,want", [
+    ("1.7", 1.65), ("1.83", 1.825), ("2.56", 2.555), ("12", 11.5), ("6", 5.5), ("5", 4.5), ("3", 2.7),
+    ("2", 1.8)])
+def test_t_of_x_is_the_page_s(printed, want):
+    assert threshold(printed) == pytest.approx(want, abs=1e-12)
 
 
-def test_thresholds_from_the_words():
-    assert less("15").threshold == pytest.approx(1 / 0.85)
-    assert at_least("1.7").threshold == pytest.approx(1.65)
-    assert at_least("2").threshold == pytest.approx(1.95)
+def test_each_builder_s_number_is_the_page_s():
+    assert times("1.7").threshold == pytest.approx(1.65)
+    assert nearly("5").threshold == pytest.approx(4.5)  # "nearly five"
     assert nearly("2").threshold == pytest.approx(1.8)
+    assert up_to("12").threshold == pytest.approx(11.5)
+    assert up_to("2").threshold == pytest.approx(1.8)  # "up to 2" is T(2), not 1.95
+    assert range_of("3", "5").threshold == pytest.approx(2.7)
+    assert range_of("1.5", "2").threshold == pytest.approx(1.45)
+    assert range_of("2.2", "4.4").threshold == pytest.approx(2.15)
+    assert productivity("20").threshold == pytest.approx(1.195)  # "20 %": 1 + T(20)/100
+    assert cost_down("15").threshold == pytest.approx(1 / (1 - 0.145))  # 1.170
+    assert round(cost_down("15").threshold, 3) == 1.170
     assert at_most("3.14").threshold == 3.14
-    assert about("10").tolerance == 5.0
 
 
-@pytest.mark.parametrize("readings,want", [
-    ({"a": HOLDS, "b": HOLDS}, HOLDS),
-    ({"a": HOLDS, "b": FAILS}, DEPENDS),  # one venue of several: holds under another reading
-    ({"a": FAILS, "b": HOLDS, "c": SHORT}, DEPENDS),
-    ({"a": SHORT, "b": FAILS}, SHORT),  # none meets the figure, one is faster: falls short
-    ({"a": SHORT, "b": SHORT}, SHORT),
-    ({"a": FAILS, "b": FAILS}, FAILS),
-    ({"a": DEPENDS, "b": HOLDS}, DEPENDS),
-    ({}, FAILS),  # nothing measured is never a pass
+# R3 at each boundary
+T = 1.65
+
+
+@pytest.mark.parametrize("lo,hi,want", [
+    (T, 2.0, HOLDS),            # lo = T: holds
+    (T + 1e-9, T + 1e-9, HOLDS),
+    (1.2, T, UNDECIDED),        # hi = T: the interval contains T
+    (1.2, T - 1e-9, SHORT),     # just below T, lo above 1
+    (1.0, 1.5, FAILS),          # lo = 1: no speed-up shown
+    (1.0 + 1e-9, 1.5, SHORT),
+    (0.8, 1.2, FAILS),
+    (0.9, 3.0, UNDECIDED),      # straddles both T and 1: undecided, never a pass
+    (1.5, 1.7, UNDECIDED),
+    (NAN, 2.0, FAILS), (1.7, NAN, FAILS), (NAN, NAN, FAILS),  # NaN is never a pass
+    (None, 2.0, FAILS),
+    (2.0, 1.8, FAILS),          # an inverted interval is no measurement
 ])
-def test_combine_readings(readings, want):
-    assert combine(readings) == want
+def test_r3_verdicts_at_each_boundary(lo, hi, want):
+    assert timed_verdict(lo, hi, T) == want
 
 
-@pytest.mark.parametrize("speed,error,want", [
-    (HOLDS, HOLDS, HOLDS), (HOLDS, FAILS, FAILS), (SHORT, HOLDS, SHORT), (SHORT, FAILS, FAILS),
-    (DEPENDS, HOLDS, DEPENDS), (FAILS, HOLDS, FAILS)])
-def test_both_parts_must_hold(speed, error, want):
-    assert both(speed, error) == want
+def test_a_timed_rule_decides_by_its_interval_not_its_point():
+    rule = times("1.7")
+    assert rule.decide(1.7, (1.6, 1.8)) == UNDECIDED  # the point alone would "hold"
+    assert rule.decide(1.6, (1.66, 1.9)) == HOLDS
+    assert rule.decide(1.3, (1.2, 1.4)) == SHORT
 
 
-def test_a_rule_describes_itself_for_the_threshold_table():
-    rec = less("15", "about 15 % less computation").as_record()
+@pytest.mark.parametrize("rule,value,want", [
+    (at_most("3"), 3.0, HOLDS), (at_most("3"), 3.01, FAILS), (at_most("0.29"), 0.291, FAILS),
+    (at_most("0.0025"), NAN, FAILS), (at_most("3"), None, FAILS),
+    (about("10"), 12.8, HOLDS), (about("10"), 15.01, FAILS), (about("10"), 4.9, FAILS),
+    (about("4"), 4.0, HOLDS),
+    (times("1.27"), 1.265, HOLDS), (times("1.27"), 1.264, FAILS),  # a deterministic ratio
+    (times("1.27"), 4 / math.pi, HOLDS),
+    (by_construction("x"), True, HOLDS), (by_construction("x"), False, FAILS),
+])
+def test_deterministic_figures(rule, value, want):
+    assert rule.decide(value) == want
+
+
+@pytest.mark.parametrize("parts,want", [
+    ((HOLDS, HOLDS), HOLDS), ((HOLDS, FAILS), FAILS), ((SHORT, HOLDS), SHORT), ((SHORT, FAILS), FAILS),
+    ((UNDECIDED, HOLDS), UNDECIDED), ((UNDECIDED, SHORT), SHORT), ((UNDECIDED, FAILS), FAILS),
+    ((DEPENDS, HOLDS), DEPENDS), ((), FAILS), (("nonsense", HOLDS), FAILS)])
+def test_r4_the_weakest_part_decides(parts, want):
+    assert weakest(*parts) == want
+
+
+@pytest.mark.parametrize("primary,secondary,want", [
+    (HOLDS, FAILS, HOLDS), (FAILS, HOLDS, DEPENDS), (SHORT, HOLDS, DEPENDS), (UNDECIDED, HOLDS, DEPENDS),
+    (FAILS, FAILS, FAILS), (SHORT, UNDECIDED, SHORT)])
+def test_r4_holds_under_another_reading_only_from_a_secondary(primary, secondary, want):
+    assert with_secondary(primary, secondary) == want
+
+
+def test_there_is_no_any_of_n_rule():
+    import shadebench.evaluation.claims.verdicts as v
+    assert not hasattr(v, "combine")
+    assert VERDICTS == (HOLDS, DEPENDS, UNDECIDED, SHORT, FAILS)
+
+
+def test_a_rule_describes_itself_for_the_rules_table():
+    rec = cost_down("15", "about 15 % less computation").as_record()
     assert rec["words"] == "about 15 % less computation" and rec["kind"] == "at_least"
-    assert rec["rule"] == "holds if >= 1.176" and rec["threshold"] == pytest.approx(1.1765, abs=1e-4)
+    assert rec["rule"] == "T = 1.17: holds if >= T" and rec["threshold"] == pytest.approx(1.16959, abs=1e-5)
