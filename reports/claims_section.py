@@ -11,7 +11,7 @@ from __future__ import annotations
 import html
 
 from shadebench.evaluation.claims.headline import sig3
-from shadebench.evaluation.claims.verdicts import BY_CONSTRUCTION_WORDS, VERDICTS, WORDS
+from shadebench.evaluation.claims.verdicts import BY_CONSTRUCTION_WORDS, VERDICTS, WORDS, format_threshold
 
 MARK = {"holds": "✅", "fails": "❌", "depends": "◐", "short": "▽", "undecided": "❔"}
 
@@ -142,8 +142,8 @@ def threshold_rows(claim_results: dict, ids=None) -> list[dict]:
                          "baseline": rule.get("baseline", ""),
                          "in-scope scenes": (", ".join(scenes) + f" ({rule.get('aggregate', '')})") if scenes else "",
                          "thesis's words": rule.get("words", "(no numeric figure)"),
-                         "T": (f"{rule['threshold']:.4g}" if isinstance(rule.get("threshold"), (int, float))
-                               and rule["threshold"] == rule["threshold"] else ""),
+                         "T": (format_threshold(rule["threshold"])
+                               if isinstance(rule.get("threshold"), (int, float)) else ""),
                          "rule": rule.get("rule", "no threshold rule: the claim's definition says how it is decided"),
                          "part verdict": WORDS.get(parts.get(rule.get("part")), parts.get(rule.get("part"), "")),
                          "measured": (f"{sig3(res.headline)} {res.headline_unit}".strip() if k == 0 else ""),
@@ -159,6 +159,6 @@ def thresholds_md(claim_results: dict, ids=None) -> list[str]:
     """The verdict rules table as Markdown lines."""
     rows = threshold_rows(claim_results, ids)
     out = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    out += [("| " + " | ".join(str(r[c]).replace("|", "/") for c in COLUMNS) + " |")
+    out += [("| " + " | ".join(str(r[c]).replace("|", "\\|") for c in COLUMNS) + " |")
             .replace("<=", "≤").replace(">=", "≥") for r in rows]
     return out

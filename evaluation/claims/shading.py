@@ -345,7 +345,9 @@ def _v3_reading(printed: str, label: str, note: str = "") -> Reading:
 # C-V3a and C-V3c are one quantity printed twice (2.56, 2.6): both read at the finer 2.56
 V3A = _v3_reading("2.56", "V3 by forward differences, normals of the average triangle", "V5 finite differences, per scene, float32")
 V3B = _v3_reading("1.7", "V3 evaluated directly, normals of the average triangle")
-V3C = V3A
+V3C = Reading(parts=(Part("speed", dataclasses.replace(times("2.56"), words="2.6 times faster (C-V3a's 2.56 printed again)"),
+                          venue=V3A.parts[0].venue, unit="time ratio", baseline="V0", scenes=MEDIUM, aggregate=SUM),),
+              context="V5 finite differences, per scene, float32")
 
 
 @register_claim("C-V3a", chapter=3, thesis="V3 by forward differences: vector computation 2.56 times faster than classic (chapter 2)",

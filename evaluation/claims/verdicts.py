@@ -53,7 +53,7 @@ BY_CONSTRUCTION_WORDS = "holds (by construction)"
 # how a part's figure is made from the in-scope scenes (R2, R6)
 ONE, SUM, MEDIAN, BEST, EVERY = "one figure", "sum", "median", "best", "every"
 AGGREGATES = {ONE: "one figure",
-              SUM: "times summed over the in-scope scenes (the average triangle)",
+              SUM: "times summed: the average triangle",
               MEDIAN: "median over the in-scope cases",
               BEST: "the best in-scope case",
               EVERY: "every in-scope case"}
@@ -126,7 +126,7 @@ class Rule:
 
     def describe(self) -> str:
         """The rule in words, for the claim's definition and the report's rules table."""
-        t = f"{self.threshold:.4g}"
+        t = format_threshold(self.threshold)
         if self.kind == "at_most":
             return f"holds if <= {t}"
         if self.kind == "at_least":
@@ -139,6 +139,18 @@ class Rule:
         return {"words": self.words, "figure": self.figure, "kind": self.kind,
                 "threshold": self.threshold, "tolerance": self.tolerance,
                 "reading": self.reading, "rule": self.describe()}
+
+
+def format_threshold(t: float) -> str:
+    """T as the rules table prints it: three decimals from 1 to 100 (1.170, 11.500), else four
+    significant digits (0.00025, 1e-09).
+
+    >>> format_threshold(1 / (1 - 0.145)), format_threshold(11.5), format_threshold(2.5e-4)
+    ('1.170', '11.500', '0.00025')
+    """
+    if t != t:
+        return ""
+    return f"{t:.3f}" if 1 <= abs(t) < 100 else f"{t:.4g}"
 
 
 def _finite(value):

@@ -131,6 +131,6 @@ def test_a_claim_s_definition_prints_its_scope():
     info = claims()["C-S1"]
     res = with_reading(ClaimResult(measured=1, spread=None, unit="x", definition="d", verdict="holds"), info.reading)
     assert res.definition.startswith("Reading (fixed before measuring)")
-    for phrase in ("shading pass", "classic Phong", "sphere-med, bumpy, torus", "T = 5.5"):
+    for phrase in ("shading pass", "classic Phong", "sphere-med, bumpy, torus", "T = 5.500"):
         assert phrase in res.definition
     assert [r["part"] for r in res.rules] == ["speed"]

@@ -77,24 +77,32 @@ def test_claim_provenance_says_where_its_timings_came_from(tmp_path, monkeypatch
 
 def test_the_normals_benchmark_runs_in_fresh_processes_and_pools_them():
     """Each process's rounds are kept apart (the interval resamples processes, then rounds);
-    every strategy and dtype is timed in every process; the ratio the claims read equals the
-    pooled one recomputed from the rounds."""
+    every strategy is timed in every process on every in-scope scene; the ratios the claims
+    read equal the pooled ones recomputed from the rounds: one scene's, and the times summed
+    over the scenes (the average triangle)."""
     import numpy as np
     from shadebench.evaluation.benchmarks.shading import normals_benchmark
-    from shadebench.evaluation.claims.shading import _normals_ratio
-    from shadebench.evaluation.timing import pooled_ratio
-    df = normals_benchmark()
+    from shadebench.evaluation.claims.shading import MEDIUM, _normals_ratio
+    from shadebench.evaluation.claims.verdicts import SUM
+    from shadebench.evaluation.timing import pooled_ratio, pooled_scene_ratio
+    df = normals_benchmark(MEDIUM, True)
     p = df.attrs["processes"]
     assert p >= 2 and not df.attrs["failures"] and isinstance(df.attrs["converged"], bool)
-    assert all(len(r) == p and {len(x) for x in r} == {df.attrs["rounds"]} for r in df.runs)
+    assert all(len(r) == p and {len(x) for x in r} == {df.attrs["rounds"]} for r in df.runs_s)
     assert (df.ns_low <= df.ns).all() and (df.ns <= df.ns_high).all()
-    v0 = df[(df.method == "V0") & (df.dtype == "float64")].runs.iloc[0]
-    v3 = df[(df.method == "V3 direct") & (df.dtype == "float64")].runs.iloc[0]
-    ratio, interval = _normals_ratio("V3 direct")
-    m, lo, hi = pooled_ratio(list(zip(v0, v3)))
-    assert ratio["float64"] == round(m, 3) and interval["float64"] == [round(lo, 3), round(hi, 3)]
-    pooled = np.concatenate(v0)
-    assert np.isclose(df[(df.method == "V0") & (df.dtype == "float64")].ns.iloc[0], np.median(pooled))
+    assert set(df[df.dtype == "float64"].scene) == set(MEDIUM)
+    assert set(df[df.dtype == "float32"].scene) == {MEDIUM[0]}  # float32: context, first scene only
+
+    def runs(method, scene):
+        return df[(df.method == method) & (df.dtype == "float64") & (df.scene == scene)].runs_s.iloc[0]
+    one = _normals_ratio(df, "V3 direct", scenes=(MEDIUM[1],))
+    assert one == pooled_ratio(list(zip(runs("V0", MEDIUM[1]), runs("V3 direct", MEDIUM[1]))))
+    summed = _normals_ratio(df, "V3 direct", aggregate=SUM)
+    groups = [list(zip(runs("V0", s), runs("V3 direct", s))) for s in MEDIUM]
+    assert summed == pooled_scene_ratio(groups, "sum")
+    assert summed[1] <= summed[0] <= summed[2]
+    v0 = df[(df.method == "V0") & (df.dtype == "float64") & (df.scene == MEDIUM[0])]
+    assert np.isclose(v0.ns.iloc[0], np.median(np.concatenate(v0.runs.iloc[0])))
 
 
 def test_pooled_runs_without_pairs_runs_the_minimum_of_processes(monkeypatch):

@@ -113,4 +113,4 @@ def test_there_is_no_any_of_n_rule():
 def test_a_rule_describes_itself_for_the_rules_table():
     rec = cost_down("15", "about 15 % less computation").as_record()
     assert rec["words"] == "about 15 % less computation" and rec["kind"] == "at_least"
-    assert rec["rule"] == "T = 1.17: holds if >= T" and rec["threshold"] == pytest.approx(1.16959, abs=1e-5)
+    assert rec["rule"] == "T = 1.170: holds if >= T" and rec["threshold"] == pytest.approx(1.16959, abs=1e-5)
