@@ -498,6 +498,11 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
                 log=log, use_cache=use_cache, finish_image=compact_png)
             st["note"] = "from the section cache (same code, records and claims)" if hit else ""
         chapter_parts.append((name, md_lines, html_lines))
+    engine_md, engine_html = [], ""
+    if chapters:  # the simulated coverage at the spread this run's timing processes measured
+        from shadebench.reports import engine_section
+        with stage("measurement engine"), clock.stage("measurement engine"):
+            engine_md, engine_html = engine_section.build(quick, log)
     with clock.stage("section reliability"):
         rel_md, rel_html = reliability.build(img_dir, quick, claim_results, log, failed=failed,
                                              dense_case=dense)
@@ -581,6 +586,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
            " values are the tables above).", "", "![error scale](img/error-scale.png)", "",
            "## This run", ""]
     md += [f"- **{k}**: {v}" for k, v in stamp.items()]
+    md += ["", *engine_md]
     stage_rows = clock.rows()
     md += ["", "### Stages of this run", "", STAGE_NOTE, "", *stage_table_md(stage_rows), ""]
     (out / "REPORT.md").write_text("\n".join(md) + "\n")
@@ -648,7 +654,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         frag = page.wrap_tables("\n".join(html_lines))
         sections.append((name, page.first_heading(list(html_lines), name), frag))
     sections.append(("run", "This run", "<h2>This run</h2><ul>" + "".join(
-        f"<li><b>{h(k)}</b>: {h(v)}</li>" for k, v in stamp.items()) + "</ul>"
+        f"<li><b>{h(k)}</b>: {h(v)}</li>" for k, v in stamp.items()) + "</ul>" + engine_html
         + f"<h3>Stages of this run</h3><p>{h(STAGE_NOTE)}</p>"
         + _stage_table_html(stage_rows)))
     (out / "index.html").write_text(page.page("shadebench report", sections, [view_js]))

@@ -53,7 +53,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
 
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.runner.frames import prepare
-    from shadebench.evaluation.benchmarks.shading import normals_benchmark
+    from shadebench.evaluation.claims.shading import normals_venue
     from shadebench.evaluation.analysis.stability import error_growth, extreme_cases
     from shadebench.renderer.shading.adaptive import sa_modes
 
@@ -74,7 +74,7 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     nm = df.pivot(index="method", columns="scene", values="nmse")
 
     log("[report] chapters 2-3: normals venue, stability")
-    nb = normals_benchmark()
+    nb = normals_venue(quick)  # the same run the claims read
     nb_scene = nb.attrs["scenes"][0]  # the table: the first scene, the only one timed in both dtypes
     nt = nb[nb.scene == nb_scene].pivot(index="method", columns="dtype", values="ns")
     for d in ("float64", "float32"):

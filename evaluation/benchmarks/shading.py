@@ -12,11 +12,11 @@ Inputs ``x = cos gamma`` with ``gamma`` uniform over the epicentre ``cos^n gamma
 branch. Where a function returns a constant 0 through a branch (B2, B3, B7 past their roots)
 the CPU's branch prediction breaks the dependency chain, and the "latency" would then time
 the branch, not the function; those inputs are cheap for every function alike. Each measurement is a call of ``reps`` passes sized to
-about 10 ms, repeated ``repeats`` times with all (function, dtype, venue) triples
-interleaved in rotated rounds (:mod:`evaluation.timing`), in at least 3 fresh processes one
-after another (until the Schlick / B7 ratios are known to +-2 %, at most 8 or a minute);
-reported per value: the median ns of the pooled rounds with its 95 % interval, and ratios of
-medians with their intervals by the two-level bootstrap (processes, then rounds).
+about 2.5 ms in each timing process, all (function, dtype, venue) triples timed by the
+measurement engine (:mod:`evaluation.timing.engine`: the report's timing processes, each
+round a new random order) until the Schlick / B7 ratios are known to +-2 % or the budget is
+spent; reported per value: the median ns of the pooled rounds with its interval, and ratios
+by the engine's estimator (:func:`ratio`).
 
 The render venue is the runner's shading-pass timing of ``phong-bX`` methods (see
 :mod:`evaluation.runner.frames`).
@@ -31,8 +31,7 @@ import numpy as np
 import pandas as pd
 
 from shadebench.evaluation.stored import stored
-from shadebench.evaluation.timing import (calibration_job, interleaved,
-                                         pooled_interval, pooled_ratio)
+from shadebench.evaluation.timing import pooled_interval
 from shadebench.renderer.shading.kernels import DTYPES, specular_loops
 from shadebench.renderer.shading.specular import FUNCTIONS
 from shadebench.renderer.shading import normals as N
@@ -89,8 +88,9 @@ def _calibrate(run, target_s: float = 0.01) -> int:
         reps *= 4
 
 
-KERNEL_ROUNDS = 7              # interleaved rounds of every job in one process
-KERNEL_PROCESSES = (3, 8)      # fresh processes: at least, at most
+KERNEL_ROUNDS = 7              # kept for the stored benchmark's key; the engine sets the rounds
+KERNEL_PROCESSES = (3, 8)      # kept for the stored benchmark's key; the engine sets the processes
+KERNEL_CALL_S = 0.0025         # seconds per timed call: the engine pools many rounds
 KERNEL_PRECISION = 0.02        # target half-width of the Schlick / B7 ratios over the processes
 
 
@@ -104,49 +104,18 @@ def _kernel_jobs(specs, dtypes):
     return jobs
 
 
-def kernel_rounds(specs: tuple, dtypes: tuple, rounds: int) -> dict:
-    """One process's run of the kernel benchmark: ``rounds`` interleaved rounds of every
-    (function, dtype, venue) job, each a call of ``reps`` passes calibrated to about 10 ms in
-    this process, as ns per value; the calibration job's noise; the wall seconds of the job
-    calls (for the parent's stage table)."""
-    from shadebench.evaluation import timing
-    t0, w0 = timing.timed_seconds(), timing.warmup_seconds()
-    jobs = _kernel_jobs(specs, dtypes)
-    runners = {j: _runner(*j) for j in jobs}
-    reps = {j: _calibrate(r) for j, r in runners.items()}
-    t = interleaved({j: (lambda r=runners[j], n=reps[j]: r(n)) for j in jobs}, (),
-                    min_rounds=rounds, max_rounds=rounds, precision=0.0, budget_s=float("inf"),
-                    warmup=0, calibration=calibration_job())
-    ns = {j: list(np.array(t.times[j]) / (reps[j] * SIZE) * 1e9) for j in jobs}
-    return {"times": ns, "noise": t.noise, "timed_s": timing.timed_seconds() - t0,
-            "warmup_s": timing.warmup_seconds() - w0}
-
-
-def _pooled_runs(fn, args, pairs, processes, precision: float, budget_s: float):
-    """Runs of ``fn(*args)`` (a dict with per-job round lists in ``times``), each in a fresh
-    process, one after another: at least ``processes[0]``, then until every ratio of
-    ``pairs`` pooled over the processes (:func:`evaluation.timing.pooled_ratio`: processes,
-    then rounds, resampled) is known to +-``precision``, at most ``processes[1]`` or until
-    ``budget_s`` has passed. Returns (runs, converged)."""
-    from shadebench.evaluation import timing
-    from shadebench.evaluation.timing import pooled_ratio
-    lo_p, hi_p = processes
-    start = time.perf_counter()
-    runs, converged = [], False
-    while len(runs) < hi_p:
-        run = _in_fresh_process(fn, *args)
-        timing.add_worker_seconds(run.pop("timed_s"), run.pop("warmup_s"))
-        runs.append(run)
-        if len(runs) < 2:
-            continue
-        widths = []
-        for a, b in pairs:
-            m, lo, hi = pooled_ratio([(r["times"][a], r["times"][b]) for r in runs])
-            widths.append((hi - lo) / 2 / m if m == m and m else float("inf"))
-        converged = max(widths, default=0.0) <= precision  # no pairs: nothing to converge
-        if (len(runs) >= lo_p and converged) or time.perf_counter() - start > budget_s:
-            break
-    return runs, converged
+def kernel_jobs(specs: tuple, dtypes: tuple) -> dict:
+    """The kernel venue's builder (run in each timing process): one job per (function, dtype,
+    venue), a call of ``reps`` passes over the :data:`SIZE` inputs, ``reps`` calibrated to
+    about :data:`KERNEL_CALL_S` in that process; a job's ``units`` make the engine report ns per value."""
+    jobs = {}
+    for j in _kernel_jobs(specs, dtypes):
+        r = _runner(*j)
+        reps = _calibrate(r, KERNEL_CALL_S)
+        job = functools.partial(r, reps)
+        job.units = reps * SIZE * 1e-9  # seconds -> ns per value
+        jobs[j] = job
+    return jobs
 
 
 @functools.lru_cache(maxsize=8)
@@ -155,14 +124,16 @@ def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64"
                      repeats: int = KERNEL_ROUNDS, processes: tuple = KERNEL_PROCESSES) -> pd.DataFrame:
     """Rows: function, dtype, venue, ns (median per value), ns_low / ns_high (its 95 %
     interval), simd_ops, and ``runs`` (per process, the per-round ns list, for ratio
-    intervals). ``repeats`` rounds in each of ``processes`` fresh processes
-    (:func:`_pooled_runs`, until the Schlick / B7 ratios are known to +-2 % or a minute has
-    passed): one process is not enough, two single-process runs of the same code gave
-    Schlick / B7 throughput 1.47 (1.44-1.48) and 1.23 (1.20-1.25)."""
+    intervals). Timed by the measurement engine (:func:`evaluation.benchmarks.venue.venue_runs`:
+    the report's timing processes, rounds in random order) until the Schlick / B7 ratios
+    are known to +-2 % or the budget is spent (``repeats`` and ``processes`` are kept for the
+    cache key; the engine sets both)."""
+    from shadebench.evaluation.benchmarks.venue import venue_runs
     pairs = [(("b1", d, v), ("b7", d, v)) for d in dtypes for v in ("throughput", "latency")
              if "b1" in specs and "b7" in specs]
-    runs, converged = _pooled_runs(kernel_rounds, (tuple(specs), tuple(dtypes), int(repeats)),
-                                   pairs, processes, KERNEL_PRECISION, scaled_budget_s(60.0))
+    runs, res = venue_runs("kernel", "shadebench.evaluation.benchmarks.shading:kernel_jobs",
+                           (tuple(specs), tuple(dtypes)), pairs, KERNEL_PRECISION, scaled_budget_s(60.0))
+    converged = res.stopped == "decided"
     rows = []
     for (spec, dtype, venue) in _kernel_jobs(specs, dtypes):
         per_process = [r["times"][(spec, dtype, venue)] for r in runs]
@@ -172,16 +143,18 @@ def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64"
                      "simd_ops": packed_ops(spec, dtype) if venue != "latency" else None,
                      "runs": per_process, "timing_noise": _worst([r["noise"] for r in runs])})
     df = pd.DataFrame(rows)
-    df.attrs.update(processes=len(runs), rounds=int(repeats), converged=bool(converged))
+    df.attrs.update(processes=len(runs), rounds=len(runs[0]["times"][next(iter(runs[0]["times"]))]),
+                    converged=bool(converged), timing=res.describe(), seed=res.seed)
     return df
 
 
 def ratio(df: pd.DataFrame, slow: str, fast: str, dtype: str, venue: str) -> tuple[float, float, float]:
-    """(median(slow) / median(fast), 2.5 %, 97.5 %) of the kernel benchmark's rounds pooled
-    over its processes (:func:`shadebench.evaluation.timing.pooled_ratio`)."""
+    """``t(slow) / t(fast)`` of the kernel benchmark with its interval: the engine's estimator
+    (:func:`evaluation.timing.engine.estimate`) over the processes' rounds."""
+    from shadebench.evaluation.timing.engine import estimate, look_level
     a = df[(df.function == slow) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0]
     b = df[(df.function == fast) & (df.dtype == dtype) & (df.venue == venue)].runs.iloc[0]
-    return pooled_ratio(list(zip(a, b)))
+    return estimate(list(zip(a, b)), look_level()).as_tuple()
 
 
 RENDER_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")
@@ -301,50 +274,23 @@ def _normals_jobs(scenes: tuple, quick: bool, v2_tolerance: float = V2_TOLERANCE
     return jobs, spans, normals, v1_vectors
 
 
-def normals_rounds(scenes: tuple, quick: bool, rounds: int, v2_tolerance: float = V2_TOLERANCE) -> dict:
-    """One process's run of the normals benchmark: ``rounds`` interleaved rounds of every
-    job of :func:`_normals_jobs` (after one warm-up call each), their times (seconds per
-    call), the calibration job's noise, the per-scene span counts and the wall seconds of the
-    job calls (for the parent's stage table)."""
-    from shadebench.evaluation import timing
-    t0, w0 = timing.timed_seconds(), timing.warmup_seconds()
-    jobs, spans, normals, v1_vectors = _normals_jobs(scenes, quick, v2_tolerance)
-    t = interleaved(jobs, (), min_rounds=rounds, max_rounds=rounds, precision=0.0, budget_s=float("inf"),
-                    warmup=1, calibration=calibration_job())
-    failed = {f"{k[0]} ({k[1]}, {k[2]})": repr(e) for k, e in t.failures.items()}
-    return {"times": {k: list(v) for k, v in t.times.items()}, "noise": t.noise, "failures": failed,
-            "spans": spans, "normals": normals, "v1_vectors": v1_vectors,
-            "timed_s": timing.timed_seconds() - t0, "warmup_s": timing.warmup_seconds() - w0}
+def normals_jobs(scenes: tuple, quick: bool, v2_tolerance: float = V2_TOLERANCE) -> dict:
+    """The normals venue's builder (run in each timing process): the jobs of
+    :func:`_normals_jobs`."""
+    return _normals_jobs(tuple(scenes), quick, v2_tolerance)[0]
 
 
-_CHILD = """import pickle, sys, importlib
-with open(sys.argv[1], "rb") as f:
-    module, name, args = pickle.load(f)
-result = getattr(importlib.import_module(module), name)(*args)
-with open(sys.argv[2], "wb") as f:
-    pickle.dump(result, f)
-"""
-
-
-def _in_fresh_process(fn, *args):
-    """``fn(*args)`` in a new Python interpreter (its own memory layout and code placement)
-    that exits afterwards. A plain subprocess, not ``multiprocessing``: the caller's own
-    script is not imported again, so it needs no ``if __name__ == "__main__"`` guard."""
-    import pickle
-    import subprocess
-    import sys
-    import tempfile
-    from pathlib import Path
-    with tempfile.TemporaryDirectory(prefix="shadebench-child-") as tmp:
-        job, result = Path(tmp) / "job.pkl", Path(tmp) / "result.pkl"
-        job.write_bytes(pickle.dumps((fn.__module__, fn.__name__, args)))
-        proc = subprocess.run([sys.executable, "-c", _CHILD, str(job), str(result)],
-                              capture_output=True, text=True)
-        if proc.returncode != 0 or not result.exists():
-            tail = "\n".join(proc.stderr.strip().splitlines()[-5:])
-            raise RuntimeError(f"{fn.__module__}.{fn.__name__} in a fresh process exited with"
-                               f" status {proc.returncode}: {tail}")
-        return pickle.loads(result.read_bytes())
+def normals_counts(scenes: tuple, quick: bool) -> tuple[dict, dict, dict]:
+    """Per scene: its non-empty spans, its normals ``sum(m + 1)`` and the vectors V1's
+    dichotomy computes (``sum(2^ceil(log2 m) + 1)``)."""
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner.frames import prepare
+    spans, normals, v1_vectors = {}, {}, {}
+    for scene in scenes:
+        ms = span_end_normals(prepare(get_scene(scene, quick)))[2]
+        big = 2 ** np.ceil(np.log2(np.maximum(ms, 1))).astype(np.int64)
+        spans[scene], normals[scene], v1_vectors[scene] = len(ms), int((ms + 1).sum()), int((big + 1).sum())
+    return spans, normals, v1_vectors
 
 
 def _worst(noise) -> float:
@@ -379,26 +325,32 @@ def normals_benchmark(scenes: tuple = NORMALS_SCENES, quick: bool = False, round
     scenes) and ``timing_noise``. ``attrs``: ``spans``, ``normals``, ``v1_vectors`` (dicts
     keyed by scene), ``scenes``, ``v2_tolerance``, ``processes``, ``rounds``, ``converged``,
     ``failures``."""
+    from shadebench.evaluation.benchmarks.venue import venue_runs
     scenes = tuple(scenes)
     keys = [(label, dtype, scene) for label, _, _, dtype, scene in _normals_keys(scenes, v2_tolerance)]
     pairs = [(("V0", d, sc), (label, d, sc)) for label, d, sc in keys if label != "V0"]
-    runs, converged = _pooled_runs(normals_rounds, (scenes, quick, rounds, float(v2_tolerance)), pairs,
-                                   processes, NORMALS_PRECISION, scaled_budget_s(60.0))
+    spans, normals, v1_vectors = normals_counts(scenes, quick)
+    runs, res = venue_runs("normals", "shadebench.evaluation.benchmarks.shading:normals_jobs",
+                           (scenes, bool(quick), float(v2_tolerance)), pairs, NORMALS_PRECISION,
+                           scaled_budget_s(60.0))
+    converged = res.stopped == "decided"
     rows = []
-    for key in runs[0]["times"]:
+    for key in keys:
         label, dtype, scene = key
+        if key not in runs[0]["times"]:
+            continue
         per_process_s = [list(r["times"][key]) for r in runs]
-        per_process = [list(np.array(t) / r["normals"][scene] * 1e9) for t, r in zip(per_process_s, runs)]
+        per_process = [list(np.array(t) / normals[scene] * 1e9) for t in per_process_s]
         med, lo, hi = pooled_interval(per_process)
         rows.append({"method": label, "dtype": dtype, "scene": scene, "ns": med, "ns_low": lo,
                      "ns_high": hi, "runs": per_process, "runs_s": per_process_s,
                      "timing_noise": _worst([r["noise"] for r in runs])})
     df = pd.DataFrame(rows)
-    first = runs[0]
-    df.attrs.update(spans=first["spans"], normals=first["normals"], v1_vectors=first["v1_vectors"],
+    df.attrs.update(spans=spans, normals=normals, v1_vectors=v1_vectors,
                     scenes=scenes, v2_tolerance=float(v2_tolerance),
-                    processes=len(runs), rounds=rounds, converged=bool(converged),
-                    failures=sorted({f for r in runs for f in r["failures"]}))
+                    processes=len(runs), rounds=len(rows[0]["runs_s"][0]) if rows else 0,
+                    converged=bool(converged), timing=res.describe(), seed=res.seed,
+                    failures=sorted(f"{k}: {v}" for k, v in res.failures.items()))
     return df
 
 

@@ -19,13 +19,11 @@ S3's form needs one fixed vector per span.
 Timing: one job per (term, variant, scene), e.g. ``("diffuse", "classic", "sphere-med")``; a
 timed call runs ``reps`` passes over the scene's spans inside compiled code (no
 interpreter between passes), ``reps`` calibrated per (term, scene) in each process on the
-classic job to about :data:`CALL_S` and used for both variants. Each fresh process (one
-after another, never two at once: :func:`evaluation.benchmarks.shading._pooled_runs`) times
-every job of every scene in ``rounds`` interleaved rounds (rotated order, after one warm-up
-call each, with the calibration job); processes are added (at least ``processes[0]``, at most
-``processes[1]``) until every classic / S3 ratio per (term, scene), pooled over the processes
-(:func:`evaluation.timing.pooled_ratio`), is known to +-:data:`TERM_PRECISION` or the budget
-is spent (``attrs["converged"]``).
+classic job to about :data:`CALL_S` and used for both variants. The jobs are timed by the
+measurement engine (:func:`evaluation.benchmarks.venue.venue_runs`: the report's timing
+processes, every round a new random order) until every classic / S3 ratio per (term, scene) is
+known to +-:data:`TERM_PRECISION` or the budget is spent (``attrs["converged"]``); ``rounds``
+and ``processes`` are kept for the cache key, the engine sets both.
 """
 from __future__ import annotations
 
@@ -36,10 +34,10 @@ import numba
 import numpy as np
 import pandas as pd
 
-from shadebench.evaluation.benchmarks.shading import _pooled_runs, _worst, span_end_normals
+from shadebench.evaluation.benchmarks.shading import _worst, span_end_normals
 from shadebench.evaluation.runner.frames import scaled_budget_s
 from shadebench.evaluation.stored import stored
-from shadebench.evaluation.timing import calibration_job, interleaved, pooled_interval, pooled_ratio
+from shadebench.evaluation.timing import pooled_interval
 from shadebench.renderer.shading import term_kernels as K
 
 TERM_SCENES = ("sphere-med", "bumpy", "torus")
@@ -153,20 +151,29 @@ def _term_jobs(scenes, quick: bool):
     return jobs, reps, info
 
 
-def term_rounds(scenes: tuple, quick: bool, rounds: int) -> dict:
-    """One process's run of the term benchmark: ``rounds`` interleaved rounds of every job of
-    every scene (after one warm-up call each), as seconds per pass over the scene's spans; the
-    calibration job's noise; the passes per call; the scenes' span and pixel counts and
-    vectors; the wall seconds of the job calls (for the parent's stage table)."""
-    from shadebench.evaluation import timing
-    t0, w0 = timing.timed_seconds(), timing.warmup_seconds()
-    jobs, reps, info = _term_jobs(tuple(scenes), quick)
-    t = interleaved(jobs, (), min_rounds=rounds, max_rounds=rounds, precision=0.0,
-                    budget_s=float("inf"), warmup=1, calibration=calibration_job())
-    failed = {"/".join(k): repr(e) for k, e in t.failures.items()}
-    times = {k: list(np.asarray(v, float) / reps[k[0], k[2]]) for k, v in t.times.items()}
-    return {"times": times, "noise": t.noise, "failures": failed, "reps": dict(reps), "info": info,
-            "timed_s": timing.timed_seconds() - t0, "warmup_s": timing.warmup_seconds() - w0}
+def term_jobs(scenes: tuple, quick: bool) -> dict:
+    """The term venue's builder (run in each timing process): the jobs of :func:`_term_jobs`,
+    each with ``units`` = its passes per call, so the engine reports seconds per pass."""
+    jobs, reps, _ = _term_jobs(tuple(scenes), quick)
+    out = {}
+    for key, job in jobs.items():
+        out[key] = functools.partial(job)
+        out[key].units = reps[key[0], key[2]]
+    return out
+
+
+def term_info(scenes: tuple, quick: bool) -> dict:
+    """Per scene: its span and pixel counts and the vectors L, H and the exponent n."""
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner.frames import prepare
+    info = {}
+    for scene in scenes:
+        prep = prepare(get_scene(scene, quick))
+        ms = span_end_normals(prep)[2]
+        light, half, n = term_vectors(prep)
+        info[scene] = {"spans": int(len(ms)), "pixels": int((ms + 1).sum()), "L": light.tolist(),
+                       "H": half.tolist(), "n": n}
+    return info
 
 
 def _pairs(scenes):
@@ -188,10 +195,13 @@ def term_benchmark(scenes: tuple = TERM_SCENES, quick: bool = False, rounds: int
     ``attrs``: ``processes``, ``rounds``, ``pixels`` and ``spans`` (per scene), ``vectors``
     (per scene: L, H, n), ``reps`` (passes per timed call, per process), ``converged``,
     ``failures``."""
+    from shadebench.evaluation.benchmarks.venue import venue_runs
     scenes = tuple(scenes)
-    runs, converged = _pooled_runs(term_rounds, (scenes, bool(quick), int(rounds)), _pairs(scenes),
-                                   tuple(processes), TERM_PRECISION, scaled_budget_s(60.0))
-    first = runs[0]
+    info = term_info(scenes, bool(quick))
+    runs, res = venue_runs("terms", "shadebench.evaluation.benchmarks.terms:term_jobs", (scenes, bool(quick)),
+                           _pairs(scenes), TERM_PRECISION, scaled_budget_s(60.0))
+    converged = res.stopped == "decided"
+    first = {"info": info}
     rows = []
     for scene in scenes:
         px = first["info"][scene]["pixels"]
@@ -204,26 +214,26 @@ def term_benchmark(scenes: tuple = TERM_SCENES, quick: bool = False, rounds: int
                              "ns_low": lo, "ns_high": hi, "runs_s": per_process,
                              "timing_noise": _worst([r["noise"] for r in runs])})
     df = pd.DataFrame(rows)
-    df.attrs.update(processes=len(runs), rounds=int(rounds), converged=bool(converged),
+    df.attrs.update(processes=len(runs), rounds=len(rows[0]["runs_s"][0]) if rows else 0,
+                    converged=bool(converged), timing=res.describe(), seed=res.seed,
                     pixels={s: first["info"][s]["pixels"] for s in scenes},
                     spans={s: first["info"][s]["spans"] for s in scenes},
                     vectors={s: {k: first["info"][s][k] for k in ("L", "H", "n")} for s in scenes},
-                    reps=[{f"{t}/{s}": k for (t, s), k in r["reps"].items()} for r in runs],
-                    failures=sorted({f for r in runs for f in r["failures"]}))
+                    failures=sorted(f"{k}: {v}" for k, v in res.failures.items()))
     return df
 
 
 def term_ratio(df: pd.DataFrame, term: str, scene: str | None = None) -> tuple[float, float, float]:
-    """classic / S3 time of ``term`` (median, 2.5 %, 97.5 %), pooled over the processes
-    (:func:`evaluation.timing.pooled_ratio`). ``scene`` None: the times summed over the
-    frame's scenes (READINGS.md R6's "average triangle"; every scene's jobs share each round
-    of a process, so a round's times are summed across the scenes before pooling)."""
-    def runs(variant):
-        sel = df[(df.term == term) & (df.variant == variant)]
-        if scene is not None:
-            sel = sel[sel.scene == scene]
+    """classic / S3 time of ``term`` with its interval, the engine's estimator over the
+    processes (:mod:`evaluation.timing.engine`). ``scene`` None: the times summed over the
+    frame's scenes (READINGS.md R6's "average triangle": every scene's jobs share each round
+    of a process, so a round's times are summed across the scenes first)."""
+    from shadebench.evaluation.timing.engine import estimate_over, look_level
+    scenes = [scene] if scene is not None else list(dict.fromkeys(df.scene))
+    groups = []
+    for s in scenes:
+        sel = df[(df.term == term) & (df.scene == s)].set_index("variant")
         if sel.empty:
-            raise KeyError(f"no {variant} {term} rows" + (f" for scene {scene!r}" if scene else ""))
-        return np.sum([np.asarray(r, float) for r in sel.runs_s], axis=0)  # (processes, rounds)
-    a, b = runs("classic"), runs("s3")
-    return pooled_ratio([(list(x), list(y)) for x, y in zip(a, b)])
+            raise KeyError(f"no {term} rows for scene {s!r}")
+        groups.append(list(zip(sel.runs_s["classic"], sel.runs_s["s3"])))
+    return estimate_over(groups, "sum", look_level()).as_tuple()

@@ -123,31 +123,35 @@ def measure_speed(method, scenes, quick, baseline="phong", also=()) -> Speed:
 NORMALS_VENUE = "normals only (no shading) over the real spans of the in-scope scenes, float64, one thread"
 
 
-def _normals(quick=False, v2_tolerance: float | None = None):
-    from shadebench.evaluation.benchmarks.shading import normals_benchmark
-    kw = {} if v2_tolerance is None else {"v2_tolerance": float(v2_tolerance)}
-    return normals_benchmark(MEDIUM, quick, **kw)
+def normals_venue(quick=False):
+    """The normals venue's one run for every claim that reads it, V2 at the tolerance chosen
+    from images (:func:`evaluation.analysis.v2_tolerance.v2_tolerance`; the venue's default
+    when none keeps visual identity, and C-V2b then fails without timing)."""
+    from shadebench.evaluation.analysis.v2_tolerance import v2_tolerance
+    from shadebench.evaluation.benchmarks.shading import V2_TOLERANCE, normals_benchmark
+    tol = v2_tolerance(quick)["tolerance"]
+    return normals_benchmark(MEDIUM, quick, v2_tolerance=float(tol if tol == tol else V2_TOLERANCE))
 
 
 def _normals_ratio(nb, label, base="V0", dtype="float64", aggregate=SUM, scenes=None):
-    """time(base) / time(label) over the in-scope scenes of the normals benchmark ``nb``
-    (pooled over its processes, :func:`evaluation.timing.pooled_scene_ratio`)."""
-    from shadebench.evaluation.timing import pooled_scene_ratio
+    """time(base) / time(label) over the in-scope scenes of the normals benchmark ``nb``: the
+    measurement engine's estimator over its processes (:func:`evaluation.timing.engine.estimate_over`)."""
+    from shadebench.evaluation.timing.engine import estimate_over, look_level
     groups = []
     for s in scenes or tuple(nb.attrs["scenes"]):
         sel = nb[(nb.dtype == dtype) & (nb.scene == s)].set_index("method")
         if base not in sel.index or label not in sel.index:
             continue
         groups.append(list(zip(sel.runs_s[base], sel.runs_s[label])))
-    return pooled_scene_ratio(groups, AGG[aggregate]) if groups else (float("nan"),) * 3
+    return estimate_over(groups, AGG[aggregate], look_level()).as_tuple() if groups else (float("nan"),) * 3
 
 
-def _normals_claim(label, reading: Reading, base="V0", quick=False, v2_tolerance=None, per_vector=False):
+def _normals_claim(label, reading: Reading, base="V0", quick=False, per_vector=False):
     """``label`` against ``base`` in the normals-only venue, decided by the reading's "speed"
     part (its aggregate over the in-scope scenes, float64); float32 and per-scene ratios are
     context."""
     from shadebench.evaluation.benchmarks.shading import FLOOR as NFLOOR
-    nb = _normals(quick, v2_tolerance)
+    nb = normals_venue(quick)
     part = reading.part("speed")
     rule = part.rule
     r, lo, hi = _normals_ratio(nb, label, base, aggregate=part.aggregate)
@@ -174,9 +178,10 @@ def _normals_claim(label, reading: Reading, base="V0", quick=False, v2_tolerance
     res = ClaimResult(
         measured=measured, spread={"interval_95": [round(lo, 3), round(hi, 3)]},
         unit=f"time({base}) / time({label})" + (" per computed vector" if per_vector else ""),
-        definition=f"{NORMALS_VENUE}: scenes {', '.join(nb.attrs['scenes'])}, {nb.attrs['rounds']} interleaved"
-                   f" rounds in each of {nb.attrs['processes']} fresh processes (95 % interval: processes,"
-                   " then their rounds, resampled, paired); the venue's floor (the span walk and one store"
+        definition=f"{NORMALS_VENUE}: scenes {', '.join(nb.attrs['scenes'])}; {nb.attrs.get('timing', '')};"
+                   " estimate: the mean over the processes of each process's median per-round log ratio,"
+                   " its 95 % interval a Student-t interval over the processes, valid under the engine's"
+                   " looks; the venue's floor (the span walk and one store"
                    f" per normal) gives the ceiling {ceiling * scale:.2f}x"
                    + ("" if nb.attrs.get("converged") else
                       " (the +-3 % target was not reached: the intervals are as wide as measured)"),
@@ -326,7 +331,7 @@ def claim_v2b(quick=False, log=print):
                           definition="no tolerance of the ladder keeps NMSE <= 0.00025 on every in-scope scene",
                           verdict=FAILS, parts={"speed": FAILS}, detail="V2 loses visual identity at every tolerance")
         return headline(res, what="V2 tolerance keeping visual identity", value=None, thesis="20-30 %")
-    res = _normals_claim("V2", V2B, quick=quick, v2_tolerance=tol)
+    res = _normals_claim("V2", V2B, quick=quick)
     measured = dict(res.measured, tolerance=tol, tolerance_nmse=choice["nmse"].get(tol, choice["nmse"]),
                     reaches_30_percent=bool(res.measured["speedup"] >= 1.3))
     return dataclasses.replace(res, measured=measured,
@@ -380,7 +385,7 @@ def claim_v3c(quick=False, log=print):
     """C-V3c: the quantity of C-V3a (V3 by forward differences against V0, summed over the
     medium-detail scenes) read at 2.56, with V5's finite differences beside it as context."""
     res = _normals_claim("V3 forward diff.", V3C, quick=quick)
-    v5 = _normals_ratio(_normals(quick), "V5 finite diff.")
+    v5 = _normals_ratio(normals_venue(quick), "V5 finite diff.")
     line = f"V5 finite differences: {sig3(v5[0])}× (95 % {sig3(v5[1])}-{sig3(v5[2])})"
     return dataclasses.replace(res, detail=res.detail + f"; {line}", summary=res.summary + f"; {line}",
                                context=res.context + (line,))
@@ -445,7 +450,7 @@ def claim_v4b(quick=False, log=print):
     medium-detail scenes; against V0 is the secondary reading."""
     res = _normals_claim("V4 cos approx", V4B, base="V4 recurrence", quick=quick)
     rule = V4B.part("speed").rule
-    r, lo, hi = _normals_ratio(_normals(quick), "V4 cos approx", "V0")
+    r, lo, hi = _normals_ratio(normals_venue(quick), "V4 cos approx", "V0")
     secondary = rule.decide(r, (lo, hi))
     verdict = with_secondary(res.verdict, secondary)
     line = f"against V0 (secondary reading): {sig3(r)}× (95 % {sig3(lo)}-{sig3(hi)}), {secondary}"
@@ -693,16 +698,11 @@ def claim_s3b(quick=False, log=print):
     """C-S3b: two parts (L354): the time ratio of the classic diffuse term to S3's, and of the
     classic specular term to S3's, each computed alone over the spans of the medium-detail
     scenes (times summed); the whole shading pass is context."""
-    from shadebench.evaluation.benchmarks.terms import term_benchmark
-    from shadebench.evaluation.timing import pooled_scene_ratio
+    from shadebench.evaluation.benchmarks.terms import term_benchmark, term_ratio
     tb = term_benchmark(MEDIUM, quick)
     measured, spread, parts = {}, {}, {}
     for term in ("diffuse", "specular"):
-        groups = []
-        for s in MEDIUM:
-            sel = tb[(tb.term == term) & (tb.scene == s)].set_index("variant")
-            groups.append(list(zip(sel.runs_s["classic"], sel.runs_s["s3"])))
-        r, lo, hi = pooled_scene_ratio(groups, "sum")
+        r, lo, hi = term_ratio(tb, term)
         measured[term], spread[term] = round(r, 3), [round(lo, 3), round(hi, 3)]
         parts[term] = S3B.part(term).rule.decide(r, (lo, hi))
     whole = measure_speed("s3-chebyshev", MEDIUM, quick)

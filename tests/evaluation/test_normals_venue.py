@@ -58,15 +58,19 @@ def test_the_benchmark_pools_per_scene_rows_and_raw_seconds(monkeypatch):
     keys = [(label, d, s) for label, _, _, d, s in _normals_keys(scenes)]
     seen = {}
 
-    def fake(fn, args, pairs, processes, precision, budget_s):
-        seen.update(args=args, pairs=pairs)
-        run = {"times": {k: [1e-3 * (i + 1)] * 3 for i, k in enumerate(keys)}, "noise": 0.01,
-               "failures": {}, "spans": {s: 10 for s in scenes}, "normals": {"sphere-med": 1000, "torus": 500},
-               "v1_vectors": {s: 2000 for s in scenes}}
-        return [run, run], True
-    monkeypatch.setattr(shading, "_pooled_runs", fake)
+    from shadebench.evaluation.benchmarks import venue
+    from shadebench.evaluation.timing.engine import Comparison, Result
+
+    def fake(name, builder, args, pairs, precision, budget_s, processes=None, pool=None):
+        seen.update(args=args, pairs=pairs, builder=builder)
+        run = {"times": {k: [1e-3 * (i + 1)] * 3 for i, k in enumerate(keys)}, "noise": 0.01, "failures": {}}
+        res = Result(Comparison(name, builder), [run["times"]] * 2, [[]] * 2, stopped="decided")
+        return [run, run], res
+    monkeypatch.setattr(venue, "venue_runs", fake)
+    monkeypatch.setattr(shading, "normals_counts", lambda s, q: ({x: 10 for x in s}, {"sphere-med": 1000, "torus": 500},
+                                                                 {x: 2000 for x in s}))
     df = shading.normals_benchmark.__wrapped__.__wrapped__(scenes, True, 3, (2, 2), 0.01)
-    assert seen["args"] == (scenes, True, 3, 0.01)
+    assert seen["args"] == (scenes, True, 0.01) and seen["builder"].endswith(":normals_jobs")
     assert len(seen["pairs"]) == len(keys) - 3  # V0 in 3 (dtype, scene) groups
     assert all(a[0] == "V0" and a[1:] == b[1:] for a, b in seen["pairs"])
     assert list(zip(df.method, df.dtype, df.scene)) == keys
@@ -76,6 +80,7 @@ def test_the_benchmark_pools_per_scene_rows_and_raw_seconds(monkeypatch):
     assert np.isclose(row.ns, 1e-3 * (i + 1) / 500 * 1e9) and np.allclose(row.runs, row.ns)
     assert df.attrs["scenes"] == scenes and df.attrs["v2_tolerance"] == 0.01
     assert df.attrs["normals"] == {"sphere-med": 1000, "torus": 500} and df.attrs["processes"] == 2
+    assert df.attrs["converged"] is True
 
 
 def test_the_loosest_passing_tolerance_is_chosen():

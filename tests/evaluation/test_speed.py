@@ -84,7 +84,7 @@ def test_the_normals_benchmark_runs_in_fresh_processes_and_pools_them():
     from shadebench.evaluation.benchmarks.shading import normals_benchmark
     from shadebench.evaluation.claims.shading import MEDIUM, _normals_ratio
     from shadebench.evaluation.claims.verdicts import SUM
-    from shadebench.evaluation.timing import pooled_ratio, pooled_scene_ratio
+    from shadebench.evaluation.timing.engine import estimate, estimate_over, look_level
     df = normals_benchmark(MEDIUM, True)
     p = df.attrs["processes"]
     assert p >= 2 and not df.attrs["failures"] and isinstance(df.attrs["converged"], bool)
@@ -96,24 +96,23 @@ def test_the_normals_benchmark_runs_in_fresh_processes_and_pools_them():
     def runs(method, scene):
         return df[(df.method == method) & (df.dtype == "float64") & (df.scene == scene)].runs_s.iloc[0]
     one = _normals_ratio(df, "V3 direct", scenes=(MEDIUM[1],))
-    assert one == pooled_ratio(list(zip(runs("V0", MEDIUM[1]), runs("V3 direct", MEDIUM[1]))))
+    assert one == estimate(list(zip(runs("V0", MEDIUM[1]), runs("V3 direct", MEDIUM[1]))), look_level()).as_tuple()
     summed = _normals_ratio(df, "V3 direct", aggregate=SUM)
     groups = [list(zip(runs("V0", s), runs("V3 direct", s))) for s in MEDIUM]
-    assert summed == pooled_scene_ratio(groups, "sum")
+    assert summed == estimate_over(groups, "sum", look_level()).as_tuple()
     assert summed[1] <= summed[0] <= summed[2]
     v0 = df[(df.method == "V0") & (df.dtype == "float64") & (df.scene == MEDIUM[0])]
     assert np.isclose(v0.ns.iloc[0], np.median(np.concatenate(v0.runs.iloc[0])))
 
 
-def test_pooled_runs_without_pairs_runs_the_minimum_of_processes(monkeypatch):
-    """A benchmark with no ratio to converge (e.g. the kernel benchmark of functions without
-    Schlick or B7) runs its minimum number of processes instead of failing."""
-    from shadebench.evaluation.benchmarks import shading
-    calls = []
-
-    def fake(fn, *args):
-        calls.append(args)
-        return {"times": {"a": [1.0, 1.1]}, "timed_s": 0.0, "warmup_s": 0.0}
-    monkeypatch.setattr(shading, "_in_fresh_process", fake)
-    runs, converged = shading._pooled_runs(lambda: None, (), [], (3, 8), 0.02, 60.0)
-    assert len(runs) == len(calls) == 3 and converged
+def test_a_venue_without_pairs_runs_to_the_last_look():
+    """A venue with no ratio to converge (e.g. the kernel benchmark of functions without
+    Schlick or B7) is timed over every look of the engine instead of failing."""
+    from shadebench.evaluation.benchmarks.venue import venue_runs
+    from shadebench.evaluation.timing.engine import LOOKS
+    from shadebench.evaluation.timing.pool import LocalPool
+    runs, res = venue_runs("demo", "shadebench.evaluation.timing.engine:demo_jobs", (), [], 0.02, 60.0,
+                           pool=LocalPool(2))
+    assert len(runs) == 2 and res.stopped == "last look"
+    assert {len(v) for r in runs for v in r["times"].values()} == {LOOKS[-1]}
+    assert "calibration" not in runs[0]["times"] and runs[0]["noise"] == runs[0]["noise"]

@@ -1,0 +1,38 @@
+"""A benchmark venue's jobs timed by the measurement engine (:mod:`evaluation.timing.engine`):
+the venue supplies a builder (a module-level function returning ``{job: callable}``, run in
+each timing process), the engine times it in the report's timing processes, in random order,
+and :func:`venue_runs` hands back each process's rounds and the run's description."""
+from __future__ import annotations
+
+import hashlib
+import math
+
+from shadebench.evaluation.timing.engine import CALIBRATION, Comparison, Pair, Result, run
+
+
+def seed_of(name: str, args: tuple) -> int:
+    """The comparison's seed: fixed by what it times (recorded with its figures)."""
+    return int(hashlib.sha256(repr((name, args)).encode()).hexdigest()[:8], 16)
+
+
+def venue_runs(name: str, builder: str, args: tuple, pairs, precision: float, budget_s: float,
+               processes: int | None = None, pool=None) -> tuple[list, Result]:
+    """Time the venue's jobs: per process ``{"times": {job: [seconds per unit, per round]},
+    "noise": calibration spread, "failures": {job: error}}`` and the engine's
+    :class:`~evaluation.timing.engine.Result`. ``pairs``: (baseline job, method job) whose
+    ratios the venue's tables and claims read, each timed until its interval's half-width is
+    within ``precision`` of the estimate (or the budget is spent)."""
+    from shadebench.evaluation import timing
+    from shadebench.evaluation.timing.pool import shared_pool
+    comp = Comparison(name, builder, tuple(args), tuple(Pair(a, b, precision=precision) for a, b in pairs),
+                      warmup=1, budget_s=budget_s)
+    pool = pool or shared_pool(processes)
+    try:
+        res = run(comp, pool, seed=seed_of(name, tuple(args)))
+    finally:
+        pool.drop(comp)
+    timing.add_worker_seconds(res.timed_s, 0.0)
+    runs = [{"times": {k: v for k, v in res.times[p].items() if k != CALIBRATION},
+             "noise": res.noise[p] if res.noise else math.nan,
+             "failures": dict(res.failures)} for p in range(len(res.times))]
+    return runs, res

@@ -1,0 +1,253 @@
+"""The measurement engine: every speed figure timed once, in several processes, in random
+order, until its verdict is decided (DESIGN.md "Rules that keep the numbers honest";
+READINGS.md R3).
+
+A :class:`Comparison` is a set of jobs (built in each timing process by a ``builder``, a
+module-level function returning ``{name: callable}``) and the :class:`Pair` s whose ratios
+``t(baseline) / t(method)`` are wanted, each with its verdict boundary ``threshold`` (T; the
+other boundary is always 1) or, for a figure no verdict reads, a relative ``precision``.
+
+**Processes.** :class:`TimingPool` starts ``K`` fresh interpreters once
+(:mod:`evaluation.timing.worker`); a comparison is built (and warmed up) in each of them and
+timed in each, one process at a time, so every interval includes the process-to-process
+spread (memory layout, code placement) and no verdict rests on one process.
+
+**Order.** Every round times every job once, in a new random permutation drawn from a
+seeded generator (the seed is recorded): each job follows every other about equally often,
+so a job's carry-over from its predecessor is noise, not a fixed bias (the old cyclic
+rotation gave every job the same predecessor in all rounds but one).
+
+**One estimator, one interval.** Per process ``p`` the pair's figure is the median over its
+rounds of the rounds' own ratios, ``m_p = median_r log(t_b / t_m)``; the estimate is
+``exp(mean_p m_p)`` and the interval ``exp(mean_p m_p ± t_{K-1}(1 - a/2) s / sqrt(K))``, a
+Student-t interval over the processes (the process is the unit that varies: rounds within a
+process are not independent of its layout). With ``K = 1`` there is no interval (NaN).
+
+**Stopping.** Looks happen at a fixed schedule of rounds per process (:data:`LOOKS`); the 5 %
+error is spent equally over the looks (Bonferroni: level ``0.05 / len(looks)`` at each), so the
+interval stays valid however early timing stops. A comparison stops at the first look at
+which every pair is decided (its interval contains neither T nor 1; a precision pair: its
+half-width within the target), or when its budget is spent (then the verdict is "undecided"
+where the interval still contains T). :mod:`evaluation.timing.simulation` checks the
+coverage with the stopping rule on, on synthetic processes with this host's spread.
+
+**Disturbance.** A calibration job (fixed work, no shadebench code) runs in every round; a
+look whose calibration spread in some process exceeds :data:`DISTURBED` marks the
+comparison ``disturbed`` (printed beside its figures).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+ALPHA = 0.05
+LOOKS = (6, 12, 24, 48)  # rounds per process at which a comparison may stop
+PROCESSES = 4
+DISTURBED = 0.10  # calibration IQR / median above this in a process: that look is disturbed
+CALIBRATION = "calibration"
+
+
+@dataclass(frozen=True)
+class Pair:
+    """A wanted ratio ``t(baseline) / t(method)`` (> 1: the method is faster): with
+    ``threshold`` (READINGS.md's T) it is decided when its interval contains neither T nor 1;
+    with ``precision`` when its half-width is at most that share of the estimate."""
+    baseline: str
+    method: str
+    threshold: float | None = None
+    precision: float | None = None
+
+    def decided(self, est: "Estimate") -> bool:
+        if not (math.isfinite(est.low) and math.isfinite(est.high)):
+            return False
+        if self.threshold is not None:
+            return not (est.low < self.threshold <= est.high) and not (est.low <= 1.0 < est.high)
+        if self.precision is not None:
+            return (est.high - est.low) / 2 <= self.precision * est.value
+        return False
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Jobs to time and the pairs whose ratios are wanted. ``builder`` is ``"module:function"``
+    called as ``function(*args)`` in each timing process, returning ``{name: callable}``;
+    ``budget_s`` bounds the timed seconds of the comparison over all processes."""
+    name: str
+    builder: str
+    args: tuple = ()
+    pairs: tuple = ()
+    warmup: int = 1
+    budget_s: float = 20.0
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A pair's figure: the estimate with its (1 - alpha) interval, and what it rests on."""
+    value: float
+    low: float
+    high: float
+    processes: int
+    rounds: int  # per process
+    level: float  # the confidence level of this look's interval
+
+    def as_tuple(self) -> tuple:
+        return self.value, self.low, self.high
+
+
+@dataclass
+class Result:
+    """A timed comparison: per process, each job's times per round (seconds) and the round
+    orders; the pairs' estimates at the last look, why timing stopped, the seed."""
+    comparison: Comparison
+    times: list  # per process: {job: [seconds per round]}
+    orders: list  # per process: [[job names in the order timed] per round]
+    estimates: dict = field(default_factory=dict)  # (baseline, method) -> Estimate
+    stopped: str = ""  # "decided" | "budget" | "last look"
+    looks: int = 0
+    seed: int = 0
+    timed_s: float = 0.0
+    noise: list = field(default_factory=list)  # per process: the calibration's IQR / median
+    failures: dict = field(default_factory=dict)  # job -> error text
+
+    @property
+    def disturbed(self) -> bool:
+        return any(x > DISTURBED for x in self.noise if x == x)
+
+    def estimate(self, baseline: str, method: str) -> Estimate:
+        return self.estimates[(baseline, method)]
+
+    def describe(self) -> str:
+        """How the figures were made, for a claim's detail."""
+        k = len(self.times)
+        n = max((len(v) for v in self.times[0].values()), default=0) if self.times else 0
+        return (f"{k} fresh processes x {n} rounds in random order (seed {self.seed}), stopped:"
+                f" {self.stopped} after {self.looks} look(s); {self.timed_s:.1f} s timed"
+                + ("; the host was disturbed during the run (calibration spread above"
+                   f" {DISTURBED:.2f})" if self.disturbed else ""))
+
+
+def student_t_quantile(p: float, df: int) -> float:
+    """The ``p`` quantile of Student's t with ``df`` degrees of freedom (scipy)."""
+    from scipy.stats import t
+    return float(t.ppf(p, df))
+
+
+def estimate(per_process: list, level: float) -> Estimate:
+    """The engine's one estimator and interval from ``per_process``: one (baseline rounds,
+    method rounds) pair of equally long, paired sequences per process (see the module
+    docstring)."""
+    meds, rounds = [], 0
+    for a, b in per_process:
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        ok = np.isfinite(a) & np.isfinite(b) & (a > 0) & (b > 0)
+        if ok.sum() == 0:
+            return Estimate(math.nan, math.nan, math.nan, len(per_process), 0, level)
+        meds.append(float(np.median(np.log(a[ok] / b[ok]))))
+        rounds = max(rounds, int(ok.sum()))
+    k = len(meds)
+    if k == 0:
+        return Estimate(math.nan, math.nan, math.nan, 0, 0, level)
+    m = float(np.mean(meds))
+    if k < 2:
+        return Estimate(math.exp(m), math.nan, math.nan, k, rounds, level)
+    s = float(np.std(meds, ddof=1))
+    half = student_t_quantile(1 - (1 - level) / 2, k - 1) * s / math.sqrt(k)
+    return Estimate(math.exp(m), math.exp(m - half), math.exp(m + half), k, rounds, level)
+
+
+def estimate_over(groups_by_scene: list, aggregate: str, level: float) -> Estimate:
+    """The estimator over several in-scope scenes timed in the same processes and rounds:
+    ``groups_by_scene`` holds, per scene, one (baseline rounds, method rounds) pair per
+    process. ``"sum"``: each round's times summed over the scenes first (the average triangle,
+    READINGS.md R6), then :func:`estimate`. ``"median"``: the median over the scenes of their
+    estimates, with the median of their interval ends, each scene's interval at the level
+    that makes the scenes' intervals simultaneous (Bonferroni), so the median's interval keeps
+    ``level``."""
+    if not groups_by_scene:
+        return Estimate(math.nan, math.nan, math.nan, 0, 0, level)
+    k = len(groups_by_scene[0])
+    if aggregate == "sum":
+        per = []
+        for p in range(k):
+            a = np.sum([np.asarray(g[p][0], float) for g in groups_by_scene], axis=0)
+            b = np.sum([np.asarray(g[p][1], float) for g in groups_by_scene], axis=0)
+            per.append((a, b))
+        return estimate(per, level)
+    if aggregate == "median":
+        each = [estimate(g, 1 - (1 - level) / len(groups_by_scene)) for g in groups_by_scene]
+        return Estimate(float(np.median([e.value for e in each])), float(np.median([e.low for e in each])),
+                        float(np.median([e.high for e in each])), k, min(e.rounds for e in each), level)
+    raise ValueError(f"aggregate must be 'sum' or 'median', got {aggregate!r}")
+
+
+def look_level(looks: tuple = LOOKS, alpha: float = ALPHA) -> float:
+    """The confidence level of each look's interval: alpha spent equally over the looks."""
+    return 1 - alpha / len(looks)
+
+
+def permutation_rounds(names: list, rounds: int, rng: np.random.Generator) -> list:
+    """``rounds`` orders of ``names`` (any hashable job names), each a new random permutation."""
+    names = list(names)
+    return [[names[i] for i in rng.permutation(len(names))] for _ in range(rounds)]
+
+
+def run(comparison: Comparison, pool, looks: tuple = LOOKS, seed: int = 0, log=None) -> Result:
+    """Time ``comparison`` in every process of ``pool`` (:class:`TimingPool`, or any object with
+    ``build(comparison)``, ``rounds(comparison, orders) -> {job: [s]}`` and ``size``), look at
+    the fixed schedule ``looks``, stop when every pair is decided or the budget is spent."""
+    rng = np.random.default_rng(seed)
+    names = pool.build(comparison)
+    failures = {n: e for n, e in names.items() if isinstance(e, str)}
+    jobs = [n for n in names if n not in failures]
+    k = pool.size
+    times = [{n: [] for n in jobs} for _ in range(k)]
+    orders = [[] for _ in range(k)]
+    level = look_level(looks)
+    res = Result(comparison, times, orders, seed=seed, failures=failures)
+    t0 = time.perf_counter()
+    done = 0
+    for i, target in enumerate(looks):
+        for p in rng.permutation(k):  # the processes in random order too
+            order = permutation_rounds(jobs, target - done, rng)
+            got = pool.rounds(comparison, int(p), order)
+            for n in jobs:
+                times[p][n].extend(got.get(n, []))
+            orders[p].extend(order)
+        done = target
+        res.looks = i + 1
+        res.timed_s = time.perf_counter() - t0
+        res.estimates = {(pr.baseline, pr.method): estimate(
+            [(times[p][pr.baseline], times[p][pr.method]) for p in range(k)], level)
+            for pr in comparison.pairs if pr.baseline in jobs and pr.method in jobs}
+        if log:
+            log(f"[timing] {comparison.name}: look {i + 1}/{len(looks)}, {target} rounds x {k} processes")
+        if res.estimates and all(pr.decided(res.estimates[(pr.baseline, pr.method)])
+                                 for pr in comparison.pairs if (pr.baseline, pr.method) in res.estimates):
+            res.stopped = "decided"
+            break
+        if res.timed_s >= comparison.budget_s:
+            res.stopped = "budget"
+            break
+    else:
+        res.stopped = "last look"
+    if CALIBRATION in jobs:
+        res.noise = [_spread(times[p][CALIBRATION]) for p in range(k)]
+    return res
+
+
+def _spread(v) -> float:
+    v = np.asarray(v, float)
+    if v.size < 4:
+        return math.nan
+    q1, med, q3 = np.percentile(v, [25, 50, 75])
+    return float((q3 - q1) / med) if med > 0 else math.nan
+
+
+def demo_jobs(small: int = 20_000, large: int = 60_000) -> dict:
+    """A builder for examples and tests: two NumPy sums, ``large`` about ``large/small`` times
+    the work of ``small``."""
+    a, b = np.ones(small), np.ones(large)
+    return {"small": lambda: float(a.sum()), "large": lambda: float(b.sum())}

@@ -1,0 +1,86 @@
+"""The measurement engine (evaluation/timing/engine.py): random order, the estimator and its
+interval, the stopping rule, real timing processes, and the coverage of the stated 95 % with
+the stopping rule on (evaluation/timing/simulation.py)."""
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from shadebench.evaluation.timing.engine import (Comparison, Pair, estimate, look_level, permutation_rounds,
+                                                 run)
+from shadebench.evaluation.timing.pool import LocalPool, TimingPool, TimingError
+from shadebench.evaluation.timing.simulation import host_spread, simulate_coverage
+
+DEMO = "shadebench.evaluation.timing.engine:demo_jobs"
+
+
+def test_every_job_follows_every_other():
+    names = ["a", "b", "c", "d", "e"]
+    orders = permutation_rounds(names, 200, np.random.default_rng(3))
+    follows = {(x, y) for o in orders for x, y in zip(o, o[1:])}
+    assert follows == {(x, y) for x, y in itertools.permutations(names, 2)}
+    assert all(sorted(o) == names for o in orders)
+    # a new permutation each round, not a rotation of one
+    assert len({tuple(o) for o in orders}) > 50
+
+
+def test_the_estimate_is_the_mean_of_the_process_medians_with_a_t_interval():
+    rng = np.random.default_rng(1)
+    per = [(list(2.0 * np.exp(rng.normal(0, 0.05, 20))), [1.0] * 20) for _ in range(5)]
+    e = estimate(per, 0.95)
+    meds = [np.median(np.log(np.array(a))) for a, _ in per]
+    assert e.value == pytest.approx(math.exp(np.mean(meds)))
+    assert e.low < e.value < e.high and e.processes == 5 and e.rounds == 20
+    assert math.isnan(estimate(per[:1], 0.95).low)  # one process: no interval
+    assert math.isnan(estimate([([float("nan")] * 3, [1.0] * 3)], 0.95).value)
+
+
+@pytest.mark.parametrize("low,high,t,want", [
+    (1.7, 1.9, 1.65, True), (1.6, 1.7, 1.65, False), (1.2, 1.6, 1.65, True), (0.9, 1.2, 1.65, False),
+    (0.8, 0.95, 1.65, True), (float("nan"), 2.0, 1.65, False)])
+def test_a_pair_is_decided_when_its_interval_clears_t_and_1(low, high, t, want):
+    from shadebench.evaluation.timing.engine import Estimate
+    assert Pair("a", "b", threshold=t).decided(Estimate((low + high) / 2, low, high, 4, 8, 0.99)) is want
+
+
+def test_the_engine_times_in_several_processes_and_stops_when_decided():
+    comp = Comparison("demo", DEMO, pairs=(Pair("large", "small", threshold=1.2),), budget_s=30)
+    res = run(comp, LocalPool(3), looks=(4, 8, 16), seed=7)
+    assert len(res.times) == 3 and res.seed == 7
+    e = res.estimate("large", "small")
+    assert e.low <= e.value <= e.high and e.value > 1.2
+    assert res.stopped in ("decided", "last look", "budget")
+    # every round of every process timed every job, in its recorded order
+    for p in range(3):
+        assert len(res.orders[p]) == len(res.times[p]["small"]) == e.rounds
+        assert all(sorted(o) == sorted(res.times[p]) for o in res.orders[p])
+
+
+def test_real_timing_processes():
+    comp = Comparison("demo", DEMO, pairs=(Pair("large", "small", precision=0.5),))
+    with TimingPool(2) as pool:
+        res = run(comp, pool, looks=(3,), seed=1)
+        assert len(res.times) == 2 and res.estimate("large", "small").value > 1
+        with pytest.raises(TimingError, match="no-such"):
+            pool.rounds(Comparison("no-such", DEMO), 0, [["small"]])
+
+
+def test_the_stated_95_percent_covers_with_the_stopping_rule_on():
+    """On synthetic processes with this host's kind of spread, the final interval (after
+    stopping at whichever look decided) contains the true ratio at least 95 % of the time."""
+    r = simulate_coverage(trials=300, seed=11)
+    assert r["coverage"] >= 0.95, r
+    assert r["stopped"].get("decided", 0) > 0  # the rule did stop early in some trials
+    assert look_level() == pytest.approx(1 - 0.05 / 4)
+
+
+def test_host_spread_recovers_the_synthetic_spread():
+    rng = np.random.default_rng(5)
+    per = []
+    for _ in range(40):
+        d = rng.normal(0, 0.05)
+        per.append((list(np.exp(d + rng.normal(0, 0.08, 60))), [1.0] * 60))
+    s = host_spread(per)
+    assert s["sigma_round"] == pytest.approx(0.08, rel=0.15)
+    assert s["sigma_process"] == pytest.approx(0.05, rel=0.35)
