@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import functools
 import re
-import time
 
 import numpy as np
 import pandas as pd
@@ -76,18 +75,6 @@ def _runner(spec, dtype, venue):
     return lambda reps: mod.latency(xs, c, eps, reps)
 
 
-def _calibrate(run, target_s: float = 0.01) -> int:
-    run(1)
-    reps = 4
-    while True:
-        t0 = time.perf_counter()
-        run(reps)
-        dt = time.perf_counter() - t0
-        if dt > target_s / 4 or reps > 1 << 22:
-            return max(1, int(reps * target_s / dt))
-        reps *= 4
-
-
 KERNEL_ROUNDS = 7              # kept for the stored benchmark's key; the engine sets the rounds
 KERNEL_PROCESSES = (3, 8)      # kept for the stored benchmark's key; the engine sets the processes
 KERNEL_CALL_S = 0.0025         # seconds per timed call: the engine pools many rounds
@@ -108,10 +95,11 @@ def kernel_jobs(specs: tuple, dtypes: tuple) -> dict:
     """The kernel venue's builder (run in each timing process): one job per (function, dtype,
     venue), a call of ``reps`` passes over the :data:`SIZE` inputs, ``reps`` calibrated to
     about :data:`KERNEL_CALL_S` in that process; a job's ``units`` make the engine report ns per value."""
+    from shadebench.evaluation.benchmarks.venue import calibrate_reps
     jobs = {}
     for j in _kernel_jobs(specs, dtypes):
         r = _runner(*j)
-        reps = _calibrate(r, KERNEL_CALL_S)
+        reps = calibrate_reps(r, KERNEL_CALL_S)
         job = functools.partial(r, reps)
         job.units = reps * SIZE * 1e-9  # seconds -> ns per value
         jobs[j] = job

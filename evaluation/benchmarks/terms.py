@@ -28,13 +28,13 @@ and ``processes`` are kept for the cache key, the engine sets both.
 from __future__ import annotations
 
 import functools
-import time
 
 import numba
 import numpy as np
 import pandas as pd
 
 from shadebench.evaluation.benchmarks.shading import _worst, span_end_normals
+from shadebench.evaluation.benchmarks.venue import calibrate_reps
 from shadebench.evaluation.runner.frames import scaled_budget_s
 from shadebench.evaluation.stored import stored
 from shadebench.evaluation.timing import pooled_interval
@@ -110,19 +110,6 @@ def term_vectors(prep) -> tuple[np.ndarray, np.ndarray, float]:
     return light, _unit(light + view), float(sc.mat_n[0])
 
 
-def _calibrate(run, target_s: float = CALL_S) -> int:
-    """Passes per timed call so that one call of ``run(reps)`` takes about ``target_s``."""
-    run(1)
-    reps = 1
-    while True:
-        t0 = time.perf_counter()
-        run(reps)
-        dt = time.perf_counter() - t0
-        if dt > target_s / 4 or reps > 1 << 20:
-            return max(1, int(round(reps * target_s / max(dt, 1e-9))))
-        reps *= 4
-
-
 def _term_jobs(scenes, quick: bool):
     """(jobs, reps, info): one job per (term, variant, scene), a call of ``reps[(term, scene)]``
     passes of the compiled span loop over every span of the scene; ``info[scene]`` its span
@@ -145,7 +132,7 @@ def _term_jobs(scenes, quick: bool):
                     for v in VARIANTS}
             for v in VARIANTS:
                 runs[v](1)  # compile / load before calibrating
-            reps[term, scene] = _calibrate(runs["classic"])
+            reps[term, scene] = calibrate_reps(runs["classic"], CALL_S)
             for v in VARIANTS:
                 jobs[(term, v, scene)] = (lambda run=runs[v], k=reps[term, scene]: run(k))
     return jobs, reps, info

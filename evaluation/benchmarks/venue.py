@@ -6,8 +6,23 @@ from __future__ import annotations
 
 import hashlib
 import math
+import time
 
 from shadebench.evaluation.timing.engine import CALIBRATION, Comparison, Pair, Result, run
+
+
+def calibrate_reps(run, target_s: float) -> int:
+    """Passes per timed call so that one call of ``run(reps)`` takes about ``target_s``
+    (after one untimed call: compilation, caches)."""
+    run(1)
+    reps = 1
+    while True:
+        t0 = time.perf_counter()
+        run(reps)
+        dt = time.perf_counter() - t0
+        if dt > target_s / 4 or reps > 1 << 22:
+            return max(1, int(round(reps * target_s / max(dt, 1e-9))))
+        reps *= 4
 
 
 def seed_of(name: str, args: tuple) -> int:

@@ -86,15 +86,21 @@ def _term(v, n, specular):
 
 
 @_inline
+def _span(nl, nr, m, k):
+    """Span ``k``'s pixel count ``m``, left end normal and step ``d = (nr - nl) / m``."""
+    mk = m[k]
+    lx, ly, lz = nl[k, 0], nl[k, 1], nl[k, 2]
+    inv_m = F(1.0) / F(max(mk, 1))
+    return mk, lx, ly, lz, (nr[k, 0] - lx) * inv_m, (nr[k, 1] - ly) * inv_m, (nr[k, 2] - lz) * inv_m
+
+
+@_inline
 def _classic_body(nl, nr, m, V, n, out, specular):
     """Classic: per pixel ``N = nl + i d``, ``max(N.V / sqrt(N.N), 0)`` (``** n``)."""
     vx, vy, vz = V[0], V[1], V[2]
     acc = F(0.0)
     for k in range(m.shape[0]):
-        mk = m[k]
-        lx, ly, lz = nl[k, 0], nl[k, 1], nl[k, 2]
-        inv_m = F(1.0) / F(max(mk, 1))
-        dx, dy, dz = (nr[k, 0] - lx) * inv_m, (nr[k, 1] - ly) * inv_m, (nr[k, 2] - lz) * inv_m
+        mk, lx, ly, lz, dx, dy, dz = _span(nl, nr, m, k)
         for i in range(mk + 1):
             fi = F(i)
             x, y, z = lx + fi * dx, ly + fi * dy, lz + fi * dz
@@ -111,10 +117,7 @@ def _s3_body(nl, nr, m, V, n, out, specular, exact):
     vx, vy, vz = V[0], V[1], V[2]
     acc = F(0.0)
     for k in range(m.shape[0]):
-        mk = m[k]
-        lx, ly, lz = nl[k, 0], nl[k, 1], nl[k, 2]
-        inv_m = F(1.0) / F(max(mk, 1))
-        dx, dy, dz = (nr[k, 0] - lx) * inv_m, (nr[k, 1] - ly) * inv_m, (nr[k, 2] - lz) * inv_m
+        mk, lx, ly, lz, dx, dy, dz = _span(nl, nr, m, k)
         c = dx * dx + dy * dy + dz * dz
         s = F(2.0) * (dx * lx + dy * ly + dz * lz)
         w = dx * vx + dy * vy + dz * vz
