@@ -186,7 +186,8 @@ def _normals_claim(label, reading: Reading, base="V0", quick=False, per_vector=F
                    + ("" if nb.attrs.get("converged") else
                       " (the +-3 % target was not reached: the intervals are as wide as measured)"),
         verdict=verdict, parts={"speed": verdict},
-        detail=f"speed {verdict} ({rule.describe()}); context: " + "; ".join(context)
+        detail=f"speed {verdict} ({rule.describe()}); timing: {nb.attrs.get('timing', 'not recorded')}; context: "
+               + "; ".join(context)
                + (f"; the thesis's figure is above this venue's ceiling {ceiling * scale:.2f}x" if unreachable else ""))
     return headline(res, what=f"speed-up of {label} over {base} (normals only, {AGG[part.aggregate]} over"
                               f" {len(nb.attrs['scenes'])} scenes" + (", per computed vector" if per_vector else "") + ")",
@@ -718,7 +719,8 @@ def claim_s3b(quick=False, log=print):
                    " increments, 1/sqrt(M + 1) by the Chebyshev fit for one half of the span, mirrored;"
                    " the specular term the same with H, then x^n; both parts must hold",
         verdict=verdict, parts=parts,
-        detail=f"diffuse {parts['diffuse']}, specular {parts['specular']}; context: {line}",
+        detail=f"diffuse {parts['diffuse']}, specular {parts['specular']}; timing: {tb.attrs.get('timing', 'not recorded')};"
+               f" context: {line}",
         records=whole.records)
     return headline(res, what="diffuse-term speed-up of S3 (summed over 3 scenes)", value=measured["diffuse"],
                     unit="x", interval=spread["diffuse"], thesis="1.83× diffuse, 1.71× specular",

@@ -445,7 +445,8 @@ def claim_b7d(quick=False, log=print):
                    " a paired bootstrap of the rounds). Decided by kernel throughput float64 alone"
                    f" (R3 on its interval, {rule.describe()}); every other venue is context",
         verdict=verdict, parts={"speed": verdict},
-        detail="context venues (never deciding): " + "; ".join(context) + glsl_note)
+        detail=f"timing (kernel venue): {kb.attrs.get('timing', 'not recorded')}; context venues (never"
+               " deciding): " + "; ".join(context) + glsl_note)
     return headline(res, what="speed-up Schlick/B7, kernel throughput (float64)", value=measured[key],
                     unit="x", interval=spread[key], thesis="1.7×",
                     note="context: " + ", ".join(f"{k.replace('_', ' ')} {sig3(v)}×"

@@ -31,9 +31,11 @@ half-width within the target), or when its budget is spent (then the verdict is 
 where the interval still contains T). :mod:`evaluation.timing.simulation` checks the
 coverage with the stopping rule on, on synthetic processes with this host's spread.
 
-**Disturbance.** A calibration job (fixed work, no shadebench code) runs in every round; a
-look whose calibration spread in some process exceeds :data:`DISTURBED` marks the
-comparison ``disturbed`` (printed beside its figures).
+**Disturbance.** A calibration job (fixed work, no shadebench code) runs in every round. A
+round whose calibration time exceeds its process's median calibration time by more than
+:data:`DISTURBED` is disturbed: it is left out of every estimate (the later looks time more
+rounds), and the count is printed with the figures; a process whose calibration spread
+(IQR / median) exceeds :data:`DISTURBED` marks the comparison ``disturbed``.
 """
 from __future__ import annotations
 
@@ -110,6 +112,7 @@ class Result:
     seed: int = 0
     timed_s: float = 0.0
     noise: list = field(default_factory=list)  # per process: the calibration's IQR / median
+    dropped: list = field(default_factory=list)  # per process: rounds left out as disturbed
     failures: dict = field(default_factory=dict)  # job -> error text
 
     @property
@@ -123,8 +126,11 @@ class Result:
         """How the figures were made, for a claim's detail."""
         k = len(self.times)
         n = max((len(v) for v in self.times[0].values()), default=0) if self.times else 0
+        drop = sum(self.dropped)
         return (f"{k} fresh processes x {n} rounds in random order (seed {self.seed}), stopped:"
                 f" {self.stopped} after {self.looks} look(s); {self.timed_s:.1f} s timed"
+                + (f"; {drop} of {k * n} rounds left out as disturbed (calibration more than"
+                   f" {100 * DISTURBED:.0f} % above its median)" if drop else "")
                 + ("; the host was disturbed during the run (calibration spread above"
                    f" {DISTURBED:.2f})" if self.disturbed else ""))
 
@@ -219,8 +225,11 @@ def run(comparison: Comparison, pool, looks: tuple = LOOKS, seed: int = 0, log=N
         done = target
         res.looks = i + 1
         res.timed_s = time.perf_counter() - t0
+        keep = [undisturbed(times[p].get(CALIBRATION), len(orders[p])) for p in range(k)]
+        res.dropped = [int((~m).sum()) for m in keep]
         res.estimates = {(pr.baseline, pr.method): estimate(
-            [(times[p][pr.baseline], times[p][pr.method]) for p in range(k)], level)
+            [(np.asarray(times[p][pr.baseline])[keep[p]], np.asarray(times[p][pr.method])[keep[p]])
+             for p in range(k)], level)
             for pr in comparison.pairs if pr.baseline in jobs and pr.method in jobs}
         if log:
             log(f"[timing] {comparison.name}: look {i + 1}/{len(looks)}, {target} rounds x {k} processes")
@@ -236,6 +245,16 @@ def run(comparison: Comparison, pool, looks: tuple = LOOKS, seed: int = 0, log=N
     if CALIBRATION in jobs:
         res.noise = [_spread(times[p][CALIBRATION]) for p in range(k)]
     return res
+
+
+def undisturbed(calibration, rounds: int) -> np.ndarray:
+    """The rounds to keep (a mask of ``rounds``): those whose calibration time is at most
+    (1 + DISTURBED) times the process's median calibration time; every round when there is no
+    calibration job."""
+    if calibration is None or len(calibration) != rounds:
+        return np.ones(rounds, bool)
+    c = np.asarray(calibration, float)
+    return np.isfinite(c) & (c <= (1 + DISTURBED) * np.nanmedian(c)) if rounds else np.ones(0, bool)
 
 
 def _spread(v) -> float:

@@ -84,3 +84,29 @@ def test_host_spread_recovers_the_synthetic_spread():
     s = host_spread(per)
     assert s["sigma_round"] == pytest.approx(0.08, rel=0.15)
     assert s["sigma_process"] == pytest.approx(0.05, rel=0.35)
+
+
+def test_disturbed_rounds_are_left_out():
+    """A round whose calibration is more than 10 % above its process's median is left out of
+    the estimates and counted."""
+    from shadebench.evaluation.timing.engine import undisturbed
+    keep = undisturbed([1.0, 1.02, 0.99, 1.5, 1.0], 5)
+    assert keep.tolist() == [True, True, True, False, True]
+    assert undisturbed(None, 3).tolist() == [True] * 3
+
+    class Pool:
+        size = 2
+
+        def build(self, comparison):
+            return {"a": None, "b": None, "calibration": None}
+
+        def rounds(self, comparison, p, orders):
+            n = len(orders)
+            cal = [1.0] * n
+            a = [2.0] * n
+            cal[0], a[0] = 3.0, 100.0  # the first round of each look disturbed, and wild
+            return {"a": a, "b": [1.0] * n, "calibration": cal}
+    res = run(Comparison("d", "x:y", pairs=(Pair("a", "b", precision=0.01),)), Pool(), looks=(4, 8))
+    assert res.estimate("a", "b").value == pytest.approx(2.0)
+    assert res.stopped == "decided" and res.looks == 1  # the first look decided it
+    assert sum(res.dropped) == 2 and "left out as disturbed" in res.describe()
