@@ -25,7 +25,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
     """(markdown lines, html fragments) of the section; images written into ``img_dir``."""
     from shadebench.evaluation.analysis.specular import (error_table, plot_curves, plot_max_error,
                                               summary, worst)
-    from shadebench.evaluation.benchmarks.shading import kernel_benchmark, render_benchmark
+    from shadebench.evaluation.benchmarks.shading import render_benchmark
+    from shadebench.evaluation.claims.specular import kernel_venue
     from shadebench.renderer.shading.specular import FUNCTIONS
 
     log("[report] chapter 2: error analysis")
@@ -50,7 +51,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
     ops.insert(0, "ID", [f.thesis_id for f in FUNCTIONS.values()])
 
     log("[report] chapter 2: kernel benchmark")
-    kb = kernel_benchmark()
+    kb = kernel_venue()  # the run C-B7d reads
     kt = kb[kb.venue != "copy"].pivot_table(index="function", columns=["dtype", "venue"], values="ns")
     kt.columns = [f"{v} ns ({d})" for d, v in kt.columns]
     simd = kb[kb.venue == "throughput"].pivot(index="function", columns="dtype", values="simd_ops")

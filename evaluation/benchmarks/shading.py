@@ -109,7 +109,8 @@ def kernel_jobs(specs: tuple, dtypes: tuple) -> dict:
 @functools.lru_cache(maxsize=8)
 @stored("kernel-benchmark")
 def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64", "float32"),
-                     repeats: int = KERNEL_ROUNDS, processes: tuple = KERNEL_PROCESSES) -> pd.DataFrame:
+                     repeats: int = KERNEL_ROUNDS, processes: tuple = KERNEL_PROCESSES,
+                     thresholds: tuple = ()) -> pd.DataFrame:
     """Rows: function, dtype, venue, ns (median per value), ns_low / ns_high (its 95 %
     interval), simd_ops, and ``runs`` (per process, the per-round ns list, for ratio
     intervals). Timed by the measurement engine (:func:`evaluation.benchmarks.venue.venue_runs`:
@@ -117,10 +118,15 @@ def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64"
     are known to +-2 % or the budget is spent (``repeats`` and ``processes`` are kept for the
     cache key; the engine sets both)."""
     from shadebench.evaluation.benchmarks.venue import venue_runs
-    pairs = [(("b1", d, v), ("b7", d, v)) for d in dtypes for v in ("throughput", "latency")
-             if "b1" in specs and "b7" in specs]
+    from shadebench.evaluation.timing.engine import Figure
+    # ``thresholds``: (slow job, fast job, T) of the ratios verdicts read: timing stops when
+    # they are decided; without, the Schlick / B7 ratios are timed to the venue's precision
+    pairs = [] if thresholds else [(("b1", d, v), ("b7", d, v)) for d in dtypes
+                                   for v in ("throughput", "latency") if "b1" in specs and "b7" in specs]
+    figures = tuple(Figure(f"{a} / {b}", ((a, b),), "sum", float(t)) for a, b, t in thresholds)
     runs, res = venue_runs("kernel", "shadebench.evaluation.benchmarks.shading:kernel_jobs",
-                           (tuple(specs), tuple(dtypes)), pairs, KERNEL_PRECISION, scaled_budget_s(60.0))
+                           (tuple(specs), tuple(dtypes)), pairs, KERNEL_PRECISION, scaled_budget_s(60.0),
+                           figures=figures)
     converged = res.stopped == "decided"
     rows = []
     for (spec, dtype, venue) in _kernel_jobs(specs, dtypes):
@@ -290,7 +296,8 @@ def _worst(noise) -> float:
 @functools.lru_cache(maxsize=4)
 @stored("normals-benchmark")
 def normals_benchmark(scenes: tuple = NORMALS_SCENES, quick: bool = False, rounds: int = NORMALS_ROUNDS,
-                      processes: tuple = NORMALS_PROCESSES, v2_tolerance: float = V2_TOLERANCE) -> pd.DataFrame:
+                      processes: tuple = NORMALS_PROCESSES, v2_tolerance: float = V2_TOLERANCE,
+                      figures: tuple = ()) -> pd.DataFrame:
     """ns per normal of each strategy over the real spans of each scene of ``scenes`` (a
     tuple; normals only, no shading: the thesis's "vector computation" venue): float64 on
     every scene, float32 on the first one only; V2 (label ``"V2"``) at ``v2_tolerance``.
@@ -312,15 +319,18 @@ def normals_benchmark(scenes: tuple = NORMALS_SCENES, quick: bool = False, round
     ``runs_s`` (per process, the same rounds as raw seconds per call, to sum times over
     scenes) and ``timing_noise``. ``attrs``: ``spans``, ``normals``, ``v1_vectors`` (dicts
     keyed by scene), ``scenes``, ``v2_tolerance``, ``processes``, ``rounds``, ``converged``,
-    ``failures``."""
+    ``failures``. ``figures``: the claims' aggregates (:class:`evaluation.timing.engine.Figure`
+    over the jobs ``(label, dtype, scene)``), timed until decided."""
     from shadebench.evaluation.benchmarks.venue import venue_runs
     scenes = tuple(scenes)
     keys = [(label, dtype, scene) for label, _, _, dtype, scene in _normals_keys(scenes, v2_tolerance)]
-    pairs = [(("V0", d, sc), (label, d, sc)) for label, d, sc in keys if label != "V0"]
+    # with the figures the verdicts read, timing stops when they are decided; without, every
+    # ratio against V0 is timed to the venue's precision
+    pairs = [] if figures else [(("V0", d, sc), (label, d, sc)) for label, d, sc in keys if label != "V0"]
     spans, normals, v1_vectors = normals_counts(scenes, quick)
     runs, res = venue_runs("normals", "shadebench.evaluation.benchmarks.shading:normals_jobs",
                            (scenes, bool(quick), float(v2_tolerance)), pairs, NORMALS_PRECISION,
-                           scaled_budget_s(60.0))
+                           scaled_budget_s(60.0), figures=tuple(figures))
     converged = res.stopped == "decided"
     rows = []
     for key in keys:

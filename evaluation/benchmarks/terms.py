@@ -170,7 +170,7 @@ def _pairs(scenes):
 @functools.lru_cache(maxsize=4)
 @stored("term-benchmark")
 def term_benchmark(scenes: tuple = TERM_SCENES, quick: bool = False, rounds: int = TERM_ROUNDS,
-                   processes: tuple = TERM_PROCESSES) -> pd.DataFrame:
+                   processes: tuple = TERM_PROCESSES, thresholds: tuple = ()) -> pd.DataFrame:
     """ns per pixel of the diffuse and the specular term, classic and S3, over the real spans
     of each scene (C-S3b's deciding venue), float64, one thread.
 
@@ -185,8 +185,14 @@ def term_benchmark(scenes: tuple = TERM_SCENES, quick: bool = False, rounds: int
     from shadebench.evaluation.benchmarks.venue import venue_runs
     scenes = tuple(scenes)
     info = term_info(scenes, bool(quick))
+    from shadebench.evaluation.timing.engine import Figure
+    # ``thresholds``: (term, T) of the summed classic / S3 ratios verdicts read: timing stops
+    # when they are decided; without, every (term, scene) ratio is timed to the precision
+    figures = tuple(Figure(term, tuple(((term, "classic", s), (term, "s3", s)) for s in scenes), "sum", float(t))
+                    for term, t in thresholds)
     runs, res = venue_runs("terms", "shadebench.evaluation.benchmarks.terms:term_jobs", (scenes, bool(quick)),
-                           _pairs(scenes), TERM_PRECISION, scaled_budget_s(60.0))
+                           [] if figures else _pairs(scenes), TERM_PRECISION, scaled_budget_s(60.0),
+                           figures=figures)
     converged = res.stopped == "decided"
     first = {"info": info}
     rows = []

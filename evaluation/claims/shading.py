@@ -126,11 +126,31 @@ NORMALS_VENUE = "normals only (no shading) over the real spans of the in-scope s
 def normals_venue(quick=False):
     """The normals venue's one run for every claim that reads it, V2 at the tolerance chosen
     from images (:func:`evaluation.analysis.v2_tolerance.v2_tolerance`; the venue's default
-    when none keeps visual identity, and C-V2b then fails without timing)."""
+    when none keeps visual identity, and C-V2b then fails without timing), timed until every
+    claim's figure (:func:`normals_figures`) is decided or the budget is spent."""
     from shadebench.evaluation.analysis.v2_tolerance import v2_tolerance
-    from shadebench.evaluation.benchmarks.shading import V2_TOLERANCE, normals_benchmark
+    from shadebench.evaluation.benchmarks.shading import V2_TOLERANCE, normals_benchmark, normals_counts
     tol = v2_tolerance(quick)["tolerance"]
-    return normals_benchmark(MEDIUM, quick, v2_tolerance=float(tol if tol == tol else V2_TOLERANCE))
+    _, normals, vectors = normals_counts(MEDIUM, quick)
+    scale = sum(vectors.values()) / sum(normals.values())
+    return normals_benchmark(MEDIUM, quick, v2_tolerance=float(tol if tol == tol else V2_TOLERANCE),
+                             figures=normals_figures(round(scale, 12)))
+
+
+def normals_figures(v1_scale: float) -> tuple:
+    """The figures the normals claims decide on, from their declared readings: (claim,
+    method, baseline, reading, scale) as engine figures over the in-scope scenes, float64."""
+    from shadebench.evaluation.timing.engine import Figure
+    wanted = (("C-V1c", "V1 quadratic fit", "V0", V1C, v1_scale), ("C-V2b", "V2", "V0", V2B, 1.0),
+              ("C-V3a", "V3 forward diff.", "V0", V3A, 1.0), ("C-V3b", "V3 direct", "V0", V3B, 1.0),
+              ("C-V4b", "V4 cos approx", "V4 recurrence", V4B, 1.0),
+              ("C-V4b secondary", "V4 cos approx", "V0", V4B, 1.0))
+    out = []
+    for name, method, base, reading, scale in wanted:
+        part = reading.part("speed")
+        out.append(Figure(name, tuple(((base, "float64", s), (method, "float64", s)) for s in part.scenes),
+                          AGG[part.aggregate], part.rule.threshold, scale))
+    return tuple(out)
 
 
 def _normals_ratio(nb, label, base="V0", dtype="float64", aggregate=SUM, scenes=None):
@@ -700,7 +720,8 @@ def claim_s3b(quick=False, log=print):
     classic specular term to S3's, each computed alone over the spans of the medium-detail
     scenes (times summed); the whole shading pass is context."""
     from shadebench.evaluation.benchmarks.terms import term_benchmark, term_ratio
-    tb = term_benchmark(MEDIUM, quick)
+    tb = term_benchmark(MEDIUM, quick, thresholds=tuple((t, S3B.part(t).rule.threshold)
+                                                        for t in ("diffuse", "specular")))
     measured, spread, parts = {}, {}, {}
     for term in ("diffuse", "specular"):
         r, lo, hi = term_ratio(tb, term)

@@ -391,6 +391,14 @@ def claim_b7c(quick=False, log=print):
                     note=f"Schlick's {sig3(_pct(b1))} % (worst at n = {sig3(n1)})")
 
 
+def kernel_venue():
+    """The kernel venue's one run (C-B7d and the chapter-2 kernel table), timed until C-B7d's
+    deciding ratio (Schlick / B7, throughput, float64) clears its T and 1."""
+    from shadebench.evaluation.benchmarks.shading import kernel_benchmark
+    t = B7D.part("speed").rule.threshold
+    return kernel_benchmark(thresholds=((("b1", "float64", "throughput"), ("b7", "float64", "throughput"), t),))
+
+
 B7D = Reading(parts=(Part("speed", times("1.7", "1.7 times faster"),
                           venue="kernel throughput: one evaluation of the function after per-material set-up"
                                 " (out[i] = f(x[i]), 4096 in-cache values over the epicentre at n = 30), float64,"
@@ -403,8 +411,8 @@ B7D = Reading(parts=(Part("speed", times("1.7", "1.7 times faster"),
 def claim_b7d(quick=False, log=print):
     """C-B7d: time ratio of Schlick's function to B7 in the kernel throughput venue, float64 (the
     deciding venue, READINGS.md R1); latency, float32, render and GLSL venues are context."""
-    from shadebench.evaluation.benchmarks.shading import kernel_benchmark, ratio, render_benchmark
-    kb = kernel_benchmark()  # the same (cached) run as the report's chapter-2 kernel table
+    from shadebench.evaluation.benchmarks.shading import ratio, render_benchmark
+    kb = kernel_venue()  # the same (cached) run as the report's chapter-2 kernel table
     measured, spread = {}, {}
     rule = B7D.part("speed").rule
     for dtype in ("float64", "float32"):

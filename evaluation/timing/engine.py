@@ -34,7 +34,8 @@ coverage with the stopping rule on, on synthetic processes with this host's spre
 **Disturbance.** A calibration job (fixed work, no shadebench code) runs in every round. A
 round whose calibration time exceeds its process's median calibration time by more than
 :data:`DISTURBED` is disturbed: it is left out of every estimate (the later looks time more
-rounds), and the count is printed with the figures; a process whose calibration spread
+rounds), every process keeping its first undisturbed rounds, as many as the process with the
+fewest has; the count is printed with the figures; a process whose calibration spread
 (IQR / median) exceeds :data:`DISTURBED` marks the comparison ``disturbed``.
 """
 from __future__ import annotations
@@ -63,13 +64,36 @@ class Pair:
     precision: float | None = None
 
     def decided(self, est: "Estimate") -> bool:
-        if not (math.isfinite(est.low) and math.isfinite(est.high)):
-            return False
         if self.threshold is not None:
-            return not (est.low < self.threshold <= est.high) and not (est.low <= 1.0 < est.high)
-        if self.precision is not None:
+            return self.decided_between(est, (self.threshold, 1.0))
+        if self.precision is not None and math.isfinite(est.low) and math.isfinite(est.high):
             return (est.high - est.low) / 2 <= self.precision * est.value
         return False
+
+    @staticmethod
+    def decided_between(est: "Estimate", bounds) -> bool:
+        """Whether the interval contains none of ``bounds`` (R3's T and 1)."""
+        if not (math.isfinite(est.low) and math.isfinite(est.high)):
+            return False
+        t, one = bounds
+        return not (est.low < t <= est.high) and not (est.low <= one < est.high)
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A figure a verdict reads that aggregates several pairs timed in the same rounds (one
+    per in-scope scene): ``aggregate`` ``"sum"`` (the average triangle) or ``"median"``
+    (:func:`estimate_over`), times ``scale`` (e.g. per computed vector instead of per pixel),
+    decided when its interval contains neither ``threshold`` nor 1."""
+    name: str
+    pairs: tuple  # ((baseline, method), ...), one per in-scope scene
+    aggregate: str
+    threshold: float
+    scale: float = 1.0
+
+    def decided(self, est: "Estimate") -> bool:
+        return Pair("", "", threshold=self.threshold / self.scale).decided_between(est, (
+            self.threshold / self.scale, 1.0 / self.scale))
 
 
 @dataclass(frozen=True)
@@ -83,6 +107,7 @@ class Comparison:
     pairs: tuple = ()
     warmup: int = 1
     budget_s: float = 20.0
+    figures: tuple = ()  # Figure: aggregates over pairs that verdicts read
 
 
 @dataclass(frozen=True)
@@ -107,12 +132,20 @@ class Result:
     times: list  # per process: {job: [seconds per round]}
     orders: list  # per process: [[job names in the order timed] per round]
     estimates: dict = field(default_factory=dict)  # (baseline, method) -> Estimate
+    figures: dict = field(default_factory=dict)  # Figure name -> Estimate (unscaled)
     stopped: str = ""  # "decided" | "budget" | "last look"
     looks: int = 0
     seed: int = 0
     timed_s: float = 0.0
     noise: list = field(default_factory=list)  # per process: the calibration's IQR / median
     dropped: list = field(default_factory=list)  # per process: rounds left out as disturbed
+    kept: list = field(default_factory=list)  # per process: the indices of the rounds estimated on
+
+    def kept_times(self, p: int) -> dict:
+        """Process ``p``'s times of the rounds the estimates rest on (the same count in every
+        process)."""
+        idx = self.kept[p] if self.kept else slice(None)
+        return {n: list(np.asarray(v)[idx]) for n, v in self.times[p].items()}
     failures: dict = field(default_factory=dict)  # job -> error text
 
     @property
@@ -225,16 +258,26 @@ def run(comparison: Comparison, pool, looks: tuple = LOOKS, seed: int = 0, log=N
         done = target
         res.looks = i + 1
         res.timed_s = time.perf_counter() - t0
-        keep = [undisturbed(times[p].get(CALIBRATION), len(orders[p])) for p in range(k)]
-        res.dropped = [int((~m).sum()) for m in keep]
+        masks = [undisturbed(times[p].get(CALIBRATION), len(orders[p])) for p in range(k)]
+        res.dropped = [int((~m).sum()) for m in masks]
+        # the same number of rounds in every process: each process's first undisturbed ones
+        n_keep = min(int(m.sum()) for m in masks)
+        keep = [np.flatnonzero(m)[:n_keep] for m in masks]
+        res.kept = keep
         res.estimates = {(pr.baseline, pr.method): estimate(
             [(np.asarray(times[p][pr.baseline])[keep[p]], np.asarray(times[p][pr.method])[keep[p]])
              for p in range(k)], level)
             for pr in comparison.pairs if pr.baseline in jobs and pr.method in jobs}
+        res.figures = {f.name: estimate_over(
+            [[(np.asarray(times[p][a])[keep[p]], np.asarray(times[p][b])[keep[p]]) for p in range(k)]
+             for a, b in f.pairs if a in jobs and b in jobs], f.aggregate, level)
+            for f in comparison.figures}
         if log:
             log(f"[timing] {comparison.name}: look {i + 1}/{len(looks)}, {target} rounds x {k} processes")
-        if res.estimates and all(pr.decided(res.estimates[(pr.baseline, pr.method)])
-                                 for pr in comparison.pairs if (pr.baseline, pr.method) in res.estimates):
+        wanted = [pr.decided(res.estimates[(pr.baseline, pr.method)])
+                  for pr in comparison.pairs if (pr.baseline, pr.method) in res.estimates]
+        wanted += [f.decided(res.figures[f.name]) for f in comparison.figures]
+        if wanted and all(wanted):
             res.stopped = "decided"
             break
         if res.timed_s >= comparison.budget_s:

@@ -53,7 +53,7 @@ def test_the_engine_times_in_several_processes_and_stops_when_decided():
     assert res.stopped in ("decided", "last look", "budget")
     # every round of every process timed every job, in its recorded order
     for p in range(3):
-        assert len(res.orders[p]) == len(res.times[p]["small"]) == e.rounds
+        assert len(res.orders[p]) == len(res.times[p]["small"]) >= e.rounds  # disturbed rounds left out
         assert all(sorted(o) == sorted(res.times[p]) for o in res.orders[p])
 
 
@@ -110,3 +110,23 @@ def test_disturbed_rounds_are_left_out():
     assert res.estimate("a", "b").value == pytest.approx(2.0)
     assert res.stopped == "decided" and res.looks == 1  # the first look decided it
     assert sum(res.dropped) == 2 and "left out as disturbed" in res.describe()
+
+
+def test_a_figure_over_scenes_is_decided_by_its_aggregate():
+    """A sum over two scenes' pairs, decided against T (and 1) like a pair."""
+    from shadebench.evaluation.timing.engine import Figure
+
+    class Pool:
+        size = 3
+
+        def build(self, comparison):
+            return {n: None for n in ("a1", "b1", "a2", "b2")}
+
+        def rounds(self, comparison, p, orders):
+            n = len(orders)
+            return {"a1": [3.0 + 0.01 * p] * n, "b1": [1.0] * n, "a2": [1.0] * n, "b2": [1.0] * n}
+    fig = Figure("sum", (("a1", "b1"), ("a2", "b2")), "sum", threshold=1.5)
+    res = run(Comparison("f", "x:y", figures=(fig,)), Pool(), looks=(4, 8))
+    assert res.figures["sum"].value == pytest.approx(2.005, rel=1e-3)  # (3 + 0.01 p + 1) / (1 + 1), p = 0, 1, 2
+    assert res.stopped == "decided" and res.looks == 1
+    assert not Figure("x", (), "sum", threshold=2.0, scale=1.0).decided(res.figures["sum"])  # T inside

@@ -61,7 +61,7 @@ def test_the_benchmark_pools_per_scene_rows_and_raw_seconds(monkeypatch):
     from shadebench.evaluation.benchmarks import venue
     from shadebench.evaluation.timing.engine import Comparison, Result
 
-    def fake(name, builder, args, pairs, precision, budget_s, processes=None, pool=None):
+    def fake(name, builder, args, pairs, precision, budget_s, processes=None, pool=None, figures=()):
         seen.update(args=args, pairs=pairs, builder=builder)
         run = {"times": {k: [1e-3 * (i + 1)] * 3 for i, k in enumerate(keys)}, "noise": 0.01, "failures": {}}
         res = Result(Comparison(name, builder), [run["times"]] * 2, [[]] * 2, stopped="decided")
@@ -107,3 +107,15 @@ def test_none_passing_gives_nan():
 
 def test_the_ladder_is_fixed_in_the_code():
     assert TOLERANCES == (1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1) and LIMIT == 0.00025
+
+
+def test_the_venue_is_timed_until_the_claims_figures_are_decided():
+    """The normals venue's stopping figures are the claims' declared readings: the same
+    baseline, method, aggregate, in-scope scenes and T (C-V1c's scaled per computed vector)."""
+    from shadebench.evaluation.claims.shading import MEDIUM, V1C, V4B, normals_figures
+    f = {x.name: x for x in normals_figures(1.3)}
+    assert f["C-V4b"].pairs == tuple((("V4 recurrence", "float64", s), ("V4 cos approx", "float64", s)) for s in MEDIUM)
+    assert f["C-V4b secondary"].pairs[0][0][0] == "V0"
+    assert f["C-V4b"].threshold == V4B.part("speed").rule.threshold
+    assert f["C-V1c"].threshold == V1C.part("speed").rule.threshold and f["C-V1c"].scale == 1.3
+    assert f["C-V2b"].aggregate == "median" and f["C-V3a"].aggregate == "sum" and f["C-V3b"].threshold == 1.65

@@ -114,5 +114,7 @@ def test_a_venue_without_pairs_runs_to_the_last_look():
     runs, res = venue_runs("demo", "shadebench.evaluation.timing.engine:demo_jobs", (), [], 0.02, 60.0,
                            pool=LocalPool(2))
     assert len(runs) == 2 and res.stopped == "last look"
-    assert {len(v) for r in runs for v in r["times"].values()} == {LOOKS[-1]}
+    assert all(len(o) == LOOKS[-1] for o in res.orders)  # every look timed
+    kept = {len(v) for r in runs for v in r["times"].values()}  # disturbed rounds left out
+    assert len(kept) == 1 and 0 < kept.pop() <= LOOKS[-1]
     assert "calibration" not in runs[0]["times"] and runs[0]["noise"] == runs[0]["noise"]
