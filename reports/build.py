@@ -99,7 +99,9 @@ def write_claims_json(path, claim_results: dict) -> None:
     rows = [{"id": cid, "verdict": r.verdict, "headline": r.headline, "unit": r.headline_unit,
              "interval_95": list(r.headline_interval) if r.headline_interval else None,
              "thesis": r.thesis_figure, "summary": r.summary, "measured": r.measured,
-             "definition": r.definition, "rules": list(getattr(r, "rules", ()) or ())}
+             "definition": r.definition, "rules": list(getattr(r, "rules", ()) or ()),
+             "parts": dict(getattr(r, "parts", {}) or {}), "context": list(getattr(r, "context", ()) or ()),
+             "by_construction": bool(getattr(r, "by_construction", False)), "detail": r.detail}
             for cid, r in claim_results.items()]
 
     def plain(o):

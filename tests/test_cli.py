@@ -151,6 +151,9 @@ def test_report_quick(tmp_path, capsys):
     import pandas as pd
     results = pd.read_csv(tmp_path / "results.csv").set_index(["method", "scene"])
     claims = {c["id"]: c for c in json.loads((tmp_path / "claims.json").read_text())}
+    # every record carries its deciding parts (the declared reading) and their verdicts
+    for c in claims.values():
+        assert {r["part"] for r in c["rules"]} == set(c["parts"]) and isinstance(c["context"], list), c["id"]
     for cid, method in (("C-S1", "s1-quadratic"), ("C-SA2", "sa-adaptive"), ("C-COMB", "comb-b7-v4-sa"),
                         ("C-S2", "s2-surface"), ("C-V4c", "v4-approx")):
         per_scene = claims[cid]["measured"]["speedup"]

@@ -52,6 +52,18 @@ def host_spread(per_process: list) -> dict:
     return {"sigma_process": math.sqrt(max(between, 0.0)), "sigma_round": within, "tail_share": tails}
 
 
+def wilson(hits: int, trials: int, z: float = 1.96) -> list:
+    """The Wilson 95 % interval of a binomial proportion (stays within [0, 1]).
+
+    >>> [round(x, 3) for x in wilson(297, 300)]
+    [0.971, 0.997]
+    """
+    p = hits / trials
+    centre = (p + z * z / (2 * trials)) / (1 + z * z / trials)
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / (1 + z * z / trials)
+    return [max(0.0, centre - half), min(1.0, centre + half)]
+
+
 def simulate_coverage(trials: int = 400, processes: int = PROCESSES, looks: tuple = LOOKS,
                       ratio: float = 1.5, threshold: float | None = 1.55, sigma_process: float = 0.02,
                       sigma_round: float = 0.08, tail_p: float = 0.1, tail_sigma: float = 0.3,
@@ -73,8 +85,7 @@ def simulate_coverage(trials: int = 400, processes: int = PROCESSES, looks: tupl
         stops[res.stopped] = stops.get(res.stopped, 0) + 1
         looks_used.append(res.looks)
     cover = hits / trials
-    half = 1.96 * math.sqrt(cover * (1 - cover) / trials)
-    return {"coverage": cover, "coverage_interval_95": [cover - half, cover + half], "stated": 0.95,
+    return {"coverage": cover, "coverage_interval_95": wilson(hits, trials), "stated": 0.95,
             "trials": trials, "processes": processes, "looks": list(looks), "ratio": ratio,
             "threshold": threshold, "sigma_process": sigma_process, "sigma_round": sigma_round,
             "tail_p": tail_p, "tail_sigma": tail_sigma, "stopped": stops,
