@@ -519,7 +519,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         "Mitsuba variant": f"{vinfo['variant']} ({vinfo['reason']})",
         "versions": ", ".join(f"{k} {v}" for k, v in _versions().items()),
         "timing": f"at least {repeats} interleaved rotated rounds per scene, more until each ratio"
-                  " against phong is known to ±3 % at 95 % (evaluation/timing.py); median with its"
+                  " against phong is known to ±3 % at 95 % (evaluation/timing/__init__.py); median with its"
                   " 95 % interval; single-threaded Numba kernels; shading pass only (raster pass"
                   f" separate); machine noise (calibration IQR / median): {_noise_text(records)}",
         "report wall time": f"{wall:.1f} s (results cache: {cache_note(records)})",
