@@ -48,7 +48,7 @@ def build(quick: bool, log=print) -> tuple[list[str], str]:
     log("[report] measurement engine: simulated coverage")
     spread = measured_spread(quick)
     rows = coverage_rows(spread)
-    text = (f"The kernel, normals and term venues are timed by one engine (evaluation/timing/engine.py): the"
+    text = (f"The kernel, normals, term, line and circle venues are timed by one engine (evaluation/timing/engine.py): the"
             f" report's {PROCESSES} timing processes (fresh interpreters, each loading the kernels once),"
             " every round a new random order of the jobs (seeded, recorded), looks after"
             f" {', '.join(map(str, LOOKS))} rounds per process with the {100 * ALPHA:g} % error spent equally"

@@ -30,7 +30,7 @@ import numba
 import numpy as np
 import pandas as pd
 
-from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved, ratio_of_medians
+from shadebench.evaluation.timing import pooled_interval
 
 from shadebench.core.primitives import get_primitive_set
 from shadebench.evaluation.stored import stored
@@ -115,50 +115,53 @@ def _calibrate(run, target_s: float = 0.001) -> int:
         reps *= 4
 
 
-def benchmark(jobs: dict, repeats: int = 7) -> pd.DataFrame:
-    """``jobs``: label -> (run, pixels per run, primitives per run, venue). Each job is a
-    batch of runs sized to about 1 ms; the batches are timed in interleaved rotated rounds
-    (:func:`shadebench.evaluation.timing.interleaved`: at least ``SUB * repeats`` rounds, more
-    until every median is known to +-2 %, within 60 s). Rows: label, venue, ns_per_call,
-    ns_per_pixel, ns_per_primitive with ``_low`` / ``_high`` (the 95 % interval of the
-    median), runs (ns per call, per round), timing_noise."""
-    reps = {k: _calibrate(j[0]) for k, j in jobs.items()}
+def batched(run):
+    """``run`` as a job of ``reps`` calls sized to about 1 ms in this process, its ``units``
+    making the engine report ns per call."""
+    reps = _calibrate(run)
 
-    def batch(run, n):
-        def go():
-            for _ in range(n):
-                run()
-        return go
-    t = interleaved({k: batch(j[0], reps[k]) for k, j in jobs.items()}, (),
-                    min_rounds=SUB * repeats, max_rounds=8 * SUB * repeats, precision=0.02,
-                    budget_s=scaled_budget_s(60.0), warmup=1, calibration=calibration_job())
+    def go():
+        for _ in range(reps):
+            run()
+    go.units = reps * 1e-9
+    return go
+
+
+def benchmark(specs: dict, builder: str, args: tuple) -> pd.DataFrame:
+    """``specs``: label -> (run, pixels per run, primitives per run, venue), built in this
+    process for the counts; ``builder(*args)`` builds the same jobs, batched
+    (:func:`batched`), in each timing process. Timed by the measurement engine
+    (:func:`evaluation.benchmarks.venue.venue_runs`: the report's timing processes, each
+    round a new random order, every look). Rows: label, venue, ns_per_call, ns_per_pixel,
+    ns_per_primitive with ``_low`` / ``_high`` (the interval of the pooled median), runs (per
+    process, ns per call per round), timing_noise."""
+    from shadebench.evaluation.benchmarks.venue import venue_runs
+    runs, res = venue_runs(builder.rsplit(":", 1)[1], builder, args, [], 0.02, scaled_budget_s(60.0))
     rows = []
-    for k, (run, pixels, prims, venue) in jobs.items():
-        if k in t.failures:
-            raise RuntimeError(f"benchmark job {k}: {type(t.failures[k]).__name__}: {t.failures[k]}")
-        ns = np.array(t.times[k]) / reps[k] * 1e9
-        med, lo, hi = bootstrap_interval(ns)
+    for k, (run, pixels, prims, venue) in specs.items():
+        if k in res.failures:
+            raise RuntimeError(f"benchmark job {k}: {res.failures[k]}")
+        per_process = [list(r["times"][k]) for r in runs]
+        med, lo, hi = pooled_interval(per_process)
         rows.append({"method": k, "venue": venue, "ns_per_call": med,
                      "ns_per_pixel": med / max(pixels, 1), "ns_per_pixel_low": lo / max(pixels, 1),
                      "ns_per_pixel_high": hi / max(pixels, 1),
                      "ns_per_primitive": med / max(prims, 1), "ns_per_primitive_low": lo / max(prims, 1),
                      "ns_per_primitive_high": hi / max(prims, 1), "pixels": pixels, "primitives": prims,
-                     "runs": ns.tolist(), "timing_noise": t.noise})
-    return pd.DataFrame(rows)
+                     "runs": per_process, "timing_noise": _worst([r["noise"] for r in runs])})
+    df = pd.DataFrame(rows)
+    df.attrs.update(timing=res.describe(), seed=res.seed, processes=len(runs))
+    return df
 
 
-@functools.lru_cache(maxsize=16)
-@stored("line-benchmark")
-def line_benchmark(scene: str = "lines-random", quick: bool = False, repeats: int = 7,
-                   names: tuple | None = None, venues: tuple = ("kernel", "compute", "latency", "set"),
-                   classes: tuple = ()) -> pd.DataFrame:
-    """Line kernels ``names`` in the kernel, compute and latency venues and every
-    registered line method (thesis, Gupta-Sproull, scikit-image) in the set venue,
-    interleaved in one run (a claim benchmarks only the jobs it compares, so that they are
-    measured close together in time). ``classes``: (label, low, high) line-length classes of
-    the major-axis length in pixels, ``low <= length < high``; each adds, per kernel, a compute
-    venue ``"compute LABEL"`` over the lines of that class only. Stored by its code, libraries and machine
-    (``evaluation/claim_cache.stored``): a warm report times it again only when that changed."""
+def _worst(noise) -> float:
+    finite = [x for x in noise if x == x]
+    return max(finite) if finite else float("nan")
+
+
+def line_specs(scene: str, quick: bool, names, venues: tuple, classes: tuple) -> tuple[dict, np.ndarray]:
+    """("name|venue" -> (run, pixels per run, primitives per run, venue), the lines) of
+    :func:`line_benchmark`."""
     from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
     every = names is None
     names = line_kernels() if every else names
@@ -188,17 +191,36 @@ def line_benchmark(scene: str = "lines-random", quick: bool = False, repeats: in
                 f = m.shade(prims, **m.params)
                 jobs[(name, "set")] = (lambda m=m: m.shade(prims, **m.params), len(f.v),
                                        len(lines), "set")
-    df = benchmark({f"{k[0]}|{k[1]}": v for k, v in jobs.items()}, repeats)
+    return {f"{k[0]}|{k[1]}": v for k, v in jobs.items()}, lines
+
+
+def line_batch_jobs(scene: str, quick: bool, names, venues: tuple, classes: tuple) -> dict:
+    """The line venue's builder (run in each timing process): :func:`line_specs`' runs, batched."""
+    return {k: batched(v[0]) for k, v in line_specs(scene, quick, names, venues, classes)[0].items()}
+
+
+@functools.lru_cache(maxsize=16)
+@stored("line-benchmark")
+def line_benchmark(scene: str = "lines-random", quick: bool = False, repeats: int = 7,
+                   names: tuple | None = None, venues: tuple = ("kernel", "compute", "latency", "set"),
+                   classes: tuple = ()) -> pd.DataFrame:
+    """Line kernels ``names`` in the kernel, compute and latency venues and every
+    registered line method (thesis, Gupta-Sproull, scikit-image) in the set venue, timed
+    together by the measurement engine in the report's timing processes (a claim benchmarks
+    only the jobs it compares, so that they are measured close together in time). ``classes``: (label, low, high) line-length classes of
+    the major-axis length in pixels, ``low <= length < high``; each adds, per kernel, a compute
+    venue ``"compute LABEL"`` over the lines of that class only. Stored by its code, libraries and machine
+    (``evaluation/claim_cache.stored``): a warm report times it again only when that changed."""
+    args = (scene, bool(quick), None if names is None else tuple(names), tuple(venues), tuple(classes))
+    specs, lines = line_specs(*args)
+    df = benchmark(specs, "shadebench.evaluation.benchmarks.primitives:line_batch_jobs", args)
     df["method"], df["venue"] = zip(*(s.split("|") for s in df.method))
     df.attrs["scene"], df.attrs["lines"] = scene, len(lines)
     return df
 
 
-@functools.lru_cache(maxsize=4)
-@stored("circle-benchmark")
-def circle_benchmark(scene: str = "circles", quick: bool = False, repeats: int = 7) -> pd.DataFrame:
-    """The circle kernels (kernel venue) and every circle or curve method (set venue),
-    interleaved; stored like :func:`line_benchmark`."""
+def circle_specs(scene: str, quick: bool) -> dict:
+    """"label|venue" -> (run, pixels per run, primitives per run, venue) of :func:`circle_benchmark`."""
     from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
     prims = get_primitive_set(scene, quick).build()
     jobs = {}
@@ -210,7 +232,21 @@ def circle_benchmark(scene: str = "circles", quick: bool = False, repeats: int =
             f = m.shade(prims, **m.params)
             jobs[f"{name}|set"] = (lambda m=m: m.shade(prims, **m.params), len(f.v),
                                    len(prims.circles), "set")
-    df = benchmark(jobs, repeats)
+    return jobs
+
+
+def circle_batch_jobs(scene: str, quick: bool) -> dict:
+    """The circle venue's builder (run in each timing process)."""
+    return {k: batched(v[0]) for k, v in circle_specs(scene, quick).items()}
+
+
+@functools.lru_cache(maxsize=4)
+@stored("circle-benchmark")
+def circle_benchmark(scene: str = "circles", quick: bool = False, repeats: int = 7) -> pd.DataFrame:
+    """The circle kernels (kernel venue) and every circle or curve method (set venue),
+    interleaved; stored like :func:`line_benchmark`."""
+    df = benchmark(circle_specs(scene, bool(quick)), "shadebench.evaluation.benchmarks.primitives:circle_batch_jobs",
+                   (scene, bool(quick)))
     df["method"], df["venue"] = zip(*(s.split("|") for s in df.method))
     return df
 
@@ -222,6 +258,7 @@ def ratio(df: pd.DataFrame, slow: str, fast: str, venue: str = "kernel",
     its pixels written first."""
     a = df[(df.method == slow) & (df.venue == venue)].iloc[0]
     b = df[(df.method == fast) & (df.venue == venue)].iloc[0]
-    r, lo, hi = ratio_of_medians(a.runs, b.runs)
+    from shadebench.evaluation.timing.engine import estimate, look_level
+    r, lo, hi = estimate(list(zip(a.runs, b.runs)), look_level()).as_tuple()
     k = b.pixels / a.pixels if per == "pixel" else 1.0
     return r * k, (lo * k, hi * k)

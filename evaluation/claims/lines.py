@@ -3,8 +3,8 @@
 Speed claims are measured in the ``compute`` venue of :mod:`evaluation.benchmarks.primitives`
 (the compiled kernel computing every coordinate and intensity of the ``lines-random`` set
 into a cache-resident ring instead of a fragment list: the thesis's claims are about the cost of
-interpolation; single-threaded, interleaved repeats; ratio = median of per-round time
-ratios, spread = their IQR); the kernel venue (fragment list written), latency and set
+interpolation; single-threaded, timed by the measurement engine in the report's timing
+processes, every round a new random order; ratios and intervals by the engine's estimator); the kernel venue (fragment list written), latency and set
 venues and a control (a kernel timed against itself) are in the detail. Accuracy claims are measured against the exact coverage
 (:mod:`references.coverage`) unless the definition says otherwise.
 """
@@ -76,7 +76,7 @@ L2 = Reading(parts=(Part("speed", up_to("2", "up to two times faster (до дв�
                 description="L2 counter-directional lines vs one-directional Bresenham", reading=L2)
 def measure_l2(quick: bool = True, log=print) -> ClaimResult:
     """C-L2: time ratio of one-directional Bresenham to L2's counter-directional generation on
-    ``lines-random`` per line-length class (compute venue, interleaved repeats), the best class
+    ``lines-random`` per line-length class (compute venue, the measurement engine), the best class
     deciding "up to two", provided L2 stays within half a pixel of the ideal line."""
     from shadebench.core.primitives import get_primitive_set
     from shadebench.renderer.registry import PRIMITIVE, get_method
@@ -116,7 +116,7 @@ def measure_l2(quick: bool = True, log=print) -> ClaimResult:
         unit="x (Bresenham time / L2 time)",
         definition=f"{PRIMARY} venue, lines-random ({len(prims.lines)} lines) split by major-axis length into the"
                    " classes " + ", ".join(f"{k} [{lo}, {hi})" for k, lo, hi in LENGTH_CLASSES)
-                   + "; interleaved repeats, ratio of medians with a paired bootstrap; both kernels produce the"
+                   + f"; {df.attrs.get('timing', '')}; the engine's estimate and interval; both kernels produce the"
                    f" same pixels (L2 differs only at ties); max minor-axis deviation {worst:.3f} px;"
                    f" speed: the best class, {rule.describe()}, R3 on its interval; both parts must hold",
         verdict=weakest(*parts.values()), parts=parts,
@@ -189,7 +189,7 @@ L5B = Reading(parts=(Part("speed", nearly("2", "nearly doubles the antialiasing 
                 description="L5 with mirrored half vs the full loop", reading=L5B)
 def measure_l5b(quick: bool = True, log=print) -> ClaimResult:
     """C-L5b: time ratio of L5's full loop to its symmetric (mirrored-half) loop on ``lines-random``
-    (compute venue, interleaved repeats)."""
+    (compute venue, the measurement engine)."""
     from shadebench.evaluation.benchmarks.primitives import ratio
     df = _speed(quick, ("l5-circular", "l5-symmetric"))
     r, s = ratio(df, "l5-circular", "l5-symmetric", PRIMARY)
@@ -386,16 +386,17 @@ LAA = Reading(parts=(Part("speed", range_of("2.2", "4.4", "2.2-4.4 times faster 
                 description="thesis antialiasing methods (L3, L4, L5 with its symmetry) vs Gupta-Sproull", reading=LAA)
 def measure_laa(quick: bool = True, log=print) -> ClaimResult:
     """C-L-AA: time ratios of Gupta-Sproull to the complete proposed antialiasing methods (L3, L4,
-    L5 with its symmetry) on ``lines-random`` (compute venue, interleaved repeats); the median
+    L5 with its symmetry) on ``lines-random`` (compute venue, the measurement engine); the median
     over them decides; L5's full loop and L6 are context."""
     from shadebench.evaluation.benchmarks.primitives import ratio
-    from shadebench.evaluation.timing import median_ratio
+    from shadebench.evaluation.timing.engine import estimate_over, look_level
     names = LAA_METHODS + LAA_CONTEXT
     df = _speed(quick, ("gupta-sproull",) + names)
     rs = {n: ratio(df, "gupta-sproull", n, PRIMARY) for n in names}
     acc = _scores(["gupta-sproull", "l3-area", "l4-levels", "l5-circular", "l6-conical"], ["lines-random"], quick)
     gs = df[(df.method == "gupta-sproull") & (df.venue == PRIMARY)].runs.iloc[0]
-    r, *s = median_ratio([(gs, df[(df.method == n) & (df.venue == PRIMARY)].runs.iloc[0]) for n in LAA_METHODS])
+    r, *s = estimate_over([list(zip(gs, df[(df.method == n) & (df.venue == PRIMARY)].runs.iloc[0]))
+                           for n in LAA_METHODS], "median", look_level()).as_tuple()
     rule = LAA.part("speed").rule
     verdict = rule.decide(r, s)
     vals = [rs[n][0] for n in LAA_METHODS]

@@ -130,3 +130,18 @@ def test_a_figure_over_scenes_is_decided_by_its_aggregate():
     assert res.figures["sum"].value == pytest.approx(2.005, rel=1e-3)  # (3 + 0.01 p + 1) / (1 + 1), p = 0, 1, 2
     assert res.stopped == "decided" and res.looks == 1
     assert not Figure("x", (), "sum", threshold=2.0, scale=1.0).decided(res.figures["sum"])  # T inside
+
+
+def test_the_line_venue_is_timed_in_the_timing_processes():
+    """The chapter-5 line kernels are timed by the engine: every row holds one list of rounds
+    per timing process, and a ratio is the engine's estimate over them."""
+    from shadebench.evaluation.benchmarks.primitives import line_benchmark, ratio
+    from shadebench.evaluation.timing.engine import PROCESSES, estimate, look_level
+    df = line_benchmark.__wrapped__.__wrapped__("lines-random", True, 7, ("bresenham", "bresenham#2"), ("compute",))
+    assert set(df.venue) == {"compute"} and len(df) == 2
+    assert all(len(r) == PROCESSES and len({len(x) for x in r}) == 1 for r in df.runs)
+    r, (lo, hi) = ratio(df, "bresenham", "bresenham#2", "compute")
+    a, b = df.runs.iloc[0], df.runs.iloc[1]
+    assert (r, lo, hi) == estimate(list(zip(a, b)), look_level()).as_tuple()
+    assert lo < 1.0 < hi or abs(r - 1) < 0.1  # a kernel against itself: no speed-up to speak of
+    assert "random order" in df.attrs["timing"]
