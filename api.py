@@ -44,7 +44,8 @@ def score(method: str, scenes=None, reference: str = "local", *, quick: bool = F
     quick : bool
         128x128 instead of 512x512.
     repeats : int, optional
-        Timed repeats per scene (default: the runner's; 0: untimed).
+        The records' repeats, part of their cache key (default: the runner's; 0: untimed;
+        the measurement engine decides the timed rounds).
     params : dict, optional
         The method's parameters (``--param K=V``).
     use_cache : bool

@@ -110,7 +110,8 @@ def cmd_score(args):
         print(json.dumps(_jsonable(records), indent=1))
     else:
         cols = ["scene", "status", "nmse", "nmse_interior", "coverage_mismatch", "psnr", "ssim",
-                "max_abs", "time_ms", "time_ms_low", "time_ms_high", "rounds"]
+                "max_abs", "time_ms", "speedup", "speedup_low", "speedup_high", "timing_processes",
+                "rounds", "timing_stopped"]
         import pandas as pd
         print(pd.DataFrame(records).reindex(columns=cols).to_string(index=False))
     return _report_failures(records)
@@ -300,8 +301,10 @@ def cmd_animate(args):
 
 def cmd_bench(args):
     """``shadebench bench frame``: time a whole frame of shadebench against llvmpipe with the
-    chosen GLSL specular functions, and print medians, IQRs, ratios and NMSE."""
-    from shadebench.evaluation.benchmarks.frame import frame_benchmark, frame_benchmark_pooled
+    chosen GLSL specular functions (the measurement engine, ``--processes`` fresh timing
+    processes; the engine sets the rounds), and print ms per frame, ratios with intervals and
+    NMSE."""
+    from shadebench.evaluation.benchmarks.frame import frame_benchmark
     from shadebench.renderer.glsl import GLSL_SPECULAR, GLUnavailable
     specs = list(GLSL_SPECULAR) if args.glsl == "all" else [s for s in args.glsl.split(",") if s]
     unknown = [s for s in specs if s not in GLSL_SPECULAR]
@@ -312,32 +315,26 @@ def cmd_bench(args):
         raise UsageError(f"--threads {args.threads}: must be >= 1")
     if args.processes < 1:
         raise UsageError(f"--processes {args.processes}: must be >= 1")
+    if args.processes == 1:
+        _log("shadebench: --processes 1: one timing process, so no interval (it is over processes)")
     try:
-        if args.processes == 1:
-            res = frame_benchmark(args.scene, threads=args.threads, quick=args.quick,
-                                  repeats=args.repeats, gl_specs=tuple(specs), log=_log)
-        else:
-            res = frame_benchmark_pooled(args.scene, threads=args.threads,
-                                         processes=args.processes, quick=args.quick,
-                                         repeats=args.repeats, gl_specs=tuple(specs), log=_log)
+        res = frame_benchmark(args.scene, threads=args.threads, processes=args.processes,
+                              quick=args.quick, gl_specs=tuple(specs), log=_log)
     except GLUnavailable as e:
         raise UsageError(f"the llvmpipe venue is unavailable: {e}") from None
     if args.json:
         print(json.dumps(_jsonable(res), indent=1))
         return 0
     print(f"{res['scene']} {res['resolution'][0]}x{res['resolution'][1]}, {res['triangles']}"
-          f" triangles, {res['threads']} thread(s), {res['repeats']} rounds of blocks of"
-          f" {res['block']} frames ({res['discard']} dropped) on {res['host']} ({res['gl_renderer']})")
+          f" triangles, {res['threads']} thread(s), jobs of {res['block'] - res['discard']} frames"
+          f" after {res['discard']} untimed on {res['host']} ({res['gl_renderer']})")
+    print(f"  timing: {res['timing']}")
     for r in res["rows"]:
         print(f"  {r['label']:<36} {r['median_ms']:8.3f} ms (95 % {r['low_ms']:.3f}-{r['high_ms']:.3f});"
-              f" alone {r['alone_ms']:.3f} ms  nmse {r['nmse']:.3e}  mismatch {r['coverage_mismatch']}")
+              f" first call {r['first_call_ms']:.0f} ms  nmse {r['nmse']:.3e}  mismatch {r['coverage_mismatch']}")
     for sb, vs in res["ratios"].items():
         for g, x in vs.items():
             print(f"  {sb} / {g}: {x['ratio']:.3f} (95 % {x['low']:.3f}-{x['high']:.3f})")
-    for k, run in enumerate(res.get("per_process", [])):
-        h = run["headline"]
-        print(f"  process {k + 1}: {h['shadebench']} / {h['vs']} = {h['ratio']:.3f}"
-              f" (95 % {h['low']:.3f}-{h['high']:.3f})")
     h = res["headline"]
     print(f"  headline: {h['shadebench']} / {h['vs']} = {h['ratio']:.3f} (95 % {h['low']:.3f}-{h['high']:.3f});"
           " ratio = time(shadebench) / time(llvmpipe), < 1: shadebench faster")
@@ -405,14 +402,15 @@ def cmd_sweep(args):
 
 
 def _repeats(text: str) -> int:
-    """``--repeats``: a whole number of timed repeats, at least 1."""
+    """``--repeats``: a whole number, at least 1 (part of the records' cache key; the
+    measurement engine decides the timed rounds)."""
     import argparse
     try:
         n = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"--repeats: {text!r} is not a whole number") from None
     if n < 1:
-        raise argparse.ArgumentTypeError(f"--repeats: {n} timed repeats; give 1 or more")
+        raise argparse.ArgumentTypeError(f"--repeats: {n}; give 1 or more")
     return n
 
 
@@ -464,7 +462,8 @@ def build_parser() -> argparse.ArgumentParser:
     common(sp)
     sp.add_argument("--out", default=None, help="output directory (default: reports/ of the"
                     " checkout)")
-    sp.add_argument("--repeats", type=_repeats, default=None, help="timed repeats per method and scene")
+    sp.add_argument("--repeats", type=_repeats, default=None, help="the records' repeats, part of"
+                    " their cache key (default 9, --quick 5); the engine decides the rounds")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
     sp.add_argument("--profile", metavar="FILE", default=None,
                     help="also write the run's stage table (wall time, CPU-seconds) as JSON to FILE")
@@ -485,7 +484,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--param", action="append", metavar="KEY=VALUE", help="method parameter")
     sp.add_argument("--json", action="store_true", help="print the records as JSON")
     sp.add_argument("--repeats", type=_repeats, default=None,
-                    help="timed repeats (default 9, --quick 5)")
+                    help="part of the results cache key (default 9, --quick 5); the engine"
+                    " decides the rounds")
     sp.add_argument("--flip", action="store_true", help="also compute mean FLIP")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")
     _reference_option(sp)
@@ -545,16 +545,19 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("bench", help="benchmarks: a whole frame against Mesa's llvmpipe",
                         description="bench frame: the raster + shading pass of phong (float64"
                         " and float32) and the same scene through llvmpipe (GLSL shaders,"
-                        " moderngl EGL), in alternating blocks of frames, each venue alone beside;"
-                        " pooled over fresh processes; medians and ratios with 95 % intervals;"
-                        " every image scored against the Mitsuba reference.")
+                        " moderngl EGL), each venue a job of frames timed by the measurement"
+                        " engine: fresh timing processes, a new random order every round, until"
+                        " every ratio is known to +-3 % or the budget is spent; ms per frame and"
+                        " ratios with 95 % intervals over the processes; every image scored"
+                        " against the Mitsuba reference.")
     sp.add_argument("what", choices=["frame"])
     sp.add_argument("--scene", default="sphere-med", help="scene name or .json (default sphere-med)")
     sp.add_argument("--threads", type=int, default=1, help="threads for both renderers (default 1)")
-    sp.add_argument("--repeats", type=_repeats, default=15, help="interleaved rounds (default 15)")
-    sp.add_argument("--processes", type=int, default=5, help="fresh processes run one after"
-                    " another and pooled (default 5; 1: this process only, whose interval"
-                    " leaves out the spread between processes)")
+    sp.add_argument("--repeats", type=_repeats, default=15, help="kept for compatibility; the"
+                    " engine decides the rounds")
+    sp.add_argument("--processes", type=int, default=5, help="fresh timing processes the engine"
+                    " times every venue in, one at a time (default 5; 1: one process, so no"
+                    " interval: it is over the processes)")
     sp.add_argument("--glsl", default="b0", help="GLSL specular functions, comma-separated"
                     " (b0 = pow, b1 ... b8k3) or 'all' (default b0)")
     sp.add_argument("--json", action="store_true")
@@ -563,7 +566,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("sweep", help="evaluate a grid of methods x scenes x parameters on Dask",
                         description="Every grid point (scene, exponent, resolution, method"
-                        " parameters) is one task, all METHODs timed interleaved on one worker;"
+                        " parameters) is one task, all METHODs (with phong) timed in one run of the"
+                        " measurement engine on one worker;"
                         " records go to the results cache, each naming the host that timed it;"
                         " speed-ups only within one host, run and task.")
     sp.add_argument("methods", nargs="+", metavar="METHOD")
@@ -571,7 +575,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--param", action="append", metavar="KEY=V1,V2", help="method parameter values (grid)")
     sp.add_argument("--exponent", metavar="N1,N2", help="replace every material's exponent n (grid)")
     sp.add_argument("--resolution", metavar="R1,R2", help="square resolutions (grid)")
-    sp.add_argument("--repeats", type=_repeats, default=None, help="timed repeats (default 9, --quick 5)")
+    sp.add_argument("--repeats", type=_repeats, default=None, help="part of the results cache key"
+                    " (default 9, --quick 5); the engine decides the rounds")
     sp.add_argument("--scheduler", metavar="ADDRESS", help="dask scheduler (default: a LocalCluster)")
     sp.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
     sp.add_argument("--json", action="store_true")

@@ -24,7 +24,6 @@ import inspect
 import os
 import pickle
 import platform
-import time
 
 from shadebench.core.cache import cache_dir
 from shadebench.core.fingerprint import source_hash
@@ -127,10 +126,11 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
             log(f"[claim] {claim.id}: cached result out of date ({e}); measuring")
         except Exception as e:  # an unreadable entry is measured again, never trusted
             log(f"[claim] {claim.id}: cached result unreadable ({type(e).__name__}: {e}); measuring")
-    t0 = time.perf_counter()
+    from shadebench.evaluation.timing import Stopwatch
+    watch = Stopwatch()  # the claim's wall time, for its provenance (not a speed figure)
     hits_before = len(HITS)
     res = claim.measure(quick=quick, log=log)
-    seconds = time.perf_counter() - t0
+    seconds = watch.seconds()
     when = _now()
     served = sorted({f"{n} (measured {at})" for n, at in HITS[hits_before:]})
     res = dataclasses.replace(res, provenance=f"measured in this run, in {seconds:.1f} s" + (

@@ -3,14 +3,16 @@
 
 One task is one grid point: a scene (with its exponent ``n`` or resolution replaced, when
 the grid names them) and one assignment of method parameters, with every method of the
-sweep. A worker runs :func:`evaluation.runner.frames.score` on it, so the methods of a task are
-timed interleaved in one process, and the records are the runner's records, in its cache
+sweep. A worker runs :func:`evaluation.runner.frames.score` on it, so the fresh methods of a task
+are timed with ``phong`` in one run of the measurement engine (:mod:`evaluation.timing.engine`,
+in the worker's timing processes), and the records are the runner's records, in its cache
 (``$SHADEBENCH_CACHE/results``, keyed as always by method fingerprint, scene hash,
-reference and repeats) — on a cluster whose workers do not share that directory the client
-writes each returned record and image into its own cache too. Each record computed by a
-sweep names the ``host`` (and worker address) that timed it, the sweep's ``run`` id and the
-environment variables that change timings (:func:`evaluation.timing.speed_environment`: the
-workers run in the client's environment, not with dask's malloc tuning);
+reference and repeats; a cached record keeps its own run) — on a cluster whose workers do not
+share that directory the client writes each returned record and image into its own cache too.
+Each record computed by a sweep names the ``host`` (and worker address) that timed it, the
+sweep's ``run`` id and the environment variables that change timings
+(:func:`evaluation.timing.speed_environment`: the workers run in the client's environment, not
+with dask's malloc tuning);
 :func:`speedups` divides times only between records of the same host, run and task
 (records from the cache keep the host and run that measured them).
 """

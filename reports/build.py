@@ -24,7 +24,7 @@ import inspect
 import os
 import platform
 import subprocess
-import time
+
 from pathlib import Path
 
 import matplotlib
@@ -51,25 +51,25 @@ SECTIONS = (
     "performance",
 )
 
-SPEEDUP_NOTE = ("The methods of a scene are timed in one interleaved run (column `timing_run` of"
-                " results.csv): rounds in a rotated order, at least the stated repeats and more"
-                " until each ratio against phong is known to ±3 % at 95 % or the scene's time"
-                " budget is spent (`rounds`, `timing_converged`); a calibration job in every"
-                " round measures the machine (`timing_noise`). A speed-up is"
-                " time_ms(phong) / time_ms(method) of one run, ± half its 95 % interval (a paired"
-                " bootstrap of the rounds); the claims read these same records. When a report"
-                " computes any pair of a scene, every cached pair of the scene is timed again"
-                " with it (`retimed`).")
+SPEEDUP_NOTE = ("Each ratio comes from its pair's own run of the measurement engine (columns"
+                " `timing_run`, `timing_seed`, `timing_stopped` of results.csv): a scene's fresh"
+                " pairs are timed with phong in the report's timing processes, rounds in random"
+                " order, until each ratio against phong is decided against the T a claim reads it"
+                " with, or is known to ±5 % when only a table reads it, or the scene's budget is"
+                " spent; a calibration job in every round measures the machine (`timing_noise`)"
+                " and rounds it shows disturbed are left out (`timing_dropped`). A speed-up is"
+                " the engine's estimate t(phong) / t(method) with its 95 % interval over the"
+                " processes; the claims read these same records, and a cached record keeps its run.")
 
 FAMILY_ORDER = ("classic", "specular", "normals", "accelerated", "adaptive")
 NMSE_FLOOR = 1e-12  # plots: Phong's ~1e-13 (float rounding) is drawn at this floor
 
 
 def _measure_claims(claim_infos: dict, quick: bool, use_cache: bool, log) -> dict:
-    """Every claim's result; a claim whose runner records a later claim timed again (a new
-    pair on its scene) is measured again from the records as they now are (cheap: cached
-    scores), until none is out of date, so every claim and results.csv read one run per
-    scene."""
+    """Every claim's result; a claim whose runner records changed after it read them (a later
+    claim wrote them anew: :func:`evaluation.stored.stale_records`) is measured again from the
+    records as they now are (cheap: cached scores), until none is out of date, so every claim
+    and results.csv read the same records."""
     from shadebench.evaluation import stored as claim_cache
     from shadebench.evaluation.stored import stale_records
     results = {}
@@ -84,7 +84,7 @@ def _measure_claims(claim_infos: dict, quick: bool, use_cache: bool, log) -> dic
         stale = [cid for cid, r in results.items() if stale_records(r)]
         if not stale:
             break
-        log(f"[report] claims whose records were timed again by a later claim: {', '.join(stale)}")
+        log(f"[report] claims whose records a later claim wrote anew: {', '.join(stale)}")
         for cid in stale:  # the stored result is out of date: measured again from the records
             results[cid] = claim_cache.measure(claim_infos[cid], quick=quick, log=log, use_cache=True)
     return results
@@ -281,11 +281,12 @@ def compact_png(path: Path) -> None:
 
 STAGE_NOTE = ("Wall time and CPU-seconds of each stage (this process; children: the processes it"
               " waited for during the stage, counted when they end), its seconds of timed rounds"
-              " (timed: interleaved rounds and frame blocks; they run alone, single-threaded, and no"
-              " pool can shorten them) and of the untimed warm-up calls before them (a first call"
-              " may compile a kernel), and the peak resident memory so far of this process and of"
-              " its largest waited-for child (a peak only grows); the page is written after the"
-              " last stage. `shadebench report --profile FILE` writes the same table as JSON.")
+              " (timed: the measurement engine's rounds, in its timing processes one at a time,"
+              " single-threaded; no pool can shorten them) and of the untimed warm-up calls before"
+              " them (a first call may compile a kernel), and the peak resident memory so far of"
+              " this process and of its largest waited-for child (a peak only grows); the page is"
+              " written after the last stage. `shadebench report --profile FILE` writes the same"
+              " table as JSON.")
 THRESHOLD_NOTE = ("Each claim is read by ../shared/READINGS.md, fixed from the thesis's words before"
                   " measuring (evaluation/claims/verdicts.py; each claim declares its reading when it is"
                   " registered): one deciding venue and unit, a baseline, the in-scope scenes and how"
@@ -305,7 +306,8 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     """``only_methods`` / ``only_scenes``: a subset (method specs as ``shadebench score``
     takes them); ``chapters=False``: no claims and chapter sections (tables only);
     ``reference``: the reference kind of the main tables (references/kinds.py); ``repeats``:
-    the minimum timed rounds of the whole run, main table and claims alike; ``profile``: a
+    the records' repeats (part of their cache key; the measurement engine decides the rounds)
+    of the whole run, main table and claims alike; ``profile``: a
     path to write the run's stage table to as JSON (the "This run" section shows it too)."""
     from shadebench.core.stage_times import StageClock
     from shadebench.evaluation.runner.frames import repeats_of_run
@@ -362,7 +364,8 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
     from shadebench.renderer.registry import methods
 
-    t_start = time.perf_counter()
+    from shadebench.evaluation.timing import Stopwatch
+    t_start = Stopwatch()
     claim_cache.disable(not use_cache)
     out = Path(out_dir) if out_dir else (REPORT_DIR / "quick" if quick else REPORT_DIR)
     img_dir = out / "img"
@@ -407,18 +410,20 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         with clock.stage("main table (scored, timed) and gallery") as st:
             # every frame scored against the error budget's kinds too, while it is in memory
             # (reports/references_section.py: the untextured scenes against surface and aa)
+            from shadebench.evaluation.claims.shading import timing_targets
             records = score(method_list, specs, repeats=repeats, use_cache=use_cache,
                             reference=reference, on_image=gallery, log=log,
-                            also=lambda s: () if "texture" in s.provides else BUDGET_KINDS)
+                            also=lambda s: () if "texture" in s.provides else BUDGET_KINDS,
+                            targets=timing_targets() if reference == "local" else {})
             for spec in specs:
                 gallery.reference(spec, refs[spec.name].path.name)
             st["note"] = f"results cache: {cache_note(records)}"
     finally:
         gallery.close()
     log(f"[report] gallery: {gallery.written} frames written, {gallery.kept} unchanged")
-    # the claims, before the tables: a claim that times a new pair on a corpus scene times the
-    # scene's cached pairs again with it (one run per scene), so the main table is read again
-    # afterwards and results.csv holds exactly the records the claims read
+    # the claims, before the tables: they read the main table's records (each pair timed once,
+    # against the T its claim reads it with) and add their own (variants of scenes), and the
+    # main table is read again afterwards so results.csv holds exactly the records they read
     claim_infos = claims() if chapters else {}
     with clock.stage("claims") as st:
         claim_results = _measure_claims(claim_infos, quick, use_cache, log)
@@ -511,17 +516,20 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     chapter_parts.append(("reliability", rel_md, rel_html))
 
     phong_ok = df[df.method == "phong"]
-    wall = time.perf_counter() - t_start
+    wall = t_start.seconds()
     stamp = {
         "generated": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "mode": "quick (128x128)" if quick else "full (512x512)",
         "machine": _machine(), "git commit": _git_commit(),
         "Mitsuba variant": f"{vinfo['variant']} ({vinfo['reason']})",
         "versions": ", ".join(f"{k} {v}" for k, v in _versions().items()),
-        "timing": f"at least {repeats} interleaved rotated rounds per scene, more until each ratio"
-                  " against phong is known to ±3 % at 95 % (evaluation/timing/__init__.py); median with its"
-                  " 95 % interval; single-threaded Numba kernels; shading pass only (raster pass"
-                  f" separate); machine noise (calibration IQR / median): {_noise_text(records)}",
+        "timing": "the measurement engine (evaluation/timing/engine.py): a scene's fresh pairs timed"
+                  " with phong in fresh timing processes, a new seeded random order every round, looks"
+                  " at 6, 12, 24, 48 rounds per process, until each ratio against phong is decided"
+                  " against its claim's T and 1 or known to ±5 % (or the budget is spent); a time is the"
+                  " geometric mean over the processes of each process's median, with its Student-t 95 %"
+                  " interval over the processes; single-threaded Numba kernels; shading pass only (raster"
+                  f" pass separate); machine noise (calibration IQR / median): {_noise_text(records)}",
         "report wall time": f"{wall:.1f} s (results cache: {cache_note(records)})",
         "peak memory": peak_memory_text() + "; until the page was written",
     }

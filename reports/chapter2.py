@@ -95,10 +95,11 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
           " transcendental calls (pow, log2, acos, cos) would be table look-ups in the thesis's"
           " hardware form.", "",
           ops.to_markdown(), "",
-          "### Kernel speed (ns per value; median of interleaved rounds)", "",
-          f"Inputs over the epicentre at n = 30 (`evaluation/benchmarks/shading.py`); the rounds of"
-          f" {kb.attrs.get('processes', 1)} fresh processes pooled (one process's interval leaves"
-          " out the spread between processes). Copy-only floor:"
+          "### Kernel speed (ns per value; the measurement engine's per-job figure)", "",
+          f"Inputs over the epicentre at n = 30 (`evaluation/benchmarks/shading.py`); timed by the"
+          f" measurement engine in {kb.attrs.get('processes', 1)} fresh timing processes, every round"
+          " a new random order: per job the geometric mean over the processes of each process's"
+          " median, with its Student-t 95 % interval over the processes. Copy-only floor:"
           f" {copy_ns['float64']:.3f} ns (float64), {copy_ns['float32']:.3f} ns (float32)."
           " SIMD ops: packed arithmetic instructions in the throughput loop's assembly (0 ="
           " not vectorised: the transcendental functions have no vector form here).", "",

@@ -117,8 +117,9 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
           " `renderer/shading/intensity_kernels.py`, `renderer/shading/adaptive.py`), shaded in"
           " batches by the same staged code as `phong` (equal implementation effort; each"
           " batched kernel equals its pixel-at-a-time oracle bit for bit, tested). Speed-ups are"
-          " ratios of shading-pass medians measured in the same interleaved run as `phong`"
-          " (95 % intervals in the claims and the main table); `v0-span` is the classic"
+          " the measurement engine's estimates t(phong) / t(method) of the shading pass, each"
+          " from the engine run the method was timed in with `phong` (95 % intervals over the"
+          " timing processes in the claims and the main table); `v0-span` is the classic"
           " normal computation through the V-methods' span kernel: the span formulation"
           " computes and normalises the two end normals of every span and steps the strategy"
           f" along it; measured here it runs at {v0_text} of `phong`'s speed; compare V"
@@ -237,9 +238,10 @@ def _sa_local_light(nm: pd.DataFrame) -> str:
 
 SIZE_TEXT = ("The thesis's speed figures are for \"an average triangle\". The span methods pay a"
              " set-up per span and save per pixel, so their speed-up depends on the span length:"
-             " icospheres of three densities at several resolutions, every point one interleaved"
-             " timing run (`shadebench sweep`, one worker so the timed work runs alone), speed-up"
-             " against `phong` with its 95 % interval, the dashed line the venue's ceiling"
+             " icospheres of three densities at several resolutions, every point's methods timed"
+             " with `phong` in one run of the measurement engine (`shadebench sweep`, one worker"
+             " so the timed work runs alone), speed-up against `phong` with its 95 % interval,"
+             " the dashed line the venue's ceiling"
              " (`phong` / `flat`, the floor that only walks the spans and writes the pixels).")
 
 

@@ -157,9 +157,11 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
 
     t = times(quick)
     tt = t.pivot_table(index="method", columns=["venue", "scene"], values="time_ms")
-    md += ["### Texturing time by venue, ms (median of interleaved repeats)", "",
+    md += ["### Texturing time by venue, ms (the measurement engine's per-job figure)", "",
            "`uv`: the method's texture-coordinate pass; `texturing`: that and the texel fetch"
-           " (unlit); `render`: the lit pass.", "", tt.to_markdown(floatfmt=".3f"), ""]
+           " (unlit); `render`: the lit pass. Each time is the geometric mean over the timing"
+           " processes of each process's median, the jobs timed in a new random order every"
+           " round.", "", tt.to_markdown(floatfmt=".3f"), ""]
     html.append(tt.to_html(float_format=lambda v: f"{v:.3f}", border=0, classes="t"))
 
     # error maps

@@ -3,10 +3,12 @@ time against thread count for both renderers, the GLSL venue of the chapter-2 sp
 big scenes (raster cost per triangle, the up-front refusal), and the work skipped for what a
 scene does not need.
 
-Frames are timed in alternating blocks per venue with each venue's time alone beside them
-(:func:`evaluation.timing.blocked`), the other timings in interleaved rounds; every figure
-is a median with a 95 % bootstrap interval, every ratio one of medians in one process with a
-paired-bootstrap interval. Measurements are stored by :func:`evaluation.stored.memo` (keyed
+Every timing here is the measurement engine's (:mod:`evaluation.timing.engine`; the frame,
+thread-count and GLSL tables via :mod:`evaluation.benchmarks.frame`, the big scenes and the
+skipped work via :func:`evaluation.benchmarks.venue.venue_runs`): several timing processes,
+jobs in a new random order every round, a job's time the geometric mean over the processes of
+each process's median and a ratio the engine's estimator, both with Student-t 95 % intervals
+over the processes. Measurements are stored by :func:`evaluation.stored.memo` (keyed
 by this module's code and everything it imports, the libraries and the machine;
 ``--no-cache`` measures them again; the report lists them among the cached analyses).
 """
@@ -14,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import time
 
 import numpy as np
 from shadebench.evaluation.runner.frames import scaled_budget_s
@@ -28,16 +29,14 @@ def _cached(name: str, quick: bool, make, log):
     keyed by the code of this module and everything it imports, the libraries, the machine;
     ``report --no-cache`` measures it again; the report lists it among the cached analyses)."""
     from shadebench.evaluation.stored import memo
-    return memo(f"performance-{name}", __name__, (bool(quick), "v6"), make, log=log)
+    return memo(f"performance-{name}", __name__, (bool(quick), "v7"), make, log=log)
 
 
 def frame_comparison(quick: bool, log=print) -> dict:
-    """:func:`evaluation.benchmarks.frame.frame_benchmark_pooled` at one thread on each frame
-    scene (as ``shadebench bench frame`` runs it: 5 fresh processes pooled; the quick report 2)."""
-    from shadebench.evaluation.benchmarks.frame import PROCESSES, frame_benchmark_pooled
-    return {s: frame_benchmark_pooled(s, threads=1, processes=2 if quick else PROCESSES,
-                                      quick=quick, repeats=7 if quick else 15, log=log)
-            for s in FRAME_SCENES}
+    """:func:`evaluation.benchmarks.frame.frame_benchmark` at one thread on each frame scene,
+    in the report's shared timing processes."""
+    from shadebench.evaluation.benchmarks.frame import frame_benchmark
+    return {s: frame_benchmark(s, threads=1, quick=quick, log=log) for s in FRAME_SCENES}
 
 
 def frame_target_line(frames: dict) -> str:
@@ -71,99 +70,139 @@ def _environment_text(env) -> str:
 
 
 def thread_scaling(quick: bool, log=print) -> list:
-    """Both venues at 1 .. cpu_count threads, each thread count in 3 fresh processes pooled."""
-    from shadebench.evaluation.benchmarks.frame import frame_benchmark_pooled
+    """Both venues at 1 .. cpu_count threads, each thread count timed by the engine in 3 fresh
+    timing processes started with that thread count (llvmpipe reads ``LP_NUM_THREADS`` once
+    per process)."""
+    from shadebench.evaluation.benchmarks.frame import frame_benchmark
     rows = []
     for n in range(1, (os.cpu_count() or 1) + 1):
         log(f"[report] performance: frame at {n} thread(s)")
-        res = frame_benchmark_pooled("sphere-high", threads=n, processes=3, quick=quick,
-                                     repeats=11, log=log)
+        res = frame_benchmark("sphere-high", threads=n, processes=3, quick=quick, log=log)
         for r in res["rows"]:
             rows.append({"threads": n, "venue": r["label"], "median_ms": r["median_ms"],
-                         "low_ms": r["low_ms"], "high_ms": r["high_ms"], "alone_ms": r["alone_ms"],
-                         "nmse": r["nmse"]})
+                         "low_ms": r["low_ms"], "high_ms": r["high_ms"], "nmse": r["nmse"]})
     return rows
 
 
-def big_scenes(quick: bool, log=print) -> dict:
-    """Raster pass of icospheres of growing size; the refusal of one that cannot fit."""
+def big_sphere(quick: bool, subdivisions: int):
+    """sphere-high's scene with its sphere an icosphere of ``subdivisions``."""
     from shadebench.core.corpus import get_scene
+    base = get_scene("sphere-high", quick)
+    return dataclasses.replace(base, name=f"icosphere-{subdivisions}", objects=(dataclasses.replace(
+        base.objects[0], geometry={"kind": "icosphere", "subdivisions": subdivisions}),))
+
+
+def big_scene_jobs(quick: bool, subdivisions: int) -> dict:
+    """The builder of :func:`big_scenes` (run in each timing process): the raster pass of the
+    icosphere of ``subdivisions``, its meshes dropped once the scene arrays are built."""
+    from shadebench.core import geometry
+    from shadebench.core.geometry import scene_meshes
+    from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
+    spec = big_sphere(quick, subdivisions)
+    scene = SceneArrays.from_spec(spec, scene_meshes(spec))
+    geometry._MESH_CACHE.pop(spec.hash, None)
+    return {"raster pass": lambda: prepare_raster(scene)}
+
+
+def big_scenes(quick: bool, log=print) -> dict:
+    """Raster pass of icospheres of growing size, each timed by the measurement engine (the
+    report's timing processes, one comparison per size: no ratio is read, so it runs until its
+    budget or last look); the refusal of one that cannot fit. ``mesh + arrays s`` is the wall
+    time of building the scene once here (untimed work, not a speed figure)."""
+    from shadebench.core import geometry
     from shadebench.core.geometry import scene_meshes
     from shadebench.core.memory import SceneTooLarge, check_spec, frame_bytes
+    from shadebench.evaluation.benchmarks.venue import venue_runs
+    from shadebench.evaluation.timing import Stopwatch
+    from shadebench.evaluation.timing.engine import job_estimate, look_level
     from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
-    from shadebench.evaluation.timing import bootstrap_interval
-    base = get_scene("sphere-high", quick)
-
-    def sphere(s):
-        return dataclasses.replace(base, name=f"icosphere-{s}", objects=(dataclasses.replace(
-            base.objects[0], geometry={"kind": "icosphere", "subdivisions": s}),))
-    rows = []
+    rows, timing = [], []
     for s in BIG_SUBDIVISIONS[:2] if quick else BIG_SUBDIVISIONS:
-        spec = sphere(s)
-        t0 = time.perf_counter()
+        spec = big_sphere(quick, s)
+        watch = Stopwatch()
         scene = SceneArrays.from_spec(spec, scene_meshes(spec))
-        build_s = time.perf_counter() - t0
-        prepare_raster(scene)
-        times = []
-        for _ in range(5):
-            t0 = time.perf_counter()
-            r = prepare_raster(scene)
-            times.append(time.perf_counter() - t0)
-        med = float(np.median(times))
-        rows.append({"subdivisions": s, "triangles": len(scene.positions),
-                     "kept after culling": len(r.positions), "mesh + arrays s": round(build_s, 2),
-                     "raster ms": 1e3 * med,
-                     "raster 95 % interval ms": "{:.1f}-{:.1f}".format(*(1e3 * x for x in bootstrap_interval(times)[1:])),
-                     "ns per triangle": 1e9 * med / len(scene.positions),
-                     "estimated GiB": frame_bytes(len(scene.positions), *spec.resolution) / 2 ** 30})
-        del scene, r
-        from shadebench.core import geometry
+        build_s = watch.seconds()
+        triangles, kept = len(scene.positions), len(prepare_raster(scene).positions)
+        del scene
         geometry._MESH_CACHE.pop(spec.hash, None)
+        runs, res = venue_runs(f"big scene {s}", "shadebench.reports.performance:big_scene_jobs",
+                               (bool(quick), s), (), 0.03, scaled_budget_s(5.0))
+        if res.failures:
+            raise RuntimeError(f"big scene {s}: {res.failures}")
+        t = job_estimate([[1e3 * x for x in r["times"]["raster pass"]] for r in runs], look_level())
+        timing.append(f"icosphere-{s}: {res.describe()}")
+        rows.append({"subdivisions": s, "triangles": triangles,
+                     "kept after culling": kept, "mesh + arrays s": round(build_s, 2),
+                     "raster ms": t.value,
+                     "raster 95 % interval ms": f"{t.low:.1f}-{t.high:.1f}",
+                     "ns per triangle": 1e6 * t.value / triangles,
+                     "estimated GiB": frame_bytes(triangles, *spec.resolution) / 2 ** 30})
     try:
-        check_spec(sphere(12))
+        check_spec(big_sphere(quick, 12))
         refusal = "not refused (this machine has the memory)"
     except SceneTooLarge as e:
         refusal = str(e)
-    return {"rows": rows, "refusal": refusal}
+    return {"rows": rows, "refusal": refusal, "timing": timing}
 
 
-def skip_savings(quick: bool, repeats: int = 11) -> dict:
-    """Shading-pass time of phong where the scene needs less: ``ks = 0`` (the specular
-    function is skipped) against the same scene with ``ks`` as in the corpus, and a
-    directional light (no distance, square root or attenuation) against the point light;
-    interleaved rounds (:mod:`evaluation.timing`), ratios of medians with 95 % intervals."""
+SKIP_BASE = "corpus (ks 0.5, point light)"
+
+
+def skip_variants(quick: bool) -> dict:
+    """sphere-med as in the corpus, with ``ks = 0``, and with a directional light."""
     from shadebench.core.corpus import get_scene
     from shadebench.core.scenes import Light
-    from shadebench.evaluation.runner.frames import prepare, time_interleaved
-    from shadebench.renderer.registry import get_method
     base = get_scene("sphere-med", quick)
     ob = base.objects[0]
-    variants = {
-        "corpus (ks 0.5, point light)": base,
+    return {
+        SKIP_BASE: base,
         "ks = 0": dataclasses.replace(base, name="sphere-med-ks0", objects=(dataclasses.replace(
             ob, material=dataclasses.replace(ob.material, ks=0.0)),)),
         "directional light": dataclasses.replace(base, name="sphere-med-dir", lights=(
             Light("directional", (-2.5, -3.0, -3.5), (1.4, 1.4, 1.4)),)),
     }
-    from shadebench.evaluation.runner.frames import _call
-    from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved
+
+
+def skip_jobs(quick: bool) -> dict:
+    """The builder of :func:`skip_savings` (run in each timing process): ``phong``'s shading
+    pass on each of :func:`skip_variants`, each into its own frame buffer."""
+    import functools
+    from shadebench.evaluation.runner.frames import prepare
+    from shadebench.renderer.registry import get_method
     m = get_method("phong")
-    preps = {k: prepare(v) for k, v in variants.items()}
-    outs = {k: np.zeros((p.raster.height, p.raster.width, 3)) for k, p in preps.items()}
-    base = "corpus (ks 0.5, point light)"
-    t = interleaved({k: (lambda k=k: _call(m, preps[k], outs[k])) for k in preps},
-                    [(k, base) for k in preps if k != base], min_rounds=repeats,
-                    max_rounds=4 * repeats + 1, precision=0.03, budget_s=scaled_budget_s(15.0), warmup=1,
-                    calibration=calibration_job())
+    jobs = {}
+    for k, spec in skip_variants(quick).items():
+        prep = prepare(spec)
+        out = np.zeros((prep.raster.height, prep.raster.width, 3))
+        jobs[k] = functools.partial(m.shade, prep.scene, prep.raster, out, **m.params)
+    return jobs
+
+
+def skip_savings(quick: bool) -> dict:
+    """Shading-pass time of phong where the scene needs less: ``ks = 0`` (the specular
+    function is skipped) against the same scene with ``ks`` as in the corpus, and a
+    directional light (no distance, square root or attenuation) against the point light;
+    timed by the measurement engine (the report's timing processes, rounds in random order)
+    until each ratio ``t(variant) / t(corpus)`` is known to +-3 % or the budget is spent."""
+    from shadebench.evaluation.benchmarks.venue import venue_runs
+    from shadebench.evaluation.timing.engine import job_estimate, look_level
+    names = list(skip_variants(quick))
+    pairs = [(k, SKIP_BASE) for k in names if k != SKIP_BASE]
+    runs, res = venue_runs("skip savings", "shadebench.reports.performance:skip_jobs", (bool(quick),),
+                           pairs, 0.03, scaled_budget_s(15.0))
+    if res.failures:
+        raise RuntimeError(f"skip savings: {res.failures}")
+    level = look_level()
     rows = []
-    for k in preps:
-        ms = [1e3 * x for x in t.times[k]]
-        med, lo, hi = bootstrap_interval(ms)
-        r = t.ratios.get((k, base))
-        rows.append({"scene": k, "phong shading ms": med, "95 % interval ms": f"{lo:.3g}-{hi:.3g}",
-                     "time / corpus": r.median if r else 1.0,
-                     "95 % interval": f"{r.low:.3g}-{r.high:.3g}" if r else ""})
-    return {"rows": rows}
+    for k in names:
+        t = job_estimate([[1e3 * x for x in r["times"][k]] for r in runs], level)
+        row = {"scene": k, "phong shading ms": t.value, "95 % interval ms": f"{t.low:.3g}-{t.high:.3g}",
+               "time / corpus": 1.0, "95 % interval": ""}
+        if k != SKIP_BASE:
+            r = res.estimate(k, SKIP_BASE)  # the engine's estimate, on the rounds of ``runs``
+            row.update({"time / corpus": r.value, "95 % interval": f"{r.low:.3g}-{r.high:.3g}"})
+        rows.append(row)
+    return {"rows": rows, "timing": res.describe()}
 
 
 def skipped_pairs(quick: bool) -> list:
@@ -231,12 +270,13 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     log("[report] performance: frame vs llvmpipe, threads, GLSL venue, big scenes, skips")
     from shadebench.renderer.glsl import GLUnavailable
     md = ["## Performance", "",
-          "Timings on this machine, which may be shared with other work: medians with 95 %"
-          " bootstrap intervals, ratios with paired-bootstrap intervals (robust to the load,"
-          " unlike the absolute times; the frame ratio is the median of the rounds' own"
-          " ratios, the other tables' the ratio of medians); the frame and thread tables pool several"
-          " fresh processes, the other tables are one process's. Every thesis-claim timing elsewhere in this report is"
-          " single-threaded; only the thread-scaling table below uses more threads.", ""]
+          "Timings on this machine, which may be shared with other work. The frame, thread"
+          " and GLSL tables are timed by the measurement engine in several timing processes"
+          " (jobs in random order every round; ms = the geometric mean over the processes of"
+          " each process's median, ratios by the engine's estimator, 95 % Student-t intervals"
+          " over the processes). Ratios are robust to the load, unlike the absolute times."
+          " Every thesis-claim timing elsewhere in this report is single-threaded; only the"
+          " thread-scaling table below uses more threads.", ""]
     try:
         frames = _cached("frames", quick, lambda: frame_comparison(quick, log), log)
         # a process per thread count: the full report only (the quick one stays quick)
@@ -254,7 +294,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                " from frame to frame, the pixels no longer covered cleared, as a GPU keeps its"
                " render target; at one thread the fused frame of `renderer/fused_frame.py`:"
                " after projection, clipping, culling and spans, z-buffer and shading band by"
-               " band, the same image and ids; raster ms = the part before the fused pass; on"
+               " band, the same image and ids; on"
                " several threads the two-pass frame on Numba's threads, so the thread-count"
                " table's 1-thread row is the fused frame, its others the two-pass one);"
                f" llvmpipe ({any_frame['gl_renderer']}, `LP_NUM_THREADS=1`) frame = clear +"
@@ -266,22 +306,21 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                " value bit for bit (for an integer exponent computed in SIMD double-double and"
                " kept where provably equal to it, the library's call elsewhere:"
                " `renderer/shading/exact_pow.py`); GLSL's"
-               " `pow` is llvmpipe's float32 exp2(n log2 x). Timed in blocks of"
-               f" {any_frame['block']} frames per venue ({any_frame['discard']} dropped at a"
-               " block's start: the other venue's traces in the caches), the venues' blocks"
-               " alternating, and each venue alone; ms = median of the block medians (95 %"
-               " interval); ratio = the median over the rounds of time(shadebench) /"
-               " time(llvmpipe) of the round's two blocks (<= 1: shadebench at least as fast;"
-               " the two blocks of a round, moments apart, share much of the host's state, and"
-               " the round's ratio cancels what they share), 95 % interval by a bootstrap of the rounds; beside it"
-               " the ratio of the two venues' median blocks (the figure before 2026-12-22,"
-               " which moves with how many of each venue's blocks fell into the host's slow"
-               " states). The headline is against the faster shader. Each scene is measured in"
-               f" {any_frame.get('processes', 1)} fresh processes one after another, pooled"
-               " (medians of all block medians; intervals by a two-level bootstrap: processes,"
-               " then their rounds), since one process's interval leaves out the spread"
-               " between processes; each process's own headline is listed below the table."
-               " NMSE against the Mitsuba reference shows that all render the same image."
+               " `pow` is llvmpipe's float32 exp2(n log2 x). Timed by the measurement engine"
+               f" in {any_frame.get('processes', '?')} timing processes, each building the scene,"
+               " its GL context and the frame buffers: per venue a job of"
+               f" {any_frame['block'] - any_frame['discard']} frames after"
+               f" {any_frame['discard']} untimed ones (where the other venues' traces in the"
+               " caches wear off), the jobs in a new random order every round, until every"
+               " ratio is known to +-3 % or the budget is spent; ms per frame = the geometric"
+               " mean over the processes of each process's median (95 % interval over the"
+               " processes); ratio = time(shadebench) / time(llvmpipe) by the engine's"
+               " estimator (the mean over the processes of each process's median log ratio of"
+               " the rounds; <= 1: shadebench at least as fast), its 95 % Student-t interval"
+               " over the processes. The headline is against the faster shader. How each"
+               " scene's figures were made is listed below the tables. NMSE against the"
+               " Mitsuba reference (one frame per venue, untimed) shows that all render the"
+               " same image."
                f" The timing processes' environment (variables that change timings): "
                f"{_environment_text(any_frame.get('environment'))}.", ""]
         rows = []
@@ -289,71 +328,61 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
             res = frames[sc]
             for r in res["rows"]:
                 row = {"scene": sc, "venue": r["label"], "ms": r["median_ms"],
-                       "95 % interval ms": f"{r['low_ms']:.2f}-{r['high_ms']:.2f}", "alone ms": r["alone_ms"],
-                       "raster ms": r.get("raster_median_ms", ""), "NMSE": r["nmse"],
+                       "95 % interval ms": f"{r['low_ms']:.2f}-{r['high_ms']:.2f}",
+                       "first call ms": r["first_call_ms"], "NMSE": r["nmse"],
                        "mismatch px": r["coverage_mismatch"]}
                 rows.append(row)
-        md += _table(rows, list(rows[0]), {"ms": ".2f", "alone ms": ".2f", "raster ms": ".2f",
-                                           "NMSE": ".2e"}) + [""]
+        md += _table(rows, list(rows[0]), {"ms": ".2f", "first call ms": ".0f", "NMSE": ".2e"}) + [""]
         ratio_rows = []
         for sc in FRAME_SCENES:
             res = frames[sc]
             for sb, vs in res["ratios"].items():
                 for g, x in vs.items():
-                    om = x.get("of_medians")
                     ratio_rows.append({"scene": sc, "shadebench": sb, "llvmpipe": g, "ratio": x["ratio"],
-                                       "95 % interval": f"{x['low']:.3f}-{x['high']:.3f}",
-                                       "ratio of medians": (f"{om['ratio']:.3f} ({om['low']:.3f}-"
-                                                            f"{om['high']:.3f})" if om else "")})
+                                       "95 % interval": f"{x['low']:.3f}-{x['high']:.3f}"})
         md += _table(ratio_rows, list(ratio_rows[0]), {"ratio": ".3f"}) + [""]
         heads = [f"{sc}: {frames[sc]['headline']['ratio']:.3f} (95 %"
                  f" {frames[sc]['headline']['low']:.3f}-{frames[sc]['headline']['high']:.3f}) against"
                  f" {frames[sc]['headline']['vs']}" for sc in FRAME_SCENES]
         md += ["**Headline** (shadebench `phong` / the faster llvmpipe shader, one thread): "
                + "; ".join(heads) + ".", ""]
-        for sc in FRAME_SCENES:
-            per = frames[sc].get("per_process", [])
-            if per:
-                md += [f"{sc}, each process's headline: " + "; ".join(
-                    f"{p['headline']['ratio']:.3f} ({p['headline']['low']:.3f}-"
-                    f"{p['headline']['high']:.3f})" for p in per) + ".", ""]
-        for sc in FRAME_SCENES:
-            prof = [f"{r['label']} " + " ".join(f"{x:.2f}" for x in r["by_position_ms"])
-                    for r in frames[sc]["rows"] if r.get("by_position_ms")]
-            if prof:
-                md += [f"{sc}, frame ms by position in a block (each process's median over its"
-                       " rounds, then the median over the processes;"
-                       f" the first {frames[sc]['discard']} are dropped: the other venues' traces"
-                       " wear off there): " + "; ".join(prof) + ".", ""]
+        md += ["Timing: " + "; ".join(f"{sc}: {frames[sc].get('timing', 'not recorded')}"
+                                      for sc in FRAME_SCENES) + ".", ""]
         md += [frame_target_line(frames), ""]
         md += ["### Frame time against thread count (sphere-high)", "",
-               "Each thread count in 3 fresh processes, pooled (llvmpipe reads `LP_NUM_THREADS` once);"
+               "Each thread count timed by the engine in 3 fresh timing processes started with it"
+               " (llvmpipe reads `LP_NUM_THREADS` once per process);"
                " shadebench's raster pass in bands of rows, its shading pass in runs of"
                " triangles (the same image at every count); at one thread shadebench's frame"
                " is the fused frame (`renderer/fused_frame.py`), at more the two-pass one, so"
                " the step from 1 to 2 threads includes the change of frame.", ""]
         if scaling:
-            md += _table(scaling, ["threads", "venue", "median_ms", "low_ms", "high_ms", "alone_ms", "nmse"],
-                         {"median_ms": ".2f", "low_ms": ".2f", "high_ms": ".2f", "alone_ms": ".2f",
-                          "nmse": ".2e"}) + [""]
+            md += _table(scaling, ["threads", "venue", "median_ms", "low_ms", "high_ms", "nmse"],
+                         {"median_ms": ".2f", "low_ms": ".2f", "high_ms": ".2f", "nmse": ".2e"}) + [""]
             _scaling_plot(scaling, img_dir / "perf-threads.png")
             md += ["![frame time vs threads](img/perf-threads.png)", ""]
         else:
             md += ["(measured in the full report only: `shadebench report`, or `shadebench"
                    " bench frame --threads N`)", ""]
-        from shadebench.evaluation.benchmarks.frame import glsl_ratio
+        from shadebench.evaluation.benchmarks.frame import glsl_ratio, glsl_timing
         md += ["### The chapter-2 speed claims in GLSL (llvmpipe, one thread)", "",
-               f"{gl_name}: each B* function in the fragment shader; median frame ms over the"
-               " chapter-2 scenes' rounds; `none` is the diffuse-only shader (the frame"
-               " without a specular function); `b0-exp2` writes pow as exp2(n log2 x).", ""]
+               f"{gl_name}: each B* function in the fragment shader, one job per (scene,"
+               " function), one frame each (clear + draw + glFinish), all timed by the engine in"
+               " the same rounds until each scene's t(b1) / t(b7) is known to +-3 %; frame ms"
+               " per scene = the geometric mean over the processes of each process's median;"
+               " t / t(b7) = the median over the scenes of each scene's engine estimate, with"
+               " its 95 % interval; `none` is the diffuse-only shader (the frame without a"
+               " specular function); `b0-exp2` writes pow as exp2(n log2 x). Timing:"
+               f" {glsl_timing(quick)}.", ""]
         from shadebench.evaluation.benchmarks.frame import GLSL_SCENES
         from shadebench.renderer.glsl import GLSL_BASELINE, GLSL_SPECULAR
+        from shadebench.evaluation.timing.engine import job_estimate, look_level
         funcs = [GLSL_BASELINE] + list(GLSL_SPECULAR)
         grows = []
         for f in funcs:
             row = {"function": f}
             for sc in GLSL_SCENES:
-                row[sc] = float(np.median(glsl_times[sc][f]))
+                row[sc] = job_estimate(glsl_times[sc][f], look_level()).value
             if f != "none":
                 rf = glsl_ratio(glsl_times, f, "b7")
                 row["t / t(b7), frame"] = rf["median"]
@@ -385,7 +414,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     sv = _cached("skips", quick, lambda: skip_savings(quick), log)
     md += ["Inside the kernels: the specular function is skipped where `ks = 0`, the distance,"
            " its square root and the attenuation for directional lights (sphere-med, `phong`"
-           " shading pass, interleaved):", ""]
+           " shading pass, timed by the measurement engine):", ""]
     md += _table(sv["rows"], list(sv["rows"][0]), {"phong shading ms": ".2f", "time / corpus": ".3f"}) + [""]
     return md, _html(md)
 

@@ -2,8 +2,9 @@
 interval bars.
 
 A speed figure carries the interval of the timing estimator (:mod:`evaluation.timing`):
-each point is the median time, its horizontal bar the bootstrap 95 % interval
-``[time_ms_low, time_ms_high]`` of the same interleaved run.
+each point is the engine's time (the geometric mean over the timing processes of each
+one's median), its horizontal bar the 95 % interval ``[time_ms_low, time_ms_high]`` over the
+processes.
 """
 from __future__ import annotations
 

@@ -160,11 +160,9 @@ def test_report_quick(tmp_path, capsys):
         assert per_scene
         for scene, ratio in per_scene.items():
             assert ratio == round(results.loc[(method, scene), "speedup"], 3), (cid, scene)
-            assert ratio == round(results.loc[("phong", scene), "time_ms"]
-                                  / results.loc[(method, scene), "time_ms"], 3), (cid, scene)
-    # results.csv holds the records as the run left them: chapter 4's texture variants, which
-    # time their scenes' pairs again, are scored before the tables are read (a rerun's tables
-    # would otherwise differ from this run's with nothing measured again)
+            assert results.loc[(method, scene), "timing_stopped"] in ("decided", "budget", "last look")
+    # results.csv holds the records as the run left them: every record's run is the one its
+    # cache entry holds (a later stage never times a cached pair again)
     from shadebench.core.cache import cache_dir
     from shadebench.reports.chapter4 import TEXTURED
     runs = {}
@@ -179,45 +177,53 @@ def test_report_quick(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("processes", [1, 2])
-def test_bench_frame_reports_both_shaders_alone_times_and_blocked_ratios(capsys, monkeypatch,
-                                                                        processes):
-    """``bench frame --json``: the generic and the specialised llvmpipe shader, each venue's
-    time alone and in blocks, ratios with intervals, the headline against the faster shader
-    (structure and consistency only: speeds are measured in benchmarks, not asserted); over
-    several processes the figures are the pooled ones of every process's blocks."""
+def test_bench_frame_times_every_venue_with_the_engine(capsys, monkeypatch, processes):
+    """``bench frame --json``: shadebench's two ``phong`` builds and llvmpipe's generic and
+    specialised shader timed by the measurement engine in ``--processes`` timing processes;
+    each row's ms and each ratio are the engine's estimators of the rounds the result carries,
+    the headline is against the faster shader, every image scores against the reference
+    (structure and consistency only: speeds are measured in benchmarks, not asserted)."""
     pytest.importorskip("moderngl")
-    from shadebench.evaluation.timing import pooled_paired_ratio, pooled_ratio
+    from shadebench.evaluation.timing.engine import estimate, job_estimate, look_level
     # an allocator setting is recorded and warned about (dask's nanny once set one unseen)
     monkeypatch.setenv("MALLOC_ARENA_MAX", "4")
-    code, out, err = run(capsys, "bench", "frame", "--scene", "sphere-low", "--quick", "--repeats",
-                         "3", "--processes", str(processes), "--json")
+    code, out, err = run(capsys, "bench", "frame", "--scene", "sphere-low", "--quick",
+                         "--processes", str(processes), "--json")
     if code == 2 and "unavailable" in err:
         pytest.skip(err.strip())
     assert code == 0, err
     res = json.loads(out)
-    assert res["environment"]["MALLOC_ARENA_MAX"] == "4"
-    assert "allocator is tuned" in err if processes == 1 else "tuned allocator" in err
-    labels = {r["label"] for r in res["rows"]}
-    assert {"llvmpipe glsl-b0", "llvmpipe glsl-b0 specialised", "shadebench phong"} <= labels
-    for r in res["rows"]:
-        assert r["low_ms"] <= r["median_ms"] <= r["high_ms"] and r["alone_ms"] > 0
-        assert r["nmse"] < 1e-3
-        assert len(r["by_position_ms"]) == res["block"]
-        if processes == 1:
-            assert len(r["blocks_ms"]) == 3 and len(r["alone_frames_ms"]) > 0
-        else:
-            assert [len(b) for b in r["blocks_ms"]] == [3] * processes
-    if processes > 1:
-        assert len(res["per_process"]) == processes
-        blocks = {r["label"]: r["blocks_ms"] for r in res["rows"]}
-        g = res["headline"]["vs"]
-        pairs = list(zip(blocks["shadebench phong"], blocks[g]))
-        assert res["headline"]["ratio"] == pooled_paired_ratio(pairs)[0]
-        assert res["headline"]["of_medians"]["ratio"] == pooled_ratio(pairs)[0]
-    for vs in res["ratios"].values():
-        for x in vs.values():
-            assert x["low"] <= x["ratio"] <= x["high"]
+    assert res["environment"]["MALLOC_ARENA_MAX"] == "4" and res["environment"]["LP_NUM_THREADS"] == "1"
+    assert "allocator is tuned" in err
+    assert res["processes"] == processes and res["rounds"] >= 6
+    assert res["stopped"] in ("decided", "budget", "last look")
+    assert f"{processes} fresh processes x" in res["timing"] and str(res["seed"]) in res["timing"]
+    assert not {"alone_frames", "per_process", "repeats"} & set(res)
+    level = look_level()
+    rows = {r["label"]: r for r in res["rows"]}
+    assert set(rows) == {"shadebench phong", "shadebench phong[dtype=float32]", "llvmpipe glsl-b0",
+                         "llvmpipe glsl-b0 specialised"}
+    for r in rows.values():
+        assert not {"alone_ms", "blocks_ms", "by_position_ms"} & set(r)
+        assert r["nmse"] < 1e-3 and r["coverage_mismatch"] == 0 and r["first_call_ms"] > 0
+        assert [len(t) for t in r["times_ms"]] == [res["rounds"]] * processes
+        t = job_estimate(r["times_ms"], level)
+        assert r["median_ms"] == pytest.approx(t.value, rel=1e-9) and r["median_ms"] > 0
+        if processes > 1:
+            assert r["low_ms"] == pytest.approx(t.low, rel=1e-9)
+            assert r["low_ms"] <= r["median_ms"] <= r["high_ms"]
+        else:  # the interval is over processes: none with one
+            assert r["low_ms"] is None and r["high_ms"] is None
+    assert set(res["ratios"]) == {"shadebench phong", "shadebench phong[dtype=float32]"}
+    for sb, vs in res["ratios"].items():
+        assert set(vs) == {"llvmpipe glsl-b0", "llvmpipe glsl-b0 specialised"}
+        for g, x in vs.items():  # t(shadebench) / t(llvmpipe), the engine's estimator
+            e = estimate(list(zip(rows[sb]["times_ms"], rows[g]["times_ms"])), level)
+            assert x["ratio"] == pytest.approx(e.value, rel=1e-9)
+            assert x["ratio"] != pytest.approx(1 / e.value, rel=1e-3)  # the orientation
+            if processes > 1:
+                assert x["low"] == pytest.approx(e.low, rel=1e-9) and x["low"] <= x["ratio"] <= x["high"]
     h = res["headline"]
-    faster = min(("llvmpipe glsl-b0", "llvmpipe glsl-b0 specialised"),
-                 key=lambda g: next(r["median_ms"] for r in res["rows"] if r["label"] == g))
+    faster = min(("llvmpipe glsl-b0", "llvmpipe glsl-b0 specialised"), key=lambda g: rows[g]["median_ms"])
+    assert h["shadebench"] == "shadebench phong"
     assert h["vs"] == faster and h["ratio"] == res["ratios"]["shadebench phong"][faster]["ratio"]

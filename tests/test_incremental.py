@@ -251,20 +251,21 @@ def test_precompile_keeps_a_dtype_on_one_worker_and_balances_the_chunks():
 
 def test_only_scenes_with_a_missing_record_need_their_kernels(quick_specs):
     """A warm report compiles and loads nothing for a scene whose records are all cached; a
-    scene with one record missing needs every method that applies (its cached pairs are
-    timed again with it)."""
+    scene with a record missing needs that method, and phong, which it is timed against."""
     from shadebench.evaluation.runner.frames import needs_rendering, score
     from shadebench.references.render import render_reference
     from shadebench.renderer.registry import get_method
     spec = quick_specs["sphere-low"]
-    ms = [get_method("flat"), get_method("gouraud")]
+    phong = get_method("phong")
+    ms = [get_method("flat"), get_method("gouraud"), phong]
     refs = {spec.name: render_reference(spec, log=lambda *_: None)}
     score(ms, [spec], repeats=2, log=lambda *_: None)
     assert needs_rendering(ms, [spec], refs, 2) == []
     assert needs_rendering(ms, [spec], refs, 2, use_cache=False) == ms
     third = get_method("phong-b1")
-    assert needs_rendering(ms + [third], [spec], refs, 2) == ms + [third]
+    assert needs_rendering(ms + [third], [spec], refs, 2) == [third, phong]
     assert needs_rendering(ms, [spec], refs, 17) == ms  # other repeats (none scored): other records
+    assert needs_rendering(ms, [spec], refs, 0) == ms  # untimed: no baseline needed beyond them
     tex = get_method("tex-perspective")  # applies to no untextured scene
     assert needs_rendering([tex], [spec], refs, 2) == []
 
@@ -297,20 +298,20 @@ def test_bounded_memo_drops_the_oldest_by_count_and_bytes():
     assert m.pop("big") is not None and len(m) == 0
 
 
-def test_a_scene_is_timed_in_one_run_when_any_pair_is_new(quick_specs):
+def test_a_cached_record_keeps_its_run_when_a_new_pair_is_timed(quick_specs):
     from shadebench.evaluation.runner.frames import score
     from shadebench.renderer.registry import get_method
     spec = [quick_specs["cylinder"]]
     flat = get_method("flat")
     first = score([flat], spec, repeats=3, log=lambda *_: None)[0]
     lines = []
-    both = score([flat, get_method("gouraud")], spec, repeats=3, log=lines.append)
-    again = {r["method"]: r for r in both}["flat"]
-    assert again["cached"] and again["nmse"] == first["nmse"]  # scores from the cache ...
-    assert any("flat" in line and "timed again" in line for line in lines)  # ... timed anew
-    assert math.isfinite(again["time_ms"])
-    # the re-timed record is what the cache now holds
-    assert score([flat], spec, repeats=3, log=lambda *_: None)[0]["time_ms"] == again["time_ms"]
+    both = {r["method"]: r for r in score([flat, get_method("gouraud")], spec, repeats=3, log=lines.append)}
+    again = both["flat"]
+    assert again["cached"] and again["nmse"] == first["nmse"] and again["timing_run"] == first["timing_run"]
+    assert again["time_ms"] == first["time_ms"]
+    assert any("gouraud against phong" in line for line in lines), lines  # the plan, per scene
+    g = both["gouraud"]
+    assert g["timing_run"] != first["timing_run"] and math.isfinite(g["speedup"])
 
 
 def test_gallery_does_not_stamp_a_file_whose_write_failed(tmp_path, quick_specs, monkeypatch):

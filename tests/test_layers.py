@@ -212,3 +212,44 @@ def test_sub_package_checker_catches_a_violation(tmp_path):
     assert bad and all("renderer.shading" in b for b in bad)
     f.write_text("from shadebench.evaluation.claims.registry import claims\n")
     assert _internal_violations("shadebench.evaluation.runner.bad", f)
+
+
+TIMERS = ("perf_counter", "process_time", "monotonic")
+
+
+def _timer_uses(folders) -> list:
+    """(file, line, name) of every clock read in ``folders`` outside the measurement engine
+    (``evaluation/timing/``): every speed figure is timed by the engine."""
+    found = []
+    for folder in folders:
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            if "timing" in path.relative_to(ROOT).parts[:2]:
+                continue
+            tree = ast.parse(path.read_text(), str(path))
+            for node in ast.walk(tree):
+                name = None
+                if isinstance(node, ast.Attribute) and node.attr in TIMERS:
+                    name = node.attr
+                elif isinstance(node, ast.ImportFrom) and node.module == "time":
+                    hit = [a.name for a in node.names if a.name in TIMERS]
+                    name = hit[0] if hit else None
+                if name:
+                    found.append((str(path.relative_to(ROOT)), node.lineno, name))
+    return sorted(found)
+
+
+def test_no_clock_outside_the_measurement_engine():
+    """No timing loop or ratio estimator outside ``evaluation/timing``: evaluation/ and
+    reports/ read no clock (a first call, a stage's wall time, a watchdog limit use the
+    engine's ``Stopwatch``)."""
+    assert _timer_uses(("evaluation", "reports")) == []
+
+
+def test_clock_checker_catches_a_clock(tmp_path, monkeypatch):
+    import tests.test_layers as me
+    (tmp_path / "evaluation").mkdir()
+    (tmp_path / "evaluation" / "loop.py").write_text("import time\nt0 = time.perf_counter()\n"
+                                                    "from time import process_time\n")
+    monkeypatch.setattr(me, "ROOT", tmp_path)
+    assert [(f, n) for f, _, n in me._timer_uses(("evaluation",))] == [
+        ("evaluation/loop.py", "perf_counter"), ("evaluation/loop.py", "process_time")]

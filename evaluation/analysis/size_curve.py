@@ -6,9 +6,10 @@ The grid: icospheres of four densities (20 triangles, then ``sphere-low``, ``sph
 ``sphere-high``) at several resolutions, so that the mean span length (``pixels_per_span`` of the runner's
 records) runs from about 2 to about 200 pixels. Every grid point is one
 :func:`shadebench.evaluation.sweep.run_task` (on ``dask.distributed``, one worker: the timed
-work runs alone), so its methods are timed interleaved in one run, with ``phong`` and the
-floor ``flat``; a point's speed-up is ``time(phong) / time(method)`` of that run with its
-95 % interval (:func:`shadebench.evaluation.runner.records.speedup`).
+work runs alone), so its fresh methods, with the floor ``flat``, are timed with ``phong`` in one
+run of the measurement engine (a cached record keeps its own run); a point's speed-up is the
+engine's estimate ``t(phong) / t(method)`` of the method's run with its 95 % interval over the
+timing processes (:func:`shadebench.evaluation.runner.records.speedup`).
 
 :func:`reached_at` reads a curve: the smallest span length at which the thesis's figure is
 reached (linear interpolation in log(pixels per span)), or, if never, the largest speed-up

@@ -7,8 +7,12 @@ divisions, multiplications, additions per pixel walked (``P``: pixels of the spa
 span (``U``), per-triangle set-up, lines of constant depth, and for ``tex-constant-z`` the
 holes (visible pixels no line reached) and doubles (extra visits).
 
-Speed venues, both single-threaded compiled kernels, rounds interleaved across the methods
-in one process (:mod:`evaluation.timing`), median with its 95 % interval:
+Speed venues, both single-threaded compiled kernels, timed by the measurement engine
+(:mod:`evaluation.timing.engine`, :func:`evaluation.benchmarks.venue.venue_runs`): every
+(scene, venue, method) is one job of one comparison, built in each of the report's fresh
+timing processes and timed there in rounds of random order, until every ratio the claims
+read (:data:`READ_PAIRS`) is known to :data:`PRECISION` and every deciding figure is decided,
+or the budget is spent:
 
 - ``uv``: the method's own pass alone, texture coordinates of every visible pixel;
 - ``texturing``: that pass and the texel fetch (``lighting = none``, ``kd T(u, v)`` per
@@ -17,12 +21,10 @@ in one process (:mod:`evaluation.timing`), median with its 95 % interval:
 """
 from __future__ import annotations
 
-import time
+import math
 
 import numpy as np
 import pandas as pd
-
-from shadebench.evaluation.timing import bootstrap_interval, calibration_job, interleaved, median_ratio
 
 from shadebench.evaluation.stored import stored
 from shadebench.renderer.texture.uv_pass import counting_module, run_kernel
@@ -39,6 +41,13 @@ CONFIGS = (("tex-affine", "affine_kernel", ()),
            ("tex-cross-ratio", "cross_ratio_kernel", ()),
            ("tex-constant-z", "constant_z_kernel", (True,)),
            ("tex-constant-z[fixed=False]", "constant_z_kernel", (False,)))
+VENUES = ("uv", "texturing", "render")
+# the ratios t(baseline) / t(method) the chapter-4 claims read, per scene, and their venues
+READ_PAIRS = (("tex-heckbert", "tex-cross-ratio", VENUES),          # C-P4
+              ("tex-perspective", "tex-cross-ratio", ("texturing",)),  # C-P4's context
+              ("tex-perspective", "tex-constant-z", VENUES))           # C-P5's context
+PRECISION = 0.03  # half-width of each read ratio's interval, relative
+BUDGET_S = 40.0  # timed seconds at the default timing budget (scaled_budget_s)
 
 
 def _prep(name, quick):
@@ -83,57 +92,110 @@ def operation_table(quick: bool = True, scenes=TEXTURED_SCENES) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-@stored("texturing-benchmark")
-def texturing_benchmark(quick: bool = True, repeats: int = 9, scenes=TEXTURED_SCENES,
-                        configs=CONFIGS, venues=("uv", "texturing", "render"),
-                        target_ms: float | None = None) -> pd.DataFrame:
-    """Median ms per pass with its 95 % interval per (scene, venue, method); the methods
-    timed in interleaved rotated rounds (:func:`shadebench.evaluation.timing.interleaved`, at
-    least ``repeats``, until every median is known to +-2 % or 20 s have passed), each
-    measurement a loop of passes sized to about ``target_ms`` (default 5 ms quick, 20 ms
-    full)."""
-    target_ms = target_ms or (5.0 if quick else 20.0)
-    rows = []
+def job_name(scene: str, venue: str, method: str) -> str:
+    """The engine's name of the job timing ``method`` on ``scene`` in ``venue``."""
+    return f"{scene}|{venue}|{method}"
+
+
+def texturing_jobs(quick: bool, scenes: tuple, configs: tuple, venues: tuple, target_ms: float) -> dict:
+    """The builder of :func:`texturing_benchmark`, run in each timing process: the textured
+    scenes prepared here, and per (scene, venue, method) one job of ``n`` passes of the
+    method's kernel (``n`` sized here to about ``target_ms``; ``units = n``: the engine
+    reports seconds per pass)."""
+    from shadebench.evaluation.timing import calibrate_reps
+    jobs = {}
     for name in scenes:
         prep = _prep(name, quick)
         r = prep.raster
         for venue in venues:
             lighting = "phong" if venue == "render" else "none"
-            kw = {"shade": venue != "uv"}
-            out = np.zeros((r.height, r.width, 3))
-            runs = [(label, kernel, extra) for label, kernel, extra in configs]
-            for _, kernel, extra in runs:  # compile / load, warm up
-                run_kernel(kernel, prep.scene, r, out, lighting, extra=extra, **kw)
-                run_kernel(kernel, prep.scene, r, out, lighting, extra=extra, **kw)
-            reps = {}
-            for label, kernel, extra in runs:  # calls per measurement: about target_ms
-                t0 = time.perf_counter()
-                run_kernel(kernel, prep.scene, r, out, lighting, extra=extra, **kw)
-                one = max(time.perf_counter() - t0, 1e-6)
-                reps[label] = max(1, int(round(target_ms * 1e-3 / one)))
-            def job(kernel, extra, n):
-                def go():
-                    for _ in range(n):
-                        run_kernel(kernel, prep.scene, r, out, lighting, extra=extra, **kw)
-                return go
-            t = interleaved({label: job(kernel, extra, reps[label]) for label, kernel, extra in runs},
-                            (), min_rounds=repeats, max_rounds=6 * repeats + 1, precision=0.02,
-                            budget_s=scaled_budget_s(20.0), warmup=0, calibration=calibration_job())
-            for label, _, _ in runs:
-                ms = np.array(t.times[label]) * 1e3 / reps[label]
-                med, lo, hi = bootstrap_interval(ms)
-                rows.append({"scene": name, "venue": venue, "method": label, "time_ms": med,
-                             "time_ms_low": lo, "time_ms_high": hi, "times": ms.tolist(),
-                             "timing_noise": t.noise})
-    return pd.DataFrame(rows)
+            out = np.zeros((r.height, r.width, 3))  # shared by the venue's methods, as a frame buffer
+
+            def passes(n, kernel, extra, lighting=lighting, out=out, prep=prep, shade=venue != "uv"):
+                for _ in range(n):
+                    run_kernel(kernel, prep.scene, prep.raster, out, lighting, extra=extra, shade=shade)
+            for label, kernel, extra in configs:
+                n = calibrate_reps(lambda k, kernel=kernel, extra=extra: passes(k, kernel, extra),
+                                   target_ms * 1e-3)
+
+                def job(n=n, kernel=kernel, extra=extra, passes=passes):
+                    passes(n, kernel, extra)
+                job.units = n
+                jobs[job_name(name, venue, label)] = job
+    return jobs
 
 
-def time_ratio(df: pd.DataFrame, slow: str, fast: str, venue: str) -> tuple[float, tuple, list]:
-    """Median over scenes of per-scene ratios ``median(slow) / median(fast)`` (each within
-    one interleaved run), its 95 % interval (:func:`shadebench.evaluation.timing.median_ratio`),
-    and the per-scene ratios."""
-    pairs = []
-    for name, g in df[df.venue == venue].groupby("scene"):
-        pairs.append((g[g.method == slow].times.iloc[0], g[g.method == fast].times.iloc[0]))
-    med, lo, hi = median_ratio(pairs)
-    return med, (lo, hi), [float(np.median(a) / np.median(b)) for a, b in pairs]
+def read_pairs(scenes, configs, venues) -> list:
+    """(baseline job, method job) of every ratio in :data:`READ_PAIRS` among ``configs``,
+    ``venues`` and ``scenes``."""
+    labels = {c[0] for c in configs}
+    return [(job_name(s, v, a), job_name(s, v, b)) for a, b, vs in READ_PAIRS if {a, b} <= labels
+            for v in vs if v in venues for s in scenes]
+
+
+@stored("texturing-benchmark")
+def texturing_benchmark(quick: bool = True, scenes=TEXTURED_SCENES, configs=CONFIGS, venues=VENUES,
+                        target_ms: float | None = None, deciding: tuple = ()) -> pd.DataFrame:
+    """Ms per pass of every (scene, venue, method), timed together by the measurement engine
+    in the report's timing processes (:func:`texturing_jobs`), each measurement a loop of
+    passes sized to about ``target_ms`` (default 5 ms quick, 20 ms full): until every ratio of
+    :data:`READ_PAIRS` is known to +-:data:`PRECISION` and every ``deciding`` figure
+    ``(baseline, method, venue, aggregate, T)`` (aggregate ``"sum"`` or ``"median"`` over the
+    scenes) has its interval clear of T and 1, or :data:`BUDGET_S` (scaled,
+    :func:`evaluation.runner.frames.scaled_budget_s`) is spent.
+
+    Rows: scene, venue, method, ``time_ms`` / ``time_ms_low`` / ``time_ms_high`` (the engine's
+    per-job figure, :func:`evaluation.timing.engine.job_estimate`: the geometric mean over the
+    processes of each process's median, a Student-t interval over the processes), ``times_ms``
+    (per process, the rounds the estimates rest on, ms per pass: every job's round ``r`` of a
+    process is the same round), ``rounds`` (per process), ``timing_processes``,
+    ``timing_stopped``, ``timing_noise`` (the worst process's calibration IQR / median).
+    ``attrs``: ``timing`` (how it was timed, :meth:`~evaluation.timing.engine.Result.describe`),
+    ``seed``, ``processes``, ``stopped``, ``precision``, ``budget_s``, ``figures`` (each
+    ``deciding`` figure's (estimate, low, high) at the last look)."""
+    from shadebench.evaluation.benchmarks.venue import venue_runs
+    from shadebench.evaluation.timing.engine import Figure, job_estimate, look_level
+    target_ms = target_ms or (5.0 if quick else 20.0)
+    args = (bool(quick), tuple(scenes), tuple(tuple(c) for c in configs), tuple(venues), float(target_ms))
+    figures = tuple(Figure(f"{a} / {b}, {v}, {agg} over the scenes",
+                           tuple((job_name(s, v, a), job_name(s, v, b)) for s in scenes), agg, float(t))
+                    for a, b, v, agg, t in deciding)
+    budget = scaled_budget_s(BUDGET_S)
+    runs, res = venue_runs("texturing", "shadebench.evaluation.analysis.texture:texturing_jobs", args,
+                           read_pairs(scenes, configs, venues), PRECISION, budget, figures=figures)
+    if res.failures:
+        raise RuntimeError("texturing benchmark: " + "; ".join(f"{k}: {v}" for k, v in res.failures.items()))
+    level = look_level()
+    noise = max((r["noise"] for r in runs if r["noise"] == r["noise"]), default=math.nan)
+    rows = []
+    for name in scenes:
+        for venue in venues:
+            for label, _, _ in configs:
+                ms = [[1e3 * x for x in r["times"][job_name(name, venue, label)]] for r in runs]
+                t = job_estimate(ms, level)
+                rows.append({"scene": name, "venue": venue, "method": label, "time_ms": t.value,
+                             "time_ms_low": t.low, "time_ms_high": t.high, "times_ms": ms,
+                             "rounds": min((len(v) for v in ms), default=0), "timing_processes": len(runs),
+                             "timing_stopped": res.stopped, "timing_noise": noise})
+    df = pd.DataFrame(rows)
+    df.attrs.update(timing=res.describe(), seed=res.seed, processes=len(runs), stopped=res.stopped,
+                    precision=PRECISION, budget_s=budget,
+                    figures={f.name: res.figures[f.name].as_tuple() for f in figures if f.name in res.figures})
+    return df
+
+
+def time_ratio(df: pd.DataFrame, slow: str, fast: str, venue: str,
+               aggregate: str = "median") -> tuple[float, tuple, list]:
+    """``t(slow) / t(fast)`` over the scenes of ``df`` (:func:`texturing_benchmark`) in
+    ``venue``, by the engine's estimator on the rounds of its one run
+    (:func:`evaluation.timing.engine.estimate_over`): ``aggregate`` ``"median"`` (the median
+    of the per-scene ratios) or ``"sum"`` (each round's times summed over the scenes: the
+    average triangle), with its interval at the engine's look level, and the per-scene
+    ratios (:func:`evaluation.timing.engine.estimate`)."""
+    from shadebench.evaluation.timing.engine import estimate, estimate_over, look_level
+    level = look_level()
+    groups = []
+    for _, g in df[df.venue == venue].groupby("scene"):
+        groups.append(list(zip(g[g.method == slow].times_ms.iloc[0], g[g.method == fast].times_ms.iloc[0])))
+    e = estimate_over(groups, aggregate, level)
+    return e.value, (e.low, e.high), [estimate(g, level).value for g in groups]

@@ -13,24 +13,26 @@
   list of hundreds of thousands of fragments: the cost of the interpolation itself, the
   thesis's venue for "faster linear interpolation".
 
-Each measurement (one job in one round) is the fastest of ``SUB`` sub-batches of calls of
-about 1 ms each (the machine is shared: another process preempting a sub-batch only ever
-adds time, so the fastest sub-batch rejects it), repeated ``repeats`` times with all jobs
-interleaved (A B C A B C ...); reported per job: median and IQR over the rounds of ns per
-pixel written and per primitive, and per-round ratios for speed-ups. A control (a kernel
-timed against itself, ``name#2``) shows the remaining noise.
+Each job is ``reps`` calls sized to about 1 ms in each timing process (:func:`batched`); all
+jobs of a benchmark are timed by the measurement engine
+(:func:`evaluation.benchmarks.venue.venue_runs`: the report's timing processes, one at a
+time, every round a new random order of the jobs, until the budget is spent or the last look);
+reported per job: the engine's per-job figure (the geometric mean over the processes of each
+process's median) with its Student-t interval over the processes, in ns per call, per pixel
+written and per primitive, and speed-ups by the engine's estimator (:func:`ratio`). A control
+(a kernel timed against itself, ``name#2``) shows the remaining noise.
 """
 from __future__ import annotations
 
 import functools
-import time
+
 import types
 
 import numba
 import numpy as np
 import pandas as pd
 
-from shadebench.evaluation.timing import pooled_interval
+from shadebench.evaluation.timing.engine import job_estimate, look_level
 
 from shadebench.core.primitives import get_primitive_set
 from shadebench.evaluation.stored import stored
@@ -103,16 +105,12 @@ SUB = 5
 
 
 def _calibrate(run, target_s: float = 0.001) -> int:
-    run()
-    reps = 1
-    while True:
-        t0 = time.perf_counter()
+    from shadebench.evaluation.timing import calibrate_reps
+
+    def passes(reps):
         for _ in range(reps):
             run()
-        dt = time.perf_counter() - t0
-        if dt > target_s / 4 or reps > 1 << 20:
-            return max(1, int(reps * target_s / max(dt, 1e-9)))
-        reps *= 4
+    return calibrate_reps(passes, target_s)
 
 
 def batched(run):
@@ -133,7 +131,7 @@ def benchmark(specs: dict, builder: str, args: tuple) -> pd.DataFrame:
     (:func:`batched`), in each timing process. Timed by the measurement engine
     (:func:`evaluation.benchmarks.venue.venue_runs`: the report's timing processes, each
     round a new random order, every look). Rows: label, venue, ns_per_call, ns_per_pixel,
-    ns_per_primitive with ``_low`` / ``_high`` (the interval of the pooled median), runs (per
+    ns_per_primitive with ``_low`` / ``_high`` (the engine's interval over the processes), runs (per
     process, ns per call per round), timing_noise."""
     from shadebench.evaluation.benchmarks.venue import venue_runs
     runs, res = venue_runs(builder.rsplit(":", 1)[1], builder, args, [], 0.02, scaled_budget_s(60.0))
@@ -142,7 +140,7 @@ def benchmark(specs: dict, builder: str, args: tuple) -> pd.DataFrame:
         if k in res.failures:
             raise RuntimeError(f"benchmark job {k}: {res.failures[k]}")
         per_process = [list(r["times"][k]) for r in runs]
-        med, lo, hi = pooled_interval(per_process)
+        med, lo, hi = job_estimate(per_process, look_level()).as_tuple()
         rows.append({"method": k, "venue": venue, "ns_per_call": med,
                      "ns_per_pixel": med / max(pixels, 1), "ns_per_pixel_low": lo / max(pixels, 1),
                      "ns_per_pixel_high": hi / max(pixels, 1),
@@ -243,8 +241,9 @@ def circle_batch_jobs(scene: str, quick: bool) -> dict:
 @functools.lru_cache(maxsize=4)
 @stored("circle-benchmark")
 def circle_benchmark(scene: str = "circles", quick: bool = False, repeats: int = 7) -> pd.DataFrame:
-    """The circle kernels (kernel venue) and every circle or curve method (set venue),
-    interleaved; stored like :func:`line_benchmark`."""
+    """The circle kernels (kernel venue) and every circle or curve method (set venue), timed
+    together by the measurement engine; stored like :func:`line_benchmark` (``repeats`` is
+    kept for the cache key; the engine sets the rounds)."""
     df = benchmark(circle_specs(scene, bool(quick)), "shadebench.evaluation.benchmarks.primitives:circle_batch_jobs",
                    (scene, bool(quick)))
     df["method"], df["venue"] = zip(*(s.split("|") for s in df.method))
@@ -253,9 +252,9 @@ def circle_benchmark(scene: str = "circles", quick: bool = False, repeats: int =
 
 def ratio(df: pd.DataFrame, slow: str, fast: str, venue: str = "kernel",
           per: str = "call") -> tuple[float, tuple[float, float]]:
-    """(median(slow) / median(fast), its 95 % interval) over the rounds of one run
-    (:func:`shadebench.evaluation.timing.ratio_of_medians`); ``per='pixel'`` divides each by
-    its pixels written first."""
+    """(t(slow) / t(fast), its 95 % interval) of one run: the engine's estimator over the
+    processes (:func:`shadebench.evaluation.timing.engine.estimate`); ``per='pixel'`` divides
+    each by its pixels written first."""
     a = df[(df.method == slow) & (df.venue == venue)].iloc[0]
     b = df[(df.method == fast) & (df.venue == venue)].iloc[0]
     from shadebench.evaluation.timing.engine import estimate, look_level

@@ -11,12 +11,14 @@ Inputs ``x = cos gamma`` with ``gamma`` uniform over the epicentre ``cos^n gamma
 (``n = 30``: ``gamma <= 12.4 deg``), shuffled: there every function computes its main
 branch. Where a function returns a constant 0 through a branch (B2, B3, B7 past their roots)
 the CPU's branch prediction breaks the dependency chain, and the "latency" would then time
-the branch, not the function; those inputs are cheap for every function alike. Each measurement is a call of ``reps`` passes sized to
-about 2.5 ms in each timing process, all (function, dtype, venue) triples timed by the
-measurement engine (:mod:`evaluation.timing.engine`: the report's timing processes, each
-round a new random order) until the Schlick / B7 ratios are known to +-2 % or the budget is
-spent; reported per value: the median ns of the pooled rounds with its interval, and ratios
-by the engine's estimator (:func:`ratio`).
+the branch, not the function; those inputs are cheap for every function alike. Each
+measurement is a call of ``reps`` passes sized to about 2.5 ms in each timing process, all
+(function, dtype, venue) triples timed by the measurement engine
+(:mod:`evaluation.timing.engine`: the report's timing processes, each round a new random
+order) until the Schlick / B7 ratios are known to +-2 % or the budget is spent; reported per
+value: the engine's per-job figure (the geometric mean over the processes of each process's
+median ns, Student-t interval over the processes), and ratios by the engine's estimator
+(:func:`ratio`).
 
 The render venue is the runner's shading-pass timing of ``phong-bX`` methods (see
 :mod:`evaluation.runner.frames`).
@@ -30,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from shadebench.evaluation.stored import stored
-from shadebench.evaluation.timing import pooled_interval
+from shadebench.evaluation.timing.engine import job_estimate, look_level
 from shadebench.renderer.shading.kernels import DTYPES, specular_loops
 from shadebench.renderer.shading.specular import FUNCTIONS
 from shadebench.renderer.shading import normals as N
@@ -111,12 +113,13 @@ def kernel_jobs(specs: tuple, dtypes: tuple) -> dict:
 def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64", "float32"),
                      repeats: int = KERNEL_ROUNDS, processes: tuple = KERNEL_PROCESSES,
                      thresholds: tuple = ()) -> pd.DataFrame:
-    """Rows: function, dtype, venue, ns (median per value), ns_low / ns_high (its 95 %
-    interval), simd_ops, and ``runs`` (per process, the per-round ns list, for ratio
-    intervals). Timed by the measurement engine (:func:`evaluation.benchmarks.venue.venue_runs`:
-    the report's timing processes, rounds in random order) until the Schlick / B7 ratios
-    are known to +-2 % or the budget is spent (``repeats`` and ``processes`` are kept for the
-    cache key; the engine sets both)."""
+    """Rows: function, dtype, venue, ns (per value: the geometric mean over the processes of
+    each process's median), ns_low / ns_high (its 95 % interval over the processes), simd_ops,
+    and ``runs`` (per process, the per-round ns list, for ratio intervals). Timed by the
+    measurement engine (:func:`evaluation.benchmarks.venue.venue_runs`: the report's timing
+    processes, rounds in random order) until the Schlick / B7 ratios are known to +-2 % or
+    the budget is spent (``repeats`` and ``processes`` are kept for the cache key; the engine
+    sets both)."""
     from shadebench.evaluation.benchmarks.venue import venue_runs
     from shadebench.evaluation.timing.engine import Figure
     # ``thresholds``: (slow job, fast job, T) of the ratios verdicts read: timing stops when
@@ -131,7 +134,7 @@ def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64"
     rows = []
     for (spec, dtype, venue) in _kernel_jobs(specs, dtypes):
         per_process = [r["times"][(spec, dtype, venue)] for r in runs]
-        med, lo, hi = pooled_interval(per_process)
+        med, lo, hi = job_estimate(per_process, look_level()).as_tuple()
         rows.append({"function": "copy" if venue == "copy" else spec, "dtype": dtype,
                      "venue": venue, "ns": med, "ns_low": lo, "ns_high": hi,
                      "simd_ops": packed_ops(spec, dtype) if venue != "latency" else None,
@@ -166,7 +169,8 @@ def render_methods(dtypes: tuple = ("float64", "float32")) -> list:
 @stored("render-benchmark")
 def render_benchmark(quick: bool = False, dtypes: tuple = ("float64", "float32")):
     """Shading-pass time and NMSE of phong (B0) and phong-bX on the chapter-2 scenes, for
-    each dtype, interleaved per scene (results cached by the runner)."""
+    each dtype, a scene's fresh methods timed with ``phong`` in one engine run (the runner's
+    timing, :mod:`evaluation.runner.frame_timing`; results cached by the runner)."""
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.runner.frames import default_repeats, score
     recs = score(render_methods(dtypes), [get_scene(s, quick) for s in RENDER_SCENES],
@@ -214,8 +218,8 @@ def span_end_normals(prep):
     return normal(x0), normal(x1), (r.span_x1[ok] - r.span_x0[ok]).astype(np.int64)
 
 
-NORMALS_ROUNDS = 15         # interleaved rounds of every job in one process
-NORMALS_PROCESSES = (5, 10)  # fresh processes: at least, at most
+NORMALS_ROUNDS = 15         # kept for the stored benchmark's key; the engine sets the rounds
+NORMALS_PROCESSES = (5, 10)  # kept for the stored benchmark's key; the engine sets the processes
 NORMALS_PRECISION = 0.03     # target half-width of every ratio's interval over the processes
 NORMALS_SCENES = ("sphere-med", "bumpy", "torus")  # the corpus's medium-detail objects
 
@@ -305,17 +309,20 @@ def normals_benchmark(scenes: tuple = NORMALS_SCENES, quick: bool = False, round
     What is timed: one call ``bench_spans`` of the compiled span loop computing the normals
     of every non-empty span of the scene (:func:`_normals_jobs`); a row's ``ns`` is
     ``seconds per call / normals * 1e9`` with ``normals = sum over spans of (m + 1)``
-    (``attrs["normals"][scene]``). Each fresh process (one after another, never two at
-    once) times every (strategy, dtype, scene) job in ``rounds`` interleaved rounds;
-    processes are added (at least ``processes[0]``, at most ``processes[1]``) until every
-    ratio ``time(V0) / time(method)`` of the same dtype and scene, pooled over the processes
-    (:func:`evaluation.timing.pooled_ratio`: processes, then rounds, resampled), is known to
-    +-3 % (``attrs["converged"]``) or the budget is spent (one process is not enough: its
-    layout and code placement move the ratios by more than the rounds' spread).
+    (``attrs["normals"][scene]``). The measurement engine
+    (:func:`evaluation.benchmarks.venue.venue_runs`: the report's timing processes, one at a
+    time, every round a new random order of the jobs) times every (strategy, dtype, scene)
+    job until every ratio ``time(V0) / time(method)`` of the same dtype and scene (the
+    engine's estimator over the processes) is known to +-3 % or, with ``figures``, until those
+    are decided, or the budget is spent (``attrs["converged"]``: it stopped decided; one
+    process is not enough: its layout and code placement move the ratios by more than the
+    rounds' spread). ``rounds`` and ``processes`` are kept for the cache key; the engine
+    sets both.
 
     Rows: one per (method, dtype, scene), first scene first; columns ``method``, ``dtype``,
-    ``scene``, ``ns`` (median of the pooled rounds), ``ns_low`` / ``ns_high`` (its 95 %
-    interval), ``runs`` (per process, that job's ns per normal per round: ``runs[p]``),
+    ``scene``, ``ns`` (the engine's per-job figure: geometric mean over the processes of each
+    process's median), ``ns_low`` / ``ns_high`` (its 95 % Student-t interval over the
+    processes), ``runs`` (per process, that job's ns per normal per round: ``runs[p]``),
     ``runs_s`` (per process, the same rounds as raw seconds per call, to sum times over
     scenes) and ``timing_noise``. ``attrs``: ``spans``, ``normals``, ``v1_vectors`` (dicts
     keyed by scene), ``scenes``, ``v2_tolerance``, ``processes``, ``rounds``, ``converged``,
@@ -339,7 +346,7 @@ def normals_benchmark(scenes: tuple = NORMALS_SCENES, quick: bool = False, round
             continue
         per_process_s = [list(r["times"][key]) for r in runs]
         per_process = [list(np.array(t) / normals[scene] * 1e9) for t in per_process_s]
-        med, lo, hi = pooled_interval(per_process)
+        med, lo, hi = job_estimate(per_process, look_level()).as_tuple()
         rows.append({"method": label, "dtype": dtype, "scene": scene, "ns": med, "ns_low": lo,
                      "ns_high": hi, "runs": per_process, "runs_s": per_process_s,
                      "timing_noise": _worst([r["noise"] for r in runs])})

@@ -37,14 +37,14 @@ from shadebench.evaluation.benchmarks.shading import _worst, span_end_normals
 from shadebench.evaluation.benchmarks.venue import calibrate_reps
 from shadebench.evaluation.runner.frames import scaled_budget_s
 from shadebench.evaluation.stored import stored
-from shadebench.evaluation.timing import pooled_interval
+from shadebench.evaluation.timing.engine import job_estimate, look_level
 from shadebench.renderer.shading import term_kernels as K
 
 TERM_SCENES = ("sphere-med", "bumpy", "torus")
 TERMS = ("diffuse", "specular")
 VARIANTS = ("classic", "s3")
-TERM_ROUNDS = 15            # interleaved rounds of every job in one process
-TERM_PROCESSES = (5, 10)    # fresh processes: at least, at most
+TERM_ROUNDS = 15            # kept for the stored benchmark's key; the engine sets the rounds
+TERM_PROCESSES = (5, 10)    # kept for the stored benchmark's key; the engine sets the processes
 TERM_PRECISION = 0.03       # target half-width of every classic / S3 ratio over the processes
 CALL_S = 0.004              # seconds per timed call (reps passes), calibrated per process
 
@@ -175,13 +175,15 @@ def term_benchmark(scenes: tuple = TERM_SCENES, quick: bool = False, rounds: int
     of each scene (C-S3b's deciding venue), float64, one thread.
 
     One row per job: ``term`` ("diffuse", "specular"), ``variant`` ("classic", "s3"),
-    ``scene``, ``ns`` (the median ns per pixel of the pooled rounds), ``ns_low`` / ``ns_high``
-    (its 95 % interval, processes then rounds resampled), ``runs_s`` (per process, the
+    ``scene``, ``ns`` (ns per pixel, the engine's per-job figure: the geometric mean over the
+    processes of each process's median), ``ns_low`` / ``ns_high`` (its 95 % Student-t
+    interval over the processes), ``runs_s`` (per process, the
     seconds per pass over the scene's spans of each round: for ratio intervals,
     :func:`term_ratio`), ``timing_noise`` (the worst calibration noise of the processes).
     ``attrs``: ``processes``, ``rounds``, ``pixels`` and ``spans`` (per scene), ``vectors``
-    (per scene: L, H, n), ``reps`` (passes per timed call, per process), ``converged``,
-    ``failures``."""
+    (per scene: L, H, n), ``converged``, ``timing`` (the engine run's description), ``seed``,
+    ``failures``. ``rounds`` and ``processes`` (arguments) are kept for the cache key; the
+    engine sets both."""
     from shadebench.evaluation.benchmarks.venue import venue_runs
     scenes = tuple(scenes)
     info = term_info(scenes, bool(quick))
@@ -202,7 +204,7 @@ def term_benchmark(scenes: tuple = TERM_SCENES, quick: bool = False, rounds: int
             for variant in VARIANTS:
                 key = (term, variant, scene)
                 per_process = [list(r["times"][key]) for r in runs]
-                med, lo, hi = pooled_interval([list(np.asarray(p) / px * 1e9) for p in per_process])
+                med, lo, hi = job_estimate([list(np.asarray(p) / px * 1e9) for p in per_process], look_level()).as_tuple()
                 rows.append({"term": term, "variant": variant, "scene": scene, "ns": med,
                              "ns_low": lo, "ns_high": hi, "runs_s": per_process,
                              "timing_noise": _worst([r["noise"] for r in runs])})

@@ -4,30 +4,10 @@ each timing process), the engine times it in the report's timing processes, in r
 and :func:`venue_runs` hands back each process's rounds and the run's description."""
 from __future__ import annotations
 
-import hashlib
 import math
-import time
 
-from shadebench.evaluation.timing.engine import CALIBRATION, Comparison, Pair, Result, run
-
-
-def calibrate_reps(run, target_s: float) -> int:
-    """Passes per timed call so that one call of ``run(reps)`` takes about ``target_s``
-    (after one untimed call: compilation, caches)."""
-    run(1)
-    reps = 1
-    while True:
-        t0 = time.perf_counter()
-        run(reps)
-        dt = time.perf_counter() - t0
-        if dt > target_s / 4 or reps > 1 << 22:
-            return max(1, int(round(reps * target_s / max(dt, 1e-9))))
-        reps *= 4
-
-
-def seed_of(name: str, args: tuple) -> int:
-    """The comparison's seed: fixed by what it times (recorded with its figures)."""
-    return int(hashlib.sha256(repr((name, args)).encode()).hexdigest()[:8], 16)
+from shadebench.evaluation.timing import calibrate_reps  # noqa: F401 - the venues' import
+from shadebench.evaluation.timing.engine import CALIBRATION, Comparison, Pair, Result, run, seed_of
 
 
 def venue_runs(name: str, builder: str, args: tuple, pairs, precision: float, budget_s: float,
@@ -40,7 +20,6 @@ def venue_runs(name: str, builder: str, args: tuple, pairs, precision: float, bu
     within ``precision`` of the estimate (or the budget is spent); ``figures``
     (:class:`~evaluation.timing.engine.Figure`): the aggregates the verdicts read, each timed
     until its interval clears its T and 1."""
-    from shadebench.evaluation import timing
     from shadebench.evaluation.timing.pool import shared_pool
     comp = Comparison(name, builder, tuple(args), tuple(Pair(a, b, precision=precision) for a, b in pairs),
                       warmup=1, budget_s=budget_s, figures=tuple(figures))
@@ -49,7 +28,6 @@ def venue_runs(name: str, builder: str, args: tuple, pairs, precision: float, bu
         res = run(comp, pool, seed=seed_of(name, tuple(args)))
     finally:
         pool.drop(comp)
-    timing.add_worker_seconds(res.timed_s, 0.0)
     runs = [{"times": {k: v for k, v in res.kept_times(p).items() if k != CALIBRATION},
              "noise": res.noise[p] if res.noise else math.nan,
              "failures": dict(res.failures)} for p in range(len(res.times))]

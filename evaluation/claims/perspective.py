@@ -1,7 +1,7 @@
 """Chapter 4 claims: C-P1 (closed form of the screen-linear intensity error), C-P4 (cross-ratio
 texturing: half of Heckbert's divisions, 20 % faster), C-P5 (constant-depth lines remove
-``P - U`` divisions). Counts from the counting kernels, times from interleaved repeats
-(:mod:`evaluation.analysis.texture`)."""
+``P - U`` divisions). Counts from the counting kernels, times from the measurement engine
+(:func:`evaluation.analysis.texture.texturing_benchmark`)."""
 from __future__ import annotations
 
 import functools
@@ -71,7 +71,9 @@ def _counts(quick):
 @functools.lru_cache(maxsize=4)
 def _times(quick):
     from shadebench.evaluation.analysis.texture import texturing_benchmark
-    return texturing_benchmark(quick, repeats=7 if quick else 11)
+    # C-P4's deciding figure: timed until its interval clears T and 1 (READINGS.md R3)
+    speed = float(P4.part("speed").rule.threshold)
+    return texturing_benchmark(quick, deciding=(("tex-heckbert", "tex-cross-ratio", "texturing", "sum", speed),))
 
 
 def counts(quick=True):
@@ -81,7 +83,7 @@ def counts(quick=True):
 
 
 def times(quick=True):
-    """The texture methods' interleaved timings per scene and venue
+    """The texture methods' timings per scene and venue, one run of the measurement engine
     (:func:`evaluation.analysis.texture.texturing_benchmark`), cached per ``quick``."""
     return _times(bool(quick))
 
@@ -105,7 +107,6 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
     the textured scenes, halved by construction; (ii) the texturing-pass time ratio of the average
     triangle (times summed over the textured scenes); both parts must hold."""
     from shadebench.evaluation.analysis.texture import time_ratio
-    from shadebench.evaluation.timing import summed_ratio
     c = counts(quick)
     t = times(quick)
     assert tuple(sorted(c.scene.unique())) == tuple(sorted(TEXTURED)), "the textured scenes changed: update C-P4"
@@ -115,11 +116,9 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
     div_ratio = float(div["tex-cross-ratio"] / div["tex-heckbert"])
     inner_ratio = float(inner["tex-cross-ratio"] / inner["tex-heckbert"])
 
-    def summed(slow, fast, venue):
-        sel = t[t.venue == venue]
-        pairs = [(g[g.method == slow].times.iloc[0], g[g.method == fast].times.iloc[0]) for _, g in sel.groupby("scene")]
-        r, lo, hi = summed_ratio(pairs)
-        return r, (lo, hi)
+    def summed(slow, fast, venue):  # the average triangle: each round's times summed over the scenes
+        r, interval, _ = time_ratio(t, slow, fast, venue, aggregate="sum")
+        return r, interval
     tex, tex_sp = summed("tex-heckbert", "tex-cross-ratio", "texturing")
     ren, ren_sp = summed("tex-heckbert", "tex-cross-ratio", "render")
     uv, uv_sp = summed("tex-heckbert", "tex-cross-ratio", "uv")
@@ -131,7 +130,8 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
     context = (f"uv pass {uv:.3f}x (95 % {uv_sp[0]:.3f}-{uv_sp[1]:.3f})", f"lit render {ren:.3f}x",
                "per scene (texturing): " + ", ".join(f"{v:.3f}x" for v in tex_each),
                f"all divisions (pixel, span, triangle): {div_ratio:.3f} of Heckbert's",
-               f"against the reciprocal-then-multiply form (tex-perspective): {vs_persp:.2f}x")
+               f"against the reciprocal-then-multiply form (tex-perspective): {vs_persp:.2f}x",
+               f"timing: {t.attrs.get('timing', 'not recorded')}")
     res = ClaimResult(
         measured={"per_pixel_division_ratio": inner_ratio, "division_ratio_cross_ratio_over_heckbert": div_ratio,
                   "divisions_per_pixel": {m: float(div[m] / pix[m]) for m in
@@ -144,9 +144,12 @@ def claim_p4(quick=True, log=print) -> ClaimResult:
         unit="counted division ratio; time ratio heckbert / cross-ratio (times summed over the scenes)",
         definition="(i) per-pixel divisions counted by the counting kernels on the textured scenes"
                    f" ({'128' if quick else '512'} px): Heckbert's form divides twice a pixel (U/W, V/W), P4 once:"
-                   " halved by construction; (ii) time: medians of interleaved rounds per scene, the ratio of"
-                   " the times summed over checker-plane, textured-cube, textured-sphere (the average"
-                   " triangle; 95 % interval: bootstrap of the rounds); venues: 'uv' = the texture-coordinate"
+                   " halved by construction; (ii) time: the measurement engine (the report's fresh timing"
+                   " processes, rounds in random order, until the deciding ratio clears T and 1 and every read"
+                   " ratio is known to +-3 %, or the budget is spent), the ratio of the times summed over"
+                   " checker-plane, textured-cube, textured-sphere in each round (the average triangle;"
+                   " per process the median of the rounds' log ratios, a Student-t interval over the"
+                   " processes at the engine's look level); venues: 'uv' = the texture-coordinate"
                    " pass alone, 'texturing' = that pass and the texel fetch (deciding), 'render' = the lit"
                    " shading pass (context); both parts must hold",
         verdict=verdict, parts=parts,

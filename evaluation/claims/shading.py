@@ -5,7 +5,7 @@ Every claim declares its reading (``../shared/READINGS.md``) at registration: th
 venue and unit, the baseline, the in-scope scenes (the corpus tags ``medium-detail`` and
 ``n>=30``, :func:`shadebench.core.corpus.tagged`) and the threshold T. Venues: "vector
 computation" claims are decided on the normals alone over the real spans of the in-scope
-scenes (:func:`evaluation.benchmarks.shading.normals_benchmark`, fresh processes pooled);
+scenes (:func:`evaluation.benchmarks.shading.normals_benchmark`, the measurement engine);
 C-S3b on the diffuse and the specular term alone (:func:`evaluation.benchmarks.terms.term_benchmark`);
 shading claims on the renderer's shading pass (:mod:`evaluation.runner.frames`, the records
 of results.csv). "Average triangle" and "on average" are the ratio of the times summed over
@@ -38,8 +38,30 @@ def _render(methods, scenes, quick):
     from shadebench.evaluation.runner.frames import default_repeats, score
     specs = [s if not isinstance(s, str) else get_scene(s, quick) for s in scenes]
     recs = score([get_method(m) for m in dict.fromkeys(methods)], specs,
-                 repeats=default_repeats(quick), log=lambda *_: None)
+                 repeats=default_repeats(quick), log=lambda *_: None, targets=timing_targets())
     return {(r["method"], r["scene"]): r for r in recs}
+
+
+def timing_targets() -> dict:
+    """``{(method, scene): T}``: the shading-pass ratios against ``phong`` that a claim's
+    reading decides, each with its "speed" part's T (READINGS.md): the main table times these
+    pairs until their interval clears T and 1, every other pair to the table's precision.
+    Fixed by the registered readings, before anything is measured."""
+    out = {}
+    for method, reading, scenes in _SPEED_READINGS():
+        t = reading.part("speed" if "speed" in [p.name for p in reading.parts] else reading.parts[0].name).rule.threshold
+        for s in scenes:
+            out[(method, s)] = float(t)
+    return out
+
+
+def _SPEED_READINGS():
+    """(method, reading, in-scope scene names) of the claims that read main-table ratios."""
+    sa3 = [f"sphere-med-n{n}" for n in SA3_EXPONENTS]
+    return (("s1-quadratic", S1, S1.part("speed").scenes), ("s2-surface", S2, S2.part("speed").scenes),
+            ("sa-adaptive", SA2, SA2.part("speed").scenes), ("comb-b7-v4-sa", COMB, COMB.part("speed").scenes),
+            ("v4-approx", V4C, V4C.part("speed").scenes),
+            ("sa-adaptive", SA3, tuple(sa3)))
 
 
 FLOOR = "flat"  # walks the spans, tests the id, writes three floats: what no method avoids
@@ -71,6 +93,7 @@ class Speed:
     above_floor: dict
     nmse: dict
     records: tuple  # (result key, timing run) of every record read
+    timing: dict = dataclasses.field(default_factory=dict)  # scene -> how its pair was timed
 
     def figure(self, aggregate: str) -> tuple[float, tuple, str]:
         """(value, 95 % interval, scene or "") of the aggregate the reading names."""
@@ -100,11 +123,11 @@ def measure_speed(method, scenes, quick, baseline="phong", also=()) -> Speed:
     """:class:`Speed` of ``method`` over ``baseline`` on ``scenes`` (with the floor ``flat``
     timed in the same runs). ``also``: other methods the claim reads, scored in the same call
     so that a later call finds them cached and does not time the scenes again."""
-    from shadebench.evaluation.runner.records import speedup
-    from shadebench.evaluation.timing import median_ratio, summed_ratio
+    from shadebench.evaluation.runner.records import paired_rounds, speedup
+    from shadebench.evaluation.timing.engine import estimate_over, look_level
     recs = _render([baseline, method, FLOOR, *also], scenes, quick)
     names = [s if isinstance(s, str) else s.name for s in scenes]
-    ratio, interval, ceiling, above, nmse, pairs = {}, {}, {}, {}, {}, []
+    ratio, interval, ceiling, above, nmse, groups, timing = {}, {}, {}, {}, {}, [], {}
     for s in names:
         b, m, f = recs[(baseline, s)], recs[(method, s)], recs[(FLOOR, s)]
         ratio[s], lo, hi = speedup(b, m)
@@ -113,10 +136,32 @@ def measure_speed(method, scenes, quick, baseline="phong", also=()) -> Speed:
         above[s] = (b["time_ms"] - f["time_ms"]) / (m["time_ms"] - f["time_ms"]) \
             if m["time_ms"] > f["time_ms"] else float("nan")  # at or below the floor: undefined
         nmse[s] = m["nmse"]
-        same_run = b.get("timing_run") and b.get("timing_run") == m.get("timing_run")
-        pairs.append((b.get("times_ms") or [], m.get("times_ms") or []) if same_run else ([], []))
+        groups.append(paired_rounds(b, m))
+        timing[s] = timing_words(m)
     keys = tuple((r["key"], r.get("timing_run")) for r in recs.values())
-    return Speed(ratio, interval, median_ratio(pairs), summed_ratio(pairs), ceiling, above, nmse, keys)
+    nan3 = (float("nan"),) * 3
+    if groups and all(groups) and len({len(g) for g in groups}) == 1:
+        # the scenes' runs have as many processes; a sum pairs round i of every scene
+        n = [min(min(len(a), len(b)) for a, b in g) for g in groups]
+        same = [[(a[:min(n)], b[:min(n)]) for a, b in g] for g in groups]
+        median = estimate_over(groups, "median", look_level()).as_tuple()
+        summed = estimate_over(same, "sum", look_level()).as_tuple()
+    else:
+        median = summed = nan3
+    return Speed(ratio, interval, median, summed, ceiling, above, nmse, keys, timing)
+
+
+def timing_words(rec: dict) -> str:
+    """How a record's pair was timed: processes, rounds, why timing stopped, and the
+    target (T or the table's precision)."""
+    if not rec.get("timing_run"):
+        return "not timed"
+    t = rec.get("timing_target") or {}
+    target = (f"until decided against T = {t['threshold']:.3g}" if "threshold" in t else
+              f"to ±{100 * t['precision']:.0f} %" if "precision" in t else "no target")
+    return (f"{rec.get('timing_processes', 0)} processes x {rec.get('rounds', 0)} rounds, stopped: "
+            f"{rec.get('timing_stopped')} ({target})"
+            + (f", {rec.get('timing_dropped')} rounds left out as disturbed" if rec.get("timing_dropped") else ""))
 
 
 # --- the normals-only venue --------------------------------------------------------------
@@ -204,7 +249,8 @@ def _normals_claim(label, reading: Reading, base="V0", quick=False, per_vector=F
                    " looks; the venue's floor (the span walk and one store"
                    f" per normal) gives the ceiling {ceiling * scale:.2f}x"
                    + ("" if nb.attrs.get("converged") else
-                      " (the +-3 % target was not reached: the intervals are as wide as measured)"),
+                      " (timing stopped before every figure was decided: the intervals are as wide"
+                      " as measured)"),
         verdict=verdict, parts={"speed": verdict},
         detail=f"speed {verdict} ({rule.describe()}); timing: {nb.attrs.get('timing', 'not recorded')}; context: "
                + "; ".join(context)
@@ -510,7 +556,8 @@ def _shading_claim(method, reading: Reading, quick, baseline="phong"):
     method's own kernel structure), the ceiling (``phong`` / ``flat``), the speed-up above the
     floor, the size curve and the operation counts.
 
-    Every ratio is ``time_ms`` over ``time_ms`` of two records of one timing run per scene."""
+    Every ratio is the engine's estimate on the rounds of one timing run of the pair
+    (:func:`evaluation.runner.records.speedup`)."""
     speed_part = reading.part("speed")
     scenes = speed_part.scenes
     same = same_kernel_baseline(method) if baseline == "phong" else None
@@ -553,15 +600,17 @@ def _shading_claim(method, reading: Reading, quick, baseline="phong"):
         spread={"interval_95": measured["interval_95"], "summed_interval_95": measured["summed_interval_95"],
                 "median_interval_95": measured["median_interval_95"]},
         unit=f"time({baseline}) / time({method}) per scene; NMSE vs Mitsuba",
-        definition=f"{SHADING_VENUE}, scenes {', '.join(sp.ratio)}; every per-scene ratio is time_ms / time_ms"
-                   " of two records of one interleaved timing run, 95 % interval by a paired bootstrap of"
-                   f" the rounds; the speed figure is the {agg_words} ({rule.describe()}, R3 on its"
+        definition=f"{SHADING_VENUE}, scenes {', '.join(sp.ratio)}; every per-scene ratio is the measurement"
+                   " engine's estimate on the rounds of one run of the pair (the mean over the timing"
+                   " processes of each one's median per-round log ratio, a Student-t 95 % interval over"
+                   f" the processes, valid under the engine's looks); the speed figure is the {agg_words} ({rule.describe()}, R3 on its"
                    " interval); ceiling = time(phong) / time(flat) (the floor walks the spans, tests the"
                    " id and writes the pixel); speed-up above the floor = (t_phong - t_floor) /"
                    " (t_method - t_floor)",
         verdict=verdict, parts=parts,
         detail="parts: " + ", ".join(f"{k} {v}" for k, v in parts.items())
                + (f"; the thesis's figure is above the venue's ceiling {sig3(ceiling)}×: unreachable" if unreachable else "")
+               + "; timing: " + "; ".join(f"{k}: {v}" for k, v in sp.timing.items())
                + "; context: " + "; ".join(context),
         records=records)
     what = {SUM: f"speed-up over {baseline}, times summed over {len(sp.ratio)} scenes",
@@ -700,8 +749,8 @@ def claim_s3a(quick=False, log=print):
                     context=tuple(f"{k}: {sig3(v)} %" for k, v in out.items() if k != key))
 
 
-TERMS_VENUE = ("the term alone along the real spans of the in-scope scenes (fresh processes pooled, float64,"
-               " one thread): ")
+TERMS_VENUE = ("the term alone along the real spans of the in-scope scenes (the measurement engine's"
+               " timing processes, float64, one thread): ")
 S3B = Reading(parts=(Part("diffuse", times("1.83", "diffuse term 1.83 times faster"),
                           venue=TERMS_VENUE + "N_x.L/|N_x| by S3 (incremental p, symmetric Chebyshev root)",
                           unit="time ratio", baseline="the classic term (square root and division)",

@@ -420,23 +420,29 @@ def claim_b7d(quick=False, log=print):
             r, lo, hi = ratio(kb, "b1", "b7", dtype, venue)
             key = f"kernel_{venue}_{dtype}"
             measured[key], spread[key] = round(r, 3), [round(lo, 3), round(hi, 3)]
-    from shadebench.evaluation.timing import median_ratio
+    from shadebench.evaluation.runner.records import paired_rounds
+    from shadebench.evaluation.timing.engine import estimate_over, look_level
     rb = render_benchmark(quick)
     for dtype in ("float64", "float32"):
         sel = rb[rb.dtype == dtype]
         b1, b7 = sel[sel.function == "b1"].set_index("scene"), sel[sel.function == "b7"].set_index("scene")
-        r, lo, hi = median_ratio([(b1.times_ms[s], b7.times_ms[s]) for s in b1.index])  # same runs
+        groups = [paired_rounds(b1.loc[s].to_dict(), b7.loc[s].to_dict()) for s in b1.index]
+        r, lo, hi = (estimate_over(groups, "median", look_level()).as_tuple() if all(groups)
+                     else (float("nan"),) * 3)  # same runs only
         key = f"render_{dtype}"
         measured[key], spread[key] = round(r, 3), [round(lo, 3), round(hi, 3)]
     glsl_note = ""
     try:  # the real shader pipeline: GLSL fragment shaders on Mesa's llvmpipe, one thread
-        from shadebench.evaluation.benchmarks.frame import glsl_ratio, glsl_specular_benchmark_cached
+        from shadebench.evaluation.benchmarks.frame import (glsl_ratio, glsl_specular_benchmark_cached,
+                                                             glsl_timing)
         times_, gl_name = glsl_specular_benchmark_cached(quick)
         for key, base in (("glsl_frame", None), ("glsl_specular_only", "none")):
             r = glsl_ratio(times_, "b1", "b7", base)
             measured[key], spread[key] = round(r["median"], 3), [round(r["low"], 3), round(r["high"], 3)]
         glsl_note = (f". glsl: {gl_name}, LP_NUM_THREADS=1, frame = clear + draw + glFinish on"
-                     " the chapter-2 scenes, b1 and b7 in the fragment shader (float32)")
+                     " the chapter-2 scenes, b1 and b7 in the fragment shader (float32); median over"
+                     " the scenes of each scene's engine estimate over the timing processes"
+                     f" ({glsl_timing(quick)})")
     except Exception as e:  # noqa: BLE001 - the venue is optional; say why it is missing
         glsl_note = f". glsl venue unavailable ({type(e).__name__}: {e})"
     key = "kernel_throughput_float64"
@@ -448,9 +454,9 @@ def claim_b7d(quick=False, log=print):
         definition="kernel_throughput: out[i] = f(x[i]), 4096 in-cache values, SIMD where it"
                    " vectorises; kernel_latency: dependent chain a = f(x + eps a); inputs over the"
                    " epicentre at n = 30. render: shading pass of phong-b1 / phong-b7 (median over"
-                   " the chapter-2 scenes). spread: the 95 % interval (kernel: the rounds of at least"
-                   " 3 fresh processes pooled, a two-level bootstrap of processes then rounds; render:"
-                   " a paired bootstrap of the rounds). Decided by kernel throughput float64 alone"
+                   " the chapter-2 scenes). spread: the measurement engine's 95 % interval (a"
+                   " Student-t interval over its timing processes of each process's median per-round"
+                   " log ratio; render: the median over the scenes of one run per scene). Decided by kernel throughput float64 alone"
                    f" (R3 on its interval, {rule.describe()}); every other venue is context",
         verdict=verdict, parts={"speed": verdict},
         detail=f"timing (kernel venue): {kb.attrs.get('timing', 'not recorded')}; context venues (never"

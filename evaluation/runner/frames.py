@@ -1,26 +1,24 @@
 """Render methods on scenes, score them against the references, time them.
 
-Timing rule (DESIGN.md): compiled code, warmed up, single-threaded, repeats interleaved
-across the methods of a batch (A B C A B C ...) in one process; the median and the
-inter-quartile range are reported, and the first call (Numba compile or on-disk cache load)
-separately. Only the method's shading pass is timed; the shared raster pass (projection,
-clipping, span walking, z-buffer) is timed once per scene as ``raster_ms``.
+Timing (DESIGN.md): only the method's shading pass is timed, by the measurement engine
+(:mod:`evaluation.runner.frame_timing`): compiled code, warmed up, single-threaded, in the
+report's timing processes, in random order, each ratio against ``phong`` until its verdict is
+decided or it is known to the table's precision. The first call (Numba compile or on-disk
+cache load) is recorded apart, untimed. The shared raster pass (projection, clipping, span
+walking, z-buffer) is a job of the same run, ``raster_ms``.
 
 Each (method fingerprint, scene hash, reference key, repeats) record is cached as JSON with
-its image as EXR, so an unchanged pair is never recomputed; when any pair of a scene is
-computed, the scene's cached pairs are timed again in the same interleaved run (their scores
-stay), so the times of one scene's records come from one run.
+its image as EXR, so an unchanged pair is never recomputed; a scene's fresh pairs are timed
+with ``phong`` in one run, and the cached records keep their own runs' times.
 """
 from __future__ import annotations
 
 import hashlib
 import os
 import shutil
-import time
 import traceback
 from collections import deque
 from contextlib import contextmanager, nullcontext
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -29,58 +27,13 @@ from shadebench.references.kinds import check_kind, reference_fields, render_kin
 from shadebench.references.render import Reference
 
 from shadebench.core.cache import cache_dir, read_json, write_json
-from shadebench.core.geometry import normals_sources, scene_meshes
+from shadebench.core.geometry import scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
-from shadebench.core.lru import BoundedMemo
 from shadebench.core.progress import progress
 from shadebench.evaluation.metrics import score_image
+from shadebench.evaluation.runner.frame_timing import NO_TIMES, RASTER, TIME_FIELDS
+from shadebench.evaluation.runner.prepared import Prepared, forget, prepare  # noqa: F401 - re-exported
 from shadebench.evaluation.watchdog import failed_keys, guard, method_timeout
-from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
-
-
-@dataclass
-class Prepared:
-    """A scene ready for any method: its ``spec``, the kernels' arrays (``scene``:
-    :class:`~shadebench.renderer.scene_arrays.SceneArrays`), the shared ``raster`` pass
-    (:class:`~shadebench.renderer.raster.spans.Raster`), the raster pass's time and the
-    triangle count. :func:`prepare` memoises it per scene."""
-    spec: object
-    scene: SceneArrays
-    raster: object
-    raster_ms: float
-    triangles: int
-    normals: str = "recipe"  # where the meshes' normals came from (core.geometry.normals_sources)
-
-
-_PREPARED = BoundedMemo(max_items=6, max_bytes=200 * 2**20)
-
-
-def prepare(spec) -> Prepared:
-    """Meshes, scene arrays and the raster pass of ``spec`` (memoised per process: the most
-    recent scenes, up to about 200 MB)."""
-    key = spec.hash
-    hit = _PREPARED.get(key)
-    if hit is not None:
-        return hit
-    meshes = scene_meshes(spec)
-    scene = SceneArrays.from_spec(spec, meshes)
-    prepare_raster(scene)  # compile / load the raster kernels before timing
-    times = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        raster = prepare_raster(scene)
-        times.append(time.perf_counter() - t0)
-    prep = Prepared(spec, scene, raster, 1e3 * float(np.median(times)),
-                    sum(m.triangle_count for m in meshes), normals_sources(meshes))
-    _PREPARED.put(key, prep)
-    return prep
-
-
-def forget(spec) -> None:
-    """Drop ``spec``'s meshes and raster pass from the memos (a very large scene used once)."""
-    from shadebench.core import geometry
-    _PREPARED.pop(spec.hash)
-    geometry._MESH_CACHE.pop(spec.hash)
 
 
 def render(method, prep: Prepared) -> np.ndarray:
@@ -106,10 +59,11 @@ def _call(m, prep: Prepared, out: np.ndarray, guard=None) -> float:
     """One call of method ``m``; its time in ms. Under the watchdog's ``guard`` (a context
     manager from :func:`shadebench.evaluation.watchdog.guard`) when given; an overrun of the
     time limit is a ``TimeoutError`` once the call returns."""
+    from shadebench.evaluation.timing import Stopwatch
     with guard if guard is not None else nullcontext():
-        t0 = time.perf_counter()
+        watch = Stopwatch()
         m.shade(prep.scene, prep.raster, out, **m.params)
-        seconds = time.perf_counter() - t0
+        seconds = watch.seconds()
     if seconds > method_timeout():
         raise TimeoutError(f"one call took {seconds:.1f} s, over the {method_timeout():g} s"
                            " limit ($SHADEBENCH_METHOD_TIMEOUT)")
@@ -164,77 +118,37 @@ def scaled_budget_s(seconds: float) -> float:
     return seconds * timing_budget_s() / 12.0
 
 
-PRECISION = 0.03  # target half-width of each ratio's 95 % interval against phong (+-3 %)
-BASELINE = "phong"  # the ratios whose precision decides the number of rounds
-
-
-def time_interleaved(methods, prep: Prepared, repeats: int, guards=None) -> dict:
-    """Per method label: first-call ms, and the rounds of one interleaved run
-    (:func:`shadebench.evaluation.timing.interleaved`: rotated order, at least ``repeats``
-    rounds, more until every ratio against ``phong`` (or, without it, every median) is
-    known to +-3 % at 95 %, within :func:`timing_budget_s`). The fields: ``time_ms`` (the
-    median), ``time_ms_low`` / ``time_ms_high`` (its 95 % interval), ``times_ms`` (the
-    rounds, for ratios between records), ``rounds``, ``timing_run`` (the run's id: only
-    records of one run are compared), ``timing_noise`` (the calibration job's IQR / median)
-    and ``timing_converged``. A method that raises or overruns gets ``{"failure": reason}``
-    and leaves the rotation; the others are timed as before. ``guards[label]()`` makes the
-    watchdog's guard."""
-    import uuid
-    from shadebench.evaluation.timing import TIMED_HERE, bootstrap_interval, calibration_job, interleaved
-    # one frame buffer for every timed call (the image is rendered apart, by render_checked):
-    # the same destination for every method, and one buffer's memory, not one per method
+def time_methods(methods, prep: Prepared, guards=None, targets: dict | None = None, log=None) -> dict:
+    """Per method label: the first call here (compile or cache load, under the watchdog's
+    ``guards[label]()``), then the engine's run of the methods that passed it, with ``phong``
+    (:func:`evaluation.runner.frame_timing.time_frames`; its fields). A method whose first
+    call raises or overruns gets ``{"failure": reason}`` and is not timed."""
+    from shadebench.evaluation.runner.frame_timing import time_frames
     out = np.zeros((prep.raster.height, prep.raster.width, 3))
-    stats = {m.label: {} for m in methods}
-    live = []
-
-    def job(m):
-        g = guards.get(m.label) if guards else None
-        return lambda: _call(m, prep, out, g() if g else None)
-
+    first, failed, live = {}, {}, []
     with progress(total=len(methods), desc=f"kernels for {prep.spec.name} (compile or load)",
                   unit="methods") as bar:
-        for m in methods:  # first call: compile or cache load
+        for m in methods:
             bar.update(0, note=m.label)
+            g = guards.get(m.label) if guards else None
             try:
-                stats[m.label]["first_call_ms"] = job(m)()
+                first[m.label] = _call(m, prep, out, g() if g else None)
                 live.append(m)
             except Exception as e:
-                stats[m.label] = {"failure": _raised(e)}
+                failed[m.label] = {"failure": _raised(e)}
             bar.update()
-    labels = [m.label for m in live]
-    pairs = [(BASELINE, n) for n in labels if n != BASELINE] if BASELINE in labels else []
-    max_rounds = max(repeats, 8 * repeats + 1)
-    with progress(total=max_rounds, desc=f"timing {len(live)} methods on {prep.spec.name}",
-                  unit="rounds") as bar:
-        t = interleaved({m.label: job(m) for m in live}, pairs, min_rounds=max(repeats, 1),
-                        max_rounds=max_rounds, precision=PRECISION, budget_s=timing_budget_s(),
-                        warmup=1, calibration=calibration_job(), on_round=lambda k: bar.update())
-    run_id = f"{prep.spec.hash[:8]}-{uuid.uuid4().hex[:8]}"
-    TIMED_HERE.add(run_id)
-    timed_at = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    for label, e in t.failures.items():
-        stats[label] = {"failure": _raised(e)}
-    for label in labels:
-        if label in t.failures:
-            continue
-        ms = [1e3 * x for x in t.times[label]]
-        med, lo, hi = bootstrap_interval(ms)
-        stats[label].update({"time_ms": med, "time_ms_low": lo, "time_ms_high": hi,
-                             "times_ms": ms, "rounds": len(ms), "timing_run": run_id,
-                             "timed_at": timed_at,
-                             "timing_noise": t.noise, "timing_converged": t.converged})
-    return stats
-
-
-TIME_FIELDS = ("time_ms", "time_ms_low", "time_ms_high", "times_ms", "rounds", "timing_run", "timed_at",
-               "timing_noise", "timing_converged", "first_call_ms")
+    if not live:
+        return failed
+    stats = time_frames(live, prep, first, targets, timing_budget_s(), log=log)
+    return {**stats, **failed}
 
 
 _REPEATS_OF_RUN: list[int] = []  # set by repeats_of_run for one report
 
 
 def default_repeats(quick: bool) -> int:
-    """Timed repeats per (method, scene): one number everywhere, so cached records are shared
+    """The records' repeats per (method, scene), part of their cache key (0: untimed; the
+    measurement engine decides the rounds): one number everywhere, so cached records are shared
     (inside :func:`repeats_of_run`, that run's number: claims then read the tables' records)."""
     if _REPEATS_OF_RUN:
         return _REPEATS_OF_RUN[-1]
@@ -255,8 +169,9 @@ def repeats_of_run(repeats: int | None):
         _REPEATS_OF_RUN.pop()
 
 
-RECORD_VERSION = 3  # 2: failures recorded (status, failure); NaN, never 0, over no pixels;
-#                     3: one timing estimator (rounds, interval, run id)
+RECORD_VERSION = 4  # 2: failures recorded (status, failure); NaN, never 0, over no pixels;
+#                     3: one timing estimator (rounds, interval, run id);
+#                     4: timed by the measurement engine (per-process rounds, own baseline)
 
 
 def _record_key(method, spec, ref: Reference, repeats: int) -> str:
@@ -277,16 +192,14 @@ _NO_METRICS = {"nmse": float("nan"), "nmse_interior": float("nan"),
                "same_triangle_pixels": 0, "nmse_same_triangle": float("nan")}
 
 
-_NO_TIMES = {"time_ms": float("nan"), "time_ms_low": float("nan"), "time_ms_high": float("nan"),
-             "times_ms": [], "rounds": 0, "timing_run": None, "timed_at": None, "timing_noise": float("nan"),
-             "timing_converged": False, "first_call_ms": float("nan")}
+_NO_TIMES = NO_TIMES
 _SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim", "flip",
            "nmse_same_triangle")
 
 
 def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache: bool = True,
           with_flip: bool = False, keep_images: bool = False, log=print,
-          reference: str = "local", on_image=None, also: tuple = ()) -> list[dict]:
+          reference: str = "local", on_image=None, also: tuple = (), targets=None) -> list[dict]:
     """One record per (method, scene). ``keep_images`` adds ``image`` (the rendered frame,
     None for a method that produced none). ``reference``: the reference kind
     (``references/kinds.py``; ``spp`` None: its default). ``also``: other reference kinds
@@ -302,7 +215,13 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
     Every record has ``status`` (``ok`` or ``failed``) and ``failure`` (the reason, or None):
     a method that raises, overruns its time limit, writes NaN/inf or pixels outside its
     coverage, or a comparison over no common pixel, is a failed record with NaN metrics;
-    the other records of the run are unaffected."""
+    the other records of the run are unaffected.
+
+    ``targets``: ``{(method label, scene name): T}`` of the ratios against ``phong`` that a
+    claim decides (READINGS.md): those pairs are timed until their interval clears T and 1
+    (:mod:`evaluation.runner.frame_timing`); the others to the table's precision. Only the
+    fresh pairs of a scene are timed (with ``phong``); cached records keep their own runs."""
+    targets = targets or {}
     records = []
     total = len(methods) * len(specs)
     done = 0
@@ -350,20 +269,13 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                              "spp": int(ref.meta.get("spp", spp or 1)), **reference_fields(ref)}
         guards = {m.label: (lambda p=rec_path, b=base[m.label]: guard(p, {**b, **_NO_METRICS, **_NO_TIMES}))
                   for m, rec_path, _, _ in todo}
-        # a scene's times always come from one interleaved run: when any of its pairs is
-        # computed now, every cached pair of the scene (of this call, and of every registered
-        # method with a record for this reference) is timed again with it; scores stay cached
-        retime = []
         if todo and repeats > 0:
-            retime = [m for m in methods if m.label in cached
-                      and cached[m.label][0].get("status") != "failed"]
-            others = _other_cached(spec, ref, repeats, {m.label for m in methods}, use_cache)
-            retime += [m for m, _ in others]
-            extra_cached = {m.label: (rec, key) for m, (rec, key) in others}
-        else:
-            extra_cached = {}
-        if todo and repeats > 0:
-            timing = time_interleaved([m for m, *_ in todo] + retime, prep, repeats, guards)
+            timing = time_methods([m for m, *_ in todo], prep, guards,
+                                  {m.label: t for (m_label, scene), t in targets.items()
+                                   for m, *_ in todo if m.label == m_label and scene == spec.name}, log)
+            raster_ms = timing.get(RASTER, {}).get("time_ms", float("nan"))
+            for b in base.values():
+                b["raster_ms"] = raster_ms
         else:  # repeats=0: scored, not timed (times NaN), e.g. against a second reference kind
             timing = {m.label: {} for m, *_ in todo}
         # the untimed work of each fresh frame (metrics, files, the ``also`` records) runs on the
@@ -400,14 +312,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 rec, img_path, key = cached[m.label]
                 wanted = keep_images or (on_image is not None and on_image.wants(spec, m.label, key))
                 img = read_exr(img_path)[0] if wanted and img_path.exists() else None
-                note = "cached"
-                t = timing.get(m.label) if m in retime else None
-                if t is not None:  # timed again with the fresh pairs
-                    rec = _retimed(rec, t, prep)
-                    write_json(cache_dir("results") / f"{key}.json", rec)
-                    note = (f"scores cached, timed again: {rec['time_ms']:.2f} ms"
-                            if rec.get("status") != "failed" else "timed again: failed")
-                pending.append((m, (rec, note), key, True, img))
+                pending.append((m, (rec, "cached"), key, True, img))
             else:
                 _, rec_path, img_path, key = next(t for t in todo if t[0] is m)
                 t = timing[m.label]
@@ -419,9 +324,6 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 pending.append((m, result, key, False, img))
             hand_on(in_flight(prep.raster.width * prep.raster.height) if prep is not None else 0)
         hand_on(0)
-        for label, (rec, key) in extra_cached.items():  # not asked for: their times only
-            if label in timing:
-                write_json(cache_dir("results") / f"{key}.json", _retimed(rec, timing[label], prep))
     return records
 
 
@@ -553,45 +455,21 @@ def _visibility_maps(prep: Prepared, log, seen: dict) -> None:
     seen.update(ours=ours, theirs=visible_triangles(prep.spec, log))
 
 
-def _retimed(rec: dict, t: dict, prep: Prepared) -> dict:
-    """A cached record with the times of this run (a failure in this run is the record's)."""
-    if "failure" in t:
-        return {**rec, **_NO_TIMES, "status": "failed", "failure": t["failure"], "retimed": True,
-                **{k: float("nan") for k in _SCORES if k in rec}}
-    return {**rec, **{k: t[k] for k in TIME_FIELDS}, "raster_ms": prep.raster_ms, "retimed": True}
-
-
-def _other_cached(spec, ref: Reference, repeats: int, asked: set, use_cache: bool) -> list:
-    """(method, (record, key)) of every registered frame method not in ``asked`` that has a
-    cached, scored record of ``spec`` against ``ref`` (they are timed again with the scene)."""
-    if not use_cache:
-        return []
-    from shadebench.renderer.registry import FRAME, methods as registered
-    out = []
-    for m in registered(kind=FRAME).values():
-        if m.label in asked or m.applicable(spec) is not None:
-            continue
-        key = _record_key(m, spec, ref, repeats)
-        rec = read_json(cache_dir("results") / f"{key}.json")
-        if rec is not None and rec.get("status") == "ok":
-            out.append((m, (rec, key)))
-    return out
-
-
 def needs_rendering(methods, specs, refs: dict, repeats: int, use_cache: bool = True) -> list:
     """The methods :func:`score` will call on ``specs`` (``refs``: scene name -> its
-    reference): on a scene with any record missing from the results cache, every method that
-    applies (the scene's cached pairs are timed again with the fresh ones); none on a scene
-    whose every record is cached (a warm report compiles and loads no kernel for it)."""
+    reference): on each scene the methods whose record is missing from the results cache,
+    and ``phong`` when any is (the fresh pairs are timed against it); none on a scene whose
+    every record is cached (a warm report compiles and loads no kernel for it)."""
+    from shadebench.evaluation.runner.frame_timing import BASELINE
     need = []
     for spec in specs:
         ms = [m for m in methods if m.applicable(spec) is None]
         ref = refs.get(spec.name)
-        missing = not use_cache or ref is None or any(
-            not (cache_dir("results") / f"{_record_key(m, spec, ref, repeats)}.json").exists()
-            for m in ms)
-        if missing:
-            need += [m for m in ms if m not in need]
+        missing = [m for m in ms if not use_cache or ref is None
+                   or not (cache_dir("results") / f"{_record_key(m, spec, ref, repeats)}.json").exists()]
+        if missing and repeats > 0:
+            missing += [m for m in methods if m.label == BASELINE and m not in missing]
+        need += [m for m in missing if m not in need]
     return need
 
 

@@ -21,15 +21,17 @@ For every (method, primitive set) the method's fragments are merged per (primiti
 
 A method that yields no pixel, a non-finite value, a value outside [0, 1] beyond rounding,
 or raises, gets ``status`` ``failed: ...`` and NaN metrics (shown as failures, never as 0).
-Timing (DESIGN.md): the draw call of every method of a batch, warmed up, interleaved
-(A B C A B C ...), median and IQR, first call separately; ``ns_per_pixel`` (per fragment
-written) and ``ns_per_primitive``.
+Timing (DESIGN.md): the draw call of every method of a batch, timed by the measurement
+engine (:mod:`evaluation.timing.engine`) in the report's fresh timing processes, in rounds of
+random order (:func:`time_primitives`), the first call separately (untimed); ``ns_per_pixel``
+(per fragment written) and ``ns_per_primitive``.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
-import time
+import uuid
 
 import numpy as np
 
@@ -172,34 +174,85 @@ def draw(method, prims) -> Fragments:
     return f
 
 
-def time_interleaved(methods, prims, repeats: int) -> dict:
-    """First-call ms and the interleaved rounds of every method
-    (:func:`shadebench.evaluation.timing.interleaved`, at least ``repeats`` rounds, until
-    each median is known to +-5 % or 5 s have passed): ``time_ms``, ``time_ms_low`` /
-    ``time_ms_high`` (its 95 % interval), ``rounds``. A crashed method is ``{"failure"}``."""
-    from shadebench.evaluation.timing import bootstrap_interval, interleaved
+# the timing fields a primitive record adds to records.NO_TIMES (a record that was not timed)
+NO_RUN = {"times_ms": [], "timing_processes": 0, "timing_stopped": None, "timing_run": None,
+          "timing_seed": None, "timing_noise": NAN}
+
+
+def primitive_jobs(spec, refs: tuple) -> dict:
+    """The builder run in each timing process: ``spec``'s primitives built here and, per
+    method ``(label, (name, params))``, one draw call of the whole set (:func:`draw`). A method
+    the process cannot load is reported by the engine as a failed job."""
+    from shadebench.evaluation.runner.frame_timing import _unloadable
+    from shadebench.renderer.registry import PRIMITIVE, get_method
+    prims = spec.build()
+    jobs = {}
+    for label, (name, params) in refs:
+        try:
+            m = get_method(name, PRIMITIVE).with_params(**dict(params))
+        except Exception as e:  # noqa: BLE001 - the engine records it as this job's failure
+            jobs[label] = functools.partial(_unloadable, f"the timing process cannot load {name!r}: {e}")
+            continue
+        jobs[label] = functools.partial(draw, m, prims)
+    return jobs
+
+
+def time_primitives(methods, spec, prims, budget_s: float | None = None) -> dict:
+    """Per method label: the first call here (untimed: compile or cache load and one draw),
+    then one run of the measurement engine over the methods that passed it
+    (:func:`primitive_jobs` in the report's timing processes, rounds in random order). No
+    ratio is read from these records, so no pair decides when to stop: every method is timed
+    in the engine's first look (:data:`evaluation.timing.engine.LOOKS`: its first number of
+    rounds per process), its interval at that look's level. Fields: ``time_ms``, ``time_ms_low`` /
+    ``time_ms_high`` (:func:`evaluation.timing.engine.job_estimate`: the geometric mean over the
+    processes of each process's median, a Student-t interval over the processes), ``times_ms``
+    (per process, the rounds the estimate rests on, ms), ``rounds`` (per process),
+    ``timing_processes``, ``timing_stopped``, ``timing_run``, ``timing_seed``, ``timing_noise``,
+    ``first_call_ms``. A crashed method is ``{"failure"}``."""
+    from shadebench.evaluation.runner.frame_timing import method_ref
+    from shadebench.evaluation.timing import TIMED_HERE, Stopwatch
+    from shadebench.evaluation.timing.engine import LOOKS, Comparison, job_estimate, look_level, run, seed_of
+    from shadebench.evaluation.timing.pool import shared_pool
     stats = {}
     for m in methods:
-        t0 = time.perf_counter()
+        watch = Stopwatch()
         try:
             draw(m, prims)
-            stats[m.label] = {"first_call_ms": 1e3 * (time.perf_counter() - t0)}
+            stats[m.label] = {"first_call_ms": watch.ms()}
         except ValueError:  # a bad parameter or primitive: the user's input, exit status 2
             raise
         except Exception as e:  # a crashed method is a failure, shown
             stats[m.label] = {"failure": f"{type(e).__name__}: {e}"}
     live = [m for m in methods if "failure" not in stats[m.label]]
-    t = interleaved({m.label: (lambda m=m: draw(m, prims)) for m in live}, (),
-                    min_rounds=max(repeats, 1), max_rounds=max(repeats, 4 * repeats + 1),
-                    precision=0.05, budget_s=scaled_budget_s(5.0), warmup=1)
-    for label, e in t.failures.items():
-        stats[label] = {"failure": f"{type(e).__name__}: {e}"}
-    for m in live:
-        if m.label in t.failures:
+    if not live:
+        return stats
+    refs = tuple((m.label, method_ref(m)) for m in live)
+    name = f"primitives {spec.name} {spec.hash[:8]}"
+    comp = Comparison(name, "shadebench.evaluation.runner.primitives:primitive_jobs", (spec, refs), (),
+                      warmup=1, budget_s=scaled_budget_s(5.0) if budget_s is None else budget_s)
+    seed = seed_of(name, tuple(label for label, _ in refs))
+    looks = LOOKS[:1]
+    pool = shared_pool()
+    try:
+        res = run(comp, pool, looks=looks, seed=seed)
+    finally:
+        pool.drop(comp)
+    run_id = f"{spec.hash[:8]}-{uuid.uuid4().hex[:8]}"
+    TIMED_HERE.add(run_id)
+    k = len(res.times)
+    kept = [res.kept_times(p) for p in range(k)]
+    noise = max((x for x in res.noise if x == x), default=NAN)
+    level = look_level(looks)
+    for label, _ in refs:
+        if label in res.failures:
+            stats[label] = {"failure": f"the timing processes could not run it: {res.failures[label]}"}
             continue
-        med, lo, hi = bootstrap_interval([1e3 * x for x in t.times[m.label]])
-        stats[m.label].update({"time_ms": med, "time_ms_low": lo, "time_ms_high": hi,
-                               "rounds": len(t.times[m.label])})
+        ms = [[1e3 * x for x in kept[p][label]] for p in range(k)]
+        t = job_estimate(ms, level)
+        stats[label].update({"time_ms": t.value, "time_ms_low": t.low, "time_ms_high": t.high, "times_ms": ms,
+                             "rounds": min((len(v) for v in ms), default=0), "timing_processes": k,
+                             "timing_stopped": res.stopped, "timing_run": run_id, "timing_seed": seed,
+                             "timing_noise": noise})
     return stats
 
 
@@ -211,7 +264,8 @@ def _key(method, spec, repeats) -> str:
 
 
 def default_repeats(quick: bool) -> int:
-    """Timed repeats per (primitive method, set) when none are asked for."""
+    """The ``repeats`` of a primitive record when none are asked for (part of its cache key;
+    how many rounds are timed is the engine's: :func:`time_primitives`)."""
     return 3 if quick else 7
 
 
@@ -242,7 +296,7 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                 cached[m.label] = rec
             else:
                 fresh.append((m, path))
-        timing = time_interleaved([m for m, _ in fresh], prims, repeats) if fresh else {}
+        timing = time_primitives([m for m, _ in fresh], spec, prims) if fresh else {}
         for m in todo:
             if m.label in cached:
                 rec = dict(cached[m.label], cached=True)
@@ -266,7 +320,7 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                     "primitives": prims.count, "dropped_primitives": prims.dropped,
                     "repeats": repeats, "reference": f"exact-coverage:{coverage_key(spec)}"}
             if "failure" in t:
-                rec = {**base, **_nan_metrics(), **failed_status(t["failure"]), **NO_TIMES, "fragments": 0,
+                rec = {**base, **_nan_metrics(), **failed_status(t["failure"]), **NO_TIMES, **NO_RUN, "fragments": 0,
                        "ns_per_pixel": NAN, "ns_per_primitive": NAN}
                 frags = None
             else:
@@ -276,7 +330,8 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                 if getattr(frags, "intensity", None) is not None:  # L9: shading + edge AA
                     metrics.update(intensity_metrics(frags.intensity, prims))
                 n = len(frags.v)
-                rec = {**base, **metrics, **{k: t[k] for k in ("time_ms", "time_ms_low", "time_ms_high", "rounds")},
+                rec = {**base, **metrics, **{k: t[k] for k in ("time_ms", "time_ms_low", "time_ms_high", "rounds",
+                                                               *NO_RUN)},
                        "first_call_ms": t["first_call_ms"], "fragments": n,
                        "ns_per_pixel": 1e6 * t["time_ms"] / n if n else NAN,
                        "ns_per_primitive": 1e6 * t["time_ms"] / max(prims.count - len(unsup), 1)}

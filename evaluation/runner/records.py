@@ -7,12 +7,12 @@ Every record has
   ``params``, ``thesis_ids``, ``family``, ``nmse_bound``, ``resolution``, ``reference``;
 - ``status``: ``"ok"`` or ``"failed"``, and ``failure``: the reason (None when ok). A failed
   record keeps NaN metrics: it is shown as a failure, never scored;
-- ``time_ms`` (the median over the rounds of one interleaved run,
-  :mod:`shadebench.evaluation.timing`), ``time_ms_low`` / ``time_ms_high`` (its 95 %
-  bootstrap interval), ``rounds``, ``first_call_ms`` (compile and first call, not timed
-  work); frames also ``times_ms`` (the rounds), ``timing_run`` (the run's id: a ratio of two
-  records is defined only within one run, :func:`speedup`), ``timing_noise`` and
-  ``timing_converged``;
+- ``time_ms`` (the measurement engine's figure, :mod:`shadebench.evaluation.timing.engine`:
+  the geometric mean over the timing processes of each process's median), ``time_ms_low`` /
+  ``time_ms_high`` (its 95 % interval over the processes), ``rounds``, ``first_call_ms``
+  (compile and first call, not timed work); frames also the fields of
+  :mod:`shadebench.evaluation.runner.frame_timing` (``times_ms`` per process, the baseline's
+  rounds of the same run, ``speedup`` with its interval, ``timing_run``, why timing stopped);
 - the metrics of its kind: frames ``nmse``, ``psnr``, ``ssim``, ``max_abs``,
   ``coverage_mismatch``, ...; primitives ``rms_coverage_error``, ``max_abs_coverage_error``,
   ``intensity_error``, ``endpoint_error``, ``ns_per_pixel``, ``ns_per_primitive``, ...
@@ -47,23 +47,41 @@ def is_failed(record: dict) -> bool:
 
 
 def speedup(baseline: dict, record: dict) -> tuple[float, float, float]:
-    """``(ratio, low, high)``: ``baseline``'s time over ``record``'s (> 1: ``record`` is faster),
-    ``time_ms`` over ``time_ms`` exactly, with the 95 % interval of a paired bootstrap of
-    their rounds (:func:`shadebench.evaluation.timing.ratio_of_medians`). Both records must
-    come from one timing run of one scene; otherwise, or if either failed, NaN.
+    """``(ratio, low, high)``: ``baseline``'s time over ``record``'s (> 1: ``record`` is faster)
+    by the measurement engine's estimator (:func:`evaluation.timing.engine.estimate`: per
+    process the median of the rounds' log ratios, a Student-t interval over the processes)
+    on rounds of one timing run: the two records' own rounds when they come from one run,
+    else ``record``'s rounds and those of its baseline in its run (``baseline_times_ms``)
+    when ``baseline`` is the method it was timed against; otherwise, or if either failed,
+    NaN.
 
-    >>> a = {"status": "ok", "timing_run": "r1", "time_ms": 2.0, "times_ms": [2.0, 2.2, 1.8]}
-    >>> b = {"status": "ok", "timing_run": "r1", "time_ms": 1.0, "times_ms": [1.0, 1.1, 0.9]}
-    >>> speedup(a, b)[0]
+    >>> a = {"status": "ok", "method": "phong", "timing_run": "r1", "times_ms": [[2.0, 2.2, 1.8], [2.1, 2.0, 2.2]]}
+    >>> b = {"status": "ok", "method": "m", "timing_run": "r1", "times_ms": [[1.0, 1.1, 0.9], [1.05, 1.0, 1.1]]}
+    >>> round(speedup(a, b)[0], 6)
     2.0
     >>> speedup(a, dict(b, timing_run="r2"))[0]
     nan
     """
-    from shadebench.evaluation.timing import ratio_of_medians
-    if is_failed(baseline) or is_failed(record) or not baseline.get("timing_run") \
-            or baseline.get("timing_run") != record.get("timing_run"):
-        return NAN, NAN, NAN
-    return ratio_of_medians(baseline.get("times_ms") or [], record.get("times_ms") or [])
+    from shadebench.evaluation.timing.engine import estimate, look_level
+    rounds = paired_rounds(baseline, record)
+    return estimate(rounds, look_level()).as_tuple() if rounds else (NAN, NAN, NAN)
+
+
+def paired_rounds(baseline: dict, record: dict) -> list:
+    """Per timing process, ``(baseline's rounds, record's rounds)`` of one run (ms), as
+    :func:`speedup` pairs them; ``[]`` when there are none (different runs, a failure)."""
+    if is_failed(baseline) or is_failed(record):
+        return []
+    run = record.get("timing_run")
+    if run and baseline.get("timing_run") == run:
+        a, b = baseline.get("times_ms") or [], record.get("times_ms") or []
+    elif run and record.get("baseline") and record.get("baseline") == baseline.get("method"):
+        a, b = record.get("baseline_times_ms") or [], record.get("times_ms") or []
+    else:
+        return []
+    if not a or not b or len(a) != len(b) or not all(isinstance(x, list) for x in list(a) + list(b)):
+        return []
+    return [(x, y) for x, y in zip(a, b)]
 
 
 def with_speedups(records, baseline: str = "phong") -> list[dict]:

@@ -46,6 +46,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+# wall seconds this process spent in the engine's timed rounds and in its builds (the jobs'
+# warm-up calls) so far: the report's stage table reads them (evaluation.timing.timed_seconds)
+SPENT = {"timed": 0.0, "build": 0.0}
+
 ALPHA = 0.05
 LOOKS = (6, 12, 24, 48)  # rounds per process at which a comparison may stop
 PROCESSES = 4
@@ -197,6 +201,27 @@ def estimate(per_process: list, level: float) -> Estimate:
     return Estimate(math.exp(m), math.exp(m - half), math.exp(m + half), k, rounds, level)
 
 
+def job_estimate(per_process: list, level: float) -> Estimate:
+    """One job's time from its rounds in each process (``per_process``: one sequence per
+    process): the geometric mean over the processes of each process's median, with the
+    Student-t interval over the processes at ``level`` (NaN ends with one process); the
+    engine's estimator applied to a job alone."""
+    meds, rounds = [], 0
+    for v in per_process:
+        v = np.asarray(v, float)
+        v = v[np.isfinite(v) & (v > 0)]
+        if v.size:
+            meds.append(math.log(float(np.median(v))))
+            rounds = max(rounds, int(v.size))
+    if not meds:
+        return Estimate(math.nan, math.nan, math.nan, 0, 0, level)
+    m = float(np.mean(meds))
+    if len(meds) < 2:
+        return Estimate(math.exp(m), math.nan, math.nan, 1, rounds, level)
+    half = student_t_quantile(1 - (1 - level) / 2, len(meds) - 1) * float(np.std(meds, ddof=1)) / math.sqrt(len(meds))
+    return Estimate(math.exp(m), math.exp(m - half), math.exp(m + half), len(meds), rounds, level)
+
+
 def estimate_over(groups_by_scene: list, aggregate: str, level: float) -> Estimate:
     """The estimator over several in-scope scenes timed in the same processes and rounds:
     ``groups_by_scene`` holds, per scene, one (baseline rounds, method rounds) pair per
@@ -227,18 +252,28 @@ def look_level(looks: tuple = LOOKS, alpha: float = ALPHA) -> float:
     return 1 - alpha / len(looks)
 
 
+def seed_of(name: str, args: tuple) -> int:
+    """A comparison's seed: fixed by what it times (recorded with its figures)."""
+    import hashlib
+    return int(hashlib.sha256(repr((name, args)).encode()).hexdigest()[:8], 16)
+
+
 def permutation_rounds(names: list, rounds: int, rng: np.random.Generator) -> list:
     """``rounds`` orders of ``names`` (any hashable job names), each a new random permutation."""
     names = list(names)
     return [[names[i] for i in rng.permutation(len(names))] for _ in range(rounds)]
 
 
-def run(comparison: Comparison, pool, looks: tuple = LOOKS, seed: int = 0, log=None) -> Result:
+def run(comparison: Comparison, pool, looks: tuple = LOOKS, seed: int = 0, log=None,
+        on_round=None) -> Result:
     """Time ``comparison`` in every process of ``pool`` (:class:`TimingPool`, or any object with
     ``build(comparison)``, ``rounds(comparison, orders) -> {job: [s]}`` and ``size``), look at
-    the fixed schedule ``looks``, stop when every pair is decided or the budget is spent."""
+    the fixed schedule ``looks``, stop when every pair is decided or the budget is spent.
+    ``on_round(n)`` is told each time ``n`` more rounds of one process are timed (progress)."""
     rng = np.random.default_rng(seed)
+    b0 = time.perf_counter()
     names = pool.build(comparison)
+    SPENT["build"] += time.perf_counter() - b0
     failures = {n: e for n, e in names.items() if isinstance(e, str)}
     jobs = [n for n in names if n not in failures]
     k = pool.size
@@ -255,6 +290,8 @@ def run(comparison: Comparison, pool, looks: tuple = LOOKS, seed: int = 0, log=N
             for n in jobs:
                 times[p][n].extend(got.get(n, []))
             orders[p].extend(order)
+            if on_round:
+                on_round(len(order))
         done = target
         res.looks = i + 1
         res.timed_s = time.perf_counter() - t0
@@ -285,6 +322,7 @@ def run(comparison: Comparison, pool, looks: tuple = LOOKS, seed: int = 0, log=N
             break
     else:
         res.stopped = "last look"
+    SPENT["timed"] += res.timed_s
     if CALIBRATION in jobs:
         res.noise = [_spread(times[p][CALIBRATION]) for p in range(k)]
     return res

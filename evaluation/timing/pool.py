@@ -19,13 +19,16 @@ class TimingError(RuntimeError):
 
 
 class TimingPool:
-    """``size`` fresh timing processes. Use as a context manager; :meth:`build` builds a
-    comparison in every process, :meth:`rounds` times rounds in one of them."""
+    """``size`` fresh timing processes, single-threaded unless ``env`` says otherwise (e.g.
+    ``{"LP_NUM_THREADS": "4", "NUMBA_NUM_THREADS": "4"}`` for a thread-scaling venue). Use as
+    a context manager; :meth:`build` builds a comparison in every process, :meth:`rounds`
+    times rounds in one of them."""
 
-    def __init__(self, size: int):
+    def __init__(self, size: int, env: dict | None = None):
         if size < 1:
             raise ValueError(f"a timing pool needs at least one process, got {size}")
-        env = {**os.environ, **SINGLE_THREAD}
+        self.extra_env = dict(env or {})
+        env = {**os.environ, **SINGLE_THREAD, **self.extra_env}
         self.size = size
         self.procs = [subprocess.Popen([sys.executable, "-m", "shadebench.evaluation.timing.worker"],
                                        stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
@@ -112,18 +115,21 @@ class LocalPool:
 _SHARED: list = []
 
 
-def shared_pool(size: int | None = None):
+def shared_pool(size: int | None = None, env: dict | None = None):
     """The report's timing processes: started on first use, kept for every later comparison
     (each process loads the kernels once), closed when this interpreter exits. ``size``
-    defaults to :data:`evaluation.timing.engine.PROCESSES`."""
+    defaults to :data:`evaluation.timing.engine.PROCESSES`; ``env``: extra environment of the
+    processes (a pool with another ``env`` replaces the shared one)."""
     import atexit
     from shadebench.evaluation.timing.engine import PROCESSES
     size = size or PROCESSES
-    if _SHARED and _SHARED[0].size == size and all(p.poll() is None for p in _SHARED[0].procs):
+    env = dict(env or {})
+    if _SHARED and _SHARED[0].size == size and _SHARED[0].extra_env == env \
+            and all(p.poll() is None for p in _SHARED[0].procs):
         return _SHARED[0]
     while _SHARED:
         _SHARED.pop().close()
-    pool = TimingPool(size)
+    pool = TimingPool(size, env)
     _SHARED.append(pool)
     if len(_SHARED) == 1 and not getattr(shared_pool, "_registered", False):
         atexit.register(lambda: [q.close() for q in _SHARED])

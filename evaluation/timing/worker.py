@@ -53,13 +53,18 @@ def build(builder: str, args: tuple, warmup: int) -> tuple[dict, dict]:
 def time_rounds(jobs: dict, orders: list, timer=time.perf_counter) -> dict:
     """Each round in its given order, every job once; seconds per job per round (NaN for a
     job that raised in that round), divided by the job's ``units`` attribute when it has one
-    (a job that runs ``reps`` passes reports seconds per pass)."""
+    (a job that runs ``reps`` passes reports seconds per pass). A job's ``setup`` attribute,
+    when it has one, is called untimed right before each timed call (e.g. the frames of a
+    block that pay for the previous job's traces in the caches)."""
     out = {n: [] for n in jobs}
     for order in orders:
         for n in order:
             if n not in jobs:
                 continue
             try:
+                setup = getattr(jobs[n], "setup", None)
+                if setup is not None:
+                    setup()
                 t0 = timer()
                 jobs[n]()
                 out[n].append((timer() - t0) / getattr(jobs[n], "units", 1))

@@ -49,13 +49,16 @@ def test_a_stage_that_raises_is_still_timed():
 
 
 def test_a_stage_counts_its_seconds_in_timing_loops():
-    from shadebench.evaluation.timing import interleaved, timed_seconds, warmup_seconds
+    from shadebench.evaluation.timing import timed_seconds, warmup_seconds
+    from shadebench.evaluation.timing.engine import Comparison, Pair, run
+    from shadebench.evaluation.timing.pool import LocalPool
     clock = StageClock({"timed_s": timed_seconds, "warmup_s": warmup_seconds})
     with clock.stage("untimed"):
         time.sleep(0.05)
     with clock.stage("timed"):
-        interleaved({"a": lambda: time.sleep(0.01), "b": lambda: time.sleep(0.005)}, [("a", "b")],
-                    min_rounds=3, max_rounds=3, warmup=2)
+        comp = Comparison("stage", "tests.core.test_stage_times:sleepers", (), (Pair("a", "b", precision=1e-9),),
+                          warmup=2, budget_s=60)
+        run(comp, LocalPool(1), looks=(3,))
         time.sleep(0.05)  # after the loop: not timed work
     untimed, timed, total = clock.rows()
     assert untimed["timed_s"] == untimed["warmup_s"] == 0.0
@@ -63,3 +66,8 @@ def test_a_stage_counts_its_seconds_in_timing_loops():
     assert timed["warmup_s"] >= 2 * 0.015  # 2 warm-up calls of both, not counted as timed
     assert timed["timed_s"] + timed["warmup_s"] <= timed["wall_s"] - 0.05
     assert total["timed_s"] == timed["timed_s"] and total["warmup_s"] == timed["warmup_s"]
+
+
+def sleepers():
+    """Two jobs for the stage test (an engine builder)."""
+    return {"a": lambda: time.sleep(0.01), "b": lambda: time.sleep(0.005)}

@@ -102,7 +102,8 @@ def test_the_normals_benchmark_runs_in_fresh_processes_and_pools_them():
     assert summed == estimate_over(groups, "sum", look_level()).as_tuple()
     assert summed[1] <= summed[0] <= summed[2]
     v0 = df[(df.method == "V0") & (df.dtype == "float64") & (df.scene == MEDIUM[0])]
-    assert np.isclose(v0.ns.iloc[0], np.median(np.concatenate(v0.runs.iloc[0])))
+    from shadebench.evaluation.timing.engine import job_estimate
+    assert np.isclose(v0.ns.iloc[0], job_estimate(v0.runs.iloc[0], look_level()).value)
 
 
 def test_a_venue_without_pairs_runs_to_the_last_look():

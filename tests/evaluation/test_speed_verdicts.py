@@ -1,8 +1,10 @@
-"""Speed verdicts read the runner's records: a claim's ratio is the ratio of the two records
-(of one timing run) that results.csv holds, and a scene's records always share one run."""
+"""Speed verdicts read the runner's records: a claim's ratio is the engine's estimate on the
+rounds of one timing run of the pair, the same as results.csv's speedup column; a new method
+on a scene is timed against phong alone and no other record changes."""
 import numpy as np
 import pytest
 
+from shadebench.core.cache import cache_dir
 from shadebench.core.corpus import get_scene
 from shadebench.evaluation.runner.frames import score
 from shadebench.evaluation.runner.records import speedup, with_speedups
@@ -14,29 +16,37 @@ def _score(names, scenes, repeats=3):
                  repeats=repeats, log=lambda *_: None)
 
 
-def test_a_scene_s_records_share_one_timing_run_when_a_pair_is_added():
+def _files():
+    return {p.name: p.read_bytes() for p in cache_dir("results").glob("*.json")}
+
+
+def test_a_new_method_is_timed_against_phong_alone_and_no_other_record_changes():
     first = {r["method"]: r for r in _score(["phong", "flat"], ["sphere-low"])}
     assert first["phong"]["timing_run"] == first["flat"]["timing_run"]
-    # a new method on the scene: the cached pairs (phong, and flat although not asked for)
-    # are timed again in the same run, so no ratio mixes runs
+    before = _files()
     second = {r["method"]: r for r in _score(["phong", "gouraud"], ["sphere-low"])}
-    run = second["gouraud"]["timing_run"]
-    assert second["phong"]["timing_run"] == run != first["phong"]["timing_run"]
-    flat_again = {r["method"]: r for r in _score(["flat"], ["sphere-low"])}["flat"]
-    assert flat_again["timing_run"] == run and flat_again["cached"]
-    for r in second.values():
-        assert len(r["times_ms"]) == r["rounds"] >= 3
-        assert r["time_ms"] == float(np.median(r["times_ms"]))
+    after = _files()
+    assert {k: v for k, v in after.items() if k in before} == before  # nothing rewritten
+    g = second["gouraud"]
+    assert g["timing_run"] != first["phong"]["timing_run"] and second["phong"]["cached"]
+    assert g["baseline"] == "phong" and len(g["baseline_times_ms"]) == len(g["times_ms"]) == g["timing_processes"] >= 2
+    # its ratio is of its own run, whatever phong's record holds
+    r, lo, hi = speedup(first["phong"], g)
+    assert (r, lo, hi) == pytest.approx((g["speedup"], g["speedup_low"], g["speedup_high"]), rel=1e-12)
+    assert lo <= r <= hi
+    assert g["timing_stopped"] in ("decided", "budget", "last look")
+    for rec in second.values():
+        assert all(len(v) >= rec["rounds"] for v in rec["times_ms"])
 
 
 def test_speedups_are_never_taken_across_runs():
     recs = _score(["phong", "flat"], ["torus"])
     a, b = recs
-    assert speedup(a, b)[0] == pytest.approx(a["time_ms"] / b["time_ms"], rel=1e-15)
-    assert np.isnan(speedup(a, dict(b, timing_run="another run"))[0])
+    r, lo, hi = speedup(a, b)
+    assert lo <= r <= hi and r == pytest.approx(b["speedup"], rel=1e-12)
+    assert np.isnan(speedup(a, dict(b, timing_run="another run", baseline="gouraud"))[0])
     assert np.isnan(speedup(a, dict(b, status="failed"))[0])
     rows = {r["method"]: r for r in with_speedups(recs)}
-    assert rows["phong"]["speedup"] == 1.0
     assert rows["flat"]["speedup_low"] <= rows["flat"]["speedup"] <= rows["flat"]["speedup_high"]
 
 

@@ -30,7 +30,7 @@ def test_small_sweep_on_a_two_worker_local_cluster(monkeypatch):
     assert len(records) == 4
     # the workers' timing loops count as this process's (the report's stage table shows them):
     # at least the timed rounds of every record (2 rounds each)
-    assert timed_seconds() - before >= sum(sum(r["times_ms"]) for r in records) / 1e3 > 0
+    assert timed_seconds() - before >= sum(sum(map(sum, r["times_ms"])) for r in records) / 1e3 > 0
     assert not any("task_seconds" in r for r in records)
     for rec in records:
         assert rec["host"] and rec["run"] == tasks[0].run and not rec["cached"]

@@ -46,3 +46,49 @@ def test_frame_target_line_says_met_only_at_or_below_one():
     assert "b: met, 1.000 (its interval reaches above 1)" in line
     assert "c: NOT met, 1.010 (its interval reaches below 1)" in line
     assert "d: NOT met, 1.200 (whole interval above 1); float32 `phong` (exact powf) 0.900" in line
+
+
+def test_performance_section_reads_the_engine_timed_frame_and_glsl_results(monkeypatch, tmp_path):
+    """The performance section's frame and GLSL tables from synthetic engine results: ms and
+    intervals as the venue computed them, no alone-time column, the run's description, and the
+    GLSL table's frame ms per scene the engine's per-job figure, its ratios glsl_ratio's."""
+    from shadebench.evaluation.benchmarks import frame
+    from shadebench.evaluation.timing.engine import job_estimate, look_level
+    from shadebench.reports import performance
+    from shadebench.renderer.glsl import GLSL_BASELINE, GLSL_SPECULAR
+    rng = np.random.default_rng(0)
+    labels = ("shadebench phong", "shadebench phong[dtype=float32]", "llvmpipe glsl-b0",
+              "llvmpipe glsl-b0 specialised")
+
+    def frame_result(sc, k):
+        rows = [{"venue": lb.split()[0], "label": lb, "threads": 1, "median_ms": 2.0 + i + k,
+                 "low_ms": 1.9 + i + k, "high_ms": 2.1 + i + k, "first_call_ms": 50.0, "nmse": 1e-6,
+                 "coverage_mismatch": 0} for i, lb in enumerate(labels)]
+        ratios = {sb: {g: {"ratio": 0.5 + 0.1 * k, "low": 0.45, "high": 0.61} for g in labels[2:]}
+                  for sb in labels[:2]}
+        return {"scene": sc, "rows": rows, "ratios": ratios, "gl_renderer": "llvmpipe (test)", "block": 16,
+                "discard": 8, "processes": 4, "environment": {}, "timing": f"engine run of {sc}",
+                "headline": {"shadebench": labels[0], "vs": labels[3], **ratios[labels[0]][labels[3]]}}
+    frames = {sc: frame_result(sc, k) for k, sc in enumerate(performance.FRAME_SCENES)}
+    funcs = [GLSL_BASELINE, *GLSL_SPECULAR]
+    glsl = {sc: {f: [list((1.0 + 0.1 * i) * rng.uniform(0.95, 1.05, 12)) for _ in range(3)]
+                 for i, f in enumerate(funcs)} for sc in frame.GLSL_SCENES}
+    stored = {"frames": frames, "big": {"rows": [{"subdivisions": 5, "raster ms": 1.0}], "refusal": "no"},
+              "skips": {"rows": [{"scene": "x", "phong shading ms": 1.0, "time / corpus": 1.0}]}}
+    monkeypatch.setattr(performance, "_cached", lambda name, quick, make, log: stored[name])
+    monkeypatch.setattr(frame, "glsl_specular_benchmark_cached", lambda quick: (glsl, "llvmpipe (test)"))
+    monkeypatch.setattr(frame, "glsl_timing", lambda quick: "glsl engine run")
+    md, _ = performance.build(tmp_path, True, {}, log=lambda *_: None)
+    text = "\n".join(md)
+    assert "alone" not in text and "of_medians" not in text and "ratio of medians" not in text
+    assert "Timing: sphere-med: engine run of sphere-med; sphere-high: engine run of sphere-high." in text
+    assert "| sphere-med | shadebench phong | 2.00 | 1.90-2.10 | 50 | 1.00e-06 | 0 |" in text
+    assert "| sphere-high | shadebench phong | llvmpipe glsl-b0 specialised | 0.600 | 0.450-0.610 |" in text
+    assert "sphere-med: 0.500 (95 % 0.450-0.610) against llvmpipe glsl-b0 specialised" in text
+    assert "Timing: glsl engine run." in text
+    b1 = next(line for line in md if line.startswith("| b1 |"))
+    cells = [c.strip() for c in b1.strip("|").split("|")]
+    want = [format(job_estimate(glsl[sc]["b1"], look_level()).value, ".2f") for sc in frame.GLSL_SCENES]
+    r = frame.glsl_ratio(glsl, "b1", "b7")
+    assert cells[1:1 + len(want)] == want
+    assert cells[1 + len(want)] == format(r["median"], ".2f") and cells[-1] == f"{r['low']:.2f}-{r['high']:.2f}"
