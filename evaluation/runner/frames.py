@@ -118,9 +118,13 @@ def scaled_budget_s(seconds: float) -> float:
     return seconds * timing_budget_s() / 12.0
 
 
+TABLE_BUDGET_S = 6.0  # timed seconds of a scene none of whose pairs a claim decides (at the default budget)
+
+
 def time_methods(methods, prep: Prepared, guards=None, targets: dict | None = None, log=None) -> dict:
     """Per method label: the first call here (compile or cache load, under the watchdog's
-    ``guards[label]()``), then the engine's run of the methods that passed it, with ``phong``
+    ``guards[label]()``), then the engine's run (budget :func:`timing_budget_s` when a claim
+    decides one of the pairs, :data:`TABLE_BUDGET_S` scaled like it otherwise) of the methods that passed it, with ``phong``
     (:func:`evaluation.runner.frame_timing.time_frames`; its fields). A method whose first
     call raises or overruns gets ``{"failure": reason}`` and is not timed."""
     from shadebench.evaluation.runner.frame_timing import time_frames
@@ -139,7 +143,9 @@ def time_methods(methods, prep: Prepared, guards=None, targets: dict | None = No
             bar.update()
     if not live:
         return failed
-    stats = time_frames(live, prep, first, targets, timing_budget_s(), log=log)
+    # a claim's pairs get the full budget to be decided; a scene only tables read, half of it
+    budget = timing_budget_s() if targets else scaled_budget_s(TABLE_BUDGET_S)
+    stats = time_frames(live, prep, first, targets, budget, log=log)
     return {**stats, **failed}
 
 
