@@ -126,7 +126,7 @@ def big_scenes(quick: bool, log=print) -> dict:
         del scene
         geometry._MESH_CACHE.pop(spec.hash, None)
         runs, res = venue_runs(f"big scene {s}", "shadebench.reports.performance:big_scene_jobs",
-                               (bool(quick), s), (), 0.03, scaled_budget_s(5.0))
+                               (bool(quick), s), (), 0.03, scaled_budget_s(2.0))
         if res.failures:
             raise RuntimeError(f"big scene {s}: {res.failures}")
         t = job_estimate([[1e3 * x for x in r["times"]["raster pass"]] for r in runs], look_level())
@@ -189,7 +189,7 @@ def skip_savings(quick: bool) -> dict:
     names = list(skip_variants(quick))
     pairs = [(k, SKIP_BASE) for k in names if k != SKIP_BASE]
     runs, res = venue_runs("skip savings", "shadebench.reports.performance:skip_jobs", (bool(quick),),
-                           pairs, 0.03, scaled_budget_s(15.0))
+                           pairs, 0.03, scaled_budget_s(5.0))
     if res.failures:
         raise RuntimeError(f"skip savings: {res.failures}")
     level = look_level()

@@ -21,6 +21,27 @@ os.environ.setdefault("SHADEBENCH_KERNELS", os.path.join(os.path.expanduser("~")
 
 
 @pytest.fixture(scope="session")
+def quick_report(tmp_path_factory):
+    """One cold quick report per test session, ``shadebench report --quick --out DIR
+    --profile DIR/p.json`` in a fresh process, shared by every test that reads a report
+    (mark them ``@pytest.mark.xdist_group("quick-report")`` so that they share one worker);
+    ``SHADEBENCH_TEST_REPORT`` names an already generated one (debugging)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+    reuse = os.environ.get("SHADEBENCH_TEST_REPORT")
+    if reuse:
+        return Path(reuse)
+    out = tmp_path_factory.mktemp("quick-report")
+    proc = subprocess.run([sys.executable, "-m", "shadebench", "report", "--quick", "--out", str(out),
+                           "--profile", str(out / "p.json")], capture_output=True, text=True, timeout=1500,
+                          env={**os.environ, "SHADEBENCH_PROGRESS": "plain"})
+    (out / "report.stderr.txt").write_text(proc.stderr)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return out
+
+
+@pytest.fixture(scope="session")
 def quick_specs():
     from shadebench.core.corpus import get_scene, scene_names
     return {n: get_scene(n, quick=True) for n in scene_names()}

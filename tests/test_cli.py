@@ -126,11 +126,9 @@ def test_bad_scene_files_exit_2(tmp_path, capsys):
     assert code == 2 and "exponent must be positive" in err and "s.json" in err
 
 
-@pytest.mark.xdist_group("quick-report")  # after the browser test's quick report, in its worker
-def test_report_quick(tmp_path, capsys):
-    # the default repeats: the claims time at them, so that they and results.csv share records
-    code, _, err = run(capsys, "report", "--quick", "--out", str(tmp_path), "--profile", str(tmp_path / "p.json"))
-    assert code == 0, err
+@pytest.mark.xdist_group("quick-report")  # the session's one quick report, in its worker
+def test_report_quick(quick_report):
+    tmp_path = quick_report
     md = (tmp_path / "REPORT.md").read_text()
     # the run's own stage table: in the page and as JSON
     stages = {r["stage"]: r for r in json.loads((tmp_path / "p.json").read_text())["stages"]}
@@ -166,7 +164,7 @@ def test_report_quick(tmp_path, capsys):
     from shadebench.core.cache import cache_dir
     from shadebench.reports.chapter4 import TEXTURED
     runs = {}
-    for path in cache_dir("results").glob("*.json"):
+    for path in cache_dir("results").glob("*.json"):  # the report ran on this worker's cache
         rec = json.loads(path.read_text())
         runs[(rec["method"], rec["scene"], rec["reference"], rec["repeats"])] = rec.get("timing_run")
     rows = results.reset_index()

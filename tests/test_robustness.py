@@ -55,6 +55,10 @@ def _cli(*argv):
 FAILURES: dict = {}  # tally id -> the messages of its failed cases (the log records them)
 
 
+NOTHING_SEEN = 2  # pixels the reference may cover where the image covers none (pixel-centre ties)
+MIN_RENDERED = 0.2  # of the fuzz cases, at least this share must render and score (exit 0)
+
+
 def _check_outcome(rc, out, err, tally, what):
     """The three acceptable outcomes; anything else fails the property. The case is counted
     (``cases``, and ``passed`` or ``failed`` with its message) before a failure is raised, so
@@ -86,6 +90,10 @@ def _outcome(rc, out, err, tally, what):
         for r in recs:
             if r["status"] == "failed":
                 tally[f"  of which: {r['failure'].split(' (')[0].split(':')[0][:70]}"] += 1
+                if r["failure"].startswith("no pixel is covered"):
+                    # nothing to compare is a pass only where the reference sees (almost) nothing
+                    # too: a rasteriser that drew nothing where Mitsuba covers pixels fails here
+                    assert r["coverage_mismatch"] <= NOTHING_SEEN, (what, r["coverage_mismatch"], r["failure"])
         return
     assert rc == 0, (what, rc, err)
     for r in recs:
@@ -226,6 +234,10 @@ def meshes(draw):
                                            "scale_huge", "scale_tiny"]), max_size=3))
     normals = None
     scale = 1.0
+    if draw(st.booleans()):  # a large triangle facing the camera: the case must render
+        base = np.vstack([base, [[-0.8, -0.8, 0.0], [0.8, -0.8, 0.0], [0.0, 0.8, 0.0]]])
+        faces.append([len(base) - 3, len(base) - 2, len(base) - 1])
+        kinds = ["visible"] + kinds
     for k in kinds:
         if k == "sliver":
             base = np.vstack([base, [[0, 0, 0], [1, 0, 0], [0.5, 1e-6, 0]]])
@@ -298,6 +310,11 @@ def test_record_fuzz_counts():
         record_robustness(name, _summary(what, tally))
     failed = {n: t["failed"] for n, t in (("scene specs", SCENE_TALLY), ("meshes", MESH_TALLY)) if t["failed"]}
     assert not failed, f"fuzz cases failed (recorded in the log): {failed}"
+    # a property whose cases all end before rendering tests nothing about the rasteriser
+    for name, tally in (("scene specs", SCENE_TALLY), ("meshes", MESH_TALLY)):
+        rendered = tally["finite images and scores (exit 0)"]
+        assert rendered >= MIN_RENDERED * tally["cases"], (
+            f"fuzz {name}: only {rendered} of {tally['cases']} cases rendered and scored")
 
 
 def _summary(what, tally) -> dict:

@@ -47,7 +47,7 @@ READ_PAIRS = (("tex-heckbert", "tex-cross-ratio", VENUES),          # C-P4
               ("tex-perspective", "tex-cross-ratio", ("texturing",)),  # C-P4's context
               ("tex-perspective", "tex-constant-z", VENUES))           # C-P5's context
 PRECISION = 0.03  # half-width of each read ratio's interval, relative
-BUDGET_S = 40.0  # timed seconds at the default timing budget (scaled_budget_s)
+BUDGET_S = 15.0  # timed seconds at the default timing budget (scaled_budget_s)
 
 
 def _prep(name, quick):

@@ -67,7 +67,7 @@ SHADEBENCH_METHODS = (("phong", "float64"), ("phong", "float32"))
 # start are where the other venues' traces in the caches wear off; the figure is the rest.
 BLOCK, DISCARD = 16, 8
 FRAME_PRECISION = 0.03     # target half-width of every ratio shadebench / llvmpipe, relative
-FRAME_BUDGET_S = 40.0      # timed seconds of one frame comparison at the default budget
+FRAME_BUDGET_S = 15.0      # timed seconds of one frame comparison at the default budget
 SCALING_PROCESSES = 3      # fresh processes of a thread-scaling pool (threads > 1)
 
 
@@ -311,7 +311,7 @@ def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, process
 
 GLSL_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")
 GLSL_PRECISION = 0.03      # target half-width of each scene's t(b1) / t(b7), relative
-GLSL_BUDGET_S = 40.0       # timed seconds of the GLSL venue at the default budget
+GLSL_BUDGET_S = 10.0       # timed seconds of the GLSL venue at the default budget
 
 
 def _glsl_functions() -> list:

@@ -134,7 +134,7 @@ def benchmark(specs: dict, builder: str, args: tuple) -> pd.DataFrame:
     ns_per_primitive with ``_low`` / ``_high`` (the engine's interval over the processes), runs (per
     process, ns per call per round), timing_noise."""
     from shadebench.evaluation.benchmarks.venue import venue_runs
-    runs, res = venue_runs(builder.rsplit(":", 1)[1], builder, args, [], 0.02, scaled_budget_s(60.0))
+    runs, res = venue_runs(builder.rsplit(":", 1)[1], builder, args, [], 0.02, scaled_budget_s(10.0))
     rows = []
     for k, (run, pixels, prims, venue) in specs.items():
         if k in res.failures:

@@ -128,7 +128,7 @@ def kernel_benchmark(specs: tuple = tuple(FUNCTIONS), dtypes: tuple = ("float64"
                                    for v in ("throughput", "latency") if "b1" in specs and "b7" in specs]
     figures = tuple(Figure(f"{a} / {b}", ((a, b),), "sum", float(t)) for a, b, t in thresholds)
     runs, res = venue_runs("kernel", "shadebench.evaluation.benchmarks.shading:kernel_jobs",
-                           (tuple(specs), tuple(dtypes)), pairs, KERNEL_PRECISION, scaled_budget_s(60.0),
+                           (tuple(specs), tuple(dtypes)), pairs, KERNEL_PRECISION, scaled_budget_s(20.0),
                            figures=figures)
     converged = res.stopped == "decided"
     rows = []
@@ -337,7 +337,7 @@ def normals_benchmark(scenes: tuple = NORMALS_SCENES, quick: bool = False, round
     spans, normals, v1_vectors = normals_counts(scenes, quick)
     runs, res = venue_runs("normals", "shadebench.evaluation.benchmarks.shading:normals_jobs",
                            (scenes, bool(quick), float(v2_tolerance)), pairs, NORMALS_PRECISION,
-                           scaled_budget_s(60.0), figures=tuple(figures))
+                           scaled_budget_s(20.0), figures=tuple(figures))
     converged = res.stopped == "decided"
     rows = []
     for key in keys:

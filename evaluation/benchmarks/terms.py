@@ -193,7 +193,7 @@ def term_benchmark(scenes: tuple = TERM_SCENES, quick: bool = False, rounds: int
     figures = tuple(Figure(term, tuple(((term, "classic", s), (term, "s3", s)) for s in scenes), "sum", float(t))
                     for term, t in thresholds)
     runs, res = venue_runs("terms", "shadebench.evaluation.benchmarks.terms:term_jobs", (scenes, bool(quick)),
-                           [] if figures else _pairs(scenes), TERM_PRECISION, scaled_budget_s(60.0),
+                           [] if figures else _pairs(scenes), TERM_PRECISION, scaled_budget_s(15.0),
                            figures=figures)
     converged = res.stopped == "decided"
     first = {"info": info}

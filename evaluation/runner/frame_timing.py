@@ -106,7 +106,8 @@ def time_frames(methods, prep, first_call_ms: dict, targets: dict | None = None,
     seed = seed_of(name, tuple(label for label, _ in refs))
     fresh = [m.label for m in methods if m.label != BASELINE or len(methods) == 1]
     if log:
-        log(f"[timing] {prep.spec.name}: {', '.join(fresh)} against {BASELINE}, {pool.size} processes,"
+        what = ", ".join(fresh) if len(fresh) <= 4 else f"{len(fresh)} methods"
+        log(f"[timing] {prep.spec.name}: {what} against {BASELINE}, {pool.size} processes,"
             f" {LOOKS[0]}-{LOOKS[-1]} rounds each in random order, until "
             + ("decided" if targets else f"known to ±{100 * TABLE_PRECISION:.0f} %")
             + f" (budget {budget_s:g} s)")

@@ -118,7 +118,10 @@ def scaled_budget_s(seconds: float) -> float:
     return seconds * timing_budget_s() / 12.0
 
 
-TABLE_BUDGET_S = 6.0  # timed seconds of a scene none of whose pairs a claim decides (at the default budget)
+# timed seconds of a scene's comparison at the default budget (scaled_budget_s): with a pair a
+# claim decides, and with table figures only
+CLAIM_BUDGET_S = 8.0
+TABLE_BUDGET_S = 3.0
 
 
 def time_methods(methods, prep: Prepared, guards=None, targets: dict | None = None, log=None) -> dict:
@@ -143,8 +146,7 @@ def time_methods(methods, prep: Prepared, guards=None, targets: dict | None = No
             bar.update()
     if not live:
         return failed
-    # a claim's pairs get the full budget to be decided; a scene only tables read, half of it
-    budget = timing_budget_s() if targets else scaled_budget_s(TABLE_BUDGET_S)
+    budget = scaled_budget_s(CLAIM_BUDGET_S if targets else TABLE_BUDGET_S)
     stats = time_frames(live, prep, first, targets, budget, log=log)
     return {**stats, **failed}
 

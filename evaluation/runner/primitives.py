@@ -229,7 +229,7 @@ def time_primitives(methods, spec, prims, budget_s: float | None = None) -> dict
     refs = tuple((m.label, method_ref(m)) for m in live)
     name = f"primitives {spec.name} {spec.hash[:8]}"
     comp = Comparison(name, "shadebench.evaluation.runner.primitives:primitive_jobs", (spec, refs), (),
-                      warmup=1, budget_s=scaled_budget_s(5.0) if budget_s is None else budget_s)
+                      warmup=1, budget_s=scaled_budget_s(2.0) if budget_s is None else budget_s)
     seed = seed_of(name, tuple(label for label, _ in refs))
     looks = LOOKS[:1]
     pool = shared_pool()

@@ -27,7 +27,8 @@ process are not independent of its layout). With ``K = 1`` there is no interval 
 error is spent equally over the looks (Bonferroni: level ``0.05 / len(looks)`` at each), so the
 interval stays valid however early timing stops. A comparison stops at the first look at
 which every pair is decided (its interval contains neither T nor 1; a precision pair: its
-half-width within the target), or when its budget is spent (then the verdict is "undecided"
+half-width within the target), or when the next look would not end within its budget (at the
+cost per round so far; the first look always runs) (then the verdict is "undecided"
 where the interval still contains T). :mod:`evaluation.timing.simulation` checks the
 coverage with the stopping rule on, on synthetic processes with this host's spread.
 
@@ -317,7 +318,10 @@ def run(comparison: Comparison, pool, looks: tuple = LOOKS, seed: int = 0, log=N
         if wanted and all(wanted):
             res.stopped = "decided"
             break
-        if res.timed_s >= comparison.budget_s:
+        # the budget is a bound: the next look is started only if, at this look's cost per
+        # round, it ends within it (the first look always runs)
+        nxt = looks[i + 1] if i + 1 < len(looks) else None
+        if nxt is not None and res.timed_s * nxt / max(target, 1) > comparison.budget_s:
             res.stopped = "budget"
             break
     else:

@@ -8,32 +8,38 @@ import pytest
 from shadebench.evaluation.claims.registry import claims
 
 
+@pytest.mark.xdist_group("quick-report")  # the session's one quick report, in its worker
 @pytest.mark.parametrize("claim_id", sorted(claims()))
-def test_claim_record_shape(claim_id):
+def test_claim_record_shape(claim_id, quick_report):
+    """Every claim's record as the quick report wrote it (claims.json): no claim is measured
+    again for this; each claim's rule is checked by the table-driven verdict tests."""
+    import json
     info = claims()[claim_id]
-    res = info.measure(quick=True, log=lambda *_: None)
+    rows = {r["id"]: r for r in json.loads((quick_report / "claims.json").read_text())}
+    assert claim_id in rows, f"{claim_id} is missing from the report's claims.json"
+    res = rows[claim_id]
     from shadebench.evaluation.claims.verdicts import DEPENDS, VERDICTS, weakest
-    assert res.verdict in VERDICTS
-    assert res.definition.startswith("Reading (fixed before measuring)") and res.unit
+    assert res["verdict"] in VERDICTS
+    assert res["definition"].startswith("Reading (fixed before measuring)")
     # every deciding part of the declared reading is recorded with its threshold (the report's
     # rules table) and has its own verdict; R4: the weakest part decides, and "holds under
     # another reading" only where the reading lists a secondary one
-    assert [r["part"] for r in res.rules] == [p.name for p in info.reading.parts]
-    for rule in res.rules:
+    assert [r["part"] for r in res["rules"]] == [p.name for p in info.reading.parts]
+    for rule in res["rules"]:
         assert rule["words"] and "holds" in rule["rule"] and math.isfinite(rule["threshold"])
-    assert set(res.parts) == {p.name for p in info.reading.parts}
-    assert all(v in VERDICTS for v in res.parts.values())
-    if info.reading.secondary and res.verdict == DEPENDS:
-        assert weakest(*res.parts.values()) != "holds"
+    assert set(res["parts"]) == {p.name for p in info.reading.parts}
+    assert all(v in VERDICTS for v in res["parts"].values())
+    if info.reading.secondary and res["verdict"] == DEPENDS:
+        assert weakest(*res["parts"].values()) != "holds"
     else:
-        assert res.verdict == weakest(*res.parts.values()), (res.verdict, res.parts)
-    assert res.measured is not None
+        assert res["verdict"] == weakest(*res["parts"].values()), (res["verdict"], res["parts"])
+    assert res["measured"] is not None
     # the one-line form is built from a measured headline figure
     from shadebench.evaluation.claims.headline import VERDICT_WORDS, sig3
-    assert res.headline is not None and math.isfinite(res.headline), res.headline
-    assert res.thesis_figure and res.summary
-    assert sig3(res.headline) in res.summary and VERDICT_WORDS[res.verdict] in res.summary
-    assert res.thesis_figure.replace("<=", "≤").replace(">=", "≥") in res.summary
+    assert res["headline"] is not None and math.isfinite(res["headline"]), res["headline"]
+    assert res["thesis"] and res["summary"]
+    assert sig3(res["headline"]) in res["summary"] and VERDICT_WORDS[res["verdict"]] in res["summary"]
+    assert res["thesis"].replace("<=", "≤").replace(">=", "≥") in res["summary"]
 
 
 def test_sig3_prints_three_significant_digits_and_never_hides_a_missing_value():

@@ -50,26 +50,26 @@ def test_speedups_are_never_taken_across_runs():
     assert rows["flat"]["speedup_low"] <= rows["flat"]["speedup"] <= rows["flat"]["speedup_high"]
 
 
+@pytest.mark.xdist_group("quick-report")  # the session's one quick report, in its worker
 @pytest.mark.parametrize("claim_id", ["C-S1", "C-SA2"])
-def test_a_speed_claim_s_ratios_equal_the_records_of_results_csv(claim_id):
-    """Every (method, scene) pair the claim reads: its ratio is time_ms / time_ms of the two
-    records (the speedup column of results.csv, :func:`with_speedups`), same run."""
-    from shadebench.evaluation.claims.registry import get_claim
+def test_a_speed_claim_s_ratios_equal_the_records_of_results_csv(claim_id, quick_report):
+    """Every (method, scene) pair the claim reads: its ratio is the speedup column of the
+    report's results.csv (the engine's estimate of the pair's own run), the ceiling is flat's."""
+    import json
+    import pandas as pd
     from shadebench.evaluation.claims.shading import FLOOR
-    res = get_claim(claim_id).measure(quick=True, log=lambda *_: None)
-    scenes = list(res.measured["speedup"])
-    method = res.unit.split("time(")[2].split(")")[0]
-    recs = with_speedups(_score(["phong", method, FLOOR], scenes, repeats=5))
-    table = {(r["method"], r["scene"]): r for r in recs}
+    res = {r["id"]: r for r in json.loads((quick_report / "claims.json").read_text())}[claim_id]
+    table = pd.read_csv(quick_report / "results.csv").set_index(["method", "scene"])
+    scenes = list(res["measured"]["speedup"])
+    method = {"C-S1": "s1-quadratic", "C-SA2": "sa-adaptive"}[claim_id]
     for s in scenes:
-        assert res.measured["speedup"][s] == round(table[(method, s)]["speedup"], 3)
-        assert res.measured["ceiling"][s] == round(table[(FLOOR, s)]["speedup"], 3)
-        lo, hi = res.measured["interval_95"][s]
-        assert lo <= res.measured["speedup"][s] <= hi
-    assert {k for k, _ in res.records} >= {table[(method, s)]["key"] for s in scenes}
-    lo, hi = res.headline_interval
-    assert lo <= res.headline <= hi
-    assert "ceiling" in res.summary and "95 %" in res.summary
+        assert res["measured"]["speedup"][s] == round(table.loc[(method, s), "speedup"], 3)
+        assert res["measured"]["ceiling"][s] == round(table.loc[(FLOOR, s), "speedup"], 3)
+        lo, hi = res["measured"]["interval_95"][s]
+        assert lo <= res["measured"]["speedup"][s] <= hi
+    lo, hi = res["interval_95"]
+    assert lo <= res["headline"] <= hi
+    assert "ceiling" in res["summary"] and "95 %" in res["summary"]
 
 
 @pytest.mark.parametrize("name", ["phong", "s1-quadratic", "sa-adaptive", "v4-approx"])

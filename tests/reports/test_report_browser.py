@@ -11,14 +11,11 @@ import json
 import os
 import re
 import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-# with pytest-xdist (make test: --dist loadgroup) the quick reports of the suite run in one
-# worker, one after another, so that the second finds the first's cache
+# with pytest-xdist (make test: --dist loadgroup) every test that reads the session's quick
+# report runs in one worker, which builds it once
 pytestmark = pytest.mark.xdist_group("quick-report")
 
 CHROMIUM_CANDIDATES = ("/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome")
@@ -33,16 +30,8 @@ def _chromium():
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
-    reuse = os.environ.get("SHADEBENCH_TEST_REPORT")  # an already generated report (debugging)
-    if reuse:
-        return Path(reuse)
-    out = tmp_path_factory.mktemp("quick-report")
-    proc = subprocess.run([sys.executable, "-m", "shadebench", "report", "--quick", "--out", str(out)],
-                          capture_output=True, text=True, timeout=1200,
-                          env={**os.environ, "SHADEBENCH_PROGRESS": "plain"})
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return out
+def report(quick_report):
+    return quick_report  # the session's one quick report (tests/conftest.py)
 
 
 @pytest.fixture(scope="module")
