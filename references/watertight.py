@@ -1,7 +1,7 @@
 """Is the reference's ray-triangle test watertight? Rays through a shared edge of two tiny
 triangles, as on a dense mesh, counted when they hit neither.
 
-The case (issue 14): an icosphere of 8 subdivisions (1 310 720 triangles) at 512 px, scored
+The case: an icosphere of 8 subdivisions (1 310 720 triangles) at 512 px, scored
 with ``phong`` (NMSE 2.1e-5, ``max_abs`` 0.97). All of the error is one pixel, (127, 276):
 the rasteriser shades the front triangle the pixel centre lies in (float64 barycentrics
 (1.1e-5, 0.317, 0.683): inside, 1e-5 from the edge it shares with its neighbour, at depth

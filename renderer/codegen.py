@@ -29,8 +29,9 @@ def instantiate(template: ModuleType, replacements: dict[str, str]) -> ModuleTyp
     """``template``'s source with each line containing a marker key replaced by its value.
 
     Memoised per process by (template, replacements): a method calls this on every frame,
-    and reading and hashing the sources costs about 0.8 ms, a third of a 512² Phong shading
-    pass (a Python module's code does not change under a running process either)."""
+    and reading and hashing the sources costs a sizeable part of a 512² Phong shading pass
+    (docs/measurements.md; a Python module's code does not change under a running process
+    either)."""
     request = (template.__name__, tuple(sorted(replacements.items())))
     hit = _BY_REQUEST.get(request)
     if hit is not None:
@@ -52,7 +53,7 @@ def _instantiate(template: ModuleType, replacements: dict[str, str]) -> ModuleTy
     # Numba's on-disk cache checks only the generated file's own time stamp, not the modules
     # its code inlines (normals, specular, ...): the source hash of every module the template
     # imports, in the text, gives a new module, hence a fresh compile, whenever any of them
-    # changes (issue 14: a change to renderer/shading/normals.py was served stale compiled code)
+    # changes (otherwise a change to renderer/shading/normals.py is served stale compiled code)
     text = "\n".join(lines) + f"\n# sources {source_hash([template.__name__], dynamic=False)}\n"
     digest = hashlib.sha256(text.encode()).hexdigest()[:12]
     name = f"_sbgen_{template.__name__.rsplit('.', 1)[-1]}_{digest}"

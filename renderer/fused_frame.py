@@ -11,14 +11,11 @@ cache. The z-buffer is the compiled raster pass's (the same ids for any order of
 every pixel gets the arithmetic of ``phong_kernel``: the image, and the ids, are bit for bit
 those of the two-pass frame (tests/renderer/test_fused_frame.py).
 
-Measured here (512², one thread, blocks of frames alternating with the two-pass frame in one
-process), this kernel, two runs: 1.012 and 0.985 of the two-pass frame's time on sphere-med,
-1.035 and 1.034 on sphere-high: no gain, sphere-high about 3 % slower. A first prototype
-(the same structure, its kernel within 3 % of this one's when timed alone) had measured
-0.83-0.92 while the host was slow (a co-tenant's memory traffic); that was not reproduced
-with this kernel. Bands of 16, 32, 64, 128 and 512 rows were tried on the prototype; 64 cost
-sphere-high the least. The fused frame runs on one
-thread; on several, the frame is the two-pass one on Numba's threads.
+Timed against the two-pass frame it has shown no clear gain on a quiet host; a gain an
+earlier prototype showed while the host was loaded was not reproduced (the timings and
+their context: docs/measurements.md, "The fused frame"). :data:`ROWS` is the band height
+that cost ``sphere-high`` least among the heights tried on the prototype. The fused frame
+runs on one thread; on several, the frame is the two-pass one on Numba's threads.
 """
 from __future__ import annotations
 

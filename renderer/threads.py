@@ -12,11 +12,10 @@ _THREADS = 1
 
 def set_render_threads(n: int) -> int:
     """Use ``n`` threads (clamped to Numba's pool); returns the number set. The threading
-    layer is Numba's default (OpenMP here) unless ``$NUMBA_THREADING_LAYER`` names one.
-    Measured on this 2-vCPU machine: quiet, OpenMP at 2 threads halves the sphere-high
-    shading and raster passes while ``workqueue`` gains nothing; under a load of 6-8
-    runnable processes OpenMP's spinning barriers made the raster pass 5x slower than one
-    thread (``workqueue`` did not)."""
+    layer is Numba's default (OpenMP here) unless ``$NUMBA_THREADING_LAYER`` names one:
+    on a quiet machine OpenMP scales where ``workqueue`` gains little, but on a loaded one
+    OpenMP's spinning barriers can make several threads much slower than one, which
+    ``workqueue`` does not (measured figures: docs/measurements.md, "Threading layers")."""
     import numba
     global _THREADS
     n = max(1, min(int(n), numba.config.NUMBA_NUM_THREADS))

@@ -181,7 +181,7 @@ V1_FITS = {  # method: (fit label, coefficients, highest power first)
 
 def _v1_fits(nm: pd.DataFrame):
     """The four fits of V1's normalising factor: error at z = 2, max error on [1.4, 2], and
-    the measured NMSE (issue 14: why the printed quadratic is 1 000x worse than the linear)."""
+    the measured NMSE (why the printed quadratic is 1 000x worse than the linear)."""
     from shadebench.renderer.shading import normals
     coefs = {"v1-dichotomy-minimax": normals.MINIMAX_QUADRATIC,
              "v1-dichotomy-minimax-linear": normals.MINIMAX_LINEAR}
@@ -219,14 +219,14 @@ def _v1_fits(nm: pd.DataFrame):
 
 
 def _sa_local_light(nm: pd.DataFrame) -> str:
-    """SA with a local light and viewer (issue 14), with the measured NMSE of this run."""
+    """SA with a local light and viewer, with the measured NMSE of this run."""
     vals = {s: nm.loc["sa-adaptive", s] for s in ("near", "cylinder")
             if "sa-adaptive" in nm.index and s in nm.columns}
     got = ", ".join(f"{s} {v:.2e}" for s, v in vals.items())
     return ("SA's decision rule takes H and L constant over a triangle (distant light and"
             " viewer). With a point light and a near camera they move by tens of degrees over"
             " a long or large triangle: sampling H at the centroid and vertices only missed"
-            " highlights inside the `near` scene's receding side strips (as reported in issue 14,"
+            " highlights inside the `near` scene's receding side strips (as"
             " measured on the code before the fix: NMSE 1.4e-2 at 512 px, 1 420 pixels off by up"
             " to 1.85) and a point light's diffuse gradient over the `cylinder`'s flat caps"
             " (1.9e-3, likewise). The classification now bounds"

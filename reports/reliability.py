@@ -141,12 +141,12 @@ def dense_case(quick: bool, log) -> str:
     ref = render_reference(spec, log=log)
     if rec["image"] is None:
         return (f"an icosphere of 8 subdivisions: `phong` FAILED in this run ({rec.get('failure')});"
-                " the case investigated in issue 14 had one pixel off")
+                " the case investigated had one pixel off")
     bad = int((np.abs(rec["image"] - ref.rgb).max(axis=-1) > 0.1).sum())
     return (f"an icosphere of 8 subdivisions ({rec['triangles']:,} triangles, 512 px, measured"
             f" now) `phong` has NMSE {rec['nmse']:.2e} and max_abs {rec['max_abs']:.2f}, from"
             f" {bad} of {rec['pixels']:,} pixels off by more than 0.1; in the case investigated"
-            " (issue 14, measured then) had one such pixel")
+            " (measured then) had one such pixel")
 
 
 def _reference_gap(quick: bool, log, dense: str | None = None) -> list:

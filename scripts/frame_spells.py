@@ -2,11 +2,10 @@
 llvmpipe's specialised shader for a while and show how each venue's block times are
 distributed and how they move together.
 
-On the shared development host both venues' frames have two modes (sphere-med: ``phong``
-about 2.3 or 3.5 ms, the specialised shader about 2.9 or 4.3 ms) that hit the venues at
-different moments; this is why ``shadebench bench frame`` pools fresh processes and why one
-process's ratio can be 1.1-1.2 where most give about 0.82 (README, "What is implemented":
-the paragraph on the frame against llvmpipe).
+On the shared development host both venues' frames have had two modes, a fast and a slow
+one, that hit the venues at different moments; this is why ``shadebench bench frame`` pools
+fresh processes, and why one process's ratio can differ from most others' (the figures of
+the runs that showed it: docs/measurements.md, "Slow spells of the host").
 
 Usage: ``LP_NUM_THREADS=1 python scripts/frame_spells.py [SCENE] [SECONDS]``
 (defaults sphere-med, 40). A diagnostic, not a benchmark: no ratio it prints is a result.

@@ -1,5 +1,5 @@
 """Floating-point operations per covered pixel of a shading method, counted as its own code
-executes (issue 18: whether a speed claim holds in arithmetic and fails on memory traffic,
+executes (to tell whether a speed claim holds in arithmetic and fails on memory traffic,
 or the reverse).
 
 The method's shading function and every compiled kernel it reaches run as plain Python

@@ -1,4 +1,4 @@
-"""Speed-up and NMSE against triangle size (issue 18): the thesis's speed figures are for "an
+"""Speed-up and NMSE against triangle size: the thesis's speed figures are for "an
 average triangle"; how a method compares with ``phong`` depends on how many pixels a span
 has, since the span methods pay a set-up per span and save per pixel.
 

@@ -39,8 +39,9 @@ def warmup_seconds() -> float:
 # environment variables that change how fast the timed code runs. glibc's malloc tuning
 # above all: MALLOC_TRIM_THRESHOLD_ (dask's nanny sets 65536 in its workers and, before each
 # spawn, in its own process) turns off malloc's dynamic mmap threshold, so every array over
-# 128 KiB a frame allocates is a fresh mmap whose pages fault in again: sphere-high's raster
-# pass took 10.7 ms a frame instead of 3.1 ms. Then thread counts, preloaded libraries
+# 128 KiB a frame allocates is a fresh mmap whose pages fault in again, several times the
+# frame's raster time (docs/measurements.md, "Dask's malloc tuning"). Then thread counts,
+# preloaded libraries
 SPEED_ENVIRONMENT = ("MALLOC_", "GLIBC_TUNABLES", "LD_PRELOAD", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
                      "OPENBLAS_NUM_THREADS", "NUMBA_", "GALLIUM_", "LP_", "PYTHONHASHSEED")
 ALLOCATOR_ENVIRONMENT = ("MALLOC_", "GLIBC_TUNABLES", "LD_PRELOAD")

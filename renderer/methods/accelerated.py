@@ -14,8 +14,8 @@ from shadebench.renderer.shading import adaptive
 from shadebench.renderer.shading.kernels import intensity_kernels, raster_args, shading_args, span_kernels
 
 # Declared bounds (nmse_bound) are what a method is designed to meet on every corpus scene:
-# 3x the largest NMSE measured on the quick corpus (128 px) when the method was validated
-# (issue 14), rounded up to 1-2-5; loose by design, they catch gross breakage only. What
+# 3x the largest NMSE measured on the quick corpus (128 px) when the method was validated,
+# rounded up to 1-2-5; loose by design, they catch gross breakage only. What
 # catches a regression (a doubled error on any one scene) are the per-scene measured bounds
 # of renderer/bounds.py (1.5x a measured run, tests/test_conformance.py). Whether a method
 # meets the thesis's own figure (visual identity, NMSE <= 2.5e-4) is judged by the claims

@@ -1,10 +1,10 @@
 """A frame buffer kept from frame to frame, as a GPU keeps its render target: instead of a
-new zeroed 512 x 512 x 3 float64 image per frame (6 MB written, about 0.5 ms here), only the
+new zeroed 512 x 512 x 3 float64 image per frame (6 MB written every frame), only the
 pixels the previous frame covered and this one does not are set back to zero (within each
 row's extent of its spans); and the raster pass's visibility buffers (ids, depth, coverage:
 4 MB at 512², as a GPU keeps its depth buffer) are kept in :attr:`FrameBuffer.target`
-(:class:`renderer.raster.compiled.RasterTarget`: new buffers cost 1.0 ms of the 1.7 ms raster
-pass of sphere-med here, in page faults; it clears only what the last frame wrote).
+(:class:`renderer.raster.compiled.RasterTarget`: new buffers cost most of a raster pass in
+page faults, docs/measurements.md; it clears only what the last frame wrote).
 
 Every covered pixel is written by the shading pass (the conformance check ``all-covered``),
 and the background of a fresh buffer is zero, so the image a method writes into

@@ -21,12 +21,12 @@ Modes (:data:`MODES`): ``MODE_FULL`` (0), ``MODE_DIFFUSE`` per pixel (1), ``MODE
 The thesis's rule takes ``H`` and ``L`` constant over a triangle (distant light and viewer).
 With a local light and viewer both move over a triangle, and over a long or large one (the
 ``near`` scene's receding side strips, the ``cylinder``'s caps) by tens of degrees: sampling
-them at four points missed highlights between the samples (``near``: NMSE 1.4e-2, 1 420
-pixels off by up to 1.85 at 512 px) and a point light's diffuse gradient over a flat cap
-(``cylinder``: 1.9e-3). So the specular test uses the bound
+them at four points missed highlights between the samples (``near``) and a point light's
+diffuse gradient over a flat cap (``cylinder``; the errors that caused before this bound:
+docs/measurements.md). So the specular test uses the bound
 ``N.H <= cos(max(0, angle(N, H_c)_min - delta))`` with ``delta`` the angle the vertices'
 ``H`` span around the centroid's ``H_c``, and the diffuse range is taken with ``L`` and
-``1/d^2`` at the centroid and every vertex (issue 14).
+``1/d^2`` at the centroid and every vertex.
 """
 import math
 
@@ -166,7 +166,7 @@ def classify(pos, nrm, tri_mat, mat_model, mat_kd, mat_ks, mat_n, light_kind, li
             # point lies within the angle ``delta`` of the centroid's H that the vertices' H span,
             # so N.H anywhere is at most cos(max(0, angle(N, H_c)_min - delta)). Without this
             # bound a highlight inside a long or large triangle, between the samples, is missed
-            # (issue 14: the ``near`` and ``cylinder`` scenes).
+            # (the ``near`` and ``cylinder`` scenes).
             if s_c > -1.0:
                 delta = math.acos(min(1.0, max(-1.0, spread_cos)))
                 theta = math.acos(min(1.0, max(-1.0, s_c)))
@@ -177,7 +177,7 @@ def classify(pos, nrm, tri_mat, mat_model, mat_kd, mat_ks, mat_n, light_kind, li
                 break
             # the diffuse term's range over the triangle: the normals' spread under L and E at
             # the centroid and at each vertex (a point light's L and 1/d^2 move over a large
-            # triangle: a flat cap under a near light is not of one colour; issue 14)
+            # triangle: a flat cap under a near light is not of one colour)
             top, bottom = -1.0, 1e300
             for j in range(4):
                 if j == 0:

@@ -431,7 +431,7 @@ def phong_frame_kernel(rows, band_start, band_tris, clear_lo, clear_hi, fresh, o
                     count = 0
                 cur = m
             # the walk of phong_tris, on the band's rows (written out again: as an inline helper
-            # shared with phong_tris it made phong_tris 35 % slower on sphere-high, measured)
+            # shared with phong_tris it made phong_tris slower; docs/measurements.md)
             a0, a1, a2 = planes[t, 0, 0], planes[t, 1, 0], planes[t, 2, 0]
             if perspective:
                 w0, w1, w2 = inv_w[t, 0], inv_w[t, 1], inv_w[t, 2]

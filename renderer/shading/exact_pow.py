@@ -1,12 +1,13 @@
 """B0's exact ``x^n`` over a batch, SIMD, equal bit for bit to the C library's ``pow``.
 
 The specular stage of the Phong kernels needs ``min(s, 1)^n`` at every lit pixel; the C
-library's ``pow`` (what Numba's ``**`` calls) is scalar here (no SVML: about 14 ns a call, a
-third of sphere-med's shading pass). For an integer exponent ``1 <= n <= MAX_N`` (every
-material of the corpus) this module computes ``x^n`` for ``x`` in ``(0, 1]`` by binary
-powering in double-double arithmetic (a product's exact rounding error by an FMA: ``x^2, x^4, ...``
-squared and the set bits of ``n`` multiplied in), each loop over the batch SIMD, and returns
-the double nearest to it where that is provably what the library returns:
+library's ``pow`` (what Numba's ``**`` calls) is scalar here (no SVML), a large part of the
+shading pass (docs/measurements.md, "The exact pow"). For an integer exponent
+``1 <= n <= MAX_N`` (every material of the corpus) this module computes ``x^n`` for ``x`` in
+``(0, 1]`` by binary powering in double-double arithmetic (a product's exact rounding error
+by an FMA: ``x^2, x^4, ...`` squared and the set bits of ``n`` multiplied in), each loop over
+the batch SIMD, and returns the double nearest to it where that is provably what the library
+returns:
 
 glibc's ``pow`` (2.28 and later) is documented with a worst-case error of 0.54 ULP. Let
 ``v = x^n`` exactly, ``(h, l)`` the normalised double-double result (``h = fl(h + l)``),

@@ -50,11 +50,11 @@ The value returned is a checksum, ``out[m] + out[m // 2]`` summed over the spans
 stores into ``out`` (the caller's array) cannot be dropped anyway, and a per-pixel float sum
 is a loop-carried chain in strict IEEE order that stops LLVM from vectorising the classic
 loop (its square root and division run 4 wide in ymm registers without it) while the S3
-loop, serial through its recurrences, is not vectorised either way: on sphere-med's spans
-(AMD EPYC, one process, measured while writing this module) the per-pixel sum took the classic diffuse term from 2.7 to
-5.2 ns per pixel and S3's from 1.5 to 1.7, i.e. the ratio from 1.8 to 3.1, an artefact of
-the harness, against the equal-effort rule (DESIGN.md: both vectorised where their
-arithmetic allows).
+loop, serial through its recurrences, is not vectorised either way: such a sum would slow
+the baseline far more than S3 and inflate the ratio, an artefact of the harness, against
+the equal-effort rule (DESIGN.md: both vectorised where their arithmetic allows; the
+figures measured when this module was written: docs/measurements.md, "The term venue's
+checksum").
 """
 import math
 

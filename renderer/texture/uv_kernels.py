@@ -4,9 +4,10 @@ A texture method is two passes: its own kernel finds the texture coordinates of 
 visible pixel of each triangle (into ``uvbuf``, ``(H, W, 2)``), and the shared
 ``shade_uv_kernel`` shades them: per-pixel Phong/Blinn lighting (the exact perspective-
 correct normal and position, as ``renderer.shading.classic_kernels``'s ``phong_kernel``) with the diffuse
-reflectance ``kd * T(u, v)`` (``lit = False``: ``kd T`` alone, the texturing venue). (One
-fused kernel with a per-pixel shading helper of ~25 array arguments ran 4x slower: Numba's
-reference counting of the arrays at every inlined call.) The kernels differ only in how
+reflectance ``kd * T(u, v)`` (``lit = False``: ``kd T`` alone, the texturing venue). (Not
+one fused kernel with a per-pixel shading helper of ~25 array arguments: Numba reference-counts
+the arrays at every inlined call, which made it several times slower; docs/measurements.md.)
+The kernels differ only in how
 ``(u, v)`` is found along a span. With the screen-linear planes of ``W = 1/w`` (``w``:
 camera depth), ``U = u/w`` and ``V = v/w`` (per triangle: ``dW, dU, dV`` per pixel step):
 
