@@ -28,7 +28,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
 
     from shadebench.core.primitives import get_primitive_set, primitive_set_names
     from shadebench.evaluation.runner.primitives import crack_map, score_primitives
-    from shadebench.evaluation.benchmarks.primitives import circle_benchmark, line_benchmark
+    from shadebench.evaluation.benchmarks.primitives import circle_benchmark
+    from shadebench.evaluation.claims.lines import line_runs
     from shadebench.references.coverage import reference_coverage
     from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
 
@@ -49,7 +50,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     # accuracy vs speed, every method in one venue (the set venue: one draw call per
     # primitive, as the peers can only be called) so that the Pareto front compares like with
     # like; the own kernels' kernel-venue times are drawn hollow beside it, outside the front
-    lb = line_benchmark("lines-random", quick, 7)
+    lb = line_runs(quick)  # the claims' one run
     cb = circle_benchmark("circles", quick, 7)
     # a method's own kernel in the kernel venue: the first speed-table label it declares
     kernel_name = {m.name: next(iter(m.speed_labels)) for m in methods if m.kernel}

@@ -69,15 +69,20 @@ def _environment_text(env) -> str:
     return ", ".join(f"`{k}={v}`" for k, v in env.items())
 
 
-def thread_scaling(quick: bool, log=print) -> list:
-    """Both venues at 1 .. cpu_count threads, each thread count timed by the engine in 3 fresh
-    timing processes started with that thread count (llvmpipe reads ``LP_NUM_THREADS`` once
-    per process)."""
+SCALING_SCENE = "sphere-high"
+
+
+def thread_scaling(quick: bool, log=print, one_thread: dict | None = None) -> list:
+    """Both venues at 1 .. cpu_count threads on :data:`SCALING_SCENE`: one thread is
+    ``one_thread`` when given (the frame comparison's run of that scene: it is timed once),
+    every other thread count timed by the engine in 3 fresh timing processes started with that
+    thread count (llvmpipe reads ``LP_NUM_THREADS`` once per process)."""
     from shadebench.evaluation.benchmarks.frame import frame_benchmark
     rows = []
     for n in range(1, (os.cpu_count() or 1) + 1):
         log(f"[report] performance: frame at {n} thread(s)")
-        res = frame_benchmark("sphere-high", threads=n, processes=3, quick=quick, log=log)
+        res = one_thread if n == 1 and one_thread is not None else \
+            frame_benchmark(SCALING_SCENE, threads=n, processes=3, quick=quick, log=log)
         for r in res["rows"]:
             rows.append({"threads": n, "venue": r["label"], "median_ms": r["median_ms"],
                          "low_ms": r["low_ms"], "high_ms": r["high_ms"], "nmse": r["nmse"]})
@@ -280,7 +285,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     try:
         frames = _cached("frames", quick, lambda: frame_comparison(quick, log), log)
         # a process per thread count: the full report only (the quick one stays quick)
-        scaling = None if quick else _cached("threads", quick, lambda: thread_scaling(quick, log), log)
+        scaling = None if quick else _cached("threads", quick, lambda: thread_scaling(
+            quick, log, frames.get(SCALING_SCENE)), log)
         from shadebench.evaluation.benchmarks.frame import glsl_specular_benchmark_cached
         glsl_times, gl_name = glsl_specular_benchmark_cached(quick)  # cached on disk itself
         gl_ok = True

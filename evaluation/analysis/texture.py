@@ -138,7 +138,7 @@ def texturing_benchmark(quick: bool = True, scenes=TEXTURED_SCENES, configs=CONF
                         target_ms: float | None = None, deciding: tuple = ()) -> pd.DataFrame:
     """Ms per pass of every (scene, venue, method), timed together by the measurement engine
     in the report's timing processes (:func:`texturing_jobs`), each measurement a loop of
-    passes sized to about ``target_ms`` (default 5 ms quick, 20 ms full): until every ratio of
+    passes sized to about ``target_ms`` (default 5 ms): until every ratio of
     :data:`READ_PAIRS` is known to +-:data:`PRECISION` and every ``deciding`` figure
     ``(baseline, method, venue, aggregate, T)`` (aggregate ``"sum"`` or ``"median"`` over the
     scenes) has its interval clear of T and 1, or :data:`BUDGET_S` (scaled,
@@ -155,7 +155,7 @@ def texturing_benchmark(quick: bool = True, scenes=TEXTURED_SCENES, configs=CONF
     ``deciding`` figure's (estimate, low, high) at the last look)."""
     from shadebench.evaluation.benchmarks.venue import venue_runs
     from shadebench.evaluation.timing.engine import Figure, job_estimate, look_level
-    target_ms = target_ms or (5.0 if quick else 20.0)
+    target_ms = target_ms or 5.0
     args = (bool(quick), tuple(scenes), tuple(tuple(c) for c in configs), tuple(venues), float(target_ms))
     figures = tuple(Figure(f"{a} / {b}, {v}, {agg} over the scenes",
                            tuple((job_name(s, v, a), job_name(s, v, b)) for s in scenes), agg, float(t))

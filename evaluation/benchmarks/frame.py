@@ -67,7 +67,7 @@ SHADEBENCH_METHODS = (("phong", "float64"), ("phong", "float32"))
 # start are where the other venues' traces in the caches wear off; the figure is the rest.
 BLOCK, DISCARD = 16, 8
 FRAME_PRECISION = 0.03     # target half-width of every ratio shadebench / llvmpipe, relative
-FRAME_BUDGET_S = 15.0      # timed seconds of one frame comparison at the default budget
+FRAME_BUDGET_S = 10.0      # timed seconds of one frame comparison at the default budget
 SCALING_PROCESSES = 3      # fresh processes of a thread-scaling pool (threads > 1)
 
 

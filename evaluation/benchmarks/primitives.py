@@ -185,7 +185,7 @@ def line_specs(scene: str, quick: bool, names, venues: tuple, classes: tuple) ->
             jobs[(name, "latency")] = (run1, run1(), 1, "latency")
     if "set" in venues:
         for name, m in registered_methods(PRIMITIVE).items():
-            if "line" in m.needs and (every or name in names):
+            if "line" in m.needs:  # the set venue: every registered line method
                 f = m.shade(prims, **m.params)
                 jobs[(name, "set")] = (lambda m=m: m.shade(prims, **m.params), len(f.v),
                                        len(lines), "set")

@@ -25,12 +25,27 @@ COMPUTE_VENUE = ("software generation, compute venue (coordinates and intensitie
                  " cache-resident ring), lines-random, integer end points, one thread")
 
 
+CONTROLS = ("bresenham", "l5-circular", "gupta-sproull")  # each claim's first kernel, timed twice
+
+
+def line_runs(quick: bool):
+    """The report's one line benchmark, read by every line claim and chapter 5's figure: every
+    line kernel in the kernel, compute and latency venues and in the compute venue by length
+    class (:data:`LENGTH_CLASSES`), every registered line method in the set venue, and a
+    control per claim (its first kernel timed twice: the timing noise), on ``lines-random``."""
+    from shadebench.evaluation.benchmarks.primitives import line_benchmark, line_kernels
+    return line_benchmark("lines-random", quick, REPEATS, tuple(line_kernels()) + tuple(f"{n}#2" for n in CONTROLS),
+                          ("kernel", "compute", "latency", "set"), LENGTH_CLASSES)
+
+
 def _speed(quick: bool, names: tuple, classes: tuple = ()):
-    """The benchmark of only the kernels a claim compares (plus a control: the first kernel
-    twice), so they are measured close together in time."""
-    from shadebench.evaluation.benchmarks.primitives import line_benchmark
-    return line_benchmark("lines-random", quick, REPEATS, tuple(names) + (names[0] + "#2",),
-                          ("compute", "kernel", "latency"), classes)
+    """The line benchmark a claim reads (``names``: the kernels it compares, each in
+    :func:`line_runs`, the one run of the report)."""
+    df = line_runs(quick)
+    missing = [n for n in names if n not in set(df.method)]
+    if missing:
+        raise KeyError(f"line kernels {missing} are not in the report's line benchmark")
+    return df
 
 
 def _control(df, name):
