@@ -3,6 +3,8 @@ checks every registered method passes, for a plug-in author to run on their own 
 
 A ``frame`` method, on every corpus scene it applies to (``needs``):
 
+- ``writes-only-out``: it writes nothing but its frame buffer: every array of ``scene`` and
+  ``raster`` is as it was (:mod:`shadebench.evaluation.runner.isolation`; restored after);
 - ``covered-only``: it writes no pixel outside its triangles' coverage;
 - ``all-covered``: it leaves no covered pixel unwritten;
 - ``finite``: no NaN or infinity reaches a pixel;
@@ -81,13 +83,20 @@ def check_frame(method, prep, reference=None, quick: bool | None = None) -> list
     def finding(check, ok, message):
         return Finding(name, scene, check, bool(ok), "" if ok else message)
 
+    from shadebench.evaluation.runner.isolation import Guarded, wrote_failure
+    shared = Guarded(prep)
     try:
         a = _shade(method, prep)
         b = _shade(method, prep)
     except Exception as e:  # noqa: BLE001 - a raising method fails its checks, named
         return [Finding(name, scene, "runs", False, f"raised {type(e).__name__}: {e}")]
+    finally:
+        wrote = shared.written()
+        if wrote:
+            shared.restore()  # the next check, and the next method, read the scene as it was
     covered = prep.raster.ids >= 0
-    out = [finding("covered-only", (a[~covered] == SENTINEL).all(), "wrote outside the covered pixels"),
+    out = [finding("writes-only-out", not wrote, wrote_failure(wrote) if wrote else ""),
+           finding("covered-only", (a[~covered] == SENTINEL).all(), "wrote outside the covered pixels"),
            finding("all-covered", (a[covered] != SENTINEL).all(axis=-1).all(),
                    f"left {int((a[covered] == SENTINEL).all(axis=-1).sum())} covered pixels unshaded")]
     a[~covered] = 0

@@ -3,8 +3,9 @@ the machine cannot render is refused up front with the estimate in the error (in
 running until memory is exhausted).
 
 Triangles per recipe (:mod:`core.geometry`): icosphere and bumpy ``20 * 4^s``; torus
-``2 * major * minor``; cylinder ``4 * sections``; a PLY mesh file the ``element face`` count
-of its header (other formats are checked after loading). Bytes per triangle, measured on
+``2 * major * minor``; cylinder ``4 * sections``; a mesh file its face count
+(:func:`mesh_file_triangles`: PLY, STL, OBJ and GLB; other formats are checked after
+loading). Bytes per triangle, measured on
 icospheres of 327 680 and 1 310 720 triangles (peak RSS growth, rounded up):
 
 - building the mesh (trimesh: vertices, faces, normals, caches): ~140 B;
@@ -45,14 +46,52 @@ def recipe_triangles(geometry: dict) -> int | None:
         return None
     if kind == "mesh":
         path = Path(geometry.get("path", ""))
-        if path.suffix.lower() == ".ply" and path.is_file():
-            with open(path, "rb") as f:
-                for _ in range(64):
-                    line = f.readline()
-                    if line.startswith(b"element face"):
-                        return int(line.split()[2])
-                    if not line or line.startswith(b"end_header"):
-                        break
+        try:
+            return mesh_file_triangles(path) if path.is_file() else None
+        except (OSError, ValueError, KeyError, IndexError, TypeError):
+            return None  # unreadable here: the mesh reader names the problem
+    return None
+
+
+def mesh_file_triangles(path: Path) -> int | None:
+    """Triangles in a mesh file, read from its header where the format has one (PLY's
+    ``element face``, binary STL's count, glTF's index accessors) or counted in one streaming
+    pass (OBJ ``f`` lines, fanned: a face of k corners is k - 2 triangles; ASCII STL
+    ``facet`` lines); None for another format."""
+    suffix = path.suffix.lower()
+    with open(path, "rb") as f:
+        if suffix == ".ply":
+            for _ in range(64):
+                line = f.readline()
+                if line.startswith(b"element face"):
+                    return int(line.split()[2])
+                if not line or line.startswith(b"end_header"):
+                    break
+            return None
+        if suffix == ".stl":
+            head = f.read(84)
+            if not head.lstrip().startswith(b"solid") and len(head) == 84:
+                return int.from_bytes(head[80:84], "little")
+            f.seek(0)
+            return sum(line.lstrip().startswith(b"facet") for line in f)
+        if suffix == ".obj":
+            n = 0
+            for line in f:
+                if line.startswith(b"f ") or line.startswith(b"f\t"):
+                    n += max(len(line.split()) - 3, 0)
+            return n
+        if suffix == ".glb":
+            import json
+            import struct
+            magic, _, _ = struct.unpack("<4sII", f.read(12))
+            size, kind = struct.unpack("<I4s", f.read(8))
+            if magic != b"glTF" or kind != b"JSON":
+                return None
+            gltf = json.loads(f.read(size))
+            acc = gltf.get("accessors", [])
+            return sum(acc[p["indices"]]["count"] // 3 if "indices" in p
+                       else acc[p["attributes"]["POSITION"]]["count"] // 3
+                       for m in gltf.get("meshes", []) for p in m.get("primitives", []))
     return None
 
 

@@ -7,6 +7,9 @@
 #   libegl1, libgl1-mesa-dri
 #                      EGL + Mesa's llvmpipe for the GLSL venue (shadebench bench frame);
 #                      without them that venue reports itself unavailable and its tests skip
+# A package that is still missing after this is an error (exit 1: CI must not go green with
+# the tests that need it skipped); SHADEBENCH_ALLOW_MISSING=1 accepts it on a machine without
+# Debian's packages (the report then says what fell back, and those tests skip with the reason).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 need=()
@@ -25,6 +28,21 @@ if [ ${#need[@]} -gt 0 ]; then
     done
   else
     echo "[install] warning: missing ${need[*]} and no root apt-get; see the list above for what is then missing"
+  fi
+fi
+missing=()
+compgen -G "/usr/lib/*/libLLVM-19.so*" >/dev/null || compgen -G "/usr/lib/llvm-19/lib/libLLVM*.so*" >/dev/null \
+  || missing+=(libllvm19)
+command -v chromium >/dev/null 2>&1 || missing+=(chromium)
+compgen -G "/usr/lib/*/libEGL.so.1" >/dev/null || missing+=(libegl1)
+compgen -G "/usr/lib/*/dri/swrast_dri.so" >/dev/null || missing+=(libgl1-mesa-dri)
+if [ ${#missing[@]} -gt 0 ]; then
+  if [ "${SHADEBENCH_ALLOW_MISSING:-0}" = 1 ]; then
+    echo "[install] warning: still missing ${missing[*]} (SHADEBENCH_ALLOW_MISSING=1: their tests skip)"
+  else
+    echo "[install] error: still missing ${missing[*]}; install them (apt-get install ${missing[*]})" \
+         "or set SHADEBENCH_ALLOW_MISSING=1 to run without them" >&2
+    exit 1
   fi
 fi
 PY=${PYTHON:-python3}

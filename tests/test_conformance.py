@@ -21,10 +21,10 @@ def test_method_conforms(method, scene, prepared):
     failed = [f"{f.check}: {f.message}" for f in findings if f.passed is False]
     assert not failed, failed
     by = {f.check: f for f in findings}
-    assert set(by) == {"covered-only", "all-covered", "finite", "non-negative", "deterministic",
-                       "within-bound", "within-measured-bound"}
+    assert set(by) == {"writes-only-out", "covered-only", "all-covered", "finite", "non-negative",
+                       "deterministic", "within-bound", "within-measured-bound"}
     # the structural checks run on every scene the method runs on, textured or not
-    for c in ("covered-only", "all-covered", "finite", "non-negative", "deterministic"):
+    for c in ("writes-only-out", "covered-only", "all-covered", "finite", "non-negative", "deterministic"):
         assert by[c].passed is True, c
     if methods()[method].applicable(prepared[scene].spec) is None:
         # every registered method has a measured bound on every scene it applies to
@@ -74,3 +74,19 @@ def test_gouraud_is_worse_than_phong_and_improves_with_density(prepared):
             errs[m, scene] = score_image(img, ref.rgb, ref.alpha, prepared[scene].raster.ids)["nmse"]
     assert errs["gouraud", "sphere-low"] > 1e3 * errs["phong", "sphere-low"]
     assert errs["gouraud", "sphere-low"] > errs["gouraud", "sphere-med"] > errs["gouraud", "sphere-high"]
+
+
+def test_a_method_that_writes_the_scene_fails_writes_only_out_and_the_scene_is_restored(prepared):
+    import dataclasses
+
+    import numpy as np
+    info = methods()["phong"]
+
+    def vandal(scene_arrays, raster, out, **params):
+        info.shade(scene_arrays, raster, out, **params)
+        scene_arrays.mat_kd[...] = 0.0
+    prep = prepared["sphere-low"]
+    kd = prep.scene.mat_kd.copy()
+    findings = {f.check: f for f in conformance.check_frame(dataclasses.replace(info, shade=vandal), prep, quick=True)}
+    assert findings["writes-only-out"].passed is False and "scene (mat_kd)" in findings["writes-only-out"].message
+    assert np.array_equal(prep.scene.mat_kd, kd)  # restored for every later test on this scene

@@ -281,3 +281,90 @@ def test_report_with_a_broken_method_keeps_the_rest_and_exits_1(workdir, tmp_pat
     res = pd.read_csv(tmp_path / "results.csv").set_index("method")
     assert res.loc["phong", "status"] == "ok" and res.loc["phong", "nmse"] < 1e-9
     assert set(res.status) == {"ok", "failed"} and len(res) == 3
+
+
+VANDAL = '''
+def vandal(scene, raster, out):
+    out[raster.ids >= 0] = 0.5
+    raster.normals[...] = -raster.normals
+    scene.mat_kd[...] = 0.0
+
+
+def replacer(scene, raster, out):
+    out[raster.ids >= 0] = 0.5
+    raster.ids = raster.ids * 0 - 1  # the attribute replaced, not written in place
+'''
+
+
+def test_a_method_that_writes_the_shared_arrays_fails_and_spoils_no_other_score(tmp_path):
+    """The vandal plug-in of the reliability issue: it fails, naming what it wrote, and phong
+    after it scores exactly as in a run without it (the shared arrays are restored)."""
+    (tmp_path / "vandal.py").write_text(VANDAL)
+    out = tmp_path / "rep"
+    proc = _run("report", "--quick", "--no-chapters", "--method", "vandal.py:vandal", "--method",
+                "vandal.py:replacer", "--method", "phong", "--scene", "sphere-low", "--out", str(out),
+                "--repeats", "1", cwd=tmp_path)
+    assert proc.returncode == 1, proc.stderr[-2000:]
+    import pandas as pd
+    res = pd.read_csv(out / "results.csv").set_index("method")
+    assert res.loc["vandal.py:vandal", "status"] == "failed"
+    why = res.loc["vandal.py:vandal", "failure"]
+    assert "wrote to the shared" in why and "raster (normals)" in why and "scene (mat_kd)" in why, why
+    assert "raster (ids)" in res.loc["vandal.py:replacer", "failure"]
+    assert res.loc["phong", "status"] == "ok" and res.loc["phong", "nmse"] < 1e-11  # its own score: ~3e-13
+
+
+def test_a_truncated_result_image_in_the_cache_is_computed_again(tmp_path, monkeypatch):
+    """A cached frame cut to half its size beside its valid JSON: the pair is computed again
+    (logged), the run goes on, and the record is the one a fresh run gives."""
+    from shadebench.core.cache import cache_dir
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner.frames import score
+    from shadebench.renderer.registry import get_method
+    monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
+    spec, m = get_scene("sphere-low", True), get_method("gouraud")
+    first = score([m], [spec], repeats=1, log=lambda *_: None)[0]
+    exr = cache_dir("results") / f"{first['key']}.exr"
+    exr.write_bytes(exr.read_bytes()[: exr.stat().st_size // 2])
+    lines = []
+    again = score([m], [spec], repeats=1, keep_images=True, log=lines.append)[0]
+    assert any("unreadable" in line and exr.name in line for line in lines), lines
+    assert not again["cached"] and again["status"] == "ok" and again["nmse"] == first["nmse"]
+    assert again["image"] is not None
+    from shadebench.core.image_io import read_exr
+    assert read_exr(exr)[0].shape == (128, 128, 3)  # written whole again
+
+
+def _mesh_scene(d: Path, mesh_name: str) -> Path:
+    spec = {"name": "usermesh", "objects": [{"geometry": {"kind": "mesh", "path": mesh_name}}],
+            "lights": [{"kind": "point", "vector": [1.0, 2.0, 3.0], "intensity": [20.0] * 3}],
+            "camera": {"origin": [0.3, 0.2, 3.0], "target": [0.0, 0.0, 0.0]}, "resolution": [64, 64]}
+    path = d / "scene.json"
+    path.write_text(json.dumps(spec))
+    return path
+
+
+@pytest.mark.parametrize("ext", ["ply", "stl", "obj", "glb"])
+def test_a_user_mesh_too_large_for_memory_is_refused_before_it_is_loaded(tmp_path, ext):
+    """Mesh files count their triangles from the file (not as 0) in the up-front memory check."""
+    import trimesh
+    trimesh.creation.icosphere(4).export(tmp_path / f"m.{ext}")  # 5 120 triangles
+    scene = _mesh_scene(tmp_path, f"m.{ext}")
+    proc = _run("score", "phong", "--scene", str(scene), "--repeats", "1",
+                env={"SHADEBENCH_MAX_FRAME_GB": "0.000001"})
+    assert proc.returncode == 2, proc.stderr[-1500:]
+    assert "5,120 triangles" in proc.stderr and "usermesh" in proc.stderr, proc.stderr[-800:]
+
+
+@pytest.mark.parametrize("ext", ["ply", "stl", "glb"])
+def test_a_truncated_binary_mesh_is_a_clear_error_naming_the_file(tmp_path, ext):
+    import trimesh
+    path = tmp_path / f"m.{ext}"
+    trimesh.creation.icosphere(3).export(path)  # binary PLY / STL / GLB
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    scene = _mesh_scene(tmp_path, path.name)
+    proc = _run("score", "phong", "--scene", str(scene), "--repeats", "1", "--quick")
+    assert proc.returncode == 2, (proc.returncode, proc.stderr[-1500:])
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith("shadebench: error:") and path.name in last and "Traceback" not in proc.stderr, last

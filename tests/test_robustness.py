@@ -195,6 +195,7 @@ def scene_specs(draw):
 SCENE_TALLY: Counter = Counter()
 
 
+@pytest.mark.xdist_group("fuzz")
 @FUZZ_SETTINGS
 @given(case=scene_specs())
 def test_fuzzed_scene_specs_fail_clearly_or_render_finite(case, tmp_path_factory):
@@ -282,6 +283,7 @@ def meshes(draw):
 MESH_TALLY: Counter = Counter()
 
 
+@pytest.mark.xdist_group("fuzz")  # with the tally test below, in one worker
 @FUZZ_SETTINGS
 @given(case=meshes())
 def test_fuzzed_meshes_fail_clearly_or_render_finite(case, tmp_path_factory):
@@ -299,6 +301,7 @@ def test_fuzzed_meshes_fail_clearly_or_render_finite(case, tmp_path_factory):
     _check_outcome(rc, out, err, MESH_TALLY, (kinds, vertices.tolist(), faces))
 
 
+@pytest.mark.xdist_group("fuzz")
 def test_record_fuzz_counts():
     """Runs after the two properties above (file order): their counts go to the log."""
     for name, tally, what in (("fuzz scene specs", SCENE_TALLY, "random valid/invalid scene"

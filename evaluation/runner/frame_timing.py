@@ -29,26 +29,33 @@ import uuid
 
 import numpy as np
 
+
 BASELINE = "phong"
 RASTER = "raster pass"
 TABLE_PRECISION = 0.05  # half-width of a table's ratio interval, relative (+-5 %)
 
-TIME_FIELDS = ("time_ms", "time_ms_low", "time_ms_high", "times_ms", "baseline", "baseline_times_ms",
-               "speedup", "speedup_low", "speedup_high", "rounds", "timing_processes", "timing_run",
-               "timed_at", "timing_seed", "timing_stopped", "timing_target", "timing_noise",
-               "timing_disturbed", "timing_dropped", "first_call_ms")
 NAN = float("nan")
-NO_TIMES = {"time_ms": NAN, "time_ms_low": NAN, "time_ms_high": NAN, "times_ms": [], "baseline": None,
-            "baseline_times_ms": [], "speedup": NAN, "speedup_low": NAN, "speedup_high": NAN, "rounds": 0,
-            "timing_processes": 0, "timing_run": None, "timed_at": None, "timing_seed": None,
-            "timing_stopped": None, "timing_target": None, "timing_noise": NAN, "timing_disturbed": False,
-            "timing_dropped": 0, "first_call_ms": NAN}
 
 
 def method_ref(m) -> tuple:
     """What a timing process needs to load method ``m``: its name (registered, ``module:fn``
-    or ``file.py:fn``) and its parameters."""
-    return m.name, tuple(sorted(m.params.items()))
+    or ``file.py:fn``), its parameters, and the method itself by value (cloudpickle) for one
+    the timing process cannot find by name (defined in a notebook's ``__main__``, or
+    registered while this process ran)."""
+    import cloudpickle
+    return m.name, tuple(sorted(m.params.items())), cloudpickle.dumps(m)
+
+
+def load_method(ref: tuple):
+    """The method of :func:`method_ref` in a timing process: by name, else by value."""
+    import pickle
+    from shadebench.renderer.registry import RegistryError, get_method
+    name, params, blob = ref
+    try:
+        m = get_method(name)
+    except RegistryError:
+        m = pickle.loads(blob)
+    return m.with_params(**dict(params))
 
 
 def frame_jobs(spec, refs: tuple) -> dict:
@@ -57,22 +64,22 @@ def frame_jobs(spec, refs: tuple) -> dict:
     shared by all of them. A method the process cannot load is reported by the engine as a
     failed job."""
     from shadebench.evaluation.runner.prepared import prepare
-    from shadebench.renderer.registry import get_method
     from shadebench.renderer.scene_arrays import prepare_raster
     prep = prepare(spec)
     out = np.zeros((prep.raster.height, prep.raster.width, 3))
     jobs = {RASTER: functools.partial(prepare_raster, prep.scene)}
-    for label, (name, params) in refs:
+    for label, ref in refs:
         try:
-            m = get_method(name).with_params(**dict(params))
+            m = load_method(ref)
         except Exception as e:  # noqa: BLE001 - the engine records it as this job's failure
-            jobs[label] = functools.partial(_unloadable, f"the timing process cannot load {name!r}: {e}")
+            jobs[label] = functools.partial(unloadable, f"the timing process cannot load {ref[0]!r}: {e}")
             continue
         jobs[label] = functools.partial(m.shade, prep.scene, prep.raster, out, **m.params)
     return jobs
 
 
-def _unloadable(why: str):
+def unloadable(why: str):
+    """A job standing in for a method a timing process cannot load: it raises ``why``."""
     raise RuntimeError(why)
 
 

@@ -31,7 +31,8 @@ from shadebench.core.geometry import scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
 from shadebench.core.progress import progress
 from shadebench.evaluation.metrics import score_image
-from shadebench.evaluation.runner.frame_timing import NO_TIMES, RASTER, TIME_FIELDS
+from shadebench.evaluation.runner.frame_timing import RASTER
+from shadebench.evaluation.runner.records import FAILED, NO_TIMES, OK, TIME_FIELDS
 from shadebench.evaluation.runner.prepared import Prepared, forget, prepare  # noqa: F401 - re-exported
 from shadebench.evaluation.watchdog import failed_keys, guard, method_timeout
 
@@ -70,11 +71,15 @@ def _call(m, prep: Prepared, out: np.ndarray, guard=None) -> float:
     return 1e3 * seconds
 
 
-def render_checked(method, prep: Prepared, guard=None) -> tuple[np.ndarray | None, str | None]:
+def render_checked(method, prep: Prepared, guard=None, shared=None) -> tuple[np.ndarray | None, str | None]:
     """``(image, failure)``: the frame with the background set to 0, and why it is not a valid
-    frame (None if it is): the method raised or overran its time limit, wrote non-zero pixels
+    frame (None if it is): the method raised or overran its time limit, wrote to the arrays it
+    shares with the other methods (``shared``: an :class:`evaluation.runner.isolation.Guarded`
+    of ``prep``, which restores them; one is made when not given), wrote non-zero pixels
     outside its triangles' coverage, or left covered pixels unwritten. NaN/inf are caught by
     :func:`shadebench.evaluation.metrics.comparison_failure`."""
+    from shadebench.evaluation.runner.isolation import Guarded, wrote_failure
+    shared = shared if shared is not None else Guarded(prep)
     covered = prep.raster.ids >= 0
     out = np.zeros((prep.raster.height, prep.raster.width, 3))
     out[covered] = SENTINEL  # the background stays 0 (a method may scale the whole buffer)
@@ -82,6 +87,13 @@ def render_checked(method, prep: Prepared, guard=None) -> tuple[np.ndarray | Non
         _call(method, prep, out, guard)
     except Exception as e:
         return None, _raised(e)
+    finally:
+        wrote = shared.written()
+        if wrote:
+            shared.restore()
+    if wrote:
+        return None, wrote_failure(wrote)
+    covered = prep.raster.ids >= 0
     outside = int((out[~covered] != 0).any(axis=-1).sum())
     unshaded = int((out[covered] == SENTINEL).all(axis=-1).sum())
     out[~covered] = 0.0
@@ -126,13 +138,17 @@ TABLE_BUDGET_S = 3.0
 
 def time_methods(methods, prep: Prepared, guards=None, targets: dict | None = None, log=None) -> dict:
     """Per method label: the first call here (compile or cache load, under the watchdog's
-    ``guards[label]()``), then the engine's run (budget :func:`timing_budget_s` when a claim
-    decides one of the pairs, :data:`TABLE_BUDGET_S` scaled like it otherwise) of the methods that passed it, with ``phong``
-    (:func:`evaluation.runner.frame_timing.time_frames`; its fields). A method whose first
-    call raises or overruns gets ``{"failure": reason}`` and is not timed."""
+    ``guards[label]()``, the shared arrays checked after it:
+    :mod:`evaluation.runner.isolation`), then the engine's run of the methods that passed it,
+    with ``phong`` (:func:`evaluation.runner.frame_timing.time_frames`; its fields), budget
+    :data:`CLAIM_BUDGET_S` when a claim decides one of the pairs and :data:`TABLE_BUDGET_S`
+    otherwise, both scaled by :func:`scaled_budget_s`. A method whose first call raises,
+    overruns or writes to a shared array gets ``{"failure": reason}`` and is not timed."""
     from shadebench.evaluation.runner.frame_timing import time_frames
+    from shadebench.evaluation.runner.isolation import Guarded, wrote_failure
     out = np.zeros((prep.raster.height, prep.raster.width, 3))
     first, failed, live = {}, {}, []
+    shared = Guarded(prep)
     with progress(total=len(methods), desc=f"kernels for {prep.spec.name} (compile or load)",
                   unit="methods") as bar:
         for m in methods:
@@ -143,6 +159,11 @@ def time_methods(methods, prep: Prepared, guards=None, targets: dict | None = No
                 live.append(m)
             except Exception as e:
                 failed[m.label] = {"failure": _raised(e)}
+            wrote = shared.written()
+            if wrote:  # the method is out, and the arrays are as they were for the next one
+                shared.restore()
+                failed[m.label] = {"failure": wrote_failure(wrote)}
+                live = [x for x in live if x is not m]
             bar.update()
     if not live:
         return failed
@@ -254,8 +275,13 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
             img_path = rec_path.with_suffix(".exr")
             rec = read_json(rec_path) if (use_cache or key in timed_out) else None
             complete = rec is not None and (img_path.exists() or rec.get("status") == "failed")
+            img = None
+            if complete and rec.get("status") != "failed" and (
+                    keep_images or (on_image is not None and on_image.wants(spec, m.label, key))):
+                img = _cached_image(img_path, log)  # an unreadable image: the pair is computed again
+                complete = img is not None
             if complete and (not with_flip or "flip" in rec or rec.get("status") == "failed"):
-                cached[m.label] = (rec, img_path, key)
+                cached[m.label] = (rec, img, key)
             else:
                 todo.append((m, rec_path, img_path, key))
         if todo and hasattr(on_image, "drain"):
@@ -315,20 +341,24 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                     rec["image"] = img
                 records.append(rec)
 
+        shared = None
         for m in methods:
             if m.label in cached:
-                rec, img_path, key = cached[m.label]
-                wanted = keep_images or (on_image is not None and on_image.wants(spec, m.label, key))
-                img = read_exr(img_path)[0] if wanted and img_path.exists() else None
+                rec, img, key = cached[m.label]
                 pending.append((m, (rec, "cached"), key, True, img))
             else:
                 _, rec_path, img_path, key = next(t for t in todo if t[0] is m)
                 t = timing[m.label]
+                if shared is None:  # one copy of the shared arrays for the scene's renders
+                    from shadebench.evaluation.runner.isolation import Guarded
+                    shared = Guarded(prep)
                 img, failure = (None, t["failure"]) if "failure" in t else \
-                    render_checked(m, prep, guards[m.label]())
+                    render_checked(m, prep, guards[m.label](), shared)
+                # the scoring threads read the pristine coverage ids, not the live ones a
+                # method being rendered meanwhile could write to (it fails, and they are restored)
                 result = scoring_pool().submit(
                     _scored_record, m, spec, t, img, failure, ref, prep, reference, base[m.label],
-                    with_flip, extra_refs, rec_path, img_path, seen, repeats, log)
+                    with_flip, extra_refs, rec_path, img_path, seen, repeats, log, shared.copies["raster.ids"][1])
                 pending.append((m, result, key, False, img))
             hand_on(in_flight(prep.raster.width * prep.raster.height) if prep is not None else 0)
         hand_on(0)
@@ -362,16 +392,16 @@ def scoring_pool():
 
 
 def _scored_record(m, spec, t, img, failure, ref, prep, reference, base, with_flip, extra_refs,
-                   rec_path, img_path, seen, repeats, log) -> tuple[dict, str]:
+                   rec_path, img_path, seen, repeats, log, ids) -> tuple[dict, str]:
     """The record of a fresh frame (metrics, its times ``t``, status) and the log's note;
     writes the frame, the record and the ``also`` kinds' records (on a scoring thread)."""
     metrics = _NO_METRICS if img is None else \
-        {**score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip),
+        {**score_image(img, ref.rgb, ref.alpha, ids, with_flip),
          **_visibility(img, ref, prep, reference, log, seen)}
     failure = failure or (metrics.get("failure") if img is not None else None)
     rec = {**base, **{k: v for k, v in metrics.items() if k != "failure"},
            **{k: t.get(k, _NO_TIMES[k]) for k in TIME_FIELDS},
-           "status": "failed" if failure else "ok", "failure": failure}
+           "status": FAILED if failure else OK, "failure": failure}
     if failure:  # a failed record's numbers are not scores
         rec.update({k: float("nan") for k in _SCORES if k in rec})
     if img is not None:
@@ -379,7 +409,7 @@ def _scored_record(m, spec, t, img, failure, ref, prep, reference, base, with_fl
     write_json(rec_path, rec)
     if img is not None and not failure:
         for kind, (ref_k, seen_k) in extra_refs.items():
-            _write_also(m, spec, kind, ref_k, img, img_path, prep, base, with_flip, log, seen_k)
+            _write_also(m, spec, kind, ref_k, img, img_path, ids, base, with_flip, log, seen_k)
     return rec, (f"{rec['time_ms']:.2f} ms" if repeats > 0 else "untimed")
 
 
@@ -398,7 +428,7 @@ def _also_references(spec, kinds, reference, spp, log) -> dict:
     return out
 
 
-def _write_also(m, spec, kind, ref, img, img_path, prep, base, with_flip, log, seen) -> None:
+def _write_also(m, spec, kind, ref, img, img_path, ids, base, with_flip, log, seen) -> None:
     """The untimed record of frame ``img`` against reference ``ref`` of ``kind``, unless the
     cache has it: the record and image ``score(..., reference=kind, repeats=0)`` would write
     (the image a hard link to the frame already written, or a copy)."""
@@ -407,14 +437,14 @@ def _write_also(m, spec, kind, ref, img, img_path, prep, base, with_flip, log, s
     exr = rec_path.with_suffix(".exr")
     if rec_path.exists() and exr.exists():
         return
-    metrics = {**score_image(img, ref.rgb, ref.alpha, prep.raster.ids, with_flip),
-               **_visibility(img, ref, prep, kind, log, seen)}
+    metrics = {**score_image(img, ref.rgb, ref.alpha, ids, with_flip),
+               **_visibility(img, ref, None, kind, log, seen)}
     failure = metrics.pop("failure", None)
     base = {k: v for k, v in base.items() if not k.startswith("reference_")}  # the main kind's
     rec = {**base, "repeats": 0, "reference": ref.path.name,
            "reference_variant": ref.meta.get("variant"), "spp": int(ref.meta.get("spp", 1)),
            **reference_fields(ref), **metrics, **_NO_TIMES,
-           "status": "failed" if failure else "ok", "failure": failure}
+           "status": FAILED if failure else OK, "failure": failure}
     if failure:
         rec.update({k: float("nan") for k in _SCORES if k in rec})
     tmp = exr.with_name(f".{exr.name}.{os.getpid()}.tmp")
@@ -424,6 +454,16 @@ def _write_also(m, spec, kind, ref, img, img_path, prep, base, with_flip, log, s
         shutil.copyfile(img_path, tmp)
     os.replace(tmp, exr)
     write_json(rec_path, rec)
+
+
+def _cached_image(path, log):
+    """A cached frame, or None (logged) when its file is missing, truncated or not an RGB
+    image: the caller computes the pair again instead of failing the run."""
+    try:
+        return read_exr(path)[0]
+    except (OSError, ValueError, RuntimeError) as e:
+        log(f"[cache] {path.name}: unreadable ({e}); computing the pair again")
+        return None
 
 
 def _pixels_per_span(raster) -> float:

@@ -31,6 +31,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
+import time
 import uuid
 
 import numpy as np
@@ -38,7 +39,8 @@ import numpy as np
 from shadebench.core.cache import cache_dir, read_json, write_json
 from shadebench.core.primitives import Fragments
 from shadebench.references.coverage import coverage_key, reference_coverage
-from shadebench.evaluation.runner.records import NO_TIMES, failed_status, is_failed, ok_status
+from shadebench.evaluation.runner.records import (NO_TIMES, PRIMITIVE_TIMES, TIME_FIELDS, failed_status, is_failed,
+                                                   ok_status)
 from shadebench.evaluation.runner.frames import scaled_budget_s
 
 NAN = float("nan")
@@ -174,24 +176,22 @@ def draw(method, prims) -> Fragments:
     return f
 
 
-# the timing fields a primitive record adds to records.NO_TIMES (a record that was not timed)
-NO_RUN = {"times_ms": [], "timing_processes": 0, "timing_stopped": None, "timing_run": None,
-          "timing_seed": None, "timing_noise": NAN}
-
-
 def primitive_jobs(spec, refs: tuple) -> dict:
     """The builder run in each timing process: ``spec``'s primitives built here and, per
-    method ``(label, (name, params))``, one draw call of the whole set (:func:`draw`). A method
-    the process cannot load is reported by the engine as a failed job."""
-    from shadebench.evaluation.runner.frame_timing import _unloadable
-    from shadebench.renderer.registry import PRIMITIVE, get_method
+    method ``(label, ref)`` (:func:`evaluation.runner.frame_timing.method_ref`), one draw call
+    of the whole set (:func:`draw`). A method the process cannot load is reported by the
+    engine as a failed job."""
+    from shadebench.evaluation.runner.frame_timing import load_method, unloadable
+    from shadebench.renderer.registry import PRIMITIVE
     prims = spec.build()
     jobs = {}
-    for label, (name, params) in refs:
+    for label, ref in refs:
         try:
-            m = get_method(name, PRIMITIVE).with_params(**dict(params))
+            m = load_method(ref)
+            if m.kind != PRIMITIVE:
+                raise TypeError(f"{ref[0]!r} is a {m.kind} method")
         except Exception as e:  # noqa: BLE001 - the engine records it as this job's failure
-            jobs[label] = functools.partial(_unloadable, f"the timing process cannot load {name!r}: {e}")
+            jobs[label] = functools.partial(unloadable, f"the timing process cannot load {ref[0]!r}: {e}")
             continue
         jobs[label] = functools.partial(draw, m, prims)
     return jobs
@@ -239,6 +239,7 @@ def time_primitives(methods, spec, prims, budget_s: float | None = None) -> dict
         pool.drop(comp)
     run_id = f"{spec.hash[:8]}-{uuid.uuid4().hex[:8]}"
     TIMED_HERE.add(run_id)
+    timed_at = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     k = len(res.times)
     kept = [res.kept_times(p) for p in range(k)]
     noise = max((x for x in res.noise if x == x), default=NAN)
@@ -252,7 +253,8 @@ def time_primitives(methods, spec, prims, budget_s: float | None = None) -> dict
         stats[label].update({"time_ms": t.value, "time_ms_low": t.low, "time_ms_high": t.high, "times_ms": ms,
                              "rounds": min((len(v) for v in ms), default=0), "timing_processes": k,
                              "timing_stopped": res.stopped, "timing_run": run_id, "timing_seed": seed,
-                             "timing_noise": noise})
+                             "timing_noise": noise, "timed_at": timed_at,
+                             "timing_disturbed": res.disturbed, "timing_dropped": int(sum(res.dropped))})
     return stats
 
 
@@ -320,8 +322,8 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                     "primitives": prims.count, "dropped_primitives": prims.dropped,
                     "repeats": repeats, "reference": f"exact-coverage:{coverage_key(spec)}"}
             if "failure" in t:
-                rec = {**base, **_nan_metrics(), **failed_status(t["failure"]), **NO_TIMES, **NO_RUN, "fragments": 0,
-                       "ns_per_pixel": NAN, "ns_per_primitive": NAN}
+                rec = {**base, **_nan_metrics(), **failed_status(t["failure"]), **NO_TIMES, **PRIMITIVE_TIMES,
+                       "fragments": 0}
                 frags = None
             else:
                 frags = draw(m, prims)
@@ -330,9 +332,7 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                 if getattr(frags, "intensity", None) is not None:  # L9: shading + edge AA
                     metrics.update(intensity_metrics(frags.intensity, prims))
                 n = len(frags.v)
-                rec = {**base, **metrics, **{k: t[k] for k in ("time_ms", "time_ms_low", "time_ms_high", "rounds",
-                                                               *NO_RUN)},
-                       "first_call_ms": t["first_call_ms"], "fragments": n,
+                rec = {**base, **metrics, **{k: t.get(k, NO_TIMES[k]) for k in TIME_FIELDS}, "fragments": n,
                        "ns_per_pixel": 1e6 * t["time_ms"] / n if n else NAN,
                        "ns_per_primitive": 1e6 * t["time_ms"] / max(prims.count - len(unsup), 1)}
             write_json(path, _clean(rec))

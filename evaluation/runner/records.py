@@ -22,9 +22,21 @@ from __future__ import annotations
 NAN = float("nan")
 OK = "ok"
 FAILED = "failed"
-# the timing fields of a record whose method never ran to the end
-NO_TIMES = {"time_ms": NAN, "time_ms_low": NAN, "time_ms_high": NAN, "rounds": 0, "first_call_ms": NAN,
-            "ns_per_pixel": NAN, "ns_per_primitive": NAN}
+STATUSES = (OK, FAILED)
+# the timing fields of every record (frame and primitive), and their values in a record whose
+# method was not timed or never ran to the end (timing: evaluation/runner/frame_timing.py and
+# evaluation/runner/primitives.py, both through the measurement engine)
+TIME_FIELDS = ("time_ms", "time_ms_low", "time_ms_high", "times_ms", "baseline", "baseline_times_ms",
+               "speedup", "speedup_low", "speedup_high", "rounds", "timing_processes", "timing_run",
+               "timed_at", "timing_seed", "timing_stopped", "timing_target", "timing_noise",
+               "timing_disturbed", "timing_dropped", "first_call_ms")
+NO_TIMES = {"time_ms": NAN, "time_ms_low": NAN, "time_ms_high": NAN, "times_ms": [], "baseline": None,
+            "baseline_times_ms": [], "speedup": NAN, "speedup_low": NAN, "speedup_high": NAN, "rounds": 0,
+            "timing_processes": 0, "timing_run": None, "timed_at": None, "timing_seed": None,
+            "timing_stopped": None, "timing_target": None, "timing_noise": NAN, "timing_disturbed": False,
+            "timing_dropped": 0, "first_call_ms": NAN}
+# a primitive record's per-primitive times (NaN when not timed)
+PRIMITIVE_TIMES = {"ns_per_pixel": NAN, "ns_per_primitive": NAN}
 
 
 def ok_status() -> dict:

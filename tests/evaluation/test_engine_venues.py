@@ -119,18 +119,41 @@ def test_primitive_records_are_timed_by_the_engine():
     assert lo <= ratio <= hi
 
 
-def test_a_primitive_method_the_timing_processes_cannot_load_is_a_failure():
-    from shadebench.core.primitives import PRIMITIVE_CORPUS_QUICK
-    from shadebench.evaluation.runner.primitives import NO_RUN, score_primitives
+class _LoadsNowhere:
+    """Pickles, but cannot be unpickled anywhere: a method no timing process can load."""
+
+    def __call__(self, *args, **kwargs):
+        return get_bresenham().shade(*args, **kwargs)
+
+    def __reduce__(self):
+        return (_explode, ())
+
+
+def _explode():
+    raise RuntimeError("this method cannot be loaded here")
+
+
+def get_bresenham():
     from shadebench.renderer.registry import PRIMITIVE, get_method
+    return get_method("bresenham", PRIMITIVE)
+
+
+def test_a_method_registered_only_here_is_timed_by_value_and_an_unloadable_one_fails():
+    from shadebench.core.primitives import PRIMITIVE_CORPUS_QUICK
+    from shadebench.evaluation.runner.primitives import score_primitives
+    from shadebench.evaluation.runner.records import NO_TIMES
     import dataclasses
-    # draws here (its first call), but no timing process can find it by its name
-    local = dataclasses.replace(get_method("bresenham", PRIMITIVE), name="no-such-primitive-method")
-    recs = score_primitives([local], [PRIMITIVE_CORPUS_QUICK["lines-star"]], repeats=1, use_cache=False,
-                            log=lambda *a: None)
-    r = recs[0]
+    # no timing process knows this name: it is sent by value (cloudpickle) and timed
+    local = dataclasses.replace(get_bresenham(), name="registered-only-here")
+    ok = score_primitives([local], [PRIMITIVE_CORPUS_QUICK["lines-star"]], repeats=1, use_cache=False,
+                          log=lambda *a: None)[0]
+    assert ok["status"] == "ok" and ok["timing_processes"] >= 2 and ok["time_ms"] > 0
+    # draws here (its first call), but no timing process can load it: a failure, never a time
+    bad = dataclasses.replace(get_bresenham(), name="loads-nowhere", shade=_LoadsNowhere())
+    r = score_primitives([bad], [PRIMITIVE_CORPUS_QUICK["lines-star"]], repeats=1, use_cache=False,
+                         log=lambda *a: None)[0]
     assert r["status"] == "failed" and "timing processes could not run it" in r["failure"]
-    assert all(r[k] == v or (v != v and r[k] is None) for k, v in NO_RUN.items())
+    assert all(r[k] == v or (v != v and r[k] is None) or (v == [] and r[k] == []) for k, v in NO_TIMES.items())
 
 
 # ------------------------------------------------------------------- performance section

@@ -1,6 +1,8 @@
 """Speed verdicts read the runner's records: a claim's ratio is the engine's estimate on the
 rounds of one timing run of the pair, the same as results.csv's speedup column; a new method
 on a scene is timed against phong alone and no other record changes."""
+import math
+
 import numpy as np
 import pytest
 
@@ -89,3 +91,19 @@ def test_operation_counting_runs_the_method_s_own_code(name, prepared):
     assert c["total"] == pytest.approx(sum(c[k] for k in oc.KINDS))
     if name == "phong":  # 3 roots a pixel: the normal, V and L (point light), never more
         assert c["sqrt"] == pytest.approx(3.0) and c["div"] == pytest.approx(5.0)
+
+
+def test_frame_and_primitive_records_share_one_schema():
+    """The timing fields and the status of every record come from runner/records.py: a frame
+    record and a primitive record carry the same TIME_FIELDS, failed or not."""
+    from shadebench.core.primitives import get_primitive_set
+    from shadebench.evaluation.runner import score as score_any
+    from shadebench.evaluation.runner.records import STATUSES, TIME_FIELDS, paired_rounds
+    frame = _score(["flat", "phong"], ["sphere-low"], repeats=2)
+    prim = score_any([get_method("bresenham"), get_method("l3-area")], [get_primitive_set("lines-star", True)],
+                     repeats=2, log=lambda *_: None)
+    for rec in frame + prim:
+        assert set(TIME_FIELDS) <= set(rec), sorted(set(TIME_FIELDS) - set(rec))
+        assert rec["status"] in STATUSES and rec["timing_processes"] >= 2
+    a, b = prim
+    assert paired_rounds(a, b) and math.isfinite(speedup(a, b)[0])  # records.speedup works on both kinds
