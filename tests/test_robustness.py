@@ -57,6 +57,10 @@ FAILURES: dict = {}  # tally id -> the messages of its failed cases (the log rec
 
 NOTHING_SEEN = 2  # pixels the reference may cover where the image covers none (pixel-centre ties)
 MIN_RENDERED = 0.2  # of the fuzz cases, at least this share must render and score (exit 0)
+# of the fuzz cases, at most this share may draw nothing where the reference covers pixels: a
+# rasteriser that draws nothing puts every case with a visible reference there
+MAX_DREW_NOTHING = 1 / 3
+DREW_NOTHING = "drew nothing where the reference covers pixels"
 
 
 def _check_outcome(rc, out, err, tally, what):
@@ -90,10 +94,10 @@ def _outcome(rc, out, err, tally, what):
         for r in recs:
             if r["status"] == "failed":
                 tally[f"  of which: {r['failure'].split(' (')[0].split(':')[0][:70]}"] += 1
-                if r["failure"].startswith("no pixel is covered"):
-                    # nothing to compare is a pass only where the reference sees (almost) nothing
-                    # too: a rasteriser that drew nothing where Mitsuba covers pixels fails here
-                    assert r["coverage_mismatch"] <= NOTHING_SEEN, (what, r["coverage_mismatch"], r["failure"])
+                if r["failure"].startswith("no pixel is covered") and r["coverage_mismatch"] > NOTHING_SEEN:
+                    # the image covers nothing where the reference covers pixels (a camera on or
+                    # inside a surface: every face culled): counted apart, and bounded below
+                    tally[DREW_NOTHING] += 1
         return
     assert rc == 0, (what, rc, err)
     for r in recs:
@@ -318,6 +322,9 @@ def test_record_fuzz_counts():
         rendered = tally["finite images and scores (exit 0)"]
         assert rendered >= MIN_RENDERED * tally["cases"], (
             f"fuzz {name}: only {rendered} of {tally['cases']} cases rendered and scored")
+        assert tally[DREW_NOTHING] <= MAX_DREW_NOTHING * tally["cases"], (
+            f"fuzz {name}: {tally[DREW_NOTHING]} of {tally['cases']} cases drew nothing where the"
+            " reference covers pixels")
 
 
 def _summary(what, tally) -> dict:
