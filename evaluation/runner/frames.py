@@ -110,10 +110,15 @@ def _raised(e: Exception) -> str:
     return f"raised {type(e).__name__}: {e}{_where(e)}"
 
 
+NOMINAL_BUDGET_S = 12.0  # the timing budget every venue's budget constant is stated at
+DEFAULT_BUDGET_S = 8.0  # the default timing budget: every budget at 8/12 of its constant
+
+
 def timing_budget_s() -> float:
-    """Seconds of timed rounds per scene at most ($SHADEBENCH_TIMING_BUDGET, default 12)."""
+    """The timing budget ($SHADEBENCH_TIMING_BUDGET, default :data:`DEFAULT_BUDGET_S`); every
+    comparison's budget scales with it (:func:`scaled_budget_s`)."""
     import os
-    raw = os.environ.get("SHADEBENCH_TIMING_BUDGET", "12")
+    raw = os.environ.get("SHADEBENCH_TIMING_BUDGET", str(DEFAULT_BUDGET_S))
     try:
         v = float(raw)
     except ValueError:
@@ -124,10 +129,11 @@ def timing_budget_s() -> float:
 
 
 def scaled_budget_s(seconds: float) -> float:
-    """A benchmark's time budget, ``seconds`` at the default :func:`timing_budget_s` (12 s)
-    and in proportion to it otherwise (the test suite's 0.5 s gives 1/24 of every budget: its
-    benchmarks check what is measured, not how precisely)."""
-    return seconds * timing_budget_s() / 12.0
+    """A comparison's time budget: ``seconds`` (its constant, stated at
+    :data:`NOMINAL_BUDGET_S`) in proportion to :func:`timing_budget_s` (the default 8 gives
+    two thirds of every constant; the test suite's 0.5 s gives 1/24: its benchmarks check
+    what is measured, not how precisely)."""
+    return seconds * timing_budget_s() / NOMINAL_BUDGET_S
 
 
 # timed seconds of a scene's comparison at the default budget (scaled_budget_s): with a pair a
