@@ -43,7 +43,11 @@ def method_ref(m) -> tuple:
     the timing process cannot find by name (defined in a notebook's ``__main__``, or
     registered while this process ran)."""
     import cloudpickle
-    return m.name, tuple(sorted(m.params.items())), cloudpickle.dumps(m)
+    try:
+        blob = cloudpickle.dumps(m)
+    except Exception:  # noqa: BLE001 - then only its name reaches the timing processes
+        blob = None
+    return m.name, tuple(sorted(m.params.items())), blob
 
 
 def load_method(ref: tuple):
@@ -54,6 +58,8 @@ def load_method(ref: tuple):
     try:
         m = get_method(name)
     except RegistryError:
+        if blob is None:
+            raise
         m = pickle.loads(blob)
     return m.with_params(**dict(params))
 

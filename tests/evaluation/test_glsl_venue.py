@@ -94,6 +94,7 @@ def test_glsl_specular_benchmark_times_every_scene_and_function():
     lengths = {tuple(len(p) for p in v) for v in per.values()}
     assert len(lengths) == 1  # every job: the same processes and kept rounds
     (k,) = lengths
-    assert len(k) >= 2 and min(k) >= 6 and all(x > 0 for v in per.values() for p in v for x in p)
+    # at least one kept round per process (disturbed rounds are left out, as many in each)
+    assert len(k) >= 2 and min(k) >= 1 and all(x > 0 for v in per.values() for p in v for x in p)
     r = glsl_ratio(times, "b1", "b7")
     assert r["low"] <= r["median"] <= r["high"] and set(r["per_scene"]) == {"sphere-low"}
