@@ -92,7 +92,7 @@ def test_conformance_check_runs_on_a_plug_in_method(tmp_path):
         "    out[keep] = tmp[keep]\n")
     path = tmp_path / "plug.py"
     df = shadebench.conformance.check(f"{path}:good", scenes=["sphere-low", "torus"])
-    assert len(df) == 14 and (df.passed.dropna() == True).all()  # noqa: E712
+    assert len(df) == 16 and (df.passed.dropna() == True).all()  # noqa: E712 - 8 checks x 2 scenes
     assert df[df.check == "within-bound"].passed.isna().all()  # an unregistered function declares none
     # nor has it a measured bound: skipped, saying how to make one, never passed
     mb = df[df.check == "within-measured-bound"]
