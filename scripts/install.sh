@@ -12,12 +12,14 @@
 # Debian's packages (the report then says what fell back, and those tests skip with the reason).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-need=()
-compgen -G "/usr/lib/*/libLLVM-19.so*" >/dev/null || compgen -G "/usr/lib/llvm-19/lib/libLLVM*.so*" >/dev/null \
-  || need+=(libllvm19)
-command -v chromium >/dev/null 2>&1 || need+=(chromium)
-compgen -G "/usr/lib/*/libEGL.so.1" >/dev/null || need+=(libegl1)
-compgen -G "/usr/lib/*/dri/swrast_dri.so" >/dev/null || need+=(libgl1-mesa-dri)
+absent() {  # the Debian packages shadebench needs that are not installed, one per line
+  compgen -G "/usr/lib/*/libLLVM-19.so*" >/dev/null || compgen -G "/usr/lib/llvm-19/lib/libLLVM*.so*" >/dev/null \
+    || echo libllvm19
+  command -v chromium >/dev/null 2>&1 || echo chromium
+  compgen -G "/usr/lib/*/libEGL.so.1" >/dev/null || echo libegl1
+  compgen -G "/usr/lib/*/dri/swrast_dri.so" >/dev/null || echo libgl1-mesa-dri
+}
+mapfile -t need < <(absent)
 if [ ${#need[@]} -gt 0 ]; then
   if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
     echo "[install] apt-get install ${need[*]}"
@@ -30,12 +32,7 @@ if [ ${#need[@]} -gt 0 ]; then
     echo "[install] warning: missing ${need[*]} and no root apt-get; see the list above for what is then missing"
   fi
 fi
-missing=()
-compgen -G "/usr/lib/*/libLLVM-19.so*" >/dev/null || compgen -G "/usr/lib/llvm-19/lib/libLLVM*.so*" >/dev/null \
-  || missing+=(libllvm19)
-command -v chromium >/dev/null 2>&1 || missing+=(chromium)
-compgen -G "/usr/lib/*/libEGL.so.1" >/dev/null || missing+=(libegl1)
-compgen -G "/usr/lib/*/dri/swrast_dri.so" >/dev/null || missing+=(libgl1-mesa-dri)
+mapfile -t missing < <(absent)
 if [ ${#missing[@]} -gt 0 ]; then
   if [ "${SHADEBENCH_ALLOW_MISSING:-0}" = 1 ]; then
     echo "[install] warning: still missing ${missing[*]} (SHADEBENCH_ALLOW_MISSING=1: their tests skip)"
