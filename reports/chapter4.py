@@ -167,8 +167,8 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     # error maps
     md += ["### Error maps (|I - I_ref|, sRGB-encoded image above, error below)", "",
            "| " + " | ".join(w for _, _, _, w in MAPS) + " |", "|" + "---|" * len(MAPS)]
-    row_img, row_err = [], []
-    for stem, scene, label, _ in MAPS:
+    row_img, row_err, figures = [], [], []
+    for stem, scene, label, what in MAPS:
         spec = get_scene(scene, quick)
         ref = render_reference(spec, log=log)
         img = images.get((spec.name, label))
@@ -178,6 +178,10 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
             img = recs[0]["image"]
         if img is None:  # the method failed on this scene (reliability section)
             log(f"[chapter4] {label} on {spec.name} failed: no error map")
+            row_img.append(f"**{label} failed on {spec.name}** (reliability section)")
+            row_err.append("no error map")
+            figures.append(f"<figure><figcaption><b>{label} failed on {spec.name}</b> "
+                           f"(reliability section): no error map. {what}</figcaption></figure>")
             continue
         step = 2 if img.shape[0] > 256 else 1
         plt.imsave(img_dir / f"{stem}.png", _srgb(img[::step, ::step]))
@@ -187,11 +191,11 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
                    vmax=0.5)
         row_img.append(f"![](img/{stem}.png)")
         row_err.append(f"![](img/{stem}-error.png)")
+        figures.append(f"<figure><img src='img/{stem}.png'><img src='img/{stem}-error.png'>"
+                       f"<figcaption>{what}</figcaption></figure>")
     md += ["| " + " | ".join(row_img) + " |", "| " + " | ".join(row_err) + " |", "",
            "Error scale 0-0.5 (inferno).", ""]
-    html.append("<div class='row'>" + "".join(
-        f"<figure><img src='img/{s}.png'><img src='img/{s}-error.png'><figcaption>{w}"
-        "</figcaption></figure>" for s, _, _, w in MAPS) + "</div>")
+    html.append("<div class='row'>" + "".join(figures) + "</div>")
 
     # P1-P3: colour and normals on untextured scenes
     _p1_plot(img_dir / "ch4-p1.png")
