@@ -22,25 +22,30 @@ from concurrent.futures import ProcessPoolExecutor
 PRECOMPILE_TIMEOUT = 900.0  # s for all of a worker's kernels; a hung method is then scored as usual
 
 
-def _compile(jobs) -> list[str]:
-    """In a worker: one call of each (method name, params, scene name); the errors seen."""
+def _compile(jobs) -> tuple[list[str], list[tuple]]:
+    """In a worker: one call of each (method name, params, scene name); the errors seen and,
+    per job, ``(name, params, scene, seconds)``: the wall seconds of its first call (compile or
+    cache load; a helper several methods share is counted with the first that compiles it)."""
     import dataclasses
 
     import numpy as np
 
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.runner.frames import prepare
+    from shadebench.evaluation.timing import Stopwatch
     from shadebench.renderer.registry import get_method
-    errors = []
+    errors, seconds = [], []
     for name, params, scene in jobs:
         try:
             m = dataclasses.replace(get_method(name), params=dict(params))
             prep = prepare(get_scene(scene, quick=True))
             out = np.zeros((prep.raster.height, prep.raster.width, 3))
+            clock = Stopwatch()
             m.shade(prep.scene, prep.raster, out, **m.params)
+            seconds.append((name, params, scene, clock.seconds()))
         except Exception as e:  # noqa: BLE001 - reported, then compiled again in the main process
             errors.append(f"{name} on {scene}: {type(e).__name__}: {e}")
-    return errors
+    return errors, seconds
 
 
 def jobs_for(methods, specs) -> list[tuple]:
@@ -80,20 +85,23 @@ def deal_out(jobs, workers: int) -> list[list]:
     return [c for c in chunks if c]
 
 
-def precompile(methods, specs, workers: int | None = None, log=print) -> int:
-    """Populate Numba's cache for ``methods`` on the kinds of scene in ``specs``; the number
-    of (method, scene) calls made. ``workers`` defaults to the core count."""
+def precompile(methods, specs, workers: int | None = None, log=print) -> list[tuple]:
+    """Populate Numba's cache for ``methods`` on the kinds of scene in ``specs``; per
+    (method, scene) call made, ``(name, params, scene, seconds)`` (its compile or cache-load
+    time, :func:`_compile`). ``workers`` defaults to the core count."""
     jobs = jobs_for(methods, specs)
     workers = min(workers or os.cpu_count() or 1, len(jobs))
     if workers < 2:
-        return 0  # one core: the runner's own first calls compile, nothing to gain
+        return []  # one core: the runner's own first calls compile, nothing to gain
+    seconds = []
     chunks = deal_out(jobs, workers)
     from shadebench.core.progress import stage
     with stage(f"compiling {len(jobs)} kernels on {workers} processes"):
         ctx = mp.get_context("spawn")  # not fork: Mitsuba's and Numba's threads may be running
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
         try:
-            for errors in pool.map(_compile, chunks, timeout=PRECOMPILE_TIMEOUT):
+            for errors, took in pool.map(_compile, chunks, timeout=PRECOMPILE_TIMEOUT):
+                seconds += took
                 for e in errors:
                     log(f"[precompile] {e} (it is compiled, or fails, again when scored)")
         except Exception as e:  # noqa: BLE001 - a crashed or hung worker only costs time
@@ -103,4 +111,14 @@ def precompile(methods, specs, workers: int | None = None, log=print) -> int:
                 proc.kill()  # a hung worker: not waited for
         finally:
             pool.shutdown(wait=False, cancel_futures=True)
-    return len(jobs)
+    return seconds
+
+
+def compile_note(seconds: list) -> str:
+    """The stage table's note on :func:`precompile`'s calls: their sum and the costliest."""
+    if not seconds:
+        return "no kernel compiled ahead (one core, or every method cached)"
+    top = sorted(seconds, key=lambda r: -r[3])[:5]
+    label = lambda n, p: n + (f"[{','.join(f'{k}={v}' for k, v in p)}]" if p else "")  # noqa: E731
+    return (f"{len(seconds)} first calls, {sum(r[3] for r in seconds):.0f} s summed over the"
+            " compile processes; costliest: " + ", ".join(f"{label(n, p)} {s:.0f} s" for n, p, _, s in top))

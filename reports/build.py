@@ -65,21 +65,27 @@ FAMILY_ORDER = ("classic", "specular", "normals", "accelerated", "adaptive")
 NMSE_FLOOR = 1e-12  # plots: Phong's ~1e-13 (float rounding) is drawn at this floor
 
 
-def _measure_claims(claim_infos: dict, quick: bool, use_cache: bool, log) -> dict:
+def _measure_claims(claim_infos: dict, quick: bool, use_cache: bool, log, parts=None) -> dict:
     """Every claim's result; a claim whose runner records changed after it read them (a later
     claim wrote them anew: :func:`evaluation.stored.stale_records`) is measured again from the
     records as they now are (cheap: cached scores), until none is out of date, so every claim
     and results.csv read the same records."""
     from shadebench.evaluation import stored as claim_cache
     from shadebench.evaluation.stored import stale_records
+    from shadebench.core.stage_times import StageClock
+    from shadebench.evaluation.timing import timed_seconds, warmup_seconds
     results = {}
+    clock = StageClock({"timed_s": timed_seconds, "warmup_s": warmup_seconds})
     bar = progress(total=len(claim_infos), desc="claims", unit="claims")
     with bar:
         for c in claim_infos.values():
             bar.update(0, note=c.id)
             log(f"[report] claim {c.id}")
-            results[c.id] = claim_cache.measure(c, quick=quick, log=log, use_cache=use_cache)
+            with clock.stage(c.id):
+                results[c.id] = claim_cache.measure(c, quick=quick, log=log, use_cache=use_cache)
             bar.update()
+    if parts is not None:  # each claim's own cost (the stage table's note, --profile's JSON)
+        parts.extend(r for r in clock.rows() if r["stage"] != "total")
     for _ in range(3):
         stale = [cid for cid, r in results.items() if stale_records(r)]
         if not stale:
@@ -403,7 +409,10 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         cached_everywhere = sum(m not in need for m in method_list)
         st["note"] = (f"{len(need)} methods and variants to render; {cached_everywhere} of the"
                       " table's methods cached on every scene")
-        precompile(need, specs, log=log)
+        from shadebench.evaluation.precompile import compile_note
+        took = precompile(need, specs, log=log)
+        st["note"] += "; " + compile_note(took)
+        st["parts"] = [{"stage": n, "params": dict(p), "scene": s, "wall_s": sec} for n, p, s, sec in took]
     from shadebench.reports.gallery import GalleryWriter
     gallery = GalleryWriter(gallery_dir, refs)  # frames go to PNG as they are scored, not kept
     try:
@@ -426,9 +435,15 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     # main table is read again afterwards so results.csv holds exactly the records they read
     claim_infos = claims() if chapters else {}
     with clock.stage("claims") as st:
-        claim_results = _measure_claims(claim_infos, quick, use_cache, log)
+        parts = []
+        claim_results = _measure_claims(claim_infos, quick, use_cache, log, parts)
         cached = sum(1 for r in claim_results.values() if r.provenance.startswith("from the cache"))
-        st["note"] = f"{len(claim_results) - cached} measured, {cached} from the claim cache"
+        costliest = sorted(parts, key=lambda r: -r["wall_s"])[:5]
+        st["note"] = (f"{len(claim_results) - cached} measured, {cached} from the claim cache"
+                      + ("; costliest (wall s / timed s): " + ", ".join(
+                          f"{r['stage']} {r['wall_s']:.0f}/{r['timed_s']:.0f}" for r in costliest)
+                         if costliest else ""))
+        st["parts"] = parts
     if claim_results:
         write_claims_json(out / "claims.json", claim_results)
         if "chapter4" in SECTIONS:  # also with --method: chapter 4 times its variants anyway

@@ -234,8 +234,13 @@ def test_precompile_jobs_and_workers(quick_specs):
     assert any(j[0] == "tex-perspective" and j[2] == "checker-plane" for j in jobs)
     assert not any(j[0] == "tex-perspective" and j[2] == "sphere-low" for j in jobs)
     lines = []
-    n = precompile(ms[:2], specs, workers=2, log=lines.append)
-    assert n == 2 and not any("precompile]" in line for line in lines), lines
+    took = precompile(ms[:2], specs, workers=2, log=lines.append)
+    assert not any("precompile]" in line for line in lines), lines
+    assert sorted((n, s) for n, _, s, _ in took) == [("gouraud", "sphere-low"),
+                                                      ("tex-perspective", "checker-plane")]
+    assert all(sec > 0 for *_, sec in took)
+    from shadebench.evaluation.precompile import compile_note
+    assert "2 first calls" in compile_note(took) and "gouraud" in compile_note(took)
 
 
 def test_precompile_keeps_a_dtype_on_one_worker_and_balances_the_chunks():

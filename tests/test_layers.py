@@ -51,7 +51,7 @@ INTERNAL = {
         "claims": {"metrics", "runner", "stored", "benchmarks", "analysis", "timing"},
         "animate": {"metrics", "runner", "timing"},
         "sweep": {"runner", "timing"},  # a worker's seconds in timing loops, counted by the client
-        "precompile": {"runner"},
+        "precompile": {"runner", "timing"},  # timing.Stopwatch: each first call's seconds
         "stored": {"timing"},  # the run ids timed in this process (a claim's provenance)
     },
 }
