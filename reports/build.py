@@ -531,6 +531,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     chapter_parts.append(("reliability", rel_md, rel_html))
 
     phong_ok = df[df.method == "phong"]
+    from shadebench.evaluation.timing.engine import LOOKS
     wall = t_start.seconds()
     stamp = {
         "generated": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
@@ -540,7 +541,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         "versions": ", ".join(f"{k} {v}" for k, v in _versions().items()),
         "timing": "the measurement engine (evaluation/timing/engine.py): a scene's fresh pairs timed"
                   " with phong in fresh timing processes, a new seeded random order every round, looks"
-                  " at 6, 12, 24, 48 rounds per process, until each ratio against phong is decided"
+                  f" at {', '.join(map(str, LOOKS))} rounds per process, until each ratio against phong is decided"
                   " against its claim's T and 1 or known to ±5 % (or the budget is spent); a time is the"
                   " geometric mean over the processes of each process's median, with its Student-t 95 %"
                   " interval over the processes; single-threaded Numba kernels; shading pass only (raster"

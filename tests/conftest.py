@@ -20,6 +20,30 @@ os.environ.setdefault("SHADEBENCH_KERNELS", os.path.join(os.path.expanduser("~")
                                                          "shadebench", "kernels"))
 
 
+def pytest_configure(config):
+    """In the controller of a distributed run, before its workers start: compile every
+    registered method's kernels once, split over the cores (``evaluation.precompile``), so
+    that the workers load them from Numba's cache instead of each compiling them all
+    (``SHADEBENCH_TEST_NO_PRECOMPILE=1`` skips it)."""
+    if os.environ.get("PYTEST_XDIST_WORKER") or os.environ.get("SHADEBENCH_TEST_NO_PRECOMPILE"):
+        return
+    if not getattr(config.option, "numprocesses", None) or getattr(config.option, "collectonly", False):
+        return
+    import sys
+
+    from shadebench.core.corpus import get_scene, scene_names
+    from shadebench.evaluation.benchmarks.shading import render_methods
+    from shadebench.evaluation.precompile import compile_note, precompile
+    from shadebench.evaluation.timing import Stopwatch
+    from shadebench.renderer.registry import methods
+    clock = Stopwatch()
+    specs = [get_scene(n, quick=True) for n in scene_names()]
+    took = precompile(list(methods().values()) + list(render_methods(("float32",))), specs,
+                      log=lambda line: print(line, file=sys.stderr))
+    print(f"[conftest] kernels compiled or loaded for the workers in {clock.seconds():.0f} s:"
+          f" {compile_note(took)}", file=sys.stderr)
+
+
 @pytest.fixture(scope="session")
 def quick_report(tmp_path_factory):
     """One cold quick report per test session, ``shadebench report --quick --out DIR

@@ -52,7 +52,7 @@ import numpy as np
 SPENT = {"timed": 0.0, "build": 0.0}
 
 ALPHA = 0.05
-LOOKS = (6, 12, 24, 48)  # rounds per process at which a comparison may stop
+LOOKS = (4, 8, 16, 32)  # rounds per process at which a comparison may stop
 PROCESSES = 4
 DISTURBED = 0.10  # calibration IQR / median above this in a process: that look is disturbed
 CALIBRATION = "calibration"

@@ -341,7 +341,7 @@ def phong_tris(t_lo, t_hi, ids, planes, inv_w, pos, nrm, tri_mat, span_start, sp
         m = tri_mat[t]
         if m != cur:
             if count:
-                shade_batch(sc, pix, count, cur, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                shade_batch(sc, pix, np.int64(count), np.int64(cur), mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                             light_kind, light_vec, light_rgb, ambient, eye, out)
                 count = 0
             cur = m
@@ -366,17 +366,17 @@ def phong_tris(t_lo, t_hi, ids, planes, inv_w, pos, nrm, tri_mat, span_start, sp
                     pix[uc] = y * width + x
                     count += 1
                     if count == C:
-                        interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
-                        shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks,
+                        interpolate_batch(sc, np.int64(start), np.int64(count), t, w0, w1, w2, pos, nrm)
+                        shade_batch(sc, pix, np.int64(count), np.int64(m), mat_model, mat_ka, mat_kd, mat_ks,
                                     mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out)
                         count = start = 0
                 l0 += a0
                 l1 += a1
                 l2 += a2
         if count > start:
-            interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
+            interpolate_batch(sc, np.int64(start), np.int64(count), t, w0, w1, w2, pos, nrm)
     if count:
-        shade_batch(sc, pix, count, cur, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+        shade_batch(sc, pix, np.int64(count), np.int64(cur), mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                     light_kind, light_vec, light_rgb, ambient, eye, out)
 
 
@@ -426,7 +426,7 @@ def phong_frame_kernel(rows, band_start, band_tris, clear_lo, clear_hi, fresh, o
             m = tri_mat[t]
             if m != cur:
                 if count:
-                    shade_batch(sc, pix, count, cur, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                    shade_batch(sc, pix, np.int64(count), np.int64(cur), mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                                 light_kind, light_vec, light_rgb, ambient, eye, out)
                     count = 0
                 cur = m
@@ -454,17 +454,17 @@ def phong_frame_kernel(rows, band_start, band_tris, clear_lo, clear_hi, fresh, o
                         pix[uc] = y * width + x
                         count += 1
                         if count == C:
-                            interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
-                            shade_batch(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks,
+                            interpolate_batch(sc, np.int64(start), np.int64(count), t, w0, w1, w2, pos, nrm)
+                            shade_batch(sc, pix, np.int64(count), np.int64(m), mat_model, mat_ka, mat_kd, mat_ks,
                                         mat_coef, light_kind, light_vec, light_rgb, ambient, eye, out)
                             count = start = 0
                     l0 += a0
                     l1 += a1
                     l2 += a2
             if count > start:
-                interpolate_batch(sc, start, count, t, w0, w1, w2, pos, nrm)
+                interpolate_batch(sc, np.int64(start), np.int64(count), t, w0, w1, w2, pos, nrm)
     if count:
-        shade_batch(sc, pix, count, cur, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+        shade_batch(sc, pix, np.int64(count), np.int64(cur), mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                     light_kind, light_vec, light_rgb, ambient, eye, out)
 
 

@@ -132,8 +132,8 @@ def s1_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span_x0
                     sc[L0 * C + count + 1], sc[L1 * C + count + 1], sc[L2 * C + count + 1] = l0, l1, l2
                     count += 2
             if count:
-                interpolate_batch(sc, 0, count, t, w0, w1, w2, pos, nrm)
-                shade_batch(sc, pix, count, m_idx, mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
+                interpolate_batch(sc, np.int64(0), np.int64(count), t, w0, w1, w2, pos, nrm)
+                shade_batch(sc, pix, np.int64(count), np.int64(m_idx), mat_model, mat_ka, mat_kd, mat_ks, mat_coef,
                             light_kind, light_vec, light_rgb, ambient, eye, res)
             j = 0
             for k2 in range(k, kk):

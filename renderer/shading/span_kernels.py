@@ -60,7 +60,7 @@ def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
         m_idx = tri_mat[t]
         count = counts[b]
         if count and m_idx != mats[b]:
-            shade_batch_given_normals(sc, pix, count, mats[b], mat_model, mat_ka, mat_kd, mat_ks,
+            shade_batch_given_normals(sc, pix, np.int64(count), mats[b], mat_model, mat_ka, mat_kd, mat_ks,
                                       mat_coef, light_kind, light_vec, light_rgb, ambient, eye,
                                       out, spec_on)
             count = 0
@@ -99,8 +99,8 @@ def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
                     pix[uc] = y * width + x
                     count += 1
                     if count == C:
-                        interpolate_positions(sc, start, count, t, w0, w1, w2, pos)
-                        shade_batch_given_normals(sc, pix, count, m_idx, mat_model, mat_ka,
+                        interpolate_positions(sc, np.int64(start), np.int64(count), t, w0, w1, w2, pos)
+                        shade_batch_given_normals(sc, pix, np.int64(count), np.int64(m_idx), mat_model, mat_ka,
                                                   mat_kd, mat_ks, mat_coef, light_kind,
                                                   light_vec, light_rgb, ambient, eye, out,
                                                   spec_on)
@@ -109,7 +109,7 @@ def pixel_kernel(ids, planes, inv_w, pos, nrm, tri_mat, span_start, span_y, span
                 l1 += a1
                 l2 += a2
         if count > start:
-            interpolate_positions(sc, start, count, t, w0, w1, w2, pos)
+            interpolate_positions(sc, np.int64(start), np.int64(count), t, w0, w1, w2, pos)
         counts[b] = count
     for b in range(2):
         if counts[b]:
