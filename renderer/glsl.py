@@ -147,6 +147,15 @@ class GLUnavailable(RuntimeError):
     """moderngl or an EGL/llvmpipe driver is missing."""
 
 
+class GLSLCompileError(RuntimeError):
+    """The driver rejected a shader: ``log`` is its compile or link log, ``source`` the
+    fragment shader it was given."""
+
+    def __init__(self, log: str, source: str):
+        super().__init__(log)
+        self.log, self.source = log, source
+
+
 def _f(x) -> str:
     """A GLSL float literal that reads back as the float32 nearest ``x``."""
     return f"{float(np.float32(x))!r}".replace("inf", "1e38")
@@ -259,6 +268,7 @@ class GLRenderer:
                                 " libgl1-mesa-dri") from None
         self.moderngl = moderngl
         self.renderer_name = self.ctx.info.get("GL_RENDERER", "?")
+        self.driver_version = self.ctx.info.get("GL_VERSION", "?")
         self.threads = int(threads)
         self.scene = scene
         v = scene.view
@@ -275,14 +285,22 @@ class GLRenderer:
         self.depth_ab = ((far + near) / (far - near), -2 * far * near / (far - near))
         self._programs = {}
 
-    def program(self, specular: str = "b0", specialised: bool = False):
+    def program(self, specular: str = "b0", specialised: bool = False, fragment: str | None = None):
         """The (program, vertex array) of ``specular``: the generic shader (lights and
-        materials as uniforms) or, ``specialised``, :func:`specialised_fragment_source`."""
-        pkey = (specular, bool(specialised))
+        materials as uniforms) or, ``specialised``, :func:`specialised_fragment_source`;
+        ``fragment``: that fragment shader's source instead (a GLSL method's,
+        :mod:`renderer.glsl_method`; its uniforms as the generic shader's, plus ``mat_n``),
+        cached under ``specular`` as its key. A shader the driver rejects raises
+        :class:`GLSLCompileError` with the driver's log."""
+        pkey = (specular, bool(specialised), fragment is not None)
         if pkey not in self._programs:
             ctx, s, v = self.ctx, self.scene, self.scene.view
-            frag = specialised_fragment_source(s, specular) if specialised else fragment_source(specular)
-            prog = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=frag)
+            frag = fragment if fragment is not None else (
+                specialised_fragment_source(s, specular) if specialised else fragment_source(specular))
+            try:
+                prog = ctx.program(vertex_shader=VERTEX_SHADER, fragment_shader=frag)
+            except self.moderngl.Error as e:
+                raise GLSLCompileError(str(e), frag) from None
             vals = {"origin": v.origin, "right_": v.right, "up_": v.up, "forward": v.forward,
                     "inv_tan": (1 / v.tan_x, 1 / v.tan_y), "depth_ab": self.depth_ab,
                     "eye": v.origin, "ambient": s.ambient}
@@ -298,8 +316,9 @@ class GLRenderer:
                 "mat_model": [int(k) for k in s.mat_model],
                 "mat_ka": [float(k) for k in s.mat_ka],
                 "mat_kd": [tuple(map(float, x)) for x in s.mat_kd],
-                "mat_ks": [float(k) for k in s.mat_ks]}
-            key = "b0" if specular in (GLSL_BASELINE, "b0-exp2") else specular
+                "mat_ks": [float(k) for k in s.mat_ks],
+                "mat_n": [float(k) for k in s.mat_n]}
+            key = "b0" if fragment is not None or specular in (GLSL_BASELINE, "b0-exp2") else specular
             coef = np.stack([FUNCTIONS[key].setup(n) for n in s.mat_n])
             arrays["mat_c0"] = [tuple(map(float, c[:4])) for c in coef]
             arrays["mat_c1"] = [tuple(map(float, c[4:8])) for c in coef]
@@ -313,9 +332,9 @@ class GLRenderer:
             self._programs[pkey] = (prog, vao)
         return self._programs[pkey]
 
-    def draw(self, specular: str = "b0", specialised: bool = False) -> None:
+    def draw(self, specular: str = "b0", specialised: bool = False, fragment: str | None = None) -> None:
         """One frame: clear, draw every triangle (depth test, back faces culled), finish."""
-        _, vao = self.program(specular, specialised)
+        _, vao = self.program(specular, specialised, fragment)
         mgl = self.moderngl
         self.fbo.use()
         self.ctx.enable(mgl.DEPTH_TEST | mgl.CULL_FACE)

@@ -22,7 +22,8 @@ Methods come from three places: the modules of :mod:`shadebench.renderer.methods
 on first use), the entry-point group ``shadebench.methods`` of any installed distribution
 (the entry point names a module, which registers its methods when imported, or a
 ``module:function`` shade function, registered under the entry point's name), and a
-``module:function`` or ``path/to/file.py:function`` given on the command line.
+``module:function`` or ``path/to/file.py:function`` given on the command line, or a GLSL
+method file (``my_spec.glsl``, ``lobe.brdf``: :mod:`renderer.glsl_method`).
 """
 from __future__ import annotations
 
@@ -133,6 +134,9 @@ class MethodInfo:
             h.update(inspect.getsource(self.shade).encode())
         except (OSError, TypeError):
             pass
+        extra = getattr(self.shade, "fingerprint_extra", None)  # e.g. a GLSL method's file
+        if extra:
+            h.update(str(extra).encode())
         return h.hexdigest()[:16]
 
     def as_record(self) -> dict:
@@ -296,6 +300,13 @@ def _get_method(ref: str) -> MethodInfo:
     _load_all()
     if ref in _METHODS:
         return _METHODS[ref]
+    from shadebench.renderer import glsl_method
+    if ref.lower().endswith(glsl_method.EXTENSIONS) and ":" not in Path(ref).name:
+        try:
+            shade, description, needs = glsl_method.glsl_shade(ref)
+        except glsl_method.GLSLFileError as e:
+            raise RegistryError(f"method {ref!r}: {e}") from None
+        return MethodInfo(ref, shade, (), "glsl", description, None, {}, needs)
     if ":" in ref:
         target, _, obj_name = ref.rpartition(":")
         mod = _import_target(ref, target)

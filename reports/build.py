@@ -482,9 +482,18 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
 
     # tables: methods as rows, scenes as columns
     nmse = _pivot(df, "nmse", method_names, scenes)
-    speed = _pivot(df, "speedup", method_names, scenes)
     df["speedup_half"] = (df.speedup_high - df.speedup_low) / 2
-    speed_half = _pivot(df, "speedup_half", method_names, scenes)
+    # one speed table per venue: phong's (Numba), and each GL device's against its GLSL Phong
+    from shadebench.evaluation.runner.frame_timing import GL_BASELINE
+    on_gl = df[df.get("baseline", pd.Series(index=df.index, dtype=object)) == GL_BASELINE]
+    gl_names = [m for m in method_names if m in set(on_gl.method)]
+    numba_names = [m for m in method_names if m not in gl_names]
+    speed = _pivot(df, "speedup", numba_names, scenes)
+    speed_half = _pivot(df, "speedup_half", numba_names, scenes)
+    gl_speed = [(venue, _pivot(grp, "speedup", [m for m in gl_names if m in set(grp.method)], scenes),
+                 _pivot(grp, "speedup_half", [m for m in gl_names if m in set(grp.method)], scenes))
+                for venue, grp in on_gl.groupby((on_gl["timing_venue"] if "timing_venue" in on_gl
+                                                 else pd.Series(None, index=on_gl.index, dtype=object)).fillna("GL device"))]
     times = _pivot(df, "time_ms", method_names, scenes)
     df["time_ms_half"] = (df.time_ms_high - df.time_ms_low) / 2
     times_iqr = _pivot(df, "time_ms_half", method_names, scenes)
@@ -594,6 +603,11 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
            tables.md_table(nmse, fmt=nmse_fmt), "",
            "### Speed-up against phong (time(phong) / time(method))", "", SPEEDUP_NOTE, "",
            tables.md_table(speed, spread=speed_half, max_columns=5), "",
+           *[line for venue, sp, half in gl_speed for line in (
+               f"### Speed-up against {GL_BASELINE} on {venue}", "",
+               f"GLSL methods: time({GL_BASELINE}) / time(method), each a draw (clear + draw +"
+               " glFinish, no readback) on the same GL device, timed by the measurement engine.",
+               "", tables.md_table(sp, spread=half, max_columns=5), "")],
            "### Shading time, ms (median ± half its 95 % interval)", "", tables.md_table(times, spread=times_iqr, max_columns=5), "",
            "### NMSE against mesh density (icospheres)", "", "![NMSE vs density](img/nmse-vs-density.png)", "",
            "### PSNR (dB)", "", tables.md_table(psnr_tab), "",
@@ -659,6 +673,9 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         tables.html_table(nmse, fmt=nmse_fmt, colour=tables.nmse_colour, groups=fam_s),
         f"<h3>Speed-up against phong</h3><p>time(phong) / time(method), shading pass. {h(SPEEDUP_NOTE)}</p>",
         tables.html_table(speed, colour=tables.speedup_colour, groups=fam_s),
+        *[f"<h3>Speed-up against {h(GL_BASELINE)} on {h(venue)}</h3><p>GLSL methods: time({h(GL_BASELINE)})"
+          " / time(method), each a draw (clear + draw + glFinish, no readback) on the same GL"
+          f" device.</p>{tables.html_table(sp, colour=tables.speedup_colour)}" for venue, sp, _ in gl_speed],
         "<h3>Shading time, ms (median ± IQR)</h3>",
         tables.html_table(times, spread=times_iqr, groups=fam_s),
         "<h3>NMSE against mesh density</h3><img src='img/nmse-vs-density.png' alt='NMSE against density'>",

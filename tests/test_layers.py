@@ -40,7 +40,8 @@ INTERNAL = {
         "texture": {"codegen", "shading"},
         "scene_arrays": {"raster", "texture"},
         "glsl": {"shading"},
-        "registry": {"methods"},  # imports the registrations at run time (import_submodules)
+        "registry": {"methods", "glsl_method"},  # the registrations at run time; GLSL files
+        "glsl_method": {"glsl"},  # a GLSL method file drawn by renderer.glsl's GL context
         "methods": {"registry", "codegen", "threads", "raster", "shading", "texture", "primitives"},
     },
     "evaluation": {

@@ -31,6 +31,8 @@ import numpy as np
 
 
 BASELINE = "phong"
+GL_BASELINE = "glsl-phong"  # a GLSL method's baseline: the suite's GLSL Phong on the same device
+NUMBA_VENUE = "shadebench (Numba, 1 thread)"
 RASTER = "raster pass"
 TABLE_PRECISION = 0.05  # half-width of a table's ratio interval, relative (+-5 %)
 
@@ -80,8 +82,17 @@ def frame_jobs(spec, refs: tuple) -> dict:
         except Exception as e:  # noqa: BLE001 - the engine records it as this job's failure
             jobs[label] = functools.partial(unloadable, f"the timing process cannot load {ref[0]!r}: {e}")
             continue
+        if is_gl(m):  # its draw and GLSL Phong's on one GL context of this process
+            jobs.update(m.shade.gl_jobs(prep.scene, label, GL_BASELINE))
+            continue
         jobs[label] = functools.partial(m.shade, prep.scene, prep.raster, out, **m.params)
     return jobs
+
+
+def is_gl(m) -> bool:
+    """Whether method ``m`` runs on a GL device (a GLSL method, :mod:`renderer.glsl_method`):
+    timed against :data:`GL_BASELINE` there, not against ``phong``."""
+    return callable(getattr(m.shade, "gl_jobs", None))
 
 
 def unloadable(why: str):
@@ -96,8 +107,7 @@ def time_frames(methods, prep, first_call_ms: dict, targets: dict | None = None,
     processes could not run; ``"raster pass"``: the raster pass's ``time_ms``. ``targets``:
     ``{label: T}`` of the ratios a claim decides (timed until decided against T and 1); every
     other ratio against ``phong`` is timed to :data:`TABLE_PRECISION`."""
-    from shadebench.evaluation.timing import TIMED_HERE
-    from shadebench.evaluation.timing.engine import CALIBRATION, Comparison, Pair, job_estimate, look_level, run, seed_of
+    from shadebench.evaluation.timing.engine import CALIBRATION, Comparison, Pair, run, seed_of
     from shadebench.evaluation.timing.pool import shared_pool
     from shadebench.renderer.registry import get_method
     targets = targets or {}
@@ -105,7 +115,8 @@ def time_frames(methods, prep, first_call_ms: dict, targets: dict | None = None,
     if BASELINE not in {m.label for m in methods}:
         methods.append(get_method(BASELINE))
     refs = tuple((m.label, method_ref(m)) for m in methods)
-    pairs = tuple(Pair(BASELINE, m.label, threshold=targets.get(m.label),
+    gl = {m.label: m for m in methods if is_gl(m)}
+    pairs = tuple(Pair(GL_BASELINE if m.label in gl else BASELINE, m.label, threshold=targets.get(m.label),
                        precision=None if m.label in targets else TABLE_PRECISION)
                   for m in methods if m.label != BASELINE)
     if not pairs:  # phong alone: its own time to the table's precision
@@ -130,32 +141,50 @@ def time_frames(methods, prep, first_call_ms: dict, targets: dict | None = None,
             res = run(comp, pool, seed=seed, on_round=bar.update)
         finally:
             pool.drop(comp)
-    run_id = f"{prep.spec.hash[:8]}-{uuid.uuid4().hex[:8]}"
-    TIMED_HERE.add(run_id)
-    timed_at = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    k = len(res.times)
-    kept = [res.kept_times(p) for p in range(k)]
-    noise = max((x for x in res.noise if x == x), default=NAN)
-    level = look_level()
-    base_ms = [[1e3 * x for x in kept[p].get(BASELINE, [])] for p in range(k)]
+    common, kept_ms, level = run_fields(res, prep.spec.hash, seed)
     stats = {}
     for label, _ in refs + ((RASTER, None),):
         if label in res.failures:
             stats[label] = {"failure": f"the timing processes could not run it: {res.failures[label]}"}
             continue
-        ms = [[1e3 * x for x in kept[p][label]] for p in range(k)]
-        est = res.estimates.get((BASELINE, label))
+        base = GL_BASELINE if label in gl else BASELINE
+        est = res.estimates.get((base, label))
         target = ({"threshold": targets[label]} if label in targets else
                   {"precision": TABLE_PRECISION} if label not in (BASELINE, RASTER) else None)
-        t = job_estimate(ms, level)
-        stats[label] = {"time_ms": t.value, "time_ms_low": t.low, "time_ms_high": t.high, "times_ms": ms, "baseline": BASELINE,
-                        "baseline_times_ms": base_ms,
+        stats[label] = {**job_fields([kept_ms[p][label] for p in range(len(kept_ms))], level),
+                        **common, "baseline": base,
+                        "baseline_times_ms": [kept_ms[p].get(base, []) for p in range(len(kept_ms))],
+                        "timing_venue": gl[label].shade.venue(prep.scene) if label in gl else NUMBA_VENUE,
                         "speedup": est.value if est else (1.0 if label == BASELINE else NAN),
                         "speedup_low": est.low if est else NAN, "speedup_high": est.high if est else NAN,
-                        "rounds": min((len(v) for v in ms), default=0), "timing_processes": k,
-                        "timing_run": run_id, "timed_at": timed_at, "timing_seed": seed,
-                        "timing_stopped": res.stopped, "timing_target": target, "timing_noise": noise,
-                        "timing_disturbed": res.disturbed, "timing_dropped": int(sum(res.dropped)),
-                        "first_call_ms": first_call_ms.get(label, NAN)}
+                        "timing_target": target, "first_call_ms": first_call_ms.get(label, NAN)}
     stats.pop(CALIBRATION, None)
+    stats.pop(GL_BASELINE, None)
     return stats
+
+
+def run_fields(res, scene_hash: str, seed: int, looks: tuple | None = None) -> tuple[dict, list, float]:
+    """What every record timed in the engine's run ``res`` shares (``timing_processes``,
+    ``timing_run`` (a new id, registered in :data:`evaluation.timing.TIMED_HERE`), ``timed_at``,
+    ``timing_seed``, ``timing_stopped``, ``timing_noise``: the worst process's calibration
+    spread, ``timing_disturbed``, ``timing_dropped``), per process each job's kept rounds in
+    ms, and the confidence level of the run's looks (``looks``: the engine's by default)."""
+    from shadebench.evaluation.timing import TIMED_HERE
+    from shadebench.evaluation.timing.engine import LOOKS, look_level
+    run_id = f"{scene_hash[:8]}-{uuid.uuid4().hex[:8]}"
+    TIMED_HERE.add(run_id)
+    kept_ms = [{n: [1e3 * x for x in v] for n, v in res.kept_times(p).items()} for p in range(len(res.times))]
+    common = {"timing_processes": len(res.times), "timing_run": run_id,
+              "timed_at": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "timing_seed": seed,
+              "timing_stopped": res.stopped, "timing_noise": max((x for x in res.noise if x == x), default=NAN),
+              "timing_disturbed": res.disturbed, "timing_dropped": int(sum(res.dropped))}
+    return common, kept_ms, look_level(looks or LOOKS)
+
+
+def job_fields(ms: list, level: float) -> dict:
+    """A job's time fields from its kept rounds per process ``ms``: ``time_ms`` with its interval
+    (:func:`evaluation.timing.engine.job_estimate` at ``level``), ``times_ms``, ``rounds``."""
+    from shadebench.evaluation.timing.engine import job_estimate
+    t = job_estimate(ms, level)
+    return {"time_ms": t.value, "time_ms_low": t.low, "time_ms_high": t.high, "times_ms": ms,
+            "rounds": min((len(v) for v in ms), default=0)}

@@ -31,8 +31,6 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
-import time
-import uuid
 
 import numpy as np
 
@@ -209,9 +207,9 @@ def time_primitives(methods, spec, prims, budget_s: float | None = None) -> dict
     (per process, the rounds the estimate rests on, ms), ``rounds`` (per process),
     ``timing_processes``, ``timing_stopped``, ``timing_run``, ``timing_seed``, ``timing_noise``,
     ``first_call_ms``. A crashed method is ``{"failure"}``."""
-    from shadebench.evaluation.runner.frame_timing import method_ref
-    from shadebench.evaluation.timing import TIMED_HERE, Stopwatch
-    from shadebench.evaluation.timing.engine import LOOKS, Comparison, job_estimate, look_level, run, seed_of
+    from shadebench.evaluation.runner.frame_timing import job_fields, method_ref, run_fields
+    from shadebench.evaluation.timing import Stopwatch
+    from shadebench.evaluation.timing.engine import LOOKS, Comparison, run, seed_of
     from shadebench.evaluation.timing.pool import shared_pool
     stats = {}
     for m in methods:
@@ -237,24 +235,12 @@ def time_primitives(methods, spec, prims, budget_s: float | None = None) -> dict
         res = run(comp, pool, looks=looks, seed=seed)
     finally:
         pool.drop(comp)
-    run_id = f"{spec.hash[:8]}-{uuid.uuid4().hex[:8]}"
-    TIMED_HERE.add(run_id)
-    timed_at = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    k = len(res.times)
-    kept = [res.kept_times(p) for p in range(k)]
-    noise = max((x for x in res.noise if x == x), default=NAN)
-    level = look_level(looks)
+    common, kept_ms, level = run_fields(res, spec.hash, seed, looks)
     for label, _ in refs:
         if label in res.failures:
             stats[label] = {"failure": f"the timing processes could not run it: {res.failures[label]}"}
             continue
-        ms = [[1e3 * x for x in kept[p][label]] for p in range(k)]
-        t = job_estimate(ms, level)
-        stats[label].update({"time_ms": t.value, "time_ms_low": t.low, "time_ms_high": t.high, "times_ms": ms,
-                             "rounds": min((len(v) for v in ms), default=0), "timing_processes": k,
-                             "timing_stopped": res.stopped, "timing_run": run_id, "timing_seed": seed,
-                             "timing_noise": noise, "timed_at": timed_at,
-                             "timing_disturbed": res.disturbed, "timing_dropped": int(sum(res.dropped))})
+        stats[label].update({**job_fields([kept_ms[p][label] for p in range(len(kept_ms))], level), **common})
     return stats
 
 

@@ -12,7 +12,10 @@ Every record has
   ``time_ms_high`` (its 95 % interval over the processes), ``rounds``, ``first_call_ms``
   (compile and first call, not timed work); frames also the fields of
   :mod:`shadebench.evaluation.runner.frame_timing` (``times_ms`` per process, the baseline's
-  rounds of the same run, ``speedup`` with its interval, ``timing_run``, why timing stopped);
+  rounds of the same run, ``speedup`` with its interval, ``timing_run``, why timing stopped),
+  and ``timing_venue``: what ran the timed code (``shadebench (Numba, 1 thread)``, or a GLSL
+  method's GL renderer and driver version; its ``baseline`` is then ``glsl-phong`` on that
+  device);
 - the metrics of its kind: frames ``nmse``, ``psnr``, ``ssim``, ``max_abs``,
   ``coverage_mismatch``, ...; primitives ``rms_coverage_error``, ``max_abs_coverage_error``,
   ``intensity_error``, ``endpoint_error``, ``ns_per_pixel``, ``ns_per_primitive``, ...
@@ -29,12 +32,12 @@ STATUSES = (OK, FAILED)
 TIME_FIELDS = ("time_ms", "time_ms_low", "time_ms_high", "times_ms", "baseline", "baseline_times_ms",
                "speedup", "speedup_low", "speedup_high", "rounds", "timing_processes", "timing_run",
                "timed_at", "timing_seed", "timing_stopped", "timing_target", "timing_noise",
-               "timing_disturbed", "timing_dropped", "first_call_ms")
+               "timing_disturbed", "timing_dropped", "first_call_ms", "timing_venue")
 NO_TIMES = {"time_ms": NAN, "time_ms_low": NAN, "time_ms_high": NAN, "times_ms": [], "baseline": None,
             "baseline_times_ms": [], "speedup": NAN, "speedup_low": NAN, "speedup_high": NAN, "rounds": 0,
             "timing_processes": 0, "timing_run": None, "timed_at": None, "timing_seed": None,
             "timing_stopped": None, "timing_target": None, "timing_noise": NAN, "timing_disturbed": False,
-            "timing_dropped": 0, "first_call_ms": NAN}
+            "timing_dropped": 0, "first_call_ms": NAN, "timing_venue": None}
 # a primitive record's per-primitive times (NaN when not timed)
 PRIMITIVE_TIMES = {"ns_per_pixel": NAN, "ns_per_primitive": NAN}
 
@@ -103,6 +106,9 @@ def with_speedups(records, baseline: str = "phong") -> list[dict]:
     base = {r["scene"]: r for r in records if r.get("method") == baseline}
     out = []
     for r in records:
+        if r.get("baseline") not in (None, baseline):  # timed against its own venue's baseline
+            out.append(r)  # (a GLSL method: GLSL Phong on the same GL device), its ratio kept
+            continue
         b = base.get(r["scene"])
         ratio, lo, hi = speedup(b, r) if b is not None else (NAN, NAN, NAN)
         out.append({**r, "speedup": ratio, "speedup_low": lo, "speedup_high": hi})

@@ -1,0 +1,290 @@
+"""Methods written in GLSL: a shader file scored like any method (``shadebench score
+my_spec.glsl``, ``report --method my_spec.glsl``), drawn by whatever GL device EGL finds
+(:class:`renderer.glsl.GLRenderer`: Mesa's llvmpipe on a machine without a GPU).
+
+A file has one of two forms, told apart by what it defines:
+
+- **a specular term** ``float specular(float x, float n)``: ``x = cos γ`` of the scene's
+  material model (Phong ``V·R``, Blinn ``N·H``, as :mod:`renderer.shading.classic_kernels`
+  computes it), ``n`` the material's exponent. The fragment shader is the suite's local
+  model (:data:`renderer.glsl.FRAGMENT_SHADER`, float32)::
+
+      I = ka kd A + sum_l E_l (kd max(N·L, 0) + ks specular(x, n) [N·L > 0]),
+
+  ``specular`` called only where ``x > 0``, with ``x`` clamped to at most 1 (so the file
+  ``return pow(x, n);`` is Phong; thesis B0);
+- **a lighting function in BRDF Explorer's convention** (Disney's ``.brdf`` files): a
+  ``::begin shader`` ... ``::end shader`` block defining ``vec3 BRDF(vec3 L, vec3 V, vec3 N,
+  vec3 X, vec3 Y)`` and a ``::begin parameters`` ... ``::end parameters`` block (``float name
+  min max default``, ``color name r g b``, ``bool name default``). The fragment shader
+  multiplies it by the light and ``N·L`` as BRDF Explorer does and keeps the scene's ambient
+  term::
+
+      I = ka kd A + sum_l E_l BRDF(L, V, N, X, Y) max(N·L, 0),
+
+  ``X, Y``: a tangent frame around ``N`` (``X = normalize(cross(U, N))``, ``Y = cross(N, X)``,
+  ``U`` the axis least parallel to ``N``). Parameters named ``n`` (float), ``kd``/``Kd``
+  (color), ``ks``/``Ks`` (float), ``ka``/``Ka`` (float) and ``blinn`` (bool: the material's
+  model is Blinn's) take the material's values (so a Phong or Blinn lobe written as a BRDF is
+  scored against the scene's own material); the others keep their default.
+
+The suite's examples are in ``renderer/glsl_methods/`` (``phong.glsl``: B0; ``schlick.glsl``;
+``blinn_phong.brdf``: the local model as a BRDF).
+
+The driver's compile log is reported with the file's own line numbers (the file's code
+follows a ``#line`` directive). A file that does not compile makes a failed record naming
+the file, the driver's log and the line; the other methods still run.
+"""
+from __future__ import annotations
+
+import hashlib
+import re
+import weakref
+from dataclasses import dataclass
+from pathlib import Path
+
+from shadebench.renderer.glsl import FRAGMENT_SHADER, MAX_LIGHTS, MAX_MATERIALS, GLSLCompileError
+
+SPECULAR = "specular"
+BRDF = "brdf"
+EXTENSIONS = (".glsl", ".frag", ".brdf")
+WRAPPER_LINE = 100000  # the suite's own lines after a file's code are numbered from here
+
+_SPECULAR_SIGNATURE = re.compile(r"\bfloat\s+specular\s*\(\s*float\s+\w+\s*,\s*float\s+\w+\s*\)")
+_BRDF_SIGNATURE = re.compile(r"\bvec3\s+BRDF\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,"
+                             r"\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*\)")
+# parameter name -> (GLSL type, the material array it is bound to)
+BOUND = {"n": ("float", "mat_n[m]"), "kd": ("vec3", "mat_kd[m]"), "Kd": ("vec3", "mat_kd[m]"),
+         "ks": ("float", "mat_ks[m]"), "Ks": ("float", "mat_ks[m]"),
+         "ka": ("float", "mat_ka[m]"), "Ka": ("float", "mat_ka[m]"),
+         "blinn": ("bool", "mat_model[m] == 1")}
+
+
+class GLSLFileError(ValueError):
+    """A GLSL method file that cannot be read as either form (file, line, what is wrong):
+    the commands print it and exit with status 2."""
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str
+    type: str  # GLSL type: float, vec3, bool
+    default: tuple
+
+
+@dataclass(frozen=True)
+class GLSLSource:
+    """A parsed GLSL method file: its form, its code with the file line it starts at, and its
+    parameters (BRDF form)."""
+    path: str
+    form: str
+    code: str
+    first_line: int
+    parameters: tuple = ()
+
+    @property
+    def digest(self) -> str:
+        return hashlib.sha256(f"{self.form}\n{self.code}\n{self.parameters!r}".encode()).hexdigest()[:16]
+
+
+def parse(path) -> GLSLSource:
+    """Read ``path`` as one of the two forms (module docstring); :class:`GLSLFileError` when
+    it is neither or a parameter line is malformed."""
+    p = Path(path).expanduser().resolve()
+    try:
+        text = p.read_text()
+    except (OSError, UnicodeDecodeError) as e:
+        raise GLSLFileError(f"{p}: cannot read the GLSL method file ({e})") from None
+    lines = text.splitlines()
+    if any(line.strip() == "::begin shader" for line in lines):
+        return _parse_brdf(p, lines)
+    if _SPECULAR_SIGNATURE.search(text):
+        return GLSLSource(str(p), SPECULAR, text, 1)
+    if _BRDF_SIGNATURE.search(text):
+        return GLSLSource(str(p), BRDF, text, 1)
+    raise GLSLFileError(f"{p}: defines neither 'float specular(float x, float n)' nor"
+                        " 'vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)' (in a"
+                        " '::begin shader' block)")
+
+
+def _block(p, lines, name) -> tuple[int, list[str]] | None:
+    begin = [i for i, line in enumerate(lines) if line.strip() == f"::begin {name}"]
+    if not begin:
+        return None
+    end = [i for i, line in enumerate(lines) if line.strip() == f"::end {name}" and i > begin[0]]
+    if not end:
+        raise GLSLFileError(f"{p}:{begin[0] + 1}: '::begin {name}' has no '::end {name}'")
+    return begin[0] + 1, lines[begin[0] + 1:end[0]]
+
+
+def _parse_brdf(p, lines) -> GLSLSource:
+    start, code = _block(p, lines, "shader")
+    if not _BRDF_SIGNATURE.search("\n".join(code)):
+        raise GLSLFileError(f"{p}:{start}: the shader block does not define"
+                            " 'vec3 BRDF(vec3 L, vec3 V, vec3 N, vec3 X, vec3 Y)'")
+    params = []
+    got = _block(p, lines, "parameters")
+    for k, line in enumerate(got[1] if got else ()):
+        fields = line.split("#")[0].split()
+        if not fields:
+            continue
+        where = f"{p}:{got[0] + k + 1}"
+        kind, name, values = fields[0], fields[1] if len(fields) > 1 else "", fields[2:]
+        if not re.fullmatch(r"[A-Za-z_]\w*", name):
+            raise GLSLFileError(f"{where}: parameter name {name!r} is not a GLSL identifier")
+        try:
+            nums = tuple(float(v) for v in values)
+        except ValueError:
+            raise GLSLFileError(f"{where}: parameter {name!r}: values {values} are not numbers") from None
+        if kind == "float" and len(nums) == 3:
+            params.append(Parameter(name, "float", (nums[2],)))
+        elif kind == "color" and len(nums) == 3:
+            params.append(Parameter(name, "vec3", nums))
+        elif kind == "bool" and len(nums) == 1:
+            params.append(Parameter(name, "bool", (bool(nums[0]),)))
+        else:
+            raise GLSLFileError(f"{where}: expected 'float NAME MIN MAX DEFAULT', 'color NAME R G B'"
+                                f" or 'bool NAME DEFAULT', got {line.strip()!r}")
+    return GLSLSource(str(p), BRDF, "\n".join(code), start + 1, tuple(params))
+
+
+_HEAD = FRAGMENT_SHADER.split("%(spec)s")[0] % {"nm": MAX_MATERIALS, "nl": MAX_LIGHTS}
+
+
+def fragment_source(src: GLSLSource) -> str:
+    """The fragment shader of a parsed file: the file's code after ``#line`` (the driver's log
+    then names the file's own lines), then the suite's main (module docstring)."""
+    user = f"#line {src.first_line}\n{src.code}\n#line {WRAPPER_LINE}\n"
+    if src.form == SPECULAR:
+        wrapper = ("float spec(float x, vec4 c0, vec4 c1) {\n    if (x <= 0.0) return 0.0;\n"
+                   "    return specular(min(x, 1.0), c0.x);\n}\n")  # c0.x = n (renderer.glsl's b0 setup)
+        main = FRAGMENT_SHADER.split("%(spec)s")[1]
+        return _HEAD + user + wrapper + main
+    globals_ = "".join(f"{q.type} {q.name};\n" for q in src.parameters)
+    assign = []
+    for q in src.parameters:
+        if q.name in BOUND and BOUND[q.name][0] == q.type:
+            assign.append(f"    {q.name} = {BOUND[q.name][1]};")
+        elif q.type == "vec3":
+            assign.append(f"    {q.name} = vec3({', '.join(repr(float(v)) for v in q.default)});")
+        elif q.type == "bool":
+            assign.append(f"    {q.name} = {'true' if q.default[0] else 'false'};")
+        else:
+            assign.append(f"    {q.name} = {float(q.default[0])!r};")
+    head = _HEAD.replace("in vec3 v_pos;", "uniform float mat_n[MAX_MATERIALS];\nin vec3 v_pos;")
+    return head + globals_ + user + """void main() {
+    int m = v_mat;
+""" + "\n".join(assign) + """
+    vec3 N = v_nrm * inversesqrt(max(dot(v_nrm, v_nrm), 1e-30));
+    vec3 V = normalize(eye - v_pos);
+    vec3 U = abs(N.x) < 0.57 ? vec3(1.0, 0.0, 0.0) : (abs(N.y) < 0.57 ? vec3(0.0, 1.0, 0.0) : vec3(0.0, 0.0, 1.0));
+    vec3 X = normalize(cross(U, N));
+    vec3 Y = cross(N, X);
+    vec3 I = mat_ka[m] * mat_kd[m] * ambient;
+    for (int li = 0; li < n_lights; ++li) {
+        vec3 L;
+        float att;
+        if (light_kind[li] == 0) {
+            L = light_vec[li] - v_pos;
+            float d2 = dot(L, L);
+            L *= inversesqrt(d2);
+            att = 1.0 / d2;
+        } else {
+            L = light_vec[li];
+            att = 1.0;
+        }
+        float ndl = dot(N, L);
+        if (ndl <= 0.0) continue;
+        I += att * light_rgb[li] * BRDF(L, V, N, X, Y) * ndl;
+    }
+    frag = vec4(I, 1.0);
+}
+"""
+
+
+def compile_failure(src: GLSLSource, err: GLSLCompileError) -> str:
+    """The failure text of a shader the driver rejected: the file, the line (the log's first
+    ``0:LINE(COL)``, in the file's numbering) and the driver's log."""
+    log = " ".join(err.log.split())
+    lines = [int(x) for x in re.findall(r"\b0:(\d+)\(\d+\)", err.log)]
+    where = src.path + (f":{lines[0]}" if lines and lines[0] < WRAPPER_LINE else "")
+    return f"{where}: the GL driver did not compile it: {log}"
+
+
+class GLSLShade:
+    """The ``shade(scene, raster, out)`` of a GLSL method: the scene drawn with the file's
+    fragment shader on a GL context of this process (one per scene's arrays), read back, and
+    written into ``out`` at the pixels the raster pass covers. ``gl_jobs`` gives the main
+    table's timing the draw alone and the suite's GLSL Phong (``b0``) on the same context."""
+
+    def __init__(self, src: GLSLSource):
+        self.src = src
+        self.fragment = fragment_source(src)
+        self.fingerprint_extra = src.digest
+        self.__doc__ = f"GLSL {src.form} method from {src.path}"
+        self._contexts: dict = {}
+
+    def renderer(self, scene):
+        """This process's :class:`~renderer.glsl.GLRenderer` of ``scene`` (made on first use)."""
+        from shadebench.renderer.glsl import GLRenderer
+        hit = self._contexts.get(id(scene))
+        if hit is not None and hit[0]() is scene:
+            return hit[1]
+        gl = GLRenderer(scene, threads=1)
+        weakref.finalize(scene, self._contexts.pop, id(scene), None)
+        self._contexts[id(scene)] = (weakref.ref(scene), gl)
+        return gl
+
+    def program(self, gl):
+        try:
+            return gl.program(self.src.digest, fragment=self.fragment)
+        except GLSLCompileError as e:
+            raise GLSLMethodError(compile_failure(self.src, e)) from None
+
+    def __call__(self, scene, raster, out):
+        gl = self.renderer(scene)
+        gl.ctx.__enter__()  # this context current (several may exist in one process)
+        self.program(gl)
+        gl.draw(self.src.digest, fragment=self.fragment)
+        img, _ = gl.read()
+        covered = raster.ids >= 0
+        out[covered] = img[covered]
+
+    def gl_jobs(self, scene, label: str, baseline: str) -> dict:
+        """``{label: one draw of this method, baseline: one draw of GLSL Phong}`` on one context,
+        made current untimed before each (``job.setup``); clear + draw + ``glFinish``, no
+        readback (as the GLSL venue times llvmpipe)."""
+        import functools
+        gl = self.renderer(scene)
+        gl.ctx.__enter__()
+        self.program(gl)
+        gl.program("b0")
+        jobs = {label: functools.partial(gl.draw, self.src.digest, False, self.fragment),
+                baseline: functools.partial(gl.draw, "b0")}
+        for job in jobs.values():
+            job.setup = gl.ctx.__enter__
+        return jobs
+
+    def venue(self, scene) -> str:
+        """The renderer string and driver version (``GL_RENDERER``, ``GL_VERSION``)."""
+        gl = self.renderer(scene)
+        return f"{gl.renderer_name} ({gl.driver_version})"
+
+
+class GLSLMethodError(RuntimeError):
+    """A GLSL method that cannot be drawn (its shader does not compile): a failed record."""
+
+
+_LOADED: dict = {}  # (resolved path, digest) -> shade: one GL context per scene and process
+
+
+def glsl_shade(path) -> tuple[GLSLShade, str, tuple]:
+    """A GLSL method file's ``(shade, description, needs)`` for the registry (the same shade
+    object while the file is unchanged, so its GL contexts are made once per process)."""
+    src = parse(path)
+    shade = _LOADED.get((src.path, src.digest))
+    if shade is None:
+        shade = _LOADED[(src.path, src.digest)] = GLSLShade(src)
+    what = "specular term" if src.form == SPECULAR else "BRDF"
+    return (shade, f"GLSL {what} from {Path(path).name} (on the GL device EGL finds; timed"
+                   " against GLSL Phong there)", ("specular",) if src.form == SPECULAR else ())
