@@ -314,6 +314,39 @@ def test_a_method_that_writes_the_shared_arrays_fails_and_spoils_no_other_score(
     assert res.loc["phong", "status"] == "ok" and res.loc["phong", "nmse"] < 1e-11  # its own score: ~3e-13
 
 
+def test_a_primitive_method_that_writes_its_primitives_fails_and_spoils_no_other_score(tmp_path, monkeypatch):
+    """A line method that moves the lines it is given: a failed record naming the set's
+    arrays, and the method after it scores as in a run without it (the set restored)."""
+    import dataclasses
+    from shadebench.core.primitives import get_primitive_set
+    from shadebench.evaluation.runner.primitives import score_primitives
+    from shadebench.renderer.registry import get_method
+    monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
+    l1 = get_method(_first_line_method())
+    spec = get_primitive_set(_first_line_set(), quick=True)
+
+    def mover(prims, **params):
+        prims.lines[:, :2] += 3.0
+        return l1.shade(prims, **l1.params)
+    vandal = dataclasses.replace(l1, name="mover", shade=mover, params={})
+    alone = score_primitives([l1], [spec], repeats=1, use_cache=False, log=lambda *_: None)[0]
+    both = score_primitives([vandal, l1], [spec], repeats=1, use_cache=False, log=lambda *_: None)
+    by = {r["method"]: r for r in both}
+    assert by["mover"]["status"] == "failed" and "wrote to the shared prims (lines)" in by["mover"]["failure"]
+    assert by[l1.label]["status"] == "ok"
+    assert by[l1.label]["rms_coverage_error"] == alone["rms_coverage_error"]
+
+
+def _first_line_method():
+    from shadebench.renderer.registry import PRIMITIVE, methods
+    return next(n for n, m in methods(PRIMITIVE).items() if "line" in m.needs)
+
+
+def _first_line_set():
+    from shadebench.core.primitives import get_primitive_set, primitive_set_names
+    return next(n for n in primitive_set_names() if get_primitive_set(n, quick=True).kind == "line")
+
+
 def test_a_truncated_result_image_in_the_cache_is_computed_again(tmp_path, monkeypatch):
     """A cached frame cut to half its size beside its valid JSON: the pair is computed again
     (logged), the run goes on, and the record is the one a fresh run gives."""

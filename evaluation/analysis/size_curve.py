@@ -22,10 +22,10 @@ import math
 import numpy as np
 import pandas as pd
 
+from shadebench.evaluation.analysis.op_counts import METHODS as COUNTED
 from shadebench.evaluation.stored import stored
 
-METHODS = ("phong", "flat", "s1-quadratic", "s2-surface", "s3-chebyshev", "sa-adaptive",
-           "comb-b7-v4-sa", "v4-approx", "v0-span")
+METHODS = COUNTED  # the methods whose operations are counted are timed over frame sizes
 COARSE = "sphere-coarse"  # sphere-low's icosphere without subdivision (20 triangles)
 GRID = {COARSE: (512, 1024, 2048), "sphere-low": (256, 512, 1024, 2048),
         "sphere-med": (256, 512, 1024, 2048), "sphere-high": (128, 256, 512, 1024)}

@@ -59,6 +59,7 @@ import os
 import platform
 import weakref
 
+from shadebench.evaluation.benchmarks.shading import RENDER_SCENES
 from shadebench.evaluation.metrics import score_image
 from shadebench.evaluation.runner.frames import scaled_budget_s
 
@@ -309,7 +310,7 @@ def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, process
                     " shadebench phong is exact pow (float64 or float32 libm)"}
 
 
-GLSL_SCENES = ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high")
+GLSL_SCENES = RENDER_SCENES  # the chapter-2 speed claims' scenes, drawn on both venues
 GLSL_PRECISION = 0.03      # target half-width of each scene's t(b1) / t(b7), relative
 GLSL_BUDGET_S = 10.0       # timed seconds of the GLSL venue at the default budget
 

@@ -1,5 +1,5 @@
 """Isolation between methods: a frame method may write its frame buffer ``out`` and nothing
-else. Every array it receives in ``scene`` and ``raster`` (and the arrays of the objects
+else, a primitive method nothing at all (it returns its fragments). Every array it receives in ``scene`` and ``raster`` (and the arrays of the objects
 they hold: the camera ``view``, the texture table) is digested before a call and checked
 after it; a method that wrote to one is a failure naming the arrays (``wrote to the shared
 raster (normals)``), and the arrays are restored from a copy taken before the call, so every
@@ -31,8 +31,25 @@ def _arrays(obj, prefix: str, depth: int = 2) -> dict:
 
 
 def shared_arrays(prep) -> dict:
-    """Every array a method receives apart from ``out``: ``{"scene.mat_kd": ..., "raster.normals": ...}``."""
+    """Every array a method receives apart from ``out``: ``{"scene.mat_kd": ..., "raster.normals": ...}``
+    (``prep``: a prepared scene, or a :class:`Roots` of other objects)."""
+    if isinstance(prep, Roots):
+        return {k: v for name, obj in prep.objects.items() for k, v in _arrays(obj, name).items()}
     return {**_arrays(prep.scene, "scene"), **_arrays(prep.raster, "raster")}
+
+
+class Roots:
+    """The objects a method receives, by the name a failure gives them (``Roots(prims=p)``:
+    a primitive method's built primitive set)."""
+
+    def __init__(self, **objects):
+        self.objects = objects
+
+    def __getattr__(self, name):
+        try:
+            return self.__dict__["objects"][name]
+        except KeyError:
+            raise AttributeError(name) from None
 
 
 def digest(prep) -> dict:

@@ -165,9 +165,28 @@ def intensity_metrics(image, prims) -> dict:
     return {"rms_intensity_error": float(np.sqrt(np.mean(e ** 2))), "max_abs_intensity_error": float(np.abs(e).max())}
 
 
-def draw(method, prims) -> Fragments:
+class WroteInput(RuntimeError):
+    """A primitive method wrote to the primitive set it was given (restored before raising)."""
+
+
+def draw(method, prims, guard: bool = False) -> Fragments:
     """``method``'s fragments for ``prims``, drawn with its parameters; TypeError if it returns
-    anything but :class:`Fragments`."""
+    anything but :class:`Fragments`. ``guard``: the set's arrays are checked after the call
+    (:mod:`evaluation.runner.isolation`); a method that wrote to one raises
+    :class:`WroteInput` naming them, the arrays restored, so the next method draws what it
+    would draw in a run without it."""
+    if guard:
+        from shadebench.evaluation.runner.isolation import Guarded, Roots, wrote_failure
+        shared = Guarded(Roots(prims=prims))
+        try:
+            f = draw(method, prims)
+        finally:
+            wrote = shared.written()
+            if wrote:
+                shared.restore()
+        if wrote:
+            raise WroteInput(wrote_failure(wrote))
+        return f
     f = method.shade(prims, **method.params)
     if not isinstance(f, Fragments):
         raise TypeError(f"primitive method {method.name!r} returned {type(f).__name__}, not Fragments")
@@ -215,8 +234,10 @@ def time_primitives(methods, spec, prims, budget_s: float | None = None) -> dict
     for m in methods:
         watch = Stopwatch()
         try:
-            draw(m, prims)
+            draw(m, prims, guard=True)
             stats[m.label] = {"first_call_ms": watch.ms()}
+        except WroteInput as e:  # restored: the other methods draw from the set as built
+            stats[m.label] = {"failure": str(e)}
         except ValueError:  # a bad parameter or primitive: the user's input, exit status 2
             raise
         except Exception as e:  # a crashed method is a failure, shown
@@ -291,7 +312,7 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                 if keep_fragments:
                     failed = is_failed(rec)
                     try:
-                        rec["fragments_data"] = None if failed else draw(m, prims)
+                        rec["fragments_data"] = None if failed else draw(m, prims, guard=True)
                     except Exception as e:  # noqa: BLE001 - the cached scores stand; no crops
                         log(f"[score] {m.label} on {spec.name}: drawing again raised"
                             f" {type(e).__name__}: {e}; no fragments for the figures")
@@ -307,12 +328,16 @@ def score_primitives(methods, specs, *, repeats: int = 5, use_cache: bool = True
                     "nmse_bound": m.nmse_bound, "resolution": list(spec.resolution),
                     "primitives": prims.count, "dropped_primitives": prims.dropped,
                     "repeats": repeats, "reference": f"exact-coverage:{coverage_key(spec)}"}
+            frags = None
+            if "failure" not in t:
+                try:
+                    frags = draw(m, prims, guard=True)
+                except WroteInput as e:  # restored; this method's record is the failure
+                    t = {"failure": str(e)}
             if "failure" in t:
                 rec = {**base, **_nan_metrics(), **failed_status(t["failure"]), **NO_TIMES, **PRIMITIVE_TIMES,
                        "fragments": 0}
-                frags = None
             else:
-                frags = draw(m, prims)
                 unsup = list(getattr(frags, "unsupported", []))
                 metrics = compare(frags, ref, prims, unsup)
                 if getattr(frags, "intensity", None) is not None:  # L9: shading + edge AA
