@@ -413,7 +413,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         took = precompile(need, specs, log=log)
         st["note"] += "; " + compile_note(took)
         st["parts"] = [{"stage": n, "params": dict(p), "scene": s, "wall_s": sec} for n, p, s, sec in took]
-    from shadebench.reports.gallery import GalleryWriter
+    from shadebench.reports.gallery import GalleryWriter, image_stem
     gallery = GalleryWriter(gallery_dir, refs)  # frames go to PNG as they are scored, not kept
     try:
         with clock.stage("main table (scored, timed) and gallery") as st:
@@ -471,8 +471,8 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     for spec in specs:
         ref = refs[spec.name]
         recs = {r["method"]: r for r in records if r["scene"] == spec.name}
-        ms = [{"name": name, "image": f"gallery/{spec.name}-{name}.png",
-               "error": f"gallery/{spec.name}-{name}-error.png", "nmse": f"{recs[name]['nmse']:.2e}"}
+        ms = [{"name": name, "image": f"gallery/{image_stem(spec.name, name)}.png",
+               "error": f"gallery/{image_stem(spec.name, name)}-error.png", "nmse": f"{recs[name]['nmse']:.2e}"}
               for name in method_names if name in recs]
         entries.append({"name": spec.name, "width": int(ref.rgb.shape[1]), "height": int(ref.rgb.shape[0]),
                         "reference": f"gallery/{spec.name}-reference.png", "methods": ms})

@@ -25,6 +25,18 @@ STAMPS = ".written.json"
 MAX_PENDING = 16  # frames queued for encoding before the scorer waits
 
 
+def image_stem(scene: str, label: str) -> str:
+    """The file stem of a method's frame in the gallery: ``<scene>-<label>``, with any
+    character a file name should not hold (a method given by a path: ``/``) replaced by ``_``
+    and a short hash of the label added, so that two labels never share a file."""
+    import hashlib
+    import re
+    safe = re.sub(r"[^A-Za-z0-9._+=,\[\]-]", "_", label)
+    if safe != label:
+        safe += "-" + hashlib.sha256(label.encode()).hexdigest()[:6]
+    return f"{scene}-{safe}"
+
+
 class GalleryWriter:
     """``writer(spec, label, image, key)`` writes ``<scene>-<label>.png`` and its error map;
     ``writer.wants(spec, label, key)`` is False when those files already show record ``key``."""
@@ -59,7 +71,7 @@ class GalleryWriter:
                 and (self.dir / f"{stem}-error.png").exists())
 
     def wants(self, spec, label: str, key: str) -> bool:
-        stem = f"{spec.name}-{label}"
+        stem = image_stem(spec.name, label)
         if self._current(stem, key):
             self._new[stem] = f"{key}|{self._code}"
             return False
@@ -85,7 +97,7 @@ class GalleryWriter:
         self._submit(stem, key, lambda: viewer.save_image(self.dir / f"{stem}.png", rgb))
 
     def __call__(self, spec, label: str, image, key: str) -> None:
-        stem = f"{spec.name}-{label}"
+        stem = image_stem(spec.name, label)
         if image is None or self._current(stem, key):
             if image is not None:
                 self._new[stem] = f"{key}|{self._code}"

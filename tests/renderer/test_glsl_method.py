@@ -129,3 +129,26 @@ def test_glsl_methods_pass_the_conformance_checks():
     for f in ("phong.glsl", "schlick.glsl", "blinn_phong.brdf"):
         found = check_frame(get_method(str(EXAMPLES / f)), prep)
         assert found and not [x for x in found if x.passed is False], found
+
+
+def test_a_report_with_a_glsl_method_gives_its_device_its_own_speed_table(tmp_path):
+    """``report --method path/to/file.glsl``: its frames in the gallery (a path is no file
+    name), its ratio in a table of its own device, not in phong's table."""
+    _gl_or_skip()
+    import os
+    import subprocess
+    import sys
+    f = EXAMPLES / "schlick.glsl"
+    out = tmp_path / "rep"
+    proc = subprocess.run([sys.executable, "-m", "shadebench", "report", "--quick", "--no-chapters",
+                           "--method", str(f), "--method", "phong", "--scene", "sphere-low", "--out", str(out)],
+                          capture_output=True, text=True, timeout=900,
+                          env=dict(os.environ, SHADEBENCH_PROGRESS="plain"))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    md = (out / "REPORT.md").read_text()
+    own = md.index("### Speed-up against glsl-phong on ")
+    phong_table = md[md.index("### Speed-up against phong"):own]
+    assert str(f) not in phong_table and str(f) in md[own:md.index("###", own + 4)]
+    from shadebench.reports.gallery import image_stem
+    assert (out / "gallery" / f"{image_stem('sphere-low', str(f))}.png").exists()
+    assert "/" not in image_stem("sphere-low", str(f)) and image_stem("s", "phong") == "s-phong"
