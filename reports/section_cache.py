@@ -4,7 +4,8 @@ reads each section's text and figures instead of drawing them again.
 A section is a function of its code (the module and everything it imports,
 :func:`core.fingerprint.source_hash`, as the stored analyses are keyed), the libraries and
 the machine (:mod:`evaluation.stored`), the mode (quick or full), the records table the
-report passes it (its CSV text: every record's scores, times and scene hash) and the claims'
+report passes it (its CSV text: every record's scores, times and scene hash, not whether it
+came from the results cache) and the claims'
 results (pickled, without their provenance: whether a claim was measured in this run or
 read from the claim cache changes no section). The key hashes all of them; a hit returns the
 section's markdown and HTML lines, writes back the figures it had written into ``img/``
@@ -42,7 +43,10 @@ def section_key(module: str, quick: bool, records_df, claim_results) -> str:
     """The hash of everything a section's output depends on (see the module docstring)."""
     from shadebench.core.fingerprint import source_hash
     from shadebench.evaluation.stored import FOLLOW, _machine, _versions
-    table = records_df.to_csv(index=False) if records_df is not None else ""
+    # without the records' provenance (``cached``: read from the results cache in this run or
+    # not), as the claims': a rerun with nothing changed reads the sections of the first run
+    table = records_df.drop(columns=["cached"], errors="ignore").to_csv(index=False) \
+        if records_df is not None else ""
     raw = "|".join([module, str(bool(quick)), source_hash([module], FOLLOW), _versions(), _machine(),
                     hashlib.sha256(table.encode()).hexdigest(),
                     _digest(sorted((k, _without_provenance(v)) for k, v in (claim_results or {}).items())),

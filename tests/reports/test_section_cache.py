@@ -29,7 +29,7 @@ def test_a_section_is_built_once_per_input(tmp_path, monkeypatch):
         stored.HITS.append(("some-analysis", "2026-01-01 00:00 UTC"))
         return ["# md"], ["<p>html</p>"]
 
-    df = pd.DataFrame({"method": ["phong"], "nmse": [1e-13]})
+    df = pd.DataFrame({"method": ["phong"], "nmse": [1e-13], "cached": [False]})
     claims = {"C-X": FakeClaim(1.5, "measured in this run")}
     args = ("chapterX", MODULE, img, False)
     assert cached_section(*args, df, claims, build) == (["# md"], ["<p>html</p>"], False)
@@ -37,7 +37,8 @@ def test_a_section_is_built_once_per_input(tmp_path, monkeypatch):
     (img / "fig.png").unlink()
     hits = len(stored.HITS)
     # the same inputs (a claim's provenance aside): read back, the figure written again
-    again = cached_section(*args, df, {"C-X": FakeClaim(1.5, "from the cache")}, build)
+    # (and a record's provenance aside: a rerun reads its records from the results cache)
+    again = cached_section(*args, df.assign(cached=True), {"C-X": FakeClaim(1.5, "from the cache")}, build)
     assert again == (["# md"], ["<p>html</p>"], True) and len(calls) == 1
     assert (img / "fig.png").read_bytes() == b"figure 1"
     assert (img / "other.png").read_bytes() == b"not this section's"  # not the section's file
