@@ -32,6 +32,21 @@ def _digest(obj) -> str:
     return hashlib.sha256(raw).hexdigest()
 
 
+def _claim_text(result) -> str:
+    """A claim's result as canonical text (JSON of its fields, arrays in full, floats exact),
+    without its provenance: equal for a claim measured in this run and the same claim read
+    back from the claim cache (their pickles differ)."""
+    import dataclasses
+    import json
+    import sys
+
+    import numpy as np
+    res = _without_provenance(result)
+    with np.printoptions(threshold=sys.maxsize, floatmode="unique"):  # every digit a float has
+        data = dataclasses.asdict(res) if dataclasses.is_dataclass(res) else res
+        return json.dumps(data, sort_keys=True, default=repr)
+
+
 def _without_provenance(result):
     import dataclasses
     if dataclasses.is_dataclass(result) and hasattr(result, "provenance"):
@@ -49,7 +64,7 @@ def section_key(module: str, quick: bool, records_df, claim_results) -> str:
         if records_df is not None else ""
     raw = "|".join([module, str(bool(quick)), source_hash([module], FOLLOW), _versions(), _machine(),
                     hashlib.sha256(table.encode()).hexdigest(),
-                    _digest(sorted((k, _without_provenance(v)) for k, v in (claim_results or {}).items())),
+                    _digest([(k, _claim_text(v)) for k, v in sorted((claim_results or {}).items())]),
                     f"v{SECTION_CACHE_VERSION}"])
     return hashlib.sha256(raw.encode()).hexdigest()[:20]
 

@@ -81,3 +81,20 @@ def test_the_stored_figure_is_the_finished_one(tmp_path, monkeypatch):
     (img / "fig.png").unlink()
     assert cached_section("s", MODULE, img, False, df, {}, build, finish_image=finish)[2]
     assert (img / "fig.png").read_bytes() == b"raw compacted"
+
+
+def test_a_claim_read_back_from_the_claim_cache_keys_its_sections_as_measured():
+    """A first rerun reads the sections of the run that measured the claims: a claim's part
+    of the key is its canonical text, equal after the claim cache's pickle round trip (the
+    pickles themselves differ), and different when a measured value differs."""
+    import pickle
+
+    import numpy as np
+    from shadebench.reports.section_cache import section_key
+    shared = {"n": np.arange(3.0)}
+    measured = {"C-X": FakeClaim((shared, shared, 0.1 + 0.2), "measured in this run")}
+    back = {"C-X": pickle.loads(pickle.dumps(FakeClaim(measured["C-X"].measured, "")))}
+    df = pd.DataFrame({"method": ["phong"], "nmse": [1e-13]})
+    assert section_key(MODULE, False, df, measured) == section_key(MODULE, False, df, back)
+    other = {"C-X": FakeClaim(({"n": np.arange(3.0) * (1 + 1e-15)}, shared, 0.1 + 0.2))}  # the last digit
+    assert section_key(MODULE, False, df, measured) != section_key(MODULE, False, df, other)
