@@ -58,6 +58,24 @@ void main() {
 }
 """
 
+# the light loop's head both fragment shaders share (this one and renderer.glsl_method's BRDF
+# form): per light its unit direction L, its attenuation att and N.L, lights behind skipped
+LIGHT_LOOP_HEAD = """    for (int li = 0; li < n_lights; ++li) {
+        vec3 L;
+        float att;
+        if (light_kind[li] == 0) {
+            L = light_vec[li] - v_pos;
+            float d2 = dot(L, L);
+            L *= inversesqrt(d2);
+            att = 1.0 / d2;
+        } else {
+            L = light_vec[li];
+            att = 1.0;
+        }
+        float ndl = dot(N, L);
+        if (ndl <= 0.0) continue;
+"""
+
 FRAGMENT_SHADER = """
 #version 330
 #define MAX_MATERIALS %(nm)d
@@ -87,21 +105,7 @@ void main() {
     vec3 V = normalize(eye - v_pos);
     vec3 kd = mat_kd[m];
     vec3 I = mat_ka[m] * kd * ambient;
-    for (int li = 0; li < n_lights; ++li) {
-        vec3 L;
-        float att;
-        if (light_kind[li] == 0) {
-            L = light_vec[li] - v_pos;
-            float d2 = dot(L, L);
-            L *= inversesqrt(d2);
-            att = 1.0 / d2;
-        } else {
-            L = light_vec[li];
-            att = 1.0;
-        }
-        float ndl = dot(N, L);
-        if (ndl <= 0.0) continue;
-        float s;
+""" + LIGHT_LOOP_HEAD + """        float s;
         if (mat_model[m] == 1) {
             vec3 H = L + V;
             float hn = length(H);

@@ -43,7 +43,8 @@ import weakref
 from dataclasses import dataclass
 from pathlib import Path
 
-from shadebench.renderer.glsl import FRAGMENT_SHADER, MAX_LIGHTS, MAX_MATERIALS, GLSLCompileError
+from shadebench.renderer.glsl import (FRAGMENT_SHADER, LIGHT_LOOP_HEAD, MAX_LIGHTS, MAX_MATERIALS,
+                                      GLSLCompileError)
 
 SPECULAR = "specular"
 BRDF = "brdf"
@@ -181,21 +182,7 @@ def fragment_source(src: GLSLSource) -> str:
     vec3 X = normalize(cross(U, N));
     vec3 Y = cross(N, X);
     vec3 I = mat_ka[m] * mat_kd[m] * ambient;
-    for (int li = 0; li < n_lights; ++li) {
-        vec3 L;
-        float att;
-        if (light_kind[li] == 0) {
-            L = light_vec[li] - v_pos;
-            float d2 = dot(L, L);
-            L *= inversesqrt(d2);
-            att = 1.0 / d2;
-        } else {
-            L = light_vec[li];
-            att = 1.0;
-        }
-        float ndl = dot(N, L);
-        if (ndl <= 0.0) continue;
-        I += att * light_rgb[li] * BRDF(L, V, N, X, Y) * ndl;
+""" + LIGHT_LOOP_HEAD + """        I += att * light_rgb[li] * BRDF(L, V, N, X, Y) * ndl;
     }
     frag = vec4(I, 1.0);
 }
