@@ -125,16 +125,24 @@ def batched(run):
     return go
 
 
-def benchmark(specs: dict, builder: str, args: tuple) -> pd.DataFrame:
+def benchmark(specs: dict, builder: str, args: tuple, budget: float = 10.0, verdicts: tuple = (), figures: tuple = ()) -> pd.DataFrame:
     """``specs``: label -> (run, pixels per run, primitives per run, venue), built in this
     process for the counts; ``builder(*args)`` builds the same jobs, batched
     (:func:`batched`), in each timing process. Timed by the measurement engine
     (:func:`evaluation.benchmarks.venue.venue_runs`: the report's timing processes, each
-    round a new random order, every look). Rows: label, venue, ns_per_call, ns_per_pixel,
+    round a new random order, every look) until ``verdicts`` ((baseline label, method label, T))
+    and ``figures`` ((name, ((baseline, method), ...), aggregate, T)) are decided or the budget
+    (``budget`` nominal seconds, :func:`scaled_budget_s`) is spent (without them: the budget). Rows: label, venue, ns_per_call, ns_per_pixel,
     ns_per_primitive with ``_low`` / ``_high`` (the engine's interval over the processes), runs (per
-    process, ns per call per round), timing_noise."""
+    process, ns per call per round), timing_noise, run (the comparison: a ratio pairs two rows of
+    one run only)."""
     from shadebench.evaluation.benchmarks.venue import venue_runs
-    runs, res = venue_runs(builder.rsplit(":", 1)[1], builder, args, [], 0.02, scaled_budget_s(10.0))
+    from shadebench.evaluation.timing.engine import Figure
+    name = builder.rsplit(":", 1)[1]
+    figs = tuple(Figure(n, tuple(tuple(p) for p in pairs), agg, t) for n, pairs, agg, t in figures)
+    runs, res = venue_runs(name, builder, args, [], 0.0, scaled_budget_s(budget),
+                           verdicts=tuple(verdicts), figures=figs)
+    run_id = f"{name}:{res.seed}"
     rows = []
     for k, (run, pixels, prims, venue) in specs.items():
         if k in res.failures:
@@ -146,9 +154,9 @@ def benchmark(specs: dict, builder: str, args: tuple) -> pd.DataFrame:
                      "ns_per_pixel_high": hi / max(pixels, 1),
                      "ns_per_primitive": med / max(prims, 1), "ns_per_primitive_low": lo / max(prims, 1),
                      "ns_per_primitive_high": hi / max(prims, 1), "pixels": pixels, "primitives": prims,
-                     "runs": per_process, "timing_noise": _worst([r["noise"] for r in runs])})
+                     "runs": per_process, "timing_noise": _worst([r["noise"] for r in runs]), "run": run_id})
     df = pd.DataFrame(rows)
-    df.attrs.update(timing=res.describe(), seed=res.seed, processes=len(runs))
+    df.attrs.update(timing=res.describe(), seed=res.seed, processes=len(runs), stopped=res.stopped)
     return df
 
 
@@ -157,7 +165,8 @@ def _worst(noise) -> float:
     return max(finite) if finite else float("nan")
 
 
-def line_specs(scene: str, quick: bool, names, venues: tuple, classes: tuple) -> tuple[dict, np.ndarray]:
+def line_specs(scene: str, quick: bool, names, venues: tuple, classes: tuple,
+               class_kernels: tuple | None = None) -> tuple[dict, np.ndarray]:
     """("name|venue" -> (run, pixels per run, primitives per run, venue), the lines) of
     :func:`line_benchmark`."""
     from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
@@ -175,7 +184,7 @@ def line_specs(scene: str, quick: bool, names, venues: tuple, classes: tuple) ->
             jobs[(name, "kernel")] = (run, count, len(lines), "kernel")
         if "compute" in venues:
             jobs[(name, "compute")] = (line_kernel_job(name, lines, prims.width, True), count, len(lines), "compute")
-        for label, low, high in classes:
+        for label, low, high in (classes if class_kernels is None or name in class_kernels else ()):
             sub = lines[(major >= low) & (major < high)]
             if len(sub):
                 job = line_kernel_job(name, sub, prims.width, True)
@@ -192,26 +201,32 @@ def line_specs(scene: str, quick: bool, names, venues: tuple, classes: tuple) ->
     return {f"{k[0]}|{k[1]}": v for k, v in jobs.items()}, lines
 
 
-def line_batch_jobs(scene: str, quick: bool, names, venues: tuple, classes: tuple) -> dict:
+def line_batch_jobs(scene: str, quick: bool, names, venues: tuple, classes: tuple,
+                    class_kernels: tuple | None = None) -> dict:
     """The line venue's builder (run in each timing process): :func:`line_specs`' runs, batched."""
-    return {k: batched(v[0]) for k, v in line_specs(scene, quick, names, venues, classes)[0].items()}
+    return {k: batched(v[0]) for k, v in line_specs(scene, quick, names, venues, classes, class_kernels)[0].items()}
 
 
 @functools.lru_cache(maxsize=16)
 @stored("line-benchmark")
 def line_benchmark(scene: str = "lines-random", quick: bool = False, repeats: int = 7,
                    names: tuple | None = None, venues: tuple = ("kernel", "compute", "latency", "set"),
-                   classes: tuple = ()) -> pd.DataFrame:
+                   classes: tuple = (), class_kernels: tuple | None = None, verdicts: tuple = (),
+                   figures: tuple = (), budget: float = 10.0) -> pd.DataFrame:
     """Line kernels ``names`` in the kernel, compute and latency venues and every
     registered line method (thesis, Gupta-Sproull, scikit-image) in the set venue, timed
     together by the measurement engine in the report's timing processes (a claim benchmarks
     only the jobs it compares, so that they are measured close together in time). ``classes``: (label, low, high) line-length classes of
-    the major-axis length in pixels, ``low <= length < high``; each adds, per kernel, a compute
-    venue ``"compute LABEL"`` over the lines of that class only. Stored by its code, libraries and machine
+    the major-axis length in pixels, ``low <= length < high``; each adds, per kernel (of
+    ``class_kernels``; None: every kernel), a compute venue ``"compute LABEL"`` over the lines
+    of that class only. ``verdicts``, ``figures``, ``budget``: the stopping rule
+    (:func:`benchmark`; job labels ``"name|venue"``). Stored by its code, libraries and machine
     (``evaluation/claim_cache.stored``): a warm report times it again only when that changed."""
-    args = (scene, bool(quick), None if names is None else tuple(names), tuple(venues), tuple(classes))
+    args = (scene, bool(quick), None if names is None else tuple(names), tuple(venues), tuple(classes),
+            None if class_kernels is None else tuple(class_kernels))
     specs, lines = line_specs(*args)
-    df = benchmark(specs, "shadebench.evaluation.benchmarks.primitives:line_batch_jobs", args)
+    df = benchmark(specs, "shadebench.evaluation.benchmarks.primitives:line_batch_jobs", args, budget,
+                   tuple(verdicts), tuple(figures))
     df["method"], df["venue"] = zip(*(s.split("|") for s in df.method))
     df.attrs["scene"], df.attrs["lines"] = scene, len(lines)
     return df
@@ -254,9 +269,13 @@ def ratio(df: pd.DataFrame, slow: str, fast: str, venue: str = "kernel",
           per: str = "call") -> tuple[float, tuple[float, float]]:
     """(t(slow) / t(fast), its 95 % interval) of one run: the engine's estimator over the
     processes (:func:`shadebench.evaluation.timing.engine.estimate`); ``per='pixel'`` divides
-    each by its pixels written first."""
+    each by its pixels written first. Both rows must come from one run (their rounds are
+    paired): a ratio across runs is refused."""
     a = df[(df.method == slow) & (df.venue == venue)].iloc[0]
     b = df[(df.method == fast) & (df.venue == venue)].iloc[0]
+    if "run" in df and a.run != b.run:
+        raise ValueError(f"{slow} and {fast} ({venue} venue) were timed in different runs ({a.run}, {b.run}):"
+                         " their rounds are not paired")
     from shadebench.evaluation.timing.engine import estimate, look_level
     r, lo, hi = estimate(list(zip(a.runs, b.runs)), look_level()).as_tuple()
     k = b.pixels / a.pixels if per == "pixel" else 1.0

@@ -11,7 +11,8 @@ from shadebench.evaluation.timing.engine import CALIBRATION, Comparison, Pair, R
 
 
 def venue_runs(name: str, builder: str, args: tuple, pairs, precision: float, budget_s: float,
-               processes: int | None = None, pool=None, figures: tuple = ()) -> tuple[list, Result]:
+               processes: int | None = None, pool=None, figures: tuple = (),
+               verdicts: tuple = ()) -> tuple[list, Result]:
     """Time the venue's jobs: per process ``{"times": {job: [seconds per unit, per round]}``
     (the rounds the engine's estimates rest on: disturbed ones left out, as many in every
     process), ``"noise": calibration spread, "failures": {job: error}}`` and the engine's
@@ -19,9 +20,11 @@ def venue_runs(name: str, builder: str, args: tuple, pairs, precision: float, bu
     ratios the venue's tables and claims read, each timed until its interval's half-width is
     within ``precision`` of the estimate (or the budget is spent); ``figures``
     (:class:`~evaluation.timing.engine.Figure`): the aggregates the verdicts read, each timed
-    until its interval clears its T and 1."""
+    until its interval clears its T and 1; ``verdicts``: (baseline job, method job, T) pairs a
+    verdict reads, each timed until its interval clears its T and 1."""
     from shadebench.evaluation.timing.pool import shared_pool
-    comp = Comparison(name, builder, tuple(args), tuple(Pair(a, b, precision=precision) for a, b in pairs),
+    comp = Comparison(name, builder, tuple(args), tuple(Pair(a, b, precision=precision) for a, b in pairs)
+                      + tuple(Pair(a, b, threshold=t) for a, b, t in verdicts),
                       warmup=1, budget_s=budget_s, figures=tuple(figures))
     pool = pool or shared_pool(processes)
     try:

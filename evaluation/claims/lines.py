@@ -29,13 +29,31 @@ CONTROLS = ("bresenham", "l5-circular", "gupta-sproull")  # each claim's first k
 
 
 def line_runs(quick: bool):
-    """The report's one line benchmark, read by every line claim and chapter 5's figure: every
-    line kernel in the kernel, compute and latency venues and in the compute venue by length
-    class (:data:`LENGTH_CLASSES`), every registered line method in the set venue, and a
-    control per claim (its first kernel timed twice: the timing noise), on ``lines-random``."""
+    """The report's line benchmark, read by every line claim and chapter 5's figure, in two runs
+    of disjoint jobs: the verdicts' run (every line kernel in the compute venue, Bresenham and
+    L2 by length class (:data:`LENGTH_CLASSES`), and a control per claim: its first kernel timed
+    twice, the timing noise), timed until C-L2's classes, C-L5b's pair and C-L-AA's median are
+    decided (their T and 1) or its budget is spent; and the context run (every kernel in the
+    kernel and latency venues, every registered line method in the set venue), timed for its
+    budget. Each ratio pairs two rows of one run (``run`` column)."""
+    import pandas as pd
+
     from shadebench.evaluation.benchmarks.primitives import line_benchmark, line_kernels
-    return line_benchmark("lines-random", quick, REPEATS, tuple(line_kernels()) + tuple(f"{n}#2" for n in CONTROLS),
-                          ("kernel", "compute", "latency", "set"), LENGTH_CLASSES)
+    from shadebench.evaluation.runner.frames import CLAIM_BUDGET_S
+    kernels = tuple(line_kernels())
+    verdicts = tuple((f"bresenham|compute {c}", f"l2-counter|compute {c}", L2.part("speed").rule.threshold)
+                     for c, _, _ in LENGTH_CLASSES) + (
+        ("l5-circular|compute", "l5-symmetric|compute", L5B.part("speed").rule.threshold),)
+    figures = (("C-L-AA", tuple(("gupta-sproull|compute", f"{n}|compute") for n in LAA_METHODS), "median",
+                LAA.part("speed").rule.threshold),)
+    decided = line_benchmark("lines-random", quick, REPEATS, kernels + tuple(f"{n}#2" for n in CONTROLS),
+                             ("compute",), LENGTH_CLASSES, ("bresenham", "l2-counter"), verdicts, figures,
+                             CLAIM_BUDGET_S)
+    context = line_benchmark("lines-random", quick, REPEATS, kernels, ("kernel", "latency", "set"))
+    df = pd.concat([decided, context], ignore_index=True)
+    df.attrs.update(decided.attrs)
+    df.attrs["context_timing"] = context.attrs.get("timing", "")
+    return df
 
 
 def _speed(quick: bool, names: tuple, classes: tuple = ()):

@@ -119,3 +119,32 @@ def test_a_venue_without_pairs_runs_to_the_last_look():
     kept = {len(v) for r in runs for v in r["times"].values()}  # disturbed rounds left out
     assert len(kept) == 1 and 0 < kept.pop() <= LOOKS[-1]
     assert "calibration" not in runs[0]["times"] and runs[0]["noise"] == runs[0]["noise"]
+
+def test_line_verdicts_are_declared_to_the_engine_and_ratios_stay_within_one_run(monkeypatch):
+    """The line claims' figures are pairs of the verdicts' run, each with its T (so the engine
+    stops it when they are decided); a ratio of rows from two runs is refused."""
+    import pandas as pd
+    import pytest as _pytest
+
+    from shadebench.evaluation.benchmarks import primitives
+    from shadebench.evaluation.claims import lines
+    seen = []
+
+    def fake(scene, quick, repeats, names, venues, classes=(), class_kernels=None, verdicts=(), figures=(),
+             budget=10.0):
+        seen.append((venues, classes, class_kernels, verdicts, figures))
+        rows = [{"method": n, "venue": v, "runs": [[1.0, 1.0]] * 2, "pixels": 1, "run": str(venues)}
+                for n in names for v in venues]
+        return pd.DataFrame(rows)
+    monkeypatch.setattr(primitives, "line_benchmark", fake)
+    df = lines.line_runs(True)
+    (dv, dc, dk, verdicts, figures), (cv, *_, cverdicts, cfigures) = seen
+    assert dv == ("compute",) and set(dk) == {"bresenham", "l2-counter"} and dc == lines.LENGTH_CLASSES
+    assert ("l5-circular|compute", "l5-symmetric|compute", lines.L5B.part("speed").rule.threshold) in verdicts
+    assert {v[0] for v in verdicts} >= {f"bresenham|compute {c}" for c, _, _ in lines.LENGTH_CLASSES}
+    assert figures[0][2] == "median" and figures[0][3] == lines.LAA.part("speed").rule.threshold
+    assert "compute" not in cv and not cverdicts and not cfigures  # the context run: no verdict reads it
+    two_runs = pd.concat([df[df.method == "bresenham"].head(1),
+                          df[df.method == "l2-counter"].head(1).assign(run="other")]).assign(venue="x")
+    with _pytest.raises(ValueError, match="different runs"):
+        primitives.ratio(two_runs, "bresenham", "l2-counter", "x")
