@@ -422,7 +422,7 @@ def cmd_report(args):
     t0 = time.perf_counter()
     out = build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
                        use_cache=not args.no_cache, log=_log, only_methods=args.method,
-                       only_scenes=args.scene, chapters=not args.no_chapters,
+                       extra_methods=args.add_method, only_scenes=args.scene, chapters=not args.no_chapters,
                        reference=args.reference, profile=args.profile)
     from shadebench.core.memory import peak_memory_text
     _log(f"[report] wall time {time.perf_counter() - t0:.1f} s, peak memory {peak_memory_text()}")
@@ -469,6 +469,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also write the run's stage table (wall time, CPU-seconds) as JSON to FILE")
     sp.add_argument("--method", action="append", help="only this method (repeatable; a name,"
                     " module:function or file.py:function)")
+    sp.add_argument("--add-method", action="append", metavar="METHOD", help="this method too, beside"
+                    " every registered one (or the --method ones): e.g. one just scored with"
+                    " 'shadebench score', whose records the report then reads (repeatable)")
     sp.add_argument("--scene", action="append", help="only this scene (repeatable)")
     sp.add_argument("--no-chapters", action="store_true", help="skip the claims and the"
                     " chapter sections (tables and reliability only; for quick checks)")

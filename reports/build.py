@@ -308,9 +308,10 @@ THRESHOLD_NOTE = ("Each claim is read by ../shared/READINGS.md, fixed from the t
 
 def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: bool = True,
                  log=print, only_methods=None, only_scenes=None, chapters: bool = True,
-                 reference: str = "local", profile=None) -> Path:
+                 reference: str = "local", profile=None, extra_methods=None) -> Path:
     """``only_methods`` / ``only_scenes``: a subset (method specs as ``shadebench score``
-    takes them); ``chapters=False``: no claims and chapter sections (tables only);
+    takes them); ``extra_methods``: methods added to the registered ones (or to
+    ``only_methods``), in every table; ``chapters=False``: no claims and chapter sections (tables only);
     ``reference``: the reference kind of the main tables (references/kinds.py); ``repeats``:
     the records' repeats (part of their cache key; the measurement engine decides the rounds)
     of the whole run, main table and claims alike; ``profile``: a
@@ -324,7 +325,7 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
     try:
         with repeats_of_run(repeats):
             out = _build_report(quick, out_dir, repeats, use_cache, log, only_methods,
-                                only_scenes, chapters, reference, clock)
+                                only_scenes, chapters, reference, clock, tuple(extra_methods or ()))
     finally:  # --no-cache holds for this run only (a caller's later memo calls use the cache)
         stored.disable(was_disabled)
     if profile:
@@ -361,7 +362,7 @@ BUDGET_KINDS = ("surface", "aa")  # the error budget's other reference kinds
 
 
 def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_scenes, chapters,
-                  reference, clock) -> Path:
+                  reference, clock, extra_methods=()) -> Path:
     from shadebench.core.corpus import get_scene, scene_names
     from shadebench.core.memory import peak_memory_text
     from shadebench.evaluation import stored as claim_cache
@@ -387,6 +388,8 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     specs = [get_scene(n, quick) for n in (only_scenes or scene_names())]
     from shadebench.renderer.registry import FRAME, get_method
     method_list = [get_method(n, FRAME) for n in only_methods] if only_methods else list(methods().values())
+    method_list += [m for m in (get_method(n, FRAME) for n in extra_methods) if m.label not in
+                    {x.label for x in method_list}]
     repeats = repeats or default_repeats(quick)
     log(f"[report] {len(method_list)} methods x {len(specs)} scenes"
         f" ({'quick' if quick else 'full'}), references with {vinfo['variant']}")

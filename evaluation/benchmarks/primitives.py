@@ -125,15 +125,16 @@ def batched(run):
     return go
 
 
-def benchmark(specs: dict, builder: str, args: tuple, budget: float = 10.0, verdicts: tuple = (), figures: tuple = ()) -> pd.DataFrame:
+def benchmark(specs: dict, builder: str, args: tuple, budget: float = 10.0, verdicts: tuple = (),
+              figures: tuple = ()) -> pd.DataFrame:
     """``specs``: label -> (run, pixels per run, primitives per run, venue), built in this
     process for the counts; ``builder(*args)`` builds the same jobs, batched
     (:func:`batched`), in each timing process. Timed by the measurement engine
     (:func:`evaluation.benchmarks.venue.venue_runs`: the report's timing processes, each
     round a new random order, every look) until ``verdicts`` ((baseline label, method label, T))
     and ``figures`` ((name, ((baseline, method), ...), aggregate, T)) are decided or the budget
-    (``budget`` nominal seconds, :func:`scaled_budget_s`) is spent (without them: the budget). Rows: label, venue, ns_per_call, ns_per_pixel,
-    ns_per_primitive with ``_low`` / ``_high`` (the engine's interval over the processes), runs (per
+    (``budget`` nominal seconds, :func:`scaled_budget_s`) is spent (without them: the budget).
+    Rows: label, venue, ns_per_call, ns_per_pixel, ns_per_primitive with ``_low`` / ``_high`` (the engine's interval over the processes), runs (per
     process, ns per call per round), timing_noise, run (the comparison: a ratio pairs two rows of
     one run only)."""
     from shadebench.evaluation.benchmarks.venue import venue_runs

@@ -173,7 +173,7 @@ def run_fields(res, scene_hash: str, seed: int, looks: tuple | None = None) -> t
     from shadebench.evaluation.timing.engine import LOOKS, look_level
     run_id = f"{scene_hash[:8]}-{uuid.uuid4().hex[:8]}"
     TIMED_HERE.add(run_id)
-    kept_ms = [{n: [1e3 * x for x in v] for n, v in res.kept_times(p).items()} for p in range(len(res.times))]
+    kept_ms = [{n: [1e3 * float(x) for x in v] for n, v in res.kept_times(p).items()} for p in range(len(res.times))]
     common = {"timing_processes": len(res.times), "timing_run": run_id,
               "timed_at": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "timing_seed": seed,
               "timing_stopped": res.stopped, "timing_noise": max((x for x in res.noise if x == x), default=NAN),

@@ -264,29 +264,24 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
     timed_out = failed_keys()  # recorded by the supervisor after a hang or crash
     for spec in specs:  # bad kind / spp for any scene: fail before any work
         check_kind(spec, reference, spp)
-    for spec in progress(specs, desc=f"scoring {len(all_methods)} methods", unit="scenes"):
-        methods = [m for m in all_methods if m.applicable(spec) is None]
-        for m in all_methods:
-            if m not in methods:
-                log(f"[score] skip {m.label} on {spec.name}: {m.applicable(spec)}")
-        total -= len(all_methods) - len(methods)
-        if not methods:
-            continue
-        scene_meshes(spec)  # bad input is an error even when every result is cached
-        ref = render_kind(spec, reference, spp, log=log)
+    plan = _plan(all_methods, specs, reference, spp, repeats, use_cache, timed_out, targets, with_flip, log)
+    total = sum(len(entries) for _, entries in plan)
+    if repeats > 0 and any(rec is None for _, entries in plan for *_, rec in entries.values()):
+        from shadebench.evaluation.timing.pool import shared_pool
+        shared_pool()  # started now: its processes load shadebench while this one prepares
+    for spec, entries in progress(plan, desc=f"scoring {len(all_methods)} methods", unit="scenes"):
+        methods = [m for m in all_methods if m.label in entries]
+        ref = render_kind(spec, reference, spp, log=log)  # cached by the plan
         cached, todo = {}, []
         for m in methods:
-            key = _record_key(m, spec, ref, repeats)
-            rec_path = cache_dir("results") / f"{key}.json"
-            img_path = rec_path.with_suffix(".exr")
-            rec = read_json(rec_path) if (use_cache or key in timed_out) else None
-            complete = rec is not None and (img_path.exists() or rec.get("status") == "failed")
+            key, rec_path, img_path, rec = entries[m.label]
+            complete = rec is not None
             img = None
             if complete and rec.get("status") != "failed" and (
                     keep_images or (on_image is not None and on_image.wants(spec, m.label, key))):
                 img = _cached_image(img_path, log)  # an unreadable image: the pair is computed again
                 complete = img is not None
-            if complete and (not with_flip or "flip" in rec or rec.get("status") == "failed"):
+            if complete:
                 cached[m.label] = (rec, img, key)
             else:
                 todo.append((m, rec_path, img_path, key))
@@ -299,7 +294,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
         base = {}
         for m, rec_path, _, _ in todo:
             base[m.label] = {"scene": spec.name, "scene_hash": spec.hash, "method": m.label,
-                             "method_name": m.name, "params": dict(m.params),
+                             "method_name": m.name, "params": dict(sorted(m.params.items())),
                              "thesis_ids": list(m.thesis_ids), "family": m.family,
                              "nmse_bound": m.nmse_bound, "resolution": list(spec.resolution),
                              "triangles": prep.triangles, "normals": prep.normals, "repeats": repeats,
@@ -369,6 +364,59 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
             hand_on(in_flight(prep.raster.width * prep.raster.height) if prep is not None else 0)
         hand_on(0)
     return records
+
+
+def _plan(all_methods, specs, reference, spp, repeats, use_cache, timed_out, targets, with_flip,
+          log) -> list:
+    """What :func:`score` will do, before it does any of it: per scene (every input checked,
+    its reference rendered or found in the cache) ``{label: (key, record path, image path,
+    cached record or None)}`` of the methods that apply to it; logs one line per scene (the
+    pairs to time, against what, within which budget) and the total, so that the user knows
+    what will be timed and for how long at most."""
+    from shadebench.evaluation.runner.frame_timing import BASELINE
+    plan = []
+    for spec in specs:
+        methods = [m for m in all_methods if m.applicable(spec) is None]
+        for m in all_methods:
+            if m not in methods:
+                log(f"[score] skip {m.label} on {spec.name}: {m.applicable(spec)}")
+        if not methods:
+            continue
+        scene_meshes(spec)  # bad input is an error even when every result is cached
+        ref = render_kind(spec, reference, spp, log=log)
+        entries = {}
+        for m in methods:
+            key = _record_key(m, spec, ref, repeats)
+            rec_path = cache_dir("results") / f"{key}.json"
+            img_path = rec_path.with_suffix(".exr")
+            rec = read_json(rec_path) if (use_cache or key in timed_out) else None
+            if rec is not None and not (img_path.exists() or rec.get("status") == "failed"):
+                rec = None
+            if rec is not None and with_flip and "flip" not in rec and rec.get("status") != "failed":
+                rec = None  # asked for FLIP, which it lacks
+            entries[m.label] = (key, rec_path, img_path, rec)
+        plan.append((spec, entries))
+    timed_s = 0.0
+    for spec, entries in plan:
+        fresh = [label for label, (*_, rec) in entries.items() if rec is None]
+        if not fresh:
+            log(f"[score] {spec.name}: {len(entries)} cached")
+            continue
+        what = ", ".join(fresh) if len(fresh) <= 4 else f"{len(fresh)} methods"
+        if repeats > 0:
+            decided = any((label, spec.name) in targets for label in fresh)
+            budget = scaled_budget_s(CLAIM_BUDGET_S if decided else TABLE_BUDGET_S)
+            timed_s += budget
+            how = (f"render and time {what} against {BASELINE}, "
+                   + ("until decided" if decided else "to about ±5 %") + f", at most {budget:.3g} s timed")
+        else:
+            how = f"render {what} (untimed)"
+        rest = len(entries) - len(fresh)
+        log(f"[score] {spec.name}: {how}" + (f"; {rest} cached" if rest else ""))
+    fresh_n = sum(rec is None for _, e in plan for *_, rec in e.values())
+    log(f"[score] {fresh_n} of {sum(len(e) for _, e in plan)} (method, scene) results to compute"
+        + (f"; timing at most {timed_s:.0f} s (the scenes' budgets), plus rendering and scoring" if timed_s else ""))
+    return plan
 
 
 SCORING_IN_FLIGHT = 2  # frames rendered ahead of their scoring (each holds its image)

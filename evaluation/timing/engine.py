@@ -174,9 +174,10 @@ class Result:
 
 
 def student_t_quantile(p: float, df: int) -> float:
-    """The ``p`` quantile of Student's t with ``df`` degrees of freedom (scipy)."""
-    from scipy.stats import t
-    return float(t.ppf(p, df))
+    """The ``p`` quantile of Student's t with ``df`` degrees of freedom (scipy's ``stdtrit``,
+    what ``scipy.stats.t.ppf`` computes, without importing scipy.stats)."""
+    from scipy.special import stdtrit
+    return float(stdtrit(df, p))
 
 
 def estimate(per_process: list, level: float) -> Estimate:

@@ -30,14 +30,17 @@ class TimingPool:
         self.extra_env = dict(env or {})
         env = {**os.environ, **SINGLE_THREAD, **self.extra_env}
         self.size = size
+        # started at once: each imports shadebench's modules (worker.PRELOAD) while the parent works
         self.procs = [subprocess.Popen([sys.executable, "-m", "shadebench.evaluation.timing.worker"],
                                        stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
                       for _ in range(size)]
         self.built: set = set()
 
-    def _ask(self, p: int, msg):
+    def _send(self, p: int, msg) -> None:
+        worker.write(self.procs[p].stdin, msg)
+
+    def _reply(self, p: int, msg):
         proc = self.procs[p]
-        worker.write(proc.stdin, msg)
         reply = worker.read(proc.stdout)
         if reply is None:
             raise TimingError(f"timing process {p} exited (status {proc.poll()}) during {msg[0]} {msg[1]!r}")
@@ -46,13 +49,23 @@ class TimingPool:
             raise TimingError(f"timing process {p}, {msg[0]} {msg[1]!r}: {value}")
         return value
 
-    def build(self, comparison) -> dict:
-        """Build ``comparison`` in every process: ``{job: None | error text}`` (a job that
-        failed in any process is left out everywhere)."""
-        merged: dict = {}
+    def _ask(self, p: int, msg):
+        self._send(p, msg)
+        return self._reply(p, msg)
+
+    def _ask_all(self, msg) -> list:
+        """``msg`` to every process at once, then their replies: untimed work (a build, a drop)
+        runs in all of them together (timed rounds never do: :meth:`rounds` asks one)."""
         for p in range(self.size):
-            status = self._ask(p, ("build", comparison.name, comparison.builder, comparison.args,
-                                   comparison.warmup))
+            self._send(p, msg)
+        return [self._reply(p, msg) for p in range(self.size)]
+
+    def build(self, comparison) -> dict:
+        """Build ``comparison`` in every process, all at once (untimed): ``{job: None | error
+        text}`` (a job that failed in any process is left out everywhere)."""
+        merged: dict = {}
+        for status in self._ask_all(("build", comparison.name, comparison.builder, comparison.args,
+                                     comparison.warmup)):
             for n, s in status.items():
                 if s != "ok" or n not in merged:
                     merged[n] = s if s != "ok" else merged.get(n)
@@ -63,8 +76,7 @@ class TimingPool:
         return self._ask(p, ("rounds", comparison.name, orders))
 
     def drop(self, comparison) -> None:
-        for p in range(self.size):
-            self._ask(p, ("drop", comparison.name))
+        self._ask_all(("drop", comparison.name))
         self.built.discard(comparison.name)
 
     def close(self) -> None:

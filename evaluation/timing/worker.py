@@ -73,9 +73,23 @@ def time_rounds(jobs: dict, orders: list, timer=time.perf_counter) -> dict:
     return out
 
 
+# run when the process starts, before its first request (the parent meanwhile does its own
+# work): the imports every frame comparison's build needs, ``module`` or ``module:function``
+PRELOAD = ("shadebench.evaluation.runner.frame_timing", "shadebench.evaluation.runner.prepared",
+           "shadebench.renderer.registry:methods")
+
+
 def main() -> int:
     stdin, stdout = sys.stdin.buffer, sys.stdout.buffer
     sys.stdout = sys.stderr  # nothing a job prints may corrupt the protocol
+    for target in PRELOAD:
+        module, _, fn = target.partition(":")
+        try:
+            loaded = importlib.import_module(module)
+            if fn:
+                getattr(loaded, fn)()
+        except Exception:  # noqa: BLE001 - the build that needs it reports the error
+            pass
     comparisons: dict = {}
     while True:
         msg = read(stdin)
