@@ -148,9 +148,16 @@ def _ratio(num: float, den: float) -> float:
     return math.nan if num == 0 else math.inf
 
 
-def score_image(img, ref_rgb, ref_alpha, ids, with_flip: bool = False) -> dict:
+def _channel_max(rgb: np.ndarray) -> np.ndarray:
+    """``rgb.max(axis=-1)`` of an (H, W, 3) image, the same values, as two elementwise maxima
+    (a reduction over the short last axis is several times slower)."""
+    return np.maximum(np.maximum(rgb[..., 0], rgb[..., 1]), rgb[..., 2])
+
+
+def score_image(img, ref_rgb, ref_alpha, ids, with_flip: bool = False, with_ssim: bool = True) -> dict:
     """The metric record of one image against its reference; ``failure`` is
-    :func:`comparison_failure` (None for a valid score). The per-pixel squared error and
+    :func:`comparison_failure` (None for a valid score); ``with_ssim=False`` leaves ``ssim``
+    out (the costliest metric, for records no table reads it from). The per-pixel squared error and
     reference energy are computed once and summed over each mask (the same sums as
     :func:`nmse`, :func:`max_abs` and :func:`psnr`, in another order)."""
     m = masks(ids, ref_alpha)
@@ -164,10 +171,10 @@ def score_image(img, ref_rgb, ref_alpha, ids, with_flip: bool = False) -> dict:
     n = int(both.sum())
     if n:
         mse = float(d2[both].sum()) / (3 * n)
-        peak = float(ref_rgb.max(axis=-1)[both].max())
+        peak = float(_channel_max(ref_rgb)[both].max())
         p = math.nan if not (math.isfinite(mse) and peak > 0) else \
             (math.inf if mse == 0 else 10.0 * math.log10(peak * peak / mse))
-        mabs = float(np.abs(diff).max(axis=-1)[both].max())
+        mabs = float(_channel_max(np.abs(diff))[both].max())
     else:
         p = mabs = math.nan
     bad = ~np.isfinite(img).all(axis=-1)
@@ -178,7 +185,7 @@ def score_image(img, ref_rgb, ref_alpha, ids, with_flip: bool = False) -> dict:
            "pixels": n,
            "max_abs": mabs,
            "psnr": p,
-           "ssim": ssim(img, ref_rgb, both),
+           **({"ssim": ssim(img, ref_rgb, both)} if with_ssim else {}),
            "finite": not bool(bad.any()),
            "nonfinite_pixels": int(bad.sum())}
     if with_flip:

@@ -38,6 +38,7 @@ class Task:
     repeats: int
     run: str
     label: str
+    with_ssim: bool = True  # False: records without SSIM (a sweep that reads NMSE and speed only)
 
 
 def _scene_variant(spec, exponent=None, resolution=None):
@@ -96,7 +97,7 @@ def run_task(task: Task, client_cache: str | None = None) -> list[dict]:
     shared = client_cache is not None and Path(client_cache) == cache_dir()
     images = _Float32Images()  # each frame kept as float32 as it is handed on, not all as float64
     recs = score(methods, [task.scene], repeats=task.repeats, on_image=None if shared else images,
-                 log=lambda *_: None)
+                 log=lambda *_: None, with_ssim=task.with_ssim)
     timed = {"timed_s": timed_seconds() - timed0, "warmup_s": warmup_seconds() - warm0}
     ref = render_reference(task.scene, log=lambda *_: None)
     out = []

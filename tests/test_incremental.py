@@ -375,3 +375,28 @@ def test_machine_facts():
     assert cpu_model()
     v = package_versions(("numpy", "surely-not-a-package-xyz"))
     assert v["numpy"][0].isdigit() and v["surely-not-a-package-xyz"] == "not installed"
+
+
+# ---------------------------------------------------------------- SSIM where a table reads it
+
+def test_another_kind_s_record_has_no_ssim_until_asked_for_and_the_size_curve_none():
+    """A frame's untimed records against the other reference kinds (the report's ``also``)
+    leave SSIM out, which no table reads there; ``score`` against that kind then computes
+    the record again with it. The size curve's sweep tasks score without SSIM."""
+    import json
+
+    from shadebench.core.cache import cache_dir
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.analysis.size_curve import tasks
+    from shadebench.evaluation.runner.frames import score
+    from shadebench.renderer.registry import get_method
+    spec, m = get_scene("sphere-low", True), get_method("gouraud")
+    main, = score([m], [spec], repeats=0, also=("surface",), log=lambda *_: None)
+    assert math.isfinite(main["ssim"])
+    surf = [json.loads(p.read_text()) for p in cache_dir("results").glob("*.json")]
+    surf = [r for r in surf if r.get("method") == "gouraud" and r.get("reference_kind") == "surface"
+            and r.get("scene") == "sphere-low"]
+    assert surf and all("ssim" not in r for r in surf)
+    again, = score([m], [spec], repeats=0, reference="surface", log=lambda *_: None)
+    assert not again["cached"] and math.isfinite(again["ssim"])
+    assert all(not t.with_ssim for t in tasks(True))

@@ -15,6 +15,7 @@ ceiling. It is slow (a Python interpreter per operation): the quick corpus scene
 from __future__ import annotations
 
 import collections
+import functools
 import math
 import types
 
@@ -231,12 +232,32 @@ METHODS = ("phong", "flat", "s1-quadratic", "s2-surface", "s3-chebyshev", "sa-ad
            "comb-b7-v4-sa", "v4-approx", "v0-span")
 
 
-def _table(quick: bool, scene: str, methods: tuple) -> dict:
+@functools.lru_cache(maxsize=2)
+def _prepared(quick: bool, scene: str):
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.runner.frames import prepare
+    return prepare(get_scene(scene, quick))
+
+
+def _count_one(quick: bool, scene: str, method: str) -> dict:
+    """:func:`per_pixel` of registered ``method`` on ``scene`` (run in a counting process)."""
     from shadebench.renderer.registry import get_method
-    prep = prepare(get_scene(scene, quick))
-    return {m: per_pixel(get_method(m), prep) for m in methods}
+    return per_pixel(get_method(method), _prepared(quick, scene))
+
+
+def _table(quick: bool, scene: str, methods: tuple, processes: int | None = None) -> dict:
+    """:func:`per_pixel` of each method, the methods counted in ``processes`` fresh processes
+    at once (default: the cores; counting is pure Python, one core per process; each method's
+    count is the same wherever it runs)."""
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+    n = max(1, min(processes or os.cpu_count() or 1, len(methods)))
+    if n == 1:
+        return {m: _count_one(quick, scene, m) for m in methods}
+    with ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("spawn")) as pool:
+        counts = list(pool.map(_count_one, [quick] * len(methods), [scene] * len(methods), methods))
+    return dict(zip(methods, counts))
 
 
 def operation_table(quick: bool = False, scene: str = SCENE, methods: tuple = METHODS) -> dict:

@@ -44,14 +44,17 @@ def _scene(name: str, quick: bool):
 
 
 def tasks(quick: bool = False, methods=METHODS, repeats: int | None = None):
-    """The sweep's tasks: one per (scene, resolution), every method in each."""
+    """The sweep's tasks: one per (scene, resolution), every method in each; scored without
+    SSIM (the curve reads NMSE and speed; SSIM is most of a large frame's scoring)."""
+    import dataclasses
+
     from shadebench.evaluation.runner.frames import default_repeats
     from shadebench.evaluation.sweep import grid
     out = []
     for name, resolutions in (QUICK_GRID if quick else GRID).items():
         out += grid(list(methods), [_scene(name, quick)], resolutions=list(resolutions),
                     repeats=repeats or default_repeats(quick), run="size-curve")
-    return out
+    return [dataclasses.replace(t, with_ssim=False) for t in out]
 
 
 @stored("size-curve")

@@ -233,7 +233,7 @@ _SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim"
 
 
 def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache: bool = True,
-          with_flip: bool = False, keep_images: bool = False, log=print,
+          with_flip: bool = False, keep_images: bool = False, log=print, with_ssim: bool = True,
           reference: str = "local", on_image=None, also: tuple = (), targets=None) -> list[dict]:
     """One record per (method, scene). ``keep_images`` adds ``image`` (the rendered frame,
     None for a method that produced none). ``reference``: the reference kind
@@ -264,7 +264,8 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
     timed_out = failed_keys()  # recorded by the supervisor after a hang or crash
     for spec in specs:  # bad kind / spp for any scene: fail before any work
         check_kind(spec, reference, spp)
-    plan = _plan(all_methods, specs, reference, spp, repeats, use_cache, timed_out, targets, with_flip, log)
+    plan = _plan(all_methods, specs, reference, spp, repeats, use_cache, timed_out, targets,
+                 (with_flip, with_ssim), log)
     total = sum(len(entries) for _, entries in plan)
     if repeats > 0 and any(rec is None for _, entries in plan for *_, rec in entries.values()):
         from shadebench.evaluation.timing.pool import shared_pool
@@ -359,14 +360,15 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 # method being rendered meanwhile could write to (it fails, and they are restored)
                 result = scoring_pool().submit(
                     _scored_record, m, spec, t, img, failure, ref, prep, reference, base[m.label],
-                    with_flip, extra_refs, rec_path, img_path, seen, repeats, log, shared.copies["raster.ids"][1])
+                    (with_flip, with_ssim), extra_refs, rec_path, img_path, seen, repeats, log,
+                    shared.copies["raster.ids"][1])
                 pending.append((m, result, key, False, img))
             hand_on(in_flight(prep.raster.width * prep.raster.height) if prep is not None else 0)
         hand_on(0)
     return records
 
 
-def _plan(all_methods, specs, reference, spp, repeats, use_cache, timed_out, targets, with_flip,
+def _plan(all_methods, specs, reference, spp, repeats, use_cache, timed_out, targets, extras,
           log) -> list:
     """What :func:`score` will do, before it does any of it: per scene (every input checked,
     its reference rendered or found in the cache) ``{label: (key, record path, image path,
@@ -392,8 +394,9 @@ def _plan(all_methods, specs, reference, spp, repeats, use_cache, timed_out, tar
             rec = read_json(rec_path) if (use_cache or key in timed_out) else None
             if rec is not None and not (img_path.exists() or rec.get("status") == "failed"):
                 rec = None
-            if rec is not None and with_flip and "flip" not in rec and rec.get("status") != "failed":
-                rec = None  # asked for FLIP, which it lacks
+            lacks = [k for k, wanted in zip(("flip", "ssim"), extras) if wanted and k not in rec] if rec else []
+            if lacks and rec.get("status") != "failed":
+                rec = None  # asked for FLIP or SSIM, which it lacks
             entries[m.label] = (key, rec_path, img_path, rec)
         plan.append((spec, entries))
     timed_s = 0.0
@@ -445,12 +448,14 @@ def scoring_pool():
     return _POOL[0]
 
 
-def _scored_record(m, spec, t, img, failure, ref, prep, reference, base, with_flip, extra_refs,
+def _scored_record(m, spec, t, img, failure, ref, prep, reference, base, extras, extra_refs,
                    rec_path, img_path, seen, repeats, log, ids) -> tuple[dict, str]:
     """The record of a fresh frame (metrics, its times ``t``, status) and the log's note;
-    writes the frame, the record and the ``also`` kinds' records (on a scoring thread)."""
+    writes the frame, the record and the ``also`` kinds' records (on a scoring thread).
+    ``extras``: (with FLIP, with SSIM)."""
+    with_flip, with_ssim = extras
     metrics = _NO_METRICS if img is None else \
-        {**score_image(img, ref.rgb, ref.alpha, ids, with_flip),
+        {**score_image(img, ref.rgb, ref.alpha, ids, with_flip, with_ssim),
          **_visibility(img, ref, prep, reference, log, seen)}
     failure = failure or (metrics.get("failure") if img is not None else None)
     rec = {**base, **{k: v for k, v in metrics.items() if k != "failure"},
@@ -485,13 +490,14 @@ def _also_references(spec, kinds, reference, spp, log) -> dict:
 def _write_also(m, spec, kind, ref, img, img_path, ids, base, with_flip, log, seen) -> None:
     """The untimed record of frame ``img`` against reference ``ref`` of ``kind``, unless the
     cache has it: the record and image ``score(..., reference=kind, repeats=0)`` would write
-    (the image a hard link to the frame already written, or a copy)."""
+    (the image a hard link to the frame already written, or a copy), without SSIM, which no
+    table reads for another kind (a later ``score --reference KIND`` computes it then)."""
     key = _record_key(m, spec, ref, 0)
     rec_path = cache_dir("results") / f"{key}.json"
     exr = rec_path.with_suffix(".exr")
     if rec_path.exists() and exr.exists():
         return
-    metrics = {**score_image(img, ref.rgb, ref.alpha, ids, with_flip),
+    metrics = {**score_image(img, ref.rgb, ref.alpha, ids, with_flip, with_ssim=False),
                **_visibility(img, ref, None, kind, log, seen)}
     failure = metrics.pop("failure", None)
     base = {k: v for k, v in base.items() if not k.startswith("reference_")}  # the main kind's

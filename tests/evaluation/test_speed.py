@@ -40,6 +40,13 @@ def test_operation_counts_from_the_compiled_code():
     assert b8["transcendental calls"] == 2                        # acos and cos
 
 
+def test_operations_counted_in_two_processes_are_the_counts_of_one():
+    from shadebench.evaluation.analysis.op_counts import _table
+    one = _table(True, "sphere-low", ("flat", "s1-quadratic"), processes=1)
+    two = _table(True, "sphere-low", ("flat", "s1-quadratic"), processes=2)
+    assert one == two and list(two) == ["flat", "s1-quadratic"] and two["s1-quadratic"]["total"] > 0
+
+
 def test_report_repeats_reach_the_claims():
     """``report --repeats K``: every default_repeats of the run (the claims' too) is K, so the
     claims read the main table's records; outside the run, and after an error, the default."""
