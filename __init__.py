@@ -7,8 +7,13 @@ The Python API (:mod:`shadebench.api`), for notebooks and scripts::
     shadebench.scenes()                         # the scene corpus
     shadebench.score("phong", scenes=["sphere-low"])   # records, as `score --json`
     shadebench.render("phong", "sphere-low")    # one frame, (H, W, 3)
-    shadebench.claim("C-B7d")                   # one thesis claim, as `claim --json`
+    shadebench.claim("C-B7d")                   # one thesis claim (a ClaimResult; .to_dict())
     shadebench.conformance.check(method)        # the conformance suite on your method
+
+    @shadebench.register_method("my-grey", family="demo", description="one grey")
+    def my_grey(scene, raster, out):            # defined in a notebook cell: scored as any
+        out[raster.ids >= 0] = 0.5
+    shadebench.score("my-grey", scenes=["sphere-low", "torus"])   # indexed by (method, scene)
 
 Sub-packages (the repository's top-level folders), imports pointing down only::
 
@@ -19,14 +24,18 @@ Sub-packages (the repository's top-level folders), imports pointing down only::
     shadebench.core                        scene specs, corpus, geometry, image I/O, caches
 """
 __version__ = "0.1.0"
-__all__ = ["score", "claim", "methods", "scenes", "render", "conformance"]
+__all__ = ["score", "claim", "methods", "scenes", "render", "conformance", "register_method"]
 
 
 def __getattr__(name):  # the API imports numpy, pandas, numba... only when first used
-    if name in ("score", "claim", "methods", "scenes", "render"):
+    if name in ("score", "claim", "methods", "scenes", "render", "register_method"):
         from shadebench import api
         return getattr(api, name)
     if name == "conformance":
         import importlib
         return importlib.import_module("shadebench.conformance")
     raise AttributeError(f"module 'shadebench' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

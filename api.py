@@ -13,7 +13,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-__all__ = ["score", "claim", "methods", "scenes", "render"]
+from shadebench.renderer.registry import register_method  # noqa: F401 - shadebench.register_method
+
+__all__ = ["score", "claim", "methods", "scenes", "render", "register_method"]
 
 
 def _specs(method, scenes, quick: bool):
@@ -27,15 +29,31 @@ def _specs(method, scenes, quick: bool):
     return [get_scene(n, quick) for n in (scenes or scene_names())]
 
 
-def score(method: str, scenes=None, reference: str = "local", *, quick: bool = False,
+def _method(method):
+    """A :class:`~shadebench.renderer.registry.MethodInfo` from a name (``phong``,
+    ``module:function``, ``path/file.py:function``), a MethodInfo, or a shade function (one
+    defined in a notebook cell too: it is named by its ``__name__`` and reaches the timing
+    processes by value)."""
+    from shadebench.renderer.registry import MethodInfo, external_method, get_method
+    if isinstance(method, MethodInfo):
+        return method
+    if isinstance(method, str):
+        return get_method(method)
+    if callable(method):
+        return external_method(method)
+    raise TypeError(f"method: a name, a MethodInfo or a shade function, got {type(method).__name__}")
+
+
+def score(method, scenes=None, reference: str = "local", *, quick: bool = False,
           repeats: int | None = None, params: dict | None = None, use_cache: bool = True,
           log=None) -> pd.DataFrame:
     """Score one method on scenes against a reference, as ``shadebench score --json``.
 
     Parameters
     ----------
-    method : str
-        A registered method, ``module:function`` or ``path/file.py:function``.
+    method : str, MethodInfo or callable
+        A registered method, ``module:function`` or ``path/file.py:function``, or the shade
+        function itself (``shade(scene, raster, out, **params)``, e.g. defined in a notebook).
     scenes : list of str, optional
         Scene names or ``.json`` paths (default: every corpus scene; for a ``primitive``
         method every primitive set it can draw).
@@ -56,32 +74,48 @@ def score(method: str, scenes=None, reference: str = "local", *, quick: bool = F
     Returns
     -------
     pandas.DataFrame
-        One row per (method, scene) in the record schema of
-        :mod:`shadebench.evaluation.runner.records` (``status``, ``failure``, ``nmse``,
-        ``time_ms``, ``time_ms_low``, ``time_ms_high``, ...). Skipped pairs (a scene without what the
-        method needs) have no row.
+        One row per (method, scene), indexed by ``(method, scene)``, in the record schema of
+        :mod:`shadebench.evaluation.runner.records`: ``status`` (``ok`` / ``failed``),
+        ``failure`` (why, or None), ``nmse``, ``nmse_interior``, ``nmse_silhouette``,
+        ``coverage_mismatch``, ``psnr``, ``ssim``, ``max_abs``, ``time_ms`` with
+        ``time_ms_low`` / ``time_ms_high`` (the shading pass, ms, 95 % interval),
+        ``speedup`` with ``speedup_low`` / ``speedup_high`` (against ``baseline``, from the
+        pair's own timing run ``timing_run``), ``timing_processes``, ``rounds``,
+        ``timing_stopped``, ``reference_kind``, ``cached``; primitive methods add
+        ``rms_coverage_error``, ``max_abs_coverage_error``, ``ns_per_pixel``, ... Skipped
+        pairs (a scene without what the method needs) have no row.
+
+    Notes
+    -----
+    Cost: the references it needs are rendered once (Mitsuba; seconds per scene, cached);
+    each fresh (method, scene) pair is rendered, scored and timed against ``phong`` by the
+    measurement engine in four timing processes started on first use (a table's figure to
+    about ±5 %, at most 2 s timed per scene at the default budget); a cached pair costs a
+    file read. Cache writes, under ``$SHADEBENCH_CACHE`` (default ``~/.cache/shadebench``):
+    ``references/`` (EXR and JSON), ``results/`` (one JSON record and one EXR frame per pair);
+    Numba's compiled kernels go to ``$NUMBA_CACHE_DIR``.
 
     Examples
     --------
     >>> import shadebench
     >>> df = shadebench.score("phong", scenes=["sphere-low"], quick=True, repeats=1)
-    >>> df.loc[0, ["scene", "method", "status"]].tolist()
-    ['sphere-low', 'phong', 'ok']
-    >>> bool(df.loc[0, "nmse"] < 1e-9)
+    >>> df.loc[("phong", "sphere-low"), "status"]
+    'ok'
+    >>> bool(df.loc[("phong", "sphere-low"), "nmse"] < 1e-9)
     True
     """
     from shadebench.evaluation.runner import score as run
-    from shadebench.renderer.registry import PRIMITIVE, get_method
-    m = get_method(method)
+    from shadebench.renderer.registry import PRIMITIVE
+    m = _method(method)
     if params:
         m = m.with_params(**params)
     opts = {} if m.kind == PRIMITIVE else {"reference": reference}
     records = run([m], _specs(m, list(scenes) if scenes else None, quick), repeats=repeats,
                   use_cache=use_cache, log=log or (lambda *a: None), **opts)
-    return pd.DataFrame(records)
+    return pd.DataFrame(records).set_index(["method", "scene"])
 
 
-def claim(claim_id: str, *, quick: bool = False, cached: bool = False) -> dict:
+def claim(claim_id: str, *, quick: bool = False, cached: bool = False):
     """Measure one thesis claim, as ``shadebench claim ID --json``.
 
     Parameters
@@ -91,47 +125,38 @@ def claim(claim_id: str, *, quick: bool = False, cached: bool = False) -> dict:
     quick : bool
         Measure it on the quick (128x128) corpus.
     cached : bool
-        Take it from the claim cache when the same code, libraries and machine measured it.
+        Take it from the claim cache when the same code, libraries and machine measured it;
+        otherwise it and the benchmarks it reads are measured now.
 
     Returns
     -------
-    dict
-        ``id``, ``thesis``, ``summary`` (its one line), ``headline`` with unit and spread,
-        ``thesis_figure``, ``measured``, ``spread``, ``unit``, ``definition``, ``verdict``
-        (``holds`` / ``depends`` / ``undecided`` / ``short`` / ``fails``), ``detail``,
-        ``provenance``, ``parts`` (each deciding part's verdict), ``rules`` (the claim's declared
-        reading: venue, unit, baseline, in-scope scenes, T per part), ``context`` (figures that
-        never decide), ``by_construction``.
+    ClaimResult
+        :class:`shadebench.evaluation.claims.registry.ClaimResult`: ``verdict`` (``holds`` /
+        ``depends`` / ``undecided`` / ``short`` / ``fails``), ``summary`` (its one line),
+        ``headline`` with ``headline_interval``, ``measured``, ``definition``, ``parts``,
+        ``rules``, ``context``, ...; ``.to_dict()`` is the JSON form ``claim --json`` prints.
+
+    Notes
+    -----
+    Cost: from seconds (an arithmetic claim) to minutes (a claim that renders, scores and
+    times its scenes); it writes its result to the claim cache (``$SHADEBENCH_CACHE/claims``)
+    and the records it scores to ``results/``, as the report does.
 
     Examples
     --------
     >>> import shadebench
     >>> r = shadebench.claim("C-P1", quick=True)
-    >>> r["verdict"] in ("holds", "depends", "undecided", "short", "fails")
+    >>> r.verdict in ("holds", "depends", "undecided", "short", "fails")
     True
+    >>> r.to_dict()["id"]
+    'C-P1'
     """
     from shadebench.evaluation import stored
     from shadebench.evaluation.claims.registry import get_claim
     info = get_claim(claim_id)
-    before = stored.disabled()
-    stored.disable(not cached)
-    try:
+    with stored.disabled_unless(cached):
         res = stored.measure(info, quick=quick, log=lambda *a: None, use_cache=cached)
-    finally:
-        stored.disable(before)
-    return claim_record(info, res)
-
-
-def claim_record(info, res) -> dict:
-    """The JSON form of a claim's result (``claim --json`` and :func:`claim`)."""
-    return {"id": info.id, "thesis": info.thesis, "summary": res.summary,
-            "headline": res.headline, "headline_unit": res.headline_unit,
-            "headline_spread": res.headline_spread, "thesis_figure": res.thesis_figure,
-            "measured": res.measured, "spread": res.spread, "unit": res.unit,
-            "definition": res.definition, "verdict": res.verdict, "detail": res.detail,
-            "provenance": res.provenance, "headline_interval": res.headline_interval,
-            "by_construction": res.by_construction, "parts": dict(res.parts), "rules": list(res.rules),
-            "context": list(res.context)}
+    return res.of(info)
 
 
 def methods(kind: str | None = None) -> pd.DataFrame:

@@ -250,15 +250,10 @@ def cmd_claim(args):
     from shadebench.evaluation.claims.registry import get_claim
     from shadebench.core.progress import stage
     claim = get_claim(args.id)
-    before = claim_cache.disabled()
-    claim_cache.disable(not args.cached)  # "now": its benchmarks too, not the analysis cache
-    try:
-        with stage(f"claim {claim.id}"):  # measured now (and stored for the next report)
-            res = claim_cache.measure(claim, quick=args.quick, log=_log, use_cache=args.cached)
-    finally:  # for this command only (an in-process caller's later memo calls use the cache)
-        claim_cache.disable(before)
-    from shadebench.api import claim_record
-    rec = claim_record(claim, res)
+    # "now": its benchmarks too, not the analysis cache; for this command only
+    with claim_cache.disabled_unless(args.cached), stage(f"claim {claim.id}"):
+        res = claim_cache.measure(claim, quick=args.quick, log=_log, use_cache=args.cached)
+    rec = res.of(claim).to_dict()
     if args.json:
         print(json.dumps(_jsonable(rec), indent=1, ensure_ascii=False))
     else:
@@ -460,8 +455,8 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Render references (cached) and every registered method on"
                         " every scene; write REPORT.md and index.html with images.")
     common(sp)
-    sp.add_argument("--out", default=None, help="output directory (default: reports/ of the"
-                    " checkout)")
+    sp.add_argument("--out", default=None, help="output directory (default: ./reports under the"
+                    " current directory, ./reports/quick with --quick)")
     sp.add_argument("--repeats", type=_repeats, default=None, help="the records' repeats, part of"
                     " their cache key (default 9, --quick 5); the engine decides the rounds")
     sp.add_argument("--no-cache", action="store_true", help="ignore cached results")

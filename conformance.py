@@ -114,7 +114,7 @@ def check_frame(method, prep, reference=None, quick: bool | None = None) -> list
         from shadebench.evaluation.metrics import score_image
         from shadebench.references.render import render_reference
         ref = reference if reference is not None else render_reference(prep.spec)
-        nmse = score_image(a, ref.rgb, ref.alpha, prep.raster.ids)["nmse"]
+        nmse = score_image(a, ref.rgb, ref.alpha, prep.raster.ids, with_ssim=False)["nmse"]
     if method.nmse_bound is None:
         out.append(Finding(name, scene, "within-bound", None, "no declared nmse_bound"))
     else:

@@ -16,6 +16,7 @@ and the same libraries and machine.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime as dt
 import functools
@@ -73,6 +74,18 @@ _DISABLED = [False]  # `report --no-cache`: compute every analysis again
 def disable(flag: bool = True) -> None:
     """Compute the stored analyses again (``flag`` True: ``report --no-cache``) or use the cache."""
     _DISABLED[0] = flag
+
+
+@contextlib.contextmanager
+def disabled_unless(use_cache: bool):
+    """Within the block the analysis cache is off unless ``use_cache`` (a claim measured "now"
+    measures its benchmarks now too); as it was afterwards, whatever happened inside."""
+    before = disabled()
+    disable(before or not use_cache)
+    try:
+        yield
+    finally:
+        disable(before)
 
 
 def disabled() -> bool:

@@ -61,5 +61,3 @@ def phong_frame(scene, buffer, perspective: bool = True, dtype: str = "float64")
     buffer.done(raster, row_extents(span_y, span_x0, span_x1, height))
     return out, raster, prepared
 
-
-FUSED_FRAMES = {"phong": phong_frame}  # method name -> its fused whole frame

@@ -99,6 +99,14 @@ class MethodInfo:
     chapter: int | None = None
     kernel: Callable | None = None
     speed_labels: dict = field(default_factory=dict)
+    # what the report does with it: "error-budget" (a row of the error budget's table)
+    tags: tuple = ()
+    # ``frame(scene, ...)``: the same image in one fused pass (raster and shading; the frame
+    # venue times it at one thread, renderer/fused_frame.py), or None
+    fused_frame: Callable | None = None
+    # the method that is phong's arithmetic through this method's own kernel structure (the
+    # span kernel of the V*, S3, SA and COMB methods: ``v0-span``), a speed claim's context
+    same_kernel: str | None = None
 
     def with_params(self, **params) -> "MethodInfo":
         """The same method with some parameters changed (unknown names are an error)."""
@@ -164,7 +172,8 @@ _loaded = False
 def register_method(name: str, *, thesis_ids=(), family: str, description: str,
                     nmse_bound: float | None = None, needs=(), kind: str = FRAME,
                     chapter: int | None = None, kernel: Callable | None = None,
-                    speed_labels: dict | None = None):
+                    speed_labels: dict | None = None, tags=(), fused_frame: Callable | None = None,
+                    same_kernel: str | None = None):
     """Decorator: register a method under ``name``.
 
     Parameters
@@ -188,6 +197,14 @@ def register_method(name: str, *, thesis_ids=(), family: str, description: str,
         for frame methods from outside the package).
     kernel, speed_labels
         ``primitive`` methods: the compiled kernel the speed tables time (module docstring).
+    tags : tuple of str
+        What the report does with it beyond every table: ``"error-budget"`` (a row of the
+        error budget, reports/references_section.py).
+    fused_frame : callable, optional
+        The whole frame in one fused pass (renderer/fused_frame.py), the same image.
+    same_kernel : str, optional
+        The registered method that runs phong's arithmetic through this method's kernel
+        structure (its speed claims' same-kernel baseline).
 
     Examples
     --------
@@ -209,7 +226,8 @@ def register_method(name: str, *, thesis_ids=(), family: str, description: str,
             name, fn, tuple(thesis_ids), family, description,
             None if nmse_bound is None else float(nmse_bound), _defaults(fn, kind), tuple(needs),
             kind, chapter if chapter is not None else (5 if kind == PRIMITIVE else None),
-            kernel, dict(speed_labels) if speed_labels else ({name: {}} if kernel else {}))
+            kernel, dict(speed_labels) if speed_labels else ({name: {}} if kernel else {}),
+            tuple(tags), fused_frame, same_kernel)
         return fn
     return deco
 
@@ -248,6 +266,24 @@ def methods(kind: str | None = FRAME) -> dict[str, MethodInfo]:
 def _external(name: str, obj, family: str = "external") -> MethodInfo:
     return MethodInfo(name, obj, (), family, (obj.__doc__ or "").strip().split("\n")[0],
                       None, _defaults(obj))
+
+
+def external_method(fn: Callable, name: str | None = None) -> MethodInfo:
+    """An unregistered frame shade function ``fn(scene, raster, out, **params)`` as a method
+    (named ``name``, default ``fn.__name__``; its keyword defaults are its parameters): what
+    ``score`` takes for a function defined in a notebook cell or a script's ``__main__``.
+
+    Examples
+    --------
+    >>> def grey(scene, raster, out, level: float = 0.5):
+    ...     out[raster.ids >= 0] = level
+    >>> m = external_method(grey)
+    >>> m.name, m.params
+    ('grey', {'level': 0.5})
+    """
+    if not callable(fn):
+        raise RegistryError(f"external_method: {fn!r} is not a function")
+    return _external(name or getattr(fn, "__name__", "method"), fn)
 
 
 def _import_target(ref: str, target: str):

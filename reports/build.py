@@ -38,7 +38,14 @@ from shadebench.core.progress import progress, stage  # noqa: E402
 from shadebench.reports import claims_section, page, tables, viewer  # noqa: E402
 from shadebench.reports.plots import interval_bars, pareto_front  # noqa: E402
 
-REPORT_DIR = Path(__file__).resolve().parent
+SOURCE_DIR = Path(__file__).resolve().parent  # the builder's own folder: its git commit, never output
+
+
+def default_out_dir(quick: bool) -> Path:
+    """Where a report goes without ``--out``: ``./reports`` under the current directory
+    (``./reports/quick`` for ``--quick``), never next to the installed package."""
+    out = Path.cwd() / "reports"
+    return out / "quick" if quick else out
 
 # The chapter sections, in page order: module names under reports/, one line each.
 SECTIONS = (
@@ -153,7 +160,7 @@ def _machine() -> str:
 
 def _git_commit() -> str:
     try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPORT_DIR,
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=SOURCE_DIR,
                               capture_output=True, text=True, timeout=10).stdout.strip() or "?"
     except (OSError, subprocess.SubprocessError):
         return "?"
@@ -374,7 +381,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     from shadebench.evaluation.timing import Stopwatch
     t_start = Stopwatch()
     claim_cache.disable(not use_cache)
-    out = Path(out_dir) if out_dir else (REPORT_DIR / "quick" if quick else REPORT_DIR)
+    out = Path(out_dir) if out_dir else default_out_dir(quick)
     img_dir = out / "img"
     img_dir.mkdir(parents=True, exist_ok=True)
     gallery_dir = out / "gallery"  # generated locally, ignored by git (.gitignore)
@@ -632,7 +639,9 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     md += ["", *engine_md]
     stage_rows = clock.rows()
     md += ["", "### Stages of this run", "", STAGE_NOTE, "", *stage_table_md(stage_rows), ""]
-    (out / "REPORT.md").write_text("\n".join(md) + "\n")
+    from shadebench.reports.digest import stamped  # the last line: this run's output, unedited
+    (out / "REPORT.md").write_text(stamped("\n".join(md) + "\n", (out / "results.csv").read_bytes()),
+                                   encoding="utf-8")
 
     # ---------------- index.html ----------------
     def h(s):

@@ -8,12 +8,6 @@ from __future__ import annotations
 
 import pandas as pd
 
-# The thesis's own figures for each function's max relative error in the epicentre (quoted).
-THESIS_ERROR = {"b1": "(baseline)", "b2": "<= 3.14 % (C-B2)", "b3": "<= 0.67 % (C-B3)",
-                "b4": "<= 3 % (C-B4)", "b5": "<= 4 % (C-B5)", "b6": "<= 0.29 % (C-B6)",
-                "b7": "<= 2 % for n >= 25, 3 % else (C-B7a)", "b8k2": "<= 1.1 % (C-B8a)",
-                "b8k3": "<= 0.7 % (C-B8a)"}
-
 
 
 def chapter_claims() -> tuple:
@@ -37,7 +31,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
                     "rms_whole", "excess_bloom"):
             errs.loc[key, col] = worst(df, key, col, 2, 1000)[0]
     err_tab = pd.DataFrame({
-        "ID": errs["thesis ID"], "thesis figure": [THESIS_ERROR.get(k, "") for k in errs.index],
+        "ID": errs["thesis ID"], "thesis figure": [FUNCTIONS[k].thesis_error for k in errs.index],
         "max rel % (cos^n>=1/2)": 100 * errs.rel_half,
         "max rel % (to inflection)": 100 * errs.rel_inflection,
         "max abs (epicentre)": errs.abs_half, "max abs (blooming)": errs.abs_bloom,

@@ -13,8 +13,6 @@ import pandas as pd
 
 ANIMATIONS = (("gouraud", "sphere-low", "turntable"), ("comb-b7-v4-sa", "torus", "orbit"))
 ANIMATION_FRAMES = 12
-BUDGET_METHODS = ("phong", "gouraud", "flat", "phong-b7", "v4-spherical", "s1-quadratic",
-                  "sa-adaptive", "comb-b7-v4-sa")
 
 
 def _fmt(v, f=".2e"):
@@ -70,7 +68,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print, records_df=None)
          "gi_noise", "gi_mismatch"]].loc[vs_surface.index]
     per_scene["noise / omission"] = per_scene.gi_noise / per_scene.omission
     unresolved = per_scene.index[per_scene["noise / omission"] > 0.1].tolist()
-    chosen = table[table.method.isin(BUDGET_METHODS)].set_index(["scene", "method"])[
+    in_budget = [m.name for m in methods().values() if "error-budget" in m.tags]
+    chosen = table[table.method.isin(in_budget)].set_index(["scene", "method"])[
         ["method_error", "vs_surface", "surface_mismatch", "mesh_error", "omission", "gi_noise",
          "vs_aa_silhouette", "aa_mismatch"]]
     (img_dir.parent / "budget.csv").write_text(table.to_csv(index=False))

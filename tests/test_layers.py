@@ -42,7 +42,9 @@ INTERNAL = {
         "glsl": {"shading"},
         "registry": {"methods", "glsl_method"},  # the registrations at run time; GLSL files
         "glsl_method": {"glsl"},  # a GLSL method file drawn by renderer.glsl's GL context
-        "methods": {"registry", "codegen", "threads", "raster", "shading", "texture", "primitives"},
+        # ... and fused_frame: phong's registration declares its fused whole frame
+        "methods": {"registry", "codegen", "threads", "raster", "shading", "texture", "primitives",
+                    "fused_frame"},
     },
     "evaluation": {
         # timing: the estimator, no shadebench imports, under every timed layer

@@ -137,14 +137,16 @@ def error_budget(methods, specs, repeats: int, log=print) -> pd.DataFrame:
     """One row per (scene, method): the columns of the module docstring. The ``local``
     scores are the report's own records (give the report's ``repeats``, so that they come
     from its cache); the scores against ``surface`` and ``aa`` are not timed
-    (their timings would not be reported)."""
+    (their timings would not be reported) and have no SSIM (the records the main table wrote
+    for those kinds, which the budget reads)."""
     from shadebench.evaluation.runner.frames import score
     local = {(r["scene"], r["method"]): r for r in score(methods, specs, repeats=repeats, log=log)}
     by_kind = {}
     for kind in ("surface", "aa"):
         ok = [s for s in specs if _has(s, kind)]
         by_kind[kind] = {(r["scene"], r["method"]): r
-                         for r in score(methods, ok, repeats=0, log=log, reference=kind)}
+                         for r in score(methods, ok, repeats=0, log=log, reference=kind,
+                                        with_ssim=False)}  # the budget reads NMSE: the report's own records
     per_scene = {}
     for spec in specs:
         row = {}

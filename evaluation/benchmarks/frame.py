@@ -77,12 +77,11 @@ def shadebench_frame(scene, method, threads: int = 1, buffer=None):
     (:class:`renderer.raster.frame_buffer.FrameBuffer`, kept from frame to frame: only the
     pixels the last frame covered and this one does not are cleared) or, None, into a new
     zeroed image; on one thread into a buffer, a method with a fused whole frame
-    (:data:`renderer.fused_frame.FUSED_FRAMES`: ``phong``) runs that instead (the same image).
+    (``MethodInfo.fused_frame``: ``phong``'s) runs that instead (the same image).
     Returns (image, raster)."""
     import numpy as np
-    from shadebench.renderer.fused_frame import FUSED_FRAMES
     from shadebench.renderer.scene_arrays import prepare_raster
-    fused = FUSED_FRAMES.get(method.name) if buffer is not None and threads == 1 else None
+    fused = method.fused_frame if buffer is not None and threads == 1 else None
     if fused is not None:
         out, raster, _ = fused(scene, buffer, **method.params)
         return out, raster

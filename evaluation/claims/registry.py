@@ -53,6 +53,27 @@ class ClaimResult:
     # other venues, dtypes or definitions printed under the claim, never deciding it
     parts: dict = dataclasses.field(default_factory=dict)
     context: tuple = ()
+    # the claim it answers (set by whoever measured it through the registry: api.claim, cli)
+    claim_id: str = ""
+    thesis: str = ""
+
+    def to_dict(self) -> dict:
+        """The JSON form of the result (``shadebench claim ID --json``): ``id``, ``thesis``,
+        ``summary``, ``headline`` with unit, spread and interval, ``thesis_figure``,
+        ``measured``, ``spread``, ``unit``, ``definition``, ``verdict``, ``detail``,
+        ``provenance``, ``by_construction``, ``parts``, ``rules``, ``context``."""
+        return {"id": self.claim_id, "thesis": self.thesis, "summary": self.summary,
+                "headline": self.headline, "headline_unit": self.headline_unit,
+                "headline_spread": self.headline_spread, "thesis_figure": self.thesis_figure,
+                "measured": self.measured, "spread": self.spread, "unit": self.unit,
+                "definition": self.definition, "verdict": self.verdict, "detail": self.detail,
+                "provenance": self.provenance, "headline_interval": self.headline_interval,
+                "by_construction": self.by_construction, "parts": dict(self.parts),
+                "rules": list(self.rules), "context": list(self.context)}
+
+    def of(self, info: "ClaimInfo") -> "ClaimResult":
+        """This result labelled with the claim ``info`` it answers."""
+        return dataclasses.replace(self, claim_id=info.id, thesis=info.thesis)
 
 
 @dataclass(frozen=True)

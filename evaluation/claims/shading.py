@@ -65,18 +65,14 @@ def _SPEED_READINGS():
 
 
 FLOOR = "flat"  # walks the spans, tests the id, writes three floats: what no method avoids
-# phong's arithmetic through the method's own kernel structure (the span kernel of the normal
-# strategies V*, S3, of SA and COMB); S1 and S2 have none: their kernels shade samples, not pixels
-SAME_KERNEL = {"v": "v0-span", "s3": "v0-span", "sa": "v0-span", "comb": "v0-span"}
 
 
 def same_kernel_baseline(method: str) -> str | None:
-    """The baseline run through ``method``'s own kernel structure (``v0-span``: phong's
-    arithmetic in the span kernel of the V*, SA and COMB methods), or None."""
-    for prefix, base in SAME_KERNEL.items():
-        if method.startswith(prefix) and method != base:
-            return base
-    return None
+    """The baseline run through ``method``'s own kernel structure (its registration's
+    ``same_kernel``: ``v0-span``, phong's arithmetic in the span kernel of the V*, S3, SA and
+    COMB methods; S1 and S2 have none: their kernels shade samples, not pixels), or None."""
+    from shadebench.renderer.registry import get_method
+    return get_method(method).same_kernel
 
 
 @dataclasses.dataclass

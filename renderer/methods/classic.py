@@ -12,13 +12,15 @@ screen-linear) and ``dtype`` (``float64`` or ``float32`` build of the kernel).
 """
 from __future__ import annotations
 
+from shadebench.renderer.fused_frame import phong_frame
 from shadebench.renderer.registry import register_method
 from shadebench.renderer.threads import phong_call
 from shadebench.renderer.shading.kernels import kernels, raster_args, shading_args
 
 
-@register_method("phong", chapter=3, thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-10,  # float rounding (max 4.9e-13)
-                 description="Phong shading: per-pixel normalised interpolated normal, exact pow")
+@register_method("phong", chapter=3, thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-10,  # float rounding
+                 description="Phong shading: per-pixel normalised interpolated normal, exact pow",
+                 tags=("error-budget",), fused_frame=phong_frame)
 def phong(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
     """Phong shading (classic, V0 + B0): per pixel the interpolated normal normalised, the full
     model with exact ``pow``; on the threads set by :func:`threads.set_render_threads` (the
@@ -28,7 +30,8 @@ def phong(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
 
 
 @register_method("gouraud", chapter=3, thesis_ids=("C-G1",), family="classic", nmse_bound=None,
-                 description="Gouraud shading: model at vertices, constant per-triangle increments")
+                 description="Gouraud shading: model at vertices, constant per-triangle increments",
+                 tags=("error-budget",))
 def gouraud(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
     """Gouraud shading (C-G1): the full model at the vertices, intensities interpolated with
     per-triangle constant increments (``perspective``: perspective-correct)."""
@@ -37,7 +40,8 @@ def gouraud(scene, raster, out, perspective: bool = True, dtype: str = "float64"
 
 
 @register_method("flat", chapter=3, thesis_ids=(), family="classic", nmse_bound=None,
-                 description="flat shading: one colour per triangle (face normal at the centroid)")
+                 description="flat shading: one colour per triangle (face normal at the centroid)",
+                 tags=("error-budget",))
 def flat(scene, raster, out, dtype: str = "float64"):
     """Flat shading: one colour per triangle, the model at the centroid with the face normal."""
     r = raster_args(raster, dtype)

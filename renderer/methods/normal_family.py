@@ -48,4 +48,5 @@ def _make(strategy, param, name):
 for _name, _strategy, _param, _ids, _bound, _desc in VARIANTS:
     globals()[_name.replace("-", "_")] = register_method(
         _name, chapter=3, thesis_ids=_ids, family="normals", nmse_bound=_bound,
-        description=_desc)(_make(_strategy, _param, _name))
+        description=_desc, tags=("error-budget",) if _name == "v4-spherical" else (),  # V4's exact form
+        same_kernel=None if _name == "v0-span" else "v0-span")(_make(_strategy, _param, _name))

@@ -27,4 +27,5 @@ for _key, _fn in FUNCTIONS.items():
     globals()[f"phong_{_key}"] = register_method(
         f"phong-{_key}", chapter=2, thesis_ids=(_fn.thesis_id, "V0"), family="specular",
         nmse_bound=_fn.nmse_bound, needs=("specular",),  # an approximation of x^n needs a ks > 0
+        tags=("error-budget",) if _key == "b7" else (),  # the thesis's recommended function
         description=f"Phong shading with {_fn.thesis_id}: {_fn.title}")(_make(_key))

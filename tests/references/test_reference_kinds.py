@@ -261,8 +261,9 @@ def test_cli_reference_gi_prints_its_noise_and_score_names_the_kind(tmp_path):
 
 def test_frames_scored_against_other_kinds_once_equal_those_scored_again(mi, tmp_path, monkeypatch):
     """score(..., also=kinds) writes, for each frame it renders, the untimed records of the
-    other kinds; score(..., reference=kind, repeats=0) then reads them (no frame rendered
-    again) and they equal the records it computes itself from scratch."""
+    other kinds (without SSIM); score(..., reference=kind, repeats=0, with_ssim=False), as the
+    error budget calls it, then reads them (no frame rendered again) and they equal the
+    records it computes itself from scratch."""
     from shadebench.evaluation.runner import frames
     from shadebench.renderer.registry import get_method
     monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
@@ -274,10 +275,11 @@ def test_frames_scored_against_other_kinds_once_equal_those_scored_again(mi, tmp
     monkeypatch.setattr(frames, "render_checked", lambda *a, **k: rendered.append(a) or real(*a, **k))
     drop = {"cached", "key"}
     for kind in ("surface", "aa"):
-        read = frames.score(ms, specs, repeats=0, reference=kind, log=lambda *_: None)
+        read = frames.score(ms, specs, repeats=0, reference=kind, with_ssim=False, log=lambda *_: None)
         assert not rendered, f"{kind}: frames rendered again"
         assert all(r["cached"] for r in read) and len(read) == 6
-        fresh = frames.score(ms, specs, repeats=0, reference=kind, use_cache=False, log=lambda *_: None)
+        fresh = frames.score(ms, specs, repeats=0, reference=kind, use_cache=False, with_ssim=False,
+                             log=lambda *_: None)
         assert len(rendered) == 6
         rendered.clear()
         for a, b in zip(read, fresh):
@@ -318,6 +320,6 @@ def test_records_for_other_kinds_carry_only_their_own_reference_fields(mi, tmp_p
     ms = [get_method("phong")]
     main = frames.score(ms, specs, repeats=0, reference="gi", also=("aa",), log=lambda *_: None)
     assert "reference_noise_nmse" in main[0]
-    aa = frames.score(ms, specs, repeats=0, reference="aa", log=lambda *_: None)
+    aa = frames.score(ms, specs, repeats=0, reference="aa", with_ssim=False, log=lambda *_: None)
     assert aa[0]["cached"] and aa[0]["reference_kind"] == "aa"
     assert "reference_noise_nmse" not in aa[0]

@@ -90,23 +90,25 @@ def test_fused_and_two_pass_frames_share_one_buffer():
         assert np.array_equal(raster.ids, ids), k
 
 
-def test_the_frame_benchmark_runs_the_fused_frame_for_phong(monkeypatch):
+def test_the_frame_benchmark_runs_the_fused_frame_for_phong():
     from shadebench.evaluation.benchmarks.frame import shadebench_frame
+    import dataclasses
     calls = []
-    monkeypatch.setitem(fused_frame.FUSED_FRAMES, "phong",
-                        lambda *a, **k: calls.append(k) or phong_frame(*a, **k))
+    assert get_method("phong").fused_frame is phong_frame  # declared on its registration
+    spy = dataclasses.replace(get_method("phong"),
+                              fused_frame=lambda *a, **k: calls.append(k) or phong_frame(*a, **k))
     s = _scene("exponents")
     want, _ = _two_pass(s, dtype="float32")
-    got, raster = shadebench_frame(s, get_method("phong").with_params(dtype="float32"), 1, FrameBuffer())
+    got, raster = shadebench_frame(s, spy.with_params(dtype="float32"), 1, FrameBuffer())
     assert calls == [{"perspective": True, "dtype": "float32"}]
     assert np.array_equal(got, want) and np.array_equal(raster.ids, _two_pass(s, dtype="float32")[1])
     # without a kept buffer, or on several threads, the two-pass frame
     from shadebench.renderer.threads import set_render_threads
-    got, _ = shadebench_frame(s, get_method("phong"), 1, None)
+    got, _ = shadebench_frame(s, spy, 1, None)
     assert len(calls) == 1 and np.array_equal(got, _two_pass(s)[0])
     set_render_threads(2)
     try:
-        got, _ = shadebench_frame(s, get_method("phong"), 2, FrameBuffer())
+        got, _ = shadebench_frame(s, spy, 2, FrameBuffer())
     finally:
         set_render_threads(1)
     assert len(calls) == 1 and np.array_equal(got, _two_pass(s)[0])
