@@ -1,6 +1,6 @@
 """No number reads better than the truth; bad input and broken methods are isolated.
 
-Regression tests for issue 14: a comparison over zero common pixels (camera inside a
+Regression tests: a comparison over zero common pixels (camera inside a
 sphere), a method that writes NaN, raises, writes outside its pixels, hangs in compiled
 code or crashes the process, and a PLY with a NaN vertex normal."""
 import json

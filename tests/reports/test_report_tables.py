@@ -31,7 +31,7 @@ def test_markdown_tables_are_split_for_a_code_host():
 
 
 def test_frame_target_line_says_met_only_at_or_below_one():
-    """The performance section's target line (issue 21): float64 phong no slower than the
+    """The performance section's target line: float64 phong no slower than the
     faster llvmpipe shader; synthetic ratios just below, at and above 1, with intervals."""
     from shadebench.reports.performance import frame_target_line
 
