@@ -89,9 +89,9 @@ def score(method, scenes=None, reference: str = "local", *, quick: bool = False,
     -----
     Cost: the references it needs are rendered once (Mitsuba; seconds per scene, cached);
     each fresh (method, scene) pair is rendered, scored and timed against ``phong`` by the
-    measurement engine in four timing processes started on first use (a table's figure to
-    about ±5 %, at most 2 s timed per scene at the default budget); a cached pair costs a
-    file read. Cache writes, under ``$SHADEBENCH_CACHE`` (default ``~/.cache/shadebench``):
+    measurement engine in its timing processes, started on first use (a table's figure to
+    about ±5 %, within each scene's timing budget, which ``score`` prints before it starts); a
+    cached pair costs a file read. Cache writes, under ``$SHADEBENCH_CACHE`` (default ``~/.cache/shadebench``):
     ``references/`` (EXR and JSON), ``results/`` (one JSON record and one EXR frame per pair);
     Numba's compiled kernels go to ``$NUMBA_CACHE_DIR``.
 

@@ -142,6 +142,12 @@ CLAIM_BUDGET_S = 8.0
 TABLE_BUDGET_S = 3.0
 
 
+def scene_budget_s(decided: bool) -> float:
+    """A scene's timing budget: :data:`CLAIM_BUDGET_S` when a claim decides one of its fresh
+    pairs, else :data:`TABLE_BUDGET_S`, scaled by :func:`scaled_budget_s`."""
+    return scaled_budget_s(CLAIM_BUDGET_S if decided else TABLE_BUDGET_S)
+
+
 def time_methods(methods, prep: Prepared, guards=None, targets: dict | None = None, log=None) -> dict:
     """Per method label: the first call here (compile or cache load, under the watchdog's
     ``guards[label]()``, the shared arrays checked after it:
@@ -173,8 +179,7 @@ def time_methods(methods, prep: Prepared, guards=None, targets: dict | None = No
             bar.update()
     if not live:
         return failed
-    budget = scaled_budget_s(CLAIM_BUDGET_S if targets else TABLE_BUDGET_S)
-    stats = time_frames(live, prep, first, targets, budget, log=log)
+    stats = time_frames(live, prep, first, targets, scene_budget_s(bool(targets)), log=log)
     return {**stats, **failed}
 
 
@@ -272,7 +277,6 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
         shared_pool()  # started now: its processes load shadebench while this one prepares
     for spec, entries in progress(plan, desc=f"scoring {len(all_methods)} methods", unit="scenes"):
         methods = [m for m in all_methods if m.label in entries]
-        ref = render_kind(spec, reference, spp, log=log)  # cached by the plan
         cached, todo = {}, []
         for m in methods:
             key, rec_path, img_path, rec = entries[m.label]
@@ -286,6 +290,8 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                 cached[m.label] = (rec, img, key)
             else:
                 todo.append((m, rec_path, img_path, key))
+        # the fresh pairs' reference (the plan rendered or found it: read from the cache)
+        ref = render_kind(spec, reference, spp, log=log) if todo else None
         if todo and hasattr(on_image, "drain"):
             on_image.drain()  # the raster pass below is timed: nothing else runs
         prep = prepare(spec) if todo else None  # cached records need no raster pass
@@ -375,7 +381,7 @@ def _plan(all_methods, specs, reference, spp, repeats, use_cache, timed_out, tar
     cached record or None)}`` of the methods that apply to it; logs one line per scene (the
     pairs to time, against what, within which budget) and the total, so that the user knows
     what will be timed and for how long at most."""
-    from shadebench.evaluation.runner.frame_timing import BASELINE
+    from shadebench.evaluation.runner.frame_timing import BASELINE, TABLE_PRECISION
     plan = []
     for spec in specs:
         methods = [m for m in all_methods if m.applicable(spec) is None]
@@ -408,10 +414,11 @@ def _plan(all_methods, specs, reference, spp, repeats, use_cache, timed_out, tar
         what = ", ".join(fresh) if len(fresh) <= 4 else f"{len(fresh)} methods"
         if repeats > 0:
             decided = any((label, spec.name) in targets for label in fresh)
-            budget = scaled_budget_s(CLAIM_BUDGET_S if decided else TABLE_BUDGET_S)
+            budget = scene_budget_s(decided)  # what time_methods gives the scene
             timed_s += budget
             how = (f"render and time {what} against {BASELINE}, "
-                   + ("until decided" if decided else "to about ±5 %") + f", at most {budget:.3g} s timed")
+                   + ("until decided" if decided else f"to about ±{100 * TABLE_PRECISION:.0f} %")
+                   + f", at most {budget:.3g} s timed")
         else:
             how = f"render {what} (untimed)"
         rest = len(entries) - len(fresh)
