@@ -127,14 +127,21 @@ def closure(names, dynamic=True) -> set[str]:
 
 
 @lru_cache(maxsize=None)
+def _closure(names: tuple, dynamic) -> tuple:
+    return tuple(sorted(closure(names, dynamic if isinstance(dynamic, bool) else set(dynamic))))
+
+
+@lru_cache(maxsize=None)
 def _file_hash(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def source_hash(names, dynamic=True) -> str:
-    """Hash of the text of :func:`closure` (``names``, ``dynamic``), 16 hex digits."""
+    """Hash of the text of :func:`closure` (``names``, ``dynamic``), 16 hex digits (the
+    closure memoised per process, as the modules' imports are)."""
+    key = dynamic if isinstance(dynamic, bool) else tuple(sorted(dynamic or ()))
     h = hashlib.sha256()
-    for n in sorted(closure(names, dynamic)):
+    for n in _closure(tuple(names), key):
         h.update(n.encode())
         h.update(_file_hash(module_path(n)).encode())
     return h.hexdigest()[:16]

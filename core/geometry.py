@@ -11,7 +11,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from shadebench.core.lru import BoundedMemo
 from shadebench.core.scenes import SceneError, SceneObject
@@ -41,7 +40,7 @@ def _unit(v):
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
-def _split_normals(tm: trimesh.Trimesh, crease_deg: float):
+def _split_normals(tm, crease_deg: float):
     """Per-corner normals: the area-weighted mean of the normals of the faces around the
     corner's vertex whose normal is within ``crease_deg`` of the corner's face normal;
     corners with different normals become different vertices."""
@@ -66,12 +65,14 @@ def _split_normals(tm: trimesh.Trimesh, crease_deg: float):
 
 
 def _icosphere(g):
+    import trimesh
     tm = trimesh.creation.icosphere(subdivisions=int(g.get("subdivisions", 2)),
                                     radius=float(g.get("radius", 1.0)))
     return tm.vertices, tm.faces, _unit(tm.vertices)
 
 
 def _torus(g):
+    import trimesh
     R, r = float(g.get("major_radius", 1.0)), float(g.get("minor_radius", 0.4))
     tm = trimesh.creation.torus(R, r, int(g.get("major_sections", 48)),
                                 int(g.get("minor_sections", 24)))
@@ -83,6 +84,7 @@ def _torus(g):
 
 
 def _cylinder(g):
+    import trimesh
     tm = trimesh.creation.cylinder(radius=float(g.get("radius", 1.0)),
                                    height=float(g.get("height", 2.0)),
                                    sections=int(g.get("sections", 32)))
@@ -92,6 +94,7 @@ def _cylinder(g):
 def _bumpy(g):
     """A sphere displaced radially by a smooth band-limited function
     ``d(u) = a * sum_k sin(f_k u.w_k + phi_k) / K`` with fixed random directions ``w_k``."""
+    import trimesh
     tm = trimesh.creation.icosphere(subdivisions=int(g.get("subdivisions", 4)),
                                     radius=1.0)
     rng = np.random.default_rng(int(g.get("seed", 7)))
@@ -174,12 +177,45 @@ def _rotation(deg) -> np.ndarray:
     return rz @ ry @ rx
 
 
+def _recipe(kind: str, g: dict) -> tuple:
+    """``RECIPES[kind](g)``; a recipe's arrays (not a mesh file's) are kept on disk under
+    ``$SHADEBENCH_CACHE/meshes``, keyed by the recipe, this module's code and trimesh's
+    version, so that a process that finds them there needs neither trimesh nor the build."""
+    if kind == "mesh":
+        return RECIPES[kind](g)
+    import hashlib
+    import json
+    import os
+    from importlib.metadata import version
+    from shadebench.core.cache import cache_dir
+    from shadebench.core.fingerprint import source_hash
+    raw = json.dumps([kind, g, source_hash([__name__], dynamic=False), version("trimesh"),
+                      np.__version__], sort_keys=True, default=str)
+    path = cache_dir("meshes") / f"{hashlib.sha256(raw.encode()).hexdigest()[:20]}.npz"
+    try:
+        with np.load(path) as z:
+            return (z["v"], z["f"], z["n"], z["uv"] if "uv" in z else None, str(z["source"]))
+    except (OSError, KeyError, ValueError, EOFError):  # absent or unreadable: built again
+        pass
+    v, f, n, *rest = RECIPES[kind](g)
+    uv = rest[0] if rest else None
+    source = rest[1] if len(rest) > 1 else "recipe"
+    arrays = {"v": np.asarray(v, float), "f": np.asarray(f, np.int64), "n": np.asarray(n, float),
+              "source": np.array(source)}
+    if uv is not None:
+        arrays["uv"] = np.asarray(uv, float)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.npz")
+    np.savez(tmp, **arrays)
+    os.replace(tmp, path)
+    return arrays["v"], arrays["f"], arrays["n"], uv if uv is None else arrays["uv"], source
+
+
 def build_mesh(obj: SceneObject) -> Mesh:
     """The object's mesh in world space: ``p' = R (s * p) + t``, ``n' = normalise(R n / s)``."""
     kind = obj.geometry.get("kind")
     if kind not in RECIPES:
         raise SceneError(f"geometry kind {kind!r} unknown; known: {sorted(RECIPES)}")
-    v, f, n, *rest = RECIPES[kind](obj.geometry)
+    v, f, n, *rest = _recipe(kind, obj.geometry)
     uv = rest[0] if rest else None
     source = rest[1] if len(rest) > 1 else "recipe"
     if getattr(obj, "texture", None) is not None and uv is None:
@@ -204,6 +240,7 @@ def build_mesh(obj: SceneObject) -> Mesh:
 
 def export_ply(mesh: Mesh, path: str | Path) -> None:
     """Write ``mesh`` (positions, faces, vertex normals) to ``path`` as a PLY file."""
+    import trimesh
     tm = trimesh.Trimesh(mesh.vertices, mesh.faces, vertex_normals=mesh.normals, process=False)
     Path(path).write_bytes(trimesh.exchange.ply.export_ply(tm, vertex_normal=True))
 
