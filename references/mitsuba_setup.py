@@ -84,11 +84,11 @@ def _cached_probe() -> tuple[bool, str]:
     return ok, reason
 
 
-def load_mitsuba(log=print):
-    """Import Mitsuba with the chosen variant and the shadebench plugins registered.
-    Returns the module ``mi``; ``variant_info()`` tells which variant and why."""
-    if "mi" in _state:
-        return _state["mi"]
+def choose_variant(log=print) -> str:
+    """The variant this process uses (forced, or the probe's verdict, cached), chosen once,
+    without importing Mitsuba: what a cache key needs (:func:`variant_info`)."""
+    if "variant" in _state:
+        return _state["variant"]
     os.environ.update({k: v for k, v in _llvm_env().items() if k == "DRJIT_LIBLLVM_PATH"})
     forced = os.environ.get("SHADEBENCH_MITSUBA_VARIANT")
     if forced:
@@ -98,18 +98,29 @@ def load_mitsuba(log=print):
         variant = PREFERRED if ok else FALLBACK
         if not ok:
             log(f"[mitsuba] {reason}; falling back to {FALLBACK} (slower)")
+    _state.update(variant=variant, reason=reason)
+    return variant
+
+
+def load_mitsuba(log=print):
+    """Import Mitsuba with the chosen variant (:func:`choose_variant`) and the shadebench
+    plugins registered. Returns the module ``mi``; ``variant_info()`` tells which variant
+    and why."""
+    if "mi" in _state:
+        return _state["mi"]
+    variant = choose_variant(log)
     import mitsuba as mi
     mi.set_variant(variant)
     from shadebench.references import plugins
     plugins.register(mi)
-    _state.update(mi=mi, variant=variant, reason=reason)
+    _state.update(mi=mi)
     return mi
 
 
-def variant_info() -> dict:
-    """The Mitsuba variant in use, the reason it was chosen, and the Mitsuba and Dr.Jit
-    versions, as a dict."""
-    import mitsuba
-    import drjit
+def variant_info(log=print) -> dict:
+    """The Mitsuba variant in use (:func:`choose_variant`), the reason it was chosen, and the
+    installed Mitsuba and Dr.Jit versions, as a dict (Mitsuba itself is not imported)."""
+    from importlib.metadata import version
+    choose_variant(log)
     return {"variant": _state.get("variant"), "reason": _state.get("reason"),
-            "mitsuba": mitsuba.__version__, "drjit": drjit.__version__}
+            "mitsuba": version("mitsuba"), "drjit": version("drjit")}

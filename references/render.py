@@ -34,9 +34,8 @@ def reference_key(spec, spp: int = 1, log=print) -> tuple[str, dict]:
     """``(key, meta)`` of the reference of ``spec`` at ``spp``: the key hashes the scene
     hash, the meshes it is rendered from (:func:`core.geometry.mesh_digest`: a change of the
     geometry code or of a mesh file's content), the reference code (this package's sources),
-    the Mitsuba and Dr.Jit versions, the variant and ``spp``; loads Mitsuba."""
-    load_mitsuba(log)
-    info = variant_info()
+    the Mitsuba and Dr.Jit versions, the variant and ``spp`` (without importing Mitsuba)."""
+    info = variant_info(log)
     code = source_hash(Path(__file__).parent)
     raw = (f"{spec.hash}|{scene_digest(spec)}|{code}|{info['mitsuba']}|{info['drjit']}"
            f"|{info['variant']}|{spp}")
