@@ -381,10 +381,12 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     from shadebench.evaluation.timing import Stopwatch
     t_start = Stopwatch()
     claim_cache.disable(not use_cache)
-    out = Path(out_dir) if out_dir else default_out_dir(quick)
+    from shadebench.reports.publish import publish, staging_dir
+    final = Path(out_dir) if out_dir else default_out_dir(quick)
+    out = staging_dir(final)  # everything but the gallery, published into ``final`` at the end
     img_dir = out / "img"
     img_dir.mkdir(parents=True, exist_ok=True)
-    gallery_dir = out / "gallery"  # generated locally, ignored by git (.gitignore)
+    gallery_dir = final / "gallery"  # generated locally, ignored by git (.gitignore)
     gallery_dir.mkdir(parents=True, exist_ok=True)
     load_mitsuba(log)
     vinfo = variant_info()
@@ -714,8 +716,9 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         + _stage_table_html(stage_rows)))
     (out / "index.html").write_text(page.page("shadebench report", sections, [view_js]))
     compact_figures(img_dir)
-    log(f"[report] wrote {out / 'REPORT.md'} and {out / 'index.html'} in {wall:.1f} s")
-    return out
+    publish(out, final)
+    log(f"[report] wrote {final / 'REPORT.md'} and {final / 'index.html'} in {wall:.1f} s")
+    return final
 
 
 def cache_note(records) -> str:
