@@ -21,7 +21,9 @@ to. Each kind has its own call signature (:data:`KINDS`):
 Methods come from three places: the modules of :mod:`shadebench.renderer.methods` (imported
 on first use), the entry-point group ``shadebench.methods`` of any installed distribution
 (the entry point names a module, which registers its methods when imported, or a
-``module:function`` shade function, registered under the entry point's name), and a
+``module:function`` shade function, registered under the entry point's name, or a
+``module:NAME`` whose value is the path of a GLSL method file, e.g. one in the package's data,
+registered under the entry point's name), and a
 ``module:function`` or ``path/to/file.py:function`` given on the command line, or a GLSL
 method file (``my_spec.glsl``, ``lobe.brdf``: :mod:`renderer.glsl_method`).
 """
@@ -33,6 +35,7 @@ import importlib
 import importlib.metadata
 import importlib.util
 import inspect
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -251,6 +254,13 @@ def _load_all():
             print(f"shadebench: warning: entry point {ep.name!r} ({ep.value}) of group"
                   f" {ENTRY_POINT_GROUP} failed to load: {type(e).__name__}: {e}", file=sys.stderr)
             continue
+        if isinstance(obj, (str, os.PathLike)) and ep.name not in _METHODS:
+            try:  # a GLSL method file's path (renderer.glsl_method), e.g. one in the package's data
+                _METHODS[ep.name] = _glsl_method(ep.name, os.fspath(obj))
+            except RegistryError as e:
+                print(f"shadebench: warning: entry point {ep.name!r} ({ep.value}) of group"
+                      f" {ENTRY_POINT_GROUP}: {e}", file=sys.stderr)
+            continue
         if callable(obj) and not isinstance(obj, MethodInfo) and ep.name not in _METHODS \
                 and not any(info.shade is obj for info in _METHODS.values()):
             _METHODS[ep.name] = _external(ep.name, obj, family="plug-in")
@@ -261,6 +271,21 @@ def methods(kind: str | None = FRAME) -> dict[str, MethodInfo]:
     all), by name."""
     _load_all()
     return {k: m for k, m in _METHODS.items() if kind is None or m.kind == kind}
+
+
+def _glsl_method(name: str, path: str) -> MethodInfo:
+    """The GLSL method file at ``path`` (either form, :mod:`renderer.glsl_method`) as method
+    ``name``; RegistryError naming the file for one that is neither form or has another
+    extension."""
+    from shadebench.renderer import glsl_method
+    if not path.lower().endswith(glsl_method.EXTENSIONS):
+        raise RegistryError(f"method {name!r}: {path!r} is not a GLSL method file"
+                            f" ({', '.join(glsl_method.EXTENSIONS)})")
+    try:
+        shade, description, needs = glsl_method.glsl_shade(path)
+    except glsl_method.GLSLFileError as e:
+        raise RegistryError(f"method {name!r}: {e}") from None
+    return MethodInfo(name, shade, (), "glsl", description, None, {}, needs)
 
 
 def _external(name: str, obj, family: str = "external") -> MethodInfo:
@@ -336,13 +361,9 @@ def _get_method(ref: str) -> MethodInfo:
     _load_all()
     if ref in _METHODS:
         return _METHODS[ref]
-    from shadebench.renderer import glsl_method
-    if ref.lower().endswith(glsl_method.EXTENSIONS) and ":" not in Path(ref).name:
-        try:
-            shade, description, needs = glsl_method.glsl_shade(ref)
-        except glsl_method.GLSLFileError as e:
-            raise RegistryError(f"method {ref!r}: {e}") from None
-        return MethodInfo(ref, shade, (), "glsl", description, None, {}, needs)
+    from shadebench.renderer.glsl_method import EXTENSIONS
+    if ref.lower().endswith(EXTENSIONS) and ":" not in Path(ref).name:
+        return _glsl_method(ref, ref)
     if ":" in ref:
         target, _, obj_name = ref.rpartition(":")
         mod = _import_target(ref, target)

@@ -6,7 +6,8 @@ Two reports started at once with one ``--out`` each build their own staging fold
 REPORT.md, results.csv, claims.json, index.html and figures, never a mix of both runs (the
 digest on REPORT.md's last line, :mod:`reports.digest`, checks REPORT.md and results.csv
 together). A report killed before it ends leaves ``--out`` as the previous run left it; its
-staging folder is removed by the next report that finds its process gone. The image gallery
+staging folder is removed by the next report that finds its owner lock free (the process
+that held it is gone). The image gallery
 (``OUT/gallery``) is not staged: it is a cache of PNG files keyed by what they show, each
 written atomically, shared by every run.
 """
@@ -23,29 +24,54 @@ LOCK = ".lock"
 STAGED = ("img",)  # folders replaced as a whole set of files: stale ones from earlier runs go
 
 
-def _alive(pid: int) -> bool:
+OWNER = ".owner"
+_HELD: dict = {}  # staging folder -> its owner file, locked while this process builds in it
+
+
+def _abandoned(stage: Path) -> bool:
+    """Whether no live process builds in ``stage``: its owner lock can be taken (the kernel
+    releases a dead process's locks, also while the process is an unreaped zombie, where a
+    pid test would call it alive)."""
     try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
+        f = open(stage / OWNER, "a")
+    except OSError:
         return True
-    return True
+    with f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return False
+        return True
 
 
 def staging_dir(out: Path) -> Path:
-    """A new empty staging folder for this process in ``out`` (created); staging folders of
-    processes that are gone (a killed report) are removed first."""
+    """A new empty staging folder for this process in ``out`` (created, its owner lock held
+    until :func:`publish`); staging folders no live process holds (a killed report's) are
+    removed first."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    for old in out.glob(f"{PARTIAL}*"):
-        pid = old.name[len(PARTIAL):]
-        if not pid.isdigit() or (int(pid) != os.getpid() and not _alive(int(pid))):
-            shutil.rmtree(old, ignore_errors=True)
     stage = out / f"{PARTIAL}{os.getpid()}"
+    _release(stage)
+    for old in out.glob(f"{PARTIAL}*"):
+        if _abandoned(old):
+            shutil.rmtree(old, ignore_errors=True)
     shutil.rmtree(stage, ignore_errors=True)
-    stage.mkdir()
+    # made under another name, locked, then renamed: a folder named .partial-* always has
+    # its owner lock (another report never takes a folder being made for abandoned)
+    new = out / f".new{PARTIAL}{os.getpid()}"
+    shutil.rmtree(new, ignore_errors=True)
+    new.mkdir()
+    f = open(new / OWNER, "a")
+    fcntl.flock(f, fcntl.LOCK_EX)
+    os.replace(new, stage)
+    _HELD[stage] = f
     return stage
+
+
+def _release(stage: Path) -> None:
+    f = _HELD.pop(stage, None)
+    if f is not None:
+        f.close()
 
 
 @contextmanager
@@ -66,7 +92,7 @@ def publish(stage: Path, out: Path) -> None:
     then ``stage`` is removed."""
     stage, out = Path(stage), Path(out)
     with locked(out):
-        files = sorted(p for p in stage.rglob("*") if p.is_file())
+        files = sorted(p for p in stage.rglob("*") if p.is_file() and p.name != OWNER)
         for sub in STAGED:
             keep = {p.relative_to(stage) for p in files if p.relative_to(stage).parts[0] == sub}
             for old in (out / sub).rglob("*") if (out / sub).is_dir() else ():
@@ -79,3 +105,4 @@ def publish(stage: Path, out: Path) -> None:
             dest.parent.mkdir(parents=True, exist_ok=True)
             os.replace(p, dest)
     shutil.rmtree(stage, ignore_errors=True)
+    _release(stage)

@@ -57,6 +57,26 @@ def test_entry_point_method_is_scored(installed):
     assert abs(recs["ext-phong-half"]["nmse"] - 0.25) < 1e-6
 
 
+def test_a_glsl_file_registered_by_entry_point_is_listed_and_scored(installed):
+    """An entry point whose value is the path of a GLSL method file (in the package's data)
+    is that file's method, under the entry point's name: listed, and scored as the same file
+    given by its path."""
+    from tests.renderer.test_glsl_method import EXAMPLES, _gl_or_skip
+    rows = {r["name"]: r for r in json.loads(_shadebench(installed, "list", "methods", "--json").stdout)}
+    assert rows["sbext-schlick-glsl"]["family"] == "glsl"
+    _gl_or_skip()
+    nmse = {}
+    for name in ("sbext-schlick-glsl", str(EXAMPLES / "schlick.glsl")):
+        proc = _shadebench(installed, "score", name, "--scene", "sphere-low", "--quick", "--json",
+                           "--repeats", "1")
+        assert proc.returncode == 0, proc.stderr
+        rec = json.loads(proc.stdout)[0]
+        assert rec["status"] == "ok" and rec["baseline"] == "glsl-phong", rec
+        nmse[name] = rec["nmse"]
+    by_entry_point, by_path = nmse.values()
+    assert 0 < by_entry_point == pytest.approx(by_path, rel=1e-9)
+
+
 def test_module_in_current_directory_and_file_path(tmp_path):
     (tmp_path / "mymod.py").write_text(
         "from shadebench.renderer.registry import get_method\n"

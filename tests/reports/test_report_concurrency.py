@@ -75,3 +75,29 @@ def test_a_report_killed_in_its_chapters_leaves_the_last_report_and_resumes(quic
     _, err = third.communicate(timeout=900)
     assert third.returncode == 0, err[-3000:]
     _one_whole_run(out)
+
+
+def test_a_staging_folder_is_taken_only_from_a_process_that_is_gone(tmp_path):
+    """Another live process's staging folder stays; a dead one's (its owner lock free, also
+    while the process is an unreaped zombie) is removed by the next report."""
+    from shadebench.reports import publish
+    out = tmp_path / "out"
+    hold = subprocess.Popen([sys.executable, "-c", (
+        "import sys, time; from pathlib import Path; from shadebench.reports.publish import staging_dir\n"
+        f"print(staging_dir(Path({str(out)!r})), flush=True); time.sleep(600)")],
+        stdout=subprocess.PIPE, text=True)
+    theirs = Path(hold.stdout.readline().strip())
+    try:
+        mine = publish.staging_dir(out)
+        assert theirs.is_dir() and mine.is_dir() and theirs != mine  # alive: kept
+        (mine / "REPORT.md").write_text("x")
+        publish.publish(mine, out)
+        assert not mine.exists() and (out / "REPORT.md").read_text() == "x"
+        hold.kill()
+        os.waitid(os.P_PID, hold.pid, os.WEXITED | os.WNOWAIT)  # dead, not reaped: a zombie
+        again = publish.staging_dir(out)
+        assert not theirs.exists() and again.is_dir()
+        publish.publish(again, out)
+    finally:
+        hold.kill()
+        hold.wait()
