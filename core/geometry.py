@@ -192,11 +192,15 @@ def _recipe(kind: str, g: dict) -> tuple:
     raw = json.dumps([kind, g, source_hash([__name__], dynamic=False), version("trimesh"),
                       np.__version__], sort_keys=True, default=str)
     path = cache_dir("meshes") / f"{hashlib.sha256(raw.encode()).hexdigest()[:20]}.npz"
-    try:
-        with np.load(path) as z:
-            return (z["v"], z["f"], z["n"], z["uv"] if "uv" in z else None, str(z["source"]))
-    except (OSError, KeyError, ValueError, EOFError):  # absent or unreadable: built again
-        pass
+    if path.exists():
+        import zipfile
+        try:
+            with np.load(path) as z:
+                return (z["v"], z["f"], z["n"], z["uv"] if "uv" in z else None, str(z["source"]))
+        except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile) as e:  # built again
+            import sys
+            print(f"[mesh] {path}: unreadable cache entry ({type(e).__name__}: {e}); building again",
+                  file=sys.stderr)
     v, f, n, *rest = RECIPES[kind](g)
     uv = rest[0] if rest else None
     source = rest[1] if len(rest) > 1 else "recipe"

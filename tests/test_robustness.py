@@ -317,14 +317,55 @@ def test_record_fuzz_counts():
         record_robustness(name, _summary(what, tally))
     failed = {n: t["failed"] for n, t in (("scene specs", SCENE_TALLY), ("meshes", MESH_TALLY)) if t["failed"]}
     assert not failed, f"fuzz cases failed (recorded in the log): {failed}"
-    # a property whose cases all end before rendering tests nothing about the rasteriser
-    for name, tally in (("scene specs", SCENE_TALLY), ("meshes", MESH_TALLY)):
-        rendered = tally["finite images and scores (exit 0)"]
-        assert rendered >= MIN_RENDERED * tally["cases"], (
-            f"fuzz {name}: only {rendered} of {tally['cases']} cases rendered and scored")
-        assert tally[DREW_NOTHING] <= MAX_DREW_NOTHING * tally["cases"], (
-            f"fuzz {name}: {tally[DREW_NOTHING]} of {tally['cases']} cases drew nothing where the"
-            " reference covers pixels")
+    problems = _share_problems("scene specs", SCENE_TALLY) + _share_problems("meshes", MESH_TALLY)
+    assert not problems, problems
+
+
+def _share_problems(name, tally) -> list[str]:
+    """What is wrong with a fuzz property's counts: a property whose cases all end before
+    rendering tests nothing about the rasteriser, and one where many cases draw nothing where
+    the reference covers pixels has a rasteriser that draws nothing."""
+    rendered, out = tally["finite images and scores (exit 0)"], []
+    if rendered < MIN_RENDERED * tally["cases"]:
+        out.append(f"fuzz {name}: only {rendered} of {tally['cases']} cases rendered and scored")
+    if tally[DREW_NOTHING] > MAX_DREW_NOTHING * tally["cases"]:
+        out.append(f"fuzz {name}: {tally[DREW_NOTHING]} of {tally['cases']} cases drew nothing"
+                   " where the reference covers pixels")
+    return out
+
+
+@pytest.mark.xdist_group("fuzz")
+def test_the_fuzz_fails_a_rasteriser_that_draws_nothing(monkeypatch, tmp_path_factory):
+    """The fixture zeroes the rasteriser's output (no pixel covered, every frame black): the
+    same scene-spec fuzz, 40 cases, then fails its counts, where the real rasteriser passes."""
+    from shadebench.evaluation.runner import prepared
+    real = prepared.prepare_raster
+
+    def draws_nothing(scene):
+        raster = real(scene)
+        raster.ids[...] = -1
+        return raster
+    monkeypatch.setattr(prepared, "prepare_raster", draws_nothing)
+    from shadebench.core.lru import BoundedMemo
+    monkeypatch.setattr(prepared, "_PREPARED", BoundedMemo(max_items=6, max_bytes=200 * 2**20))  # nothing kept from before
+    tally: Counter = Counter()
+
+    @settings(max_examples=40, deadline=None, derandomize=True, database=None,
+              suppress_health_check=list(HealthCheck))
+    @given(case=scene_specs())
+    def one(case):
+        spec, mutations = case
+        path = tmp_path_factory.mktemp("blank") / "scene.json"
+        path.write_text(json.dumps(spec, allow_nan=True))
+        rc, out, err = _cli("score", "phong", "--scene", str(path), "--json", "--repeats", "1", "--no-cache")
+        try:
+            _check_outcome(rc, out, err, tally, (spec, mutations))
+        except AssertionError:
+            pass  # counted as failed in the tally
+    one()
+    problems = _share_problems("scene specs (rasteriser zeroed)", tally)
+    assert tally["cases"] == 40 and tally["finite images and scores (exit 0)"] == 0, tally
+    assert problems and any("drew nothing" in p for p in problems), (problems, tally)
 
 
 def _summary(what, tally) -> dict:

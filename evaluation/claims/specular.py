@@ -579,7 +579,8 @@ def claim_b9(quick=False, log=print):
                "B2 band": HOLDS if "b2" not in failing else FAILS},
         detail=("every function as claimed" if not failing
                 else "not as claimed: " + ", ".join(failing)))
-    return headline(res, what=f"worst NMSE of the functions other than B2 ({others.idxmax()})",
+    worst = others.idxmax() if others.notna().any() else "none measured: every record failed"
+    return headline(res, what=f"worst NMSE of the functions other than B2 ({worst})",
                     value=others.max(), thesis="<= 0.00025, B2 in [0.00025, 0.001]",
                     note=f"B2 {sig3(worst_nmse.get('b2'))}" + (f"; not as claimed: {', '.join(failing)}"
                                                               if failing else ""))

@@ -45,14 +45,20 @@ def test_second_process_reads_the_built_mesh_without_trimesh(tmp_path):
         assert np.array_equal(np.asarray(first[k]), np.asarray(second[k])), k
 
 
-def test_a_different_recipe_or_an_unreadable_file_is_built_again(tmp_path, monkeypatch):
+def test_a_different_recipe_or_an_unreadable_file_is_built_again(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path))
     a = geometry.build_mesh(SceneObject(**_object()))
     b = geometry.build_mesh(SceneObject(**_object(sections=10)))
     assert a.triangle_count != b.triangle_count
     files = sorted((tmp_path / "meshes").glob("*.npz"))
     assert len(files) == 2
-    for f in files:
-        f.write_bytes(b"not an npz")
-    again = geometry.build_mesh(SceneObject(**_object()))
-    assert np.array_equal(again.vertices, a.vertices) and np.array_equal(again.faces, a.faces)
+    files[0].write_bytes(b"not an npz")
+    files[1].write_bytes(files[1].read_bytes()[: files[1].stat().st_size // 2])  # truncated
+    for obj, built in ((_object(), a), (_object(sections=10), b)):
+        again = geometry.build_mesh(SceneObject(**obj))
+        assert np.array_equal(again.vertices, built.vertices) and np.array_equal(again.faces, built.faces)
+    warned = capsys.readouterr().err
+    assert warned.count("unreadable cache entry") == 2 and all(str(f) in warned for f in files)
+    # written again: read without a warning
+    geometry.build_mesh(SceneObject(**_object()))
+    assert "unreadable" not in capsys.readouterr().err
