@@ -5,6 +5,8 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import threading
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -21,13 +23,28 @@ def cache_dir(sub: str = "") -> Path:
     return path
 
 
-def write_json(path: Path, data) -> None:
-    """Write ``data`` as JSON to ``path`` atomically (a temp file, then ``os.replace``),
-    creating the parent directory; values JSON cannot encode are written as ``str``."""
+@contextmanager
+def atomic(path: Path, keep_suffix: bool = False):
+    """A temporary path beside ``path`` (named by process and thread, ending in ``.tmp``, or
+    in ``.tmp`` plus ``path``'s suffix with ``keep_suffix``, for writers that choose the format
+    by it) to write to; moved onto ``path`` by ``os.replace`` when the block ends without
+    error, so readers and concurrent writers see the old file or the new one, never half."""
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=True, default=str))
-    os.replace(tmp, path)
+    tail = f".tmp{path.suffix}" if keep_suffix else ".tmp"
+    tmp = path.with_name(f".{path.stem if keep_suffix else path.name}.{os.getpid()}.{threading.get_ident()}{tail}")
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def write_json(path: Path, data) -> None:
+    """Write ``data`` as JSON to ``path`` atomically (:func:`atomic`), creating the parent
+    directory; values JSON cannot encode are written as ``str``."""
+    with atomic(path) as tmp:
+        tmp.write_text(json.dumps(data, indent=1, sort_keys=True, default=str))
 
 
 def read_json(path: Path):

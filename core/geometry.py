@@ -178,40 +178,40 @@ def _rotation(deg) -> np.ndarray:
 
 
 def _recipe(kind: str, g: dict) -> tuple:
-    """``RECIPES[kind](g)``; a recipe's arrays (not a mesh file's) are kept on disk under
-    ``$SHADEBENCH_CACHE/meshes``, keyed by the recipe, this module's code and trimesh's
-    version, so that a process that finds them there needs neither trimesh nor the build."""
+    """``RECIPES[kind](g)`` as ``(vertices, faces, normals, uvs or None, normals source)``; a
+    recipe's arrays (not a mesh file's) are kept on disk under ``$SHADEBENCH_CACHE/meshes``,
+    keyed by the recipe, this module's code and trimesh's version, so that a process that
+    finds them there needs neither trimesh nor the build."""
+    def built():
+        v, f, n, *rest = RECIPES[kind](g)
+        return v, f, n, rest[0] if rest else None, rest[1] if len(rest) > 1 else "recipe"
     if kind == "mesh":
-        return RECIPES[kind](g)
+        return built()
     import hashlib
     import json
-    import os
+    import sys
+    import zipfile
     from importlib.metadata import version
-    from shadebench.core.cache import cache_dir
+    from shadebench.core.cache import atomic, cache_dir
     from shadebench.core.fingerprint import source_hash
     raw = json.dumps([kind, g, source_hash([__name__], dynamic=False), version("trimesh"),
                       np.__version__], sort_keys=True, default=str)
     path = cache_dir("meshes") / f"{hashlib.sha256(raw.encode()).hexdigest()[:20]}.npz"
     if path.exists():
-        import zipfile
         try:
             with np.load(path) as z:
                 return (z["v"], z["f"], z["n"], z["uv"] if "uv" in z else None, str(z["source"]))
         except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile) as e:  # built again
-            import sys
             print(f"[mesh] {path}: unreadable cache entry ({type(e).__name__}: {e}); building again",
                   file=sys.stderr)
-    v, f, n, *rest = RECIPES[kind](g)
-    uv = rest[0] if rest else None
-    source = rest[1] if len(rest) > 1 else "recipe"
+    v, f, n, uv, source = built()
     arrays = {"v": np.asarray(v, float), "f": np.asarray(f, np.int64), "n": np.asarray(n, float),
               "source": np.array(source)}
     if uv is not None:
         arrays["uv"] = np.asarray(uv, float)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.npz")
-    np.savez(tmp, **arrays)
-    os.replace(tmp, path)
-    return arrays["v"], arrays["f"], arrays["n"], uv if uv is None else arrays["uv"], source
+    with atomic(path, keep_suffix=True) as tmp:
+        np.savez(tmp, **arrays)
+    return arrays["v"], arrays["f"], arrays["n"], arrays.get("uv"), source
 
 
 def build_mesh(obj: SceneObject) -> Mesh:
@@ -219,9 +219,7 @@ def build_mesh(obj: SceneObject) -> Mesh:
     kind = obj.geometry.get("kind")
     if kind not in RECIPES:
         raise SceneError(f"geometry kind {kind!r} unknown; known: {sorted(RECIPES)}")
-    v, f, n, *rest = _recipe(kind, obj.geometry)
-    uv = rest[0] if rest else None
-    source = rest[1] if len(rest) > 1 else "recipe"
+    v, f, n, uv, source = _recipe(kind, obj.geometry)
     if getattr(obj, "texture", None) is not None and uv is None:
         raise SceneError(f"texture: geometry kind {kind!r} has no texture coordinates"
                          f" (use one of {sorted(UV_RECIPES)} or a mesh file with uvs)")

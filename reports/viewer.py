@@ -33,13 +33,10 @@ def _write_png(path: Path, rgb01: np.ndarray) -> None:
     """8-bit PNG of an RGB(A) array in [0, 1] (fast zlib level: the gallery has ~700 images),
     written atomically (a temp file, then ``os.replace``: two reports sharing one folder, or
     one killed while writing, never leave half a file)."""
-    import os
-    import threading
     from PIL import Image
-    path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.{threading.get_ident()}.tmp.png")
-    Image.fromarray(np.round(np.clip(rgb01, 0, 1) * 255).astype(np.uint8)).save(tmp, compress_level=2)
-    os.replace(tmp, path)
+    from shadebench.core.cache import atomic
+    with atomic(path, keep_suffix=True) as tmp:
+        Image.fromarray(np.round(np.clip(rgb01, 0, 1) * 255).astype(np.uint8)).save(tmp, compress_level=2)
 
 
 def save_image(path: Path, rgb: np.ndarray) -> None:
