@@ -7,7 +7,8 @@ module imports, directly or through others, counting every ``import`` statement 
 (also those inside functions: the package imports lazily to keep start-up quick). A registry
 that imports a package's submodules at run time (:func:`shadebench.core.modules.
 import_submodules`) is taken to import all of them (:data:`DYNAMIC`). ``source_hash(names)``
-hashes the text of that closure. Third-party packages are not followed: their versions are
+hashes the text of that closure, and of the data files a module of it reads as code
+(:data:`READS`). Third-party packages are not followed: their versions are
 part of the keys that need them.
 """
 from __future__ import annotations
@@ -25,6 +26,10 @@ DYNAMIC = {
     "shadebench.renderer.registry": "shadebench.renderer.methods",
     "shadebench.evaluation.claims.registry": "shadebench.evaluation.claims",
 }
+
+# data files a module reads as code: their text counts in its hash (the GLSL venue draws the
+# suite's specular functions from their method files)
+READS = {"shadebench.renderer.glsl": (ROOT / "renderer" / "glsl_methods", "*.glsl")}
 
 
 def module_path(name: str) -> Path | None:
@@ -144,6 +149,11 @@ def source_hash(names, dynamic=True) -> str:
     for n in _closure(tuple(names), key):
         h.update(n.encode())
         h.update(_file_hash(module_path(n)).encode())
+        if n in READS:
+            folder, pattern = READS[n]
+            for f in sorted(folder.glob(pattern)):
+                h.update(f.name.encode())
+                h.update(hashlib.sha256(f.read_bytes()).hexdigest().encode())
     return h.hexdigest()[:16]
 
 

@@ -8,10 +8,13 @@ Numba rasteriser (world positions, vertex normals, materials, lights, the pinhol
 
     I = ka kd A + sum_l E_l (kd max(N.L, 0) + ks spec(s, c) [N.L > 0])
 
-with ``specular`` one of the ``B*`` functions of :mod:`renderer.shading.specular` written in GLSL
-(:data:`GLSL_SPECULAR`, the same formulas and the same coefficient vectors ``c`` from
-``setup(n)``), or ``pow`` (``b0``: GLSL's ``pow``, which llvmpipe computes as
-``exp2(n log2 x)`` in float32; ``b0-exp2`` writes that form out).
+with ``specular`` one of the ``B*`` functions of :mod:`renderer.shading.specular` written in GLSL:
+the method files ``renderer/glsl_methods/b*.glsl`` (:data:`GLSL_SPECULAR`), each of the form
+a user's file has (``float specular(float x, float n)``, :mod:`renderer.glsl_method`), the
+same formulas with the same coefficient vectors ``c`` from ``setup(n)``: a file that reads
+them names its setup (``// shadebench: coefficients b3``) and reads ``sb_c0, sb_c1`` =
+``setup(n)[:8]``, set per material. ``b0`` is GLSL's ``pow``, which llvmpipe computes as
+``exp2(n log2 x)`` in float32; ``b0-exp2`` writes that form out.
 
 Projection (clip space, ``w_clip`` = camera depth): ``x_clip = x_c / tan_x``,
 ``y_clip = y_c / tan_y``, ``z_clip = A w + B`` (near plane of the view, far plane past the
@@ -27,7 +30,9 @@ process.
 from __future__ import annotations
 
 import os
+import re
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -92,6 +97,7 @@ uniform vec3 mat_kd[MAX_MATERIALS];
 uniform float mat_ks[MAX_MATERIALS];
 uniform vec4 mat_c0[MAX_MATERIALS];
 uniform vec4 mat_c1[MAX_MATERIALS];
+uniform float mat_n[MAX_MATERIALS];
 in vec3 v_pos;
 in vec3 v_nrm;
 flat in int v_mat;
@@ -120,31 +126,65 @@ void main() {
 }
 """
 
-# The B* functions of renderer.shading.specular in GLSL; c = (c0.xyzw, c1.xyzw) = setup(n)[:8].
-_SPEC_HEAD = "float spec(float x, vec4 c0, vec4 c1) {\n    if (x <= 0.0) return 0.0;\n    x = min(x, 1.0);\n"
-# each function's GLSL body is declared with it (SpecularFunction.glsl); b0-exp2 writes out
-# the exp2(n log2 x) form llvmpipe compiles pow into
-GLSL_SPECULAR = {**{k: f.glsl for k, f in FUNCTIONS.items() if f.glsl is not None},
-                 "b0-exp2": "    return exp2(c0.x * log2(x));"}
-
+METHOD_DIR = Path(__file__).parent / "glsl_methods"  # the suite's GLSL method files, users' examples
+_COEFFICIENTS = re.compile(r"^\s*//\s*shadebench:\s*coefficients\s+(\S+)\s*$", re.M)
+# the specular functions of the GLSL venue: each B* of renderer.shading.specular as its file,
+# then b0-exp2 (pow written out as llvmpipe compiles it)
+GLSL_SPECULAR = {k: METHOD_DIR / f"{k}.glsl" for k in [*FUNCTIONS, "b0-exp2"]
+                 if (METHOD_DIR / f"{k}.glsl").is_file()}
 
 # the diffuse-only baseline of the GLSL specular timings: what a frame costs without the
 # specular function (the compiler drops the unused specular arithmetic)
 GLSL_BASELINE = "none"
+WRAPPER_LINE = 100000  # the suite's own lines after a file's code are numbered from here
+
+
+def coefficients_of(code: str) -> tuple[str, int | None]:
+    """The setup a specular-form file names (``// shadebench: coefficients KEY``, a key of
+    :data:`renderer.shading.specular.FUNCTIONS`) and its line; ``("b0", None)`` when it
+    names none (then ``sb_c0.x = n``). ValueError naming the line for an unknown key."""
+    m = _COEFFICIENTS.search(code)
+    if m is None:
+        return "b0", None
+    line = code.count("\n", 0, m.start(1)) + 1
+    if m.group(1) not in FUNCTIONS:
+        raise ValueError(f"line {line}: unknown coefficients {m.group(1)!r}; known: {', '.join(FUNCTIONS)}")
+    return m.group(1), line
+
+
+def specular_wrapper(code: str, first_line: int, n_expr: str) -> str:
+    """A specular-form file's code (``float specular(float x, float n)``) as the fragment
+    shader's ``spec(x, c0, c1)``: ``sb_c0, sb_c1`` set to the material's coefficients,
+    ``specular`` called where ``x > 0`` with ``x`` clamped to at most 1 and ``n =
+    n_expr``; the file's code after ``#line first_line`` (the driver's log names the file's
+    own lines), the suite's after ``#line`` :data:`WRAPPER_LINE`."""
+    return (f"vec4 sb_c0;\nvec4 sb_c1;\n#line {first_line}\n{code}\n#line {WRAPPER_LINE}\n"
+            "float spec(float x, vec4 c0, vec4 c1) {\n    if (x <= 0.0) return 0.0;\n"
+            f"    sb_c0 = c0;\n    sb_c1 = c1;\n    return specular(min(x, 1.0), {n_expr});\n}}\n")
+
+
+def _suite_spec(specular: str, n_expr: str) -> tuple[str, str]:
+    """(the ``spec`` definition, its coefficients key) of one of the suite's functions."""
+    if specular == GLSL_BASELINE:
+        return "float spec(float x, vec4 c0, vec4 c1) { return 0.0; }\n", "b0"
+    if specular not in GLSL_SPECULAR:
+        raise ValueError(f"no GLSL version of specular function {specular!r};"
+                         f" known: {', '.join(GLSL_SPECULAR)}")
+    code = GLSL_SPECULAR[specular].read_text()
+    return specular_wrapper(code, 1, n_expr), coefficients_of(code)[0]
+
+
+def coefficients_key(specular: str) -> str:
+    """The setup whose coefficients the suite's GLSL function ``specular`` reads."""
+    return _suite_spec(specular, "0.0")[1]
 
 
 def fragment_source(specular: str = "b0") -> str:
     """The fragment shader's GLSL source with specular function ``specular`` (a key of
     :data:`GLSL_SPECULAR`, or :data:`GLSL_BASELINE` for no specular term); ValueError for an
     unknown key."""
-    if specular == GLSL_BASELINE:
-        return FRAGMENT_SHADER % {"nm": MAX_MATERIALS, "nl": MAX_LIGHTS,
-                                  "spec": "float spec(float x, vec4 c0, vec4 c1) { return 0.0; }\n"}
-    if specular not in GLSL_SPECULAR:
-        raise ValueError(f"no GLSL version of specular function {specular!r};"
-                         f" known: {', '.join(GLSL_SPECULAR)}")
-    body = _SPEC_HEAD + GLSL_SPECULAR[specular] + "\n}\n"
-    return FRAGMENT_SHADER % {"nm": MAX_MATERIALS, "nl": MAX_LIGHTS, "spec": body}
+    spec, _ = _suite_spec(specular, "mat_n[v_mat]")
+    return FRAGMENT_SHADER % {"nm": MAX_MATERIALS, "nl": MAX_LIGHTS, "spec": spec}
 
 
 class GLUnavailable(RuntimeError):
@@ -177,16 +217,8 @@ def specialised_fragment_source(scene, specular: str = "b0") -> str:
     uniforms but the vertex stage's. It evaluates the same model as :data:`FRAGMENT_SHADER`
     (same operations, same order), so it renders the same image; only the loads, the loop and
     the branches the constants decide are gone."""
-    if specular == GLSL_BASELINE:
-        body = "float spec(float x, vec4 c0, vec4 c1) { return 0.0; }\n"
-        key = "b0"
-    elif specular in GLSL_SPECULAR:
-        body = _SPEC_HEAD + GLSL_SPECULAR[specular] + "\n}\n"
-        key = "b0" if specular == "b0-exp2" else specular
-    else:
-        raise ValueError(f"no GLSL version of specular function {specular!r};"
-                         f" known: {', '.join(GLSL_SPECULAR)}")
     nm = len(scene.mat_model)
+    body, key = _suite_spec(specular, "NS0" if nm == 1 else "NS[v_mat]")
     coef = [FUNCTIONS[key].setup(n) for n in scene.mat_n]
 
     def table(name, typ, values):
@@ -197,6 +229,7 @@ def specialised_fragment_source(scene, specular: str = "b0") -> str:
     for name, typ, vals in (("KA", "float", [_f(scene.mat_ka[m]) for m in range(nm)]),
                             ("KD", "vec3", [_vec(scene.mat_kd[m]) for m in range(nm)]),
                             ("KS", "float", [_f(scene.mat_ks[m]) for m in range(nm)]),
+                            ("NS", "float", [_f(scene.mat_n[m]) for m in range(nm)]),
                             ("C0", "vec4", [_vec(c[:4]) for c in coef]),
                             ("C1", "vec4", [_vec(c[4:8]) for c in coef])):
         decl[name], ref[name] = table(name, typ, vals)
@@ -289,12 +322,14 @@ class GLRenderer:
         self.depth_ab = ((far + near) / (far - near), -2 * far * near / (far - near))
         self._programs = {}
 
-    def program(self, specular: str = "b0", specialised: bool = False, fragment: str | None = None):
+    def program(self, specular: str = "b0", specialised: bool = False, fragment: str | None = None,
+                coefficients: str = "b0"):
         """The (program, vertex array) of ``specular``: the generic shader (lights and
         materials as uniforms) or, ``specialised``, :func:`specialised_fragment_source`;
         ``fragment``: that fragment shader's source instead (a GLSL method's,
         :mod:`renderer.glsl_method`; its uniforms as the generic shader's, plus ``mat_n``),
-        cached under ``specular`` as its key. A shader the driver rejects raises
+        cached under ``specular`` as its key, its ``mat_c0, mat_c1`` the setup ``coefficients``
+        names (the suite's functions: the setup their file names). A shader the driver rejects raises
         :class:`GLSLCompileError` with the driver's log."""
         pkey = (specular, bool(specialised), fragment is not None)
         if pkey not in self._programs:
@@ -322,7 +357,7 @@ class GLRenderer:
                 "mat_kd": [tuple(map(float, x)) for x in s.mat_kd],
                 "mat_ks": [float(k) for k in s.mat_ks],
                 "mat_n": [float(k) for k in s.mat_n]}
-            key = "b0" if fragment is not None or specular in (GLSL_BASELINE, "b0-exp2") else specular
+            key = coefficients if fragment is not None else coefficients_key(specular)
             coef = np.stack([FUNCTIONS[key].setup(n) for n in s.mat_n])
             arrays["mat_c0"] = [tuple(map(float, c[:4])) for c in coef]
             arrays["mat_c1"] = [tuple(map(float, c[4:8])) for c in coef]
@@ -336,9 +371,10 @@ class GLRenderer:
             self._programs[pkey] = (prog, vao)
         return self._programs[pkey]
 
-    def draw(self, specular: str = "b0", specialised: bool = False, fragment: str | None = None) -> None:
+    def draw(self, specular: str = "b0", specialised: bool = False, fragment: str | None = None,
+             coefficients: str = "b0") -> None:
         """One frame: clear, draw every triangle (depth test, back faces culled), finish."""
-        _, vao = self.program(specular, specialised, fragment)
+        _, vao = self.program(specular, specialised, fragment, coefficients)
         mgl = self.moderngl
         self.fbo.use()
         self.ctx.enable(mgl.DEPTH_TEST | mgl.CULL_FACE)

@@ -12,7 +12,11 @@ A file has one of two forms, told apart by what it defines:
       I = ka kd A + sum_l E_l (kd max(N·L, 0) + ks specular(x, n) [N·L > 0]),
 
   ``specular`` called only where ``x > 0``, with ``x`` clamped to at most 1 (so the file
-  ``return pow(x, n);`` is Phong; thesis B0);
+  ``return pow(x, n);`` is Phong; thesis B0). A function with per-material coefficients
+  names the suite's set-up that computes them, in a line ``// shadebench: coefficients
+  KEY`` (KEY one of :data:`renderer.shading.specular.FUNCTIONS`, ``b1`` ... ``b8k3``), and
+  reads them as the globals ``vec4 sb_c0, sb_c1`` (``setup_KEY(n)[:8]``, computed once per
+  material on the CPU, as the Numba kernels do); without that line ``sb_c0.x = n``;
 - **a lighting function in BRDF Explorer's convention** (Disney's ``.brdf`` files): a
   ``::begin shader`` ... ``::end shader`` block defining ``vec3 BRDF(vec3 L, vec3 V, vec3 N,
   vec3 X, vec3 Y)`` and a ``::begin parameters`` ... ``::end parameters`` block (``float name
@@ -28,7 +32,7 @@ A file has one of two forms, told apart by what it defines:
   model is Blinn's) take the material's values (so a Phong or Blinn lobe written as a BRDF is
   scored against the scene's own material); the others keep their default.
 
-The suite's examples are in ``renderer/glsl_methods/`` (``phong.glsl``: B0; ``schlick.glsl``;
+The suite's examples are in ``renderer/glsl_methods/`` (``b0.glsl`` ... ``b8k3.glsl``: the thesis's B functions; ``schlick.glsl``;
 ``blinn_phong.brdf``: the local model as a BRDF).
 
 The driver's compile log is reported with the file's own line numbers (the file's code
@@ -44,12 +48,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from shadebench.renderer.glsl import (FRAGMENT_SHADER, LIGHT_LOOP_HEAD, MAX_LIGHTS, MAX_MATERIALS,
-                                      GLSLCompileError)
+                                      WRAPPER_LINE, GLSLCompileError, coefficients_of, specular_wrapper)
 
 SPECULAR = "specular"
 BRDF = "brdf"
 EXTENSIONS = (".glsl", ".frag", ".brdf")
-WRAPPER_LINE = 100000  # the suite's own lines after a file's code are numbered from here
 
 _SPECULAR_SIGNATURE = re.compile(r"\bfloat\s+specular\s*\(\s*float\s+\w+\s*,\s*float\s+\w+\s*\)")
 _BRDF_SIGNATURE = re.compile(r"\bvec3\s+BRDF\s*\(\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,\s*vec3\s+\w+\s*,"
@@ -82,10 +85,12 @@ class GLSLSource:
     code: str
     first_line: int
     parameters: tuple = ()
+    coefficients: str = "b0"  # specular form: the setup whose coefficients sb_c0, sb_c1 hold
 
     @property
     def digest(self) -> str:
-        return hashlib.sha256(f"{self.form}\n{self.code}\n{self.parameters!r}".encode()).hexdigest()[:16]
+        return hashlib.sha256(f"{self.form}\n{self.code}\n{self.parameters!r}\n{self.coefficients}"
+                              .encode()).hexdigest()[:16]
 
 
 def parse(path) -> GLSLSource:
@@ -100,7 +105,11 @@ def parse(path) -> GLSLSource:
     if any(line.strip() == "::begin shader" for line in lines):
         return _parse_brdf(p, lines)
     if _SPECULAR_SIGNATURE.search(text):
-        return GLSLSource(str(p), SPECULAR, text, 1)
+        try:
+            key, _ = coefficients_of(text)
+        except ValueError as e:
+            raise GLSLFileError(f"{p}:{str(e).removeprefix('line ')}") from None
+        return GLSLSource(str(p), SPECULAR, text, 1, coefficients=key)
     if _BRDF_SIGNATURE.search(text):
         return GLSLSource(str(p), BRDF, text, 1)
     raise GLSLFileError(f"{p}: defines neither 'float specular(float x, float n)' nor"
@@ -155,12 +164,9 @@ _HEAD = FRAGMENT_SHADER.split("%(spec)s")[0] % {"nm": MAX_MATERIALS, "nl": MAX_L
 def fragment_source(src: GLSLSource) -> str:
     """The fragment shader of a parsed file: the file's code after ``#line`` (the driver's log
     then names the file's own lines), then the suite's main (module docstring)."""
-    user = f"#line {src.first_line}\n{src.code}\n#line {WRAPPER_LINE}\n"
     if src.form == SPECULAR:
-        wrapper = ("float spec(float x, vec4 c0, vec4 c1) {\n    if (x <= 0.0) return 0.0;\n"
-                   "    return specular(min(x, 1.0), c0.x);\n}\n")  # c0.x = n (renderer.glsl's b0 setup)
-        main = FRAGMENT_SHADER.split("%(spec)s")[1]
-        return _HEAD + user + wrapper + main
+        return _HEAD + specular_wrapper(src.code, src.first_line, "mat_n[v_mat]") + FRAGMENT_SHADER.split("%(spec)s")[1]
+    user = f"#line {src.first_line}\n{src.code}\n#line {WRAPPER_LINE}\n"
     globals_ = "".join(f"{q.type} {q.name};\n" for q in src.parameters)
     assign = []
     for q in src.parameters:
@@ -172,8 +178,7 @@ def fragment_source(src: GLSLSource) -> str:
             assign.append(f"    {q.name} = {'true' if q.default[0] else 'false'};")
         else:
             assign.append(f"    {q.name} = {float(q.default[0])!r};")
-    head = _HEAD.replace("in vec3 v_pos;", "uniform float mat_n[MAX_MATERIALS];\nin vec3 v_pos;")
-    return head + globals_ + user + """void main() {
+    return _HEAD + globals_ + user + """void main() {
     int m = v_mat;
 """ + "\n".join(assign) + """
     vec3 N = v_nrm * inversesqrt(max(dot(v_nrm, v_nrm), 1e-30));
@@ -201,7 +206,8 @@ def compile_failure(src: GLSLSource, err: GLSLCompileError) -> str:
 class GLSLShade:
     """The ``shade(scene, raster, out)`` of a GLSL method: the scene drawn with the file's
     fragment shader on a GL context of this process (one per scene's arrays), read back, and
-    written into ``out`` at the pixels the raster pass covers. ``gl_jobs`` gives the main
+    written into ``out`` at the pixels the raster pass covers (a covered pixel the device did
+    not draw fails the method, :class:`GLSLMethodError`). ``gl_jobs`` gives the main
     table's timing the draw alone and the suite's GLSL Phong (``b0``) on the same context."""
 
     def __init__(self, src: GLSLSource):
@@ -224,7 +230,7 @@ class GLSLShade:
 
     def program(self, gl):
         try:
-            return gl.program(self.src.digest, fragment=self.fragment)
+            return gl.program(self.src.digest, fragment=self.fragment, coefficients=self.src.coefficients)
         except GLSLCompileError as e:
             raise GLSLMethodError(compile_failure(self.src, e)) from None
 
@@ -232,9 +238,13 @@ class GLSLShade:
         gl = self.renderer(scene)
         gl.ctx.__enter__()  # this context current (several may exist in one process)
         self.program(gl)
-        gl.draw(self.src.digest, fragment=self.fragment)
-        img, _ = gl.read()
+        gl.draw(self.src.digest, fragment=self.fragment, coefficients=self.src.coefficients)
+        img, alpha = gl.read()
         covered = raster.ids >= 0
+        missed = int((covered & (alpha <= 0)).sum())
+        if missed:  # the device drew nothing there: no value to score, not a black pixel
+            raise GLSLMethodError(f"{self.src.path}: the GL device ({self.venue(scene)}) left {missed} of"
+                                  f" the raster pass's {int(covered.sum())} pixels undrawn")
         out[covered] = img[covered]
 
     def gl_jobs(self, scene, label: str, baseline: str) -> dict:
@@ -246,7 +256,7 @@ class GLSLShade:
         gl.ctx.__enter__()
         self.program(gl)
         gl.program("b0")
-        jobs = {label: functools.partial(gl.draw, self.src.digest, False, self.fragment),
+        jobs = {label: functools.partial(gl.draw, self.src.digest, False, self.fragment, self.src.coefficients),
                 baseline: functools.partial(gl.draw, "b0")}
         for job in jobs.values():
             job.setup = gl.ctx.__enter__

@@ -67,6 +67,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
     render_ratio["Schlick/f (median)"] = (rt.loc["b1"] / rt).median(axis=1)
     render_ratio["float32 pow/f (median)"] = (r32.loc["b0"] / r32).median(axis=1)
 
+    glsl_md, glsl_html = _glsl_table(quick, rb, log)
+
     claims_rows = []
     for cid in chapter_claims():
         res = claim_results.get(cid)
@@ -101,6 +103,7 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
           "### In the renderer: shading-pass time (ms, float64) and NMSE against Mitsuba", "",
           rt.to_markdown(floatfmt=".3g"), "", rn.to_markdown(floatfmt=".3e"), "",
           "Speed-up ratios (same runs):", "", render_ratio.to_markdown(floatfmt=".3g"), "",
+          *glsl_md,
           "Image grid of the `exponents` scene for every function: see the `exponents` entry of"
           " the image gallery below (each `phong-bX` beside its error heat map).", ""]
     from shadebench.evaluation.claims.registry import claims
@@ -116,7 +119,58 @@ def build(img_dir, quick: bool, claim_results: dict, log=print) -> tuple[list, l
             kern.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t"),
             "<h3>Render time (ms) and NMSE</h3>", rt.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t"),
             rn.to_html(float_format=lambda v: f"{v:.3e}", border=0, classes="t"),
-            render_ratio.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t")]
+            render_ratio.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t"), *glsl_html]
     if claims_tab is not None:
         html += ["<h3>Chapter 2 claims</h3>", claims_html(claims(), claim_results, chapter_claims())]
+    return md, html
+
+
+def _glsl_table(quick: bool, rb: pd.DataFrame, log) -> tuple[list, list]:
+    """The B functions as GLSL method files beside their Numba versions: per function the
+    worst-scene NMSE of each against the same reference, the GLSL / Numba NMSE ratio (median
+    over the scenes), and each one's speed against its own venue's Phong (Numba: t(phong) /
+    t(phong-bX), median over the scenes of the render benchmark; GLSL: the GLSL venue's
+    t(b0) / t(bX), median with its 95 % interval)."""
+    from shadebench.evaluation.benchmarks.frame import glsl_beside_numba, glsl_ratio, glsl_specular_benchmark_cached
+    from shadebench.renderer.glsl import GLUnavailable
+    from shadebench.renderer.shading.specular import FUNCTIONS
+    head = ["### The B functions in GLSL beside their Numba versions", ""]
+    log("[report] chapter 2: the B functions as GLSL files")
+    try:
+        gdf = glsl_beside_numba(quick)
+        times, gl_name = glsl_specular_benchmark_cached(quick)
+    except GLUnavailable as e:
+        line = f"GLSL venue unavailable here ({e}): not measured."
+        return head + [line, ""], [f"<h3>The B functions in GLSL</h3><p>{line}</p>"]
+    nb = rb[rb.dtype == "float64"].set_index(["function", "scene"])
+    t64 = rb[rb.dtype == "float64"].pivot(index="function", columns="scene", values="time_ms")
+    rows = []
+    for key, f in FUNCTIONS.items():
+        g = gdf[gdf.function == key].set_index("scene")
+        failed = g[g.status != "ok"]
+        r = glsl_ratio(times, "b0", key) if key != "b0" else None
+        gl_nmse = g.nmse.where(g.status == "ok")
+        nb_nmse = nb.loc[key].nmse.reindex(g.index)
+        rows.append({"ID": f.thesis_id, "function": key,
+                     "GLSL file": f"renderer/glsl_methods/{key}.glsl",
+                     "NMSE Numba (worst scene)": float(nb_nmse.max()),
+                     "NMSE GLSL (worst scene)": float(gl_nmse.max()) if failed.empty else float("nan"),
+                     "NMSE GLSL / Numba (median)": float((gl_nmse / nb_nmse).median()) if key != "b0" else float("nan"),
+                     "Numba t(phong)/t (median)": float((t64.loc["b0"] / t64.loc[key]).median()),
+                     "GLSL t(b0)/t (median)": r["median"] if r else 1.0,
+                     "GLSL 95 %": f"{r['low']:.3g}-{r['high']:.3g}" if r else "",
+                     "failed": "; ".join(f"{sc}: {x}" for sc, x in failed.status.items())})
+    tab = pd.DataFrame(rows).set_index("function")
+    if not tab.failed.any():
+        tab = tab.drop(columns="failed")
+    text = (f"Each B function is a GLSL method file of the specular form (`float specular(float x,"
+            f" float n)`, the form a user's file has), scored by the runner like any method on"
+            f" the scenes above: NMSE against the same reference as its Numba `phong-bX` (float32"
+            f" on the GL device, float64 in Numba; b0's NMSE is the float32 rounding alone). Time:"
+            f" Numba's is the render benchmark's t(phong) / t(phong-bX); GLSL's is {gl_name}'s"
+            f" t(b0.glsl) / t(bX.glsl), one thread, from the GLSL venue (the engine's median over"
+            f" the scenes, 95 % interval; the performance section gives its frame times).")
+    md = head + [text, "", tab.to_markdown(floatfmt=".3g"), ""]
+    html = ["<h3>The B functions in GLSL beside their Numba versions</h3>", f"<p>{text}</p>",
+            tab.to_html(float_format=lambda v: f"{v:.3g}", border=0, classes="t")]
     return md, html

@@ -140,6 +140,11 @@ def test_report_quick(quick_report):
     assert "### Stages of this run" in md and "| claims |" in md
     assert "NMSE against the Mitsuba reference" in md
     assert "llvm_ad_rgb" in md or "scalar_rgb" in md
+    # chapter 2: every B function as its GLSL file beside its Numba version
+    ch2 = md[md.index("### The B functions in GLSL beside their Numba versions"):]
+    ch2 = ch2[:ch2.index("\n### ")]
+    from shadebench.renderer.shading.specular import FUNCTIONS
+    assert all(f"renderer/glsl_methods/{k}.glsl" in ch2 for k in FUNCTIONS), ch2[:2000]
     html = (tmp_path / "index.html").read_text()
     for img in ("gallery/sphere-low-reference.png", "gallery/sphere-low-gouraud-error.png"):
         assert img in html and img not in md and (tmp_path / img).exists()  # gallery: HTML only

@@ -44,6 +44,22 @@ def test_a_parent_package_counts_only_what_it_runs_at_import():
     assert "shadebench.evaluation.timing" in timed and "shadebench.evaluation.metrics" in timed
 
 
+def test_the_glsl_method_files_count_in_the_venues_source_hash(tmp_path, monkeypatch):
+    """The GLSL venue draws the suite's functions from their files: editing one moves the hash
+    of every module that imports renderer.glsl, and of no other."""
+    import shutil
+    names = ["shadebench.evaluation.benchmarks.frame"]
+    before, other = fp.source_hash(names), fp.source_hash(["shadebench.core.cache"])
+    folder, pattern = fp.READS["shadebench.renderer.glsl"]
+    copy = tmp_path / "glsl_methods"
+    shutil.copytree(folder, copy)
+    monkeypatch.setitem(fp.READS, "shadebench.renderer.glsl", (copy, pattern))
+    assert fp.source_hash(names) == before  # same files, same hash
+    (copy / "b7.glsl").write_text("float specular(float x, float n) { return x; }\n")
+    assert fp.source_hash(names) != before
+    assert fp.source_hash(["shadebench.core.cache"]) == other
+
+
 def test_method_fingerprint_changes_only_with_its_own_code(monkeypatch):
     from shadebench.renderer.registry import get_method
     phong, tex = get_method("phong"), get_method("tex-perspective")

@@ -413,3 +413,26 @@ def glsl_ratio(times: dict, slow: str, fast: str, baseline: str | None = None) -
         per_scene[sc] = estimate(per, level).value
     e = estimate_over(groups, "median", level)
     return {"median": e.value, "low": e.low, "high": e.high, "per_scene": per_scene}
+
+
+def glsl_beside_numba(quick: bool = False):
+    """Chapter 2's B functions as GLSL method files (``renderer/glsl_methods/<key>.glsl``)
+    beside their Numba versions ``phong-<key>`` on the chapter-2 scenes: each file scored by
+    the runner like any method (NMSE against the same reference, untimed there), its time the
+    GLSL venue's (:func:`glsl_specular_benchmark_cached`: ``t(b0) / t(f)``, the engine's median
+    over the scenes with its 95 % interval, GLSL Phong = ``b0.glsl`` on the same device).
+    Rows: function, scene, method, nmse, status. Raises :class:`renderer.glsl.GLUnavailable`
+    without GL."""
+    import pandas as pd
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner.frames import score
+    from shadebench.renderer.glsl import GLSL_SPECULAR
+    from shadebench.renderer.registry import get_method
+    from shadebench.renderer.shading.specular import FUNCTIONS
+    glsl_specular_benchmark_cached(quick)  # GL here, or GLUnavailable before any scoring
+    files = {k: str(GLSL_SPECULAR[k]) for k in FUNCTIONS}
+    recs = score([get_method(p) for p in files.values()], [get_scene(s, quick) for s in GLSL_SCENES],
+                 repeats=0, with_ssim=False, log=lambda *_: None)
+    key_of = {p: k for k, p in files.items()}
+    return pd.DataFrame([{"function": key_of[r["method"]], "scene": r["scene"], "method": r["method"],
+                          "nmse": r["nmse"], "status": r["status"]} for r in recs])

@@ -329,10 +329,6 @@ class SpecularFunction:
         The NMSE that ``phong-<key>`` (Phong shading with this function) is designed to meet
         on every corpus scene (:mod:`renderer.methods.specular_family`; None for ``b0``,
         which is exact).
-    glsl : str or None
-        The body of ``float spec(float x, vec4 c0, vec4 c1)`` after the clamp of ``x``,
-        with ``c = (c0.xyzw, c1.xyzw) = setup(n)[:8]`` (:mod:`renderer.glsl`; None: no GLSL
-        version).
     thesis_error : str
         The thesis's own figure for its max relative error in the epicentre, quoted, with the
         claim that checks it (chapter 2's table; "" where the thesis gives none).
@@ -343,7 +339,6 @@ class SpecularFunction:
     scalar: Callable
     setup: Callable
     nmse_bound: float | None = None
-    glsl: str | None = None
     thesis_error: str = ""
 
 
@@ -354,39 +349,25 @@ class SpecularFunction:
 # of renderer/bounds.py (1.5x a measured run, tests/test_conformance.py). Whether a method
 # meets the thesis's own figure (visual identity, NMSE <= 2.5e-4) is judged by the claims
 # (C-B9, C-V*, C-S*, C-SA*), which may fail.
-_CUBIC_GLSL = "    float u = x - 1.0;\n    float cub = 1.0 + u * (c0.x + u * (c0.y + u * c0.z));\n"
 FUNCTIONS: dict[str, SpecularFunction] = {f.key: f for f in (
-    SpecularFunction("b0", "B0", "exact pow", b0_pow, setup_b0, None,
-                     "    return pow(x, c0.x);"),
+    SpecularFunction("b0", "B0", "exact pow", b0_pow, setup_b0, None),
     SpecularFunction("b1", "B1", "Schlick rational", b1_schlick, setup_b1, 0.05,
-                     "    return x / (c0.x - c0.y * x);",
                      thesis_error="(baseline)"),
     SpecularFunction("b2", "B2", "quadratic", b2_quadratic, setup_b2, 0.01,
-                     "    return max(x * (c0.x * x + c0.y), 0.0);",
                      thesis_error="<= 3.14 % (C-B2)"),
     SpecularFunction("b3", "B3", "cubic, approach 1 (Q=1/2)", b3_cubic, setup_b3, 0.005,
-                     "    if (x < c0.w) return 0.0;\n" + _CUBIC_GLSL + "    return clamp(cub, 0.0, 1.0);",
                      thesis_error="<= 0.67 % (C-B3)"),
     SpecularFunction("b4", "B4", "cubic, approach 2 (Q=1/2, G=1/18)", b3_cubic, setup_b4, 0.002,
-                     "    if (x < c0.w) return 0.0;\n" + _CUBIC_GLSL + "    return clamp(cub, 0.0, 1.0);",
                      thesis_error="<= 3 % (C-B4)"),
     SpecularFunction("b5", "B5", "piecewise cubic + rational", b5_piecewise, setup_b5, 0.01,
-                     "    if (x >= c0.w) {\n" + _CUBIC_GLSL + "        return clamp(cub, 0.0, 1.0);\n    }\n"
-                     "    return x / (c1.x - c1.y * x);",
                      thesis_error="<= 4 % (C-B5)"),
     SpecularFunction("b6", "B6", "logarithmic", b6_log, setup_b6, 0.005,
-                     "    float u = -c0.x * log2(x);\n    return max(1.0 - 0.5 * log2(1.0 + u), 0.0);",
                      thesis_error="<= 0.29 % (C-B6)"),
     SpecularFunction("b7", "B7", "cosine-quadratic (zeta=7n/16)", b7_cosquad, setup_b7, 0.005,
-                     "    float t = c0.x * x + c0.y;\n    return t > 0.0 ? t * t : 0.0;",
                      thesis_error="<= 2 % for n >= 25, 3 % else (C-B7a)"),
     SpecularFunction("b8k2", "B8", "cos^2(eta gamma)", b8_k2, setup_b8k2, 0.002,
-                     "    float a = c0.x * acos(x);\n    float v = a < 1.5707963267948966 ? cos(a) : 0.0;\n"
-                     "    return v * v;",
                      thesis_error="<= 1.1 % (C-B8a)"),
     SpecularFunction("b8k3", "B8", "cos^3(eta gamma)", b8_k3, setup_b8k3, 0.001,
-                     "    float a = c0.x * acos(x);\n    float v = a < 1.5707963267948966 ? cos(a) : 0.0;\n"
-                     "    return v * v * v;",
                      thesis_error="<= 0.7 % (C-B8a)"),
 )}
 

@@ -25,7 +25,7 @@ def _gl_or_skip():
 
 
 def test_both_forms_parse_and_bad_files_name_file_and_line(tmp_path):
-    spec = gm.parse(EXAMPLES / "phong.glsl")
+    spec = gm.parse(EXAMPLES / "b0.glsl")
     assert spec.form == gm.SPECULAR and spec.first_line == 1
     brdf = gm.parse(EXAMPLES / "blinn_phong.brdf")
     assert brdf.form == gm.BRDF and [q.name for q in brdf.parameters] == ["kd", "ks", "n", "blinn"]
@@ -70,12 +70,12 @@ def test_phong_as_a_glsl_file_matches_the_reference_and_the_numba_phong():
     from shadebench.evaluation.runner.frames import render_checked
     from shadebench.evaluation.runner.prepared import prepare
     from shadebench.renderer.registry import get_method
-    for scene in ("sphere-low", "torus"):
+    for scene in ("sphere-low", "torus", "exponents-blinn"):
         prep = prepare(get_scene(scene, quick=True))
         ref, fail = render_checked(get_method("phong"), prep)
         assert fail is None
         covered = prep.raster.ids >= 0
-        for f in ("phong.glsl", "blinn_phong.brdf"):
+        for f in ("b0.glsl", "blinn_phong.brdf"):
             img, fail = render_checked(get_method(str(EXAMPLES / f)), prep)
             assert fail is None, (scene, f, fail)
             e = nmse(img, ref, covered)
@@ -126,7 +126,7 @@ def test_glsl_methods_pass_the_conformance_checks():
     from shadebench.evaluation.runner.prepared import prepare
     from shadebench.renderer.registry import get_method
     prep = prepare(get_scene("sphere-low", quick=True))
-    for f in ("phong.glsl", "schlick.glsl", "blinn_phong.brdf"):
+    for f in ("b0.glsl", "schlick.glsl", "blinn_phong.brdf"):
         found = check_frame(get_method(str(EXAMPLES / f)), prep)
         assert found and not [x for x in found if x.passed is False], found
 
@@ -152,3 +152,72 @@ def test_a_report_with_a_glsl_method_gives_its_device_its_own_speed_table(tmp_pa
     from shadebench.reports.gallery import image_stem
     assert (out / "gallery" / f"{image_stem('sphere-low', str(f))}.png").exists()
     assert "/" not in image_stem("sphere-low", str(f)) and image_stem("s", "phong") == "s-phong"
+
+
+def test_the_suites_b_functions_are_method_files_that_match_their_numba_versions():
+    """Each thesis B function is a specular-form file in the examples folder (the one a user's
+    file is like); scored by its path it draws the GLSL venue's image of that function bit
+    for bit, and its NMSE against the reference is the Numba ``phong-<key>``'s within 1 %
+    (float32 against float64; B8's acos excepted: llvmpipe's float32 acos, 2 %)."""
+    _gl_or_skip()
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.metrics import nmse
+    from shadebench.evaluation.runner.frames import render_checked
+    from shadebench.evaluation.runner.prepared import prepare
+    from shadebench.renderer.glsl import GLSL_SPECULAR, GLRenderer
+    from shadebench.renderer.registry import get_method
+    from shadebench.renderer.shading.specular import FUNCTIONS
+    assert set(FUNCTIONS) <= set(GLSL_SPECULAR)
+    assert all(p.parent == EXAMPLES for p in GLSL_SPECULAR.values())
+    prep = prepare(get_scene("exponents", quick=True))
+    covered = prep.raster.ids >= 0
+    exact, fail = render_checked(get_method("phong"), prep)
+    assert fail is None
+    gl = GLRenderer(prep.scene)
+    for key, path in GLSL_SPECULAR.items():
+        src = gm.parse(path)
+        assert src.form == gm.SPECULAR and src.coefficients == ("b0" if key.startswith("b0") else key)
+        img, fail = render_checked(get_method(str(path)), prep)
+        assert fail is None, (key, fail)
+        venue, _ = gl.render(key)
+        assert np.array_equal(img[covered], venue[covered]), key
+        if key.startswith("b0"):
+            assert nmse(img, exact, covered) < 1e-8, key
+            continue
+        numba, fail = render_checked(get_method(f"phong-{key}"), prep)
+        assert fail is None
+        e_gl, e_nb = nmse(img, exact, covered), nmse(numba, exact, covered)
+        assert e_gl == pytest.approx(e_nb, rel=0.02 if key.startswith("b8") else 0.01), key
+    gl.release()
+
+
+def test_a_file_naming_an_unknown_setup_is_refused_with_file_and_line(tmp_path):
+    f = tmp_path / "mine.glsl"
+    f.write_text("// mine\n// shadebench: coefficients b99\nfloat specular(float x, float n) { return sb_c0.x; }\n")
+    with pytest.raises(gm.GLSLFileError, match=r"mine\.glsl:2: unknown coefficients 'b99'"):
+        gm.parse(f)
+    f.write_text("// shadebench: coefficients b7\nfloat specular(float x, float n) { return x; }\n")
+    assert gm.parse(f).coefficients == "b7"
+
+
+def test_a_pixel_the_device_does_not_draw_fails_the_method_not_a_black_pixel():
+    _gl_or_skip()
+    from shadebench.core.corpus import get_scene
+    from shadebench.evaluation.runner.frames import render_checked
+    from shadebench.evaluation.runner.prepared import prepare
+    from shadebench.renderer.registry import get_method
+    prep = prepare(get_scene("sphere-low", quick=True))
+    method = get_method(str(EXAMPLES / "b0.glsl"))
+    gl = method.shade.renderer(prep.scene)
+    real = gl.read
+    try:
+        def holed():
+            img, alpha = real()
+            alpha[np.nonzero(prep.raster.ids >= 0)[0][0], :] = 0.0  # one row of the object undrawn
+            return img, alpha
+        gl.read = holed
+        img, fail = render_checked(method, prep)
+    finally:
+        gl.read = real
+    assert img is None and "pixels undrawn" in fail and "b0.glsl" in fail
+    assert render_checked(method, prep)[1] is None
