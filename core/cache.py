@@ -1,10 +1,16 @@
 """Where caches live (``$SHADEBENCH_CACHE``, default ``~/.cache/shadebench``) and atomic
-JSON files: a cache entry is either absent or complete, so an interrupted run resumes."""
+JSON files: a cache entry is either absent or complete, so an interrupted run resumes.
+
+Every reader of a cache entry calls :func:`note_read` (with ``$SHADEBENCH_READ_LOG`` set, the
+entry's path is appended to that file: which entries a run read, in every process of it), and
+an entry it cannot read is computed again after :func:`unreadable` has named it on stderr, one
+line per entry and process."""
 from __future__ import annotations
 
 import hashlib
 import json
 import os
+import sys
 import threading
 from contextlib import contextmanager
 from pathlib import Path
@@ -21,6 +27,31 @@ def cache_dir(sub: str = "") -> Path:
         path = root / sub if sub else root
     path.mkdir(parents=True, exist_ok=True)
     return path
+
+
+def note_read(path) -> None:
+    """Record that this run reads cache entry ``path`` (``$SHADEBENCH_READ_LOG``: a file the
+    path is appended to, one line per read, by every process; nothing when it is unset)."""
+    log = os.environ.get("SHADEBENCH_READ_LOG")
+    if log:
+        fd = os.open(log, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            os.write(fd, f"{os.fspath(path)}\n".encode())  # one append: lines never interleave
+        finally:
+            os.close(fd)
+
+
+_WARNED: set = set()
+
+
+def unreadable(path, error, then: str = "computing it again") -> None:
+    """One line on stderr naming a cache entry that cannot be read and what is done instead
+    (once per entry and process)."""
+    if os.fspath(path) in _WARNED:
+        return
+    _WARNED.add(os.fspath(path))
+    print(f"[cache] {os.fspath(path)}: unreadable entry ({type(error).__name__}: {error}); {then}",
+          file=sys.stderr, flush=True)
 
 
 @contextmanager
@@ -48,10 +79,16 @@ def write_json(path: Path, data) -> None:
 
 
 def read_json(path: Path):
-    """The JSON content, or None when absent or unreadable (then it is recomputed)."""
+    """The JSON content, or None when absent or unreadable (then it is recomputed; a file
+    that exists but cannot be read is named by :func:`unreadable`)."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    note_read(path)
     try:
         return json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        unreadable(path, e)
         return None
 
 

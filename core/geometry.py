@@ -189,21 +189,20 @@ def _recipe(kind: str, g: dict) -> tuple:
         return built()
     import hashlib
     import json
-    import sys
     import zipfile
     from importlib.metadata import version
-    from shadebench.core.cache import atomic, cache_dir
+    from shadebench.core.cache import atomic, cache_dir, note_read, unreadable
     from shadebench.core.fingerprint import source_hash
     raw = json.dumps([kind, g, source_hash([__name__], dynamic=False), version("trimesh"),
                       np.__version__], sort_keys=True, default=str)
     path = cache_dir("meshes") / f"{hashlib.sha256(raw.encode()).hexdigest()[:20]}.npz"
     if path.exists():
+        note_read(path)
         try:
             with np.load(path) as z:
                 return (z["v"], z["f"], z["n"], z["uv"] if "uv" in z else None, str(z["source"]))
         except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile) as e:  # built again
-            print(f"[mesh] {path}: unreadable cache entry ({type(e).__name__}: {e}); building again",
-                  file=sys.stderr)
+            unreadable(path, e, "building the mesh again")
     v, f, n, uv, source = built()
     arrays = {"v": np.asarray(v, float), "f": np.asarray(f, np.int64), "n": np.asarray(n, float),
               "source": np.array(source)}

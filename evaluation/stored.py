@@ -26,7 +26,7 @@ import os
 import pickle
 import platform
 
-from shadebench.core.cache import cache_dir
+from shadebench.core.cache import cache_dir, note_read, unreadable
 from shadebench.core.fingerprint import source_hash
 from shadebench.core.machine import cpu_model, package_versions
 
@@ -99,13 +99,14 @@ def memo(name: str, module: str, params: tuple, make, log=print, use_cache: bool
     (with everything it imports) are unchanged since it was stored."""
     path = cache_dir("analyses") / f"{name}-{_key([name, *params], module)}.pkl"
     if use_cache and not _DISABLED[0] and path.exists():
+        note_read(path)
         try:
             with open(path, "rb") as f:
                 entry = pickle.load(f)
             HITS.append((name, entry["measured_at"]))
             return entry["value"]
-        except Exception as e:  # unreadable: computed again
-            log(f"[cache] {name}: stored value unreadable ({type(e).__name__}: {e}); computing")
+        except Exception as e:  # noqa: BLE001 - unreadable: computed again, never trusted
+            unreadable(path, e, f"computing {name} again")
     value = make()
     _dump(path, {"value": value, "measured_at": _now()})
     return value
@@ -124,6 +125,7 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
     ``use_cache``), else measured now and stored."""
     path = _path(claim, quick)
     if use_cache and path.exists():
+        note_read(path)
         try:
             with open(path, "rb") as f:
                 entry = pickle.load(f)
@@ -137,8 +139,8 @@ def measure(claim, quick: bool = False, log=print, use_cache: bool = True):
                                 f" run of the same code on this machine, in {entry['seconds']:.1f} s")
         except _Stale as e:  # the records it read changed: measured again
             log(f"[claim] {claim.id}: cached result out of date ({e}); measuring")
-        except Exception as e:  # an unreadable entry is measured again, never trusted
-            log(f"[claim] {claim.id}: cached result unreadable ({type(e).__name__}: {e}); measuring")
+        except Exception as e:  # noqa: BLE001 - an unreadable entry is measured again, never trusted
+            unreadable(path, e, f"measuring {claim.id} again")
     from shadebench.evaluation.timing import Stopwatch
     watch = Stopwatch()  # the claim's wall time, for its provenance (not a speed figure)
     hits_before = len(HITS)

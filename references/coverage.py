@@ -23,12 +23,13 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
 import shapely
 
-from shadebench.core.cache import cache_dir, source_hash
+from shadebench.core.cache import cache_dir, note_read, source_hash, unreadable
 from shadebench.core.primitives import ConicArc, Fragments, Primitives
 
 SAGITTA = 1e-6
@@ -216,11 +217,12 @@ def reference_coverage(spec, use_cache: bool = True, log=print) -> Fragments:
     """Exact coverage of a :class:`~shadebench.core.primitives.PrimitiveSet`, cached."""
     path = cache_dir("coverage") / f"{coverage_key(spec)}.npz"
     if use_cache and path.exists():
+        note_read(path)
         try:
             with np.load(path) as d:
                 return Fragments(d["pid"], d["x"], d["y"], d["v"])
-        except (OSError, KeyError, ValueError):
-            pass
+        except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile) as e:
+            unreadable(path, e)
     import time
     t0 = time.perf_counter()
     f = exact_coverage(spec.build())

@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shadebench.core.cache import cache_dir, read_json, source_hash, write_json
+from shadebench.core.cache import cache_dir, note_read, read_json, source_hash, unreadable, write_json
 from shadebench.core.geometry import scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
 
@@ -252,11 +252,12 @@ def render_kind(spec, kind: str = "local", spp: int | None = None, log=print,
     path = cache_dir("references") / f"{spec.name}-{tag}-{key}.exr"
     meta_path = path.with_suffix(".json")
     if use_cache and path.exists():
+        note_read(path)
         try:
             rgb, alpha, stored = read_exr(path)
             return Reference(rgb, alpha, {**meta, **stored, **(read_json(meta_path) or {})}, path, True)
-        except OSError as e:
-            log(f"[reference] {path.name}: unreadable cache entry ({e}); rendering again")
+        except (OSError, ValueError, RuntimeError) as e:
+            unreadable(path, e, "rendering it again")
     import drjit as dr
     t0 = time.perf_counter()
     rgb, alpha, extra = _render(mi, spec, kind, spp, level)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shadebench.core.cache import cache_dir, source_hash
+from shadebench.core.cache import cache_dir, note_read, source_hash, unreadable
 from shadebench.core.geometry import scene_digest, scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
 
@@ -50,11 +50,12 @@ def render_reference(spec, spp: int = 1, log=print, use_cache: bool = True) -> R
     key, meta = reference_key(spec, spp, log)
     path = cache_dir("references") / f"{spec.name}-{key}.exr"
     if use_cache and path.exists():
+        note_read(path)
         try:
             rgb, alpha, stored = read_exr(path)
             return Reference(rgb, alpha, {**meta, **stored}, path, True)
-        except OSError as e:
-            log(f"[reference] {path.name}: unreadable cache entry ({e}); rendering again")
+        except (OSError, ValueError, RuntimeError) as e:
+            unreadable(path, e, "rendering it again")
     mi = load_mitsuba(log)
     t0 = time.perf_counter()
     scene = mi.load_dict(scene_dict(mi, spec, scene_meshes(spec), spp))

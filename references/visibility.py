@@ -19,7 +19,7 @@ import os
 
 import numpy as np
 
-from shadebench.core.cache import cache_dir
+from shadebench.core.cache import cache_dir, note_read, unreadable
 from shadebench.core.geometry import scene_meshes
 from shadebench.references.mitsuba_setup import load_mitsuba
 from shadebench.references.translate import scene_dict
@@ -32,10 +32,11 @@ def visible_triangles(spec, log=print, use_cache: bool = True) -> np.ndarray:
     key, _ = reference_key(spec, 1, log)
     path = cache_dir("references") / f"{spec.name}-{key}-visible.npy"
     if use_cache and path.exists():
+        note_read(path)
         try:
             return np.load(path)
-        except (OSError, ValueError) as e:
-            log(f"[reference] {path.name}: unreadable cache entry ({e}); rendering again")
+        except (OSError, ValueError, EOFError) as e:
+            unreadable(path, e, "rendering it again")
     mi = load_mitsuba(log)
     import drjit as dr
     meshes = scene_meshes(spec)

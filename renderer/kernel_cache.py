@@ -10,7 +10,6 @@ never compiled.
 from __future__ import annotations
 
 import os
-import sys
 
 _GUARDED = "_shadebench_guarded"
 
@@ -23,12 +22,14 @@ def guard() -> None:
         return
 
     def load_overload(self, sig, target_context):
+        from shadebench.core.cache import note_read, unreadable
+        index = getattr(self._cache_file, "_index_path", None)
+        if index and os.path.exists(index):
+            note_read(index)
         try:
             return original(self, sig, target_context)
         except Exception as e:  # noqa: BLE001 - any unreadable entry: compiled again
-            index = getattr(self._cache_file, "_index_path", None)
-            print(f"[kernels] {index or self._name}: unreadable compiled-kernel cache entry"
-                  f" ({type(e).__name__}: {e}); compiling again", file=sys.stderr)
+            unreadable(index or self._name, e, "compiling the kernel again")
             if index:
                 try:
                     os.unlink(index)  # a fresh index: the new entry is written as for a new kernel

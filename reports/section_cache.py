@@ -79,10 +79,11 @@ def cached_section(name: str, module: str, img_dir: Path, quick: bool, records_d
     returns ``(md_lines, html_lines, from_cache)``. ``finish_image(path)`` is applied to each
     figure the build wrote before it is stored (the report's palette compaction), so that a
     hit writes back the file as the report leaves it."""
-    from shadebench.core.cache import cache_dir
+    from shadebench.core.cache import cache_dir, note_read, unreadable
     from shadebench.evaluation import stored
     path = cache_dir("sections") / f"{name}-{section_key(module, quick, records_df, claim_results)}.pkl"
     if use_cache and not stored.disabled() and path.exists():
+        note_read(path)
         try:
             entry = pickle.loads(path.read_bytes())
             for fname, data in entry["images"].items():
@@ -94,7 +95,7 @@ def cached_section(name: str, module: str, img_dir: Path, quick: bool, records_d
             stored.HITS.extend(entry["hits"])
             return entry["md"], entry["html"], True
         except Exception as e:  # noqa: BLE001 - unreadable: built again, never trusted
-            log(f"[report] section {name}: cached entry unreadable ({type(e).__name__}: {e}); building")
+            unreadable(path, e, f"building section {name} again")
     before = _snapshot(img_dir)
     hits_before = len(stored.HITS)
     md, html = build()

@@ -110,7 +110,7 @@ def test_claim_cache_measures_once_then_serves_with_provenance():
     assert calls == [True, True, False]
 
 
-def test_claim_cache_remeasures_an_unreadable_entry():
+def test_claim_cache_remeasures_an_unreadable_entry(capsys):
     from shadebench.evaluation import stored as claim_cache
     calls, lines = [], []
     claim = _fake_claim(calls, "C-TEST-BROKEN")
@@ -118,7 +118,7 @@ def test_claim_cache_remeasures_an_unreadable_entry():
     claim_cache._path(claim, True).write_bytes(b"not a pickle")
     res = claim_cache.measure(claim, quick=True, log=lines.append)
     assert calls == [True, True] and res.provenance.startswith("measured in this run")
-    assert any("unreadable" in line for line in lines)
+    assert capsys.readouterr().err.count(f"{claim_cache._path(claim, True)}: unreadable entry") == 1
     with open(claim_cache._path(claim, True), "rb") as f:  # and it was rewritten whole
         assert pickle.load(f)["result"].headline == 2.0
 

@@ -347,7 +347,7 @@ def _first_line_set():
     return next(n for n in primitive_set_names() if get_primitive_set(n, quick=True).kind == "line")
 
 
-def test_a_truncated_result_image_in_the_cache_is_computed_again(tmp_path, monkeypatch):
+def test_a_truncated_result_image_in_the_cache_is_computed_again(tmp_path, monkeypatch, capsys):
     """A cached frame cut to half its size beside its valid JSON: the pair is computed again
     (logged), the run goes on, and the record is the one a fresh run gives."""
     from shadebench.core.cache import cache_dir
@@ -361,7 +361,7 @@ def test_a_truncated_result_image_in_the_cache_is_computed_again(tmp_path, monke
     exr.write_bytes(exr.read_bytes()[: exr.stat().st_size // 2])
     lines = []
     again = score([m], [spec], repeats=1, keep_images=True, log=lines.append)[0]
-    assert any("unreadable" in line and exr.name in line for line in lines), lines
+    assert capsys.readouterr().err.count(f"{exr}: unreadable entry") == 1
     assert not again["cached"] and again["status"] == "ok" and again["nmse"] == first["nmse"]
     assert again["image"] is not None
     from shadebench.core.image_io import read_exr

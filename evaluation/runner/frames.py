@@ -26,7 +26,7 @@ import numpy as np
 from shadebench.references.kinds import check_kind, reference_fields, render_kind
 from shadebench.references.render import Reference
 
-from shadebench.core.cache import cache_dir, read_json, write_json
+from shadebench.core.cache import cache_dir, note_read, read_json, unreadable, write_json
 from shadebench.core.geometry import scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
 from shadebench.core.progress import progress
@@ -526,10 +526,11 @@ def _write_also(m, spec, kind, ref, img, img_path, ids, base, with_flip, log, se
 def _cached_image(path, log):
     """A cached frame, or None (logged) when its file is missing, truncated or not an RGB
     image: the caller computes the pair again instead of failing the run."""
+    note_read(path)
     try:
         return read_exr(path)[0]
     except (OSError, ValueError, RuntimeError) as e:
-        log(f"[cache] {path.name}: unreadable ({e}); computing the pair again")
+        unreadable(path, e, "computing the pair again")
         return None
 
 

@@ -58,7 +58,7 @@ def test_a_different_recipe_or_an_unreadable_file_is_built_again(tmp_path, monke
         again = geometry.build_mesh(SceneObject(**obj))
         assert np.array_equal(again.vertices, built.vertices) and np.array_equal(again.faces, built.faces)
     warned = capsys.readouterr().err
-    assert warned.count("unreadable cache entry") == 2 and all(str(f) in warned for f in files)
+    assert warned.count("unreadable entry") == 2 and all(str(f) in warned for f in files)
     # written again: read without a warning
     geometry.build_mesh(SceneObject(**_object()))
     assert "unreadable" not in capsys.readouterr().err

@@ -34,6 +34,6 @@ def test_a_truncated_kernel_cache_entry_is_compiled_again(tmp_path, suffix):
         f.write_bytes(f.read_bytes()[: f.stat().st_size // 2])
     second = _run(tmp_path)
     assert second.returncode == 0 and second.stdout.strip() == "42.0", second.stderr
-    assert second.stderr.count("unreadable compiled-kernel cache entry") == 1, second.stderr
+    assert second.stderr.count("unreadable entry") == 1, second.stderr
     third = _run(tmp_path)  # the entry was written again: read without a warning
     assert third.returncode == 0 and "unreadable" not in third.stderr, third.stderr

@@ -14,7 +14,7 @@ class FakeClaim:
     provenance: str = ""
 
 
-def test_a_section_is_built_once_per_input(tmp_path, monkeypatch):
+def test_a_section_is_built_once_per_input(tmp_path, monkeypatch, capsys):
     from shadebench.evaluation import stored
     from shadebench.reports.section_cache import cached_section
     monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
@@ -57,9 +57,8 @@ def test_a_section_is_built_once_per_input(tmp_path, monkeypatch):
     # an unreadable entry is built again, never trusted
     for entry in (tmp_path / "cache" / "sections").glob("*.pkl"):
         entry.write_bytes(b"garbage")
-    lines = []
-    assert cached_section(*args, df, claims, build, log=lines.append)[2] is False
-    assert any("unreadable" in line for line in lines)
+    assert cached_section(*args, df, claims, build)[2] is False
+    assert "unreadable entry" in capsys.readouterr().err
 
 
 def test_the_stored_figure_is_the_finished_one(tmp_path, monkeypatch):

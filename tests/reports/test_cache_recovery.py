@@ -1,0 +1,113 @@
+"""One truncated entry of every cache kind a report reads, in one run: the report exits 0,
+names each entry once on stderr, computes it again, and leaves it readable.
+
+The entries are ones the report provably reads: a first run on a copy of the session's
+cache (warm from the one quick report, tests/conftest.py) logs every entry it reads
+(``$SHADEBENCH_READ_LOG``, core/cache.py). One pair of that run is missing from the copy,
+so that the run also renders it: it reads the scene's mesh, the pair's compiled kernel and
+its reference as well as the records, claims, sections and analyses a warm report reads.
+"""
+import os
+import pickle
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from shadebench.reports.digest import check
+
+pytestmark = pytest.mark.xdist_group("quick-report")
+
+SUBSET = ("--method", "phong", "--method", "flat", "--scene", "sphere-low")
+# kind -> (cache sub-folder or None for Numba's kernel index, file suffix)
+KINDS = {"result record": ("results", ".json"), "result image": ("results", ".exr"),
+         "reference": ("references", ".exr"), "claim": ("claims", ".pkl"),
+         "section": ("sections", ".pkl"), "analysis": ("analyses", ".pkl"),
+         "mesh": ("meshes", ".npz"), "compiled kernel": (None, ".nbi")}
+
+
+def _report(out, cache, read_log=None):
+    env = {**os.environ, "SHADEBENCH_PROGRESS": "plain", "SHADEBENCH_CACHE": str(cache)}
+    if read_log:
+        env["SHADEBENCH_READ_LOG"] = str(read_log)
+    return subprocess.run([sys.executable, "-m", "shadebench", "report", "--quick", "--out", str(out), *SUBSET],
+                          capture_output=True, text=True, timeout=1500, env=env)
+
+
+def _kind(path: Path, cache: Path):
+    for kind, (sub, suffix) in KINDS.items():
+        if path.suffix != suffix:
+            continue
+        if sub is None or (path.parent == cache / sub):
+            return kind
+    return None
+
+
+def _claim_seconds(path: Path) -> float:
+    with open(path, "rb") as f:
+        return pickle.load(f)["seconds"]
+
+
+def _truncate(path: Path) -> None:
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+
+
+def _read(log: Path, cache: Path) -> dict:
+    by_kind = {}
+    for p in sorted({Path(line) for line in log.read_text().splitlines()}):
+        kind = _kind(p, cache)
+        if kind is not None and p.exists():
+            by_kind.setdefault(kind, []).append(p)
+    return by_kind
+
+
+def _recovers(picks: dict, out: Path, cache: Path) -> None:
+    """Truncate ``picks`` ({kind: path}), run the report: exit 0, one warning per entry, each
+    entry written whole again."""
+    sizes = {kind: path.stat().st_size for kind, path in picks.items()}
+    for path in picks.values():
+        _truncate(path)
+    run = _report(out, cache)
+    assert run.returncode == 0, run.stderr[-3000:]
+    stated, actual = check(out)
+    assert stated is not None and stated == actual
+    for kind, path in picks.items():
+        warned = run.stderr.count(f"{path}: unreadable entry")
+        assert warned == 1, (kind, path, warned, run.stderr[-3000:])
+        assert path.exists() and path.stat().st_size >= sizes[kind] // 2 + 1, (kind, "not written again")
+
+
+def test_a_report_recomputes_one_truncated_entry_of_every_kind_it_reads(quick_report, tmp_path):
+    """Two runs with truncated entries, since a section is keyed by the records it shows: a
+    run that computes a record again builds its sections again rather than reading them. The
+    first truncates a claim, a section and an analysis, the second a record, a frame, a
+    reference, a mesh and a compiled kernel (the entries of the one pair it renders again)."""
+    import re
+    from shadebench.core.cache import read_json
+    cache = tmp_path / "cache"
+    shutil.copytree(os.environ["SHADEBENCH_CACHE"], cache, symlinks=True)
+    # run 0 renders one pair: phong's record on sphere-low is taken out of the copy
+    phong = [p for p in (cache / "results").glob("*.json")
+             if (r := read_json(p)) and r.get("method") == "phong" and r.get("scene") == "sphere-low"
+             and r.get("reference_kind", "local") == "local"]
+    assert phong, "the quick report left no phong record on sphere-low"
+    for p in phong:
+        p.unlink()
+        p.with_suffix(".exr").unlink(missing_ok=True)
+    log0, log1 = tmp_path / "read0.log", tmp_path / "read1.log"
+    for out, log in ((tmp_path / "r0", log0), (tmp_path / "r1", log1)):
+        run = _report(out, cache, log)
+        assert run.returncode == 0, run.stderr[-3000:]
+    rendering, warm = _read(log0, cache), _read(log1, cache)  # run 1 reads what run 0 wrote
+    assert set(rendering) | set(warm) == set(KINDS), f"kinds not read: {set(KINDS) - set(rendering) - set(warm)}"
+    _recovers({"claim": min(warm["claim"], key=_claim_seconds), "section": warm["section"][0],
+               "analysis": warm["analysis"][0]}, tmp_path / "r2", cache)
+    local = [p for p in rendering["reference"] if re.fullmatch(r"sphere-low-[0-9a-f]+\.exr", p.name)]
+    assert local, rendering["reference"]
+    _recovers({"result record": phong[0], "reference": local[0], "mesh": rendering["mesh"][0],
+               "compiled kernel": rendering["compiled kernel"][0],
+               "result image": next(p for p in warm["result image"] if p.with_suffix(".json") not in phong)},
+              tmp_path / "r3", cache)
