@@ -37,9 +37,13 @@ EXACT_POW = True  # codegen: exact pow (B0 in float64: the batched exact pow of 
 POW_BATCH = 16  # the fewest pixels a batch hands to the batched exact pow
 
 CHUNK = 256  # pixels per batch of the Phong kernel (shade_batch)
+# The helpers below are compiled as functions that LLVM inlines into the kernels
+# (inline="never", Numba's default). Numba's own inlining (inline="always") gives the same
+# images but type-infers every helper again inside every kernel: each phong-bX kernel took
+# several times as long to compile.
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def interpolate3(a, t, b0, b1, b2):
     """``b0 a[t, 0] + b1 a[t, 1] + b2 a[t, 2]``: a vertex attribute of triangle ``t`` (an
     ``(T, 3, 3)`` array) at the point with barycentric weights ``b``."""
@@ -48,7 +52,7 @@ def interpolate3(a, t, b0, b1, b2):
             b0 * a[t, 0, 2] + b1 * a[t, 1, 2] + b2 * a[t, 2, 2])
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def plane_at(planes, t, xc, yc):
     """Screen-linear barycentrics ``lambda_i = A_i x + B_i y + C_i`` of triangle ``t``."""
     return (planes[t, 0, 0] * xc + planes[t, 0, 1] * yc + planes[t, 0, 2],
@@ -56,7 +60,7 @@ def plane_at(planes, t, xc, yc):
             planes[t, 2, 0] * xc + planes[t, 2, 1] * yc + planes[t, 2, 2])
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def perspective_weights(l0, l1, l2, w0, w1, w2):
     """Perspective-correct weights ``b_i = lambda_i w_i / sum_j lambda_j w_j`` (``w = 1/depth``;
     all ``w = 1``: the screen-linear weights)."""
@@ -65,7 +69,7 @@ def perspective_weights(l0, l1, l2, w0, w1, w2):
     return b0 * s, b1 * s, b2 * s
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def specular_cosine(nx, ny, nz, lx, ly, lz, vx, vy, vz, ndl, blinn):
     """``s``: ``N.H`` with ``H = normalise(L + V)`` (Blinn; 0 if ``L + V = 0``) or
     ``V.R = 2 (N.L)(N.V) - L.V`` (Phong), ``ndl = N.L``."""
@@ -124,7 +128,7 @@ _ROWS = 21
 ROWS, L0, L1, L2, NX, NY, NZ = _ROWS, _L0, _L1, _L2, _NX, _NY, _NZ
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def _interpolate(sc, lo, hi, t, w0, w1, w2, pos, nrm, normals):
     """Batch entries ``lo .. hi - 1`` (pixels of triangle ``t``): the perspective-correct
     weights from the screen-linear ones, then position and (``normals``) normal, the sums of
@@ -166,7 +170,7 @@ def interpolate_positions(sc, lo, hi, t, w0, w1, w2, pos):
     _interpolate(sc, lo, hi, t, w0, w1, w2, pos, pos, False)
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def _light_stage(sc, count, qx, qy, qz, point, specular, blinn):
     """One light over the batch: ``L`` (towards the point light at ``q``, or the direction
     ``q``), its attenuation, ``N.L`` and ``s`` (0 where ``N.L <= 0``) into ``sc``, with
@@ -195,7 +199,7 @@ def _light_stage(sc, count, qx, qy, qz, point, specular, blinn):
         sc[_ATT * C + i] = att
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def _exact_pow_stage(sc, count, ks, coef):
     """``sc[_SPEC] = ks spec_fn(s, coef)`` where ``s > 0``, else 0, for B0 with an integer
     exponent: the lit pixels' ``min(s, 1)`` compacted, raised to ``n`` in double-double
@@ -224,7 +228,7 @@ def _exact_pow_stage(sc, count, ks, coef):
         sc[_SPEC * C + i] = ks * spec_fn(sc[_S * C + i], coef)
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def shade_stages(sc, pix, count, m, mat_model, mat_ka, mat_kd, mat_ks, mat_coef, light_kind,
                  light_vec, light_rgb, ambient, eye, out, normalise, specular):
     """:func:`shade_point` for ``count`` pixels of material ``m`` at once: interpolated

@@ -70,7 +70,8 @@ def _fma_compiled(a, b, c):
     return None
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+# compiled as functions LLVM inlines (not Numba's IR inlining: see classic_kernels.py)
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def mul_dd(ah, al, bh, bl):
     """``(ah + al)(bh + bl)`` as a normalised double-double: ``p = ah bh`` and its exact
     rounding error ``fma(ah, bh, -p)``, the cross terms added, renormalised (relative error
@@ -81,7 +82,7 @@ def mul_dd(ah, al, bh, bl):
     return h, e - (h - p)
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def sqr_dd(ah, al):
     """``(ah + al)^2``: :func:`mul_dd` with one cross term doubled (exact by 2)."""
     p = ah * ah
@@ -90,13 +91,13 @@ def sqr_dd(ah, al):
     return h, e - (h - p)
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def integer_exponent(n):
     """True when ``n`` is an integer in ``1 .. MAX_N`` (binary powering applies)."""
     return n >= 1.0 and n <= MAX_N and math.floor(n) == n
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def power_rows(bh, bl, ah, al, count, n):
     """``(ah, al)[i] = bh[i]^n`` (double-double) for ``i < count``, ``n`` an integer >= 1;
     ``bh`` holds ``x`` on entry (overwritten: the squares), ``bl`` is scratch."""
@@ -120,7 +121,7 @@ def power_rows(bh, bl, ah, al, count, n):
             bh[i], bl[i] = sqr_dd(bh[i], bl[i])
 
 
-@numba.njit(cache=True, inline="always", error_model="numpy")
+@numba.njit(cache=True, inline="never", error_model="numpy")
 def certify_rows(ah, al, ok, count, n):
     """``ok[i] = 1.0`` where ``ah[i]`` is provably the library's ``pow`` of the value
     ``ah[i] + al[i]`` stands for (module docstring), else 0.0. The spacings of the doubles
