@@ -31,6 +31,7 @@ from shadebench.core.geometry import scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
 from shadebench.core.progress import progress
 from shadebench.evaluation.metrics import score_image
+from shadebench.evaluation.runner.frame_checks import check_and_clear, fill_covered
 from shadebench.evaluation.runner.frame_timing import RASTER
 from shadebench.evaluation.runner.records import FAILED, NO_TIMES, OK, TIME_FIELDS
 from shadebench.evaluation.runner.prepared import Prepared, forget, prepare  # noqa: F401 - re-exported
@@ -80,9 +81,8 @@ def render_checked(method, prep: Prepared, guard=None, shared=None) -> tuple[np.
     :func:`shadebench.evaluation.metrics.comparison_failure`."""
     from shadebench.evaluation.runner.isolation import Guarded, wrote_failure
     shared = shared if shared is not None else Guarded(prep)
-    covered = prep.raster.ids >= 0
     out = np.zeros((prep.raster.height, prep.raster.width, 3))
-    out[covered] = SENTINEL  # the background stays 0 (a method may scale the whole buffer)
+    fill_covered(out, prep.raster.ids, SENTINEL)  # the background stays 0 (a method may scale the whole buffer)
     try:
         _call(method, prep, out, guard)
     except Exception as e:
@@ -93,14 +93,11 @@ def render_checked(method, prep: Prepared, guard=None, shared=None) -> tuple[np.
             shared.restore()
     if wrote:
         return None, wrote_failure(wrote)
-    covered = prep.raster.ids >= 0
-    outside = int((out[~covered] != 0).any(axis=-1).sum())
-    unshaded = int((out[covered] == SENTINEL).all(axis=-1).sum())
-    out[~covered] = 0.0
+    outside, unshaded = check_and_clear(out, prep.raster.ids, SENTINEL)  # the background set to 0
     if outside:
         return out, f"wrote {outside} pixels outside the covered pixels (background)"
     if unshaded:
-        return out, f"left {unshaded} of {int(covered.sum())} covered pixels unwritten"
+        return out, f"left {unshaded} of {int(np.count_nonzero(prep.raster.ids >= 0))} covered pixels unwritten"
     return out, None
 
 
