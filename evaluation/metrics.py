@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from skimage.metrics import structural_similarity
 from skimage.morphology import erosion
@@ -120,13 +121,35 @@ def visibility_scores(img, ref_rgb, ref_alpha, raster_triangles, reference_trian
     triangle per pixel; ``reference_triangles``: Mitsuba's, :mod:`references.visibility`; -1
     for none); ``nmse_same_triangle`` is the NMSE over the pixels where both see the same
     triangle, ``same_triangle_pixels`` their count (NaN NMSE over none)."""
-    both = masks(raster_triangles, ref_alpha)["both"]
-    same = both & (np.asarray(raster_triangles) == np.asarray(reference_triangles))
-    diff = img - ref_rgb
-    num = float(np.einsum("ij,ij->", diff[same], diff[same])) if same.any() else 0.0
-    den = float(np.einsum("ij,ij->", ref_rgb[same], ref_rgb[same])) if same.any() else 0.0
-    return {"visibility_mismatch": int((both & ~same).sum()), "same_triangle_pixels": int(same.sum()),
-            "nmse_same_triangle": _ratio(num, den) if same.any() else math.nan}
+    ours, theirs = np.asarray(raster_triangles), np.asarray(reference_triangles)
+    num, den, same, mismatch = _same_triangle_sums(np.ascontiguousarray(img, dtype=np.float64),
+                                                   np.ascontiguousarray(ref_rgb, dtype=np.float64),
+                                                   np.ascontiguousarray(ref_alpha), ours, theirs)
+    return {"visibility_mismatch": int(mismatch), "same_triangle_pixels": int(same),
+            "nmse_same_triangle": _ratio(num, den) if same else math.nan}
+
+
+@numba.njit(cache=True)
+def _same_triangle_sums(img, ref, alpha, ours, theirs):
+    """Over the pixels covered in both (``ours >= 0``, ``alpha > 0.5``): ``sum |I - I_ref|^2``
+    and ``sum |I_ref|^2`` where both renderers see the same triangle, the count of those
+    pixels and of the others."""
+    h, w, _ = img.shape
+    num = den = 0.0
+    same = other = 0
+    for y in range(h):
+        for x in range(w):
+            if ours[y, x] < 0 or not alpha[y, x] > 0.5:
+                continue
+            if ours[y, x] != theirs[y, x]:
+                other += 1
+                continue
+            same += 1
+            for k in range(3):
+                d = img[y, x, k] - ref[y, x, k]
+                num += d * d
+                den += ref[y, x, k] * ref[y, x, k]
+    return num, den, same, other
 
 
 def comparison_failure(rec: dict) -> str | None:
@@ -154,40 +177,82 @@ def _channel_max(rgb: np.ndarray) -> np.ndarray:
     return np.maximum(np.maximum(rgb[..., 0], rgb[..., 1]), rgb[..., 2])
 
 
+@numba.njit(cache=True)
+def _pixel_sums(img, ref, both, interior):
+    """One pass over the pixels: ``(d2, r2)`` summed over ``both``, ``interior`` and the
+    silhouette (``both`` and not ``interior``), with ``d2 = |I - I_ref|^2``, ``r2 = |I_ref|^2``
+    per pixel; the largest reference channel and the largest ``|I - I_ref|`` over ``both``
+    (NaN when a difference there is NaN); the count of pixels of ``img`` with a NaN or
+    infinite channel."""
+    h, w, _ = img.shape
+    d_both = r_both = d_int = r_int = d_sil = r_sil = 0.0
+    peak = -np.inf
+    mabs = -np.inf
+    bad = 0
+    for y in range(h):
+        for x in range(w):
+            finite = True
+            for k in range(3):
+                if not np.isfinite(img[y, x, k]):
+                    finite = False
+            bad += not finite
+            if not both[y, x]:
+                continue
+            d2 = 0.0
+            r2 = 0.0
+            for k in range(3):
+                d = img[y, x, k] - ref[y, x, k]
+                d2 += d * d
+                r2 += ref[y, x, k] * ref[y, x, k]
+                peak = max(peak, ref[y, x, k])
+                a = abs(d)
+                if a != a:  # NaN: the maximum is NaN, as numpy's
+                    mabs = a
+                elif mabs == mabs:
+                    mabs = max(mabs, a)
+            d_both += d2
+            r_both += r2
+            if interior[y, x]:
+                d_int += d2
+                r_int += r2
+            else:
+                d_sil += d2
+                r_sil += r2
+    return d_both, r_both, d_int, r_int, d_sil, r_sil, peak, mabs, bad
+
+
 def score_image(img, ref_rgb, ref_alpha, ids, with_flip: bool = False, with_ssim: bool = True) -> dict:
     """The metric record of one image against its reference; ``failure`` is
     :func:`comparison_failure` (None for a valid score); ``with_ssim=False`` leaves ``ssim``
     out (the costliest metric, for records no table reads it from). The per-pixel squared error and
-    reference energy are computed once and summed over each mask (the same sums as
-    :func:`nmse`, :func:`max_abs` and :func:`psnr`, in another order)."""
+    reference energy are summed over each mask in one compiled pass (:func:`_pixel_sums`: the
+    same sums as :func:`nmse`, :func:`max_abs` and :func:`psnr`, in another order)."""
     m = masks(ids, ref_alpha)
     both, interior, sil = m["both"], m["interior"], m["silhouette"]
-    diff = img - ref_rgb
-    d2 = np.einsum("ijk,ijk->ij", diff, diff)
-    r2 = np.einsum("ijk,ijk->ij", ref_rgb, ref_rgb)
+    img = np.ascontiguousarray(img, dtype=np.float64)
+    ref_rgb = np.ascontiguousarray(ref_rgb, dtype=np.float64)
+    d_b, r_b, d_i, r_i, d_s, r_s, peak, mabs, nbad = _pixel_sums(img, ref_rgb, both, interior)
+    n = int(np.count_nonzero(both))
 
-    def nm(mask):
-        return math.nan if not mask.any() else _ratio(float(d2[mask].sum()), float(r2[mask].sum()))
-    n = int(both.sum())
+    def nm(mask, num, den):
+        return math.nan if not mask.any() else _ratio(num, den)
     if n:
-        mse = float(d2[both].sum()) / (3 * n)
-        peak = float(_channel_max(ref_rgb)[both].max())
+        mse = d_b / (3 * n)
         p = math.nan if not (math.isfinite(mse) and peak > 0) else \
             (math.inf if mse == 0 else 10.0 * math.log10(peak * peak / mse))
-        mabs = float(_channel_max(np.abs(diff))[both].max())
     else:
         p = mabs = math.nan
-    bad = ~np.isfinite(img).all(axis=-1)
-    rec = {"nmse": nm(both),
-           "nmse_interior": nm(interior),
-           "nmse_silhouette": nm(sil),
+    bad = nbad
+    rec = {"nmse": nm(both, d_b, r_b),
+           "nmse_interior": nm(interior, d_i, r_i),
+           "nmse_silhouette": nm(sil, d_s, r_s),
            "coverage_mismatch": int(m["mismatch"].sum()),
            "pixels": n,
            "max_abs": mabs,
            "psnr": p,
            **({"ssim": ssim(img, ref_rgb, both)} if with_ssim else {}),
-           "finite": not bool(bad.any()),
-           "nonfinite_pixels": int(bad.sum())}
+           "finite": not bad,
+           "nonfinite_pixels": int(bad)}
     if with_flip:
         rec["flip"] = flip(img, ref_rgb, both)
     rec["failure"] = comparison_failure(rec)
