@@ -215,18 +215,11 @@ class GLSLShade:
         self.fragment = fragment_source(src)
         self.fingerprint_extra = src.digest
         self.__doc__ = f"GLSL {src.form} method from {src.path}"
-        self._contexts: dict = {}
 
     def renderer(self, scene):
-        """This process's :class:`~renderer.glsl.GLRenderer` of ``scene`` (made on first use)."""
-        from shadebench.renderer.glsl import GLRenderer
-        hit = self._contexts.get(id(scene))
-        if hit is not None and hit[0]() is scene:
-            return hit[1]
-        gl = GLRenderer(scene, threads=1)
-        weakref.finalize(scene, self._contexts.pop, id(scene), None)
-        self._contexts[id(scene)] = (weakref.ref(scene), gl)
-        return gl
+        """This process's :class:`~renderer.glsl.GLRenderer` of ``scene``, shared by every GLSL
+        method (one context per scene, each method a program on it; made on first use)."""
+        return scene_renderer(scene)
 
     def program(self, gl):
         try:
@@ -266,6 +259,34 @@ class GLSLShade:
         """The renderer string and driver version (``GL_RENDERER``, ``GL_VERSION``)."""
         gl = self.renderer(scene)
         return f"{gl.renderer_name} ({gl.driver_version})"
+
+
+_CONTEXTS: dict = {}  # id(scene arrays) -> (weakref to them, GLRenderer): one GL context per scene
+
+
+def scene_renderer(scene):
+    """The :class:`~renderer.glsl.GLRenderer` of ``scene`` in this process, shared by every
+    GLSL method (released when the scene's arrays are)."""
+    from shadebench.renderer.glsl import GLRenderer
+    hit = _CONTEXTS.get(id(scene))
+    if hit is not None and hit[0]() is scene:
+        return hit[1]
+    gl = GLRenderer(scene, threads=1)
+    weakref.finalize(scene, _drop, id(scene))
+    _CONTEXTS[id(scene)] = (weakref.ref(scene), gl)
+    return gl
+
+
+def _drop(key) -> None:
+    hit = _CONTEXTS.pop(key, None)
+    if hit is not None:
+        hit[1].release()
+
+
+def release_contexts() -> None:
+    """Release every GL context this module made (their framebuffers and programs)."""
+    for key in list(_CONTEXTS):
+        _drop(key)
 
 
 class GLSLMethodError(RuntimeError):

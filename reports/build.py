@@ -181,13 +181,24 @@ def _family_colours(families) -> dict:
 
 def time_error_plot(df: pd.DataFrame, scenes: list[str], path: Path) -> None:
     """Small multiples: shading time against NMSE for every method on every scene, colour by
-    family, the Pareto front (no method both faster and more accurate) joined and labelled."""
+    family, the Pareto front (no method both faster and more accurate) joined and labelled.
+    A method timed on a GL device (a GLSL file: its draw time against GLSL Phong there) is a
+    triangle, labelled, and not on the front: its time is another venue's."""
+    from shadebench.evaluation.runner.frame_timing import GL_BASELINE
+    on_gl_all = (df["baseline"] == GL_BASELINE) if "baseline" in df else pd.Series(False, index=df.index)
     ncol = 5
     nrow = -(-len(scenes) // ncol)
     fig, axes = plt.subplots(nrow, ncol, figsize=(14, 3.0 * nrow + 0.7), squeeze=False)
     colours = _family_colours(df.family)
     for ax, scene in zip(axes.flat, scenes):
-        sel = df[(df.scene == scene) & np.isfinite(df.nmse) & np.isfinite(df.time_ms)]
+        keep = (df.scene == scene) & np.isfinite(df.nmse) & np.isfinite(df.time_ms)
+        gl = df[keep & on_gl_all]
+        for r in gl.itertuples():
+            yv = max(r.nmse, NMSE_FLOOR)
+            ax.scatter([r.time_ms], [yv], s=30, marker="^", color=colours[r.family], edgecolors="k", lw=0.6)
+            ax.annotate(f"{Path(str(r.method)).name} (GL)", (r.time_ms, yv), xytext=(4, -10),
+                        textcoords="offset points", fontsize=7)
+        sel = df[keep & ~on_gl_all]
         y = sel.nmse.clip(lower=NMSE_FLOOR).to_numpy()
         x = sel.time_ms.to_numpy()
         for fam in sorted(set(sel.family), key=_family_rank):
@@ -222,6 +233,9 @@ def time_error_plot(df: pd.DataFrame, scenes: list[str], path: Path) -> None:
     handles = [plt.Line2D([], [], marker="o", ls="", color=c, label=f) for f, c in colours.items()]
     handles += [plt.Line2D([], [], color="k", ls="--", marker="o", mfc="none", label="Pareto front"),
                 plt.Line2D([], [], color="#c0392b", ls=":", label="NMSE 0.00025 (thesis: acceptable)")]
+    if on_gl_all.any():
+        handles.append(plt.Line2D([], [], marker="^", ls="", color="grey", mec="k",
+                                  label="GLSL on the GL device (draw time; not on the front)"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=9, frameon=False)
     fig.tight_layout(rect=(0, 0.06 if nrow > 1 else 0.1, 1, 1))
     fig.savefig(path, dpi=100)

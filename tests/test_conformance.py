@@ -3,32 +3,64 @@
 untouched, and within the method's declared NMSE bound against the references."""
 import pytest
 
-from shadebench.core.corpus import get_scene, scene_names
+from shadebench.core.corpus import get_scene
 from shadebench import conformance
-from shadebench.renderer.registry import methods
+from shadebench.renderer.registry import PRIMITIVE, get_method, methods
 from tests.conftest import render_method
 
-METHODS = sorted(methods())
+METHODS = sorted(methods()) + sorted(methods(PRIMITIVE))
+# {method: {check: why}}: checks a registered method is known to fail (strict expected failures)
+_PAST_EDGE = ("draws antialiasing fragments past the image edge on lines-random (1-4 in the quick"
+              " set); the scoring does not drop them yet (evaluation/runner/primitives.compare keys a"
+              " pixel by pid, y, x, so x = -1 aliases the previous row's last pixel)")
+EXPECTED_FAILED_CHECKS: dict = {m: {"in-image": _PAST_EDGE} for m in ("gupta-sproull", "l3-area", "l6-conical")}
+STRUCTURAL = {"writes-only-out", "covered-only", "all-covered", "finite", "non-negative", "deterministic",
+              "drew", "in-range", "in-image"}
 
 
-@pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize("scene", scene_names())
-def test_method_conforms(method, scene, prepared):
-    """shadebench.conformance.check_frame: the checks a plug-in author runs on their own."""
-    findings = conformance.check_frame(methods()[method], prepared[scene], quick=True)
-    if findings and findings[0].check == "applicable":
-        pytest.skip(findings[0].message)
-    failed = [f"{f.check}: {f.message}" for f in findings if f.passed is False]
-    assert not failed, failed
-    by = {f.check: f for f in findings}
-    assert set(by) == {"writes-only-out", "covered-only", "all-covered", "finite", "non-negative",
-                       "deterministic", "within-bound", "within-measured-bound"}
-    # the structural checks run on every scene the method runs on, textured or not
-    for c in ("writes-only-out", "covered-only", "all-covered", "finite", "non-negative", "deterministic"):
-        assert by[c].passed is True, c
-    if methods()[method].applicable(prepared[scene].spec) is None:
+@conformance.parametrize_with_checks(METHODS, expected_failed_checks=EXPECTED_FAILED_CHECKS)
+def test_method_conforms(method, check, prepared):
+    """shadebench.conformance's named checks, one item per (method, check), every corpus
+    scene (or primitive set) it runs on: the checks a plug-in author runs on their own."""
+    found = conformance.assert_check(method, check, quick=True, prepared=prepared)
+    ran = [f for f in found if f.check == check]
+    assert ran, f"{method} runs on no corpus scene"
+    m = get_method(method, PRIMITIVE) if method in methods(PRIMITIVE) else get_method(method)
+    if check in STRUCTURAL:  # run on every scene the method runs on, textured or not
+        assert all(f.passed is True for f in ran), [f for f in ran if f.passed is not True]
+    if check == "within-measured-bound":
+        from shadebench.core.primitives import get_primitive_set
+        spec = (lambda n: get_primitive_set(n, True)) if m.kind == PRIMITIVE else (lambda n: get_scene(n, True))
         # every registered method has a measured bound on every scene it applies to
-        assert by["within-measured-bound"].passed is True, by["within-measured-bound"].message
+        assert all(f.passed is True for f in ran if m.applicable(spec(f.scene)) is None), ran
+
+
+def test_the_helper_marks_expected_failures_strict_and_groups_a_methods_checks():
+    mark = conformance.parametrize_with_checks(["phong", "bresenham"],
+                                               expected_failed_checks={"phong": {"finite": "a reason"}})
+    params = {p.id: p for p in mark.args[1]}
+    assert set(params) == {f"phong-{c}" for c in conformance.FRAME_CHECKS} | {
+        f"bresenham-{c}" for c in conformance.PRIMITIVE_CHECKS}
+    xfail = [m for m in params["phong-finite"].marks if m.name == "xfail"]
+    assert xfail and xfail[0].kwargs == {"reason": "a reason", "strict": True}
+    assert not [m for m in params["phong-deterministic"].marks if m.name == "xfail"]
+    groups = {m.args[0] for p in params.values() for m in p.marks if m.name == "xdist_group"}
+    assert groups == {"conformance-phong", "conformance-bresenham"}
+    with pytest.raises(ValueError, match="unknown check"):
+        conformance.run_check("phong", "in-range")
+
+
+def test_a_failing_check_names_the_method_scene_and_check():
+    import dataclasses
+    info = methods()["phong"]
+
+    def negative(scene_arrays, raster, out, **params):
+        info.shade(scene_arrays, raster, out, **params)
+        out[raster.ids >= 0] *= -1.0
+    bad = dataclasses.replace(info, shade=negative)
+    with pytest.raises(conformance.ConformanceError, match=r"phong\S* on sphere-low: non-negative: negative radiance"):
+        conformance.assert_check(bad, "non-negative", scenes=["sphere-low"])
+    assert all(f.passed for f in conformance.assert_check(bad, "deterministic", scenes=["sphere-low"]))
 
 
 DOUBLED = [("gouraud", "sphere-low"), ("phong-b7", "exponents"), ("v4-approx", "sphere-med"),

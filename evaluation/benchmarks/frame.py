@@ -431,8 +431,12 @@ def glsl_beside_numba(quick: bool = False):
     from shadebench.renderer.shading.specular import FUNCTIONS
     glsl_specular_benchmark_cached(quick)  # GL here, or GLUnavailable before any scoring
     files = {k: str(GLSL_SPECULAR[k]) for k in FUNCTIONS}
-    recs = score([get_method(p) for p in files.values()], [get_scene(s, quick) for s in GLSL_SCENES],
-                 repeats=0, with_ssim=False, log=lambda *_: None)
+    from shadebench.renderer.glsl_method import release_contexts
+    try:
+        recs = score([get_method(p) for p in files.values()], [get_scene(s, quick) for s in GLSL_SCENES],
+                     repeats=0, with_ssim=False, log=lambda *_: None)
+    finally:
+        release_contexts()  # the scenes' GL contexts: not held for the rest of the report
     key_of = {p: k for k, p in files.items()}
     return pd.DataFrame([{"function": key_of[r["method"]], "scene": r["scene"], "method": r["method"],
                           "nmse": r["nmse"], "status": r["status"]} for r in recs])

@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from shadebench.core.primitives import (PRIMITIVE_CORPUS, PRIMITIVE_CORPUS_QUICK, ConicArc,
-                                        PrimitiveError, PrimitiveSet, get_primitive_set)
+from shadebench.core.primitives import PRIMITIVE_CORPUS, PRIMITIVE_CORPUS_QUICK, PrimitiveError, PrimitiveSet
 from shadebench.references.coverage import exact_coverage
 from shadebench.renderer.registry import PRIMITIVE, get_method, methods
 
@@ -230,28 +229,8 @@ def test_circle_methods_in_range_and_inside_the_bounding_box(cx, cy, r):
 
 
 # -------------------------------------------------------------------------- conformance
-@pytest.mark.parametrize("method", sorted(methods(PRIMITIVE)))
-def test_every_primitive_method_conforms(method):
-    """On every quick set it applies to: deterministic, finite, in [0, 1], scored ok."""
-    from shadebench.evaluation.runner.primitives import compare
-    m = get_method(method, PRIMITIVE)
-    sets = [s for s in PRIMITIVE_CORPUS_QUICK.values() if m.applicable(s) is None]
-    assert sets, f"{method} applies to no corpus set"
-    for spec in sets:
-        prims = spec.build()
-        a, b = draw(method, prims), draw(method, prims)
-        assert np.array_equal(a.v, b.v) and np.array_equal(a.x, b.x), "not deterministic"
-        assert np.isfinite(a.v).all() and (a.v >= 0).all() and (a.v <= 1 + 1e-12).all()
-        from shadebench.references.coverage import reference_coverage
-        ref = reference_coverage(spec, log=lambda *_: None)  # cached for the session
-        rec = compare(a, ref, prims, list(getattr(a, "unsupported", [])))
-        assert rec["status"] == "ok", (spec.name, rec)
-        # within its measured regression bound on this set (renderer/bounds.py: 1.5x a measured run)
-        from shadebench.renderer.bounds import measured_bound
-        b = measured_bound(m.label, spec.name, quick=True)
-        assert b is not None, f"no measured bound for {m.label} on {spec.name}: python scripts/generate_bounds.py"
-        assert rec["rms_coverage_error"] <= b["bound"], (spec.name, rec["rms_coverage_error"], b)
-
+# every primitive method goes through shadebench.conformance's named checks, measured bounds
+# included: tests/test_conformance.py
 
 # ----------------------------------------------------------------------------- scoring
 def test_score_records_and_failures_are_not_zero(tmp_path):

@@ -26,3 +26,17 @@ def test_interval_bars_span_the_interval_and_skip_points_without_one():
     interval_bars(ax, [1.0], [np.nan], [np.nan], [1.0])  # nothing to draw, no error
     assert len(ax.collections) == 1
     plt.close(fig)
+
+
+def test_a_gl_timed_method_is_marked_and_not_on_the_numba_front(tmp_path, monkeypatch):
+    import pandas as pd
+    from shadebench.reports import build
+    rows = [dict(scene="s", method=m, family="specular", nmse=e, time_ms=t, time_ms_low=t * 0.9,
+                 time_ms_high=t * 1.1, baseline=b)
+            for m, e, t, b in (("phong", 1e-12, 2.0, "phong"), ("phong-b7", 1e-4, 1.5, "phong"),
+                               ("/x/fast.glsl", 1e-5, 0.1, "glsl-phong"))]
+    seen = []
+    real = build.pareto_front
+    monkeypatch.setattr(build, "pareto_front", lambda x, y: (seen.append(list(x)), real(x, y))[1])
+    build.time_error_plot(pd.DataFrame(rows), ["s"], tmp_path / "p.png")
+    assert seen == [[2.0, 1.5]] and (tmp_path / "p.png").stat().st_size > 0
