@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import hashlib
 import re
+import sys
 import weakref
 from dataclasses import dataclass
 from pathlib import Path
@@ -207,7 +208,8 @@ class GLSLShade:
     """The ``shade(scene, raster, out)`` of a GLSL method: the scene drawn with the file's
     fragment shader on a GL context of this process (one per scene's arrays), read back, and
     written into ``out`` at the pixels the raster pass covers (a covered pixel the device did
-    not draw fails the method, :class:`GLSLMethodError`). ``gl_jobs`` gives the main
+    not draw, a pixel centre on an edge GL's rule gives to no drawn triangle, stays black: it
+    counts as error, and one line on stderr says how many). ``gl_jobs`` gives the main
     table's timing the draw alone and the suite's GLSL Phong (``b0``) on the same context."""
 
     def __init__(self, src: GLSLSource):
@@ -235,9 +237,13 @@ class GLSLShade:
         img, alpha = gl.read()
         covered = raster.ids >= 0
         missed = int((covered & (alpha <= 0)).sum())
-        if missed:  # the device drew nothing there: no value to score, not a black pixel
-            raise GLSLMethodError(f"{self.src.path}: the GL device ({self.venue(scene)}) left {missed} of"
-                                  f" the raster pass's {int(covered.sum())} pixels undrawn")
+        if missed and (id(scene), self.src.digest) not in _TOLD:
+            # GL's edge rule left a pixel centre on an edge to no triangle: black, so counted
+            # as error in the score (never better than the truth), and said once per scene
+            _TOLD.add((id(scene), self.src.digest))
+            print(f"[glsl] {self.src.path}: the GL device left {missed} of the raster pass's"
+                  f" {int(covered.sum())} covered pixels undrawn (its edge rule); they are black",
+                  file=sys.stderr)
         out[covered] = img[covered]
 
     def gl_jobs(self, scene, label: str, baseline: str) -> dict:
@@ -261,6 +267,7 @@ class GLSLShade:
         return f"{gl.renderer_name} ({gl.driver_version})"
 
 
+_TOLD: set = set()  # (scene, file) pairs whose undrawn pixels were reported
 _CONTEXTS: dict = {}  # id(scene arrays) -> (weakref to them, GLRenderer): one GL context per scene
 
 

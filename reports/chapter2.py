@@ -159,7 +159,7 @@ def _glsl_table(quick: bool, rb: pd.DataFrame, log) -> tuple[list, list]:
                      "Numba t(phong)/t (median)": float((t64.loc["b0"] / t64.loc[key]).median()),
                      "GLSL t(b0)/t (median)": r["median"] if r else 1.0,
                      "GLSL 95 %": f"{r['low']:.3g}-{r['high']:.3g}" if r else "",
-                     "failed": "; ".join(f"{sc}: {x}" for sc, x in failed.status.items())})
+                     "failed": "; ".join(f"{sc}: {x}" for sc, x in failed.failure.items())})
     tab = pd.DataFrame(rows).set_index("function")
     if not tab.failed.any():
         tab = tab.drop(columns="failed")

@@ -421,7 +421,7 @@ def glsl_beside_numba(quick: bool = False):
     the runner like any method (NMSE against the same reference, untimed there), its time the
     GLSL venue's (:func:`glsl_specular_benchmark_cached`: ``t(b0) / t(f)``, the engine's median
     over the scenes with its 95 % interval, GLSL Phong = ``b0.glsl`` on the same device).
-    Rows: function, scene, method, nmse, status. Raises :class:`renderer.glsl.GLUnavailable`
+    Rows: function, scene, method, nmse, status, failure. Raises :class:`renderer.glsl.GLUnavailable`
     without GL."""
     import pandas as pd
     from shadebench.core.corpus import get_scene
@@ -439,4 +439,4 @@ def glsl_beside_numba(quick: bool = False):
         release_contexts()  # the scenes' GL contexts: not held for the rest of the report
     key_of = {p: k for k, p in files.items()}
     return pd.DataFrame([{"function": key_of[r["method"]], "scene": r["scene"], "method": r["method"],
-                          "nmse": r["nmse"], "status": r["status"]} for r in recs])
+                          "nmse": r["nmse"], "status": r["status"], "failure": r.get("failure")} for r in recs])

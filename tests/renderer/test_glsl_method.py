@@ -200,7 +200,9 @@ def test_a_file_naming_an_unknown_setup_is_refused_with_file_and_line(tmp_path):
     assert gm.parse(f).coefficients == "b7"
 
 
-def test_a_pixel_the_device_does_not_draw_fails_the_method_not_a_black_pixel():
+def test_a_pixel_the_device_does_not_draw_is_black_and_said(capsys):
+    """An undrawn covered pixel counts as error (black), never as a better score, and is
+    reported once per scene and file."""
     _gl_or_skip()
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.runner.frames import render_checked
@@ -210,14 +212,18 @@ def test_a_pixel_the_device_does_not_draw_fails_the_method_not_a_black_pixel():
     method = get_method(str(EXAMPLES / "b0.glsl"))
     gl = method.shade.renderer(prep.scene)
     real = gl.read
+    row = np.nonzero(prep.raster.ids >= 0)[0][0]
     try:
         def holed():
             img, alpha = real()
-            alpha[np.nonzero(prep.raster.ids >= 0)[0][0], :] = 0.0  # one row of the object undrawn
+            img[row, :], alpha[row, :] = 0.0, 0.0  # one row of the object undrawn
             return img, alpha
         gl.read = holed
         img, fail = render_checked(method, prep)
+        render_checked(method, prep)
     finally:
         gl.read = real
-    assert img is None and "pixels undrawn" in fail and "b0.glsl" in fail
-    assert render_checked(method, prep)[1] is None
+    covered = prep.raster.ids >= 0
+    assert fail is None and (img[row][covered[row]] == 0).all()
+    err = capsys.readouterr().err
+    assert err.count("covered pixels undrawn") == 1 and f"left {int(covered[row].sum())} of" in err
