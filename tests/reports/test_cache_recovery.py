@@ -50,14 +50,35 @@ def _claim_seconds(path: Path) -> float:
         return pickle.load(f)["seconds"]
 
 
+def _load(path: Path) -> None:
+    """Read a cache entry as its reader does (raises if it is not whole)."""
+    if path.suffix == ".json":
+        import json
+        json.loads(path.read_text())
+    elif path.suffix == ".pkl":
+        with open(path, "rb") as f:
+            pickle.load(f)
+    elif path.suffix == ".exr":
+        from shadebench.core.image_io import read_exr
+        read_exr(path)
+    elif path.suffix == ".npz":
+        import numpy as np
+        with np.load(path) as z:
+            [z[k] for k in z.files]
+
+
 def _truncate(path: Path) -> None:
     data = path.read_bytes()
     path.write_bytes(data[: len(data) // 2])
 
 
 def _read(log: Path, cache: Path) -> dict:
+    """{kind: paths read}, each kind's most read first (a kernel the rendered pair needs is
+    read by the report's process and its timing processes)."""
+    from collections import Counter
+    counts = Counter(Path(line) for line in log.read_text().splitlines())
     by_kind = {}
-    for p in sorted({Path(line) for line in log.read_text().splitlines()}):
+    for p in sorted(counts, key=lambda p: (-counts[p], str(p))):
         kind = _kind(p, cache)
         if kind is not None and p.exists():
             by_kind.setdefault(kind, []).append(p)
@@ -67,17 +88,20 @@ def _read(log: Path, cache: Path) -> dict:
 def _recovers(picks: dict, out: Path, cache: Path) -> None:
     """Truncate ``picks`` ({kind: path}), run the report: exit 0, one warning per entry, each
     entry written whole again."""
-    sizes = {kind: path.stat().st_size for kind, path in picks.items()}
     for path in picks.values():
         _truncate(path)
+    truncated = {kind: path.read_bytes() for kind, path in picks.items()}
     run = _report(out, cache)
     assert run.returncode == 0, run.stderr[-3000:]
     stated, actual = check(out)
     assert stated is not None and stated == actual
     for kind, path in picks.items():
         warned = run.stderr.count(f"{path}: unreadable entry")
-        assert warned == 1, (kind, path, warned, run.stderr[-3000:])
-        assert path.exists() and path.stat().st_size >= sizes[kind] // 2 + 1, (kind, "not written again")
+        # a kernel is loaded by the report's process and by each timing process that reads it
+        # before it is written again: one line per process that found it broken
+        assert (warned >= 1 if kind == "compiled kernel" else warned == 1), (kind, path, warned, run.stderr[-3000:])
+        assert path.exists() and path.read_bytes() != truncated[kind], (kind, "not written again")
+        _load(path)  # and whole
 
 
 def test_a_report_recomputes_one_truncated_entry_of_every_kind_it_reads(quick_report, tmp_path):
@@ -90,9 +114,10 @@ def test_a_report_recomputes_one_truncated_entry_of_every_kind_it_reads(quick_re
     cache = tmp_path / "cache"
     shutil.copytree(os.environ["SHADEBENCH_CACHE"], cache, symlinks=True)
     # run 0 renders one pair: phong's record on sphere-low is taken out of the copy
-    phong = [p for p in (cache / "results").glob("*.json")
-             if (r := read_json(p)) and r.get("method") == "phong" and r.get("scene") == "sphere-low"
-             and r.get("reference_kind", "local") == "local"]
+    def phong_on_low(paths):
+        return [p for p in paths if (r := read_json(p)) and r.get("method") == "phong"
+                and r.get("scene") == "sphere-low" and r.get("reference_kind", "local") == "local"]
+    phong = phong_on_low((cache / "results").glob("*.json"))
     assert phong, "the quick report left no phong record on sphere-low"
     for p in phong:
         p.unlink()
@@ -107,6 +132,8 @@ def test_a_report_recomputes_one_truncated_entry_of_every_kind_it_reads(quick_re
                "analysis": warm["analysis"][0]}, tmp_path / "r2", cache)
     local = [p for p in rendering["reference"] if re.fullmatch(r"sphere-low-[0-9a-f]+\.exr", p.name)]
     assert local, rendering["reference"]
+    phong = phong_on_low(warm["result record"])  # the record run 0 wrote, as run 1 read it
+    assert phong, "run 1 did not read phong's record on sphere-low"
     _recovers({"result record": phong[0], "reference": local[0], "mesh": rendering["mesh"][0],
                "compiled kernel": rendering["compiled kernel"][0],
                "result image": next(p for p in warm["result image"] if p.with_suffix(".json") not in phong)},
