@@ -199,10 +199,9 @@ def scene_specs(draw):
 SCENE_TALLY: Counter = Counter()
 
 
-@pytest.mark.xdist_group("fuzz")
 @FUZZ_SETTINGS
 @given(case=scene_specs())
-def test_fuzzed_scene_specs_fail_clearly_or_render_finite(case, tmp_path_factory):
+def _scene_property(case, tmp_path_factory):
     spec, mutations = case
     path = tmp_path_factory.mktemp("fuzz") / "scene.json"
     path.write_text(json.dumps(spec, allow_nan=True))
@@ -287,10 +286,9 @@ def meshes(draw):
 MESH_TALLY: Counter = Counter()
 
 
-@pytest.mark.xdist_group("fuzz")  # with the tally test below, in one worker
 @FUZZ_SETTINGS
 @given(case=meshes())
-def test_fuzzed_meshes_fail_clearly_or_render_finite(case, tmp_path_factory):
+def _mesh_property(case, tmp_path_factory):
     vertices, faces, normals, scale, kinds = case
     d = tmp_path_factory.mktemp("mesh")
     _write_ply(d / "m.ply", vertices, faces, normals)
@@ -305,20 +303,32 @@ def test_fuzzed_meshes_fail_clearly_or_render_finite(case, tmp_path_factory):
     _check_outcome(rc, out, err, MESH_TALLY, (kinds, vertices.tolist(), faces))
 
 
-@pytest.mark.xdist_group("fuzz")
-def test_record_fuzz_counts():
-    """Runs after the two properties above (file order): their counts go to the log."""
-    for name, tally, what in (("fuzz scene specs", SCENE_TALLY, "random valid/invalid scene"
-                               " fields, NaN/inf, huge/tiny values, cameras on/inside/behind"),
-                              ("fuzz meshes", MESH_TALLY, "random, degenerate, sliver, NaN/inf,"
-                               " huge/tiny triangles, bad indices and normals")):
-        if not tally["cases"]:
-            pytest.skip("the fuzz properties did not run in this session")
+SCENE_WHAT = "random valid/invalid scene fields, NaN/inf, huge/tiny values, cameras on/inside/behind"
+MESH_WHAT = "random, degenerate, sliver, NaN/inf, huge/tiny triangles, bad indices and normals"
+
+
+def _run_property(prop, tally, name, what, tmp_path_factory):
+    """Every example of ``prop`` (hypothesis), then its counts: recorded in the log, and
+    checked (no case failed; enough rendered; not too many drew nothing)."""
+    tally.clear()
+    FAILURES.pop(id(tally), None)
+    try:
+        prop(tmp_path_factory=tmp_path_factory)
+    finally:
         record_robustness(name, _summary(what, tally))
-    failed = {n: t["failed"] for n, t in (("scene specs", SCENE_TALLY), ("meshes", MESH_TALLY)) if t["failed"]}
-    assert not failed, f"fuzz cases failed (recorded in the log): {failed}"
-    problems = _share_problems("scene specs", SCENE_TALLY) + _share_problems("meshes", MESH_TALLY)
+    assert not tally["failed"], f"fuzz cases failed (recorded in the log): {tally['failed']}"
+    problems = _share_problems(name.removeprefix("fuzz "), tally)
     assert not problems, problems
+
+
+@pytest.mark.xdist_group("fuzz")
+def test_fuzzed_scene_specs_fail_clearly_or_render_finite(tmp_path_factory):
+    _run_property(_scene_property, SCENE_TALLY, "fuzz scene specs", SCENE_WHAT, tmp_path_factory)
+
+
+@pytest.mark.xdist_group("fuzz")
+def test_fuzzed_meshes_fail_clearly_or_render_finite(tmp_path_factory):
+    _run_property(_mesh_property, MESH_TALLY, "fuzz meshes", MESH_WHAT, tmp_path_factory)
 
 
 def _share_problems(name, tally) -> list[str]:
