@@ -153,12 +153,12 @@ def _glsl_table(quick: bool, rb: pd.DataFrame, log) -> tuple[list, list]:
         nb_nmse = nb.loc[key].nmse.reindex(g.index)
         rows.append({"ID": f.thesis_id, "function": key,
                      "GLSL file": f"renderer/glsl_methods/{key}.glsl",
-                     "NMSE Numba (worst scene)": float(nb_nmse.max()),
+                     "NMSE Numba (worst scene)": float(nb_nmse.max(skipna=False)),  # a failed scene: NaN
                      "NMSE GLSL (worst scene)": float(gl_nmse.max()) if failed.empty else float("nan"),
-                     "NMSE GLSL / Numba (median)": float((gl_nmse / nb_nmse).median()) if key != "b0" else float("nan"),
+                     "NMSE GLSL / Numba (median)": float((gl_nmse / nb_nmse).median(skipna=False)) if key != "b0" else float("nan"),
                      "Numba t(phong)/t (median)": float((t64.loc["b0"] / t64.loc[key]).median()),
-                     "GLSL t(b0)/t (median)": r["median"] if r else 1.0,
-                     "GLSL 95 %": f"{r['low']:.3g}-{r['high']:.3g}" if r else "",
+                     "GLSL t(b0)/t (median)": r["median"] if r else float("nan"),
+                     "GLSL 95 %": f"{r['low']:.3g}-{r['high']:.3g}" if r else "baseline",
                      "failed": "; ".join(f"{sc}: {x}" for sc, x in failed.failure.items())})
     tab = pd.DataFrame(rows).set_index("function")
     if not tab.failed.any():
