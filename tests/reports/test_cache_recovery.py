@@ -28,8 +28,33 @@ KINDS = {"result record": ("results", ".json"), "result image": ("results", ".ex
          "mesh": ("meshes", ".npz"), "compiled kernel": (None, ".nbi")}
 
 
+def _private_kernels(cache: Path) -> Path:
+    """A copy of Numba's kernel cache for this test's runs alone (``NUMBA_CACHE_DIR``): the
+    kernels beside the package's source are shared with the tests on the other worker, which
+    could load a truncated entry first and write it again before this test's run reads it.
+    Copied are the kernel entries of ``$NUMBA_CACHE_DIR`` if set, else of the ``__pycache__``
+    folders of the package, of the cache copy and of ``$SHADEBENCH_KERNELS``, placed where Numba looks for them once
+    ``NUMBA_CACHE_DIR`` is set (``UserProvidedCacheLocator``: folder name + sha1 of its path)."""
+    from numba.core.caching import UserProvidedCacheLocator
+    import shadebench
+    kernels = cache.parent / "numba"
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        shutil.copytree(os.environ["NUMBA_CACHE_DIR"], kernels, dirs_exist_ok=True)
+    roots = [Path(shadebench.__file__).parent, cache]
+    if os.environ.get("SHADEBENCH_KERNELS"):  # the generated kernels the session shares (conftest.py)
+        roots.append(Path(os.environ["SHADEBENCH_KERNELS"]))
+    for root in roots:
+        for entry in root.rglob("__pycache__/*.nb[ic]"):
+            source_dir = entry.parent.parent
+            dest = kernels / UserProvidedCacheLocator.get_suitable_cache_subpath(str(source_dir / "x.py"))
+            dest.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(entry, dest / entry.name)
+    return kernels
+
+
 def _report(out, cache, read_log=None):
-    env = {**os.environ, "SHADEBENCH_PROGRESS": "plain", "SHADEBENCH_CACHE": str(cache)}
+    env = {**os.environ, "SHADEBENCH_PROGRESS": "plain", "SHADEBENCH_CACHE": str(cache),
+           "NUMBA_CACHE_DIR": str(cache.parent / "numba")}
     if read_log:
         env["SHADEBENCH_READ_LOG"] = str(read_log)
     return subprocess.run([sys.executable, "-m", "shadebench", "report", "--quick", "--out", str(out), *SUBSET],
@@ -40,7 +65,7 @@ def _kind(path: Path, cache: Path):
     for kind, (sub, suffix) in KINDS.items():
         if path.suffix != suffix:
             continue
-        if sub is None or (path.parent == cache / sub):
+        if (cache.parent / "numba" in path.parents) if sub is None else (path.parent == cache / sub):
             return kind
     return None
 
@@ -113,6 +138,7 @@ def test_a_report_recomputes_one_truncated_entry_of_every_kind_it_reads(quick_re
     from shadebench.core.cache import read_json
     cache = tmp_path / "cache"
     shutil.copytree(os.environ["SHADEBENCH_CACHE"], cache, symlinks=True)
+    _private_kernels(cache)
     # run 0 renders one pair: phong's record on sphere-low is taken out of the copy
     def phong_on_low(paths):
         return [p for p in paths if (r := read_json(p)) and r.get("method") == "phong"
