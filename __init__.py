@@ -17,13 +17,24 @@ The Python API (:mod:`shadebench.api`), for notebooks and scripts::
 
 Sub-packages (the repository's top-level folders), imports pointing down only::
 
-    shadebench.cli, shadebench.reports     commands; tables, plots, HTML
+    shadebench.cli, shadebench.reporting     commands; tables, plots, HTML
     shadebench.api, .conformance           the Python API
     shadebench.evaluation                  metrics, runner, claims
     shadebench.renderer | .references      methods + method registry | Mitsuba
     shadebench.core                        scene specs, corpus, geometry, image I/O, caches
 """
+import os as _os
+import sysconfig as _sysconfig
+
 __version__ = "0.1.0"
+
+# An installed package (under site-packages) keeps Numba's compiled kernels in the user's
+# cache, not beside its modules: a run writes nothing into the installation. A checkout keeps
+# them in its __pycache__ folders, Numba's default. Either way $NUMBA_CACHE_DIR wins.
+if _os.path.realpath(__file__).startswith(_os.path.realpath(_sysconfig.get_paths()["purelib"]) + _os.sep):
+    _os.environ.setdefault("NUMBA_CACHE_DIR", _os.path.join(
+        _os.environ.get("SHADEBENCH_CACHE") or _os.path.join(_os.path.expanduser("~"), ".cache", "shadebench"),
+        "numba"))
 __all__ = ["score", "claim", "methods", "scenes", "render", "conformance", "register_method"]
 
 
@@ -38,4 +49,4 @@ def __getattr__(name):  # the API imports numpy, pandas, numba... only when firs
 
 
 def __dir__():
-    return sorted(set(globals()) | set(__all__))
+    return sorted({n for n in globals() if not n.startswith("_") or n.startswith("__")} | set(__all__))

@@ -20,7 +20,7 @@ __all__ = ["score", "claim", "methods", "scenes", "render", "register_method"]
 
 def _specs(method, scenes, quick: bool):
     from shadebench.core.corpus import get_scene, scene_names
-    from shadebench.core.primitives import get_primitive_set, primitive_set_names
+    from shadebench.core.primitive_sets import get_primitive_set, primitive_set_names
     from shadebench.renderer.registry import PRIMITIVE
     if method.kind == PRIMITIVE:
         names = scenes or [n for n in primitive_set_names()
@@ -131,7 +131,7 @@ def claim(claim_id: str, *, quick: bool = False, cached: bool = False):
     Returns
     -------
     ClaimResult
-        :class:`shadebench.evaluation.claims.registry.ClaimResult`: ``verdict`` (``holds`` /
+        :class:`shadebench.evaluation.claims.claim_registry.ClaimResult`: ``verdict`` (``holds`` /
         ``depends`` / ``undecided`` / ``short`` / ``fails``), ``summary`` (its one line),
         ``headline`` with ``headline_interval``, ``measured``, ``definition``, ``parts``,
         ``rules``, ``context``, ...; ``.to_dict()`` is the JSON form ``claim --json`` prints.
@@ -152,7 +152,7 @@ def claim(claim_id: str, *, quick: bool = False, cached: bool = False):
     'C-P1'
     """
     from shadebench.evaluation import stored
-    from shadebench.evaluation.claims.registry import get_claim
+    from shadebench.evaluation.claims.claim_registry import get_claim
     info = get_claim(claim_id)
     with stored.disabled_unless(cached):
         res = stored.measure(info, quick=quick, log=lambda *a: None, use_cache=cached)
@@ -204,7 +204,7 @@ def scenes(primitives: bool = False, quick: bool = False) -> pd.DataFrame:
     'line'
     """
     if primitives:
-        from shadebench.core.primitives import get_primitive_set, primitive_set_names
+        from shadebench.core.primitive_sets import get_primitive_set, primitive_set_names
         specs = [get_primitive_set(n, quick) for n in primitive_set_names()]
         rows = [{"name": s.name, "kind": s.kind, "description": s.description, "hash": s.hash,
                  "resolution": tuple(s.resolution), "provides": tuple(s.provides)} for s in specs]

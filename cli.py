@@ -74,7 +74,7 @@ def _jsonable(obj):
 
 
 def _is_primitive(args) -> bool:
-    from shadebench.core.primitives import is_primitive_scene
+    from shadebench.core.primitive_sets import is_primitive_scene
     from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
     return args.method in registered_methods(PRIMITIVE) or any(is_primitive_scene(s) for s in args.scene or ())
 
@@ -85,7 +85,7 @@ def cmd_score(args):
     A chapter-5 primitive method or set is scored against the exact coverage, any other
     method against the references; prints a table or JSON. Returns 1 if any result failed."""
     if _is_primitive(args):  # chapter 5: 2-D primitives against the exact coverage
-        from shadebench.evaluation.runner.primitives import score_command
+        from shadebench.evaluation.runner.primitive_scores import score_command
         records = score_command(args.method, args.scene, args.quick, _parse_params(args.param),
                                 args.repeats, not args.no_cache, log=_log)
         if args.json:
@@ -183,11 +183,11 @@ def cmd_list(args):
     and sets, as a table or JSON."""
     from shadebench.core.corpus import CORPUS
     from shadebench.renderer.registry import methods
-    from shadebench.evaluation.claims.registry import claims
+    from shadebench.evaluation.claims.claim_registry import claims
     if args.what == "methods":
         rows = [{k: v for k, v in m.as_record().items()} for m in methods().values()]
     elif args.what == "primitives":  # chapter-5 methods and the 2-D corpus
-        from shadebench.core.primitives import PRIMITIVE_CORPUS
+        from shadebench.core.primitive_sets import PRIMITIVE_CORPUS
         from shadebench.renderer.registry import PRIMITIVE, methods as registered_methods
         rows = [m.as_record() for m in registered_methods(PRIMITIVE).values()] + [
             {"set": s.name, "kind": s.kind, "hash": s.hash, "description": s.description,
@@ -247,7 +247,7 @@ def cmd_claim(args):
     """``shadebench claim``: measure one thesis claim by ID (now, or from the claim cache with
     ``--cached``) and print its measured value, definition and verdict."""
     from shadebench.evaluation import stored as claim_cache
-    from shadebench.evaluation.claims.registry import get_claim
+    from shadebench.evaluation.claims.claim_registry import get_claim
     from shadebench.core.progress import stage
     claim = get_claim(args.id)
     # "now": its benchmarks too, not the analysis cache; for this command only
@@ -413,7 +413,7 @@ def cmd_report(args):
     """``shadebench report``: rebuild the report, log wall time and peak memory; returns 1
     if any (method, scene) result in ``results.csv`` failed."""
     import time
-    from shadebench.reports.build import build_report
+    from shadebench.reporting.build import build_report
     t0 = time.perf_counter()
     out = build_report(quick=args.quick, out_dir=args.out, repeats=args.repeats,
                        use_cache=not args.no_cache, log=_log, only_methods=args.method,

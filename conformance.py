@@ -253,7 +253,7 @@ def primitive_within_measured_bound(t):
     """Scored against the set's exact coverage (:mod:`shadebench.references.coverage`) its
     record is ``ok`` and its RMS coverage error at most the regression bound measured for it
     (skipped for a pair the bounds file does not cover)."""
-    from shadebench.evaluation.runner.primitives import compare
+    from shadebench.evaluation.runner.primitive_scores import compare
     from shadebench.references.coverage import reference_coverage
     from shadebench.renderer.bounds import measured_bound
     measured = measured_bound(t.method.label, t.spec.name, t.quick)
@@ -317,7 +317,7 @@ def checks_of(method) -> tuple:
 def _scenes_of(method, quick: bool) -> list:
     from shadebench.renderer.registry import PRIMITIVE
     if method.kind == PRIMITIVE:
-        from shadebench.core.primitives import primitive_set_names
+        from shadebench.core.primitive_sets import primitive_set_names
         return list(primitive_set_names())
     from shadebench.core.corpus import scene_names
     return list(scene_names())
@@ -342,7 +342,7 @@ def run_check(method, check: str, *, quick: bool = True, scenes=None, prepared=N
         found = {}
         for n in scenes or _scenes_of(m, quick):
             if m.kind == PRIMITIVE:
-                from shadebench.core.primitives import get_primitive_set
+                from shadebench.core.primitive_sets import get_primitive_set
                 found[n] = check_primitive(m, get_primitive_set(n, quick), n, quick)
             else:
                 from shadebench.core.corpus import get_scene
@@ -423,7 +423,7 @@ def check(method, scenes=None, *, quick: bool = True, raise_on_failure: bool = T
     m = method if isinstance(method, MethodInfo) else get_method(method)
     findings = []
     if m.kind == PRIMITIVE:
-        from shadebench.core.primitives import get_primitive_set, primitive_set_names
+        from shadebench.core.primitive_sets import get_primitive_set, primitive_set_names
         for n in scenes or primitive_set_names():
             findings += check_primitive(m, get_primitive_set(n, quick), n, quick)
     else:

@@ -198,6 +198,8 @@ TAGS: dict[str, tuple[str, ...]] = {
     "medium-detail": ("sphere-med", "bumpy", "torus"),
     # single shaded objects whose material has n >= 30 (the structure-adaptive claims' scope)
     "n>=30": ("sphere-low", "sphere-med", "sphere-high", "bumpy", "torus"),
+    # the chapter-2 speed claims' scenes, drawn on the render venue and the GLSL venue
+    "chapter-2 speed": ("exponents", "exponents-blinn", "sphere-low", "sphere-med", "sphere-high"),
 }
 
 

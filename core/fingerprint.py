@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 # modules that import a package's submodules at run time: (module, package whose modules count)
 DYNAMIC = {
     "shadebench.renderer.registry": "shadebench.renderer.methods",
-    "shadebench.evaluation.claims.registry": "shadebench.evaluation.claims",
+    "shadebench.evaluation.claims.claim_registry": "shadebench.evaluation.claims",
 }
 
 # data files a module reads as code: their text counts in its hash (the GLSL venue draws the

@@ -168,7 +168,7 @@ RECIPES = {"icosphere": _icosphere, "torus": _torus, "cylinder": _cylinder,
            "bumpy": _bumpy, "mesh": _mesh_file, **UV_RECIPES}
 
 
-def _rotation(deg) -> np.ndarray:
+def rotation_matrix(deg) -> np.ndarray:
     ax, ay, az = np.radians(deg)
     cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
     rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
@@ -226,7 +226,7 @@ def build_mesh(obj: SceneObject) -> Mesh:
     s = np.broadcast_to(np.asarray(tf.get("scale", 1.0), dtype=float), (3,))
     if np.any(s == 0):
         raise SceneError(f"transform.scale must be non-zero, got {tf.get('scale')}")
-    rot = _rotation(tf.get("rotate_deg", (0, 0, 0)))
+    rot = rotation_matrix(tf.get("rotate_deg", (0, 0, 0)))
     t = np.asarray(tf.get("translate", (0, 0, 0)), dtype=float)
     v = (np.asarray(v, float) * s) @ rot.T + t
     n = _unit((np.asarray(n, float) / s) @ rot.T)
@@ -266,6 +266,11 @@ def scene_meshes(spec) -> list[Mesh]:
             raise SceneError(f"scene {spec.name!r}.objects[{i}]: {e}") from None
     _MESH_CACHE.put(key, meshes)
     return meshes
+
+
+def forget_meshes(spec) -> None:
+    """Drop ``spec``'s meshes from :func:`scene_meshes`'s memo (a very large scene used once)."""
+    _MESH_CACHE.pop(spec.hash, None)
 
 
 _DIGESTS = BoundedMemo(max_items=64, max_bytes=2**20)

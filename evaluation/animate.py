@@ -31,14 +31,14 @@ from pathlib import Path
 
 import numpy as np
 
-from shadebench.core.geometry import _rotation
+from shadebench.core.geometry import rotation_matrix
 from shadebench.core.scenes import SceneError
 
 MODES = ("turntable", "orbit")
 
 
 def euler_xyz(r: np.ndarray) -> tuple[float, float, float]:
-    """Angles (degrees) with ``R = R_z R_y R_x`` (``core/geometry._rotation``'s order)."""
+    """Angles (degrees) with ``R = R_z R_y R_x`` (``core/geometry.rotation_matrix``'s order)."""
     ay = -math.asin(max(-1.0, min(1.0, r[2, 0])))
     if abs(math.cos(ay)) > 1e-9:
         ax = math.atan2(r[2, 1], r[2, 2])
@@ -49,7 +49,7 @@ def euler_xyz(r: np.ndarray) -> tuple[float, float, float]:
 
 
 def _ry(deg: float) -> np.ndarray:
-    return _rotation((0.0, deg, 0.0))
+    return rotation_matrix((0.0, deg, 0.0))
 
 
 def frame_specs(spec, frames: int, mode: str = "turntable") -> list:
@@ -67,7 +67,7 @@ def frame_specs(spec, frames: int, mode: str = "turntable") -> list:
             objs = []
             for ob in spec.objects:
                 tf = dict(ob.transform)
-                r = ry @ _rotation(tf.get("rotate_deg", (0.0, 0.0, 0.0)))
+                r = ry @ rotation_matrix(tf.get("rotate_deg", (0.0, 0.0, 0.0)))
                 tf["rotate_deg"] = euler_xyz(r)
                 tf["translate"] = tuple(float(v) for v in ry @ np.asarray(tf.get("translate", (0, 0, 0)), float))
                 objs.append(dataclasses.replace(ob, transform=tf))

@@ -37,11 +37,11 @@ LIBRARIES = ("numpy", "numba", "llvmlite", "mitsuba", "drjit", "scikit-image", "
 FOLLOW = ("shadebench.renderer.registry",)  # a claim may run any registered method
 
 
-def _versions() -> str:
+def versions_key() -> str:
     return ",".join(f"{k}={v}" for k, v in package_versions(LIBRARIES).items())
 
 
-def _machine() -> str:
+def machine_key() -> str:
     """Host, CPU model, core count and the Mitsuba variant asked for (timings and the
     references differ between them)."""
     return (f"{platform.node()}|{cpu_model()}|{platform.machine()}|{os.cpu_count()}"
@@ -49,7 +49,7 @@ def _machine() -> str:
 
 
 def _key(parts, module: str) -> str:
-    raw = "|".join([*map(str, parts), source_hash([module], FOLLOW), _versions(), _machine(),
+    raw = "|".join([*map(str, parts), source_hash([module], FOLLOW), versions_key(), machine_key(),
                     f"v{CACHE_VERSION}"])
     return hashlib.sha256(raw.encode()).hexdigest()[:20]
 

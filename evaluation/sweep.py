@@ -82,7 +82,7 @@ def run_task(task: Task, client_cache: str | None = None) -> list[dict]:
     when the worker's cache is ``client_cache``, the client's: the worker wrote them there,
     and holding every frame of a 2048² task to send it back costs 0.4 GB)."""
     from shadebench.core.cache import cache_dir, write_json
-    from shadebench.evaluation.runner.frames import _record_key, score
+    from shadebench.evaluation.runner.frames import record_cache_key, score
     from shadebench.references.render import render_reference
     from shadebench.renderer.registry import get_method
     try:
@@ -102,7 +102,7 @@ def run_task(task: Task, client_cache: str | None = None) -> list[dict]:
     ref = render_reference(task.scene, log=lambda *_: None)
     out = []
     for i, (m, rec) in enumerate(zip([m for m in methods if m.applicable(task.scene) is None], recs)):
-        key = _record_key(m, task.scene, ref, task.repeats)
+        key = record_cache_key(m, task.scene, ref, task.repeats)
         img = images.frames.get(m.label)
         cached = rec.pop("cached")
         if not cached or "host" not in rec:

@@ -21,7 +21,7 @@ import dataclasses
 
 import numpy as np
 
-from shadebench.core.geometry import _rotation, build_mesh
+from shadebench.core.geometry import rotation_matrix, build_mesh
 
 # densification of the recipes without an analytic primitive: (parameter, finest value)
 DENSE = {"torus": {"major_sections": 32, "minor_sections": 32},   # multipliers
@@ -43,7 +43,7 @@ def _object_matrix(obj) -> tuple[np.ndarray, np.ndarray]:
     tf = obj.transform
     s = np.broadcast_to(np.asarray(tf.get("scale", 1.0), dtype=float), (3,))
     m = np.eye(4)
-    m[:3, :3] = _rotation(tf.get("rotate_deg", (0, 0, 0))) * s
+    m[:3, :3] = rotation_matrix(tf.get("rotate_deg", (0, 0, 0))) * s
     m[:3, 3] = np.asarray(tf.get("translate", (0, 0, 0)), dtype=float)
     return m, s
 

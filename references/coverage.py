@@ -2,7 +2,7 @@
 
 The value of pixel ``(x, y)`` for a primitive ``P`` is ``area(P ∩ [x-1/2, x+1/2] x
 [y-1/2, y+1/2])``: the box filter of the ideal primitive (see
-:mod:`shadebench.core.primitives` for the shapes). Shapely (GEOS) computes the areas:
+:mod:`shadebench.core.primitive_sets` for the shapes). Shapely (GEOS) computes the areas:
 
 - a line is its rectangle (4 exact vertices): exact to float64 rounding;
 - a circle or a conic arc is the band of width ``w`` around its centre curve: the buffer
@@ -30,7 +30,7 @@ import numpy as np
 import shapely
 
 from shadebench.core.cache import cache_dir, note_read, source_hash, unreadable
-from shadebench.core.primitives import ConicArc, Fragments, Primitives
+from shadebench.core.primitive_sets import ConicArc, Fragments, Primitives
 
 SAGITTA = 1e-6
 TILE = 8
@@ -214,7 +214,7 @@ def coverage_key(spec) -> str:
 
 
 def reference_coverage(spec, use_cache: bool = True, log=print) -> Fragments:
-    """Exact coverage of a :class:`~shadebench.core.primitives.PrimitiveSet`, cached."""
+    """Exact coverage of a :class:`~shadebench.core.primitive_sets.PrimitiveSet`, cached."""
     path = cache_dir("coverage") / f"{coverage_key(spec)}.npz"
     if use_cache and path.exists():
         note_read(path)

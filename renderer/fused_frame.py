@@ -24,7 +24,7 @@ import time
 import numpy as np
 
 from shadebench.renderer.raster.compiled import (bin_by_band, row_extents, visible_triangles,
-                                                 _spans_and_planes)
+                                                 spans_and_planes)
 from shadebench.renderer.raster.spans import Raster
 from shadebench.renderer.shading.kernels import kernels, raster_args, shading_args
 
@@ -44,7 +44,7 @@ def phong_frame(scene, buffer, perspective: bool = True, dtype: str = "float64")
     sx = np.ascontiguousarray(sx, dtype=np.float64)
     sy = np.ascontiguousarray(sy, dtype=np.float64)
     inv_w = np.ascontiguousarray(inv_w, dtype=np.float64)
-    span_start, span_y, span_x0, span_x1, planes, zplane = _spans_and_planes(sx, sy, inv_w,
+    span_start, span_y, span_x0, span_x1, planes, zplane = spans_and_planes(sx, sy, inv_w,
                                                                              width, height)
     band_start, band_tris = bin_by_band(span_start, span_y, -(-height // ROWS), ROWS)
     (ids, inv_depth, _), written = buffer.target.take(width, height)

@@ -3,14 +3,15 @@ conformance suite iterate it.
 
 A method is registered with its name, kind, thesis IDs, family, description, declared bound,
 parameters, what a scene must provide (``needs``) and the chapter of the report it belongs
-to. Each kind has its own call signature (:data:`KINDS`):
+to. Each kind has its own call signature (:data:`KINDS`; the protocols of
+:mod:`renderer.contracts`):
 
 - ``frame`` (chapters 2-4): ``shade(scene, raster, out, **params)`` writes RGB radiance into
   ``out[y, x]`` for every pixel whose visible triangle (``raster.ids``) it shades; ``scene``
   is a :class:`~shadebench.renderer.scene_arrays.SceneArrays`, ``raster`` a
   :class:`~shadebench.renderer.raster.spans.Raster`;
 - ``primitive`` (chapter 5): ``draw(prims, **params) -> Fragments`` returns the pixels of
-  every primitive of a built :class:`~shadebench.core.primitives.Primitives` set
+  every primitive of a built :class:`~shadebench.core.primitive_sets.Primitives` set
   (``pid, x, y, v``); its ``needs`` name the set's kind (``line``, ``circle``, ``conic``,
   ``curve``, ``triangles``), and ``kernel`` (optional) gives the compiled kernel the speed
   tables time: ``kernel(data, width, **params) -> (compiled function, its arguments,
@@ -42,14 +43,21 @@ from pathlib import Path
 from typing import Callable
 
 from shadebench.core.modules import import_submodules
+from shadebench.renderer.contracts import CONTRACTS, signature
 
 ENTRY_POINT_GROUP = "shadebench.methods"
 
 FRAME = "frame"
 PRIMITIVE = "primitive"
-# kind -> its call signature (the number of positional arguments before the parameters)
-KINDS = {FRAME: ("shade(scene, raster, out, **params) -> None", 3),
-         PRIMITIVE: ("draw(prims, **params) -> Fragments", 1)}
+# tag -> what the report does with a method carrying it (MethodInfo.tags)
+TAGS = {"error-budget": "a row of the error budget's table (reporting/references_section.py)",
+        "op-counts": "its operations are counted per pixel and it is timed over frame sizes"
+                     " (chapter 3: evaluation/analysis/op_counts.py, size_curve.py)",
+        "v1-fit": "one of chapter 3's fits of V1's normalising factor (reporting/chapter3.py)",
+        "complete-aa": "a complete proposed line antialiasing method (C-L-AA's median)"}
+# kind -> its call signature in words, the number of positional arguments before the
+# parameters (the protocols of renderer/contracts.py)
+KINDS = {kind: (signature(kind), positional) for kind, (_, positional) in CONTRACTS.items()}
 
 
 class RegistryError(LookupError):
@@ -102,7 +110,7 @@ class MethodInfo:
     chapter: int | None = None
     kernel: Callable | None = None
     speed_labels: dict = field(default_factory=dict)
-    # what the report does with it: "error-budget" (a row of the error budget's table)
+    # what the report does with it beyond every table (:data:`TAGS`)
     tags: tuple = ()
     # ``frame(scene, ...)``: the same image in one fused pass (raster and shading; the frame
     # venue times it at one thread, renderer/fused_frame.py), or None
@@ -110,6 +118,12 @@ class MethodInfo:
     # the method that is phong's arithmetic through this method's own kernel structure (the
     # span kernel of the V*, S3, SA and COMB methods: ``v0-span``), a speed claim's context
     same_kernel: str | None = None
+    # parameter sets besides the defaults that its chapter's section scores and shows
+    variants: tuple = ()
+    # the images its chapter's section shows: (scene, parameters, what it shows)
+    figures: tuple = ()
+    # the animations the report shows: (scene, mode of shadebench.evaluation.animate)
+    animations: tuple = ()
 
     def with_params(self, **params) -> "MethodInfo":
         """The same method with some parameters changed (unknown names are an error)."""
@@ -176,7 +190,7 @@ def register_method(name: str, *, thesis_ids=(), family: str, description: str,
                     nmse_bound: float | None = None, needs=(), kind: str = FRAME,
                     chapter: int | None = None, kernel: Callable | None = None,
                     speed_labels: dict | None = None, tags=(), fused_frame: Callable | None = None,
-                    same_kernel: str | None = None):
+                    same_kernel: str | None = None, variants=(), figures=(), animations=()):
     """Decorator: register a method under ``name``.
 
     Parameters
@@ -201,13 +215,20 @@ def register_method(name: str, *, thesis_ids=(), family: str, description: str,
     kernel, speed_labels
         ``primitive`` methods: the compiled kernel the speed tables time (module docstring).
     tags : tuple of str
-        What the report does with it beyond every table: ``"error-budget"`` (a row of the
-        error budget, reports/references_section.py).
+        What the report does with it beyond every table, keys of :data:`TAGS` (an unknown
+        tag is an error).
     fused_frame : callable, optional
         The whole frame in one fused pass (renderer/fused_frame.py), the same image.
     same_kernel : str, optional
         The registered method that runs phong's arithmetic through this method's kernel
         structure (its speed claims' same-kernel baseline).
+    variants : tuple of dict
+        Parameter sets besides the defaults that its chapter's section scores and shows,
+        e.g. ``({"k": 4}, {"k": 32})``.
+    figures : tuple of (scene, dict, str)
+        Images its chapter's section shows: the scene, the parameters, what the image shows.
+    animations : tuple of (scene, mode)
+        Animations the report shows (``shadebench animate`` modes).
 
     Examples
     --------
@@ -221,6 +242,9 @@ def register_method(name: str, *, thesis_ids=(), family: str, description: str,
     """
     if kind not in KINDS:
         raise RegistryError(f"method {name!r}: unknown kind {kind!r}; known: {', '.join(KINDS)}")
+    unknown = sorted(set(tags) - set(TAGS))
+    if unknown:
+        raise RegistryError(f"method {name!r}: unknown tag(s) {unknown}; known: {', '.join(TAGS)}")
 
     def deco(fn):
         if name in _METHODS and _METHODS[name].shade.__qualname__ != fn.__qualname__:
@@ -230,7 +254,8 @@ def register_method(name: str, *, thesis_ids=(), family: str, description: str,
             None if nmse_bound is None else float(nmse_bound), _defaults(fn, kind), tuple(needs),
             kind, chapter if chapter is not None else (5 if kind == PRIMITIVE else None),
             kernel, dict(speed_labels) if speed_labels else ({name: {}} if kernel else {}),
-            tuple(tags), fused_frame, same_kernel)
+            tuple(tags), fused_frame, same_kernel, tuple(dict(v) for v in variants),
+            tuple((sc, dict(p), str(w)) for sc, p, w in figures), tuple(tuple(a) for a in animations))
         return fn
     return deco
 
@@ -271,6 +296,14 @@ def methods(kind: str | None = FRAME) -> dict[str, MethodInfo]:
     all), by name."""
     _load_all()
     return {k: m for k, m in _METHODS.items() if kind is None or m.kind == kind}
+
+
+def tagged(tag: str, kind: str | None = FRAME) -> tuple[str, ...]:
+    """The names of the registered methods of ``kind`` carrying ``tag`` (:data:`TAGS`), in
+    registration order."""
+    if tag not in TAGS:
+        raise RegistryError(f"unknown method tag {tag!r}; known: {', '.join(TAGS)}")
+    return tuple(n for n, m in methods(kind).items() if tag in m.tags)
 
 
 def _glsl_method(name: str, path: str) -> MethodInfo:

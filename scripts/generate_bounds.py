@@ -36,9 +36,9 @@ def _commit() -> str:
 def measure(quick: bool, log=print) -> tuple[dict, list[str]]:
     """``{label: {scene: {"metric", "measured", "bound"}}}`` of one corpus and the failed pairs."""
     from shadebench.core.corpus import get_scene, scene_names
-    from shadebench.core.primitives import get_primitive_set, primitive_set_names
+    from shadebench.core.primitive_sets import get_primitive_set, primitive_set_names
     from shadebench.evaluation.runner.frames import score
-    from shadebench.evaluation.runner.primitives import score_primitives
+    from shadebench.evaluation.runner.primitive_scores import score_primitives
     from shadebench.renderer.bounds import bound_of
     from shadebench.renderer.registry import FRAME, PRIMITIVE, methods
     table, failed = {}, []

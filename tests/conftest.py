@@ -32,7 +32,7 @@ def pytest_configure(config):
     import sys
 
     from shadebench.core.corpus import get_scene, scene_names
-    from shadebench.evaluation.benchmarks.shading import render_methods
+    from shadebench.evaluation.benchmarks.specular_speed import render_methods
     from shadebench.evaluation.precompile import compile_note, precompile
     from shadebench.evaluation.timing import Stopwatch
     from shadebench.renderer.registry import methods

@@ -167,7 +167,7 @@ def test_report_quick(quick_report):
     # results.csv holds the records as the run left them: every record's run is the one its
     # cache entry holds (a later stage never times a cached pair again)
     from shadebench.core.cache import cache_dir
-    from shadebench.reports.chapter4 import TEXTURED
+    from shadebench.reporting.chapter4 import TEXTURED
     runs = {}
     for path in cache_dir("results").glob("*.json"):  # the report ran on this worker's cache
         rec = json.loads(path.read_text())

@@ -29,7 +29,7 @@ def test_method_conforms(method, check, prepared):
     if check in STRUCTURAL:  # run on every scene the method runs on, textured or not
         assert all(f.passed is True for f in ran), [f for f in ran if f.passed is not True]
     if check == "within-measured-bound":
-        from shadebench.core.primitives import get_primitive_set
+        from shadebench.core.primitive_sets import get_primitive_set
         spec = (lambda n: get_primitive_set(n, True)) if m.kind == PRIMITIVE else (lambda n: get_scene(n, True))
         # every registered method has a measured bound on every scene it applies to
         assert all(f.passed is True for f in ran if m.applicable(spec(f.scene)) is None), ran

@@ -19,7 +19,7 @@ def test_closure_follows_imports_also_inside_functions():
     assert "shadebench.renderer.methods.classic" in mods
     assert "shadebench.renderer.shading.kernels" in mods  # imported by the methods module
     assert "shadebench.renderer.methods.texture" not in mods  # another method family
-    assert "shadebench.reports.build" not in mods  # layers point down
+    assert "shadebench.reporting.build" not in mods  # layers point down
     # a registry followed dynamically counts the modules it registers at run time
     everything = fp.closure(["shadebench.renderer.registry"], dynamic=True)
     assert "shadebench.renderer.methods.texture" in everything
@@ -37,7 +37,7 @@ def test_a_parent_package_counts_only_what_it_runs_at_import():
             "shadebench", "shadebench.renderer.shading"} <= kernels
     assert not {"shadebench.api", "shadebench.evaluation.timing"} & kernels
     # a package whose function is used counts with its function's imports
-    runner = fp.closure(["shadebench.evaluation.claims.specular"], dynamic=False)
+    runner = fp.closure(["shadebench.evaluation.claims.specular_claims"], dynamic=False)
     assert "shadebench.evaluation.runner.frames" in runner
     # ... and a record's key follows the timing estimator (the runner imports it)
     timed = fp.closure(["shadebench.evaluation.runner.frames"], dynamic=False)
@@ -84,13 +84,13 @@ def test_method_fingerprint_changes_only_with_its_own_code(monkeypatch):
 # ---------------------------------------------------------------- claim cache
 
 def _fake_claim(calls, claim_id="C-TEST-CACHE"):
-    from shadebench.evaluation.claims.registry import ClaimInfo, ClaimResult
+    from shadebench.evaluation.claims.claim_registry import ClaimInfo, ClaimResult
 
     def measure(quick=False, log=print):
         calls.append(quick)
         return ClaimResult(measured={"x": np.float64(len(calls))}, spread=None, unit="u",
                            definition="d", verdict="holds", headline=float(len(calls)))
-    measure.__module__ = "shadebench.evaluation.claims.specular"  # a real module: its closure
+    measure.__module__ = "shadebench.evaluation.claims.specular_claims"  # a real module: its closure
     return ClaimInfo(claim_id, "thesis", "a test claim", measure)
 
 
@@ -137,7 +137,7 @@ def test_claim_key_follows_the_claims_code(monkeypatch):
 
 def test_gallery_writer_skips_unchanged_files(tmp_path, quick_specs):
     from shadebench.references.render import render_reference
-    from shadebench.reports.gallery import GalleryWriter
+    from shadebench.reporting.gallery import GalleryWriter
     spec = quick_specs["sphere-low"]
     ref = render_reference(spec, log=lambda *_: None)
     img = np.full(ref.rgb.shape, 0.25)
@@ -337,7 +337,7 @@ def test_a_cached_record_keeps_its_run_when_a_new_pair_is_timed(quick_specs):
 
 def test_gallery_does_not_stamp_a_file_whose_write_failed(tmp_path, quick_specs, monkeypatch):
     from shadebench.references.render import render_reference
-    from shadebench.reports import gallery, viewer
+    from shadebench.reporting import gallery, viewer
     spec = quick_specs["sphere-low"]
     ref = render_reference(spec, log=lambda *_: None)
     img = np.full(ref.rgb.shape, 0.5)
@@ -364,22 +364,22 @@ def test_repeats_option_rejects_non_positive_values():
 
 def test_memo_hits_carry_when_they_were_measured():
     from shadebench.evaluation import stored as claim_cache
-    claim_cache.memo("test-when", "shadebench.evaluation.benchmarks.shading", (7,), lambda: 1)
+    claim_cache.memo("test-when", "shadebench.evaluation.benchmarks.specular_speed", (7,), lambda: 1)
     claim_cache.HITS.clear()
-    assert claim_cache.memo("test-when", "shadebench.evaluation.benchmarks.shading", (7,), lambda: 2) == 1
+    assert claim_cache.memo("test-when", "shadebench.evaluation.benchmarks.specular_speed", (7,), lambda: 2) == 1
     name, when = claim_cache.HITS[-1]
     assert name == "test-when" and when.endswith("UTC")
 
 
 def test_a_claim_measured_now_names_the_cached_analyses_it_read():
     from shadebench.evaluation import stored as claim_cache
-    from shadebench.evaluation.claims.registry import ClaimInfo, ClaimResult
-    claim_cache.memo("test-prov", "shadebench.evaluation.benchmarks.shading", (1,), lambda: 5)
+    from shadebench.evaluation.claims.claim_registry import ClaimInfo, ClaimResult
+    claim_cache.memo("test-prov", "shadebench.evaluation.benchmarks.specular_speed", (1,), lambda: 5)
 
     def measure(quick=False, log=print):
-        v = claim_cache.memo("test-prov", "shadebench.evaluation.benchmarks.shading", (1,), lambda: 6)
+        v = claim_cache.memo("test-prov", "shadebench.evaluation.benchmarks.specular_speed", (1,), lambda: 6)
         return ClaimResult(measured=v, spread=None, unit="u", definition="d", verdict="holds")
-    measure.__module__ = "shadebench.evaluation.claims.specular"
+    measure.__module__ = "shadebench.evaluation.claims.specular_claims"
     res = claim_cache.measure(ClaimInfo("C-TEST-PROV", "t", "d", measure), quick=True,
                               log=lambda *_: None, use_cache=False)
     assert res.measured == 5

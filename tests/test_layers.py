@@ -22,14 +22,14 @@ ALLOWED = {
     "renderer": {"core"},
     "references": {"core"},
     "evaluation": {"core", "renderer", "references"},
-    "reports": {"core", "renderer", "references", "evaluation"},
+    "reporting": {"core", "renderer", "references", "evaluation"},
     "api": {"core", "renderer", "references", "evaluation"},
     "conformance": {"core", "renderer", "references", "evaluation"},
-    "cli": {"core", "renderer", "references", "evaluation", "reports", "api"},
+    "cli": {"core", "renderer", "references", "evaluation", "reporting", "api"},
     "__main__": {"cli"},
     "shadebench": {"api", "conformance"},  # the package's __init__: the public API, lazily
 }
-BARE = {"core", "renderer", "references", "evaluation", "reports"}
+BARE = {"core", "renderer", "references", "evaluation", "reporting"}
 # inside a package: sub-package (or top-level module) -> the siblings it may import. A name
 # missing here may import no sibling (renderer.raster, renderer.primitives, evaluation.metrics).
 INTERNAL = {
@@ -40,7 +40,8 @@ INTERNAL = {
         "texture": {"codegen", "shading"},
         "scene_arrays": {"raster", "texture"},
         "glsl": {"shading"},
-        "registry": {"methods", "glsl_method"},  # the registrations at run time; GLSL files
+        "registry": {"methods", "glsl_method", "contracts"},  # the registrations at run time; GLSL files
+        "contracts": {"raster", "scene_arrays"},  # the methods' argument types (type checking only)
         "glsl_method": {"glsl"},  # a GLSL method file drawn by renderer.glsl's GL context
         # ... and fused_frame: phong's registration declares its fused whole frame
         "methods": {"registry", "codegen", "threads", "raster", "shading", "texture", "primitives",
@@ -170,7 +171,7 @@ def test_layer_checker_catches_a_violation(tmp_path):
 def test_no_generic_top_level_names_outside_the_checkout(tmp_path):
     """Run from another directory: shadebench.* imports, the bare folder names do not."""
     code = ("import importlib.util, shadebench.renderer, shadebench.core.scenes;"
-            "print([n for n in ('evaluation', 'renderer', 'references', 'reports', 'core')"
+            "print([n for n in ('evaluation', 'renderer', 'references', 'reporting', 'core')"
             " if importlib.util.find_spec(n) is not None])")
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
                          text=True, check=True, env={"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)})
@@ -213,7 +214,7 @@ def test_sub_package_checker_catches_a_violation(tmp_path):
                  "from shadebench.renderer.primitives import pixel_models\n")
     bad = _internal_violations("shadebench.renderer.primitives.bad", f)
     assert bad and all("renderer.shading" in b for b in bad)
-    f.write_text("from shadebench.evaluation.claims.registry import claims\n")
+    f.write_text("from shadebench.evaluation.claims.claim_registry import claims\n")
     assert _internal_violations("shadebench.evaluation.runner.bad", f)
 
 
@@ -243,9 +244,9 @@ def _timer_uses(folders) -> list:
 
 def test_no_clock_outside_the_measurement_engine():
     """No timing loop or ratio estimator outside ``evaluation/timing``: evaluation/ and
-    reports/ read no clock (a first call, a stage's wall time, a watchdog limit use the
+    reporting/ read no clock (a first call, a stage's wall time, a watchdog limit use the
     engine's ``Stopwatch``)."""
-    assert _timer_uses(("evaluation", "reports")) == []
+    assert _timer_uses(("evaluation", "reporting")) == []
 
 
 def test_clock_checker_catches_a_clock(tmp_path, monkeypatch):
@@ -256,3 +257,43 @@ def test_clock_checker_catches_a_clock(tmp_path, monkeypatch):
     monkeypatch.setattr(me, "ROOT", tmp_path)
     assert [(f, n) for f, _, n in me._timer_uses(("evaluation",))] == [
         ("evaluation/loop.py", "perf_counter"), ("evaluation/loop.py", "process_time")]
+
+
+def _private_uses(root: Path) -> list:
+    """(file, line, name) of every private name (``_x``) of a shadebench module in another
+    folder that a module outside tests/ imports or reads (``from m import _x``, ``m._x``)."""
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        rel = path.relative_to(root)
+        if rel.parts[0] in {"tests", "scripts", "build"} or "__pycache__" in rel.parts:
+            continue
+        tree = ast.parse(path.read_text(), str(path))
+        here, modules = rel.parent.parts, {}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("shadebench"):
+                parts = tuple(node.module.split(".")[1:])
+                for a in node.names:
+                    if a.name.startswith("_") and not a.name.startswith("__") and parts[:-1] != here:
+                        found.append((str(rel), node.lineno, f"{node.module}.{a.name}"))
+                    modules[a.asname or a.name] = parts + (a.name,)  # may be a module
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) \
+                    and node.attr.startswith("_") and not node.attr.startswith("__"):
+                mod = modules.get(node.value.id)
+                if mod is not None and mod[:-1] != here:
+                    found.append((str(rel), node.lineno, ".".join(("shadebench",) + mod + (node.attr,))))
+    return sorted(found)
+
+
+def test_no_module_reads_another_folders_private_names():
+    """A name another folder needs is public: its module documents it."""
+    assert _private_uses(ROOT) == []
+
+
+def test_private_name_checker_catches_both_forms(tmp_path):
+    (tmp_path / "reporting").mkdir()
+    (tmp_path / "reporting" / "page.py").write_text(
+        "from shadebench.core.geometry import _rotation\nfrom shadebench.core import geometry\n"
+        "geometry._MESH_CACHE.pop(1)\nfrom shadebench.reporting.tables import _fmt\n")
+    assert [(n, line) for _, line, n in _private_uses(tmp_path)] == [
+        ("shadebench.core.geometry._rotation", 1), ("shadebench.core.geometry._MESH_CACHE", 3)]

@@ -158,7 +158,7 @@ def test_hanging_or_crashing_method_is_recorded_and_the_run_resumes(workdir, fn,
 
 def test_report_lists_failures_and_keeps_them_out_of_tables():
     import pandas as pd
-    from shadebench.reports import reliability
+    from shadebench.reporting import reliability
     recs = [{"method": "a", "scene": "s", "status": "ok", "failure": None, "nmse": 1e-5},
             {"method": "b", "scene": "s", "status": "failed", "failure": "raised X",
              "nmse": float("nan")}]
@@ -318,8 +318,8 @@ def test_a_primitive_method_that_writes_its_primitives_fails_and_spoils_no_other
     """A line method that moves the lines it is given: a failed record naming the set's
     arrays, and the method after it scores as in a run without it (the set restored)."""
     import dataclasses
-    from shadebench.core.primitives import get_primitive_set
-    from shadebench.evaluation.runner.primitives import score_primitives
+    from shadebench.core.primitive_sets import get_primitive_set
+    from shadebench.evaluation.runner.primitive_scores import score_primitives
     from shadebench.renderer.registry import get_method
     monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
     l1 = get_method(_first_line_method())
@@ -343,7 +343,7 @@ def _first_line_method():
 
 
 def _first_line_set():
-    from shadebench.core.primitives import get_primitive_set, primitive_set_names
+    from shadebench.core.primitive_sets import get_primitive_set, primitive_set_names
     return next(n for n in primitive_set_names() if get_primitive_set(n, quick=True).kind == "line")
 
 

@@ -11,7 +11,7 @@
   and every cache entry is complete.
 - Two such reports at once on one cache: both complete with the same results.
 
-The counts are written to ``reports/robustness.json`` (``$SHADEBENCH_ROBUSTNESS_LOG``),
+The counts are written to ``reporting/robustness.json`` (``$SHADEBENCH_ROBUSTNESS_LOG``),
 which the report's reliability section quotes.
 """
 import contextlib
@@ -34,7 +34,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from shadebench.cli import main
-from shadebench.reports.reliability import record_robustness
+from shadebench.reporting.reliability import record_robustness
 
 FUZZ_SETTINGS = settings(max_examples=int(os.environ.get("SHADEBENCH_FUZZ_EXAMPLES", 150)),
                          deadline=None, derandomize=True, database=None,

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 
 from shadebench.core.corpus import COLOURS, CORPUS, DEFAULT_RESOLUTION, QUICK_RESOLUTION
-from shadebench.evaluation.analysis.mach import band_map, region_score
+from shadebench.evaluation.analysis.mach_bands import band_map, region_score
 from shadebench.evaluation.stored import stored
 
 SUBDIVISIONS = (0, 1, 2, 3)  # icospheres of 20, 80, 320, 1280 triangles
@@ -34,7 +34,7 @@ def colours_scene(subdivisions: int, quick: bool):
 MACH_CHUNK = 8  # methods whose frames mach_table holds at once
 
 
-def _ppd(ppd: float, spec) -> float:
+def pixels_per_degree(ppd: float, spec) -> float:
     return ppd * spec.resolution[0] / DEFAULT_RESOLUTION
 
 
@@ -80,7 +80,7 @@ def mach_table(quick: bool = False, ppd: float = 60.0, space: str = "lab",
             covered = (ids >= 0) & (ref.alpha > 0.5)
             mat = np.where(ids >= 0, prep.raster.material[np.maximum(ids, 0)], -1)
             tris = prep.triangles // len(spec.objects)
-            p = _ppd(ppd, spec)
+            p = pixels_per_degree(ppd, spec)
             def scores(img, ref=ref, ids=ids, covered=covered, mat=mat, p=p):
                 bmap = band_map(img.astype(np.float64), ref.rgb, p, space)
                 return [region_score(bmap, ids, covered, p, select=mat == ci) for ci in range(len(COLOURS))]

@@ -228,8 +228,13 @@ def per_pixel(method, prep) -> dict:
 
 
 SCENE = "sphere-med"  # the medium-detail object every shading speed claim includes
-METHODS = ("phong", "flat", "s1-quadratic", "s2-surface", "s3-chebyshev", "sa-adaptive",
-           "comb-b7-v4-sa", "v4-approx", "v0-span")
+
+
+def counted_methods() -> tuple[str, ...]:
+    """The methods whose operations are counted (and that are timed over frame sizes): those
+    tagged ``op-counts`` in the registry."""
+    from shadebench.renderer.registry import tagged
+    return tagged("op-counts")
 
 
 @functools.lru_cache(maxsize=2)
@@ -260,9 +265,11 @@ def _table(quick: bool, scene: str, methods: tuple, processes: int | None = None
     return dict(zip(methods, counts))
 
 
-def operation_table(quick: bool = False, scene: str = SCENE, methods: tuple = METHODS) -> dict:
-    """method -> :func:`per_pixel` on ``scene`` (stored by this module's code: counting runs
-    the kernels as Python, seconds per method)."""
+def operation_table(quick: bool = False, scene: str = SCENE, methods: tuple | None = None) -> dict:
+    """method -> :func:`per_pixel` on ``scene`` of ``methods`` (default
+    :func:`counted_methods`), stored by this module's code: counting runs the kernels as
+    Python, seconds per method."""
     from shadebench.evaluation.stored import memo
+    methods = counted_methods() if methods is None else methods
     return memo("operation-counts", __name__, (bool(quick), scene, tuple(methods)),
                 lambda: _table(bool(quick), scene, tuple(methods)), log=lambda *_: None)

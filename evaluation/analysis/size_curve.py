@@ -22,10 +22,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from shadebench.evaluation.analysis.op_counts import METHODS as COUNTED
+from shadebench.evaluation.analysis.op_counts import counted_methods
 from shadebench.evaluation.stored import stored
 
-METHODS = COUNTED  # the methods whose operations are counted are timed over frame sizes
 COARSE = "sphere-coarse"  # sphere-low's icosphere without subdivision (20 triangles)
 GRID = {COARSE: (512, 1024, 2048), "sphere-low": (256, 512, 1024, 2048),
         "sphere-med": (256, 512, 1024, 2048), "sphere-high": (128, 256, 512, 1024)}
@@ -43,22 +42,23 @@ def _scene(name: str, quick: bool):
                                description="sphere-low's icosphere, not subdivided (20 triangles)")
 
 
-def tasks(quick: bool = False, methods=METHODS, repeats: int | None = None):
-    """The sweep's tasks: one per (scene, resolution), every method in each; scored without
-    SSIM (the curve reads NMSE and speed; SSIM is most of a large frame's scoring)."""
+def tasks(quick: bool = False, methods=None, repeats: int | None = None):
+    """The sweep's tasks: one per (scene, resolution), every method in each (default: the
+    methods whose operations are counted, :func:`counted_methods`); scored without SSIM (the
+    curve reads NMSE and speed; SSIM is most of a large frame's scoring)."""
     import dataclasses
 
     from shadebench.evaluation.runner.frames import default_repeats
     from shadebench.evaluation.sweep import grid
     out = []
     for name, resolutions in (QUICK_GRID if quick else GRID).items():
-        out += grid(list(methods), [_scene(name, quick)], resolutions=list(resolutions),
+        out += grid(list(methods or counted_methods()), [_scene(name, quick)], resolutions=list(resolutions),
                     repeats=repeats or default_repeats(quick), run="size-curve")
     return [dataclasses.replace(t, with_ssim=False) for t in out]
 
 
 @stored("size-curve")
-def size_curve(quick: bool = False, methods: tuple = METHODS, workers: int = 1) -> pd.DataFrame:
+def size_curve(quick: bool = False, methods: tuple | None = None, workers: int = 1) -> pd.DataFrame:
     """Rows: task, scene, resolution, method, pixels_per_span, speedup (vs phong, same run),
     speedup_low, speedup_high, ceiling (phong / flat), nmse, time_ms, status."""
     from shadebench.evaluation.runner.records import speedup

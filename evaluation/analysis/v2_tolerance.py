@@ -3,7 +3,7 @@
 V2 (adaptive normalisation, the registered method ``v2-adaptive``) renormalises a span's
 interpolated normal only when its unit-length deviation exceeds a tolerance (the method's
 ``param_value``). The tolerance the normals-only venue times
-(:func:`evaluation.benchmarks.shading.normals_benchmark`'s ``v2_tolerance``) is chosen
+(:func:`evaluation.benchmarks.specular_speed.normals_benchmark`'s ``v2_tolerance``) is chosen
 here, never from timings: ``v2-adaptive`` is rendered at every tolerance of the ladder
 :data:`TOLERANCES` (fixed before anything is measured) on each scene of :data:`SCENES`,
 untimed (``score(..., repeats=0)``), and its NMSE against the Mitsuba ``local`` reference

@@ -59,11 +59,12 @@ import os
 import platform
 import weakref
 
-from shadebench.evaluation.benchmarks.shading import RENDER_SCENES
+from shadebench.evaluation.benchmarks.specular_speed import RENDER_SCENES
 from shadebench.evaluation.metrics import score_image
 from shadebench.evaluation.runner.frames import scaled_budget_s
 
-SHADEBENCH_METHODS = (("phong", "float64"), ("phong", "float32"))
+BASELINE = "phong"  # shadebench's side of the frame comparison, in each of DTYPES
+DTYPES = ("float64", "float32")
 # frames per timed call + the untimed frames before it (a block). DISCARD frames at a block's
 # start are where the other venues' traces in the caches wear off; the figure is the rest.
 BLOCK, DISCARD = 16, 8
@@ -95,7 +96,7 @@ def shadebench_frame(scene, method, threads: int = 1, buffer=None):
 def _shadebench_venues() -> list:
     """(label, method) of shadebench's venues: ``phong`` in float64 and float32."""
     from shadebench.renderer.registry import get_method
-    ms = [get_method(name).with_params(dtype=dtype) for name, dtype in SHADEBENCH_METHODS]
+    ms = [get_method(BASELINE).with_params(dtype=dtype) for dtype in DTYPES]
     return [(f"shadebench {m.label}", m) for m in ms]
 
 
@@ -309,7 +310,6 @@ def frame_benchmark(scene_name: str = "sphere-med", *, threads: int = 1, process
                     " shadebench phong is exact pow (float64 or float32 libm)"}
 
 
-GLSL_SCENES = RENDER_SCENES  # the chapter-2 speed claims' scenes, drawn on both venues
 GLSL_PRECISION = 0.03      # target half-width of each scene's t(b1) / t(b7), relative
 GLSL_BUDGET_S = 10.0       # timed seconds of the GLSL venue at the default budget
 
@@ -336,7 +336,7 @@ def glsl_jobs(scenes: tuple, quick: bool) -> dict:
     return jobs
 
 
-def glsl_specular_benchmark(quick: bool = False, scenes=GLSL_SCENES, log=print):
+def glsl_specular_benchmark(quick: bool = False, scenes=RENDER_SCENES, log=print):
     """llvmpipe frame time of every GLSL specular function (and the diffuse-only baseline
     ``none``) on the chapter-2 scenes, one thread, all (scene, function) jobs timed by the
     engine in the same rounds until each scene's ``t(b1) / t(b7)`` is known to
@@ -433,7 +433,7 @@ def glsl_beside_numba(quick: bool = False):
     files = {k: str(GLSL_SPECULAR[k]) for k in FUNCTIONS}
     from shadebench.renderer.glsl_method import release_contexts
     try:
-        recs = score([get_method(p) for p in files.values()], [get_scene(s, quick) for s in GLSL_SCENES],
+        recs = score([get_method(p) for p in files.values()], [get_scene(s, quick) for s in RENDER_SCENES],
                      repeats=0, with_ssim=False, log=lambda *_: None)
     finally:
         release_contexts()  # the scenes' GL contexts: not held for the rest of the report

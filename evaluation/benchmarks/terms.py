@@ -6,7 +6,7 @@ thread; the whole shading pass is context).
 
 The loops are :mod:`renderer.shading.term_kernels`' (``classic_diffuse_spans``,
 ``s3_diffuse_spans``, ``classic_specular_spans``, ``s3_specular_spans``), run over every
-non-empty span of a scene's raster pass (:func:`evaluation.benchmarks.shading.span_end_normals`,
+non-empty span of a scene's raster pass (:func:`evaluation.benchmarks.specular_speed.span_end_normals`,
 the end normals the normals-only venue uses, perspective-correct and unit).
 
 The vectors, one per scene, fixed (:func:`term_vectors`): the scene's centre ``C`` is the
@@ -33,7 +33,7 @@ import numba
 import numpy as np
 import pandas as pd
 
-from shadebench.evaluation.benchmarks.shading import _worst, span_end_normals
+from shadebench.evaluation.benchmarks.specular_speed import _worst, span_end_normals
 from shadebench.evaluation.benchmarks.venue import calibrate_reps
 from shadebench.evaluation.runner.frames import scaled_budget_s
 from shadebench.evaluation.stored import stored

@@ -1,2 +1,2 @@
 """Claim measurements. Every module here registers claims with
-:func:`evaluation.claims.registry.register_claim`; the registry imports them all."""
+:func:`evaluation.claims.claim_registry.register_claim`; the registry imports them all."""

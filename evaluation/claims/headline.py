@@ -1,6 +1,6 @@
 """A claim's one-line form: the one measured figure that decides it, beside the thesis's.
 
-:func:`headline` fills the headline fields of a :class:`~shadebench.evaluation.claims.registry.ClaimResult`
+:func:`headline` fills the headline fields of a :class:`~shadebench.evaluation.claims.claim_registry.ClaimResult`
 from values the claim has just measured (never typed-in numbers) and writes the line the
 report and ``shadebench claim ID`` show, e.g.::
 

@@ -4,7 +4,7 @@ time them: one entry point, :func:`score`, for every kind of method, and one rec
 
 - :mod:`evaluation.runner.frames`: ``frame`` methods on scene specs (the raster pass, the
   method's shading pass, Mitsuba's reference of the chosen kind);
-- :mod:`evaluation.runner.primitives`: ``primitive`` methods on 2-D primitive sets (their
+- :mod:`evaluation.runner.primitive_scores`: ``primitive`` methods on 2-D primitive sets (their
   fragments against the exact coverage).
 """
 from __future__ import annotations
@@ -32,7 +32,7 @@ def score(methods, specs, *, repeats: int | None = None, use_cache: bool = True,
         ``keep_images`` for frames; ``keep_fragments`` for primitives.
     """
     from shadebench.core.corpus import QUICK_RESOLUTION
-    from shadebench.core.primitives import PrimitiveSet
+    from shadebench.core.primitive_sets import PrimitiveSet
     from shadebench.renderer.registry import FRAME, PRIMITIVE
     frame_m = [m for m in methods if m.kind == FRAME]
     prim_m = [m for m in methods if m.kind == PRIMITIVE]
@@ -46,7 +46,7 @@ def score(methods, specs, *, repeats: int | None = None, use_cache: bool = True,
                                 use_cache=use_cache, log=log,
                                 **{k: v for k, v in options.items() if k != "keep_fragments"})
     if prim_m and prim_s:
-        from shadebench.evaluation.runner.primitives import default_repeats as prim_repeats, score_primitives
+        from shadebench.evaluation.runner.primitive_scores import default_repeats as prim_repeats, score_primitives
         quick = all(s.resolution[0] <= QUICK_RESOLUTION for s in prim_s)
         records += score_primitives(prim_m, prim_s, repeats=prim_repeats(quick) if repeats is None else repeats,
                                     use_cache=use_cache, log=log,

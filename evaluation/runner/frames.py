@@ -211,7 +211,7 @@ RECORD_VERSION = 4  # 2: failures recorded (status, failure); NaN, never 0, over
 #                     4: timed by the measurement engine (per-process rounds, own baseline)
 
 
-def _record_key(method, spec, ref: Reference, repeats: int) -> str:
+def record_cache_key(method, spec, ref: Reference, repeats: int) -> str:
     """The method's fingerprint, the scene, the reference, the repeats, and the code that
     checks, times and scores a frame (this module and what it imports: the render checks,
     the timing estimator, the metrics)."""
@@ -229,7 +229,6 @@ _NO_METRICS = {"nmse": float("nan"), "nmse_interior": float("nan"),
                "same_triangle_pixels": 0, "nmse_same_triangle": float("nan")}
 
 
-_NO_TIMES = NO_TIMES
 _SCORES = ("nmse", "nmse_interior", "nmse_silhouette", "max_abs", "psnr", "ssim", "flip",
            "nmse_same_triangle")
 
@@ -306,7 +305,7 @@ def score(methods, specs, *, repeats: int = 7, spp: int | None = None, use_cache
                              "reference": ref.path.name,
                              "reference_variant": ref.meta.get("variant"),
                              "spp": int(ref.meta.get("spp", spp or 1)), **reference_fields(ref)}
-        guards = {m.label: (lambda p=rec_path, b=base[m.label]: guard(p, {**b, **_NO_METRICS, **_NO_TIMES}))
+        guards = {m.label: (lambda p=rec_path, b=base[m.label]: guard(p, {**b, **_NO_METRICS, **NO_TIMES}))
                   for m, rec_path, _, _ in todo}
         if todo and repeats > 0:
             timing = time_methods([m for m, *_ in todo], prep, guards,
@@ -391,7 +390,7 @@ def _plan(all_methods, specs, reference, spp, repeats, use_cache, timed_out, tar
         ref = render_kind(spec, reference, spp, log=log)
         entries = {}
         for m in methods:
-            key = _record_key(m, spec, ref, repeats)
+            key = record_cache_key(m, spec, ref, repeats)
             rec_path = cache_dir("results") / f"{key}.json"
             img_path = rec_path.with_suffix(".exr")
             rec = read_json(rec_path) if (use_cache or key in timed_out) else None
@@ -463,7 +462,7 @@ def _scored_record(m, spec, t, img, failure, ref, prep, reference, base, extras,
          **_visibility(img, ref, prep, reference, log, seen)}
     failure = failure or (metrics.get("failure") if img is not None else None)
     rec = {**base, **{k: v for k, v in metrics.items() if k != "failure"},
-           **{k: t.get(k, _NO_TIMES[k]) for k in TIME_FIELDS},
+           **{k: t.get(k, NO_TIMES[k]) for k in TIME_FIELDS},
            "status": FAILED if failure else OK, "failure": failure}
     if failure:  # a failed record's numbers are not scores
         rec.update({k: float("nan") for k in _SCORES if k in rec})
@@ -496,7 +495,7 @@ def _write_also(m, spec, kind, ref, img, img_path, ids, base, with_flip, log, se
     cache has it: the record and image ``score(..., reference=kind, repeats=0)`` would write
     (the image a hard link to the frame already written, or a copy), without SSIM, which no
     table reads for another kind (a later ``score --reference KIND`` computes it then)."""
-    key = _record_key(m, spec, ref, 0)
+    key = record_cache_key(m, spec, ref, 0)
     rec_path = cache_dir("results") / f"{key}.json"
     exr = rec_path.with_suffix(".exr")
     if rec_path.exists() and exr.exists():
@@ -507,7 +506,7 @@ def _write_also(m, spec, kind, ref, img, img_path, ids, base, with_flip, log, se
     base = {k: v for k, v in base.items() if not k.startswith("reference_")}  # the main kind's
     rec = {**base, "repeats": 0, "reference": ref.path.name,
            "reference_variant": ref.meta.get("variant"), "spp": int(ref.meta.get("spp", 1)),
-           **reference_fields(ref), **metrics, **_NO_TIMES,
+           **reference_fields(ref), **metrics, **NO_TIMES,
            "status": FAILED if failure else OK, "failure": failure}
     if failure:
         rec.update({k: float("nan") for k in _SCORES if k in rec})
@@ -579,7 +578,7 @@ def needs_rendering(methods, specs, refs: dict, repeats: int, use_cache: bool = 
         ms = [m for m in methods if m.applicable(spec) is None]
         ref = refs.get(spec.name)
         missing = [m for m in ms if not use_cache or ref is None
-                   or not (cache_dir("results") / f"{_record_key(m, spec, ref, repeats)}.json").exists()]
+                   or not (cache_dir("results") / f"{record_cache_key(m, spec, ref, repeats)}.json").exists()]
         if missing and repeats > 0:
             missing += [m for m in methods if m.label == BASELINE and m not in missing]
         need += [m for m in missing if m not in need]

@@ -47,6 +47,6 @@ def forget(spec) -> None:
     """Drop ``spec``'s meshes and raster pass from the memos (a very large scene used once)."""
     from shadebench.core import geometry
     _PREPARED.pop(spec.hash)
-    geometry._MESH_CACHE.pop(spec.hash)
+    geometry.forget_meshes(spec)
 
 

@@ -28,7 +28,7 @@ FAILED = "failed"
 STATUSES = (OK, FAILED)
 # the timing fields of every record (frame and primitive), and their values in a record whose
 # method was not timed or never ran to the end (timing: evaluation/runner/frame_timing.py and
-# evaluation/runner/primitives.py, both through the measurement engine)
+# evaluation/runner/primitive_scores.py, both through the measurement engine)
 TIME_FIELDS = ("time_ms", "time_ms_low", "time_ms_high", "times_ms", "baseline", "baseline_times_ms",
                "speedup", "speedup_low", "speedup_high", "rounds", "timing_processes", "timing_run",
                "timed_at", "timing_seed", "timing_stopped", "timing_target", "timing_noise",

@@ -28,7 +28,7 @@ VISUAL_IDENTITY = 2.5e-4
 
 @register_method("s1-quadratic", chapter=3, thesis_ids=("S1",), family="accelerated", nmse_bound=2e-2,
                  description="model at span ends and middle, quadratic intensity by forward differences",
-                 tags=("error-budget",))
+                 tags=("error-budget", "op-counts"))
 def s1_quadratic(scene, raster, out, specular: str = "b0", perspective: bool = True, dtype: str = "float64"):
     """S1: per span the full model at the left, middle and right points, the intensity
     ``I(t) = 2(I_p - 2I_c + I_l) t^2 + (4I_c - I_p - 3I_l) t + I_l`` between them by forward
@@ -45,7 +45,7 @@ def _s2(scene, raster, out, specular, perspective, dtype, edge_t):
 # S2 declares no bound: a quadratic in screen space cannot follow the intensity over the
 # `near` scene's huge perspective triangles (NMSE ~0.06 there, 1e-4 on sphere-med).
 @register_method("s2-surface", chapter=3, thesis_ids=("S2", "C-S2"), family="accelerated",
-                 nmse_bound=None,
+                 nmse_bound=None, tags=("op-counts",),
                  description="second-order intensity surface through vertices and edge midpoints")
 def s2_surface(scene, raster, out, specular: str = "b0", perspective: bool = True, dtype: str = "float64"):
     """S2: the second-order intensity surface per triangle, fitted to the model at the
@@ -88,7 +88,7 @@ def _sa(scene, raster, out, normals, param, specular, perspective, dtype, thresh
 
 @register_method("sa-adaptive", chapter=3, thesis_ids=("SA",), family="adaptive", nmse_bound=VISUAL_IDENTITY,
                  description="structure-adaptive: full / diffuse / Gouraud / flat per triangle",
-                 tags=("error-budget",), same_kernel="v0-span")
+                 tags=("error-budget", "op-counts"), same_kernel="v0-span")
 def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
                 flat_delta: float = 0.004, specular: str = "b0", perspective: bool = True,
                 dtype: str = "float64"):
@@ -102,7 +102,8 @@ def sa_adaptive(scene, raster, out, threshold: float = 2e-3, gouraud_delta: floa
 @register_method("comb-b7-v4-sa", chapter=3, thesis_ids=("C-COMB", "B7", "V4", "SA"), family="adaptive",
                  nmse_bound=5e-3,  # B7's own error (phong-b7's bound): SA adds none by design
                  description="the thesis's combination: cosine-quadratic B7 + spherical-angular V4 + SA",
-                 tags=("error-budget",), same_kernel="v0-span")
+                 tags=("error-budget", "op-counts"), same_kernel="v0-span",
+                 animations=(("torus", "orbit"),))
 def comb_b7_v4_sa(scene, raster, out, threshold: float = 2e-3, gouraud_delta: float = 0.05,
                   flat_delta: float = 0.004, perspective: bool = True, dtype: str = "float64"):
     """C-COMB: SA's per-triangle modes with the cosine-quadratic B7 specular function and V4

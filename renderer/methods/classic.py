@@ -20,7 +20,7 @@ from shadebench.renderer.shading.kernels import kernels, raster_args, shading_ar
 
 @register_method("phong", chapter=3, thesis_ids=("V0", "B0"), family="classic", nmse_bound=1e-10,  # float rounding
                  description="Phong shading: per-pixel normalised interpolated normal, exact pow",
-                 tags=("error-budget",), fused_frame=phong_frame)
+                 tags=("error-budget", "op-counts"), fused_frame=phong_frame)
 def phong(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
     """Phong shading (classic, V0 + B0): per pixel the interpolated normal normalised, the full
     model with exact ``pow``; on the threads set by :func:`threads.set_render_threads` (the
@@ -31,7 +31,7 @@ def phong(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
 
 @register_method("gouraud", chapter=3, thesis_ids=("C-G1",), family="classic", nmse_bound=None,
                  description="Gouraud shading: model at vertices, constant per-triangle increments",
-                 tags=("error-budget",))
+                 tags=("error-budget",), animations=(("sphere-low", "turntable"),))
 def gouraud(scene, raster, out, perspective: bool = True, dtype: str = "float64"):
     """Gouraud shading (C-G1): the full model at the vertices, intensities interpolated with
     per-triangle constant increments (``perspective``: perspective-correct)."""
@@ -41,7 +41,7 @@ def gouraud(scene, raster, out, perspective: bool = True, dtype: str = "float64"
 
 @register_method("flat", chapter=3, thesis_ids=(), family="classic", nmse_bound=None,
                  description="flat shading: one colour per triangle (face normal at the centroid)",
-                 tags=("error-budget",))
+                 tags=("error-budget", "op-counts"))
 def flat(scene, raster, out, dtype: str = "float64"):
     """Flat shading: one colour per triangle, the model at the centroid with the face normal."""
     r = raster_args(raster, dtype)

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from shadebench.core.primitives import Fragments
+from shadebench.core.primitive_sets import Fragments
 from shadebench.renderer.primitives import curves as K
 from shadebench.renderer.primitives.fragments import fragment_buffers, per_primitive, round_half_up
 from shadebench.renderer.registry import PRIMITIVE, register_method

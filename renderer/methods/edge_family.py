@@ -9,7 +9,7 @@ import numpy as np
 from shadebench.renderer.registry import PRIMITIVE, register_method
 from shadebench.renderer.primitives import edges as E
 from shadebench.renderer.primitives.fragments import fragment_buffers
-from shadebench.core.primitives import Fragments
+from shadebench.core.primitive_sets import Fragments
 
 TRIS = ("primitives", "triangles")
 

@@ -35,6 +35,13 @@ VARIANTS = (
 )
 
 
+# what the report does with each beyond every table (registry.TAGS)
+TAGS = {"v0-span": ("op-counts",), "v4-approx": ("op-counts",), "s3-chebyshev": ("op-counts",),
+        "v4-spherical": ("error-budget",),  # V4's exact form
+        "v1-dichotomy": ("v1-fit",), "v1-dichotomy-linear": ("v1-fit",),
+        "v1-dichotomy-minimax": ("v1-fit",), "v1-dichotomy-minimax-linear": ("v1-fit",)}
+
+
 def _make(strategy, param, name):
     def shade(scene, raster, out, specular: str = "b0", perspective: bool = True,
               dtype: str = "float64", param_value: float = param):
@@ -48,5 +55,5 @@ def _make(strategy, param, name):
 for _name, _strategy, _param, _ids, _bound, _desc in VARIANTS:
     globals()[_name.replace("-", "_")] = register_method(
         _name, chapter=3, thesis_ids=_ids, family="normals", nmse_bound=_bound,
-        description=_desc, tags=("error-budget",) if _name == "v4-spherical" else (),  # V4's exact form
+        description=_desc, tags=TAGS.get(_name, ()),
         same_kernel=None if _name == "v0-span" else "v0-span")(_make(_strategy, _param, _name))

@@ -91,7 +91,7 @@ def l9_abuffer(tri, inten, W, H, abuf, ibuf):
 
 
 @numba.njit(cache=True)
-def _trace(ax, ay, bx, by, rows_first, rows_min, rows_max, y0):
+def trace_edge(ax, ay, bx, by, rows_first, rows_min, rows_max, y0):
     """Bresenham from (ax, ay) to (bx, by) in that direction; per row (index y - y0): the
     first point's x, and the run's min and max x."""
     dx = abs(bx - ax)
@@ -139,7 +139,7 @@ def l10_trajectory(tri, W, H, fix, P, X, Y, V):
             first = np.full(rows, NONE, np.int64)
             rmin = np.full(rows, 1 << 30, np.int64)
             rmax = np.full(rows, -(1 << 30), np.int64)
-            _trace(ax, ay, bx, by, first, rmin, rmax, y0)
+            trace_edge(ax, ay, bx, by, first, rmin, rmax, y0)
             if fix:
                 # L10: the neighbour walks this edge the other way; where the two walks'
                 # first points on a row are >= 2 apart, the pixels between belong to neither.
@@ -148,7 +148,7 @@ def l10_trajectory(tri, W, H, fix, P, X, Y, V):
                 rev = np.full(rows, NONE, np.int64)
                 rmin2 = np.full(rows, 1 << 30, np.int64)
                 rmax2 = np.full(rows, -(1 << 30), np.int64)
-                _trace(bx, by, ax, ay, rev, rmin2, rmax2, y0)
+                trace_edge(bx, by, ax, ay, rev, rmin2, rmax2, y0)
                 canonical = (ay < by) or (ay == by and ax < bx)
             for r in range(rows):
                 if first[r] != NONE:

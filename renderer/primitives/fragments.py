@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from shadebench.core.primitives import Fragments
+from shadebench.core.primitive_sets import Fragments
 
 
 def fragment_buffers(capacity: int):

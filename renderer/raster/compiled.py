@@ -229,7 +229,7 @@ def _zbuffer_band(b, band_start, band_tris, span_start, span_y, span_x0, span_x1
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _spans_and_planes(sx, sy, inv_w, width, height):
+def spans_and_planes(sx, sy, inv_w, width, height):
     n = sx.shape[0]
     span_start = np.zeros(n + 1, dtype=np.int64)
     for t in range(n):
@@ -320,7 +320,7 @@ def raster_core(sx, sy, inv_w, width, height, ids, inv_depth, coverage, diagnost
     first; ``clear`` False: the caller has cleared ``ids`` to -1 and ``inv_depth`` to 0).
     ``diagnostics`` False: no coverage count and ``inv_depth`` left as ``1/w`` (only the tests
     read depth and coverage; a frame needs the ids)."""
-    span_start, span_y, span_x0, span_x1, planes, zplane = _spans_and_planes(sx, sy, inv_w,
+    span_start, span_y, span_x0, span_x1, planes, zplane = spans_and_planes(sx, sy, inv_w,
                                                                              width, height)
     if clear:
         ids[:] = -1

@@ -3,15 +3,15 @@ import numpy as np
 import pytest
 
 from shadebench.core.corpus import get_scene
-from shadebench.core.geometry import _rotation, scene_meshes
+from shadebench.core.geometry import rotation_matrix, scene_meshes
 from shadebench.core.scenes import SceneError
 from shadebench.evaluation.animate import animate, euler_xyz, frame_specs, write_sequence
 
 
 @pytest.mark.parametrize("angles", [(0, 0, 0), (-60, 0, 15), (-55, 25, 0), (10, -80, 170)])
 def test_euler_round_trip(angles):
-    r = _rotation(angles)
-    assert np.allclose(_rotation(euler_xyz(r)), r, atol=1e-12)
+    r = rotation_matrix(angles)
+    assert np.allclose(rotation_matrix(euler_xyz(r)), r, atol=1e-12)
 
 
 def test_turntable_turns_the_mesh_about_y_and_orbit_moves_the_camera():
@@ -20,7 +20,7 @@ def test_turntable_turns_the_mesh_about_y_and_orbit_moves_the_camera():
     assert len({f.hash for f in frames}) == 4
     v0 = scene_meshes(frames[0])[0].vertices
     v1 = scene_meshes(frames[1])[0].vertices
-    assert np.allclose(v1, v0 @ _rotation((0, 90, 0)).T, atol=1e-5)
+    assert np.allclose(v1, v0 @ rotation_matrix((0, 90, 0)).T, atol=1e-5)
     orbit = frame_specs(spec, 4, "orbit")
     assert np.allclose(orbit[2].camera.origin, (0.0, 0.3, -4.2), atol=1e-9)
     assert orbit[2].objects == spec.objects

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from shadebench.evaluation.claims.registry import claims
+from shadebench.evaluation.claims.claim_registry import claims
 
 
 @pytest.mark.xdist_group("quick-report")  # the session's one quick report, in its worker
@@ -52,7 +52,7 @@ def test_sig3_prints_three_significant_digits_and_never_hides_a_missing_value():
 
 
 def test_g1_detects_a_non_constant_increment(prepared):
-    from shadebench.evaluation.claims.gouraud import span_increment_deviation
+    from shadebench.evaluation.claims.gouraud_claims import span_increment_deviation
     prep = prepared["sphere-low"]
     dev, spans = span_increment_deviation(prep)
     assert spans > 100 and dev < 1e-9

@@ -135,7 +135,7 @@ def test_a_figure_over_scenes_is_decided_by_its_aggregate():
 def test_the_line_venue_is_timed_in_the_timing_processes():
     """The chapter-5 line kernels are timed by the engine: every row holds one list of rounds
     per timing process, and a ratio is the engine's estimate over them."""
-    from shadebench.evaluation.benchmarks.primitives import line_benchmark, ratio
+    from shadebench.evaluation.benchmarks.primitive_speed import line_benchmark, ratio
     from shadebench.evaluation.timing.engine import PROCESSES, estimate, look_level
     df = line_benchmark.__wrapped__.__wrapped__("lines-random", True, 7, ("bresenham", "bresenham#2"), ("compute",))
     assert set(df.venue) == {"compute"} and len(df) == 2

@@ -22,21 +22,25 @@ def _per_process(times_ms):
 
 # ------------------------------------------------------------------------ texturing (chapter 4)
 def test_texturing_read_pairs_are_those_the_claims_read():
-    from shadebench.evaluation.analysis.texture import CONFIGS, TEXTURED_SCENES, VENUES, read_pairs
-    pairs = read_pairs(TEXTURED_SCENES, CONFIGS, VENUES)
+    from shadebench.evaluation.analysis.texture_costs import TEXTURED_SCENES, VENUES, read_pairs, uv_configs
+    from shadebench.evaluation.claims.perspective_claims import READ_PAIRS
+    CONFIGS = uv_configs()
+    pairs = read_pairs(TEXTURED_SCENES, CONFIGS, VENUES, READ_PAIRS)
     assert len(pairs) == len(set(pairs)) == 3 * (3 + 1 + 3)
     assert ("textured-cube|texturing|tex-heckbert", "textured-cube|texturing|tex-cross-ratio") in pairs
     assert ("checker-plane|uv|tex-perspective", "checker-plane|uv|tex-constant-z") in pairs
     assert ("checker-plane|uv|tex-perspective", "checker-plane|uv|tex-cross-ratio") not in pairs
     # only pairs whose methods and venues are timed
-    assert read_pairs(("checker-plane",), CONFIGS[:2], VENUES) == []
-    assert read_pairs(("checker-plane",), CONFIGS, ("render",)) == [
+    assert read_pairs(("checker-plane",), [c for c in CONFIGS if c[0] != "tex-cross-ratio"][:2], VENUES,
+                      READ_PAIRS) == []
+    assert read_pairs(("checker-plane",), CONFIGS, ("render",), READ_PAIRS) == [
         ("checker-plane|render|tex-heckbert", "checker-plane|render|tex-cross-ratio"),
         ("checker-plane|render|tex-perspective", "checker-plane|render|tex-constant-z")]
 
 
 def test_texturing_jobs_time_passes_per_unit():
-    from shadebench.evaluation.analysis.texture import CONFIGS, texturing_jobs
+    from shadebench.evaluation.analysis.texture_costs import texturing_jobs, uv_configs
+    CONFIGS = uv_configs()
     jobs = texturing_jobs(True, ("checker-plane",), CONFIGS[:2], ("uv", "render"), 1.0)
     assert set(jobs) == {f"checker-plane|{v}|{c[0]}" for v in ("uv", "render") for c in CONFIGS[:2]}
     for name, job in jobs.items():
@@ -48,7 +52,7 @@ def test_texturing_jobs_time_passes_per_unit():
 
 def test_time_ratio_is_the_engines_estimator_over_the_scenes():
     import pandas as pd
-    from shadebench.evaluation.analysis.texture import time_ratio
+    from shadebench.evaluation.analysis.texture_costs import time_ratio
     rng = np.random.default_rng(4)
     rows, groups = [], []
     for s, k in (("a", 2.0), ("b", 1.5), ("c", 1.2)):
@@ -68,8 +72,8 @@ def test_time_ratio_is_the_engines_estimator_over_the_scenes():
 
 
 def test_texturing_benchmark_is_timed_by_the_engine():
-    from shadebench.evaluation.analysis.texture import CONFIGS, texturing_benchmark, time_ratio
-    configs = tuple(c for c in CONFIGS if c[0] in ("tex-perspective", "tex-heckbert", "tex-cross-ratio"))
+    from shadebench.evaluation.analysis.texture_costs import texturing_benchmark, time_ratio, uv_configs
+    configs = tuple(c for c in uv_configs() if c[0] in ("tex-perspective", "tex-heckbert", "tex-cross-ratio"))
     scenes = ("checker-plane", "textured-cube")
     deciding = (("tex-heckbert", "tex-cross-ratio", "texturing", "sum", 1.195),)
     df = texturing_benchmark.__wrapped__(True, scenes, configs, ("uv", "texturing"), 1.0, deciding)
@@ -95,8 +99,8 @@ def test_texturing_benchmark_is_timed_by_the_engine():
 
 # ---------------------------------------------------------------------- primitive records
 def test_primitive_records_are_timed_by_the_engine():
-    from shadebench.core.primitives import PRIMITIVE_CORPUS_QUICK
-    from shadebench.evaluation.runner.primitives import score_primitives
+    from shadebench.core.primitive_sets import PRIMITIVE_CORPUS_QUICK
+    from shadebench.evaluation.runner.primitive_scores import score_primitives
     from shadebench.evaluation.runner.records import speedup
     from shadebench.renderer.registry import PRIMITIVE, get_method
     spec = PRIMITIVE_CORPUS_QUICK["lines-star"]
@@ -139,8 +143,8 @@ def get_bresenham():
 
 
 def test_a_method_registered_only_here_is_timed_by_value_and_an_unloadable_one_fails():
-    from shadebench.core.primitives import PRIMITIVE_CORPUS_QUICK
-    from shadebench.evaluation.runner.primitives import score_primitives
+    from shadebench.core.primitive_sets import PRIMITIVE_CORPUS_QUICK
+    from shadebench.evaluation.runner.primitive_scores import score_primitives
     from shadebench.evaluation.runner.records import NO_TIMES
     import dataclasses
     # no timing process knows this name: it is sent by value (cloudpickle) and timed
@@ -158,7 +162,7 @@ def test_a_method_registered_only_here_is_timed_by_value_and_an_unloadable_one_f
 
 # ------------------------------------------------------------------- performance section
 def test_skip_savings_are_timed_by_the_engine():
-    from shadebench.reports.performance import SKIP_BASE, skip_savings
+    from shadebench.reporting.performance import SKIP_BASE, skip_savings
     out = skip_savings(True)
     rows = {r["scene"]: r for r in out["rows"]}
     assert set(rows) == {SKIP_BASE, "ks = 0", "directional light"}
@@ -173,7 +177,7 @@ def test_skip_savings_are_timed_by_the_engine():
 
 
 def test_big_scenes_are_timed_by_the_engine():
-    from shadebench.reports.performance import big_scenes
+    from shadebench.reporting.performance import big_scenes
     out = big_scenes(True)
     assert [r["subdivisions"] for r in out["rows"]] == [5, 6] and len(out["timing"]) == 2
     for r in out["rows"]:
@@ -187,13 +191,13 @@ def test_big_scenes_are_timed_by_the_engine():
 # -------------------------------------------------------------------------- claim cache
 def test_the_claim_cache_records_the_claims_wall_seconds():
     from shadebench.evaluation import stored as claim_cache
-    from shadebench.evaluation.claims.registry import ClaimInfo, ClaimResult
+    from shadebench.evaluation.claims.claim_registry import ClaimInfo, ClaimResult
 
     def measure(quick=False, log=print):
         time.sleep(0.05)
         return ClaimResult(measured={"x": 1.0}, spread=None, unit="u", definition="d", verdict="holds",
                            headline=1.0)
-    measure.__module__ = "shadebench.evaluation.claims.specular"
+    measure.__module__ = "shadebench.evaluation.claims.specular_claims"
     claim = ClaimInfo("C-TEST-SECONDS", "thesis", "a test claim", measure)
     res = claim_cache.measure(claim, quick=True, log=lambda *_: None, use_cache=False)
     with open(claim_cache._path(claim, True), "rb") as f:

@@ -1,10 +1,10 @@
-"""The Mach-band metric on synthetic stimuli (evaluation/analysis/mach.py), and that these tests can
+"""The Mach-band metric on synthetic stimuli (evaluation/analysis/mach_bands.py), and that these tests can
 fail: a deliberately broken metric (no edge/band distinction) fails the step test."""
 import numpy as np
 import pytest
 from scipy import ndimage
 
-import shadebench.evaluation.analysis.mach as mach
+import shadebench.evaluation.analysis.mach_bands as mach
 
 W, H = 256, 64
 COVERED = np.ones((H, W), bool)

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from shadebench.evaluation.analysis.v2_tolerance import LIMIT, TOLERANCES, loosest_tolerance
-from shadebench.evaluation.benchmarks import shading
-from shadebench.evaluation.benchmarks.shading import FLOOR, V2, _normals_jobs, _normals_keys, normal_variants
+from shadebench.evaluation.benchmarks import specular_speed as shading
+from shadebench.evaluation.benchmarks.specular_speed import FLOOR, V2, _normals_jobs, _normals_keys, normal_variants
 
 SCENES = ("sphere-med", "bumpy", "torus")
 LABELS = [label for label, _, _ in normal_variants()] + [FLOOR]
@@ -112,7 +112,7 @@ def test_the_ladder_is_fixed_in_the_code():
 def test_the_venue_is_timed_until_the_claims_figures_are_decided():
     """The normals venue's stopping figures are the claims' declared readings: the same
     baseline, method, aggregate, in-scope scenes and T (C-V1c's scaled per computed vector)."""
-    from shadebench.evaluation.claims.shading import MEDIUM, V1C, V4B, normals_figures
+    from shadebench.evaluation.claims.shading_claims import MEDIUM, V1C, V4B, normals_figures
     f = {x.name: x for x in normals_figures(1.3)}
     assert f["C-V4b"].pairs == tuple((("V4 recurrence", "float64", s), ("V4 cos approx", "float64", s)) for s in MEDIUM)
     assert f["C-V4b secondary"].pairs[0][0][0] == "V0"

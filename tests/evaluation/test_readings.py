@@ -6,7 +6,7 @@ Nothing is measured here: the readings are declared at registration."""
 import pytest
 
 from shadebench.core.corpus import CORPUS, tagged
-from shadebench.evaluation.claims.registry import claims
+from shadebench.evaluation.claims.claim_registry import claims
 from shadebench.evaluation.claims.verdicts import BEST, EVERY, MEDIAN, ONE, SUM
 
 MEDIUM = ("sphere-med", "bumpy", "torus")
@@ -127,7 +127,7 @@ def test_the_scene_tags_are_what_the_readings_say():
 
 def test_a_claim_s_definition_prints_its_scope():
     """The registry puts the reading at the head of every result's definition."""
-    from shadebench.evaluation.claims.registry import ClaimResult, with_reading
+    from shadebench.evaluation.claims.claim_registry import ClaimResult, with_reading
     info = claims()["C-S1"]
     res = with_reading(ClaimResult(measured=1, spread=None, unit="x", definition="d", verdict="holds"), info.reading)
     assert res.definition.startswith("Reading (fixed before measuring)")

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from shadebench.evaluation.benchmarks.shading import inputs, packed_ops
+from shadebench.evaluation.benchmarks.specular_speed import inputs, packed_ops
 from shadebench.renderer.shading.kernels import evaluate_specular, specular_loops
 from shadebench.renderer.shading.specular import FUNCTIONS
 
@@ -32,7 +32,7 @@ def test_simd_detection_sees_vectorised_and_scalar_loops():
 
 
 def test_operation_counts_from_the_compiled_code():
-    from shadebench.evaluation.benchmarks.shading import operation_counts
+    from shadebench.evaluation.benchmarks.specular_speed import operation_counts
     b0, b1, b7, b8 = (operation_counts(k) for k in ("b0", "b1", "b7", "b8k2"))
     assert b0["transcendental calls"] == 1 and b0["mul"] == 0      # one pow
     assert b1["div"] == 1 and b1["transcendental calls"] == 0     # Schlick's division
@@ -88,8 +88,8 @@ def test_the_normals_benchmark_runs_in_fresh_processes_and_pools_them():
     read equal the pooled ones recomputed from the rounds: one scene's, and the times summed
     over the scenes (the average triangle)."""
     import numpy as np
-    from shadebench.evaluation.benchmarks.shading import normals_benchmark
-    from shadebench.evaluation.claims.shading import MEDIUM, _normals_ratio
+    from shadebench.evaluation.benchmarks.specular_speed import normals_benchmark
+    from shadebench.evaluation.claims.shading_claims import MEDIUM, _normals_ratio
     from shadebench.evaluation.claims.verdicts import SUM
     from shadebench.evaluation.timing.engine import estimate, estimate_over, look_level
     df = normals_benchmark(MEDIUM, True)
@@ -133,8 +133,8 @@ def test_line_verdicts_are_declared_to_the_engine_and_ratios_stay_within_one_run
     import pandas as pd
     import pytest as _pytest
 
-    from shadebench.evaluation.benchmarks import primitives
-    from shadebench.evaluation.claims import lines
+    from shadebench.evaluation.benchmarks import primitive_speed as primitives
+    from shadebench.evaluation.claims import line_claims as lines
     seen = []
 
     def fake(scene, quick, repeats, names, venues, classes=(), class_kernels=None, verdicts=(), figures=(),

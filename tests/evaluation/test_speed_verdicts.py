@@ -59,7 +59,7 @@ def test_a_speed_claim_s_ratios_equal_the_records_of_results_csv(claim_id, quick
     report's results.csv (the engine's estimate of the pair's own run), the ceiling is flat's."""
     import json
     import pandas as pd
-    from shadebench.evaluation.claims.shading import FLOOR
+    from shadebench.evaluation.claims.shading_claims import FLOOR
     res = {r["id"]: r for r in json.loads((quick_report / "claims.json").read_text())}[claim_id]
     table = pd.read_csv(quick_report / "results.csv").set_index(["method", "scene"])
     scenes = list(res["measured"]["speedup"])
@@ -96,7 +96,7 @@ def test_operation_counting_runs_the_method_s_own_code(name, prepared):
 def test_frame_and_primitive_records_share_one_schema():
     """The timing fields and the status of every record come from runner/records.py: a frame
     record and a primitive record carry the same TIME_FIELDS, failed or not."""
-    from shadebench.core.primitives import get_primitive_set
+    from shadebench.core.primitive_sets import get_primitive_set
     from shadebench.evaluation.runner import score as score_any
     from shadebench.evaluation.runner.records import STATUSES, TIME_FIELDS, paired_rounds
     frame = _score(["flat", "phong"], ["sphere-low"], repeats=2)

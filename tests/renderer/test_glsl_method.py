@@ -149,7 +149,7 @@ def test_a_report_with_a_glsl_method_gives_its_device_its_own_speed_table(tmp_pa
     own = md.index("### Speed-up against glsl-phong on ")
     phong_table = md[md.index("### Speed-up against phong"):own]
     assert str(f) not in phong_table and str(f) in md[own:md.index("###", own + 4)]
-    from shadebench.reports.gallery import image_stem
+    from shadebench.reporting.gallery import image_stem
     assert (out / "gallery" / f"{image_stem('sphere-low', str(f))}.png").exists()
     assert "/" not in image_stem("sphere-low", str(f)) and image_stem("s", "phong") == "s-phong"
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from shadebench.core.primitives import PRIMITIVE_CORPUS, PRIMITIVE_CORPUS_QUICK, PrimitiveError, PrimitiveSet
+from shadebench.core.primitive_sets import PRIMITIVE_CORPUS, PRIMITIVE_CORPUS_QUICK, PrimitiveError, PrimitiveSet
 from shadebench.references.coverage import exact_coverage
 from shadebench.renderer.registry import PRIMITIVE, get_method, methods
 
@@ -234,8 +234,8 @@ def test_circle_methods_in_range_and_inside_the_bounding_box(cx, cy, r):
 
 # ----------------------------------------------------------------------------- scoring
 def test_score_records_and_failures_are_not_zero(tmp_path):
-    from shadebench.core.primitives import Fragments
-    from shadebench.evaluation.runner.primitives import compare, score_primitives
+    from shadebench.core.primitive_sets import Fragments
+    from shadebench.evaluation.runner.primitive_scores import compare, score_primitives
     spec = PRIMITIVE_CORPUS_QUICK["lines-star"]
     recs = score_primitives([get_method("l3-area", PRIMITIVE), get_method("bresenham", PRIMITIVE)], [spec],
                             repeats=2, use_cache=False, log=lambda *a: None)
@@ -252,7 +252,7 @@ def test_score_records_and_failures_are_not_zero(tmp_path):
 
 
 def test_l10_fix_removes_the_missed_pixels():
-    from shadebench.evaluation.runner.primitives import score_primitives
+    from shadebench.evaluation.runner.primitive_scores import score_primitives
     spec = PRIMITIVE_CORPUS_QUICK["mesh-edges"]
     recs = score_primitives([get_method("trajectory-raster", PRIMITIVE), get_method("l10-crack-fill", PRIMITIVE)],
                             [spec], repeats=1, use_cache=False, log=lambda *a: None)
@@ -309,7 +309,7 @@ def test_l5_decision_function_is_the_distance_and_gs_is_the_cone_filter():
 
 
 def test_l9_shades_and_antialiases_edges_within_its_sampling_bound():
-    from shadebench.evaluation.runner.primitives import score_primitives
+    from shadebench.evaluation.runner.primitive_scores import score_primitives
     rec = score_primitives([get_method("l9-abuffer", PRIMITIVE)], [PRIMITIVE_CORPUS_QUICK["mesh-edges"]],
                            repeats=1, use_cache=False, log=lambda *a: None)[0]
     # 16 samples per pixel: coverage error per edge pixel <~ 1/16; the RMS over all pixels less
@@ -332,7 +332,7 @@ def test_conic_methods_in_range_and_inside_the_bounding_box(cx, cy, a, b, th):
 
 
 def test_a_crashing_method_is_a_failure_not_a_zero():
-    from shadebench.evaluation.runner.primitives import score_primitives
+    from shadebench.evaluation.runner.primitive_scores import score_primitives
     from shadebench.renderer.registry import MethodInfo
 
     def boom(prims, raster=None, out=None):
