@@ -53,8 +53,7 @@ PRIMITIVE = "primitive"
 TAGS = {"error-budget": "a row of the error budget's table (reporting/references_section.py)",
         "op-counts": "its operations are counted per pixel and it is timed over frame sizes"
                      " (chapter 3: evaluation/analysis/op_counts.py, size_curve.py)",
-        "v1-fit": "one of chapter 3's fits of V1's normalising factor (reporting/chapter3.py)",
-        "complete-aa": "a complete proposed line antialiasing method (C-L-AA's median)"}
+        "v1-fit": "one of chapter 3's fits of V1's normalising factor (reporting/chapter3.py)"}
 # kind -> its call signature in words, the number of positional arguments before the
 # parameters (the protocols of renderer/contracts.py)
 KINDS = {kind: (signature(kind), positional) for kind, (_, positional) in CONTRACTS.items()}
