@@ -84,6 +84,7 @@ def cmd_score(args):
 
     A chapter-5 primitive method or set is scored against the exact coverage, any other
     method against the references; prints a table or JSON. Returns 1 if any result failed."""
+    from shadebench.evaluation.runner import failures
     if _is_primitive(args):  # chapter 5: 2-D primitives against the exact coverage
         from shadebench.evaluation.runner.primitive_scores import score_command
         records = score_command(args.method, args.scene, args.quick, _parse_params(args.param),
@@ -95,15 +96,12 @@ def cmd_score(args):
             print(pd.DataFrame(records)[["scene", "status", "rms_coverage_error", "max_abs_coverage_error",
                                          "intensity_error", "endpoint_error", "time_ms",
                                          "ns_per_pixel"]].to_string(index=False))
-        failed = [r for r in records if r.get("status") == "failed"]
+        failed = failures(records)
         for r in failed:
             _log(f"shadebench: warning: {r.get('method')} on {r.get('scene')}: failed: {r.get('failure')}")
         return EXIT_FAILED if failed else 0
-    from shadebench.evaluation.runner.frames import score
-    method = _method(args)
-    from shadebench.evaluation.runner.frames import default_repeats
-    records = score([method], _specs(args.scene, args.quick),
-                    repeats=args.repeats or default_repeats(args.quick),
+    from shadebench.evaluation.runner import score
+    records = score([_method(args)], _specs(args.scene, args.quick), repeats=args.repeats or None,
                     use_cache=not args.no_cache, with_flip=args.flip, log=_log,
                     reference=args.reference, spp=args.spp)
     if args.json:
@@ -122,7 +120,7 @@ EXIT_FAILED = 1
 
 
 def _report_failures(records) -> int:
-    from shadebench.evaluation.runner.frames import failures
+    from shadebench.evaluation.runner import failures
     failed = failures(records)
     for r in failed:
         _log(f"shadebench: warning: {r['method']} on {r['scene']} failed: {r['failure']}")

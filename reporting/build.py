@@ -388,7 +388,8 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     from shadebench.core.memory import peak_memory_text
     from shadebench.evaluation import stored as claim_cache
     from shadebench.evaluation.claims.claim_registry import claims
-    from shadebench.evaluation.runner.frames import default_repeats, score
+    from shadebench.evaluation.runner import score
+    from shadebench.evaluation.runner.frames import default_repeats
     from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
     from shadebench.renderer.registry import methods
 

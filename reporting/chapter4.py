@@ -96,7 +96,8 @@ def variant_records(quick: bool, log=print, keep_images: bool = False) -> list:
     ``results.csv``: they then hold the times of the run the variants were timed in (called
     after, a rerun's tables would differ from the first run's with nothing measured again)."""
     from shadebench.core.corpus import get_scene
-    from shadebench.evaluation.runner.frames import default_repeats, score
+    from shadebench.evaluation.runner import score
+    from shadebench.evaluation.runner.frames import default_repeats
     specs = [get_scene(n, quick) for n in TEXTURED]
     variants = _variants()
     return score(variants, specs, repeats=default_repeats(quick), keep_images=keep_images, log=log)
@@ -109,7 +110,8 @@ def build(img_dir, quick: bool, records_df: pd.DataFrame, claim_results: dict, l
     import matplotlib.pyplot as plt
 
     from shadebench.core.corpus import get_scene
-    from shadebench.evaluation.runner.frames import default_repeats, score
+    from shadebench.evaluation.runner import score
+    from shadebench.evaluation.runner.frames import default_repeats
     from shadebench.evaluation.claims.perspective_claims import counts, times
     from shadebench.references.render import render_reference
 

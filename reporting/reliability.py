@@ -128,7 +128,8 @@ def dense_case(quick: bool, log) -> str:
     import dataclasses
     import numpy as np
     from shadebench.core.corpus import get_scene
-    from shadebench.evaluation.runner.frames import forget, score
+    from shadebench.evaluation.runner import score
+    from shadebench.evaluation.runner.frames import forget
     from shadebench.references.render import render_reference
     from shadebench.renderer.registry import get_method
     base = get_scene("sphere-low")

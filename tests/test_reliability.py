@@ -123,7 +123,8 @@ def test_nanshade_from_the_current_directory_warns_and_exits_1(workdir):
 
 def test_each_broken_method_is_failed_with_its_reason_and_the_rest_kept(workdir):
     from shadebench.core.corpus import get_scene
-    from shadebench.evaluation.runner.frames import failures, score
+    from shadebench.evaluation.runner import failures
+    from shadebench.evaluation.runner.frames import score
     from shadebench.renderer.registry import get_method
     names = ["nanshade", "infshade", "boom", "spill", "holes"]
     ms = [get_method("phong")] + [get_method(f"{workdir / 'mymod.py'}:{n}") for n in names]

@@ -46,7 +46,7 @@ def score(methods, specs, *, repeats: int | None = None, use_cache: bool = True,
                                 use_cache=use_cache, log=log,
                                 **{k: v for k, v in options.items() if k != "keep_fragments"})
     if prim_m and prim_s:
-        from shadebench.evaluation.runner.primitive_scores import default_repeats as prim_repeats, score_primitives
+        from shadebench.evaluation.runner.primitive_scores import default_primitive_repeats as prim_repeats, score_primitives
         quick = all(s.resolution[0] <= QUICK_RESOLUTION for s in prim_s)
         records += score_primitives(prim_m, prim_s, repeats=prim_repeats(quick) if repeats is None else repeats,
                                     use_cache=use_cache, log=log,

@@ -585,6 +585,3 @@ def needs_rendering(methods, specs, refs: dict, repeats: int, use_cache: bool = 
     return need
 
 
-def failures(records) -> list[dict]:
-    """The failed records of a run (``status == 'failed'``)."""
-    return [r for r in records if r.get("status") == "failed"]

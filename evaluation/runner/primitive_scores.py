@@ -272,7 +272,7 @@ def _key(method, spec, repeats) -> str:
     return hashlib.sha256(raw.encode()).hexdigest()[:20]
 
 
-def default_repeats(quick: bool) -> int:
+def default_primitive_repeats(quick: bool) -> int:
     """The ``repeats`` of a primitive record when none are asked for (part of its cache key;
     how many rounds are timed is the engine's: :func:`time_primitives`)."""
     return 3 if quick else 7
@@ -378,5 +378,5 @@ def score_command(method_spec: str, scenes, quick: bool, params: dict, repeats, 
                 raise RegistryError(f"method {method.name!r} cannot draw {s.name!r}: {why}")
     else:
         specs = [s for s in specs if method.applicable(s) is None]
-    return score_primitives([method], specs, repeats=repeats or default_repeats(quick),
-                            use_cache=use_cache, log=log)
+    from shadebench.evaluation.runner import score
+    return score([method], specs, repeats=repeats or default_primitive_repeats(quick), use_cache=use_cache, log=log)
