@@ -11,8 +11,8 @@ from tests.conftest import render_method
 METHODS = sorted(methods()) + sorted(methods(PRIMITIVE))
 # {method: {check: why}}: checks a registered method is known to fail (strict expected failures)
 _PAST_EDGE = ("draws antialiasing fragments past the image edge on lines-random (1-4 in the quick"
-              " set); the scoring does not drop them yet (evaluation/runner/primitives.compare keys a"
-              " pixel by pid, y, x, so x = -1 aliases the previous row's last pixel)")
+              " set); the scoring drops them (Fragments.merged keeps the image's pixels only), the"
+              " check names them")
 EXPECTED_FAILED_CHECKS: dict = {m: {"in-image": _PAST_EDGE} for m in ("gupta-sproull", "l3-area", "l6-conical")}
 STRUCTURAL = {"writes-only-out", "covered-only", "all-covered", "finite", "non-negative", "deterministic",
               "drew", "in-range", "in-image"}

@@ -249,6 +249,13 @@ def test_score_records_and_failures_are_not_zero(tmp_path):
     nan = Fragments(ref.pid, ref.x, ref.y, np.where(np.arange(len(ref.v)) == 3, np.nan, ref.v))
     assert compare(nan, ref, prims)["status"] == "failed"
     assert compare(ref, ref, prims)["rms_coverage_error"] == 0.0
+    # a fragment past the image edge is no pixel of it: dropped, not scored on another pixel
+    # (x = -1 would key as the previous row's last pixel)
+    W, _ = prims.resolution
+    row = ref.y[0]
+    assert (ref.pid[0], row, W - 1) not in set(zip(ref.pid, ref.y, ref.x))  # that pixel is uncovered
+    past = Fragments(np.r_[ref.pid, ref.pid[0]], np.r_[ref.x, -1], np.r_[ref.y, row + 1], np.r_[ref.v, 1.0])
+    assert compare(past, ref, prims)["rms_coverage_error"] == 0.0
 
 
 def test_l10_fix_removes_the_missed_pixels():
