@@ -406,7 +406,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     load_mitsuba(log)
     vinfo = variant_info()
     from shadebench.reporting import reliability  # failed pairs: listed there, out of every table
-    # the one 1.3 M-triangle case first, while the run holds little else in memory
+    # the one 1.3 M-triangle case, in a fresh process: its peak memory is not this run's
     with clock.stage("dense icosphere case"):
         dense = reliability.dense_case(quick, log) if chapters else None
     specs = [get_scene(n, quick) for n in (only_scenes or scene_names())]

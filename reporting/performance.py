@@ -109,27 +109,41 @@ def big_scene_jobs(quick: bool, subdivisions: int) -> dict:
     return {"raster pass": lambda: prepare_raster(scene)}
 
 
-def big_scenes(quick: bool, log=print) -> dict:
-    """Raster pass of icospheres of growing size, each timed by the measurement engine (the
-    report's timing processes, one comparison per size: no ratio is read, so it runs until its
-    budget or last look); the refusal of one that cannot fit. ``mesh + arrays s`` is the wall
-    time of building the scene once here (untimed work, not a speed figure)."""
+def big_scene_builds(quick: bool, sizes: tuple) -> list:
+    """Per size of ``sizes``: (seconds to build the mesh and scene arrays once, triangles,
+    triangles kept after culling), untimed; :func:`big_scenes` runs it in a fresh process, so
+    the largest scene's arrays do not set the report's peak memory."""
     from shadebench.core import geometry
     from shadebench.core.geometry import scene_meshes
-    from shadebench.core.memory import SceneTooLarge, check_spec, frame_bytes
-    from shadebench.evaluation.benchmarks.venue import venue_runs
     from shadebench.evaluation.timing import Stopwatch
-    from shadebench.evaluation.timing.engine import job_estimate, look_level
     from shadebench.renderer.scene_arrays import SceneArrays, prepare_raster
-    rows, timing = [], []
-    for s in BIG_SUBDIVISIONS[:2] if quick else BIG_SUBDIVISIONS:
+    out = []
+    for s in sizes:
         spec = big_sphere(quick, s)
         watch = Stopwatch()
         scene = SceneArrays.from_spec(spec, scene_meshes(spec))
         build_s = watch.seconds()
-        triangles, kept = len(scene.positions), len(prepare_raster(scene).positions)
+        out.append((build_s, len(scene.positions), len(prepare_raster(scene).positions)))
         del scene
         geometry.forget_meshes(spec)
+    return out
+
+
+def big_scenes(quick: bool, log=print) -> dict:
+    """Raster pass of icospheres of growing size, each timed by the measurement engine (the
+    report's timing processes, one comparison per size: no ratio is read, so it runs until its
+    budget or last look); the refusal of one that cannot fit. ``mesh + arrays s`` is the wall
+    time of building the scene once, in a fresh process (:func:`big_scene_builds`; untimed
+    work, not a speed figure)."""
+    from shadebench.core.fresh_process import call_fresh
+    from shadebench.core.memory import SceneTooLarge, check_spec, frame_bytes
+    from shadebench.evaluation.benchmarks.venue import venue_runs
+    from shadebench.evaluation.timing.engine import job_estimate, look_level
+    sizes = BIG_SUBDIVISIONS[:2] if quick else BIG_SUBDIVISIONS
+    builds = call_fresh(big_scene_builds, bool(quick), tuple(sizes))
+    rows, timing = [], []
+    for s, (build_s, triangles, kept) in zip(sizes, builds):
+        spec = big_sphere(quick, s)
         runs, res = venue_runs(f"big scene {s}", "shadebench.reporting.performance:big_scene_jobs",
                                (bool(quick), s), (), 0.03, scaled_budget_s(2.0))
         if res.failures:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import html
 import json
 import os
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -121,25 +122,38 @@ _GAP_TEXT: list = []
 
 
 def dense_case(quick: bool, log) -> str:
-    """The full report measures the dense icosphere (sphere-low at 8 subdivisions) now."""
+    """The full report measures the dense icosphere (sphere-low at 8 subdivisions) now, in a
+    fresh process (:func:`core.fresh_process.call_fresh`): its 1.3 M triangles and their
+    Mitsuba scene would otherwise set the report's peak memory for the rest of the run."""
     if quick:
         return ("an icosphere of 8 subdivisions (1 310 720 triangles; measured in the full"
                 " report, 512 px)")
+    from shadebench.core.fresh_process import call_fresh
+    log("[report] reliability: dense icosphere (1.3 M triangles, in a fresh process)")
+    return call_fresh(_dense_sentence)
+
+
+def _log_stderr(*parts) -> None:
+    print(*parts, file=sys.stderr, flush=True)
+
+
+def _dense_sentence() -> str:
+    """:func:`dense_case`'s measurement: phong on the icosphere against its reference (NMSE,
+    max_abs, pixels off by more than 0.1), untimed (no figure of it is a time)."""
     import dataclasses
     import numpy as np
     from shadebench.core.corpus import get_scene
     from shadebench.evaluation.runner import score
-    from shadebench.evaluation.runner.frames import forget
+    from shadebench.references.mitsuba_setup import load_mitsuba
     from shadebench.references.render import render_reference
     from shadebench.renderer.registry import get_method
+    load_mitsuba(_log_stderr)
     base = get_scene("sphere-low")
     ob = base.objects[0]
     spec = dataclasses.replace(base, name="sphere-ico8", objects=(dataclasses.replace(
         ob, geometry={**ob.geometry, "subdivisions": 8}),))
-    log("[report] reliability: dense icosphere (1.3 M triangles)")
-    rec = score([get_method("phong")], [spec], repeats=1, keep_images=True, log=log)[0]
-    forget(spec)  # 1.3 M triangles: not kept in the memos for the rest of the run
-    ref = render_reference(spec, log=log)
+    rec = score([get_method("phong")], [spec], repeats=0, keep_images=True, log=_log_stderr)[0]
+    ref = render_reference(spec, log=_log_stderr)
     if rec["image"] is None:
         return (f"an icosphere of 8 subdivisions: `phong` FAILED in this run ({rec.get('failure')});"
                 " the case investigated had one pixel off")
