@@ -395,6 +395,8 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
 
     from shadebench.evaluation.timing import Stopwatch
     t_start = Stopwatch()
+    from shadebench.core.allocator import return_freed_memory
+    return_freed_memory()  # this process only: its freed frames do not raise the run's peak
     claim_cache.disable(not use_cache)
     from shadebench.reporting.publish import publish, staging_dir
     final = Path(out_dir) if out_dir else default_out_dir(quick)
