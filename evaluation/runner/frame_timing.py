@@ -131,7 +131,8 @@ def time_frames(methods, prep, first_call_ms: dict, targets: dict | None = None,
     fresh = [m.label for m in methods if m.label != BASELINE or len(methods) == 1]
     if log:
         what = ", ".join(fresh) if len(fresh) <= 4 else f"{len(fresh)} methods"
-        log(f"[timing] {prep.spec.name}: {what} against {BASELINE}, {pool.size} processes,"
+        against = " and ".join(sorted({pair.baseline for pair in pairs if pair.method in fresh} or {BASELINE}))
+        log(f"[timing] {prep.spec.name}: {what} against {against}, {pool.size} processes,"
             f" {LOOKS[0]}-{LOOKS[-1]} rounds each in random order, until "
             + ("decided" if targets else f"known to ±{100 * TABLE_PRECISION:.0f} %")
             + f" (budget {budget_s:g} s)")
