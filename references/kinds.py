@@ -47,7 +47,7 @@ from shadebench.core.image_io import read_exr, write_exr
 
 from shadebench.references import gi_plugins
 from shadebench.references.analytic import SurfaceUnavailable, check_surface, surface_scene_dict
-from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
+from shadebench.references.mitsuba_setup import load_mitsuba, release_jit_memory, variant_info
 from shadebench.references.render import Reference, render_reference
 from shadebench.references.translate import scene_dict
 
@@ -262,6 +262,7 @@ def render_kind(spec, kind: str = "local", spp: int | None = None, log=print,
     t0 = time.perf_counter()
     rgb, alpha, extra = _render(mi, spec, kind, spp, level)
     seconds = time.perf_counter() - t0
+    release_jit_memory()
     meta.update(extra, render_seconds=round(seconds, 3), threads=int(dr.thread_count()))
     if level is not None:
         meta["dense_level"] = level

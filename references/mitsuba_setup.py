@@ -117,6 +117,16 @@ def load_mitsuba(log=print):
     return mi
 
 
+def release_jit_memory() -> None:
+    """Hand Dr.Jit's cached allocations back to the system (``drjit.flush_malloc_cache``): a
+    render's wavefront (a few hundred MiB at 2048 x 2048) stays in Dr.Jit's cache otherwise, on
+    top of what the process does next. Called after each reference render, once its image is
+    a NumPy copy; a no-op before Mitsuba is loaded."""
+    if "mi" in _state:
+        import drjit as dr
+        dr.flush_malloc_cache()
+
+
 def variant_info(log=print) -> dict:
     """The Mitsuba variant in use (:func:`choose_variant`), the reason it was chosen, and the
     installed Mitsuba and Dr.Jit versions, as a dict (Mitsuba itself is not imported)."""

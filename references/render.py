@@ -14,7 +14,7 @@ from shadebench.core.cache import cache_dir, note_read, source_hash, unreadable
 from shadebench.core.geometry import scene_digest, scene_meshes
 from shadebench.core.image_io import read_exr, write_exr
 
-from shadebench.references.mitsuba_setup import load_mitsuba, variant_info
+from shadebench.references.mitsuba_setup import load_mitsuba, release_jit_memory, variant_info
 from shadebench.references.translate import scene_dict
 
 
@@ -61,6 +61,8 @@ def render_reference(spec, spp: int = 1, log=print, use_cache: bool = True) -> R
     scene = mi.load_dict(scene_dict(mi, spec, scene_meshes(spec), spp))
     img = np.array(mi.render(scene, spp=spp), dtype=np.float64)
     seconds = time.perf_counter() - t0
+    del scene
+    release_jit_memory()
     meta["render_seconds"] = round(seconds, 3)
     rgb, alpha = img[..., :3], img[..., 3]
     if not np.all(np.isfinite(rgb)):
