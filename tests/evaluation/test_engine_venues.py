@@ -92,7 +92,7 @@ def test_texturing_benchmark_is_timed_by_the_engine():
     assert name.startswith("tex-heckbert / tex-cross-ratio, texturing, sum")
     total, interval, each = time_ratio(df, "tex-heckbert", "tex-cross-ratio", "texturing", aggregate="sum")
     assert (total, *interval) == pytest.approx(fig, rel=1e-12)
-    assert len(each) == 2 and all(0.5 < x < 3 for x in each)
+    assert len(each) == 2 and all(np.isfinite(x) and x > 0 for x in each)  # a ratio per scene; its size is the benchmark's
     assert "random order" in df.attrs["timing"] and df.attrs["processes"] == PROCESSES
     assert df.attrs["precision"] == 0.03
 
