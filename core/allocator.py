@@ -2,9 +2,8 @@
 
 glibc's malloc raises its mmap threshold each time a large block allocated by ``mmap`` is
 freed (up to 32 MiB), so after the first frames a long run allocates its frame-sized NumPy
-arrays on the heap, and a heap keeps its free pages until its top is free: the report's own
-process held a few hundred MiB of freed frames and temporaries at any time, and its peak
-(the run's peak) grew with them. :func:`return_freed_memory` fixes the threshold at
+arrays on the heap, and a heap keeps its free pages until its top is free: a long run's
+process holds its freed frames and temporaries, and its peak (the run's peak) grows with them. :func:`return_freed_memory` fixes the threshold at
 :data:`THRESHOLD` (``mallopt(M_MMAP_THRESHOLD)``, which also turns off the dynamic rise) and
 trims the heap's top above it (``mallopt(M_TRIM_THRESHOLD)``): a block of 1 MiB or more is
 its own mapping, unmapped when freed.

@@ -119,8 +119,8 @@ def load_mitsuba(log=print):
 
 def release_jit_memory() -> None:
     """Hand Dr.Jit's cached allocations back to the system (``drjit.flush_malloc_cache``): a
-    render's wavefront (a few hundred MiB at 2048 x 2048) stays in Dr.Jit's cache otherwise, on
-    top of what the process does next. Called after each reference render, once its image is
+    render's wavefront (its size grows with pixels x samples) stays in Dr.Jit's cache otherwise,
+    on top of what the process does next. Called after each reference render, once its image is
     a NumPy copy; a no-op before Mitsuba is loaded."""
     if "mi" in _state:
         import drjit as dr

@@ -36,7 +36,7 @@ import pandas as pd  # noqa: E402
 
 from shadebench.core.progress import progress, stage  # noqa: E402
 from shadebench.reporting import claims_section, page, tables, viewer  # noqa: E402
-from shadebench.reporting.plots import interval_bars, pareto_front  # noqa: E402
+from shadebench.reporting.plots import VISUAL_IDENTITY, interval_bars, pareto_front  # noqa: E402
 
 SOURCE_DIR = Path(__file__).resolve().parent  # the builder's own folder: its git commit, never output
 
@@ -214,7 +214,7 @@ def time_error_plot(df: pd.DataFrame, scenes: list[str], path: Path) -> None:
         for k, i in enumerate(order):  # alternate the label offsets so neighbours do not overlap
             ax.annotate(names[i], (x[front][i], y[front][i]), xytext=(4, 4 if k % 2 == 0 else -10),
                         textcoords="offset points", fontsize=7)
-        ax.axhline(2.5e-4, color="#c0392b", lw=0.7, ls=":")
+        ax.axhline(VISUAL_IDENTITY, color="#c0392b", lw=0.7, ls=":")
         ax.set_yscale("log")
         ax.set_xscale("log")
         ax.set_ylim(bottom=NMSE_FLOOR / 20)  # room for the labels of points at the floor
@@ -256,7 +256,7 @@ def density_plot(df: pd.DataFrame, path: Path) -> None:
         grp = grp.sort_values("triangles")
         ax.loglog(grp.triangles, grp.nmse.clip(lower=NMSE_FLOOR), marker="o", ms=3,
                   ls=styles[k % 4], lw=1, color=colours[fam], label=f"{method} ({fam})")
-    ax.axhline(2.5e-4, ls=":", c="#c0392b", lw=0.9, label="thesis: NMSE 0.00025 acceptable")
+    ax.axhline(VISUAL_IDENTITY, ls=":", c="#c0392b", lw=0.9, label="thesis: NMSE 0.00025 acceptable")
     ax.set_xlabel("triangles (icosphere)")
     ax.set_ylabel(f"NMSE vs Mitsuba reference (floor {NMSE_FLOOR:g})")
     ax.grid(True, which="both", lw=0.3)

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from shadebench.reporting.plots import interval_bars, pareto
+from shadebench.reporting.plots import interval_bars, pareto, time_error_axes
 
 FAMILIES = ("classic", "normals", "accelerated", "adaptive")
 MODE_COLOURS = np.array([[0.85, 0.2, 0.15], [0.95, 0.75, 0.2], [0.3, 0.6, 0.9], [0.5, 0.5, 0.5]])
@@ -29,15 +29,7 @@ def _scatter(df, scene, path):
         pts = ax.scatter(grp.time_ms, grp.nmse_plot, s=18, label=fam)
         interval_bars(ax, grp.time_ms, grp.time_ms_low, grp.time_ms_high, grp.nmse_plot,
                       color=pts.get_facecolor()[0])
-    f = sel[front].sort_values("time_ms")
-    ax.plot(f.time_ms, f.nmse_plot, "k--", lw=0.8, label="Pareto front")
-    for name, row in sel.iterrows():
-        ax.annotate(name, (row.time_ms, row.nmse_plot), fontsize=5.5, alpha=0.8)
-    ax.axhline(2.5e-4, color="grey", lw=0.6, ls=":")
-    ax.set_yscale("log")
-    ax.set_xlabel("shading time, ms (median, bar: 95 % interval)")
-    ax.set_ylabel("NMSE vs Mitsuba (floor 1e-12)")
-    ax.set_title(f"time against error, {scene}")
+    time_error_axes(ax, sel, front, scene, "shading time, ms (median, bar: 95 % interval)", 5.5, 0.8)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.grid(lw=0.3, which="both")
     fig.tight_layout()

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from shadebench.reporting.plots import interval_bars, pareto
+from shadebench.reporting.plots import interval_bars, pareto, time_error_axes
 
 TEXTURED = ("checker-plane", "checker-plane-bilinear", "textured-cube", "textured-cube-nearest",
             "textured-sphere", "textured-sphere-nearest")
@@ -52,15 +52,8 @@ def _scatter(sel, scene, path):
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     ax.scatter(sel.time_ms, sel.nmse_plot, s=18)
     interval_bars(ax, sel.time_ms, sel.time_ms_low, sel.time_ms_high, sel.nmse_plot, color="C0")
-    f = sel[front].sort_values("time_ms")
-    ax.plot(f.time_ms, f.nmse_plot, "k--", lw=0.8, label="Pareto front")
-    for name, row in sel.iterrows():
-        ax.annotate(name, (row.time_ms, row.nmse_plot), fontsize=6, alpha=0.85)
-    ax.axhline(2.5e-4, color="grey", lw=0.6, ls=":")
-    ax.set_yscale("log")
-    ax.set_xlabel("shading time, ms (median, bar: 95 % interval; uv pass + shading)")
-    ax.set_ylabel("NMSE vs Mitsuba (floor 1e-12)")
-    ax.set_title(f"time against error, {scene}")
+    time_error_axes(ax, sel, front, scene,
+                    "shading time, ms (median, bar: 95 % interval; uv pass + shading)", 6, 0.85)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

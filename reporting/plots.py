@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from shadebench.renderer.methods.accelerated import VISUAL_IDENTITY  # the thesis's visual-identity NMSE
+
 
 def pareto_front(times, errors) -> np.ndarray:
     """True where no other point is at least as fast and as accurate and better in one
@@ -35,3 +37,19 @@ def interval_bars(ax, x, low, high, y, color="k", **kw) -> None:
     xerr = np.vstack([np.clip(x[ok] - low[ok], 0, None), np.clip(high[ok] - x[ok], 0, None)])
     ax.errorbar(x[ok], y[ok], xerr=xerr, fmt="none", ecolor=color, elinewidth=0.7, capsize=1.5,
                 alpha=0.7, **kw)
+
+
+def time_error_axes(ax, sel: pd.DataFrame, front: pd.Series, scene: str, xlabel: str,
+                    fontsize: float, alpha: float) -> None:
+    """A chapter's time-against-error axes after its points: the Pareto front as a dashed
+    line, each method's name, the thesis's visual-identity NMSE as a dotted line, a log NMSE
+    axis and the labels (``sel``: one row per method, ``time_ms`` and ``nmse_plot``)."""
+    f = sel[front].sort_values("time_ms")
+    ax.plot(f.time_ms, f.nmse_plot, "k--", lw=0.8, label="Pareto front")
+    for name, row in sel.iterrows():
+        ax.annotate(name, (row.time_ms, row.nmse_plot), fontsize=fontsize, alpha=alpha)
+    ax.axhline(VISUAL_IDENTITY, color="grey", lw=0.6, ls=":")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("NMSE vs Mitsuba (floor 1e-12)")
+    ax.set_title(f"time against error, {scene}")
