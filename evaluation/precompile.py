@@ -85,13 +85,18 @@ def deal_out(jobs, workers: int) -> list[list]:
     return [c for c in chunks if c]
 
 
-def precompile(methods, specs, workers: int | None = None, log=print) -> list[tuple]:
+def precompile(methods, specs, workers: int | None = None, log=print, alongside=None) -> list[tuple]:
     """Populate Numba's cache for ``methods`` on the kinds of scene in ``specs``; per
     (method, scene) call made, ``(name, params, scene, seconds)`` (its compile or cache-load
-    time, :func:`_compile`). ``workers`` defaults to the core count."""
+    time, :func:`_compile`). ``workers`` defaults to the core count. ``alongside``: a
+    callable run in this process while the workers compile (untimed work such as reference
+    renders: the compile leaves a core idle at its tail, a render's JIT phase leaves one idle
+    at its start); it runs in any case, also when there is nothing to compile."""
     jobs = jobs_for(methods, specs)
     workers = min(workers or os.cpu_count() or 1, len(jobs))
     if workers < 2:
+        if alongside is not None:
+            alongside()
         return []  # one core: the runner's own first calls compile, nothing to gain
     seconds = []
     chunks = deal_out(jobs, workers)
@@ -100,18 +105,31 @@ def precompile(methods, specs, workers: int | None = None, log=print) -> list[tu
         ctx = mp.get_context("spawn")  # not fork: Mitsuba's and Numba's threads may be running
         pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
         try:
-            for errors, took in pool.map(_compile, chunks, timeout=PRECOMPILE_TIMEOUT):
-                seconds += took
-                for e in errors:
-                    log(f"[precompile] {e} (it is compiled, or fails, again when scored)")
-        except Exception as e:  # noqa: BLE001 - a crashed or hung worker only costs time
-            log(f"[precompile] stopped: {type(e).__name__}: {e}; the remaining kernels compile"
-                " (or fail, with their reason, under the watchdog) when they are scored")
-            for proc in list((getattr(pool, "_processes", None) or {}).values()):
-                proc.kill()  # a hung worker: not waited for
+            try:
+                results = pool.map(_compile, chunks, timeout=PRECOMPILE_TIMEOUT)  # submitted now
+            except Exception as e:  # noqa: BLE001 - a pool that cannot start only costs time
+                results = _stopped(e, pool, log)
+            if alongside is not None:
+                alongside()  # its error is the caller's (the workers are shut down below)
+            try:
+                for errors, took in results:
+                    seconds += took
+                    for e in errors:
+                        log(f"[precompile] {e} (it is compiled, or fails, again when scored)")
+            except Exception as e:  # noqa: BLE001 - a crashed or hung worker only costs time
+                _stopped(e, pool, log)
         finally:
             pool.shutdown(wait=False, cancel_futures=True)
     return seconds
+
+
+def _stopped(e, pool, log) -> tuple:
+    """Log why the precompile stopped and kill its workers (a hung one is not waited for)."""
+    log(f"[precompile] stopped: {type(e).__name__}: {e}; the remaining kernels compile"
+        " (or fail, with their reason, under the watchdog) when they are scored")
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        proc.kill()
+    return ()
 
 
 def compile_note(seconds: list) -> str:

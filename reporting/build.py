@@ -35,6 +35,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from shadebench.core.progress import progress, stage  # noqa: E402
+from shadebench.core.stage_times import parts_note  # noqa: E402
+from shadebench.reporting.stage_budgets import budget_table_md, with_budgets  # noqa: E402
 from shadebench.reporting import claims_section, page, tables, viewer  # noqa: E402
 from shadebench.reporting.plots import VISUAL_IDENTITY, interval_bars, pareto_front  # noqa: E402
 
@@ -306,14 +308,18 @@ def compact_png(path: Path) -> None:
     tmp.replace(path)
 
 
-STAGE_NOTE = ("Wall time and CPU-seconds of each stage (this process; children: the processes it"
-              " waited for during the stage, counted when they end), its seconds of timed rounds"
-              " (timed: the measurement engine's rounds, in its timing processes one at a time,"
-              " single-threaded; no pool can shorten them) and of the untimed warm-up calls before"
-              " them (a first call may compile a kernel), and the peak resident memory so far of"
-              " this process and of its largest waited-for child (a peak only grows); the page is"
-              " written after the last stage. `shadebench report --profile FILE` writes the same"
-              " table as JSON.")
+STAGE_NOTE = ("Wall time and CPU-seconds of each stage (this process; children: the CPU-seconds its"
+              " child processes spent in the stage, a pool's running workers included), its seconds of"
+              " timed rounds (timed: the measurement engine's rounds, in its timing processes one at a"
+              " time, single-threaded; no pool can shorten them) and of the untimed warm-up calls before"
+              " them (a first call may compile a kernel), and the peak resident memory so far of this"
+              " process and of its largest child, ended or running (a peak only grows); the note gives"
+              " what the stage spent its time on, measured in this run; the page is written after the"
+              " last stage. `shadebench report --profile FILE` writes the same table as JSON.")
+BUDGET_NOTE = ("Each stage's budget (reporting/stage_budgets.py): the wall seconds a cold full report may"
+               " spend in it on the reference machine (2 cores, x86-64 with AVX-512), summing to"
+               " the run's 600 s, and what it pays for; a stage past it is marked OVER BUDGET in"
+               " the table above. A quick report has no budget.")
 THRESHOLD_NOTE = ("Each claim is read by ../shared/READINGS.md, fixed from the thesis's words before"
                   " measuring (evaluation/claims/verdicts.py; each claim declares its reading when it is"
                   " registered): one deciding venue and unit, a baseline, the in-scope scenes and how"
@@ -351,22 +357,24 @@ def build_report(quick: bool = False, out_dir=None, repeats=None, use_cache: boo
         stored.disable(was_disabled)
     if profile:
         from shadebench.core.cache import write_json
-        write_json(Path(profile), {"stages": clock.rows(), "quick": bool(quick), "out": str(out)})
+        write_json(Path(profile), {"stages": with_budgets(clock.rows(), quick), "quick": bool(quick),
+                                   "out": str(out)})
         log(f"[report] stage table written to {profile}")
     return out
 
 
 def stage_table_md(rows) -> list[str]:
     """The run's stage table (core/stage_times.py) as Markdown lines."""
-    out = ["| stage | wall s | CPU s (this process) | CPU s (children) | timed s | warm-up s"
-           " | peak MiB (this process / a child) | note |", "|---|---|---|---|---|---|---|---|"]
-    out += [f"| {r['stage']} | {r['wall_s']:.1f} | {r['cpu_s']:.1f} | {r['children_cpu_s']:.1f}"
+    out = ["| stage | wall s | budget s | CPU s (this process) | CPU s (children) | timed s | warm-up s"
+           " | peak MiB (this process / a child) | note |", "|---|---|---|---|---|---|---|---|---|"]
+    budget = lambda r: "–" if r.get("budget_s") is None else f"{r['budget_s']:.0f}"  # noqa: E731
+    out += [f"| {r['stage']} | {r['wall_s']:.1f} | {budget(r)} | {r['cpu_s']:.1f} | {r['children_cpu_s']:.1f}"
             f" | {r.get('timed_s', 0.0):.1f} | {r.get('warmup_s', 0.0):.1f}"
             f" | {r['peak_mb']:.0f} / {r['children_peak_mb']:.0f} | {r['note']} |" for r in rows]
     return out
 
 
-STAGE_COLUMNS = {"stage": "stage", "wall_s": "wall s", "cpu_s": "CPU s", "children_cpu_s": "children CPU s",
+STAGE_COLUMNS = {"stage": "stage", "wall_s": "wall s", "budget_s": "budget s", "cpu_s": "CPU s", "children_cpu_s": "children CPU s",
                  "timed_s": "timed s", "warmup_s": "warm-up s", "peak_mb": "peak MiB",
                  "children_peak_mb": "child peak MiB", "note": "note"}
 
@@ -375,11 +383,54 @@ def _stage_table_html(rows) -> str:
     """The stage table as HTML, with short column names (the page stays within its width)."""
     df = pd.DataFrame(rows).reindex(columns=list(STAGE_COLUMNS)).rename(columns=STAGE_COLUMNS)
     from shadebench.reporting.page import wrap_tables
-    return wrap_tables(df.round({"wall s": 1, "CPU s": 1, "children CPU s": 1, "timed s": 1, "warm-up s": 1,
+    return wrap_tables(df.round({"wall s": 1, "budget s": 0, "CPU s": 1, "children CPU s": 1, "timed s": 1, "warm-up s": 1,
                                  "peak MiB": 0, "child peak MiB": 0}).to_html(index=False, border=0, na_rep=""))
 
 
+def _budget_table_html() -> str:
+    """The stages' budgets and what each pays for, as HTML."""
+    from shadebench.reporting.page import wrap_tables
+    from shadebench.reporting.stage_budgets import BUDGETS, TOTAL_S
+    df = pd.DataFrame([{"stage": n, "budget s": b.seconds, "what it pays for": b.reason} for n, b in BUDGETS.items()]
+                      + [{"stage": "total", "budget s": TOTAL_S, "what it pays for": "the cold full report"}])
+    return wrap_tables(df.to_html(index=False, border=0))
+
+
 BUDGET_KINDS = ("surface", "aa")  # the error budget's other reference kinds
+
+
+def _alongside_compile(specs, reference, chapters, quick, log):
+    """The untimed work done while the kernels compile (:func:`evaluation.precompile.precompile`'s
+    ``alongside``): the dense icosphere case (the full report's; in a fresh process, from a
+    thread: its 1.3 M triangles' peak memory is not this run's) and, in this process, the
+    references the main table scores against besides ``reference`` (``surface``, ``aa``) and
+    the reference section's ``gi``, into their cache; the stages that read them find them
+    there. Returns the dense case's sentence (None without the chapters)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from shadebench.core.stage_times import part
+    from shadebench.references.kinds import check_kind, render_kind
+    from shadebench.reporting import reliability
+
+    def dense_case():
+        with part("dense icosphere case (a fresh process)"):
+            return reliability.dense_case(quick, log)
+
+    kinds = BUDGET_KINDS + (("gi",) if chapters and "references_section" in SECTIONS else ())
+    with ThreadPoolExecutor(1) as thread:
+        dense = thread.submit(dense_case) if chapters else None
+        for kind in kinds:
+            if kind == reference:
+                continue
+            with part(f"{kind} references"):
+                for spec in specs:
+                    try:
+                        check_kind(spec, kind, None)
+                    except ValueError:
+                        continue
+                    if "texture" not in spec.provides:  # the kinds' scenes: the untextured ones
+                        render_kind(spec, kind, None, log=log)
+        return dense.result() if dense is not None else None
 
 
 def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_scenes, chapters,
@@ -408,9 +459,6 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     load_mitsuba(log)
     vinfo = variant_info()
     from shadebench.reporting import reliability  # failed pairs: listed there, out of every table
-    # the one 1.3 M-triangle case, in a fresh process: its peak memory is not this run's
-    with clock.stage("dense icosphere case"):
-        dense = reliability.dense_case(quick, log) if chapters else None
     specs = [get_scene(n, quick) for n in (only_scenes or scene_names())]
     from shadebench.renderer.registry import FRAME, get_method
     method_list = [get_method(n, FRAME) for n in only_methods] if only_methods else list(methods().values())
@@ -425,7 +473,8 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
                 for s in progress(specs, desc="references", unit="scenes")}
         st["note"] = f"{sum(r.cached for r in refs.values())} of {len(refs)} from the cache"
     from shadebench.evaluation.precompile import precompile
-    with clock.stage("kernels (compile or load, all cores)") as st:
+    dense = []  # the dense icosphere case's sentence, measured while the kernels compile
+    with clock.stage("kernels (compile or load, all cores), references and dense case alongside") as st:
         # not timed: compile on every core first, the claims' own variants too (the render
         # venue's float32 phong-bX: on one core inside the claims otherwise)
         # not for a scene whose records are all cached (a warm run renders nothing there)
@@ -439,9 +488,10 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         st["note"] = (f"{len(need)} methods and variants to render; {cached_everywhere} of the"
                       " table's methods cached on every scene")
         from shadebench.evaluation.precompile import compile_note
-        took = precompile(need, specs, log=log)
-        st["note"] += "; " + compile_note(took)
-        st["parts"] = [{"stage": n, "params": dict(p), "scene": s, "wall_s": sec} for n, p, s, sec in took]
+        took = precompile(need, specs, log=log, alongside=lambda: dense.append(
+            _alongside_compile(specs, reference, chapters, quick, log)))
+        st["note"] += "; " + compile_note(took) + "; alongside: " + parts_note(st)
+        st["compile"] = [{"stage": n, "params": dict(p), "scene": s, "wall_s": sec} for n, p, s, sec in took]
     from shadebench.reporting.gallery import GalleryWriter, image_stem
     gallery = GalleryWriter(gallery_dir, refs)  # frames go to PNG as they are scored, not kept
     try:
@@ -556,7 +606,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
                 name, mod.__name__, img_dir, quick, df, claim_results,
                 lambda mod=mod: _call_section(mod, img_dir, quick, claim_results, log, df),
                 log=log, use_cache=use_cache, finish_image=compact_png)
-            st["note"] = "from the section cache (same code, records and claims)" if hit else ""
+            st["note"] = "from the section cache (same code, records and claims)" if hit else parts_note(st)
         chapter_parts.append((name, md_lines, html_lines))
     engine_md, engine_html = [], ""
     if chapters:  # the simulated coverage at the spread this run's timing processes measured
@@ -565,7 +615,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
             engine_md, engine_html = engine_section.build(quick, log)
     with clock.stage("section reliability"):
         rel_md, rel_html = reliability.build(img_dir, quick, claim_results, log, failed=failed,
-                                             dense_case=dense)
+                                             dense_case=dense[0] if dense else None)
     chapter_parts.append(("reliability", rel_md, rel_html))
 
     phong_ok = df[df.method == "phong"]
@@ -656,8 +706,9 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
            "## This run", ""]
     md += [f"- **{k}**: {v}" for k, v in stamp.items()]
     md += ["", *engine_md]
-    stage_rows = clock.rows()
-    md += ["", "### Stages of this run", "", STAGE_NOTE, "", *stage_table_md(stage_rows), ""]
+    stage_rows = with_budgets(clock.rows(), quick)
+    md += ["", "### Stages of this run", "", STAGE_NOTE, "", *stage_table_md(stage_rows), "",
+           BUDGET_NOTE, "", *budget_table_md(), ""]
     from shadebench.reporting.digest import stamped  # the last line: this run's output, unedited
     (out / "REPORT.md").write_text(stamped("\n".join(md) + "\n", (out / "results.csv").read_bytes()),
                                    encoding="utf-8")
@@ -730,7 +781,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
     sections.append(("run", "This run", "<h2>This run</h2><ul>" + "".join(
         f"<li><b>{h(k)}</b>: {h(v)}</li>" for k, v in stamp.items()) + "</ul>" + engine_html
         + f"<h3>Stages of this run</h3><p>{h(STAGE_NOTE)}</p>"
-        + _stage_table_html(stage_rows)))
+        + _stage_table_html(stage_rows) + f"<p>{h(BUDGET_NOTE)}</p>" + _budget_table_html()))
     (out / "index.html").write_text(page.page("shadebench report", sections, [view_js]))
     compact_figures(img_dir)
     publish(out, final)

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from shadebench.core.stage_times import part
+
 
 def build(img_dir, quick: bool, claim_results: dict, log=print):
     """The report section for chapter 6's Mach-band table and C-MACH: (markdown lines, HTML lines),
@@ -17,7 +19,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                                        mach_images, mach_table, ranking, pixels_per_degree)
 
     log("[report] chapter 6: Mach bands")
-    table = mach_table(quick, reference="surface")  # the local-reference variant: references_section.py
+    with part("Mach table against surface (every method, 5 colours, 7 densities)"):
+        table = mach_table(quick, reference="surface")  # the local-reference variant: references_section.py
     piv = table.pivot_table(index=["method", "triangles"], columns="colour", values="score")
     piv = piv[list(COLOURS)]
     classic = piv.loc[["flat", "gouraud", "phong"]]
@@ -25,7 +28,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
                                                           values="score")[list(COLOURS)]
     rank = ranking(table)
     thresholds = density_threshold(table)
-    flip = flip_agreement(quick)
+    with part("agreement with FLIP"):
+        flip = flip_agreement(quick)
 
     fig, ax = plt.subplots(figsize=(7, 4))
     g = table[table.method == "gouraud"]
@@ -43,15 +47,16 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
     plt.close(fig)
 
     # images and score maps of the 80-triangle colours scene
-    for spec, ref, prep, images in mach_images(quick, ("flat", "gouraud", "phong"), "surface"):
-        if prep.triangles // len(spec.objects) != 80:
-            continue
-        covered = (prep.raster.ids >= 0) & (ref.alpha > 0.5)
-        for method in ("flat", "gouraud", "phong"):
-            img = images[method].astype(np.float64)
-            plt.imsave(img_dir / f"ch6-{method}.png", mach.srgb_encode(img))
-            _, bmap = mach.visibility(img, ref.rgb, prep.raster.ids, covered, pixels_per_degree(60.0, spec))
-            plt.imsave(img_dir / f"ch6-{method}-map.png", np.clip(bmap, 0, 4), cmap="magma", vmin=0, vmax=4)
+    with part("images and score maps"):
+        for spec, ref, prep, images in mach_images(quick, ("flat", "gouraud", "phong"), "surface"):
+            if prep.triangles // len(spec.objects) != 80:
+                continue
+            covered = (prep.raster.ids >= 0) & (ref.alpha > 0.5)
+            for method in ("flat", "gouraud", "phong"):
+                img = images[method].astype(np.float64)
+                plt.imsave(img_dir / f"ch6-{method}.png", mach.srgb_encode(img))
+                _, bmap = mach.visibility(img, ref.rgb, prep.raster.ids, covered, pixels_per_degree(60.0, spec))
+                plt.imsave(img_dir / f"ch6-{method}-map.png", np.clip(bmap, 0, 4), cmap="magma", vmin=0, vmax=4)
 
     res = claim_results.get("C-MACH")
     md = ["## Chapter 6: Mach bands by surface colour (C-MACH)", "",

@@ -28,8 +28,14 @@ def _cached(name: str, quick: bool, make, log):
     """``make()``, or its value stored by an earlier run (:func:`evaluation.stored.memo`:
     keyed by the code of this module and everything it imports, the libraries, the machine;
     ``report --no-cache`` measures it again; the report lists it among the cached analyses)."""
+    from shadebench.core.stage_times import part
     from shadebench.evaluation.stored import memo
-    return memo(f"performance-{name}", __name__, (bool(quick), "v7"), make, log=log)
+    with part(PART_NAMES.get(name, name)):
+        return memo(f"performance-{name}", __name__, (bool(quick), "v7"), make, log=log)
+
+
+PART_NAMES = {"frames": "frame vs llvmpipe (timed)", "threads": "thread scaling (a process per count)",
+              "big": "big scenes (built in a fresh process, timed)", "skips": "skip savings (timed)"}
 
 
 def frame_comparison(quick: bool, log=print) -> dict:
@@ -302,7 +308,9 @@ def build(img_dir, quick: bool, claim_results: dict, log=print):
         scaling = None if quick else _cached("threads", quick, lambda: thread_scaling(
             quick, log, frames.get(SCALING_SCENE)), log)
         from shadebench.evaluation.benchmarks.frame import glsl_specular_benchmark_cached
-        glsl_times, gl_name = glsl_specular_benchmark_cached(quick)  # cached on disk itself
+        from shadebench.core.stage_times import part
+        with part("GLSL specular venue (timed)"):
+            glsl_times, gl_name = glsl_specular_benchmark_cached(quick)  # cached on disk itself
         gl_ok = True
     except (GLUnavailable, RuntimeError) as e:
         md += [f"The llvmpipe venue is unavailable here ({e}); its tables are omitted.", ""]

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+from shadebench.core.stage_times import part
+
 import numpy as np
 import pandas as pd
 
@@ -47,10 +49,12 @@ def build(img_dir, quick: bool, claim_results: dict, log=print, records_df=None)
     all_specs = [get_scene(n, quick) for n in scene_names()]
     specs = [s for s in all_specs if "texture" not in s.provides]
     textured = [s.name for s in all_specs if "texture" in s.provides]
-    refs = budget.reference_records(specs, log=log)
+    with part("references of every kind (gi rendered here)"):
+        refs = budget.reference_records(specs, log=log)
     times = refs.dropna(subset=["render_s"]).groupby("kind").render_s.agg(["median", "sum", "count"])
     gi_rows = refs[refs.kind == "gi"].set_index("scene")
-    direct = _direct_term_check(specs)
+    with part("gi direct-term check (a render per scene)"):
+        direct = _direct_term_check(specs)
     energy = budget.energy_table()
     violators = energy[~energy.conserves]
 
@@ -59,7 +63,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print, records_df=None)
     # the report's own repeats (also a --repeats N), so the local scores are its records
     repeats = (int(records_df.repeats.iloc[0]) if records_df is not None and len(records_df)
                and "repeats" in records_df else default_repeats(quick))
-    table = budget.error_budget(all_methods, specs, repeats, log=log)
+    with part("error budget (every method scored against 4 kinds)"):
+        table = budget.error_budget(all_methods, specs, repeats, log=log)
     vs_surface = table.pivot(index="scene", columns="method", values="vs_surface").loc[[s.name for s in specs]]
     surf_mismatch = table.pivot(index="scene", columns="method", values="surface_mismatch").loc[vs_surface.index]
     per_scene = table.drop_duplicates("scene").set_index("scene")[
@@ -73,7 +78,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print, records_df=None)
          "vs_aa_silhouette", "aa_mismatch"]]
     (img_dir.parent / "budget.csv").write_text(table.to_csv(index=False))
 
-    series = pd.concat([budget.convergence_series(s, quick, log=log) for s in ("torus", "bumpy")])
+    with part("dense-mesh convergence series (torus, bumpy)"):
+        series = pd.concat([budget.convergence_series(s, quick, log=log) for s in ("torus", "bumpy")])
     phong_surface = table[table.method == "phong"].set_index("scene").vs_surface
     series_effect = []
     for scene, grp in series.groupby("scene"):
@@ -93,7 +99,8 @@ def build(img_dir, quick: bool, claim_results: dict, log=print, records_df=None)
     # Mach bands: both definitions
     mach_rows = []
     for ref in ("local", "surface"):
-        t = mach_table(quick, methods=("flat", "gouraud", "phong"), reference=ref)
+        with part(f"Mach table against {ref}"):
+            t = mach_table(quick, methods=("flat", "gouraud", "phong"), reference=ref)
         t80 = t[t.triangles == 80].groupby("method").score.agg(["median", "max"])
         for m, r in t80.iterrows():
             mach_rows.append({"reference": ref, "method": m, "median JND (80 tri)": r["median"],
@@ -105,13 +112,14 @@ def build(img_dir, quick: bool, claim_results: dict, log=print, records_df=None)
     from PIL import Image
     anims = []
     animations = [(m.name, scene, mode) for m in methods().values() for scene, mode in m.animations]
-    for mname, scene, mode in animations:
-        res = animate(get_method(mname), get_scene(scene, True), ANIMATION_FRAMES, mode,
-                      repeats=3, log=lambda *_: None)
-        strips = [Image.fromarray(s) for s in comparison_frames(res)]
-        path = img_dir / f"anim-{mname}-{scene}-{mode}.png"
-        strips[0].save(path, save_all=True, append_images=strips[1:], duration=120, loop=0)
-        anims.append((mname, scene, mode, path.name, res["summary"]))
+    with part(f"{len(animations)} animations ({ANIMATION_FRAMES} frames each, quick scenes)"):
+        for mname, scene, mode in animations:
+            res = animate(get_method(mname), get_scene(scene, True), ANIMATION_FRAMES, mode,
+                          repeats=3, log=lambda *_: None)
+            strips = [Image.fromarray(s) for s in comparison_frames(res)]
+            path = img_dir / f"anim-{mname}-{scene}-{mode}.png"
+            strips[0].save(path, save_all=True, append_images=strips[1:], duration=120, loop=0)
+            anims.append((mname, scene, mode, path.name, res["summary"]))
     anim_tab = pd.DataFrame([{"method": a[0], "scene": a[1], "mode": a[2],
                               **{k: a[4].get(k) for k in ("nmse_median", "flicker_median",
                                                           "flicker_rel_median", "sa_flip_rate_mean",

@@ -124,22 +124,28 @@ _GAP_TEXT: list = []
 def dense_case(quick: bool, log) -> str:
     """The full report measures the dense icosphere (sphere-low at 8 subdivisions) now, in a
     fresh process (:func:`core.fresh_process.call_fresh`): its 1.3 M triangles and their
-    Mitsuba scene would otherwise set the report's peak memory for the rest of the run."""
+    Mitsuba scene would otherwise set the report's peak memory for the rest of the run. Its
+    parts' wall seconds go to the open stage (``core.stage_times.add_part``)."""
     if quick:
         return ("an icosphere of 8 subdivisions (1 310 720 triangles; measured in the full"
                 " report, 512 px)")
     from shadebench.core.fresh_process import call_fresh
+    from shadebench.core.stage_times import add_part
     log("[report] reliability: dense icosphere (1.3 M triangles, in a fresh process)")
-    return call_fresh(_dense_sentence)
+    sentence, parts = call_fresh(_dense_sentence)
+    for name, seconds in parts:
+        add_part(f"dense case: {name}", seconds)
+    return sentence
 
 
 def _log_stderr(*parts) -> None:
     print(*parts, file=sys.stderr, flush=True)
 
 
-def _dense_sentence() -> str:
+def _dense_sentence() -> tuple[str, list]:
     """:func:`dense_case`'s measurement: phong on the icosphere against its reference (NMSE,
-    max_abs, pixels off by more than 0.1), untimed (no figure of it is a time)."""
+    max_abs, pixels off by more than 0.1), untimed (no figure of it is a time); and the wall
+    seconds of its parts."""
     import dataclasses
     import numpy as np
     from shadebench.core.corpus import get_scene
@@ -147,21 +153,29 @@ def _dense_sentence() -> str:
     from shadebench.references.mitsuba_setup import load_mitsuba
     from shadebench.references.render import render_reference
     from shadebench.renderer.registry import get_method
+    from shadebench.evaluation.timing import Stopwatch
+    parts = []
+    clock = Stopwatch()
     load_mitsuba(_log_stderr)
     base = get_scene("sphere-low")
     ob = base.objects[0]
     spec = dataclasses.replace(base, name="sphere-ico8", objects=(dataclasses.replace(
         ob, geometry={**ob.geometry, "subdivisions": 8}),))
+    parts.append(("start-up", clock.seconds()))
+    clock = Stopwatch()
     rec = score([get_method("phong")], [spec], repeats=0, keep_images=True, log=_log_stderr)[0]
-    ref = render_reference(spec, log=_log_stderr)
+    parts.append(("mesh, Mitsuba reference, phong frame and scores", clock.seconds()))
+    clock = Stopwatch()
+    ref = render_reference(spec, log=_log_stderr)  # from the cache the scoring wrote
+    parts.append(("reference read again", clock.seconds()))
     if rec["image"] is None:
         return (f"an icosphere of 8 subdivisions: `phong` FAILED in this run ({rec.get('failure')});"
-                " the case investigated had one pixel off")
+                " the case investigated had one pixel off"), parts
     bad = int((np.abs(rec["image"] - ref.rgb).max(axis=-1) > 0.1).sum())
     return (f"an icosphere of 8 subdivisions ({rec['triangles']:,} triangles, 512 px, measured"
             f" now) `phong` has NMSE {rec['nmse']:.2e} and max_abs {rec['max_abs']:.2f}, from"
             f" {bad} of {rec['pixels']:,} pixels off by more than 0.1; in the case investigated"
-            " (measured then) had one such pixel")
+            " (measured then) had one such pixel"), parts
 
 
 def _reference_gap(quick: bool, log, dense: str | None = None) -> list:

@@ -71,3 +71,49 @@ def test_a_stage_counts_its_seconds_in_timing_loops():
 def sleepers():
     """Two jobs for the stage test (an engine builder)."""
     return {"a": lambda: time.sleep(0.01), "b": lambda: time.sleep(0.005)}
+
+
+def _spin(seconds: float) -> float:
+    """Busy for ``seconds`` of CPU in a pool worker."""
+    t0 = time.process_time()
+    while time.process_time() - t0 < seconds:
+        pass
+    return seconds
+
+
+def test_a_running_pool_worker_counts_its_cpu_in_the_stage_it_spent_it_in():
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+    clock = StageClock()
+    pool = ProcessPoolExecutor(1, mp_context=mp.get_context("spawn"))
+    with clock.stage("before"):
+        pool.submit(_spin, 0.6).result()
+    with clock.stage("idle"):
+        time.sleep(0.2)
+    with clock.stage("again"):
+        pool.submit(_spin, 0.3).result()
+    with clock.stage("ends"):
+        pool.shutdown(wait=True)  # the worker exits and is waited for in this stage
+    with clock.stage("after"):
+        pass
+    before, idle, again, ends, after, _ = clock.rows()
+    assert before["children_cpu_s"] >= 0.6  # its spin (and its start-up)
+    assert idle["children_cpu_s"] < 0.1  # the worker was alive but idle: not its earlier CPU again
+    assert 0.3 <= again["children_cpu_s"] < 0.5
+    assert ends["children_cpu_s"] < 0.1 and after["children_cpu_s"] < 0.2  # its exit not its whole life
+    assert before["children_peak_mb"] > 10  # a running worker's peak counts before it is waited for
+
+
+def test_parts_are_the_innermost_open_stages():
+    from shadebench.core.stage_times import part, parts_note
+    clock = StageClock()
+    with part("outside"):  # no stage open: nothing recorded, no error
+        pass
+    with clock.stage("section") as st:
+        with part("render"):
+            time.sleep(0.05)
+        with part("plots"):
+            pass
+    assert [p["stage"] for p in st["parts"]] == ["render", "plots"]
+    assert st["parts"][0]["wall_s"] >= 0.05
+    assert parts_note(st, top=1) == "render 0 s"
