@@ -490,7 +490,8 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
         from shadebench.evaluation.precompile import compile_note
         took = precompile(need, specs, log=log, alongside=lambda: dense.append(
             _alongside_compile(specs, reference, chapters, quick, log)))
-        st["note"] += "; " + compile_note(took) + "; alongside: " + parts_note(st)
+        st["note"] += ("; " + compile_note(took) + " (sharing the cores with the work alongside); alongside: "
+                       + parts_note(st, top=6))
         st["compile"] = [{"stage": n, "params": dict(p), "scene": s, "wall_s": sec} for n, p, s, sec in took]
     from shadebench.reporting.gallery import GalleryWriter, image_stem
     gallery = GalleryWriter(gallery_dir, refs)  # frames go to PNG as they are scored, not kept

@@ -138,6 +138,13 @@ def test_report_quick(quick_report):
     assert stages["references (local)"]["timed_s"] == 0.0
     assert 0.0 <= stages["main table (scored, timed) and gallery"]["timed_s"] <= stages["total"]["timed_s"]
     assert "### Stages of this run" in md and "| claims |" in md
+    # every stage of the run has a budget (a renamed stage keeps its budget); a quick run uses none
+    from shadebench.reporting.stage_budgets import BUDGETS
+    assert set(stages) - {"total"} <= set(BUDGETS), set(stages) - set(BUDGETS)
+    assert all(r["budget_s"] is None for r in stages.values())
+    kernels = next(r for n, r in stages.items() if n.startswith("kernels"))
+    assert {"aa references", "surface references", "gi references"} <= {p["stage"] for p in kernels["parts"]}
+    assert "alongside: " in kernels["note"]
     assert "NMSE against the Mitsuba reference" in md
     assert "llvm_ad_rgb" in md or "scalar_rgb" in md
     # chapter 2: every B function as its GLSL file beside its Numba version
