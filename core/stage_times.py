@@ -1,5 +1,5 @@
 """A run's own time table: wall time and CPU-seconds of each stage (this process and its
-child processes), so that the next change that makes a run slower is seen.
+child processes, with what their own children spent once they waited for them), so that the next change that makes a run slower is seen.
 
     clock = StageClock()
     with clock.stage("references"):
@@ -74,35 +74,46 @@ def _ended_children_cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
+def _children_mark() -> tuple[float, dict]:
+    """The ended children's CPU-seconds and the running ones' (:func:`_live_children`), read
+    together: again if a child was waited for between the two reads (it would be in both, or
+    in neither)."""
+    while True:
+        ended = _ended_children_cpu()
+        live = _live_children()
+        if _ended_children_cpu() == ended:
+            return ended, live
+
+
 def _children_cpu_since(start: tuple[float, dict]) -> float:
     """CPU-seconds this process's children spent since ``start`` (:func:`_children_mark`)."""
     ended0, live0 = start
-    live = _live_children()
-    ended = _ended_children_cpu() - ended0  # whole lives of the children waited for since
+    ended1, live = _children_mark()
+    ended = ended1 - ended0  # whole lives of the children waited for since
     ended -= sum(cpu for pid, (born, cpu) in live0.items() if live.get(pid, (None,))[0] != born)
     running = sum(cpu - (live0[pid][1] if live0.get(pid, (None,))[0] == born else 0.0)
                   for pid, (born, cpu) in live.items())
-    return max(ended, 0.0) + running
-
-
-def _children_mark() -> tuple[float, dict]:
-    return _ended_children_cpu(), _live_children()
+    return max(ended, 0.0) + running  # max: the two clocks' rounding (a few ms), not a sign error
 
 
 @contextlib.contextmanager
 def part(name: str):
-    """Time the block as a part of the innermost open stage (nothing when none is open)."""
+    """Time the block as a part of the stage innermost when it began (nothing when none is
+    open; a part timed in a thread goes to the stage open when the thread began it)."""
+    target = _OPEN[-1] if _OPEN else None
     t0 = time.perf_counter()
     try:
         yield
     finally:
-        add_part(name, time.perf_counter() - t0)
+        add_part(name, time.perf_counter() - t0, target)
 
 
-def add_part(name: str, wall_s: float) -> None:
-    """A part timed elsewhere (e.g. in a child process) added to the innermost open stage."""
-    if _OPEN:
-        _OPEN[-1].setdefault("parts", []).append({"stage": name, "wall_s": float(wall_s)})
+def add_part(name: str, wall_s: float, stage: dict | None = None) -> None:
+    """A part timed elsewhere (e.g. in a child process) added to ``stage`` (a stage's row;
+    default: the innermost open stage)."""
+    stage = stage if stage is not None else (_OPEN[-1] if _OPEN else None)
+    if stage is not None:
+        stage.setdefault("parts", []).append({"stage": name, "wall_s": float(wall_s)})
 
 
 def parts_note(row: dict, top: int = 4) -> str:
@@ -133,7 +144,7 @@ class StageClock:
         try:
             yield row
         finally:
-            _OPEN.remove(row)
+            del _OPEN[next(i for i in reversed(range(len(_OPEN))) if _OPEN[i] is row)]
             own, child = _peaks_mb()
             self._child_peak = child = max(child, self._child_peak)  # a running child's may end unseen
             row.update(wall_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0,

@@ -19,7 +19,7 @@ import multiprocessing as mp
 import os
 from concurrent.futures import ProcessPoolExecutor
 
-PRECOMPILE_TIMEOUT = 900.0  # s for all of a worker's kernels; a hung method is then scored as usual
+PRECOMPILE_TIMEOUT = 900.0  # s for all of a worker's kernels and the work alongside; a hung method is then scored as usual
 
 
 def _compile(jobs) -> tuple[list[str], list[tuple]]:
@@ -103,14 +103,19 @@ def precompile(methods, specs, workers: int | None = None, log=print, alongside=
     from shadebench.core.progress import stage
     with stage(f"compiling {len(jobs)} kernels on {workers} processes"):
         ctx = mp.get_context("spawn")  # not fork: Mitsuba's and Numba's threads may be running
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+        pool = None
         try:
             try:
+                pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
                 results = pool.map(_compile, chunks, timeout=PRECOMPILE_TIMEOUT)  # submitted now
             except Exception as e:  # noqa: BLE001 - a pool that cannot start only costs time
                 results = _stopped(e, pool, log)
             if alongside is not None:
-                alongside()  # its error is the caller's (the workers are shut down below)
+                try:
+                    alongside()
+                except BaseException as e:  # its error is the caller's: the workers are stopped first
+                    _stopped(e, pool, log)
+                    raise
             try:
                 for errors, took in results:
                     seconds += took
@@ -119,7 +124,8 @@ def precompile(methods, specs, workers: int | None = None, log=print, alongside=
             except Exception as e:  # noqa: BLE001 - a crashed or hung worker only costs time
                 _stopped(e, pool, log)
         finally:
-            pool.shutdown(wait=False, cancel_futures=True)
+            if pool is not None:
+                pool.shutdown(wait=False, cancel_futures=True)
     return seconds
 
 
@@ -127,7 +133,7 @@ def _stopped(e, pool, log) -> tuple:
     """Log why the precompile stopped and kill its workers (a hung one is not waited for)."""
     log(f"[precompile] stopped: {type(e).__name__}: {e}; the remaining kernels compile"
         " (or fail, with their reason, under the watchdog) when they are scored")
-    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):  # pool may be None
         proc.kill()
     return ()
 

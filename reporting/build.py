@@ -412,13 +412,9 @@ def _alongside_compile(specs, reference, chapters, quick, log):
     from shadebench.references.kinds import check_kind, render_kind
     from shadebench.reporting import reliability
 
-    def dense_case():
-        with part("dense icosphere case (a fresh process)"):
-            return reliability.dense_case(quick, log)
-
     kinds = BUDGET_KINDS + (("gi",) if chapters and "references_section" in SECTIONS else ())
     with ThreadPoolExecutor(1) as thread:
-        dense = thread.submit(dense_case) if chapters else None
+        dense = thread.submit(reliability.dense_case, quick, log) if chapters else None  # its parts: "dense case: ..."
         for kind in kinds:
             if kind == reference:
                 continue
@@ -523,7 +519,7 @@ def _build_report(quick, out_dir, repeats, use_cache, log, only_methods, only_sc
                       + ("; costliest (wall s / timed s): " + ", ".join(
                           f"{r['stage']} {r['wall_s']:.0f}/{r['timed_s']:.0f}" for r in costliest)
                          if costliest else ""))
-        st["parts"] = parts
+        st.setdefault("parts", []).extend(parts)
     if claim_results:
         write_claims_json(out / "claims.json", claim_results)
         if "chapter4" in SECTIONS:  # also with --method: chapter 4 times its variants anyway

@@ -72,7 +72,8 @@ def record_robustness(test: str, summary: dict, path: Path | None = None) -> Non
 
 def build(img_dir, quick, claim_results, log, failed=(), dense_case: str | None = None):
     """``dense_case``: the dense-icosphere sentence, measured earlier in the run by
-    :func:`dense_case` (the report does it first, in a fresh process); None: now."""
+    :func:`dense_case` (the report does it while the kernels compile, in a fresh process);
+    None: now."""
     md = ["## Reliability", ""]
     md += ["A result that cannot be a score is a failure shown as such, never a number: a"
            " method that raises, overruns `$SHADEBENCH_METHOD_TIMEOUT`, crashes the process,"

@@ -2,11 +2,12 @@
 them on, so that the stage table shows the stage that grew past its share.
 
 The budgets are fixed for the reference machine (2 cores, x86-64 with AVX-512; the report's
-"machine" line), from a cold run's stages with some headroom, and sum to the whole run's, 600 s; a slower machine shows every stage over
-and the total with it. A quick report and a warm run (most stages from their caches) have no
-budget. ``reason`` says what the budget pays for; the stage's note gives, in each run, the
-measured parts (``core.stage_times.part``) it spent its time on. A stage over its budget is
-marked in the table (a finding of the run, like a slow test: nothing fails)."""
+"machine" line), from a cold run's stages with some headroom, and sum to the whole run's,
+600 s; a slower machine shows every stage over and the total with it. A quick report has no
+budget; a warm full run (its stages read their caches) meets them by far. ``reason`` says
+what the budget pays for; the stage's note gives, in each run, the measured parts
+(``core.stage_times.part``) it spent its time on. A stage over its budget is marked in the
+table (a finding of the run, like a slow test: nothing fails)."""
 from __future__ import annotations
 
 from typing import NamedTuple
@@ -61,7 +62,8 @@ assert abs(sum(b.seconds for b in BUDGETS.values()) - TOTAL_S) < 1e-9, sum(b.sec
 
 def with_budgets(rows: list[dict], quick: bool) -> list[dict]:
     """``rows`` (``StageClock.rows()``) with ``budget_s`` and, past it, an ``over budget``
-    remark in the note; none for a quick report or a stage without a budget."""
+    remark in the note; none for a quick report or a stage without a budget (the budgets are
+    the default run's: ``--reference surface``'s references stage has none, shown as such)."""
     out = []
     for r in rows:
         r = dict(r)

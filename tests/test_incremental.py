@@ -259,6 +259,38 @@ def test_precompile_jobs_and_workers(quick_specs):
     assert "2 first calls" in compile_note(took) and "gouraud" in compile_note(took)
 
 
+def test_the_work_alongside_the_compile_runs_once_and_its_error_stops_the_workers(quick_specs):
+    import psutil
+    import pytest
+    from shadebench.evaluation.precompile import precompile
+    from shadebench.renderer.registry import get_method
+    specs, ms = [quick_specs["sphere-low"]], [get_method("gouraud"), get_method("flat")]
+    calls, seen = [], []
+    earlier = {c.pid for c in psutil.Process().children()}  # an earlier pool's workers may still be exiting
+
+    def workers():
+        out = []
+        for c in psutil.Process().children():
+            try:
+                if c.pid not in earlier and "spawn_main" in " ".join(c.cmdline()):
+                    out.append(c)
+            except psutil.Error:  # ended (a zombie until reaped): not running
+                pass
+        return out
+    took = precompile(ms, specs, workers=2, log=print, alongside=lambda: calls.append(len(workers())))
+    assert calls == [2] and len(took) == 2  # it ran once, while the two workers did
+    assert precompile([], specs, workers=2, alongside=lambda: seen.append(1)) == [] and seen == [1]
+
+    def fails():
+        raise RuntimeError("a reference render failed")
+    earlier = {c.pid for c in psutil.Process().children()}
+    from shadebench.renderer.registry import methods
+    with pytest.raises(RuntimeError, match="reference render failed"):  # every method: seconds of loading
+        precompile(list(methods().values()), specs, workers=2, log=print, alongside=fails)
+    gone, alive = psutil.wait_procs(workers(), timeout=1)  # killed: left alone, they take > 1 s to end
+    assert not alive
+
+
 def test_precompile_keeps_a_dtype_on_one_worker_and_balances_the_chunks():
     from shadebench.evaluation.precompile import deal_out
     f64 = [(f"m{i}", (("dtype", "float64"),) if i % 2 else (), "s") for i in range(9)]

@@ -97,9 +97,9 @@ def test_a_running_pool_worker_counts_its_cpu_in_the_stage_it_spent_it_in():
     with clock.stage("after"):
         pass
     before, idle, again, ends, after, _ = clock.rows()
-    assert before["children_cpu_s"] >= 0.6  # its spin (and its start-up)
+    assert before["children_cpu_s"] >= 0.58  # its spin (and its start-up), to /proc's 10 ms ticks
     assert idle["children_cpu_s"] < 0.1  # the worker was alive but idle: not its earlier CPU again
-    assert 0.3 <= again["children_cpu_s"] < 0.5
+    assert 0.28 <= again["children_cpu_s"] < 0.5
     assert ends["children_cpu_s"] < 0.1 and after["children_cpu_s"] < 0.2  # its exit not its whole life
     assert before["children_peak_mb"] > 10  # a running worker's peak counts before it is waited for
 
@@ -117,3 +117,12 @@ def test_parts_are_the_innermost_open_stages():
     assert [p["stage"] for p in st["parts"]] == ["render", "plots"]
     assert st["parts"][0]["wall_s"] >= 0.05
     assert parts_note(st, top=1) == "render 0 s"
+
+
+def test_the_children_are_read_again_when_one_ends_between_the_two_reads(monkeypatch):
+    import shadebench.core.stage_times as st
+    ended = iter([1.0, 2.0, 2.0, 2.0])  # the child with 1 s was waited for during the first reads
+    lives = iter([{7: (0.0, 1.0)}, {}])
+    monkeypatch.setattr(st, "_ended_children_cpu", lambda: next(ended))
+    monkeypatch.setattr(st, "_live_children", lambda: next(lives))
+    assert st._children_mark() == (2.0, {})  # not counted both running and ended
