@@ -239,6 +239,19 @@ def _gi_runs(mi, scene, spec, spp, extra) -> list:
     return out
 
 
+def _cache_entry(spec, kind: str, spp: int, level) -> tuple[Path, dict, str]:
+    """(cache file, metadata, tag) of the reference of ``kind`` (not ``local``) for ``spec``."""
+    key, meta = _key(spec, kind, spp, "" if level is None else f"level={level}")
+    tag = kind if level is None else f"{kind}-L{level}"
+    return cache_dir("references") / f"{spec.name}-{tag}-{key}.exr", meta, tag
+
+
+def in_cache(spec, kind: str, spp: int | None = None, level=None) -> bool:
+    """Whether :func:`render_kind` would find this reference (not ``local``) in its cache, without
+    reading it (a file it cannot read it renders again)."""
+    return _cache_entry(spec, kind, check_kind(spec, kind, spp), level)[0].exists()
+
+
 def render_kind(spec, kind: str = "local", spp: int | None = None, log=print,
                 use_cache: bool = True, level=None) -> Reference:
     """The reference of ``kind`` for ``spec`` (from its cache when present).
@@ -247,9 +260,7 @@ def render_kind(spec, kind: str = "local", spp: int | None = None, log=print,
     if kind == "local":
         return render_reference(spec, spp=spp, log=log, use_cache=use_cache)
     mi = load(log)
-    key, meta = _key(spec, kind, spp, "" if level is None else f"level={level}")
-    tag = kind if level is None else f"{kind}-L{level}"
-    path = cache_dir("references") / f"{spec.name}-{tag}-{key}.exr"
+    path, meta, tag = _cache_entry(spec, kind, spp, level)
     meta_path = path.with_suffix(".json")
     if use_cache and path.exists():
         note_read(path)

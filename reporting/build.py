@@ -405,11 +405,12 @@ def _alongside_compile(specs, reference, chapters, quick, log):
     thread: its 1.3 M triangles' peak memory is not this run's) and, in this process, the
     references the main table scores against besides ``reference`` (``surface``, ``aa``) and
     the reference section's ``gi``, into their cache; the stages that read them find them
-    there. Returns the dense case's sentence (None without the chapters)."""
+    there (a reference already there is not read here). Returns the dense case's sentence
+    (None without the chapters)."""
     from concurrent.futures import ThreadPoolExecutor
 
     from shadebench.core.stage_times import part
-    from shadebench.references.kinds import check_kind, render_kind
+    from shadebench.references.kinds import check_kind, in_cache, render_kind
     from shadebench.reporting import reliability
 
     kinds = BUDGET_KINDS + (("gi",) if chapters and "references_section" in SECTIONS else ())
@@ -424,7 +425,8 @@ def _alongside_compile(specs, reference, chapters, quick, log):
                         check_kind(spec, kind, None)
                     except ValueError:
                         continue
-                    if "texture" not in spec.provides:  # the kinds' scenes: the untextured ones
+                    # the kinds' scenes: the untextured ones; a cached one is read where it is used
+                    if "texture" not in spec.provides and not in_cache(spec, kind):
                         render_kind(spec, kind, None, log=log)
         return dense.result() if dense is not None else None
 

@@ -173,7 +173,7 @@ def _dense_sentence() -> tuple[str, list]:
         return (f"an icosphere of 8 subdivisions: `phong` FAILED in this run ({rec.get('failure')});"
                 " the case investigated had one pixel off"), parts
     bad = int((np.abs(rec["image"] - ref.rgb).max(axis=-1) > 0.1).sum())
-    return (f"an icosphere of 8 subdivisions ({rec['triangles']:,} triangles, 512 px, measured"
+    return (f"an icosphere of 8 subdivisions ({rec['triangles']:,} triangles, {spec.resolution[0]} px, measured"
             f" now) `phong` has NMSE {rec['nmse']:.2e} and max_abs {rec['max_abs']:.2f}, from"
             f" {bad} of {rec['pixels']:,} pixels off by more than 0.1; in the case investigated"
             " (measured then) had one such pixel"), parts

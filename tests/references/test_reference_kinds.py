@@ -323,3 +323,14 @@ def test_records_for_other_kinds_carry_only_their_own_reference_fields(mi, tmp_p
     aa = frames.score(ms, specs, repeats=0, reference="aa", with_ssim=False, log=lambda *_: None)
     assert aa[0]["cached"] and aa[0]["reference_kind"] == "aa"
     assert "reference_noise_nmse" not in aa[0]
+
+
+def test_in_cache_says_whether_render_kind_would_read_its_cache(mi, tmp_path, monkeypatch):
+    from shadebench.references import kinds
+    monkeypatch.setenv("SHADEBENCH_CACHE", str(tmp_path / "cache"))
+    spec = _tiny(get_scene("sphere-low"), 24)
+    assert not kinds.in_cache(spec, "aa", 4)
+    first = kinds.render_kind(spec, "aa", 4)
+    assert not first.cached and kinds.in_cache(spec, "aa", 4)
+    assert not kinds.in_cache(spec, "aa", 9)  # another sample count: another entry
+    assert kinds.render_kind(spec, "aa", 4).cached
